@@ -1,0 +1,209 @@
+//! Aerodynamics of a cone-cylinder body over 0-180 deg and all Mach numbers
+//! (MODEL.md sections 3-6):
+//!
+//! - [`crossflow`]: crossflow drag C_dc(M_c, Re) and the finite-length factor eta;
+//! - [`static_coeffs`]: C_A, C_N, C_m, x_cp by slender-body potential + viscous crossflow (Figs. 3-6);
+//! - [`pitch_damping`]: C_mq by the Eq. (2) quadrature, slender-body and Newtonian theory (Fig. 8);
+//! - [`yaw_moment`]: the worst-case flat-spin yawing moment of Eq. (3);
+//! - [`roll_moment`]: the rolling moment of Eq. (4)-(5);
+//! - [`moments`]: all three moments L, M, N of Eq. (11) for one state, the integrator's hot path.
+//!
+//! Reference area A = pi d^2/4, reference length d; angles in radians;
+//! C_m positive nose-up (increasing alpha).
+
+pub mod crossflow;
+pub mod moments;
+pub mod pitch_damping;
+pub mod roll_moment;
+pub mod static_coeffs;
+pub mod stations;
+pub mod yaw_moment;
+
+use crate::error::{CoreError, Result};
+use crate::geometry::Body;
+use crate::tables::{PeriodicTable, Table1D, UniformTable};
+use crate::vehicle::AeroConfig;
+use serde::{Deserialize, Serialize};
+
+/// Where a table comes from: a built-in data file by name, or inline values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum TableSource {
+    /// Name of a built-in table (see [`builtin_table`]).
+    Builtin(String),
+    /// Inline abscissae and ordinates.
+    Inline {
+        /// Abscissae (Mach, Re, deg or fineness ratio, as the table requires).
+        x: Vec<f64>,
+        /// Ordinates.
+        y: Vec<f64>,
+    },
+}
+
+/// The built-in tables: (name, csv text, x column, y column).
+const BUILTIN: &[(&str, &str, &str, &str)] = &[
+    ("crossflow_cdn_vs_mach", include_str!("../../data/crossflow_cdn_vs_mach.csv"), "M_n", "C_dn"),
+    ("cylinder_cd_vs_re", include_str!("../../data/cylinder_cd_vs_re.csv"), "Re", "Cd"),
+    ("eta_vs_fineness", include_str!("../../data/eta_vs_fineness.csv"), "L_over_D", "eta_fig"),
+    ("cylinder_cs_vs_re_paper", include_str!("../../data/cylinder_cs_vs_re_paper.csv"), "Re", "Cs"),
+    ("cylinder_cs_vs_re_smooth", include_str!("../../data/cylinder_cs_vs_re_smooth.csv"), "Re", "Cs"),
+    ("fairing_cl_vs_roll", include_str!("../../data/fairing_cl_vs_roll.csv"), "phi_deg", "cl"),
+    ("roll_device_cl_vs_roll", include_str!("../../data/roll_device_cl_vs_roll.csv"), "phi_deg", "cl"),
+    ("axial_force_ca0_nose", include_str!("../../data/axial_force_ca0_vs_mach.csv"), "mach", "ca0_nose"),
+    ("axial_force_ca0_base", include_str!("../../data/axial_force_ca0_vs_mach.csv"), "mach", "ca0_base"),
+];
+
+/// Names of the built-in tables.
+pub fn builtin_table_names() -> Vec<&'static str> {
+    BUILTIN.iter().map(|b| b.0).collect()
+}
+
+/// A built-in table by name.
+pub fn builtin_table(name: &str) -> Result<Table1D> {
+    let (_, text, xc, yc) = BUILTIN.iter().find(|b| b.0 == name).ok_or_else(|| {
+        CoreError::invalid("table", name, format!("one of the built-in tables {:?} or inline {{x = [...], y = [...]}}", builtin_table_names()))
+    })?;
+    Table1D::from_csv(name, text, xc, yc)
+}
+
+impl TableSource {
+    /// Resolve to a validated table; `field` names it in errors.
+    pub fn resolve(&self, field: &str) -> Result<Table1D> {
+        match self {
+            TableSource::Builtin(n) => builtin_table(n).map_err(|e| match e {
+                CoreError::InvalidParameter { value, allowed, .. } => CoreError::InvalidParameter { field: field.into(), value, allowed },
+                other => other,
+            }),
+            TableSource::Inline { x, y } => Table1D::new(field, x.clone(), y.clone()),
+        }
+    }
+}
+
+/// Range of log10(Re) covered by the fast uniform tables.
+const LOG10_RE_RANGE: (f64, f64) = (3.0, 9.0);
+/// Points of the fast uniform tables in log10(Re): 0.002 decade spacing.
+const LOG10_RE_POINTS: usize = 3001;
+
+/// Aerodynamic model of one vehicle: tables and body constants.
+#[derive(Debug, Clone)]
+pub struct Aerodynamics {
+    /// Reference diameter d, m.
+    pub d: f64,
+    /// Reference area A = pi d^2/4, m^2.
+    pub area: f64,
+    /// Body length l, m.
+    pub length: f64,
+    /// Base area A_b, m^2.
+    pub base_area: f64,
+    /// Planform area A_p, m^2.
+    pub planform_area: f64,
+    /// Planform centroid x_p, m from the nose.
+    pub planform_centroid: f64,
+    /// Volume, m^3.
+    pub volume: f64,
+    /// Subsonic crossflow finite-length factor eta(l/d).
+    pub eta_subsonic: f64,
+    /// Newtonian nose integrals (I0, I1, I2), see [`pitch_damping`].
+    pub newtonian_integrals: [f64; 3],
+    /// Base radius R_b, m.
+    pub base_radius: f64,
+    pub(crate) cdn_vs_mach: Table1D,
+    pub(crate) cylinder_cd: Table1D,
+    pub(crate) cylinder_cd_sub: f64,
+    pub(crate) side_force: Table1D,
+    pub(crate) eta_table: Table1D,
+    pub(crate) ca0_nose: Table1D,
+    pub(crate) ca0_base: Table1D,
+    pub(crate) fairing: PeriodicTable,
+    pub(crate) roll_device: Option<PeriodicTable>,
+    /// Drag-crisis factor C_d(Re)/C_d(subcritical), uniform in log10 Re.
+    pub(crate) crisis_fast: UniformTable,
+    /// Side-force coefficient, uniform in log10 Re.
+    pub(crate) side_force_fast: UniformTable,
+    pub(crate) side_force_fade: [f64; 2],
+    pub(crate) crisis_fade: [f64; 2],
+    pub(crate) eta_fade: [f64; 2],
+    /// Roll damping C_lp.
+    pub clp: f64,
+    /// Yaw damping C_nr.
+    pub cnr: f64,
+    /// The body (for station quadratures).
+    pub(crate) body: Body,
+}
+
+fn check_band(field: &str, b: [f64; 2]) -> Result<[f64; 2]> {
+    if b.iter().all(|v| v.is_finite() && *v >= 0.0) && b[0] <= b[1] {
+        Ok(b)
+    } else {
+        Err(CoreError::invalid(field, format!("{b:?}"), "[start, end] with 0 <= start <= end (Mach)"))
+    }
+}
+
+impl Aerodynamics {
+    /// Build the model of `body` from `cfg`.
+    pub fn new(body: &Body, cfg: &AeroConfig) -> Result<Self> {
+        let cdn_vs_mach = cfg.crossflow_drag_table.resolve("aero.crossflow_drag_table")?;
+        let cylinder_cd = cfg.cylinder_drag_table.resolve("aero.cylinder_drag_table")?;
+        let side_force = cfg.side_force_table.resolve("aero.side_force_table")?;
+        let eta_table = cfg.eta_table.resolve("aero.eta_table")?;
+        let ca0_nose = cfg.axial_force_nose_table.resolve("aero.axial_force_nose_table")?;
+        let ca0_base = cfg.axial_force_base_table.resolve("aero.axial_force_base_table")?;
+        let fairing = PeriodicTable::from_degrees("aero.fairing_table", &cfg.fairing_table.resolve("aero.fairing_table")?)?;
+        let device = PeriodicTable::from_degrees("aero.roll_device_table", &cfg.roll_device_table.resolve("aero.roll_device_table")?)?;
+        if cylinder_cd.x[0] <= 0.0 || side_force.x[0] <= 0.0 {
+            return Err(CoreError::invalid("aero.cylinder_drag_table/side_force_table", "Re <= 0", "Reynolds numbers > 0"));
+        }
+        let cylinder_cd_sub = cylinder_cd.y[0];
+        let crisis = Table1D::new("crisis", cylinder_cd.x.iter().map(|r| r.log10()).collect(), cylinder_cd.y.iter().map(|c| c / cylinder_cd_sub).collect())?;
+        let cs_log = side_force.map_x("aero.side_force_table", f64::log10)?;
+        let (lo, hi) = LOG10_RE_RANGE;
+        let d = body.reference_diameter_m;
+        let eta_subsonic = eta_table.eval(body.fineness_ratio());
+        let nodes = body.nodes(32, None);
+        let mut ni = [0.0; 3];
+        for n in nodes.iter().filter(|n| n.delta > 0.0) {
+            let (s, c) = n.delta.sin_cos();
+            let a = n.x * c + n.r * s;
+            let k = n.w * n.r * n.delta.tan();
+            ni[0] += k * a * a;
+            ni[1] += k * a * c;
+            ni[2] += k * c * c;
+        }
+        Ok(Aerodynamics {
+            d,
+            area: body.reference_area_m2(),
+            length: body.length_m,
+            base_area: body.base_area_m2(),
+            planform_area: body.planform_area_m2,
+            planform_centroid: body.planform_centroid_m,
+            volume: body.volume_m3,
+            eta_subsonic,
+            newtonian_integrals: ni,
+            base_radius: body.base_diameter_m / 2.0,
+            crisis_fast: UniformTable::resample(&crisis, lo, hi, LOG10_RE_POINTS),
+            side_force_fast: UniformTable::resample(&cs_log, lo, hi, LOG10_RE_POINTS),
+            cdn_vs_mach,
+            cylinder_cd,
+            cylinder_cd_sub,
+            side_force,
+            eta_table,
+            ca0_nose,
+            ca0_base,
+            fairing,
+            roll_device: if cfg.roll_device { Some(device) } else { None },
+            side_force_fade: check_band("aero.side_force_fade_mach", cfg.side_force_fade_mach)?,
+            crisis_fade: check_band("aero.drag_crisis_fade_mach", cfg.drag_crisis_fade_mach)?,
+            eta_fade: check_band("aero.eta_fade_mach", cfg.eta_fade_mach)?,
+            clp: cfg.clp,
+            cnr: cfg.cnr,
+            body: body.clone(),
+        })
+    }
+
+    /// Axial c.g. station (m from the nose) at which C_m(90 deg) = 0: at
+    /// alpha = 90 deg the potential term vanishes (sin 2 alpha = 0) and the
+    /// crossflow term is zero when x_m = x_p, the planform centroid (Fig. 6).
+    pub fn trim_cg_90(&self) -> f64 {
+        self.planform_centroid
+    }
+}

@@ -1,0 +1,176 @@
+//! Static coefficients C_A, C_N, C_m, x_cp over 0-180 deg (MODEL.md section 3;
+//! Allen & Perkins slender-body potential + viscous crossflow, in the 0-180 deg
+//! form of Jorgensen, NASA TR R-474):
+//!
+//! C_N = (A_b/A) sin(2a) cos(a/2) + eta C_dc (A_p/A) sin^2(a)
+//! C_m = [(Vol - A_b (l - x_m))/(A d)] sin(2a) cos(a/2) + eta C_dc (A_p/A) ((x_m - x_p)/d) sin^2(a)
+//! C_A = C_A0(M) cos^2(a) sign(cos a), C_A0 from the nose-first table for a < 90 deg
+//!       and the base-first table for a > 90 deg
+//! x_cp = x_m - C_m d / C_N
+//!
+//! The potential term's sin(2a) cos(a/2) changes sign through 90 deg and vanishes at
+//! 180 deg: this is how Jorgensen's form swaps the roles of nose and base.
+
+use super::Aerodynamics;
+
+/// Static coefficients at one (alpha, Mach, Re) point. C_m about `x_ref_m`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticCoefficients {
+    /// Axial force coefficient (positive toward the base).
+    pub ca: f64,
+    /// Normal force coefficient.
+    pub cn: f64,
+    /// Pitching moment coefficient about the reference point, positive nose-up.
+    pub cm: f64,
+    /// Centre of pressure, m from the nose (NaN where C_N = 0).
+    pub xcp_m: f64,
+}
+
+impl Aerodynamics {
+    /// The potential-flow shape factor sin(2a) cos(a/2).
+    #[inline(always)]
+    pub fn potential_factor(alpha: f64) -> f64 {
+        (2.0 * alpha).sin() * (0.5 * alpha).cos()
+    }
+
+    /// Viscous crossflow factor eta C_dc sin^2(a) at Mach `mach`, with the
+    /// crossflow Reynolds number from `re_per_m` (rho V / mu, 1/m) on the
+    /// reference diameter; None = subcritical.
+    #[inline]
+    pub fn viscous_factor(&self, alpha: f64, mach: f64, re_per_m: Option<f64>) -> f64 {
+        let s = alpha.sin();
+        let mc = mach * s.abs();
+        let re = re_per_m.map(|r| r * s.abs() * self.d);
+        self.eta(mc) * self.crossflow_drag(mc, re) * s * s
+    }
+
+    /// Normal force coefficient C_N(alpha, M[, Re]); alpha in rad, 0..pi.
+    pub fn normal_force(&self, alpha: f64, mach: f64, re_per_m: Option<f64>) -> f64 {
+        (self.base_area / self.area) * Self::potential_factor(alpha)
+            + self.viscous_factor(alpha, mach, re_per_m) * self.planform_area / self.area
+    }
+
+    /// Normal force at alpha = 90 deg: eta C_dc A_p / A (the trim drag, Eq. 5's C_N|90).
+    #[inline]
+    pub fn normal_force_90(&self, mach: f64, re_per_m: Option<f64>) -> f64 {
+        self.viscous_factor(std::f64::consts::FRAC_PI_2, mach, re_per_m) * self.planform_area / self.area
+    }
+
+    /// Pitching moment coefficient about `x_ref_m` (m from the nose), positive nose-up.
+    pub fn pitching_moment(&self, alpha: f64, mach: f64, re_per_m: Option<f64>, x_ref_m: f64) -> f64 {
+        let k = (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d);
+        k * Self::potential_factor(alpha)
+            + self.viscous_factor(alpha, mach, re_per_m) * (self.planform_area / self.area) * (x_ref_m - self.planform_centroid) / self.d
+    }
+
+    /// Axial force coefficient C_A = C_A0(M) cos^2(a) sign(cos a).
+    pub fn axial_force(&self, alpha: f64, mach: f64) -> f64 {
+        let c = alpha.cos();
+        let ca0 = if c >= 0.0 { self.ca0_nose.eval(mach) } else { -self.ca0_base.eval(mach) };
+        ca0 * c * c
+    }
+
+    /// All static coefficients about `x_ref_m`.
+    pub fn static_coefficients(&self, alpha: f64, mach: f64, re_per_m: Option<f64>, x_ref_m: f64) -> StaticCoefficients {
+        let cn = self.normal_force(alpha, mach, re_per_m);
+        let cm = self.pitching_moment(alpha, mach, re_per_m, x_ref_m);
+        let xcp_m = if cn.abs() > 1e-12 { x_ref_m - cm * self.d / cn } else { f64::NAN };
+        StaticCoefficients { ca: self.axial_force(alpha, mach), cn, cm, xcp_m }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::aero::Aerodynamics;
+    use crate::geometry::{Body, SegmentConfig};
+    use crate::vehicle::{Vehicle, VehicleConfig};
+    use std::f64::consts::PI;
+
+    fn cylinder_vehicle() -> Vehicle {
+        // A cylinder with a very short nose cone approximates a plain cylinder.
+        let mut c = VehicleConfig::paper();
+        c.geometry.segments = vec![SegmentConfig::Cone { length_m: 1e-6, diameter_m: 1.0 }, SegmentConfig::Cylinder { length_m: 4.0 }];
+        c.cg.x_m = Some(2.0);
+        Vehicle::new(c).unwrap()
+    }
+
+    #[test]
+    fn trim_at_90_deg_and_restoring_about_it() {
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        let h = 1e-3;
+        for m in [0.3, 0.8, 2.0, 5.0] {
+            assert!(a.pitching_moment(PI / 2.0, m, None, v.x_cg_m).abs() < 1e-12);
+            // stable: C_m decreases through 90 deg
+            assert!(a.pitching_moment(PI / 2.0 + h, m, None, v.x_cg_m) < 0.0);
+            assert!(a.pitching_moment(PI / 2.0 - h, m, None, v.x_cg_m) > 0.0);
+        }
+    }
+
+    #[test]
+    fn closed_form_at_90_deg() {
+        // C_N(90) = eta C_dc A_p / A exactly; C_A(90) = 0.
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        let cn = a.normal_force(PI / 2.0, 0.3, None);
+        let want = a.eta_subsonic * a.crossflow_drag_subcritical(0.3) * a.planform_area / a.area;
+        assert!((cn - want).abs() < 1e-12);
+        assert!(a.axial_force(PI / 2.0, 0.3).abs() < 1e-15);
+        // planform of the 1 m cone + 2.6 m cylinder, d = 1 m: A_p = 3.1 m^2
+        assert!((a.planform_area - 3.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cylinder_symmetry_about_90_deg() {
+        // For a plain cylinder about its mid-length the crossflow term is symmetric in
+        // alpha <-> 180 - alpha and the potential term is antisymmetric in sin(2a):
+        // C_N(a) - C_N(180-a) equals the potential difference, C_m(a) = -C_m(180 - a) * ratio.
+        let v = cylinder_vehicle();
+        let a = &v.aero;
+        for deg in [10.0_f64, 30.0, 60.0, 80.0] {
+            let (x, y) = (deg.to_radians(), (180.0 - deg).to_radians());
+            let vx = a.viscous_factor(x, 0.5, None);
+            let vy = a.viscous_factor(y, 0.5, None);
+            assert!((vx - vy).abs() < 1e-12, "viscous part symmetric at {deg}");
+            let px = Aerodynamics::potential_factor(x);
+            let py = Aerodynamics::potential_factor(y);
+            let cnx = a.normal_force(x, 0.5, None);
+            let cny = a.normal_force(y, 0.5, None);
+            assert!(((cnx - cny) - (a.base_area / a.area) * (px - py)).abs() < 1e-12);
+            // about mid-length the crossflow term has no moment: C_m is potential only
+            let xm = a.planform_centroid;
+            let cmx = a.pitching_moment(x, 0.5, None, xm);
+            let k = (a.volume - a.base_area * (a.length - xm)) / (a.area * a.d);
+            assert!((cmx - k * px).abs() < 1e-9);
+            assert!(py < 0.0 && px > 0.0);
+        }
+        // at 0 and 180 deg: no normal force, no moment
+        assert!(a.normal_force(0.0, 0.5, None).abs() < 1e-12);
+        assert!(a.normal_force(PI, 0.5, None).abs() < 1e-12);
+    }
+
+    #[test]
+    fn small_alpha_slender_body_slope() {
+        // dC_N/da at 0 = 2 A_b/A (slender-body theory).
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        let h = 1e-6;
+        let slope = a.normal_force(h, 0.5, None) / h;
+        assert!((slope - 2.0 * a.base_area / a.area).abs() < 1e-4);
+    }
+
+    #[test]
+    fn axial_force_changes_sign_through_90() {
+        let v = Vehicle::paper();
+        assert!(v.aero.axial_force(0.2, 0.5) > 0.0);
+        assert!(v.aero.axial_force(PI - 0.2, 0.5) < 0.0);
+    }
+
+    #[test]
+    fn center_of_pressure_at_planform_centroid_at_90() {
+        let v = Vehicle::paper();
+        let s = v.aero.static_coefficients(PI / 2.0, 2.0, None, 0.0);
+        assert!((s.xcp_m - v.body.planform_centroid_m).abs() < 1e-9);
+        let _ = Body::new(&[SegmentConfig::Cone { length_m: 1.0, diameter_m: 1.0 }]).unwrap();
+    }
+}

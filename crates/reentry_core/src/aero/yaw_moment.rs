@@ -1,0 +1,147 @@
+//! Worst-case flat-spin yawing moment, Eq. (3) (MODEL.md section 5).
+//!
+//! C_n = sin(a) * integral [ s C_s(Re_L) F(M_c) cos(g) - C_d(Re_L, M_c) sin(g) ] |x - x_cg| d_L dx / (A d),
+//! tan(g) = |x - x_cg| r / V,
+//!
+//! with Re_L = rho V sin(a) d_L / mu the local crossflow Reynolds number (the paper's
+//! rho V d_L / mu at 90 deg), s the separation side (+1, -1, or 0 for symmetric flow),
+//! F(M_c) the fade of the side force with crossflow Mach (`side_force_fade_mach`), C_s the
+//! 2-D side-force table and C_d the 2-D crossflow drag through the crisis.
+//!
+//! The printed Eq. (3) lost a bracket; this is the intended form. The side-force term drives
+//! the spin in the sense set by s on both halves of the body (hence |x - x_cg|); the drag
+//! term is the crossflow drag of the spinning body and opposes r whatever s is: with
+//! tan(g) signed by r, |x - x_cg| sin(g) has the sign of r. Symmetries: C_n(-s, -r) = -C_n(s, r);
+//! at r = 0, C_n is odd in s and zero for s = 0.
+
+use super::stations::Stations;
+use super::Aerodynamics;
+use crate::tables::fade_out;
+
+impl Aerodynamics {
+    /// Eq. (3): C_n at angle of attack `alpha` (rad), freestream Mach `mach`,
+    /// `re_per_m` = rho V / mu (1/m), speed `speed` (m/s), yaw rate `r` (rad/s),
+    /// separation side `side` and a scale on C_s (`cs_scale`, 1 nominal).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn yaw_moment(&self, st: &Stations, alpha: f64, mach: f64, re_per_m: f64, speed: f64, r: f64, side: f64, cs_scale: f64) -> f64 {
+        let s = alpha.sin();
+        let sa = s.abs();
+        let mc = mach * sa;
+        let drive = side * cs_scale * fade_out(mc, self.side_force_fade[0], self.side_force_fade[1]);
+        let sub = self.crossflow_drag_subcritical(mc);
+        let w = self.crisis_weight(mc);
+        let lre = (re_per_m * sa).max(1.0).log10();
+        let k = r / speed;
+        let (mut cs, mut cd) = (0.0, 0.0);
+        let mut acc = 0.0;
+        for i in 0..st.len() {
+            if !st.same_d[i] {
+                let l = lre + st.log10_d[i];
+                cs = if drive != 0.0 { drive * self.side_force_fast.eval(l) } else { 0.0 };
+                cd = sub * (1.0 - w * (1.0 - self.crisis_factor(l)));
+            }
+            let t = st.arm[i] * k;
+            acc += st.yaw_w[i] * (cs - cd * t) / (1.0 + t * t).sqrt();
+        }
+        s * acc
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::aero::stations::Stations;
+    use crate::vehicle::Vehicle;
+    use std::f64::consts::PI;
+
+    const RE: f64 = 2.0e6; // 1/m: puts the critical band on the cone
+    const V: f64 = 150.0;
+
+    #[test]
+    fn odd_in_side_and_zero_for_symmetric_flow() {
+        let v = Vehicle::paper();
+        let st = Stations::new(&v.aero, v.x_cg_m);
+        let a = &v.aero;
+        let cp = a.yaw_moment(&st, PI / 2.0, 0.4, RE, V, 0.0, 1.0, 1.0);
+        let cm = a.yaw_moment(&st, PI / 2.0, 0.4, RE, V, 0.0, -1.0, 1.0);
+        assert!(cp > 0.0);
+        assert_eq!(cp, -cm);
+        assert_eq!(a.yaw_moment(&st, PI / 2.0, 0.4, RE, V, 0.0, 0.0, 1.0), 0.0);
+        for r in [0.3, -0.7, 1.5] {
+            let x = a.yaw_moment(&st, 1.4, 0.4, RE, V, r, 1.0, 1.0);
+            let y = a.yaw_moment(&st, 1.4, 0.4, RE, V, -r, -1.0, 1.0);
+            assert!((x + y).abs() < 1e-15, "C_n(-s,-r) = -C_n(s,r)");
+            // symmetric flow: only the drag term, which opposes r
+            assert!(a.yaw_moment(&st, PI / 2.0, 0.4, RE, V, r, 0.0, 1.0) * r < 0.0);
+        }
+    }
+
+    #[test]
+    fn zero_above_the_fade_out_when_not_rotating() {
+        let v = Vehicle::paper();
+        let st = Stations::new(&v.aero, v.x_cg_m);
+        let hi = v.aero.side_force_fade[1];
+        assert_eq!(v.aero.yaw_moment(&st, PI / 2.0, hi + 0.01, RE, V, 0.0, 1.0, 1.0), 0.0);
+        assert_eq!(v.aero.yaw_moment(&st, PI / 2.0, 3.0, RE, V, 0.0, 1.0, 1.0), 0.0);
+    }
+
+    #[test]
+    fn closed_form_constant_cs_at_zero_rate() {
+        // With C_s = c everywhere and r = 0: C_n = c s int |x-x_cg| d_L dx / (A d).
+        let mut cfg = crate::vehicle::VehicleConfig::paper();
+        cfg.aero.side_force_table = crate::aero::TableSource::Inline { x: vec![1.0, 1e10], y: vec![0.5, 0.5] };
+        let v = Vehicle::new(cfg).unwrap();
+        let st = Stations::new(&v.aero, v.x_cg_m);
+        let n = 100_000;
+        let h = v.body.length_m / n as f64;
+        let mut s = 0.0;
+        for k in 0..n {
+            let x = (k as f64 + 0.5) * h;
+            s += (x - v.x_cg_m).abs() * v.body.local_diameter(x) * h;
+        }
+        let want = 0.5 * s / (v.area() * v.d());
+        let got = v.aero.yaw_moment(&st, PI / 2.0, 0.3, RE, V, 0.0, 1.0, 1.0);
+        assert!((got - want).abs() < 1e-6 * want, "{got} vs {want}");
+    }
+
+    #[test]
+    fn drag_term_closed_form_on_cylinder_part() {
+        // With C_s = 0, the drag term alone, compared with a fine direct sum of
+        // -C_d sin(g) |l| d_L / (A d) using the same local C_d.
+        let v = Vehicle::paper();
+        let st = Stations::new(&v.aero, v.x_cg_m);
+        let r = 0.8;
+        let mc = 0.3;
+        let n = 200_000;
+        let h = v.body.length_m / n as f64;
+        let mut s = 0.0;
+        for k in 0..n {
+            let x = (k as f64 + 0.5) * h;
+            let dl = v.body.local_diameter(x);
+            let l = (x - v.x_cg_m).abs();
+            let cd = v.aero.crossflow_drag(mc, Some(RE * dl));
+            let g = (l * r / V).atan();
+            s -= cd * g.sin() * l * dl * h;
+        }
+        let want = s / (v.area() * v.d());
+        let got = v.aero.yaw_moment(&st, PI / 2.0, mc, RE, V, r, 0.0, 1.0);
+        assert!((got - want).abs() < 5e-3 * want.abs(), "{got} vs {want}");
+    }
+
+    #[test]
+    fn yaw_quadrature_converges() {
+        // Against a 70x finer rule, over unit Reynolds numbers that sweep the critical
+        // band along the whole cone: the error is below 1 % of the size of the terms.
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        let fine = Stations::with_log_step(a, v.x_cg_m, 0.005);
+        let st = Stations::new(a, v.x_cg_m);
+        for k in 0..60 {
+            let re = 10f64.powf(5.3 + k as f64 * 0.03);
+            let f = a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.5, 1.0, 1.0);
+            let c = a.yaw_moment(&st, PI / 2.0, 0.3, re, V, 0.5, 1.0, 1.0);
+            let scale = a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.0, 1.0, 1.0).abs() + a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.5, 0.0, 1.0).abs();
+            assert!((f - c).abs() <= 0.01 * scale, "Re/m {re}: {c} vs fine {f}");
+        }
+    }
+}

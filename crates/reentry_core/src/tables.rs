@@ -1,0 +1,269 @@
+//! Data tables: piecewise-linear tables read from CSV text, periodic tables
+//! of an angle, and a fast uniform-grid resampling for the hot loop.
+//!
+//! The tables themselves live in `crates/reentry_core/data/*.csv`, each with
+//! its source in a `#` comment line; the user can replace any of them through
+//! the vehicle configuration.
+
+use crate::error::{CoreError, Result};
+use serde::{Deserialize, Serialize};
+
+/// A tabulated function y(x), linear between points, held constant beyond
+/// the ends. Exact at its data points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table1D {
+    /// Abscissae, strictly increasing.
+    pub x: Vec<f64>,
+    /// Ordinates, same length as `x`.
+    pub y: Vec<f64>,
+}
+
+impl Table1D {
+    /// Build and validate a table named `name` (used in error messages).
+    pub fn new(name: &str, x: Vec<f64>, y: Vec<f64>) -> Result<Self> {
+        let t = Table1D { x, y };
+        t.validate(name)?;
+        Ok(t)
+    }
+
+    /// Check: at least two points, equal lengths, finite, strictly increasing x.
+    pub fn validate(&self, name: &str) -> Result<()> {
+        let bad = |m: String| Err(CoreError::Table { table: name.to_string(), message: m });
+        if self.x.len() != self.y.len() {
+            return bad(format!("x has {} values but y has {}", self.x.len(), self.y.len()));
+        }
+        if self.x.len() < 2 {
+            return bad("needs at least 2 points".into());
+        }
+        if self.x.iter().chain(self.y.iter()).any(|v| !v.is_finite()) {
+            return bad("contains a NaN or infinite value".into());
+        }
+        if self.x.windows(2).any(|w| w[1] <= w[0]) {
+            return bad("x values must be strictly increasing".into());
+        }
+        Ok(())
+    }
+
+    /// Parse columns `xcol`, `ycol` of CSV text whose first non-comment line is
+    /// the header; lines starting with `#` are comments, rows whose x or y is
+    /// not a finite number (for example the `inf` limit row) are skipped.
+    pub fn from_csv(name: &str, text: &str, xcol: &str, ycol: &str) -> Result<Self> {
+        let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#'));
+        let header: Vec<&str> = lines
+            .next()
+            .ok_or_else(|| CoreError::Table { table: name.into(), message: "empty file".into() })?
+            .split(',')
+            .map(str::trim)
+            .collect();
+        let col = |c: &str| {
+            header.iter().position(|h| *h == c).ok_or_else(|| CoreError::Table {
+                table: name.into(),
+                message: format!("no column {c} in header {header:?}"),
+            })
+        };
+        let (ix, iy) = (col(xcol)?, col(ycol)?);
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for l in lines {
+            let f: Vec<&str> = l.split(',').map(str::trim).collect();
+            let parse = |i: usize| f.get(i).and_then(|s| s.parse::<f64>().ok());
+            if let (Some(a), Some(b)) = (parse(ix), parse(iy)) {
+                if a.is_finite() && b.is_finite() {
+                    x.push(a);
+                    y.push(b);
+                }
+            }
+        }
+        Table1D::new(name, x, y)
+    }
+
+    /// Linear interpolation, clamped to the end values outside the range.
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        let n = self.x.len();
+        if x <= self.x[0] {
+            return self.y[0];
+        }
+        if x >= self.x[n - 1] {
+            return self.y[n - 1];
+        }
+        // partition_point: first index with x_i > x; 1 <= i <= n-1 here.
+        let i = self.x.partition_point(|&xi| xi <= x);
+        let (x0, x1, y0, y1) = (self.x[i - 1], self.x[i], self.y[i - 1], self.y[i]);
+        y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+    }
+
+    /// The same table with every abscissa mapped by `f` (e.g. log10).
+    pub fn map_x(&self, name: &str, f: impl Fn(f64) -> f64) -> Result<Self> {
+        Table1D::new(name, self.x.iter().map(|&v| f(v)).collect(), self.y.clone())
+    }
+}
+
+/// A table of an angle, periodic with period 2 pi. Abscissae in radians,
+/// covering less than one period; interpolation wraps from the last point
+/// to the first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodicTable {
+    x: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl PeriodicTable {
+    /// Build from a table whose abscissae are angles in degrees in [0, 360).
+    /// A point at 360 deg, if present, must equal the one at 0 deg and is dropped.
+    pub fn from_degrees(name: &str, t: &Table1D) -> Result<Self> {
+        t.validate(name)?;
+        let mut x: Vec<f64> = t.x.iter().map(|d| d.to_radians()).collect();
+        let mut y = t.y.clone();
+        let tau = std::f64::consts::TAU;
+        if x[0] < 0.0 || *x.last().unwrap() > tau + 1e-12 {
+            return Err(CoreError::Table { table: name.into(), message: "angles must lie in [0, 360] deg".into() });
+        }
+        if (*x.last().unwrap() - tau).abs() < 1e-9 {
+            if x[0] != 0.0 || (y[0] - *y.last().unwrap()).abs() > 1e-12 {
+                return Err(CoreError::Table {
+                    table: name.into(),
+                    message: "a point at 360 deg must repeat the point at 0 deg".into(),
+                });
+            }
+            x.pop();
+            y.pop();
+        }
+        Ok(PeriodicTable { x, y })
+    }
+
+    /// Interpolated value at angle `a` (radians, any value).
+    #[inline]
+    pub fn eval(&self, a: f64) -> f64 {
+        let tau = std::f64::consts::TAU;
+        let a = a.rem_euclid(tau);
+        let n = self.x.len();
+        let i = self.x.partition_point(|&xi| xi <= a); // 0..=n
+        let (x0, y0, x1, y1) = if i == 0 {
+            (self.x[n - 1] - tau, self.y[n - 1], self.x[0], self.y[0])
+        } else if i == n {
+            (self.x[n - 1], self.y[n - 1], self.x[0] + tau, self.y[0])
+        } else {
+            (self.x[i - 1], self.y[i - 1], self.x[i], self.y[i])
+        };
+        y0 + (y1 - y0) * (a - x0) / (x1 - x0)
+    }
+}
+
+/// A table resampled on a uniform grid for O(1) lookup in the hot loop.
+/// Built from a [`Table1D`] by sampling it every `h`; between grid points it
+/// is linear, so it departs from the source only inside a grid cell that
+/// holds a kink of the source.
+#[derive(Debug, Clone)]
+pub struct UniformTable {
+    x0: f64,
+    inv_h: f64,
+    y: Vec<f64>,
+}
+
+impl UniformTable {
+    /// Resample `t` on `[x0, x1]` with `n` points (n >= 2).
+    pub fn resample(t: &Table1D, x0: f64, x1: f64, n: usize) -> Self {
+        let n = n.max(2);
+        let h = (x1 - x0) / (n - 1) as f64;
+        let y = (0..n).map(|i| t.eval(x0 + h * i as f64)).collect();
+        UniformTable { x0, inv_h: 1.0 / h, y }
+    }
+
+    /// Linear interpolation on the grid, clamped at the ends; NaN gives the
+    /// first value.
+    #[inline(always)]
+    pub fn eval(&self, x: f64) -> f64 {
+        let s = ((x - self.x0) * self.inv_h).max(0.0);
+        let last = self.y.len() - 1;
+        let i = (s as usize).min(last - 1);
+        let f = (s - i as f64).min(1.0);
+        let (a, b) = (self.y[i], self.y[i + 1]);
+        a + (b - a) * f
+    }
+}
+
+/// Smooth step from 1 (x <= lo) to 0 (x >= hi), cubic in between
+/// (3t^2 - 2t^3). With lo == hi it is a sharp step.
+#[inline]
+pub fn fade_out(x: f64, lo: f64, hi: f64) -> f64 {
+    if x <= lo {
+        1.0
+    } else if x >= hi {
+        0.0
+    } else {
+        let t = (x - lo) / (hi - lo);
+        1.0 - t * t * (3.0 - 2.0 * t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_table_is_exact_at_points_and_clamped() {
+        let t = Table1D::new("t", vec![0.0, 1.0, 3.0], vec![1.0, 3.0, -1.0]).unwrap();
+        assert_eq!(t.eval(0.0), 1.0);
+        assert_eq!(t.eval(1.0), 3.0);
+        assert_eq!(t.eval(3.0), -1.0);
+        assert_eq!(t.eval(2.0), 1.0);
+        assert_eq!(t.eval(-5.0), 1.0);
+        assert_eq!(t.eval(9.0), -1.0);
+    }
+
+    #[test]
+    fn bad_tables_are_refused() {
+        assert!(Table1D::new("t", vec![0.0, 0.0], vec![1.0, 2.0]).is_err());
+        assert!(Table1D::new("t", vec![0.0], vec![1.0]).is_err());
+        assert!(Table1D::new("t", vec![0.0, 1.0], vec![1.0]).is_err());
+        assert!(Table1D::new("t", vec![0.0, f64::NAN], vec![1.0, 2.0]).is_err());
+    }
+
+    #[test]
+    fn csv_parsing_skips_comments_and_inf_rows() {
+        let text = "# source\nM_n,C_dn,note\n0.0,1.2,\n1.0,2.0,peak\ninf,1.226,limit\n";
+        let t = Table1D::from_csv("j", text, "M_n", "C_dn").unwrap();
+        assert_eq!(t.x, vec![0.0, 1.0]);
+        assert_eq!(t.y, vec![1.2, 2.0]);
+        assert!(Table1D::from_csv("j", text, "M_n", "nope").is_err());
+    }
+
+    #[test]
+    fn periodic_table_wraps() {
+        let t = Table1D::new("p", vec![0.0, 90.0, 180.0, 270.0, 360.0], vec![0.0, 1.0, 0.0, -1.0, 0.0]).unwrap();
+        let p = PeriodicTable::from_degrees("p", &t).unwrap();
+        for a in [0.1, 1.0, 2.5, 4.0, 6.0] {
+            let tau = std::f64::consts::TAU;
+            assert!((p.eval(a) - p.eval(a + tau)).abs() < 1e-12);
+            assert!((p.eval(a) - p.eval(a - 3.0 * tau)).abs() < 1e-12);
+        }
+        assert!((p.eval(std::f64::consts::FRAC_PI_2) - 1.0).abs() < 1e-12);
+        // wrap segment between 270 and 360 deg
+        assert!((p.eval(315f64.to_radians()) + 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn uniform_table_matches_source_on_its_grid() {
+        let t = Table1D::new("u", vec![0.0, 1.0, 2.0], vec![0.0, 10.0, 0.0]).unwrap();
+        let u = UniformTable::resample(&t, 0.0, 2.0, 201);
+        for i in 0..=200 {
+            let x = i as f64 * 0.01;
+            assert!((u.eval(x) - t.eval(x)).abs() < 1e-9, "x={x}");
+        }
+        assert_eq!(u.eval(-1.0), 0.0);
+        assert_eq!(u.eval(5.0), 0.0);
+    }
+
+    #[test]
+    fn fade_is_one_below_zero_above_and_monotone() {
+        assert_eq!(fade_out(0.3, 0.4, 0.5), 1.0);
+        assert_eq!(fade_out(0.5, 0.4, 0.5), 0.0);
+        assert!((fade_out(0.45, 0.4, 0.5) - 0.5).abs() < 1e-12);
+        let mut prev = 1.0;
+        for i in 0..100 {
+            let f = fade_out(0.4 + i as f64 * 0.001, 0.4, 0.5);
+            assert!(f <= prev + 1e-15);
+            prev = f;
+        }
+    }
+}

@@ -1,0 +1,314 @@
+//! Point-mass (3-DOF, planar) re-entry trajectory over a spherical,
+//! non-rotating Earth (the paper's Fig. 2; MODEL.md section 2):
+//!
+//! dV/dt = -D/m - g sin(gamma)
+//! dgamma/dt = -(g/V - V/(R + h)) cos(gamma)
+//! dh/dt = V sin(gamma),  dx/dt = V cos(gamma) R/(R + h)
+//! g = g0 (R/(R + h))^2,  D = qbar A C_D,  C_D = k_D C_N(90 deg, M, Re)
+//!
+//! The vehicle trims at alpha = 90 deg, where C_A = 0 and the normal force is the
+//! drag; gamma is the flight-path angle (negative descending), R the USSA-1976
+//! Earth radius. Density may be scaled (a dispersion); the pressure switch reads
+//! the standard pressure. Integrated by RK4 at a fixed step from the entry state
+//! to the ground (or `stop_altitude_m`); the histories are on a uniform time grid,
+//! so a lookup at any time is O(1) (linear interpolation between nodes).
+
+use crate::aero::moments::FlightCondition;
+use crate::atmosphere;
+use crate::constants::{DEPLOYMENT_ALTITUDE_M, EARTH_RADIUS_M, G0_M_S2};
+use crate::error::{check_positive, check_range, Result};
+use crate::rk4::{rk4_step, OdeSystem};
+use crate::vehicle::Vehicle;
+use nalgebra::Vector4;
+
+/// Default trajectory step, s. Qbar varies on a scale of seconds; the
+/// convergence test `trajectory_step_converges` shows this step is well converged.
+pub const DEFAULT_TRAJECTORY_DT_S: f64 = 0.1;
+/// Longest simulated flight after entry, s (guards a skip-out or a bad input).
+pub const MAX_FLIGHT_TIME_S: f64 = 3600.0;
+
+/// Inputs of one trajectory (the vehicle's entry state with dispersions applied).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryParams {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Scale on the drag coefficient.
+    pub drag_scale: f64,
+    /// Scale on the atmospheric density.
+    pub density_scale: f64,
+    /// Entry altitude, m.
+    pub entry_altitude_m: f64,
+    /// Entry speed, m/s.
+    pub entry_speed_m_s: f64,
+    /// Entry flight-path angle, rad (negative descending).
+    pub entry_flight_path_rad: f64,
+    /// Clock time at entry, s.
+    pub entry_time_s: f64,
+    /// Integration step, s.
+    pub dt_s: f64,
+    /// Stop altitude, m (the ground by default).
+    pub stop_altitude_m: f64,
+}
+
+impl TrajectoryParams {
+    /// The vehicle's nominal entry.
+    pub fn nominal(v: &Vehicle) -> Self {
+        let e = &v.config.entry;
+        TrajectoryParams {
+            mass_kg: v.config.mass.mass_kg,
+            drag_scale: 1.0,
+            density_scale: 1.0,
+            entry_altitude_m: e.altitude_m,
+            entry_speed_m_s: e.speed_m_s,
+            entry_flight_path_rad: e.flight_path_deg.to_radians(),
+            entry_time_s: e.time_s,
+            dt_s: DEFAULT_TRAJECTORY_DT_S,
+            stop_altitude_m: 0.0,
+        }
+    }
+
+    /// Check every field; errors name it.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("mass_kg", self.mass_kg)?;
+        check_range("drag_scale", self.drag_scale, 1e-3, 100.0)?;
+        check_range("density_scale", self.density_scale, 1e-3, 100.0)?;
+        check_range("entry_altitude_m", self.entry_altitude_m, 1000.0, atmosphere::MAX_ALTITUDE_M)?;
+        check_range("entry_speed_m_s", self.entry_speed_m_s, 1.0, 12_000.0)?;
+        check_range("entry_flight_path_deg", self.entry_flight_path_rad.to_degrees(), -90.0, -0.1)?;
+        check_range("dt_s", self.dt_s, 1e-4, 10.0)?;
+        check_range("stop_altitude_m", self.stop_altitude_m, atmosphere::MIN_ALTITUDE_M, self.entry_altitude_m)?;
+        Ok(())
+    }
+}
+
+/// Time histories of a trajectory on a uniform grid t_k = t0 + k dt.
+#[derive(Debug, Clone, Default)]
+pub struct Trajectory {
+    /// Time of the first node, s.
+    pub t0: f64,
+    /// Node spacing, s.
+    pub dt: f64,
+    /// Time, s.
+    pub t: Vec<f64>,
+    /// Geometric altitude, m.
+    pub altitude_m: Vec<f64>,
+    /// Speed, m/s.
+    pub speed_m_s: Vec<f64>,
+    /// Flight-path angle, rad.
+    pub flight_path_rad: Vec<f64>,
+    /// Downrange distance, m.
+    pub range_m: Vec<f64>,
+    /// Mach number.
+    pub mach: Vec<f64>,
+    /// Dynamic pressure, Pa.
+    pub qbar_pa: Vec<f64>,
+    /// Density (scaled), kg/m^3.
+    pub density_kg_m3: Vec<f64>,
+    /// Dynamic viscosity, Pa s.
+    pub viscosity_pa_s: Vec<f64>,
+    /// Standard static pressure, Pa.
+    pub pressure_pa: Vec<f64>,
+    /// Unit Reynolds number rho V / mu, 1/m.
+    pub re_per_m: Vec<f64>,
+    /// Drag coefficient used (C_D = k_D C_N(90)).
+    pub drag_coefficient: Vec<f64>,
+}
+
+struct PointMass<'a> {
+    v: &'a Vehicle,
+    p: &'a TrajectoryParams,
+}
+
+/// Atmosphere, Mach, qbar, Re/m and C_D at altitude h and speed V; None outside the atmosphere table.
+fn local(v: &Vehicle, p: &TrajectoryParams, h: f64, speed: f64) -> Option<(atmosphere::AtmosphereState, f64, f64, f64, f64)> {
+    let mut a = atmosphere::us76(h)?;
+    a.density_kg_m3 *= p.density_scale;
+    let mach = speed / a.speed_of_sound_m_s;
+    let qbar = 0.5 * a.density_kg_m3 * speed * speed;
+    let re = a.density_kg_m3 * speed / a.dynamic_viscosity_pa_s;
+    let cd = p.drag_scale * v.aero.normal_force_90(mach, Some(re));
+    Some((a, mach, qbar, re, cd))
+}
+
+impl OdeSystem<4> for PointMass<'_> {
+    fn derivative(&self, _t: f64, y: &Vector4<f64>) -> Vector4<f64> {
+        let (h, speed, gam) = (y[0], y[1], y[2]);
+        let rr = EARTH_RADIUS_M + h;
+        let g = G0_M_S2 * (EARTH_RADIUS_M / rr).powi(2);
+        // Below the table (h < MIN_ALTITUDE_M) there is no atmosphere lookup: NaN stops the run.
+        let Some((_, _, qbar, _, cd)) = local(self.v, self.p, h, speed) else {
+            return Vector4::repeat(f64::NAN);
+        };
+        let drag = qbar * self.v.area() * cd;
+        let (sg, cg) = gam.sin_cos();
+        Vector4::new(speed * sg, -drag / self.p.mass_kg - g * sg, -(g / speed - speed / rr) * cg, speed * cg * EARTH_RADIUS_M / rr)
+    }
+}
+
+impl Trajectory {
+    /// Integrate the trajectory of `v` with `p`.
+    pub fn integrate(v: &Vehicle, p: &TrajectoryParams) -> Result<Self> {
+        p.validate()?;
+        let sys = PointMass { v, p };
+        let mut tr = Trajectory { t0: p.entry_time_s, dt: p.dt_s, ..Default::default() };
+        let mut y = Vector4::new(p.entry_altitude_m, p.entry_speed_m_s, p.entry_flight_path_rad, 0.0);
+        let n_max = (MAX_FLIGHT_TIME_S / p.dt_s).ceil() as usize;
+        for k in 0..=n_max {
+            let Some((a, mach, qbar, re, cd)) = local(v, p, y[0], y[1]) else { break };
+            if !y.iter().all(|c| c.is_finite()) || y[1] <= 0.0 {
+                break;
+            }
+            tr.t.push(p.entry_time_s + k as f64 * p.dt_s);
+            tr.altitude_m.push(y[0]);
+            tr.speed_m_s.push(y[1]);
+            tr.flight_path_rad.push(y[2]);
+            tr.range_m.push(y[3]);
+            tr.mach.push(mach);
+            tr.qbar_pa.push(qbar);
+            tr.density_kg_m3.push(a.density_kg_m3);
+            tr.viscosity_pa_s.push(a.dynamic_viscosity_pa_s);
+            tr.pressure_pa.push(a.pressure_pa);
+            tr.re_per_m.push(re);
+            tr.drag_coefficient.push(cd);
+            if y[0] <= p.stop_altitude_m {
+                break;
+            }
+            y = rk4_step(&sys, 0.0, &y, p.dt_s);
+        }
+        Ok(tr)
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when the trajectory has no node.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Time of the last node, s.
+    pub fn t_end(&self) -> f64 {
+        self.t.last().copied().unwrap_or(self.t0)
+    }
+
+    #[inline(always)]
+    fn locate(&self, t: f64) -> (usize, f64) {
+        let s = ((t - self.t0) / self.dt).max(0.0);
+        let last = self.t.len().saturating_sub(2);
+        let i = (s as usize).min(last);
+        (i, (s - i as f64).min(1.0))
+    }
+
+    /// The flight condition at time `t` (linear between nodes, clamped at the ends).
+    #[inline]
+    pub fn condition(&self, t: f64) -> FlightCondition {
+        let (i, f) = self.locate(t);
+        let lerp = |c: &[f64]| c[i] + (c[i + 1] - c[i]) * f;
+        FlightCondition { speed_m_s: lerp(&self.speed_m_s), qbar_pa: lerp(&self.qbar_pa), mach: lerp(&self.mach), re_per_m: lerp(&self.re_per_m) }
+    }
+
+    /// Linear interpolation of any history column at time `t`.
+    pub fn interpolate(&self, column: &[f64], t: f64) -> f64 {
+        let (i, f) = self.locate(t);
+        column[i] + (column[i + 1] - column[i]) * f
+    }
+
+    /// The standard pressure at the parachute switch altitude (15 kft = 4572 m), Pa.
+    pub fn deployment_pressure_pa() -> f64 {
+        atmosphere::pressure_pa(DEPLOYMENT_ALTITUDE_M).expect("4572 m is inside the atmosphere model")
+    }
+
+    /// Time at which the ambient pressure first reaches `p_switch` (interpolated in
+    /// ln p within the node interval), or None if it never does.
+    pub fn time_of_pressure(&self, p_switch: f64) -> Option<f64> {
+        let k = self.pressure_pa.iter().position(|&p| p >= p_switch)?;
+        if k == 0 {
+            return Some(self.t[0]);
+        }
+        let (a, b) = (self.pressure_pa[k - 1].ln(), self.pressure_pa[k].ln());
+        let f = (p_switch.ln() - a) / (b - a);
+        Some(self.t[k - 1] + f * self.dt)
+    }
+
+    /// Index of the node of maximum dynamic pressure.
+    pub fn max_qbar_index(&self) -> usize {
+        self.qbar_pa.iter().enumerate().fold(0, |best, (i, &q)| if q > self.qbar_pa[best] { i } else { best })
+    }
+
+    /// First time the Mach number falls below 1, s.
+    pub fn time_subsonic(&self) -> Option<f64> {
+        let k = self.mach.iter().position(|&m| m < 1.0)?;
+        if k == 0 {
+            return Some(self.t[0]);
+        }
+        let (a, b) = (self.mach[k - 1], self.mach[k]);
+        Some(self.t[k - 1] + (a - 1.0) / (a - b) * self.dt)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vacuum_ballistic_energy_is_conserved() {
+        // With (almost) no atmosphere, the specific energy V^2/2 - mu/r is constant.
+        let v = Vehicle::paper();
+        let mut p = TrajectoryParams::nominal(&v);
+        p.density_scale = 1e-3;
+        p.stop_altitude_m = 60_000.0;
+        let tr = Trajectory::integrate(&v, &p).unwrap();
+        let mu = G0_M_S2 * EARTH_RADIUS_M * EARTH_RADIUS_M;
+        let e = |i: usize| 0.5 * tr.speed_m_s[i].powi(2) - mu / (EARTH_RADIUS_M + tr.altitude_m[i]);
+        let e0 = e(0);
+        for i in 0..tr.len() {
+            // drag at 1e-3 density above 60 km removes < 1e-4 of the energy
+            assert!((e(i) - e0).abs() < 1e-4 * e0.abs(), "node {i}");
+        }
+    }
+
+    #[test]
+    fn terminal_velocity_at_low_altitude() {
+        // Near the ground the vehicle falls at its quasi-steady speed: with the density
+        // growing along the descent (scale height H), m dV/dt = m g - D gives
+        // V = V_t sqrt(1 + V^2 / (2 g H)), V_t = sqrt(2 m g / (rho A C_D)).
+        let v = Vehicle::paper();
+        let p = TrajectoryParams::nominal(&v);
+        let tr = Trajectory::integrate(&v, &p).unwrap();
+        let i = tr.altitude_m.iter().position(|&h| h < 3000.0).unwrap();
+        let g = G0_M_S2 * (EARTH_RADIUS_M / (EARTH_RADIUS_M + tr.altitude_m[i])).powi(2);
+        let vt = (2.0 * p.mass_kg * g / (tr.density_kg_m3[i] * v.area() * tr.drag_coefficient[i])).sqrt();
+        let h = tr.altitude_m[i];
+        let rho = |z: f64| atmosphere::us76(z).unwrap().density_kg_m3;
+        let scale_height = rho(h) * 100.0 / (rho(h - 50.0) - rho(h + 50.0));
+        let vs = tr.speed_m_s[i];
+        let want = vt * (1.0 + vs * vs / (2.0 * g * scale_height)).sqrt();
+        assert!((vs - want).abs() < 0.015 * want, "{vs} vs {want}");
+        assert!(tr.flight_path_rad[i].to_degrees() < -85.0);
+    }
+
+    #[test]
+    fn trajectory_step_converges() {
+        let v = Vehicle::paper();
+        let mut p = TrajectoryParams::nominal(&v);
+        let a = Trajectory::integrate(&v, &p).unwrap();
+        p.dt_s = DEFAULT_TRAJECTORY_DT_S / 4.0;
+        let b = Trajectory::integrate(&v, &p).unwrap();
+        let pd = Trajectory::deployment_pressure_pa();
+        let (ta, tb) = (a.time_of_pressure(pd).unwrap(), b.time_of_pressure(pd).unwrap());
+        assert!((ta - tb).abs() < 1e-3, "deployment time {ta} vs {tb}");
+    }
+
+    #[test]
+    fn bad_parameters_are_refused() {
+        let v = Vehicle::paper();
+        let mut p = TrajectoryParams::nominal(&v);
+        p.dt_s = 0.0;
+        assert!(Trajectory::integrate(&v, &p).unwrap_err().to_string().contains("dt_s"));
+        let mut p = TrajectoryParams::nominal(&v);
+        p.mass_kg = f64::NAN;
+        assert!(Trajectory::integrate(&v, &p).unwrap_err().to_string().contains("mass_kg"));
+    }
+}

@@ -1,0 +1,941 @@
+"""Defensible summary statistics of Monte Carlo deployment conditions.
+
+This module turns the per-sample results table of a ``reentry-mc`` run (one
+row per Monte Carlo sample) into tidy tables of summary statistics, each with
+a confidence interval (CI) whose method is stated and referenced, so that a
+parachute designer can quote e.g. "P99 of the yaw-rate magnitude at
+deployment is 71 deg/s, 95 % CI [68, 75] deg/s, from 5000 samples".
+
+Only rows whose ``status`` is ``"ok"`` enter the statistics; the other rows
+(failed integrations, samples that never deployed, ...) are excluded and
+*counted* (see :func:`status_counts` and the ``.attrs`` of every returned
+table), so that the failure fraction can be reported next to the statistics.
+
+Confidence-interval methods
+---------------------------
+Every interval is two-sided at level ``confidence`` (default 0.95) and, where
+an exact method exists, it is the exact one:
+
+* **Percentiles** ``P<q>``: distribution-free order-statistic interval
+  ``[x_(l), x_(u)]`` with the ranks ``l`` and ``u`` taken exactly from the
+  Binomial(n, q/100) distribution, each tail <= (1 - confidence)/2
+  (Hahn & Meeker 1991, sec. 5.2; Meeker, Hahn & Escobar 2017, sec. 5.3).
+  No distributional assumption (only i.i.d. samples); the coverage is
+  >= ``confidence`` for every continuous distribution.  When ``n`` is too
+  small for a bound to exist at that confidence (e.g. the upper bound of P99.9
+  needs n >= 3688 at 95 %), that bound is NaN rather than a wrong number; see
+  :func:`min_samples_for_percentile_ci`.  The point estimate is
+  ``numpy.percentile(x, q)`` (linear interpolation).
+* **Mean**: Student t interval ``mean +- t_{1-a/2, n-1} s / sqrt(n)``
+  (e.g. Hahn & Meeker 1991, sec. 4.2).  Exact for normal data and, by the
+  central limit theorem, accurate for the sample sizes of a Monte Carlo run
+  unless the distribution is extremely skewed.
+* **Standard deviation** (``ddof=1``): Bonett (2006) interval, which scales the
+  log-variance standard error with a kurtosis estimate (about a trimmed mean)
+  and so remains valid for non-normal data, unlike the textbook chi-square
+  interval whose coverage collapses for heavy tails.  Chosen over a bootstrap
+  because it is deterministic, cheap, has published coverage studies and, in
+  this module's own simulations (n = 400, 95 %), covered better than a BCa
+  bootstrap: normal 0.95; log-normal (log-sd 0.5) 0.93-0.94 vs BCa 0.89 and
+  chi-square 0.68; log-normal (log-sd 1) 0.83 vs BCa 0.83 and chi-square 0.28.
+  The std interval is therefore approximate for strongly skewed data.
+* **Exceedance probabilities** ``P(|r| > t)``: Clopper-Pearson exact binomial
+  interval (Clopper & Pearson 1934), identical to
+  ``scipy.stats.binomtest(k, n).proportion_ci(method="exact")``; coverage is
+  >= ``confidence`` for every true probability.
+* **min / max**: no CI (NaN bounds).  A sample extreme is not an estimator of
+  any fixed population quantity with a distribution-free interval; use a high
+  percentile (e.g. P99.73, P99.9) with its CI instead.
+
+References
+----------
+.. [HM91] G. J. Hahn and W. Q. Meeker, *Statistical Intervals: A Guide for
+   Practitioners*, Wiley, 1991, ch. 5 (distribution-free intervals).
+.. [MHE17] W. Q. Meeker, G. J. Hahn and L. A. Escobar, *Statistical
+   Intervals*, 2nd ed., Wiley, 2017, ch. 5.
+.. [B06] D. G. Bonett, "Approximate confidence interval for standard
+   deviation of nonnormal distributions", *Computational Statistics & Data
+   Analysis* 50(3), 775-782, 2006.
+.. [CP34] C. J. Clopper and E. S. Pearson, "The use of confidence or fiducial
+   limits illustrated in the case of the binomial", *Biometrika* 26(4),
+   404-413, 1934.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import numbers
+import warnings
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+__all__ = [
+    "DEFAULT_PERCENTILES",
+    "DEFAULT_THRESHOLDS_DPS",
+    "DEPLOYMENT_COLUMNS",
+    "yaw_rate_statistics",
+    "deployment_statistics",
+    "percentile_ci",
+    "percentile_ci_ranks",
+    "min_samples_for_percentile_ci",
+    "mean_ci",
+    "std_ci",
+    "exceedance_probability",
+    "status_counts",
+]
+
+#: Percentiles (in percent) reported by default.  99.73 is the one-sided
+#: "3 sigma" level of a normal distribution.
+DEFAULT_PERCENTILES = (50.0, 90.0, 95.0, 99.0, 99.73, 99.9)
+
+#: Yaw-rate thresholds (deg/s) whose exceedance probability is reported.
+DEFAULT_THRESHOLDS_DPS = (30.0, 45.0, 60.0, 90.0)
+
+#: Deployment columns of the results table, in reporting order.
+DEPLOYMENT_COLUMNS = (
+    "r_deploy_dps",
+    "p_deploy_dps",
+    "q_deploy_dps",
+    "omega_deploy_dps",
+    "alpha_deploy_deg",
+    "qbar_deploy_pa",
+    "mach_deploy",
+    "altitude_deploy_m",
+    "speed_deploy_m_s",
+    "t_deploy_s",
+)
+
+_OK = "ok"
+_PROB_UNIT = "-"
+_RESULT_COLUMNS = ["statistic", "value", "ci_low", "ci_high", "unit"]
+
+_CI_METHODS = {
+    "mean": "Student t (exact for normal data; CLT otherwise)",
+    "std": "Bonett (2006) kurtosis-adjusted log-variance interval",
+    "percentile": "distribution-free order-statistic interval, exact binomial "
+    "ranks, equal tails (Hahn & Meeker 1991)",
+    "exceedance": "Clopper-Pearson exact binomial interval (1934)",
+    "min/max": "none (NaN bounds): no distribution-free interval exists",
+}
+
+
+# --------------------------------------------------------------------------
+# argument validation
+# --------------------------------------------------------------------------
+def _check_confidence(confidence) -> float:
+    if isinstance(confidence, bool) or not isinstance(confidence, numbers.Real):
+        raise ValueError(
+            f"confidence must be a real number in the open interval (0, 1), "
+            f"got {confidence!r}"
+        )
+    c = float(confidence)
+    if not (0.0 < c < 1.0):
+        raise ValueError(
+            f"confidence must be in the open interval (0, 1), got {confidence!r}"
+        )
+    return c
+
+
+def _check_q(q, name: str = "q") -> float:
+    if isinstance(q, bool) or not isinstance(q, numbers.Real):
+        raise ValueError(f"{name} must be a number in [0, 100] (percent), got {q!r}")
+    qf = float(q)
+    if not (0.0 <= qf <= 100.0):
+        raise ValueError(f"{name} must be in [0, 100] (percent), got {q!r}")
+    return qf
+
+
+def _check_percentiles(percentiles) -> tuple[float, ...]:
+    if isinstance(percentiles, numbers.Real):
+        percentiles = (percentiles,)
+    try:
+        items = list(percentiles)
+    except TypeError:
+        raise ValueError(
+            f"percentiles must be a sequence of numbers in [0, 100] (percent), "
+            f"got {percentiles!r}"
+        ) from None
+    out: list[float] = []
+    for q in items:
+        qf = _check_q(q, name="percentiles")
+        if qf not in out:  # keep order, drop duplicates (tidy output)
+            out.append(qf)
+    return tuple(out)
+
+
+def _check_thresholds(thresholds) -> tuple[float, ...]:
+    if thresholds is None:
+        return ()
+    if isinstance(thresholds, numbers.Real):
+        thresholds = (thresholds,)
+    try:
+        items = list(thresholds)
+    except TypeError:
+        raise ValueError(
+            f"thresholds_dps must be a sequence of finite numbers (deg/s), "
+            f"got {thresholds!r}"
+        ) from None
+    out: list[float] = []
+    for t in items:
+        if (
+            isinstance(t, bool)
+            or not isinstance(t, numbers.Real)
+            or not math.isfinite(float(t))
+        ):
+            raise ValueError(
+                f"thresholds_dps must contain finite numbers (deg/s), got {t!r}"
+            )
+        if float(t) not in out:
+            out.append(float(t))
+    return tuple(out)
+
+
+def _as_sample(x, name: str = "x") -> np.ndarray:
+    """1-D float array of finite values, at least one element."""
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim != 1:
+        arr = arr.ravel()
+    if arr.size == 0:
+        raise ValueError(f"{name} must contain at least one value, got an empty sample")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(
+            f"{name} must contain only finite values; drop NaN/inf (failed "
+            f"samples) before computing statistics"
+        )
+    return arr
+
+
+# --------------------------------------------------------------------------
+# percentile interval (order statistics, exact binomial ranks)
+# --------------------------------------------------------------------------
+@functools.lru_cache(maxsize=4096)
+def _ranks(n: int, p: float, tail: float) -> tuple[int, int]:
+    """1-based ranks (l, u) of the equal-tailed order-statistic interval.
+
+    ``l`` is the largest rank with ``P(B <= l-1) <= tail`` and ``u`` the
+    smallest with ``P(B >= u) <= tail``, ``B ~ Binomial(n, p)``.  ``l == 0``
+    or ``u == n + 1`` mean that the bound does not exist.
+    """
+    dist = stats.binom(n, p)
+
+    # lower: k = l - 1 = largest k in [-1, n-1] with cdf(k) <= tail
+    guess = dist.ppf(tail)
+    k = int(min(max(guess if np.isfinite(guess) else 0.0, 0.0), n))
+    while k >= 0 and dist.cdf(k) > tail:
+        k -= 1
+    while k + 1 <= n and dist.cdf(k + 1) <= tail:
+        k += 1
+    lower = k + 1
+
+    # upper: k = u - 1 = smallest k in [0, n] with sf(k) = P(B > k) <= tail
+    guess = dist.isf(tail)
+    k = int(min(max(guess if np.isfinite(guess) else float(n), 0.0), n))
+    while k > 0 and dist.sf(k - 1) <= tail:
+        k -= 1
+    while k < n and dist.sf(k) > tail:
+        k += 1
+    upper = k + 1
+    return lower, upper
+
+
+def percentile_ci_ranks(n: int, q: float, confidence: float = 0.95):
+    """Ranks of the order statistics bounding the CI of the ``q``-th percentile.
+
+    Parameters
+    ----------
+    n : int
+        Sample size (>= 1).
+    q : float
+        Percentile, in percent, in [0, 100].
+    confidence : float, optional
+        Two-sided confidence level in (0, 1).  Default 0.95.
+
+    Returns
+    -------
+    lower_rank, upper_rank : int or None
+        1-based ranks ``l``, ``u`` such that ``[x_(l), x_(u)]`` (sorted sample)
+        covers the true percentile with probability
+        ``P(l <= B <= u - 1) >= confidence``, ``B ~ Binomial(n, q/100)``;
+        ``l`` is the largest rank with ``P(B <= l - 1) <= (1 - confidence)/2``
+        and ``u`` the smallest with ``P(B >= u) <= (1 - confidence)/2``
+        (Hahn & Meeker 1991, sec. 5.2).  ``None`` when that bound does not
+        exist for this ``n`` (sample too small).
+
+    Examples
+    --------
+    >>> percentile_ci_ranks(50, 90.0)
+    (41, 50)
+    >>> percentile_ci_ranks(100, 99.0)  # upper bound needs n >= 368
+    (97, None)
+    """
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
+        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    qf = _check_q(q)
+    c = _check_confidence(confidence)
+    lower, upper = _ranks(int(n), qf / 100.0, (1.0 - c) / 2.0)
+    return (lower if lower >= 1 else None, upper if upper <= n else None)
+
+
+def min_samples_for_percentile_ci(q: float, confidence: float = 0.95) -> int:
+    """Smallest sample size for which both bounds of the percentile CI exist.
+
+    Parameters
+    ----------
+    q : float
+        Percentile, in percent, in the open interval (0, 100).
+    confidence : float, optional
+        Two-sided confidence level in (0, 1).  Default 0.95.
+
+    Returns
+    -------
+    int
+        Smallest ``n`` with ``max(p, 1-p)**n <= (1 - confidence)/2``,
+        ``p = q/100``: below it, :func:`percentile_ci` returns a NaN bound.
+        Useful to size a Monte Carlo run.
+
+    Examples
+    --------
+    >>> min_samples_for_percentile_ci(99.0)
+    368
+    >>> min_samples_for_percentile_ci(99.9)
+    3688
+    """
+    qf = _check_q(q)
+    if qf in (0.0, 100.0):
+        raise ValueError(
+            f"q must be in the open interval (0, 100) for a two-sided interval "
+            f"to exist, got {q!r}"
+        )
+    c = _check_confidence(confidence)
+    tail = (1.0 - c) / 2.0
+    pmax = max(qf / 100.0, 1.0 - qf / 100.0)
+    n = max(1, math.ceil(math.log(tail) / math.log(pmax)))
+    # guard against rounding in the closed form: check with the exact ranks
+    while n > 1 and None not in percentile_ci_ranks(n - 1, qf, c):
+        n -= 1
+    while None in percentile_ci_ranks(n, qf, c):
+        n += 1
+    return n
+
+
+def _percentile_ci_sorted(xs: np.ndarray, q: float, confidence: float):
+    n = xs.size
+    est = float(np.percentile(xs, q))
+    lower, upper = _ranks(n, q / 100.0, (1.0 - confidence) / 2.0)
+    low = float(xs[lower - 1]) if lower >= 1 else math.nan
+    high = float(xs[upper - 1]) if upper <= n else math.nan
+    return est, low, high
+
+
+def percentile_ci(x, q, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Percentile estimate with a distribution-free confidence interval.
+
+    Parameters
+    ----------
+    x : array_like
+        Sample values (finite), any unit; the returned values have the same
+        unit.
+    q : float
+        Percentile, in percent, in [0, 100].
+    confidence : float, optional
+        Two-sided confidence level in (0, 1).  Default 0.95.
+
+    Returns
+    -------
+    estimate : float
+        ``numpy.percentile(x, q)`` (default linear interpolation).
+    low, high : float
+        Order statistics ``x_(l)`` and ``x_(u)`` with the exact binomial ranks
+        of :func:`percentile_ci_ranks`: ``P(x_(l) <= xi_q <= x_(u)) >=
+        confidence`` for any continuous distribution (Hahn & Meeker 1991,
+        sec. 5.2).  A bound that does not exist for this sample size is NaN
+        (never a too-narrow substitute); the other bound then remains a valid
+        one-sided bound at level ``1 - (1 - confidence)/2``.
+
+    Notes
+    -----
+    The interval is conservative: its actual coverage is ``P(l <= B <= u-1)``
+    with ``B ~ Binomial(n, q/100)``, >= ``confidence`` because of the
+    discreteness of the ranks (e.g. 0.955 for P90 and 0.961 for P99 at
+    n = 400, ``confidence=0.95``).  Both bounds exist only for
+    ``n >= min_samples_for_percentile_ci(q, confidence)``; at 95 %:
+    P90 36, P95 72, P99 368, P99.73 1365, P99.9 3688 samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.arange(1.0, 101.0)  # 1, 2, ..., 100
+    >>> percentile_ci(x, 50)
+    (50.5, 40.0, 61.0)
+    >>> est, low, high = percentile_ci(x, 99.9)  # upper bound needs n >= 3688
+    >>> round(est, 3), low, high
+    (99.901, 99.0, nan)
+    """
+    xs = np.sort(_as_sample(x))
+    return _percentile_ci_sorted(xs, _check_q(q), _check_confidence(confidence))
+
+
+# --------------------------------------------------------------------------
+# mean, std, exceedance
+# --------------------------------------------------------------------------
+def mean_ci(x, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Sample mean with a Student t confidence interval.
+
+    Parameters
+    ----------
+    x : array_like
+        Sample values (finite).
+    confidence : float, optional
+        Two-sided confidence level in (0, 1).  Default 0.95.
+
+    Returns
+    -------
+    estimate, low, high : float
+        ``mean(x)`` and ``mean -+ t_{(1+confidence)/2, n-1} * s / sqrt(n)``
+        with ``s = std(x, ddof=1)``.  NaN bounds when ``n < 2``.
+
+    Examples
+    --------
+    >>> est, low, high = mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
+    >>> est, round(low, 4), round(high, 4)
+    (3.0, 1.0368, 4.9632)
+    """
+    arr = _as_sample(x)
+    c = _check_confidence(confidence)
+    return _mean_ci(arr, c)
+
+
+def _mean_ci(arr: np.ndarray, c: float):
+    n = arr.size
+    m = float(np.mean(arr))
+    if n < 2:
+        return m, math.nan, math.nan
+    s = float(np.std(arr, ddof=1))
+    half = float(stats.t.ppf(0.5 + c / 2.0, n - 1)) * s / math.sqrt(n)
+    return m, m - half, m + half
+
+
+def std_ci(x, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Sample standard deviation with Bonett's (2006) non-normal interval.
+
+    Parameters
+    ----------
+    x : array_like
+        Sample values (finite).
+    confidence : float, optional
+        Two-sided confidence level in (0, 1).  Default 0.95.
+
+    Returns
+    -------
+    estimate : float
+        ``numpy.std(x, ddof=1)``.
+    low, high : float
+        ``sqrt(exp(ln(c s^2) -+ z se))`` with ``z`` the standard normal
+        ``(1+confidence)/2`` quantile, ``c = n / (n - z)``,
+        ``se = c sqrt((k - (n-3)/n) / (n-1))`` and the kurtosis estimate
+        ``k = n sum (x - m)^4 / (sum (x - mean)^2)^2`` about the trimmed mean
+        ``m`` (trim proportion ``1 / (2 sqrt(n-4))``), Bonett (2006).
+        NaN bounds when ``n < 5`` or ``n <= z``; ``(0, 0)`` when all values
+        are equal.
+
+    Notes
+    -----
+    The chi-square interval assumes normality and its coverage drops far
+    below the nominal level for heavy-tailed data even for large n; Bonett's
+    interval estimates the kurtosis from the data instead, and is close to
+    exact for normal data (Bonett 2006).  It is an approximation: for
+    strongly skewed, heavy-tailed data its coverage at n of a few hundred is
+    below nominal (simulated at n = 400, 95 %: log-normal with log-sd 0.5
+    about 0.93, log-sd 1 about 0.83, where the chi-square interval gives
+    0.68 and 0.28).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.random.default_rng(0).normal(10.0, 2.0, size=1000)
+    >>> est, low, high = std_ci(x)
+    >>> bool(low < 2.0 < high)
+    True
+    """
+    arr = _as_sample(x)
+    c = _check_confidence(confidence)
+    return _std_ci(arr, c)
+
+
+def _std_ci(arr: np.ndarray, conf: float):
+    n = arr.size
+    if n < 2:
+        return math.nan, math.nan, math.nan
+    var = float(np.var(arr, ddof=1))
+    s = math.sqrt(var)
+    z = float(stats.norm.ppf(0.5 + conf / 2.0))
+    if n < 5 or n <= z:
+        return s, math.nan, math.nan
+    if var == 0.0:
+        return 0.0, 0.0, 0.0
+    trimmed = float(stats.trim_mean(arr, 0.5 / math.sqrt(n - 4)))
+    dev2 = float(np.sum((arr - float(np.mean(arr))) ** 2))
+    kurt = n * float(np.sum((arr - trimmed) ** 4)) / dev2**2
+    cadj = n / (n - z)
+    se = cadj * math.sqrt(max(kurt - (n - 3.0) / n, 0.0) / (n - 1.0))
+    centre = math.log(cadj * var)
+    return s, math.sqrt(math.exp(centre - z * se)), math.sqrt(math.exp(centre + z * se))
+
+
+def _clopper_pearson(k: int, n: int, conf: float) -> tuple[float, float]:
+    tail = (1.0 - conf) / 2.0
+    low = 0.0 if k == 0 else float(stats.beta.ppf(tail, k, n - k + 1))
+    high = 1.0 if k == n else float(stats.beta.isf(tail, k + 1, n - k))
+    return low, high
+
+
+def exceedance_probability(x, threshold, confidence: float = 0.95):
+    """Probability that a value exceeds a threshold, with exact binomial CI.
+
+    Parameters
+    ----------
+    x : array_like
+        Sample values (finite), e.g. yaw-rate magnitudes in deg/s.
+    threshold : float
+        Threshold, same unit as ``x``.  Exceedance is strict: ``x > threshold``.
+    confidence : float, optional
+        Two-sided confidence level in (0, 1).  Default 0.95.
+
+    Returns
+    -------
+    estimate, low, high : float
+        ``k / n`` with ``k = count(x > threshold)``, and the Clopper-Pearson
+        (1934) exact interval ``[Beta^{-1}(a/2; k, n-k+1),
+        Beta^{-1}(1-a/2; k+1, n-k)]``, ``a = 1 - confidence`` (0 and 1 at the
+        ends), identical to ``scipy.stats.binomtest(k, n)
+        .proportion_ci(confidence, method="exact")``.  Coverage is >=
+        ``confidence`` for every true probability.  Dimensionless fractions.
+
+    Examples
+    --------
+    >>> x = [10.0, 20.0, 70.0, 80.0]
+    >>> est, low, high = exceedance_probability(x, 60.0)
+    >>> est
+    0.5
+    >>> est, low, high = exceedance_probability([1.0] * 100, 60.0)
+    >>> est, low, round(high, 4)  # 0 exceedances in 100: not zero risk
+    (0.0, 0.0, 0.0362)
+    """
+    arr = _as_sample(x)
+    if (
+        isinstance(threshold, bool)
+        or not isinstance(threshold, numbers.Real)
+        or not math.isfinite(float(threshold))
+    ):
+        raise ValueError(f"threshold must be a finite number, got {threshold!r}")
+    c = _check_confidence(confidence)
+    n = arr.size
+    k = int(np.count_nonzero(arr > float(threshold)))
+    low, high = _clopper_pearson(k, n, c)
+    return k / n, low, high
+
+
+# --------------------------------------------------------------------------
+# results table helpers
+# --------------------------------------------------------------------------
+def status_counts(df) -> pd.Series:
+    """Number of Monte Carlo samples per ``status``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Results table with a ``status`` column (``"ok"`` or a failure reason).
+
+    Returns
+    -------
+    pandas.Series
+        Integer counts indexed by status (index name ``"status"``, series name
+        ``"count"``), ``"ok"`` first (also when zero), then the failure reasons
+        by decreasing count.  Missing statuses are counted under NaN.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"status": ["ok", "non_finite", "ok", "not_deployed"]})
+    >>> status_counts(df).to_dict()
+    {'ok': 2, 'non_finite': 1, 'not_deployed': 1}
+    """
+    _check_frame(df)
+    counts = df["status"].value_counts(dropna=False, sort=False)
+    items = [(k, int(v)) for k, v in counts.items()]
+    ok = sum(v for k, v in items if isinstance(k, str) and k == _OK)
+    others = [(k, v) for k, v in items if not (isinstance(k, str) and k == _OK)]
+    others.sort(key=lambda kv: (-kv[1], str(kv[0])))
+    keys = [_OK] + [k for k, _ in others]
+    vals = [ok] + [v for _, v in others]
+    out = pd.Series(vals, index=pd.Index(keys, dtype=object, name="status"),
+                    name="count", dtype="int64")
+    return out
+
+
+def _check_frame(df) -> None:
+    if not isinstance(df, pd.DataFrame):
+        raise ValueError(f"df must be a pandas.DataFrame, got {type(df).__name__}")
+    if "status" not in df.columns:
+        raise ValueError(
+            "df must have a 'status' column ('ok' or a failure reason); "
+            f"available columns: {list(df.columns)}"
+        )
+
+
+def _unit(column: str) -> str:
+    for suffix, unit in (
+        ("_dps", "deg/s"),
+        ("_deg", "deg"),
+        ("_pa", "Pa"),
+        ("_m_s", "m/s"),
+        ("_m", "m"),
+        ("_s", "s"),
+    ):
+        if column.endswith(suffix):
+            return unit
+    if column.startswith("mach"):
+        return "-"
+    return ""
+
+
+def _symbol(column: str) -> str:
+    for suffix in ("_deploy_dps", "_dps"):
+        if column.endswith(suffix) and len(column) > len(suffix):
+            return column[: -len(suffix)]
+    return column
+
+
+def _pct_label(q: float) -> str:
+    return f"P{q:g}"
+
+
+def _ok_values(df: pd.DataFrame, column: str, absolute: bool, ok: pd.Series):
+    """Finite values of ``column`` on ok rows (magnitude if ``absolute``)."""
+    col = df[column]
+    if not (pd.api.types.is_numeric_dtype(col) or col.dtype == object):
+        raise ValueError(f"column {column!r} must be numeric, got dtype {col.dtype}")
+    try:
+        vals = pd.to_numeric(col[ok], errors="raise").to_numpy(dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"column {column!r} must be numeric") from None
+    finite = np.isfinite(vals)
+    n_bad = int(vals.size - np.count_nonzero(finite))
+    if n_bad:
+        warnings.warn(
+            f"{n_bad} row(s) with status 'ok' have a non-finite {column!r}; "
+            f"they are excluded from its statistics (see attrs)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    vals = vals[finite]
+    if absolute:
+        vals = np.abs(vals)
+    return vals, n_bad
+
+
+def _summary_rows(vals: np.ndarray, percentiles, conf: float, unit: str) -> list:
+    rows = []
+    nan = math.nan
+    if vals.size == 0:
+        names = ["mean", "std", "min"] + [_pct_label(q) for q in percentiles] + ["max"]
+        return [(s, nan, nan, nan, unit) for s in names]
+    xs = np.sort(vals)
+    rows.append(("mean", *_mean_ci(xs, conf), unit))
+    rows.append(("std", *_std_ci(xs, conf), unit))
+    rows.append(("min", float(xs[0]), nan, nan, unit))
+    for q in percentiles:
+        rows.append((_pct_label(q), *_percentile_ci_sorted(xs, q, conf), unit))
+    rows.append(("max", float(xs[-1]), nan, nan, unit))
+    return rows
+
+
+def _frame(rows, columns=_RESULT_COLUMNS) -> pd.DataFrame:
+    out = pd.DataFrame.from_records(rows, columns=columns)
+    for c in ("value", "ci_low", "ci_high"):
+        out[c] = out[c].astype(float)
+    return out
+
+
+def _base_attrs(df: pd.DataFrame, ok: pd.Series, conf: float) -> dict:
+    counts = status_counts(df)
+    return {
+        "n_total": int(len(df)),
+        "n_ok": int(ok.sum()),
+        "n_failed": int(len(df) - ok.sum()),
+        "status_counts": {
+            (k if isinstance(k, str) else "nan"): int(v) for k, v in counts.items()
+        },
+        "confidence": conf,
+    }
+
+
+def _ok_mask(df: pd.DataFrame) -> pd.Series:
+    ok = df["status"].eq(_OK).fillna(False).astype(bool)
+    if not ok.any():
+        counts = status_counts(df)
+        raise ValueError(
+            f"no row has status == 'ok' (n_total={len(df)}, status counts: "
+            f"{ {str(k): int(v) for k, v in counts.items()} }); "
+            "statistics cannot be computed"
+        )
+    return ok
+
+
+# --------------------------------------------------------------------------
+# public tables
+# --------------------------------------------------------------------------
+def yaw_rate_statistics(
+    df,
+    *,
+    column: str = "r_deploy_dps",
+    absolute: bool = True,
+    percentiles=DEFAULT_PERCENTILES,
+    thresholds_dps=DEFAULT_THRESHOLDS_DPS,
+    confidence: float = 0.95,
+) -> pd.DataFrame:
+    """Summary statistics of the yaw rate at parachute deployment.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Monte Carlo results table, one row per sample, with a ``status``
+        column and ``column``.  Only rows with ``status == "ok"`` are used.
+    column : str, optional
+        Rate column, deg/s.  Default ``"r_deploy_dps"`` (yaw rate, signed by
+        the separation side).
+    absolute : bool, optional
+        If True (default) use the magnitude ``|r|``: the sign only encodes the
+        separation side and the parachute is sized for the magnitude.
+    percentiles : sequence of float, optional
+        Percentiles in percent, each in [0, 100].  Default
+        :data:`DEFAULT_PERCENTILES` = (50, 90, 95, 99, 99.73, 99.9).
+    thresholds_dps : sequence of float, optional
+        Thresholds in deg/s whose exceedance probability ``P(|r| > t)`` is
+        reported.  Default (30, 45, 60, 90).  Empty for none.
+    confidence : float, optional
+        Two-sided confidence level of every interval, in (0, 1).  Default 0.95.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Tidy table, one row per statistic, columns ``statistic``, ``value``,
+        ``ci_low``, ``ci_high``, ``unit``.  Rows: ``"mean"``, ``"std"``
+        (ddof=1), ``"min"``, ``"P50"``, ..., ``"P99.73"``, ``"P99.9"``,
+        ``"max"`` (unit deg/s), then ``"P(|r| > 60 deg/s)"`` etc. (fraction,
+        unit ``"-"``; ``"P(r > ...)"`` when ``absolute=False``).
+        CI methods: Student t (mean), Bonett 2006 (std), distribution-free
+        order statistics with exact binomial ranks (percentiles; NaN bound
+        when n is too small for it to exist), Clopper-Pearson (exceedance);
+        min and max have no CI (NaN bounds).  See the module docstring for
+        the references.
+
+        ``.attrs``: ``n_total``, ``n_ok``, ``n_failed`` (rows whose status is
+        not ``"ok"``), ``status_counts`` (dict), ``column``, ``absolute``,
+        ``confidence``, ``n_used`` (values entering the statistics),
+        ``n_nonfinite_ok`` (ok rows with a non-finite value, excluded with a
+        RuntimeWarning), ``percentiles``, ``thresholds_dps``, ``ci_methods``.
+
+    Raises
+    ------
+    ValueError
+        If ``column`` or ``status`` is missing, no row is ok, ``confidence``
+        is not in (0, 1), or a percentile is not in [0, 100].
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> rng = np.random.default_rng(1)
+    >>> df = pd.DataFrame({"status": ["ok"] * 999 + ["non_finite"],
+    ...                    "r_deploy_dps": np.r_[rng.normal(0, 20, 999), np.nan]})
+    >>> tab = yaw_rate_statistics(df)
+    >>> list(tab["statistic"])[:5]
+    ['mean', 'std', 'min', 'P50', 'P90']
+    >>> tab.attrs["n_ok"], tab.attrs["n_failed"]
+    (999, 1)
+    >>> row = tab.set_index("statistic").loc["P(|r| > 60 deg/s)"]
+    >>> bool(row.ci_low <= row.value <= row.ci_high)
+    True
+    """
+    _check_frame(df)
+    if not isinstance(column, str) or column not in df.columns:
+        raise ValueError(
+            f"column must name a column of df, got {column!r}; available "
+            f"columns: {list(df.columns)}"
+        )
+    if not isinstance(absolute, (bool, np.bool_)):
+        raise ValueError(f"absolute must be True or False, got {absolute!r}")
+    absolute = bool(absolute)
+    conf = _check_confidence(confidence)
+    pcts = _check_percentiles(percentiles)
+    thresholds = _check_thresholds(thresholds_dps)
+
+    ok = _ok_mask(df)
+    vals, n_bad = _ok_values(df, column, absolute, ok)
+    unit = _unit(column) or "deg/s"
+    rows = _summary_rows(vals, pcts, conf, unit)
+
+    sym = _symbol(column)
+    sym = f"|{sym}|" if absolute else sym
+    for t in thresholds:
+        label = f"P({sym} > {t:g} {unit})"
+        if vals.size:
+            rows.append((label, *exceedance_probability(vals, t, conf), _PROB_UNIT))
+        else:
+            rows.append((label, math.nan, math.nan, math.nan, _PROB_UNIT))
+
+    out = _frame(rows)
+    attrs = _base_attrs(df, ok, conf)
+    attrs.update(
+        column=column,
+        absolute=absolute,
+        n_used=int(vals.size),
+        n_nonfinite_ok=n_bad,
+        percentiles=list(pcts),
+        thresholds_dps=list(thresholds),
+        ci_methods=dict(_CI_METHODS),
+    )
+    out.attrs.update(attrs)
+    return out
+
+
+def deployment_statistics(
+    df,
+    columns=None,
+    *,
+    absolute=None,
+    percentiles=DEFAULT_PERCENTILES,
+    confidence: float = 0.95,
+) -> pd.DataFrame:
+    """Summary statistics of several deployment quantities at once.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Monte Carlo results table with a ``status`` column; only rows with
+        ``status == "ok"`` are used.
+    columns : str or sequence of str, optional
+        Quantities to summarise.  Default: every column of
+        :data:`DEPLOYMENT_COLUMNS` present in ``df`` (rates ``*_dps`` in
+        deg/s, ``alpha_deploy_deg`` deg, ``qbar_deploy_pa`` Pa,
+        ``mach_deploy`` -, ``altitude_deploy_m`` m, ``speed_deploy_m_s`` m/s,
+        ``t_deploy_s`` s).
+    absolute : None, bool or mapping of str to bool, optional
+        Use the magnitude of the values.  None (default): magnitude for rate
+        columns (name ending in ``_dps``), signed for the others.  A bool
+        applies to every column; a mapping overrides per column (columns not
+        in it follow the default rule).
+    percentiles : sequence of float, optional
+        Percentiles in percent, each in [0, 100].  Default
+        :data:`DEFAULT_PERCENTILES`.
+    confidence : float, optional
+        Two-sided confidence level in (0, 1).  Default 0.95.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Tidy table with one block of rows per quantity; columns
+        ``quantity`` (the column name), ``absolute`` (bool, magnitude used),
+        ``statistic`` (``"mean"``, ``"std"``, ``"min"``, ``"P50"``, ...,
+        ``"max"``), ``value``, ``ci_low``, ``ci_high``, ``unit``.  Same CI
+        methods as :func:`yaw_rate_statistics` (no exceedance rows).
+        ``.attrs``: ``n_total``, ``n_ok``, ``n_failed``, ``status_counts``,
+        ``confidence``, ``columns``, ``absolute`` (dict), ``n_used`` (dict),
+        ``n_nonfinite_ok`` (dict), ``percentiles``, ``ci_methods``.
+
+    Raises
+    ------
+    ValueError
+        Missing column, no deployment column in ``df``, no ok row, or
+        ``confidence`` / ``percentiles`` out of range.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> rng = np.random.default_rng(2)
+    >>> df = pd.DataFrame({"status": ["ok"] * 500,
+    ...                    "r_deploy_dps": rng.normal(0, 20, 500),
+    ...                    "altitude_deploy_m": rng.normal(4000, 150, 500)})
+    >>> tab = deployment_statistics(df)
+    >>> tab.attrs["absolute"]
+    {'r_deploy_dps': True, 'altitude_deploy_m': False}
+    >>> tab[tab.quantity == "altitude_deploy_m"].unit.iloc[0]
+    'm'
+    """
+    _check_frame(df)
+    if columns is None:
+        cols = [c for c in DEPLOYMENT_COLUMNS if c in df.columns]
+        if not cols:
+            raise ValueError(
+                f"columns=None but df has none of the deployment columns "
+                f"{list(DEPLOYMENT_COLUMNS)}; pass columns explicitly"
+            )
+    else:
+        if isinstance(columns, str):
+            columns = [columns]
+        cols = []
+        for c in columns:
+            if not isinstance(c, str) or c not in df.columns:
+                raise ValueError(
+                    f"columns must name columns of df; {c!r} is not one of "
+                    f"{list(df.columns)}"
+                )
+            if c not in cols:
+                cols.append(c)
+        if not cols:
+            raise ValueError("columns must contain at least one column name")
+
+    if absolute is None:
+        absmap = {c: c.endswith("_dps") for c in cols}
+    elif isinstance(absolute, (bool, np.bool_)):
+        absmap = {c: bool(absolute) for c in cols}
+    elif isinstance(absolute, Mapping):
+        unknown = [k for k in absolute if k not in cols]
+        if unknown:
+            raise ValueError(
+                f"absolute mapping has keys {unknown} that are not among the "
+                f"summarised columns {cols}"
+            )
+        absmap = {c: bool(absolute.get(c, c.endswith("_dps"))) for c in cols}
+    else:
+        raise ValueError(
+            f"absolute must be None, a bool or a mapping column -> bool, "
+            f"got {absolute!r}"
+        )
+
+    conf = _check_confidence(confidence)
+    pcts = _check_percentiles(percentiles)
+    ok = _ok_mask(df)
+
+    rows = []
+    n_used, n_nonfinite = {}, {}
+    for c in cols:
+        vals, n_bad = _ok_values(df, c, absmap[c], ok)
+        if vals.size == 0:
+            warnings.warn(
+                f"column {c!r} has no finite value on ok rows; its statistics are NaN",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        n_used[c] = int(vals.size)
+        n_nonfinite[c] = n_bad
+        for r in _summary_rows(vals, pcts, conf, _unit(c)):
+            rows.append((c, absmap[c], *r))
+
+    out = _frame(rows, columns=["quantity", "absolute"] + _RESULT_COLUMNS)
+    out["absolute"] = out["absolute"].astype(bool)
+    attrs = _base_attrs(df, ok, conf)
+    attrs.update(
+        columns=list(cols),
+        absolute=absmap,
+        n_used=n_used,
+        n_nonfinite_ok=n_nonfinite,
+        percentiles=list(pcts),
+        ci_methods={k: v for k, v in _CI_METHODS.items() if k != "exceedance"},
+    )
+    out.attrs.update(attrs)
+    return out
