@@ -1,1 +1,44 @@
-fn main() {}
+//! Speed of the hot paths: `cargo bench -p reentry_core --bench moments`.
+//!
+//! - `moments/direct_subsonic`: Eq. (11) with the Eq. (2)/(3) station quadratures done
+//!   from the tables at one subsonic state (what `MomentModel::moments` costs);
+//! - `moments/timeline_subsonic`: the integrator's stage evaluation, with the
+//!   flight-condition parts precomputed per trajectory node (`MomentModel::moments_at`);
+//! - `nominal_run`: one full nominal run, 91 km to deployment, at the default step
+//!   (trajectory + timeline + RK4).
+use criterion::{criterion_group, criterion_main, Criterion};
+use reentry_core::aero::moments::{AeroTimeline, FlightCondition, MomentModel};
+use reentry_core::batch::{run_sample, BatchOptions, Sample};
+use reentry_core::dynamics::SimulationInputs;
+use reentry_core::trajectory::{Trajectory, TrajectoryParams};
+use reentry_core::Vehicle;
+use std::hint::black_box;
+
+fn moments(c: &mut Criterion) {
+    let v = Vehicle::paper();
+    let inp = SimulationInputs::nominal(&v);
+    let m = MomentModel::new(&v.aero, inp.x_cg_m, inp.aero);
+    let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
+    let tl = AeroTimeline::new(&v.aero, &m.stations, &traj);
+    let t = 600.03; // subsonic, flat spin under way
+    let cond: FlightCondition = traj.condition(t);
+    assert!(cond.mach < 1.0);
+    let mut g = c.benchmark_group("moments");
+    g.bench_function("direct_subsonic", |b| b.iter(|| m.moments(black_box(&cond), black_box(1.55), 0.01, 0.02, black_box(1.0), 0.3)));
+    g.bench_function("timeline_subsonic", |b| b.iter(|| m.moments_at(&tl, black_box(t), black_box(1.55), 0.01, 0.02, black_box(1.0), 0.3)));
+    g.finish();
+    println!("stations per evaluation: {}", m.stations.len());
+}
+
+fn nominal_run(c: &mut Criterion) {
+    let v = Vehicle::paper();
+    let s = Sample::nominal(&v);
+    let opts = BatchOptions::default();
+    let mut g = c.benchmark_group("run");
+    g.sample_size(20);
+    g.bench_function("nominal_run_default_step", |b| b.iter(|| run_sample(&v, None, black_box(&s), &opts, false)));
+    g.finish();
+}
+
+criterion_group!(benches, moments, nominal_run);
+criterion_main!(benches);

@@ -13,7 +13,7 @@
 //! The inertial z axis is along the (nominal) velocity, so alpha = 90 deg + theta.
 //! State vector order: [p, q, r, phi, theta, psi, phi_b], rad and rad/s.
 
-use crate::aero::moments::{FlightCondition, MomentModel, SampleAero};
+use crate::aero::moments::{AeroTimeline, FlightCondition, MomentModel, SampleAero};
 use crate::rk4::{rk4_step, OdeSystem};
 use crate::trajectory::Trajectory;
 use crate::vehicle::Vehicle;
@@ -75,6 +75,8 @@ pub struct AttitudeSystem<'a> {
     pub model: MomentModel<'a>,
     /// The trajectory that supplies V, qbar, Mach, Re along time.
     pub trajectory: &'a Trajectory,
+    /// The flight-condition parts of the moments at the trajectory nodes.
+    pub timeline: AeroTimeline,
     /// Ix, kg m^2.
     pub ix: f64,
     /// Iy = Iz, kg m^2.
@@ -95,8 +97,7 @@ impl OdeSystem<7> for AttitudeSystem<'_> {
     fn derivative(&self, t: f64, y: &State) -> State {
         let (p, q, r, phi, theta, phib) = (y[0], y[1], y[2], y[3], y[4], y[6]);
         let [l, m, n] = if self.aerodynamics {
-            let c = self.trajectory.condition(t);
-            self.model.moments(&c, FRAC_PI_2 + theta, p, q, r, phib)
+            self.model.moments_at(&self.timeline, t, FRAC_PI_2 + theta, p, q, r, phib)
         } else {
             [0.0; 3]
         };
@@ -211,9 +212,12 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
             return res;
         }
     };
+    let model = MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero);
+    let timeline = AeroTimeline::new(&v.aero, &model.stations, traj);
     let sys = AttitudeSystem {
-        model: MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero),
+        model,
         trajectory: traj,
+        timeline,
         ix: v.config.mass.ix_kg_m2,
         iy: v.config.mass.iy_kg_m2,
         aerodynamics: opts.aerodynamics,

@@ -57,6 +57,11 @@ impl Aerodynamics {
         self.cylinder_cd.eval(re)
     }
 
+    /// The 2-D side-force coefficient |C_s| of the source table at Re (exact at its points).
+    pub fn side_force_2d(&self, re: f64) -> f64 {
+        self.side_force.eval(re)
+    }
+
     /// Finite-length factor eta at crossflow Mach `mc`: eta(l/d) subsonic, -> 1 supersonic.
     #[inline]
     pub fn eta(&self, mc: f64) -> f64 {

@@ -93,12 +93,18 @@ impl Aerodynamics {
         f * sb + (1.0 - f) * nw
     }
 
-    /// The merged C_mq(alpha, M, Re) about the stations' c.g. (Fig. 8).
+    /// The merged C_mq(alpha, M, Re) about the stations' c.g. (Fig. 8). Eq. (2) is
+    /// evaluated at the alpha = 90 deg crossflow condition (M_c = M, Re_L = rho V d_L / mu).
     pub fn pitch_damping(&self, st: &Stations, alpha: f64, mach: f64, re_per_m: Option<f64>) -> f64 {
+        self.pitch_damping_merge(alpha, mach, st.x_cg, self.pitch_damping_90(st, mach, re_per_m))
+    }
+
+    /// Merge a given C_mq(90 deg) with the end estimates: sin^2 C_mq(90) + cos^2 C_mq,end.
+    #[inline]
+    pub fn pitch_damping_merge(&self, alpha: f64, mach: f64, x_cg: f64, c90: f64) -> f64 {
         let s = alpha.sin();
         let s2 = s * s;
-        let c90 = self.pitch_damping_90(st, mach * s.abs(), re_per_m.map(|r| r * s.abs()));
-        s2 * c90 + (1.0 - s2) * self.pitch_damping_end(alpha, mach, st.x_cg)
+        s2 * c90 + (1.0 - s2) * self.pitch_damping_end(alpha, mach, x_cg)
     }
 }
 

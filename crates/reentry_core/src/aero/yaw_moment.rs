@@ -3,8 +3,9 @@
 //! C_n = sin(a) * integral [ s C_s(Re_L) F(M_c) cos(g) - C_d(Re_L, M_c) sin(g) ] |x - x_cg| d_L dx / (A d),
 //! tan(g) = |x - x_cg| r / V,
 //!
-//! with Re_L = rho V sin(a) d_L / mu the local crossflow Reynolds number (the paper's
-//! rho V d_L / mu at 90 deg), s the separation side (+1, -1, or 0 for symmetric flow),
+//! with Re_L = rho V d_L / mu the local Reynolds number (the paper's definition; Eq. (3) is a
+//! model for alpha near 90 deg, so the local flow is taken at the alpha = 90 deg crossflow
+//! condition, M_c = M, and only the sin(a) factor carries alpha), s the separation side (+1, -1, or 0 for symmetric flow),
 //! F(M_c) the fade of the side force with crossflow Mach (`side_force_fade_mach`), C_s the
 //! 2-D side-force table and C_d the 2-D crossflow drag through the crisis.
 //!
@@ -25,13 +26,10 @@ impl Aerodynamics {
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn yaw_moment(&self, st: &Stations, alpha: f64, mach: f64, re_per_m: f64, speed: f64, r: f64, side: f64, cs_scale: f64) -> f64 {
-        let s = alpha.sin();
-        let sa = s.abs();
-        let mc = mach * sa;
-        let drive = side * cs_scale * fade_out(mc, self.side_force_fade[0], self.side_force_fade[1]);
-        let sub = self.crossflow_drag_subcritical(mc);
-        let w = self.crisis_weight(mc);
-        let lre = (re_per_m * sa).max(1.0).log10();
+        let drive = side * cs_scale * fade_out(mach, self.side_force_fade[0], self.side_force_fade[1]);
+        let sub = self.crossflow_drag_subcritical(mach);
+        let w = self.crisis_weight(mach);
+        let lre = re_per_m.max(1.0).log10();
         let k = r / speed;
         let (mut cs, mut cd) = (0.0, 0.0);
         let mut acc = 0.0;
@@ -44,7 +42,26 @@ impl Aerodynamics {
             let t = st.arm[i] * k;
             acc += st.yaw_w[i] * (cs - cd * t) / (1.0 + t * t).sqrt();
         }
-        s * acc
+        alpha.sin() * acc
+    }
+
+    /// The flight-condition part of Eq. (3) per station: `ws[i] = W_i F(M) C_s(Re_i)` and
+    /// `wd[i] = W_i C_d(Re_i, M)`, with W_i the station weight |x_i - x_cg| d_L w_i / (A d).
+    pub fn yaw_station_weights(&self, st: &Stations, mach: f64, re_per_m: f64, ws: &mut [f64], wd: &mut [f64]) {
+        let fade = fade_out(mach, self.side_force_fade[0], self.side_force_fade[1]);
+        let sub = self.crossflow_drag_subcritical(mach);
+        let w = self.crisis_weight(mach);
+        let lre = re_per_m.max(1.0).log10();
+        let (mut cs, mut cd) = (0.0, 0.0);
+        for i in 0..st.len() {
+            if !st.same_d[i] {
+                let l = lre + st.log10_d[i];
+                cs = if fade != 0.0 { fade * self.side_force_fast.eval(l) } else { 0.0 };
+                cd = sub * (1.0 - w * (1.0 - self.crisis_factor(l)));
+            }
+            ws[i] = st.yaw_w[i] * cs;
+            wd[i] = st.yaw_w[i] * cd;
+        }
     }
 }
 
@@ -106,7 +123,7 @@ mod tests {
 
     #[test]
     fn drag_term_closed_form_on_cylinder_part() {
-        // With C_s = 0, the drag term alone, compared with a fine direct sum of
+        // With s = 0, the drag term alone, compared with a fine direct sum of
         // -C_d sin(g) |l| d_L / (A d) using the same local C_d.
         let v = Vehicle::paper();
         let st = Stations::new(&v.aero, v.x_cg_m);

@@ -1,0 +1,353 @@
+"""Dispersion specifications and reproducible sampling.
+
+A specification maps each dispersed parameter to a distribution::
+
+    {"p0_dps": {"dist": "normal", "mean": 90.0, "std": 5.0},
+     "separation_side": {"dist": "choice", "values": [1, -1], "probabilities": [0.5, 0.5]}}
+
+(the same in TOML under ``[dispersions.<name>]``). Parameters left out stay at the
+vehicle's nominal value. Distributions: ``fixed`` (value), ``normal`` (mean, std),
+``truncnormal`` (mean, std, low, high), ``uniform`` (low, high), ``lognormal``
+(median, sigma: the standard deviation of ln x), ``choice`` (values, probabilities).
+
+Reproducibility: the samples are drawn in fixed blocks of :data:`BLOCK_SIZE`; block b
+uses the generator ``PCG64(SeedSequence(seed, spawn_key=(b,)))`` and every parameter,
+in the fixed order of :data:`PARAMETERS`, draws one uniform per sample of the block,
+mapped through the inverse CDF of its distribution. Sample i's inputs therefore depend
+only on (seed, i), never on n, the chunk size, the thread count or the Dask workers;
+and changing one parameter's distribution leaves the others' samples unchanged.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import sys
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+from scipy import special, stats
+
+from .vehicle import Vehicle
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["DispersionSpec", "PARAMETERS", "BLOCK_SIZE", "DISTRIBUTIONS", "sample_inputs"]
+
+#: Samples per random-number block (part of the reproducibility contract; never change
+#: it without changing the file format version).
+BLOCK_SIZE = 1024
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A dispersible parameter: its unit, allowed range and how to read its nominal value."""
+
+    name: str
+    unit: str
+    low: float
+    high: float
+    doc: str
+
+
+#: The dispersible parameters, in sampling order (do not reorder: reproducibility).
+PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("cg_offset_m", "m", 0.0, 0.25, "radial c.g. offset magnitude"),
+    Parameter("cg_offset_angle_deg", "deg", -360.0, 360.0, "direction of the c.g. offset, from body z toward y (xi + phi_b of Eq. 5)"),
+    Parameter("cg_dx_m", "m", -0.5, 0.5, "axial c.g. shift from the trim position (positive aft)"),
+    Parameter("clp", "-", -100.0, 0.0, "roll damping C_lp"),
+    Parameter("cnr", "-", -100.0, 0.0, "yaw damping C_nr"),
+    Parameter("separation_side", "-", -1.0, 1.0, "side of the one-sided separation: +1, -1 or 0"),
+    Parameter("cs_scale", "-", 0.0, 10.0, "scale on the side-force coefficient C_s(Re)"),
+    Parameter("theta0_deg", "deg", -89.0, 89.0, "initial pitch Euler angle (alpha - 90 deg)"),
+    Parameter("psi0_deg", "deg", -360.0, 360.0, "initial yaw Euler angle"),
+    Parameter("phi0_deg", "deg", -360.0, 360.0, "initial roll Euler angle of the aeroballistic axes"),
+    Parameter("phib0_deg", "deg", -720.0, 720.0, "initial body roll angle"),
+    Parameter("p0_dps", "deg/s", -3600.0, 3600.0, "initial spin rate p"),
+    Parameter("q0_dps", "deg/s", -3600.0, 3600.0, "initial pitch rate q"),
+    Parameter("r0_dps", "deg/s", -3600.0, 3600.0, "initial yaw rate r"),
+    Parameter("mass_scale", "-", 0.5, 2.0, "scale on the mass (trajectory)"),
+    Parameter("drag_scale", "-", 0.2, 5.0, "scale on the drag coefficient (trajectory)"),
+    Parameter("density_scale", "-", 0.2, 5.0, "scale on the atmospheric density"),
+    Parameter("flight_path_deg", "deg", -90.0, -0.1, "entry flight-path angle at the entry interface"),
+)
+_BY_NAME = {p.name: p for p in PARAMETERS}
+
+#: Distribution names and their required fields.
+DISTRIBUTIONS: dict[str, tuple[str, ...]] = {
+    "fixed": ("value",),
+    "normal": ("mean", "std"),
+    "truncnormal": ("mean", "std", "low", "high"),
+    "uniform": ("low", "high"),
+    "lognormal": ("median", "sigma"),
+    "choice": ("values", "probabilities"),
+}
+
+
+def nominal_values(vehicle: Vehicle) -> dict[str, float]:
+    """The vehicle's nominal value of every parameter."""
+    c = vehicle.config
+    dy, dz = c["cg"]["dy_m"], c["cg"]["dz_m"]
+    i = c["initial"]
+    return {
+        "cg_offset_m": math.hypot(dy, dz),
+        "cg_offset_angle_deg": math.degrees(math.atan2(dy, dz)),
+        "cg_dx_m": 0.0,
+        "clp": c["aero"]["clp"],
+        "cnr": c["aero"]["cnr"],
+        "separation_side": 1.0,
+        "cs_scale": 1.0,
+        "theta0_deg": i["theta_deg"],
+        "psi0_deg": i["psi_deg"],
+        "phi0_deg": i["phi_deg"],
+        "phib0_deg": i["phib_deg"],
+        "p0_dps": i["p_dps"],
+        "q0_dps": i["q_dps"],
+        "r0_dps": i["r_dps"],
+        "mass_scale": 1.0,
+        "drag_scale": 1.0,
+        "density_scale": 1.0,
+        "flight_path_deg": c["entry"]["flight_path_deg"],
+    }
+
+
+def _num(where: str, d: Mapping[str, Any], key: str) -> float:
+    v = d.get(key)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+        raise ValueError(f"invalid dispersion {where}.{key}: {v!r} (allowed: a finite number)")
+    return float(v)
+
+
+def _check_dist(name: str, d: Any) -> dict[str, Any]:
+    where = name
+    if not isinstance(d, Mapping):
+        raise ValueError(f"invalid dispersion {where}: {d!r} (allowed: a table with 'dist' and its parameters)")
+    kind = d.get("dist")
+    if kind not in DISTRIBUTIONS:
+        raise ValueError(f"invalid dispersion {where}.dist: {kind!r} (allowed: {', '.join(DISTRIBUTIONS)})")
+    need = DISTRIBUTIONS[kind]
+    extra = set(d) - set(need) - {"dist"}
+    if extra:
+        raise ValueError(f"invalid dispersion {where}: unknown field(s) {sorted(extra)} for dist {kind!r} (allowed: {list(need)})")
+    p = _BY_NAME[name]
+    out: dict[str, Any] = {"dist": kind}
+    if kind == "choice":
+        vals, probs = d.get("values"), d.get("probabilities")
+        if not isinstance(vals, (list, tuple)) or not vals or not isinstance(probs, (list, tuple)) or len(probs) != len(vals):
+            raise ValueError(f"invalid dispersion {where}: 'values' and 'probabilities' must be non-empty lists of equal length")
+        vals = [_num(where, {"v": v}, "v") for v in vals]
+        probs = [_num(where, {"p": q}, "p") for q in probs]
+        if any(q < 0 for q in probs):
+            raise ValueError(f"invalid dispersion {where}.probabilities: {probs} (allowed: each >= 0)")
+        if abs(sum(probs) - 1.0) > 1e-9:
+            raise ValueError(f"invalid dispersion {where}.probabilities: they sum to {sum(probs)} (allowed: sum = 1)")
+        out.update(values=vals, probabilities=probs)
+        support = vals
+    else:
+        for k in need:
+            out[k] = _num(where, d, k)
+        if kind == "fixed":
+            support = [out["value"]]
+        elif kind in ("normal", "truncnormal"):
+            if out["std"] < 0:
+                raise ValueError(f"invalid dispersion {where}.std: {out['std']} (allowed: >= 0)")
+            support = [out["mean"]]
+            if kind == "truncnormal":
+                lo, hi = out["low"], out["high"]
+                if not lo <= hi:
+                    raise ValueError(f"invalid dispersion {where}: low {lo} > high {hi} (the bounds exclude everything)")
+                if out["std"] == 0:
+                    if not lo <= out["mean"] <= hi:
+                        raise ValueError(f"invalid dispersion {where}: std 0 and mean {out['mean']} outside [{lo}, {hi}] (the bounds exclude everything)")
+                else:
+                    a, b = (lo - out["mean"]) / out["std"], (hi - out["mean"]) / out["std"]
+                    if stats.norm.sf(a) - stats.norm.sf(b) < 1e-12:
+                        raise ValueError(f"invalid dispersion {where}: bounds [{lo}, {hi}] hold no probability of N({out['mean']}, {out['std']}) (the bounds exclude everything)")
+                support = [lo, hi]
+            else:
+                support = [out["mean"] - 6 * out["std"], out["mean"] + 6 * out["std"]]
+        elif kind == "uniform":
+            if not out["low"] <= out["high"]:
+                raise ValueError(f"invalid dispersion {where}: low {out['low']} > high {out['high']} (the bounds exclude everything)")
+            support = [out["low"], out["high"]]
+        elif kind == "lognormal":
+            if out["median"] <= 0 or out["sigma"] < 0:
+                raise ValueError(f"invalid dispersion {where}: median {out['median']} and sigma {out['sigma']} (allowed: median > 0, sigma >= 0)")
+            support = [out["median"] * math.exp(-6 * out["sigma"]), out["median"] * math.exp(6 * out["sigma"])]
+    if name == "separation_side":
+        if kind not in ("fixed", "choice") or any(v not in (-1.0, 0.0, 1.0) for v in support):
+            raise ValueError(f"invalid dispersion {where}: allowed values are +1, -1 and 0 (dist 'fixed' or 'choice')")
+    elif kind not in ("normal", "lognormal") and any(not (p.low <= v <= p.high) for v in support):
+        raise ValueError(f"invalid dispersion {where}: support {support} outside the allowed range [{p.low}, {p.high}] {p.unit}")
+    return out
+
+
+def _inverse_cdf(d: Mapping[str, Any], u: np.ndarray) -> np.ndarray:
+    kind = d["dist"]
+    if kind == "fixed":
+        return np.full(u.shape, d["value"])
+    if kind == "normal":
+        return d["mean"] + d["std"] * special.ndtri(u)
+    if kind == "truncnormal":
+        if d["std"] == 0:
+            return np.full(u.shape, d["mean"])
+        a, b = (d["low"] - d["mean"]) / d["std"], (d["high"] - d["mean"]) / d["std"]
+        return np.clip(stats.truncnorm.ppf(u, a, b, loc=d["mean"], scale=d["std"]), d["low"], d["high"])
+    if kind == "uniform":
+        return d["low"] + (d["high"] - d["low"]) * u
+    if kind == "lognormal":
+        return d["median"] * np.exp(d["sigma"] * special.ndtri(u))
+    if kind == "choice":
+        cum = np.cumsum(d["probabilities"])
+        cum[-1] = 1.0
+        idx = np.searchsorted(cum, u, side="right")
+        return np.asarray(d["values"], dtype=np.float64)[np.minimum(idx, len(cum) - 1)]
+    raise AssertionError(kind)
+
+
+class DispersionSpec:
+    """A validated dispersion specification.
+
+    Examples
+    --------
+    >>> from reentry_mc.dispersions import DispersionSpec
+    >>> spec = DispersionSpec({"p0_dps": {"dist": "normal", "mean": 90.0, "std": 5.0}})
+    >>> sorted(spec.to_dict())
+    ['p0_dps']
+    """
+
+    def __init__(self, spec: Mapping[str, Any] | None = None):
+        spec = {} if spec is None else spec
+        if not isinstance(spec, Mapping):
+            raise ValueError(f"invalid dispersions: expected a mapping of parameter -> distribution, got {type(spec).__name__}")
+        unknown = [k for k in spec if k not in _BY_NAME]
+        if unknown:
+            raise ValueError(f"invalid dispersion parameter {unknown[0]!r} (allowed: {', '.join(_BY_NAME)})")
+        self._spec = {k: _check_dist(k, spec[k]) for k in _BY_NAME if k in spec}
+
+    @classmethod
+    def default(cls, vehicle: Vehicle | None = None) -> "DispersionSpec":
+        """The default dispersions around the vehicle's nominal case (docs/dispersions.md)."""
+        v = vehicle or Vehicle.paper()
+        n = nominal_values(v)
+        return cls({
+            # c.g. offset: balancing tolerance, 0.36 cm nominal, 1.2 mm (1 sigma), within 1 cm
+            "cg_offset_m": {"dist": "truncnormal", "mean": n["cg_offset_m"], "std": 0.0012, "low": 0.0, "high": max(0.01, 2 * n["cg_offset_m"])},
+            "cg_offset_angle_deg": {"dist": "uniform", "low": -180.0, "high": 180.0},
+            "cg_dx_m": {"dist": "normal", "mean": 0.0, "std": 0.01},
+            "clp": {"dist": "truncnormal", "mean": n["clp"], "std": 0.2 * abs(n["clp"]), "low": 3.0 * n["clp"] if n["clp"] < 0 else -30.0, "high": 0.0},
+            "separation_side": {"dist": "choice", "values": [1.0, -1.0], "probabilities": [0.5, 0.5]},
+            "cs_scale": {"dist": "lognormal", "median": 1.0, "sigma": 0.3},
+            "theta0_deg": {"dist": "truncnormal", "mean": n["theta0_deg"], "std": 5.0, "low": -60.0, "high": 60.0},
+            "phib0_deg": {"dist": "uniform", "low": 0.0, "high": 360.0},
+            "p0_dps": {"dist": "normal", "mean": n["p0_dps"], "std": 5.0},
+            "q0_dps": {"dist": "normal", "mean": 0.0, "std": 1.0},
+            "r0_dps": {"dist": "normal", "mean": 0.0, "std": 1.0},
+            "mass_scale": {"dist": "normal", "mean": 1.0, "std": 0.005},
+            "drag_scale": {"dist": "normal", "mean": 1.0, "std": 0.05},
+            "density_scale": {"dist": "normal", "mean": 1.0, "std": 0.05},
+            "flight_path_deg": {"dist": "normal", "mean": n["flight_path_deg"], "std": 1.0},
+        })
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike[str]) -> "DispersionSpec":
+        """Read ``[dispersions.<name>]`` tables (or top-level tables) from a TOML file."""
+        try:
+            with open(path, "rb") as f:
+                data = tomllib.load(f)
+        except FileNotFoundError:
+            raise ValueError(f"invalid dispersions file {os.fspath(path)!r}: no such file") from None
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"invalid dispersions file {os.fspath(path)!r}: {e}") from None
+        return cls(data.get("dispersions", data))
+
+    def to_dict(self) -> dict[str, Any]:
+        return copy.deepcopy(self._spec)
+
+    def to_toml(self, path: str | os.PathLike[str] | None = None) -> str:
+        import tomli_w
+
+        text = tomli_w.dumps({"dispersions": self._spec})
+        if path is not None:
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+        return text
+
+    def to_json(self) -> str:
+        return json.dumps(self._spec, sort_keys=True)
+
+    @property
+    def dispersed(self) -> list[str]:
+        """Parameters with a non-degenerate distribution."""
+        out = []
+        for k, d in self._spec.items():
+            kind = d["dist"]
+            if kind == "fixed" or (kind in ("normal", "truncnormal") and d["std"] == 0) or (kind == "uniform" and d["low"] == d["high"]) \
+                    or (kind == "lognormal" and d["sigma"] == 0) or (kind == "choice" and sum(p > 0 for p in d["probabilities"]) <= 1):
+                continue
+            out.append(k)
+        return out
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, DispersionSpec) and self._spec == other._spec
+
+    def __repr__(self) -> str:
+        return "DispersionSpec(" + ", ".join(f"{k}={d['dist']}" for k, d in self._spec.items()) + ")"
+
+
+def _block_uniforms(seed: int, block: int) -> np.ndarray:
+    """(len(PARAMETERS), BLOCK_SIZE) uniforms in (0, 1) of one block."""
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(entropy=int(seed), spawn_key=(int(block),))))
+    u = rng.random((len(PARAMETERS), BLOCK_SIZE))
+    return np.where(u == 0.0, np.finfo(float).tiny, u)
+
+
+def sample_inputs(spec: DispersionSpec, vehicle: Vehicle, seed: int, start: int, stop: int) -> dict[str, np.ndarray]:
+    """The inputs of samples ``start <= i < stop``, in parameter units (``PARAMETERS``)."""
+    if not (0 <= start <= stop):
+        raise ValueError(f"invalid sample range [{start}, {stop})")
+    nominal = nominal_values(vehicle)
+    d = spec.to_dict()
+    out = {p.name: np.empty(stop - start) for p in PARAMETERS}
+    b0, b1 = start // BLOCK_SIZE, (stop - 1) // BLOCK_SIZE if stop > start else start // BLOCK_SIZE - 1
+    for b in range(b0, b1 + 1):
+        u = _block_uniforms(seed, b)
+        lo, hi = max(start, b * BLOCK_SIZE), min(stop, (b + 1) * BLOCK_SIZE)
+        sl = slice(lo - b * BLOCK_SIZE, hi - b * BLOCK_SIZE)
+        for k, p in enumerate(PARAMETERS):
+            dist = d.get(p.name)
+            vals = np.full(hi - lo, nominal[p.name]) if dist is None else _inverse_cdf(dist, u[k, sl])
+            out[p.name][lo - start:hi - start] = vals
+    return out
+
+
+def to_core_columns(inputs: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Map parameter-unit inputs to the core's sample columns (SI, radians)."""
+    r, ang = inputs["cg_offset_m"], np.radians(inputs["cg_offset_angle_deg"])
+    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+    return {
+        "dx_cg_m": f(inputs["cg_dx_m"]),
+        "dy_m": f(r * np.sin(ang)),
+        "dz_m": f(r * np.cos(ang)),
+        "clp": f(inputs["clp"]),
+        "cnr": f(inputs["cnr"]),
+        "side": f(inputs["separation_side"]),
+        "cs_scale": f(inputs["cs_scale"]),
+        "p0_rad_s": f(np.radians(inputs["p0_dps"])),
+        "q0_rad_s": f(np.radians(inputs["q0_dps"])),
+        "r0_rad_s": f(np.radians(inputs["r0_dps"])),
+        "phi0_rad": f(np.radians(inputs["phi0_deg"])),
+        "theta0_rad": f(np.radians(inputs["theta0_deg"])),
+        "psi0_rad": f(np.radians(inputs["psi0_deg"])),
+        "phib0_rad": f(np.radians(inputs["phib0_deg"])),
+        "mass_scale": f(inputs["mass_scale"]),
+        "drag_scale": f(inputs["drag_scale"]),
+        "density_scale": f(inputs["density_scale"]),
+        "flight_path_rad": f(np.radians(inputs["flight_path_deg"])),
+    }

@@ -1,0 +1,141 @@
+"""The vehicle: a validated configuration held by the Rust core.
+
+A vehicle file is TOML (see ``crates/reentry_core/data/paper_vehicle.toml``):
+``[mass]``, ``[geometry]`` (segments from the nose aft), ``[cg]``, ``[aero]``
+(parameters and table names or inline tables), ``[entry]`` and ``[initial]``.
+Units are SI with angles in degrees in the file. Every value is validated by the
+core; a bad one raises :class:`ValueError` naming the field and its allowed range.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import sys
+from typing import Any, Mapping
+
+from . import _core
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["Vehicle"]
+
+
+class Vehicle:
+    """A cone-cylinder (or any segmented body of revolution) re-entry vehicle.
+
+    Parameters
+    ----------
+    config : mapping
+        The configuration, as a vehicle TOML file holds it (nested dicts).
+
+    Examples
+    --------
+    >>> import reentry_mc as rm
+    >>> v = rm.Vehicle.paper()
+    >>> round(v.derived["x_cg_m"], 3)   # trim c.g. at 90 deg = planform centroid
+    2.037
+    >>> v2 = v.replace(mass={"mass_kg": 900.0})
+    >>> v2.config["mass"]["mass_kg"]
+    900.0
+    """
+
+    def __init__(self, config: Mapping[str, Any]):
+        if not isinstance(config, Mapping):
+            raise ValueError(f"invalid vehicle: expected a mapping of sections, got {type(config).__name__}")
+        self._config = json.loads(json.dumps(config, allow_nan=True))
+        self._core = _core.CoreVehicle(json.dumps(self._config, allow_nan=True))
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def paper(cls) -> "Vehicle":
+        """The reconstructed vehicle of the paper (docs/paper_vehicle.md)."""
+        return cls(json.loads(_core.paper_vehicle_json()))
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike[str]) -> "Vehicle":
+        """Read a vehicle TOML file; ValueError on a bad file or value."""
+        try:
+            with open(path, "rb") as f:
+                text = f.read().decode("utf-8")
+            tomllib.loads(text)
+        except FileNotFoundError:
+            raise ValueError(f"invalid vehicle file {os.fspath(path)!r}: no such file") from None
+        except (UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+            raise ValueError(f"invalid vehicle file {os.fspath(path)!r}: {e}") from None
+        # the core's parser refuses unknown fields and names them
+        try:
+            return cls(json.loads(_core.vehicle_toml_to_json(text)))
+        except ValueError as e:
+            raise ValueError(f"invalid vehicle file {os.fspath(path)!r}: {e}") from None
+
+    @classmethod
+    def from_json(cls, text: str) -> "Vehicle":
+        """Build from the JSON form (as stored in parquet metadata)."""
+        return cls(json.loads(text))
+
+    # ------------------------------------------------------------------ accessors
+    @property
+    def config(self) -> dict[str, Any]:
+        """A copy of the configuration (nested dicts)."""
+        return copy.deepcopy(self._config)
+
+    @property
+    def name(self) -> str:
+        return str(self._config.get("name", ""))
+
+    @property
+    def derived(self) -> dict[str, float]:
+        """Derived quantities: c.g., lengths, areas, volume, fineness (SI)."""
+        return dict(self._core.derived())
+
+    def to_json(self) -> str:
+        """The configuration as JSON (lossless)."""
+        return json.dumps(self._config, sort_keys=True)
+
+    def to_toml(self, path: str | os.PathLike[str] | None = None) -> str:
+        """The configuration as TOML; written to ``path`` when given."""
+        text = _to_toml_text(self._config)
+        if path is not None:
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+        return text
+
+    def replace(self, **sections: Mapping[str, Any]) -> "Vehicle":
+        """A new vehicle with the given sections updated key by key.
+
+        >>> v = Vehicle.paper().replace(cg={"dz_m": 0.01}, aero={"roll_device": True})
+        """
+        cfg = self.config
+        for name, values in sections.items():
+            if name not in cfg:
+                raise ValueError(f"invalid vehicle section {name!r}: allowed {sorted(cfg)}")
+            if isinstance(cfg[name], dict) and isinstance(values, Mapping):
+                cfg[name].update(values)
+            else:
+                cfg[name] = values
+        return Vehicle(cfg)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Vehicle) and self._config == other._config
+
+    def __repr__(self) -> str:
+        m = self._config["mass"]
+        return f"Vehicle(name={self.name!r}, mass_kg={m['mass_kg']}, length_m={self.derived['length_m']:.3f})"
+
+
+def _to_toml_text(data: Mapping[str, Any]) -> str:
+    import tomli_w
+
+    def clean(x: Any) -> Any:
+        if isinstance(x, Mapping):
+            return {k: clean(v) for k, v in x.items() if v is not None}
+        if isinstance(x, list):
+            return [clean(v) for v in x]
+        return x
+
+    return tomli_w.dumps(clean(data))
