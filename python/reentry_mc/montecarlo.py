@@ -33,8 +33,8 @@ FORMAT_VERSION = 1
 ROW_GROUP_ROWS = 16384
 #: Default samples per call into the core (about half a second on two cores).
 DEFAULT_CHUNK = 512
-#: Default history decimation: every 25th step (0.5 s at the default step).
-DEFAULT_HISTORY_EVERY = 25
+#: Default history decimation: every 10th step (0.5 s at the default step).
+DEFAULT_HISTORY_EVERY = 10
 
 INPUT_COLUMNS = [p.name for p in PARAMETERS]
 #: Output columns (after ``sample`` and the inputs) with their units.

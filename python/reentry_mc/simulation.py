@@ -15,9 +15,9 @@ from .vehicle import Vehicle
 __all__ = ["trajectory", "run_nominal", "NominalResult", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES"]
 
 #: Default attitude RK4 step, s (convergence study: docs/convergence.md).
-DEFAULT_DT_S = 0.02
+DEFAULT_DT_S = 0.05
 #: Default trajectory RK4 step, s.
-DEFAULT_TRAJECTORY_DT_S = 0.1
+DEFAULT_TRAJECTORY_DT_S = 0.2
 #: The seven states, in core order.
 STATE_NAMES = ("p", "q", "r", "phi", "theta", "psi", "phib")
 
@@ -88,7 +88,7 @@ def run_nominal(vehicle=None, dt=None, *, side=1, history_every=1, trajectory_dt
     vehicle : Vehicle, optional
         Default: the paper vehicle (its ``[initial]`` section is the paper's case).
     dt : float, optional
-        RK4 step, s (default 0.02 s, from the convergence study).
+        RK4 step, s (default 0.05 s, from the convergence study).
     side : {+1, -1, 0}
         Separation side of the worst-case flat spin (0: symmetric flow).
     history_every : int

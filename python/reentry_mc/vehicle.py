@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import os
 import sys
 from typing import Any, Mapping
@@ -48,7 +49,8 @@ class Vehicle:
         if not isinstance(config, Mapping):
             raise ValueError(f"invalid vehicle: expected a mapping of sections, got {type(config).__name__}")
         self._config = json.loads(json.dumps(config, allow_nan=True))
-        self._core = _core.CoreVehicle(json.dumps(self._config, allow_nan=True))
+        _check_finite(self._config, "")
+        self._core = _core.CoreVehicle(json.dumps(self._config))
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -126,6 +128,18 @@ class Vehicle:
     def __repr__(self) -> str:
         m = self._config["mass"]
         return f"Vehicle(name={self.name!r}, mass_kg={m['mass_kg']}, length_m={self.derived['length_m']:.3f})"
+
+
+def _check_finite(x: Any, path: str) -> None:
+    """Refuse NaN and infinities anywhere, naming the dotted field (JSON cannot carry them)."""
+    if isinstance(x, dict):
+        for k, v in x.items():
+            _check_finite(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(x, list):
+        for i, v in enumerate(x):
+            _check_finite(v, f"{path}[{i}]")
+    elif isinstance(x, float) and not math.isfinite(x):
+        raise ValueError(f"invalid {path}: {x} (allowed: a finite number)")
 
 
 def _to_toml_text(data: Mapping[str, Any]) -> str:

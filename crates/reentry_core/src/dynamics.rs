@@ -25,7 +25,7 @@ pub type State = SVector<f64, 7>;
 
 /// Default attitude step, s, from the convergence study in `docs/convergence.md`
 /// (halving it changes the deployment rates by less than 0.01 deg/s).
-pub const DEFAULT_DT_S: f64 = 0.02;
+pub const DEFAULT_DT_S: f64 = 0.05;
 
 /// |theta| at which a sample is stopped as having reached the Euler singularity
 /// of the 3-2-1 angles (alpha within 0.5 deg of 0 or 180 deg).

@@ -23,7 +23,7 @@ use nalgebra::Vector4;
 
 /// Default trajectory step, s. Qbar varies on a scale of seconds; the
 /// convergence test `trajectory_step_converges` shows this step is well converged.
-pub const DEFAULT_TRAJECTORY_DT_S: f64 = 0.1;
+pub const DEFAULT_TRAJECTORY_DT_S: f64 = 0.2;
 /// Longest simulated flight after entry, s (guards a skip-out or a bad input).
 pub const MAX_FLIGHT_TIME_S: f64 = 3600.0;
 
