@@ -11,7 +11,6 @@ import pytest
 
 import reentry_mc as rm
 
-SHARED = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data")
 DATA = os.path.join(os.path.dirname(__file__), "..", "crates", "reentry_core", "data")
 
 
@@ -120,7 +119,7 @@ def test_cylinder_symmetry_alpha_and_180_minus_alpha():
 
 def test_crossflow_table_reproduced_at_its_points():
     v = rm.Vehicle.paper()
-    for r in rows(os.path.join(SHARED, "jorgensen_fig1_cdn_vs_mn.csv")):
+    for r in rows(os.path.join(DATA, "crossflow_cdn_vs_mach.csv")):
         if r["M_n"] == "inf":
             continue
         assert rm.aero.crossflow_drag(v, float(r["M_n"])) == pytest.approx(float(r["C_dn"]), abs=1e-12)
