@@ -99,7 +99,7 @@ def test_report_contents_and_numbers(run):
     for q, s, v, lo, hi in p.cells:
         r = ref.loc[(q, s)]
         assert _same(float(v), r.value) and _same(float(lo), r.ci_low) and _same(float(hi), r.ci_high), (q, s)
-    for table in (pd.read_csv(csv, float_precision="round_trip"), pd.read_parquet(pqt)):
+    for table in (pd.read_csv(csv), pd.read_parquet(pqt)):
         assert len(table) == len(expected)
         for row in table.itertuples():
             r = ref.loc[(row.quantity, row.statistic)]

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .vehicle import Vehicle
+from .vehicle import Vehicle, as_vehicle as _vehicle
 
 __all__ = [
     "static",
@@ -27,13 +27,6 @@ DEFAULT_ALPHA_DEG = np.arange(0.0, 180.0 + 1e-9, 5.0)
 #: Mach numbers of the Figs. 3-8 tables.
 DEFAULT_MACH = np.array([0.1, 0.5, 0.8, 1.2, 2.0, 3.0, 5.0, 10.0])
 
-
-def _vehicle(v) -> Vehicle:
-    if v is None:
-        return Vehicle.paper()
-    if not isinstance(v, Vehicle):
-        raise ValueError(f"invalid vehicle: expected reentry_mc.Vehicle, got {type(v).__name__}")
-    return v
 
 
 def _f64(name: str, x, lo: float = -np.inf, hi: float = np.inf) -> np.ndarray:

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from . import _core
-from .vehicle import Vehicle
+from .vehicle import Vehicle, as_vehicle as _vehicle
 
 __all__ = ["trajectory", "run_nominal", "NominalResult", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES"]
 
@@ -21,13 +21,6 @@ DEFAULT_TRAJECTORY_DT_S = 0.2
 #: The seven states, in core order.
 STATE_NAMES = ("p", "q", "r", "phi", "theta", "psi", "phib")
 
-
-def _vehicle(v) -> Vehicle:
-    if v is None:
-        return Vehicle.paper()
-    if not isinstance(v, Vehicle):
-        raise ValueError(f"invalid vehicle: expected reentry_mc.Vehicle, got {type(v).__name__}")
-    return v
 
 
 def trajectory(vehicle=None, *, mass_scale=1.0, drag_scale=1.0, density_scale=1.0, flight_path_deg=None, dt_s=None, stop_altitude_m=0.0) -> pd.DataFrame:

@@ -23,7 +23,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["Vehicle"]
+__all__ = ["Vehicle", "as_vehicle"]
 
 
 class Vehicle:
@@ -128,6 +128,15 @@ class Vehicle:
     def __repr__(self) -> str:
         m = self._config["mass"]
         return f"Vehicle(name={self.name!r}, mass_kg={m['mass_kg']}, length_m={self.derived['length_m']:.3f})"
+
+
+def as_vehicle(v: "Vehicle | None") -> "Vehicle":
+    """``v`` itself, or the paper vehicle for None; ValueError for anything else."""
+    if v is None:
+        return Vehicle.paper()
+    if not isinstance(v, Vehicle):
+        raise ValueError(f"invalid vehicle: expected reentry_mc.Vehicle, got {type(v).__name__}")
+    return v
 
 
 def _check_finite(x: Any, path: str) -> None:
