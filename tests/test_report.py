@@ -81,7 +81,7 @@ def test_report_contents_and_numbers(run):
 
         img = mpimg.imread(io.BytesIO(raw), format="png")
         assert img.ndim == 3 and img.shape[0] > 50 and img.shape[1] > 50
-    text = open(out, encoding="utf-8").read()
+    text = out.read_text(encoding="utf-8")
     assert "http://" not in text.replace("http://www.w3.org", "") and "https://" not in text
 
     # run identity
@@ -149,7 +149,7 @@ def test_failed_samples_listed(tmp_path):
     p = _parse(out)
     assert "failed-samples" in p.ids and "not kept" in p.text
     # each failed sample appears as a row "sample status ..." of the listing
-    text = open(out, encoding="utf-8").read()
+    text = out.read_text(encoding="utf-8")
     for s, status in zip(bad["sample"], bad["status"]):
         assert f"<tr><td>{s}</td><td>{status}</td>" in text
     assert f"{len(bad)} of {len(df)} samples" in p.text

@@ -17,6 +17,7 @@ Examples
 
 from . import _core
 from . import aero
+from . import mc_plots, plots
 from .atmosphere import atmosphere
 from .dispersions import DispersionSpec, PARAMETERS
 from .montecarlo import read_histories, read_metadata, read_results, run_dispersions
@@ -30,6 +31,8 @@ __all__ = [
     "Vehicle",
     "atmosphere",
     "aero",
+    "plots",
+    "mc_plots",
     "trajectory",
     "run_nominal",
     "NominalResult",

@@ -2,6 +2,7 @@
 
     reentry-mc run -n 10000 -o runs.parquet     Monte Carlo on the paper vehicle, default dispersions
     reentry-mc stats runs.parquet               yaw-rate (and other) statistics at deployment
+    reentry-mc report runs.parquet -o report.html [--table envelope.csv]   the designer's report
     reentry-mc nominal [--plot nominal.png]     the paper's nominal case (Fig. 16)
     reentry-mc aero [--vehicle my.toml] [--plot DIR]   coefficient tables (Figs. 3-6, 8)
 
@@ -125,6 +126,17 @@ def _cmd_stats(a) -> int:
     return 0
 
 
+def _cmd_report(a) -> int:
+    from .report import build_report
+
+    out = build_report(a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet)
+    print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok)")
+    for k in ("table_csv", "table_parquet"):
+        if out.get(k):
+            print(f"wrote {out[k]}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="reentry-mc", description="Monte Carlo re-entry attitude dynamics of a sounding-rocket payload to parachute deployment.")
     from . import __version__
@@ -158,6 +170,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--force", action="store_true", help="overwrite an existing output")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=_cmd_run)
+
+    s = sub.add_parser("report", help="self-contained HTML report of a results file for the recovery designer")
+    s.add_argument("results", help="results parquet file")
+    s.add_argument("-o", "--output", required=True, help="output HTML file")
+    s.add_argument("--table", metavar="CSV", help="also write the deployment envelope table as CSV")
+    s.add_argument("--table-parquet", metavar="PARQUET", help="also write the envelope table as parquet")
+    s.set_defaults(func=_cmd_report)
 
     s = sub.add_parser("stats", help="statistics at deployment of a results file")
     s.add_argument("results", help="results parquet file (or dataset folder)")

@@ -346,7 +346,7 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
         df = pq.read_table(path, columns=list(columns) if columns is not None else None).to_pandas()
     except (pa.ArrowInvalid, KeyError) as e:
         raise ValueError(f"invalid results file {path!r}: {e}") from None
-    need = ["sample", "status"] + ([c for c in OUTPUT_COLUMNS if c != "status"] if columns is None else [])
+    need = ["sample", "status"] + (INPUT_COLUMNS + [c for c in OUTPUT_COLUMNS if c != "status"] if columns is None else [])
     missing = [c for c in need if c not in df.columns]
     if missing:
         raise ValueError(f"invalid results file {path!r}: missing columns {missing}")

@@ -213,7 +213,10 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None) -> 
     except (KeyError, TypeError, ValueError) as e:
         raise ValueError(f"invalid results file {results_path!r}: bad vehicle in the metadata ({e})") from None
 
-    tab = envelope_table(df)  # ValueError if no ok sample
+    try:
+        tab = envelope_table(df)  # ValueError if no ok sample
+    except ValueError as e:
+        raise ValueError(f"invalid results file {results_path!r}: {e}") from None
     counts = status_counts(df)
     n_total, n_ok = int(len(df)), int(tab.attrs["n_ok"])
     figures: dict[str, str] = {}
