@@ -68,7 +68,7 @@ CASES = [
     ("diameter d", "1.0 m", [("0.9 m", PAPER.replace(geometry=geometry(d=0.9)), {}), ("1.1 m", PAPER.replace(geometry=geometry(d=1.1)), {})]),
     ("nose cone length", "1.0 m", [("0.9 m", PAPER.replace(geometry=geometry(nose=0.9)), {}), ("1.1 m", PAPER.replace(geometry=geometry(nose=1.1)), {})]),
     ("cylinder length", "2.6 m", [("2.34 m", PAPER.replace(geometry=geometry(cyl=2.34)), {}), ("2.86 m", PAPER.replace(geometry=geometry(cyl=2.86)), {})]),
-    ("c.g. axial station (trim at 90 deg: 2.037 m)", "2.037 m", [("-5 cm (fwd)", PAPER, {"dx_cg_m": -0.05}), ("+5 cm (aft)", PAPER, {"dx_cg_m": 0.05})]),
+    ("c.g. axial station (trim at 90 deg)", "2.037 m", [(f"{dx * 100:+.1f} cm", PAPER, {"dx_cg_m": dx}) for dx in (-0.2037, -0.10, -0.05, 0.05, 0.10, 0.2037)]),
     ("entry flight-path angle", "-75 deg", [("-67.5 deg", entry(flight_path_deg=-67.5), {}), ("-82.5 deg", entry(flight_path_deg=-82.5), {})]),
     ("clock time at 91 km (+-1 %)", "517.5 s", [("512.3 s", entry(time_s=517.5 - 5.175), {}), ("522.7 s", entry(time_s=517.5 + 5.175), {})]),
     ("C_s amplitude", "0.19", [("0.171", aero(side_force_table=side_force(amp=0.9)), {}), ("0.209", aero(side_force_table=side_force(amp=1.1)), {})]),
@@ -76,9 +76,10 @@ CASES = [
     ("C_s band upper edge (ramp 1.5e6-2e6)", "1.5e6", [("x0.9", aero(side_force_table=side_force(high=0.9)), {}), ("x1.1", aero(side_force_table=side_force(high=1.1)), {})]),
     ("side-force fade start", "M 0.40", [("0.36", aero(side_force_fade_mach=[0.36, 1.0]), {}), ("0.44", aero(side_force_fade_mach=[0.44, 1.0]), {})]),
     ("side-force fade end", "M 1.00", [("0.90", aero(side_force_fade_mach=[0.40, 0.90]), {}), ("1.10", aero(side_force_fade_mach=[0.40, 1.10]), {})]),
-    ("fairing amplitude", "0.010", [("0.009", aero(fairing_table=fairing(0.009)), {}), ("0.011", aero(fairing_table=fairing(0.011)), {})]),
+    # the device's dummy fairing is the fairing: its sin term follows the fairing amplitude
+    ("fairing amplitude", "0.010", [(f"{a:g}", aero(fairing_table=fairing(a), roll_device_table=device(a=a)), {}) for a in (0.009, 0.011)]),
     ("roll device constant C0", "0.008", [("0.0072", aero(roll_device_table=device(c0=0.0072)), {}), ("0.0088", aero(roll_device_table=device(c0=0.0088)), {})]),
-    ("roll device sin amplitude", "0.010", [("0.009", aero(roll_device_table=device(a=0.009)), {}), ("0.011", aero(roll_device_table=device(a=0.011)), {})]),
+    ("dummy-fairing mismatch (device sin amplitude)", "0.010", [("0.009", aero(roll_device_table=device(a=0.009)), {}), ("0.011", aero(roll_device_table=device(a=0.011)), {})]),
     ("drag-crisis fade start", "M 0.40", [("0.36", aero(drag_crisis_fade_mach=[0.36, 0.50]), {}), ("0.44", aero(drag_crisis_fade_mach=[0.44, 0.50]), {})]),
     ("drag-crisis fade end", "M 0.50", [("0.45", aero(drag_crisis_fade_mach=[0.40, 0.45]), {}), ("0.55", aero(drag_crisis_fade_mach=[0.40, 0.55]), {})]),
 ]
@@ -106,9 +107,8 @@ def main() -> None:
     for name, value, runs in CASES:
         for label, v, ov in runs:
             o = outcomes(v, **ov)
-            assert o["status"] == "ok", (name, label, o["status"])
-            dr = o["r"] - nom["r"]
-            print(f"| {name} ({value}) | {label} | {_fmt(o['stop'])} | {_fmt(o['stop_dev'])} | {_fmt(o['sub'])} | {_fmt(o['dep'])} | {_fmt(o['r'])} ({dr:+.1f}) |")
+            r = f"{_fmt(o['r'])} ({o['r'] - nom['r']:+.1f})" if o["status"] == "ok" else o["status"]
+            print(f"| {name} ({value}) | {label} | {_fmt(o['stop'])} | {_fmt(o['stop_dev'])} | {_fmt(o['sub'])} | {_fmt(o['dep'])} | {r} |")
     print()
     print("| side-force model | r at deployment, deg/s | peak r, deg/s (time, s) |")
     print("|---|---|---|")

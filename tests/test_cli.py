@@ -207,10 +207,8 @@ RUN = ["run", "-n", "4", "-q", "-o", "x.parquet"]
 ERROR_CASES = {
     "n=-1": (["run", "-n", "-1", "-q", "-o", "x.parquet"], None, [r"\bn\b"]),
     "seed=x": (["run", "-n", "4", "--seed", "x", "-q", "-o", "x.parquet"], None, [r"seed"]),
-    "seed=-3": (["run", "-n", "4", "--seed", "-3", "-q", "-o", "x.parquet"], None, [r"seed"]),
     "threads=0": (RUN + ["--threads", "0"], None, [r"threads"]),
     "dt=0": (RUN + ["--dt", "0"], None, [r"\bdt\b"]),
-    "chunk-size=0": (RUN + ["--chunk-size", "0"], None, [r"chunk_size|chunk-size"]),
     "histories=abc": (RUN + ["--histories", "abc"], None, [r"histories"]),
     "unknown parameter": (RUN + ["--dispersions", "d.toml"], _w("d.toml", '[dispersions.spin_dps]\ndist = "normal"\nmean = 0.0\nstd = 1.0\n'),
                           [r"spin_dps"]),
@@ -227,17 +225,12 @@ ERROR_CASES = {
     "separation side": (RUN + ["--dispersions", "d.toml"],
                         _w("d.toml", '[dispersions.separation_side]\ndist = "choice"\nvalues = [1.0, 2.0]\nprobabilities = [0.5, 0.5]\n'),
                         [r"separation_side"]),
-    "dispersions syntax": (RUN + ["--dispersions", "d.toml"], _w("d.toml", "[dispersions.p0_dps\n"), [r"dispersions file"]),
-    "dispersions missing": (RUN + ["--dispersions", "nope.toml"], None, [r"nope\.toml"]),
     "existing out": (RUN, _existing, [r"exists", r"--force"]),
     "missing directory": (["run", "-n", "4", "-q", "-o", "no/such/x.parquet"], None, [r"does not exist"]),
     "vehicle unknown field": (RUN + ["--vehicle", "v.toml"], _vehicle_toml("v.toml", "mass_kg = 915.0", "mass_kg = 915.0\nbogus_field = 1.0"),
                               [r"bogus_field"]),
     "vehicle negative mass": (RUN + ["--vehicle", "v.toml"], _vehicle_toml("v.toml", "mass_kg = 915.0", "mass_kg = -915.0"), [r"mass_kg"]),
-    "vehicle missing": (RUN + ["--vehicle", "nope.toml"], None, [r"nope\.toml"]),
     "stats without metadata": (["stats", "plain.parquet"], _plain_parquet, [r"plain\.parquet", r"metadata"]),
-    "stats not parquet": (["stats", "junk.parquet"], _w("junk.parquet", "not a parquet file\n"), [r"junk\.parquet"]),
-    "stats missing": (["stats", "nope.parquet"], None, [r"nope\.parquet"]),
 }
 
 

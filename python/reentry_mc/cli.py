@@ -85,8 +85,31 @@ def _cmd_run(a) -> int:
     if a.histories is not None:
         hist = "all" if a.histories == "all" else int(a.histories) if a.histories.isdigit() else \
             [int(x) for x in a.histories.split(",") if x.strip()]
-    run_dispersions(n=a.n, seed=a.seed, vehicle=v, dispersions=a.dispersions, out=a.output, histories=hist, threads=a.threads,
-                    progress=not a.quiet, dt=a.dt, chunk_size=a.chunk_size, return_frame=False, force=a.force)
+    client = cluster = None
+    if a.scheduler:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise ValueError("invalid --scheduler: dask.distributed is not installed (pip install 'reentry-mc[dask]')") from None
+        if a.scheduler.startswith("local"):
+            k = a.scheduler.partition(":")[2]
+            if k and not k.isdigit():
+                raise ValueError(f"invalid --scheduler: {a.scheduler!r} (allowed: an address such as tcp://host:8786, or local[:N])")
+            cluster = LocalCluster(n_workers=int(k or os.cpu_count() or 1), threads_per_worker=1, processes=True, dashboard_address=None)
+            client = Client(cluster)
+        else:
+            client = Client(a.scheduler, timeout="20s")
+    elif a.resume:
+        raise ValueError("invalid --resume: resuming applies to a distributed run (--scheduler)")
+    try:
+        run_dispersions(n=a.n, seed=a.seed, vehicle=v, dispersions=a.dispersions, out=a.output, histories=hist, threads=a.threads,
+                        progress=not a.quiet, dt=a.dt, chunk_size=a.chunk_size, return_frame=False, force=a.force, client=client,
+                        block_size=a.block_size, resume=a.resume)
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
     from .montecarlo import read_results
     from .statistics import yaw_rate_statistics
 
@@ -169,6 +192,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--chunk-size", type=int, default=512)
     s.add_argument("--force", action="store_true", help="overwrite an existing output")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    s.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (tcp://host:8786, or local[:N] for N local workers); "
+                   "the output is then a dataset folder")
+    s.add_argument("--block-size", type=int, default=None, help="samples per Dask task (default 2048)")
+    s.add_argument("--resume", action="store_true", help="with --scheduler: run only the blocks missing from the output folder")
     s.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("report", help="self-contained HTML report of a results file for the recovery designer")

@@ -123,7 +123,8 @@ def _check_int(name: str, v, lo: int, hi: int | None = None) -> int:
 def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = None, dispersions=None, out=None, histories=None,
                     threads: int | None = None, progress: bool = True, *, dt: float | None = None, trajectory_dt: float | None = None,
                     chunk_size: int = DEFAULT_CHUNK, history_every: int = DEFAULT_HISTORY_EVERY, histories_out=None,
-                    return_frame: bool = True, force: bool = False, start: int = 0) -> pd.DataFrame | None:
+                    return_frame: bool = True, force: bool = False, start: int = 0, client=None, block_size: int | None = None,
+                    resume: bool = False) -> pd.DataFrame | None:
     """Run a Monte Carlo dispersion study of the re-entry to parachute deployment.
 
     Parameters
@@ -155,7 +156,14 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
     force : bool
         Overwrite an existing ``out``.
     start : int
-        Index of the first sample (samples start..start+n-1; used by distributed runs).
+        Index of the first sample (samples start..start+n-1).
+    client : dask.distributed.Client, optional
+        Run on a Dask cluster: blocks of ``block_size`` samples become tasks, each writing
+        one partition of the dataset folder ``out`` (see :mod:`reentry_mc.distributed`).
+        The rows equal a local run's, bit for bit. Returns the dataset as a DataFrame
+        (``return_frame``) read back from ``out``.
+    resume : bool
+        With ``client``: skip the blocks already written in ``out``.
 
     Returns
     -------
@@ -197,7 +205,7 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
     _history_mask(histories, start, start + n, start + n)  # validate early
     if histories is not None and histories is not False and out is None and histories_out is None:
         raise ValueError("invalid histories: time histories are streamed to disk; give out= or histories_out=")
-    if out is not None:
+    if out is not None and client is None:
         out = os.fspath(out)
         if os.path.exists(out) and not force:
             raise ValueError(f"invalid out: {out!r} exists (use force=True / --force to overwrite)")
@@ -207,6 +215,17 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
     meta = _metadata(v, spec, seed, n, dt_v, tdt_v, history_every if histories is not None else None)
     if start:
         meta["start"] = start
+    if client is not None:
+        from .distributed import DEFAULT_BLOCK, run_distributed
+
+        if histories is not None or start:
+            raise ValueError("invalid client: histories and start are not supported in a distributed run")
+        bs = DEFAULT_BLOCK if block_size is None else _check_int("block_size", block_size, 1)
+        run_distributed(client, vehicle=v, spec=spec, seed=seed, n=n, out=out, dt=dt_v, tdt=tdt_v, meta=meta, block_size=bs,
+                        resume=resume, force=force, progress=progress)
+        return read_results(out) if return_frame else None
+    if resume:
+        raise ValueError("invalid resume: resuming applies to a distributed run (client=) writing a dataset folder")
 
     frames: list[pd.DataFrame] = []
     writer = None
@@ -252,10 +271,7 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
                 bar.update(c1 - c0)
         if out is not None:
             if writer is None:  # n == 0: an empty file with the full schema
-                empty = pd.concat([pd.DataFrame({"sample": np.zeros(0, np.int64)}), pd.DataFrame({k: np.zeros(0) for k in INPUT_COLUMNS}),
-                                   _outcome_frame({k: np.zeros(0, np.int8 if k == "status_code" else float) for k in _RES_KEYS})], axis=1)
-                empty["status"] = empty["status"].astype(object)
-                t = pa.Table.from_pandas(empty, preserve_index=False)
+                t = pa.Table.from_pandas(_empty_frame(), preserve_index=False)
                 writer = pq.ParquetWriter(tmp_out, t.schema.with_metadata({METADATA_KEY: json.dumps(meta, sort_keys=True).encode()}), compression="zstd")
             while pending_rows:
                 pending, pending_rows = _flush(writer, pending, ROW_GROUP_ROWS)
@@ -283,12 +299,16 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
             shutil.rmtree(hist_tmp, ignore_errors=True)
     if not return_frame:
         return None
-    if frames:
-        df = pd.concat(frames, ignore_index=True)
-    else:
-        df = pd.concat([pd.DataFrame({"sample": np.zeros(0, np.int64)}), pd.DataFrame({k: np.zeros(0) for k in INPUT_COLUMNS}),
-                        _outcome_frame({k: np.zeros(0, np.int8 if k == "status_code" else float) for k in _RES_KEYS})], axis=1)
+    df = pd.concat(frames, ignore_index=True) if frames else _empty_frame()
     df.attrs.update(meta)
+    return df
+
+
+def _empty_frame() -> pd.DataFrame:
+    """A results frame with no row and the full schema."""
+    df = pd.concat([pd.DataFrame({"sample": np.zeros(0, np.int64)}), pd.DataFrame({k: np.zeros(0) for k in INPUT_COLUMNS}),
+                    _outcome_frame({k: np.zeros(0, np.int8 if k == "status_code" else float) for k in _RES_KEYS})], axis=1)
+    df["status"] = df["status"].astype(object)
     return df
 
 
@@ -351,6 +371,8 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
     if missing:
         raise ValueError(f"invalid results file {path!r}: missing columns {missing}")
     df = df.sort_values("sample", kind="stable").reset_index(drop=True)
+    if columns is None and len(df) != meta.get("n", len(df)):
+        raise ValueError(f"invalid results {path!r}: {len(df)} of {meta.get('n')} samples (an interrupted distributed run? resume it with --resume)")
     df.attrs.update(meta)
     return df
 
