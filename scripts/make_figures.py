@@ -100,8 +100,10 @@ def figures(out: str) -> None:
 
     # Fig. 17 (and the peak spin rate of R9)
     dz_cm = np.round(np.arange(0.0, 2.001, 0.05), 3)
-    t_off = np.array([_summary(v, dz_m=dz / 100)["t_spin_stop_s"] for dz in dz_cm])
+    # a 0.01 s step for the peak rates (docs/convergence.md); the spin stop is converged either way
+    s_off = [_summary(v, dt=0.01, dz_m=dz / 100) for dz in dz_cm]
     s_on = [_summary(dev, dt=0.01, dz_m=dz / 100) for dz in dz_cm]
+    t_off = np.array([s["t_spin_stop_s"] for s in s_off])
     t_on = np.array([s["t_spin_stop_s"] for s in s_on])
     tr = nom.trajectory
     win = tr.t_s[tr.qbar_pa >= 0.8 * tr.qbar_pa.max()]
@@ -125,7 +127,7 @@ def figures(out: str) -> None:
 
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(dz_cm, [s["p_peak_maxq_dps"] for s in s_on], "s-", ms=3, label="with roll device")
-    ax.plot(dz_cm, [_summary(v, dt=0.01, dz_m=dz / 100)["p_peak_maxq_dps"] for dz in dz_cm], "o-", ms=3, label="without roll device")
+    ax.plot(dz_cm, [s["p_peak_maxq_dps"] for s in s_off], "o-", ms=3, label="without roll device")
     ax.axvline(1.0, color="0.5", ls=":", lw=0.8)
     ax.set_xlabel("radial c.g. offset, cm")
     ax.set_ylabel("peak |p| while qbar > 80 % of peak, deg/s")

@@ -119,7 +119,8 @@ def run_nominal(vehicle=None, dt=None, *, side=1, history_every=1, trajectory_dt
     res, hist = _core.run_batch_py(v._core, arrays, np.array([True]), dt, trajectory_dt, int(history_every), 1)
     out = _outcome_frame(res)
     row = out.iloc[0].to_dict()
-    tr = trajectory(v, dt_s=trajectory_dt)
+    tr = trajectory(v, mass_scale=cols["mass_scale"], drag_scale=cols["drag_scale"], density_scale=cols["density_scale"],
+                    flight_path_deg=math.degrees(cols["flight_path_rad"]), dt_s=trajectory_dt)
     if hist:
         _, t, y = hist[0]
         history = _history_frame(np.asarray(t), np.asarray(y), tr)
@@ -135,6 +136,6 @@ def run_nominal(vehicle=None, dt=None, *, side=1, history_every=1, trajectory_dt
         "alpha_dev_peak_deg": row["alpha_dev_peak_deg"],
         "dt_s": DEFAULT_DT_S if dt is None else float(dt),
     }
-    deployment = {k: row[k] for k in out.columns if k.endswith("_deploy_s") or "_deploy" in k}
+    deployment = {k: row[k] for k in out.columns if "_deploy" in k}
     deployment["status"] = row["status"]
     return NominalResult(history=history, deployment=deployment, trajectory=tr, summary=summary)

@@ -225,7 +225,18 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
     // Windows of the summary, from the trajectory alone.
     let imax = traj.max_qbar_index();
     let qmax = traj.qbar_pa[imax];
-    let in_window = |t: f64| traj.interpolate(&traj.qbar_pa, t) >= MAXQ_WINDOW_FRACTION * qmax;
+    // The window [t_a, t_b] where qbar >= MAXQ_WINDOW_FRACTION * qmax, its edges
+    // interpolated between trajectory nodes; |p| is sampled at the steps inside it and,
+    // interpolated within the step, at its edges (second-order in dt).
+    let q_w = MAXQ_WINDOW_FRACTION * qmax;
+    let first = traj.qbar_pa.iter().position(|&q| q >= q_w).unwrap_or(imax);
+    let last = traj.qbar_pa.iter().rposition(|&q| q >= q_w).unwrap_or(imax);
+    let cross = |k0: usize, k1: usize| {
+        let (a, b) = (traj.qbar_pa[k0], traj.qbar_pa[k1]);
+        traj.t[k0] + (q_w - a) / (b - a) * (traj.t[k1] - traj.t[k0])
+    };
+    let t_a = if first > 0 { cross(first - 1, first) } else { traj.t[0] };
+    let t_b = if last + 1 < traj.len() { cross(last, last + 1) } else { traj.t_end() };
     let t_reentry = traj.qbar_pa.iter().position(|&q| q >= REENTRY_QBAR_FRACTION * qmax).map_or(traj.t0, |k| traj.t[k]);
     let spin0 = y0[0].signum() * (y0[0] != 0.0) as i32 as f64;
 
@@ -257,8 +268,14 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
             res.t_spin_stop_s = t + h * a / (a - b);
         }
         res.r_peak = res.r_peak.max(y_new[2].abs());
-        if in_window(t_new) {
+        if t_new >= t_a && t_new <= t_b {
             res.p_peak_maxq = res.p_peak_maxq.max(y_new[0].abs());
+        }
+        for edge in [t_a, t_b] {
+            if edge > t && edge <= t_new {
+                let f = (edge - t) / h;
+                res.p_peak_maxq = res.p_peak_maxq.max((y[0] + f * (y_new[0] - y[0])).abs());
+            }
         }
         if t_new >= t_reentry {
             res.alpha_dev_peak = res.alpha_dev_peak.max(y_new[4].abs());

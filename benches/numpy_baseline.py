@@ -1,0 +1,250 @@
+"""A vectorized NumPy baseline of the attitude model (MODEL.md section 7), for the
+speed ratio against the Rust engine.
+
+All samples are integrated at once (arrays over samples, and samples x stations for
+the strip integrals) by classical RK4 at the same fixed step as the engine, with
+the same equations evaluated at every Runge-Kutta stage:
+
+- Eq. (3), the flat-spin yawing moment, summed over every body station:
+  C_n = sin(a) sum_i W_i [s k F(M) C_s(Re_i) - C_d(Re_i, M) t_i] / sqrt(1 + t_i^2),
+  t_i = |x_i - x_cg| r / V, Re_i = (rho V / mu) d_L(x_i);
+- Eq. (2), C_mq(90) = sum_i P_i C_d(Re_i, M), merged with the end value as
+  sin^2(a) C_mq(90) + cos^2(a) C_mq,end(M);
+- Eq. (4)-(5), C_l = (C_N(90) (dy cos phi_b - dz sin phi_b) / d + C_l,fairing(phi_b)) sin^2(a);
+- the static C_m (slender-body potential + viscous crossflow about the sample's c.g.);
+- Eq. (11) moments and the 7-state Eq. (8)-(10).
+
+Simplifications that do not change the work per step (stated, so that the numbers
+are not mistaken for the engine's): one shared nominal trajectory for every sample,
+with qbar and the unit Reynolds number scaled by the sample's density_scale (the
+engine integrates a trajectory per sample when mass, drag or density are dispersed;
+that is ~600 RK4 steps of a 4-state ODE, small next to the attitude integration);
+C_mq,end(M) is the vehicle's end estimate about the nominal c.g., interpolated in
+Mach; the stations are 4-point Gauss-Legendre rules of this script (log-spaced on the
+cone, split at each sample's c.g.), not the engine's; all samples stop at the
+nominal trajectory's deployment time. The station table lookups (C_s and the drag
+crisis) are done once per distinct station diameter, as the engine does.
+
+    python benches/numpy_baseline.py [n]      # runs n samples, prints the time per sample
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+
+import reentry_mc as rm
+from reentry_mc import _core
+
+EULER_LIMIT_RAD = math.radians(89.5)
+TIP_FRACTION = 0.01
+LOG_STEP = 0.35
+GAUSS_X, GAUSS_W = np.polynomial.legendre.leggauss(4)
+
+
+def _fade_out(x, lo, hi):
+    t = np.clip((x - lo) / (hi - lo), 0.0, 1.0)
+    return 1.0 - t * t * (3.0 - 2.0 * t)
+
+
+def _gauss(a, b):
+    h = 0.5 * (b - a)
+    return a + h * (GAUSS_X + 1.0), h * GAUSS_W
+
+
+class Model:
+    """The vectorized model of one cone-cylinder vehicle for samples with c.g. x_cg (S,)."""
+
+    def __init__(self, vehicle: rm.Vehicle, x_cg: np.ndarray):
+        c = vehicle.config
+        segs = c["geometry"]["segments"]
+        if [s["kind"] for s in segs] != ["cone", "cylinder"]:
+            raise ValueError("the baseline handles a cone + cylinder body only")
+        a = c["aero"]
+        der = vehicle.derived
+        self.d = der["reference_diameter_m"]
+        self.area = der["reference_area_m2"]
+        self.length = der["length_m"]
+        self.base_area = der["base_area_m2"]
+        self.planform_area = der["planform_area_m2"]
+        self.planform_centroid = der["planform_centroid_m"]
+        self.volume = der["volume_m3"]
+        self.eta_sub = der["eta_subsonic"]
+        self.ix, self.iy = c["mass"]["ix_kg_m2"], c["mass"]["iy_kg_m2"]
+        self.side_fade, self.crisis_fade, self.eta_fade = a["side_force_fade_mach"], a["drag_crisis_fade_mach"], a["eta_fade_mach"]
+        tab = lambda name: tuple(np.asarray(v, dtype=float) for v in _core.builtin_table(name))  # noqa: E731
+        self.cdn_x, self.cdn_y = tab(a["crossflow_drag_table"])
+        cx, cy = tab(a["cylinder_drag_table"])
+        self.crisis_x, self.crisis_y = np.log10(cx), cy / cy[0]
+        sx, sy = tab(a["side_force_table"])
+        self.cs_x, self.cs_y = np.log10(sx), sy
+        self.fair_x, self.fair_y = tab(a["fairing_table"])
+        mgrid = np.linspace(0.0, 8.0, 161)
+        end0 = rm.aero.pitch_damping(vehicle, 0.0, mgrid).cmq.to_numpy()
+        end180 = rm.aero.pitch_damping(vehicle, 180.0, mgrid).cmq.to_numpy()
+        self.mgrid, self.cmq_end0, self.cmq_end180 = mgrid, end0, end180
+
+        # stations: cone (tip interval + log-spaced sub-intervals in d_L), cylinder split at x_cg
+        lc, dc = segs[0]["length_m"], segs[0]["diameter_m"]
+        x_tip, w_tip = _gauss(0.0, TIP_FRACTION * lc)
+        k = math.ceil(math.log(1.0 / TIP_FRACTION) / LOG_STEP)
+        edges = lc * np.exp(np.linspace(math.log(TIP_FRACTION), 0.0, k + 1))
+        xs, ws = [x_tip], [w_tip]
+        for e0, e1 in zip(edges[:-1], edges[1:]):
+            x, w = _gauss(e0, e1)
+            xs.append(x)
+            ws.append(w)
+        x_cone, w_cone = np.concatenate(xs), np.concatenate(ws)
+        self.n_cone = x_cone.size
+        S = x_cg.size
+        # cylinder: two 8-point pieces (2 x 4-point rules each) either side of x_cg
+        xcyl, wcyl = [], []
+        for lo, hi in ((np.full(S, lc), x_cg), (x_cg, np.full(S, self.length))):
+            mid = 0.5 * (lo + hi)
+            for a0, a1 in ((lo, mid), (mid, hi)):
+                h = 0.5 * (a1 - a0)
+                xcyl.append(a0[:, None] + h[:, None] * (GAUSS_X[None, :] + 1.0))
+                wcyl.append(h[:, None] * GAUSS_W[None, :])
+        self.x = np.concatenate([np.broadcast_to(x_cone, (S, x_cone.size))] + xcyl, axis=1)  # (S, M)
+        w = np.concatenate([np.broadcast_to(w_cone, (S, w_cone.size))] + wcyl, axis=1)
+        dl = np.where(self.x < lc, self.x * dc / lc, dc)
+        self.log10_d_cone = np.log10(x_cone * dc / lc)  # (Mc,)
+        self.log10_d_cyl = math.log10(dc)
+        arm = self.x - x_cg[:, None]
+        self.arm = np.abs(arm)
+        self.yaw_w = w * dl * self.arm / (self.area * self.d)
+        self.pitch_w = -4.0 * w * dl * arm * arm / (self.area * self.d * self.d)
+        self.x_cg = x_cg
+        self.k_pot = (self.volume - self.base_area * (self.length - x_cg)) / (self.area * self.d)
+
+    @property
+    def stations(self) -> int:
+        return self.x.shape[1]
+
+    def cdc(self, mc, log10_re):
+        """Crossflow drag C_dc(M_c, Re) with the drag crisis."""
+        sub = np.interp(mc, self.cdn_x, self.cdn_y)
+        w = _fade_out(mc, *self.crisis_fade)
+        return sub * (1.0 - w * (1.0 - np.interp(log10_re, self.crisis_x, self.crisis_y)))
+
+    def eta(self, mc):
+        f = _fade_out(mc, *self.eta_fade)
+        return self.eta_sub * f + (1.0 - f)
+
+    def moments(self, V, qbar, mach, re, y, side_drive, dy, dz, clp, cnr):
+        """Eq. (11) for all samples. V, mach scalars; qbar, re (S,); y (7, S)."""
+        p, q, r, theta, phib = y[0], y[1], y[2], y[4], y[6]
+        alpha = 0.5 * math.pi + theta
+        sa = np.sin(alpha)
+        s2 = sa * sa
+        lre = np.log10(np.maximum(re, 1.0))
+        # Eq. (3) and Eq. (2): local C_s and C_d at every station (one lookup per distinct diameter)
+        l_cone = lre[:, None] + self.log10_d_cone[None, :]
+        l_cyl = lre + self.log10_d_cyl
+        cs = np.concatenate([np.interp(l_cone, self.cs_x, self.cs_y),
+                             np.broadcast_to(np.interp(l_cyl, self.cs_x, self.cs_y)[:, None], (lre.size, self.stations - self.n_cone))], axis=1)
+        sub = float(np.interp(mach, self.cdn_x, self.cdn_y))
+        wcr = float(_fade_out(mach, *self.crisis_fade))
+        crisis = np.concatenate([np.interp(l_cone, self.crisis_x, self.crisis_y),
+                                 np.broadcast_to(np.interp(l_cyl, self.crisis_x, self.crisis_y)[:, None], (lre.size, self.stations - self.n_cone))], axis=1)
+        cd = sub * (1.0 - wcr * (1.0 - crisis))
+        fade = float(_fade_out(mach, *self.side_fade))
+        tt = self.arm * (r / V)[:, None]
+        acc = np.sum(self.yaw_w * ((side_drive * fade)[:, None] * cs - cd * tt) / np.sqrt(1.0 + tt * tt), axis=1)
+        cn = sa * acc
+        cmq90 = np.sum(self.pitch_w * cd, axis=1)
+        end = np.where(alpha < 0.5 * math.pi, np.interp(mach, self.mgrid, self.cmq_end0), np.interp(mach, self.mgrid, self.cmq_end180))
+        cmq = s2 * cmq90 + (1.0 - s2) * end
+        # C_N(90) (the trim drag) and Eq. (4)-(5)
+        cn90 = self.eta(mach) * self.cdc(mach, lre + math.log10(self.d)) * self.planform_area / self.area
+        fair = np.interp(np.degrees(phib), self.fair_x, self.fair_y, period=360.0)
+        cl = (cn90 * (dy * np.cos(phib) - dz * np.sin(phib)) / self.d + fair) * s2
+        # static C_m about the sample's c.g. at the crossflow condition of alpha
+        mc = mach * np.abs(sa)
+        visc = self.eta(mc) * self.cdc(mc, lre + np.log10(np.maximum(np.abs(sa), 1e-300) * self.d)) * s2
+        cm = self.k_pot * np.sin(2.0 * alpha) * np.cos(0.5 * alpha) + visc * (self.planform_area / self.area) * (self.x_cg - self.planform_centroid) / self.d
+        qad = qbar * self.area * self.d
+        k = self.d / (2.0 * V)
+        return qad * (cl + clp * p * k), qad * (cm + cmq * q * k), qad * (cn + cnr * r * k)
+
+
+def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, dt: float = rm.simulation.DEFAULT_DT_S,
+              trajectory_dt: float = rm.simulation.DEFAULT_TRAJECTORY_DT_S) -> dict[str, np.ndarray]:
+    """Integrate every sample (core columns, SI/radians, as ``to_core_columns`` gives)
+    to the nominal deployment time. Returns the final state (rad, rad/s), the status
+    ('ok' or 'euler_singularity'), the deployment time and the number of steps."""
+    v = vehicle or rm.Vehicle.paper()
+    tr = rm.trajectory(v, dt_s=trajectory_dt)
+    tt, V_t, q_t, m_t, re_t = (tr[c].to_numpy() for c in ("t_s", "speed_m_s", "qbar_pa", "mach", "re_per_m"))
+    t_stop = float(np.interp(_core.deployment_pressure_pa(), tr["pressure_pa"].to_numpy(), tt))
+    x_cg = v.derived["x_cg_m"] + np.asarray(inputs["dx_cg_m"], dtype=float)
+    model = Model(v, x_cg)
+    dens = np.asarray(inputs["density_scale"], dtype=float)
+    drive = np.asarray(inputs["side"], dtype=float) * np.asarray(inputs["cs_scale"], dtype=float)
+    dy, dz, clp, cnr = (np.asarray(inputs[k], dtype=float) for k in ("dy_m", "dz_m", "clp", "cnr"))
+    y = np.stack([np.asarray(inputs[k], dtype=float) for k in ("p0_rad_s", "q0_rad_s", "r0_rad_s", "phi0_rad", "theta0_rad", "psi0_rad", "phib0_rad")])
+    ix, iy = model.ix, model.iy
+
+    def f(t, y):
+        V = float(np.interp(t, tt, V_t))
+        qbar = float(np.interp(t, tt, q_t)) * dens
+        mach = float(np.interp(t, tt, m_t))
+        re = float(np.interp(t, tt, re_t)) * dens
+        L, M, N = model.moments(V, qbar, mach, re, y, drive, dy, dz, clp, cnr)
+        p, q, r, phi, theta = y[0], y[1], y[2], y[3], y[4]
+        sf, cf = np.sin(phi), np.cos(phi)
+        ct = np.cos(theta)
+        a = q * sf + r * cf
+        return np.stack([L / ix, (M - r * p * ix) / iy, (N + q * p * ix) / iy, a * np.tan(theta), q * cf - r * sf, a / ct, p])
+
+    t0 = float(tt[0])
+    n_full = int(math.floor((t_stop - t0) / dt))
+    active = np.ones(y.shape[1], dtype=bool)
+    t_end = np.full(y.shape[1], t_stop)
+    t = t0
+    steps = 0
+    with np.errstate(all="ignore"):
+        for k in range(n_full + 1):
+            h = dt if k < n_full else t_stop - t
+            if h <= 1e-12:
+                break
+            k1 = f(t, y)
+            k2 = f(t + 0.5 * h, y + 0.5 * h * k1)
+            k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
+            k4 = f(t + h, y + h * k3)
+            y_new = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            t = t0 + (k + 1) * dt if k < n_full else t_stop
+            y = np.where(active, y_new, y)
+            hit = active & (np.abs(y[4]) >= EULER_LIMIT_RAD)
+            t_end[hit] = t
+            active &= ~hit
+            steps += 1
+    status = np.where(active, "ok", "euler_singularity")
+    return {"y_end": y, "status": status, "t_end_s": t_end, "steps": steps, "stations": model.stations, "t_stop_s": t_stop}
+
+
+def _inputs(n: int, seed: int = 0, vehicle=None, spec=None):
+    from reentry_mc.dispersions import DispersionSpec, sample_inputs, to_core_columns
+
+    v = vehicle or rm.Vehicle.paper()
+    s = spec if spec is not None else DispersionSpec.default(v)
+    return to_core_columns(sample_inputs(s, v, seed, 0, n))
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    n = int(argv[0]) if argv else 200
+    cols = _inputs(n)
+    t = time.perf_counter()
+    out = run_numpy(cols)
+    wall = time.perf_counter() - t
+    print(f"numpy baseline: {n} samples, {out['stations']} stations, {out['steps']} RK4 steps of {rm.simulation.DEFAULT_DT_S} s: "
+          f"{wall:.2f} s wall, {1e3 * wall / n:.3f} ms/sample")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
