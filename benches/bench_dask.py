@@ -21,7 +21,7 @@ def main(n: int = 20000, block: int = 2048) -> None:
         t = time.perf_counter()
         rm.run_dispersions(n=n, seed=0, out=os.path.join(d, "local.parquet"), progress=False, return_frame=False)
         local = time.perf_counter() - t
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
         client = Client(cluster)
         client.run(lambda: __import__("reentry_mc").run_dispersions(n=8, seed=0, progress=False))  # warm the workers
         t = time.perf_counter()

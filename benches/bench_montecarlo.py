@@ -12,7 +12,7 @@ Prints, each figure with its unit:
    (``/usr/bin/time -v`` if present, else ``getrusage(RUSAGE_CHILDREN)`` around a
    subprocess) and their difference (memory must stay flat in n).
 
-    python benches/bench_montecarlo.py            # ~4-5 min on 2 cores
+    python benches/bench_montecarlo.py            # ~4.5 min on 2 idle cores (the n = 200,000 CLI run is ~3.5 min)
     python benches/bench_montecarlo.py --quick    # smaller n everywhere, ~1 min
 """
 
@@ -81,7 +81,7 @@ def peak_rss(cmd: list[str], cwd: str) -> tuple[float, float, str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=10000, help="samples of the end-to-end run (default 10000)")
-    ap.add_argument("--n-threads", type=int, default=3000, help="samples of each run of the thread ratio (default 3000)")
+    ap.add_argument("--n-threads", type=int, default=2000, help="samples of each run of the thread ratio (default 2000)")
     ap.add_argument("--n-numpy", type=int, default=300, help="samples of the NumPy baseline (default 300)")
     ap.add_argument("--rss-n", type=int, nargs=2, default=[20000, 200000], help="the two n of the RSS measurement")
     ap.add_argument("--no-rss", action="store_true", help="skip the RSS measurement")

@@ -421,13 +421,15 @@ def test_existing_out_without_force_is_refused_and_untouched(tmp_path):
     assert len(pd.read_parquet(out)) == 4
 
 
-def test_output_file_permissions_follow_the_umask(tmp_path):
-    """The results file is a normal file: its mode is 0o666 & ~umask, like any file the
-    user writes (the temporary file must not leak its private 0o600 mode)."""
-    umask = os.umask(0o022)
-    os.umask(umask)
+def test_output_permissions_follow_the_umask(tmp_path):
+    """The results file and the histories folder are ordinary outputs: their modes are
+    those of any file / folder the user creates (the temporary names must not leak the
+    private 0o600 / 0o700 modes of mkstemp / mkdtemp)."""
     out = tmp_path / "x.parquet"
-    run(n=2, out=out)
-    ref = tmp_path / "ref"
-    ref.write_bytes(b"")
-    assert oct(os.stat(out).st_mode & 0o777) == oct(os.stat(ref).st_mode & 0o777)
+    run(n=2, out=out, histories=1)
+    ref_file, ref_dir = tmp_path / "ref", tmp_path / "refdir"
+    ref_file.write_bytes(b"")
+    ref_dir.mkdir()
+    mode = lambda p: oct(os.stat(p).st_mode & 0o777)  # noqa: E731
+    assert mode(out) == mode(ref_file)
+    assert mode(str(out) + ".histories") == mode(ref_dir)

@@ -15,40 +15,57 @@ Examples
 >>> stats = rm.yaw_rate_statistics(df)
 """
 
-from . import _core
-from . import aero
-from . import mc_plots, plots
-from .atmosphere import atmosphere
-from .dispersions import DispersionSpec, PARAMETERS
-from .montecarlo import read_histories, read_metadata, read_results, run_dispersions
-from .simulation import NominalResult, run_nominal, trajectory
-from .statistics import deployment_statistics, yaw_rate_statistics
-from .vehicle import Vehicle
+from importlib import import_module as _import_module
 
-__version__ = _core.__version__
+from ._core import __version__
 
-__all__ = [
-    "Vehicle",
-    "atmosphere",
-    "aero",
-    "plots",
-    "mc_plots",
-    "trajectory",
-    "run_nominal",
-    "NominalResult",
-    "run_dispersions",
-    "read_results",
-    "read_metadata",
-    "read_histories",
-    "DispersionSpec",
-    "PARAMETERS",
-    "yaw_rate_statistics",
-    "deployment_statistics",
-    "sample_columns",
-    "__version__",
-]
+# Attributes resolved on first use (PEP 562), so that `import reentry_mc` and the
+# command line start fast; `from reentry_mc import X` works as usual.
+_LAZY = {
+    "aero": ("aero", None),
+    "plots": ("plots", None),
+    "mc_plots": ("mc_plots", None),
+    "report": ("report", None),
+    "distributed": ("distributed", None),
+    "dispersions": ("dispersions", None),
+    "montecarlo": ("montecarlo", None),
+    "statistics": ("statistics", None),
+    "simulation": ("simulation", None),
+    "atmosphere": ("atmosphere", "atmosphere"),
+    "DispersionSpec": ("dispersions", "DispersionSpec"),
+    "PARAMETERS": ("dispersions", "PARAMETERS"),
+    "run_dispersions": ("montecarlo", "run_dispersions"),
+    "read_results": ("montecarlo", "read_results"),
+    "read_metadata": ("montecarlo", "read_metadata"),
+    "read_histories": ("montecarlo", "read_histories"),
+    "run_nominal": ("simulation", "run_nominal"),
+    "NominalResult": ("simulation", "NominalResult"),
+    "trajectory": ("simulation", "trajectory"),
+    "yaw_rate_statistics": ("statistics", "yaw_rate_statistics"),
+    "deployment_statistics": ("statistics", "deployment_statistics"),
+    "Vehicle": ("vehicle", "Vehicle"),
+}
+
+__all__ = sorted(set(_LAZY) | {"sample_columns", "__version__"})
+
+
+def __getattr__(name):
+    try:
+        mod, attr = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module 'reentry_mc' has no attribute {name!r}") from None
+    m = _import_module(f".{mod}", __name__)
+    value = m if attr is None else getattr(m, attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return __all__
 
 
 def sample_columns() -> list[str]:
     """The core's per-sample input columns (SI, radians), usable as ``run_nominal`` overrides."""
+    from . import _core
+
     return list(_core.sample_columns())

@@ -16,8 +16,6 @@ import argparse
 import os
 import sys
 
-import numpy as np
-import pandas as pd
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -30,6 +28,8 @@ def _vehicle(path):
 
 
 def _cmd_aero(a) -> int:
+    import pandas as pd
+
     from . import aero
 
     v = _vehicle(a.vehicle)
@@ -83,8 +83,11 @@ def _cmd_run(a) -> int:
     v = _vehicle(a.vehicle)
     hist = None
     if a.histories is not None:
-        hist = "all" if a.histories == "all" else int(a.histories) if a.histories.isdigit() else \
-            [int(x) for x in a.histories.split(",") if x.strip()]
+        try:
+            hist = "all" if a.histories == "all" else int(a.histories) if a.histories.isdigit() else \
+                [int(x) for x in a.histories.split(",") if x.strip()]
+        except ValueError:
+            raise ValueError(f"invalid --histories: {a.histories!r} (allowed: 'all', k for the first k samples, or indices i,j,k)") from None
     client = cluster = None
     if a.scheduler:
         try:
@@ -95,7 +98,10 @@ def _cmd_run(a) -> int:
             k = a.scheduler.partition(":")[2]
             if k and not k.isdigit():
                 raise ValueError(f"invalid --scheduler: {a.scheduler!r} (allowed: an address such as tcp://host:8786, or local[:N])")
-            cluster = LocalCluster(n_workers=int(k or os.cpu_count() or 1), threads_per_worker=1, processes=True, dashboard_address=None)
+            import logging
+
+            cluster = LocalCluster(n_workers=int(k or os.cpu_count() or 1), threads_per_worker=1, processes=True, dashboard_address=":0",
+                                   silence_logs=logging.ERROR)
             client = Client(cluster)
         else:
             client = Client(a.scheduler, timeout="20s")
@@ -110,16 +116,18 @@ def _cmd_run(a) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
-    from .montecarlo import read_results
-    from .statistics import yaw_rate_statistics
+    import pyarrow.parquet as pq
 
-    df = read_results(a.output, columns=["sample", "status", "r_deploy_dps"])
+    # only the two columns the summary needs, status dictionary-encoded: memory stays flat in n
+    df = pq.read_table(a.output, columns=["status", "r_deploy_dps"], read_dictionary=["status"]).to_pandas()
     print(f"wrote {a.output} ({len(df)} samples)")
     _print_yaw(df)
     return 0
 
 
 def _print_yaw(df) -> None:
+    import pandas as pd
+
     from .statistics import yaw_rate_statistics
 
     counts = df["status"].value_counts().to_dict()
@@ -134,6 +142,8 @@ def _print_yaw(df) -> None:
 
 
 def _cmd_stats(a) -> int:
+    import pandas as pd
+
     from .montecarlo import read_results
     from .statistics import deployment_statistics
 
@@ -160,12 +170,19 @@ def _cmd_report(a) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors, like every other error of the command line."""
+
+    def error(self, message):
+        self.exit(EXIT_ERROR, f"reentry-mc: error: {message} (see reentry-mc {self.prog.split(' ', 1)[-1] if ' ' in self.prog else ''} --help)\n".replace("  ", " "))
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="reentry-mc", description="Monte Carlo re-entry attitude dynamics of a sounding-rocket payload to parachute deployment.")
-    from . import __version__
+    p = _Parser(prog="reentry-mc", description="Monte Carlo re-entry attitude dynamics of a sounding-rocket payload to parachute deployment.")
+    from ._core import __version__
 
     p.add_argument("--version", action="version", version=f"reentry-mc {__version__}")
-    sub = p.add_subparsers(dest="command", required=True)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("aero", help="print the coefficient tables (Figs. 3-6, 8)")
     s.add_argument("--vehicle", help="vehicle TOML file (default: the paper vehicle)")
@@ -213,9 +230,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
-    a = parser.parse_args(argv)
     try:
+        a = build_parser().parse_args(argv)
         return int(a.func(a) or 0)
     except KeyboardInterrupt:
         print("reentry-mc: interrupted; no partial output was left", file=sys.stderr)

@@ -54,6 +54,9 @@ def _run_block(vehicle_json: str, spec: dict, seed: int, start: int, stop: int, 
     os.close(fd)
     try:
         pq.write_table(table, tmp, compression="zstd", row_group_size=max(1, stop - start))
+        m = os.umask(0)
+        os.umask(m)
+        os.chmod(tmp, 0o666 & ~m)
         os.replace(tmp, final)
     finally:
         if os.path.exists(tmp):

@@ -277,6 +277,7 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
                 pending, pending_rows = _flush(writer, pending, ROW_GROUP_ROWS)
             writer.close()
             writer = None
+            os.chmod(tmp_out, 0o666 & ~_umask())  # mkstemp makes 0600; a result file is an ordinary file
             os.replace(tmp_out, out)
             tmp_out = None
         if hist_tmp is not None:
@@ -284,8 +285,16 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
                 import shutil
 
                 shutil.rmtree(hist_dir)
+            os.chmod(hist_tmp, 0o777 & ~_umask())
+            for name in os.listdir(hist_tmp):
+                os.chmod(os.path.join(hist_tmp, name), 0o666 & ~_umask())
             os.replace(hist_tmp, hist_dir)
             hist_tmp = None
+        elif out is not None and force and os.path.isdir(out + ".histories") \
+                and all(x.startswith("part-") for x in os.listdir(out + ".histories")):
+            import shutil
+
+            shutil.rmtree(out + ".histories")  # the stale histories of the run this one overwrote
     finally:
         if bar is not None:
             bar.close()
@@ -305,11 +314,16 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
 
 
 def _empty_frame() -> pd.DataFrame:
-    """A results frame with no row and the full schema."""
-    df = pd.concat([pd.DataFrame({"sample": np.zeros(0, np.int64)}), pd.DataFrame({k: np.zeros(0) for k in INPUT_COLUMNS}),
-                    _outcome_frame({k: np.zeros(0, np.int8 if k == "status_code" else float) for k in _RES_KEYS})], axis=1)
-    df["status"] = df["status"].astype(object)
-    return df
+    """A results frame with no row and the full schema (dtypes as for a non-empty run)."""
+    df = pd.concat([pd.DataFrame({"sample": np.zeros(1, np.int64)}), pd.DataFrame({k: np.zeros(1) for k in INPUT_COLUMNS}),
+                    _outcome_frame({k: np.zeros(1, np.int8 if k == "status_code" else float) for k in _RES_KEYS})], axis=1)
+    return df.iloc[0:0].reset_index(drop=True)
+
+
+def _umask() -> int:
+    m = os.umask(0)
+    os.umask(m)
+    return m
 
 
 _RES_KEYS = ("status_code", "t_end_s", "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad", "theta_rad", "psi_rad", "phib_rad", "altitude_m",

@@ -160,7 +160,11 @@ pub struct VehicleConfig {
 impl VehicleConfig {
     /// Parse a TOML document.
     pub fn from_toml(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| CoreError::Parse { what: "vehicle TOML".into(), message: e.to_string() })
+        toml::from_str(text).map_err(|e| {
+            // one line: the parser's message and where (its default display spans several lines)
+            let at = e.span().map(|s| format!(" at line {}", text[..s.start.min(text.len())].lines().count().max(1))).unwrap_or_default();
+            CoreError::Parse { what: "vehicle TOML".into(), message: format!("{}{at}", e.message().trim().replace('\n', "; ")) }
+        })
     }
     /// Parse a JSON document (the form the Python layer passes).
     pub fn from_json(text: &str) -> Result<Self> {
@@ -306,5 +310,6 @@ mod tests {
         let t = PAPER_VEHICLE_TOML.replace("mass_kg = 915.0", "mass_kg = 915.0\nmass_lb = 3.0");
         let e = VehicleConfig::from_toml(&t).unwrap_err().to_string();
         assert!(e.contains("mass_lb"), "{e}");
+        assert!(!e.contains('\n') && e.contains("at line"), "{e}");
     }
 }
