@@ -129,15 +129,20 @@ def _binned(x: np.ndarray, y: np.ndarray, nbins: int):
     return centres, means, sems, counts
 
 
-def drivers(df, inputs=None, nbins: int = 10) -> plt.Figure:
-    """|r| at deployment against each dispersed input, as binned means (+- 1 standard error)."""
+def _inputs_and_rate(df, inputs):
+    """The inputs to study (checked), the ok rows, and |r| at deployment of those rows."""
     _check(df)
     cols = list(inputs) if inputs is not None else dispersed_inputs(df)
     missing = [c for c in cols if c not in df.columns]
     if missing:
         raise ValueError(f"invalid inputs: columns {missing} not in df")
     ok = _ok(df)
-    y_all = np.abs(pd.to_numeric(ok[_RATE], errors="coerce").to_numpy(dtype=float))
+    return cols, ok, np.abs(pd.to_numeric(ok[_RATE], errors="coerce").to_numpy(dtype=float))
+
+
+def drivers(df, inputs=None, nbins: int = 10) -> plt.Figure:
+    """|r| at deployment against each dispersed input, as binned means (+- 1 standard error)."""
+    cols, ok, y_all = _inputs_and_rate(df, inputs)
     if not cols:
         fig, ax = plt.subplots(figsize=(6, 2))
         ax.axis("off")
@@ -175,13 +180,7 @@ def rank_correlations(df, inputs=None) -> pd.DataFrame:
     """
     from scipy import stats
 
-    _check(df)
-    cols = list(inputs) if inputs is not None else dispersed_inputs(df)
-    missing = [c for c in cols if c not in df.columns]
-    if missing:
-        raise ValueError(f"invalid inputs: columns {missing} not in df")
-    ok = _ok(df)
-    y = np.abs(pd.to_numeric(ok[_RATE], errors="coerce").to_numpy(dtype=float))
+    cols, ok, y = _inputs_and_rate(df, inputs)
     rows = []
     for c in cols:
         x = pd.to_numeric(ok[c], errors="coerce").to_numpy(dtype=float)

@@ -327,6 +327,7 @@ mod tests {
         let e1 = torque_free_error(0.4);
         let e2 = torque_free_error(0.2);
         let order = (e1 / e2).log2();
+        println!("torque-free RK4: errors {e1:e} (dt 0.4 s), {e2:e} (dt 0.2 s), measured order {order:.3}");
         assert!((3.8..=4.2).contains(&order), "measured order {order} (errors {e1:e}, {e2:e})");
     }
 
