@@ -37,6 +37,13 @@ fn nominal_run(c: &mut Criterion) {
     let mut g = c.benchmark_group("run");
     g.sample_size(20);
     g.bench_function("nominal_run_default_step", |b| b.iter(|| run_sample(&v, None, black_box(&s), &opts, false)));
+    // its parts: the trajectory, and the per-node precomputation of the moments
+    let tp = TrajectoryParams::nominal(&v);
+    g.bench_function("trajectory_only", |b| b.iter(|| Trajectory::integrate(&v, black_box(&tp)).unwrap()));
+    let traj = Trajectory::integrate(&v, &tp).unwrap();
+    let inp = SimulationInputs::nominal(&v);
+    let m = MomentModel::new(&v.aero, inp.x_cg_m, inp.aero);
+    g.bench_function("timeline_only", |b| b.iter(|| AeroTimeline::new(&v.aero, black_box(&m.stations), &traj)));
     g.finish();
 }
 

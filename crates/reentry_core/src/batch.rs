@@ -7,7 +7,13 @@ use crate::aero::moments::SampleAero;
 use crate::dynamics::{simulate, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::vehicle::Vehicle;
+use crate::constants::DEPLOYMENT_ALTITUDE_M;
 use rayon::prelude::*;
+
+/// A sample's trajectory stops this far below the parachute switch altitude (the
+/// switch reads the standard pressure, which no dispersion changes, so deployment
+/// always happens above this stop).
+pub const TRAJECTORY_STOP_MARGIN_M: f64 = 1000.0;
 
 /// The dispersed inputs of one sample (absolute values, SI, radians).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,6 +93,8 @@ impl Sample {
         p.density_scale = self.density_scale;
         p.entry_flight_path_rad = self.flight_path_rad;
         p.dt_s = dt_s;
+        // the attitude run ends at the pressure switch: no need to fly the trajectory further down
+        p.stop_altitude_m = (DEPLOYMENT_ALTITUDE_M - TRAJECTORY_STOP_MARGIN_M).max(0.0);
         p
     }
 }

@@ -18,7 +18,6 @@ use crate::rk4::{rk4_step, OdeSystem};
 use crate::trajectory::Trajectory;
 use crate::vehicle::Vehicle;
 use nalgebra::SVector;
-use std::f64::consts::FRAC_PI_2;
 
 /// The attitude state [p, q, r, phi, theta, psi, phi_b].
 pub type State = SVector<f64, 7>;
@@ -96,13 +95,10 @@ impl OdeSystem<7> for AttitudeSystem<'_> {
     #[inline]
     fn derivative(&self, t: f64, y: &State) -> State {
         let (p, q, r, phi, theta, phib) = (y[0], y[1], y[2], y[3], y[4], y[6]);
-        let [l, m, n] = if self.aerodynamics {
-            self.model.moments_at(&self.timeline, t, FRAC_PI_2 + theta, p, q, r, phib)
-        } else {
-            [0.0; 3]
-        };
-        let (sf, cf) = phi.sin_cos();
         let (st, ct) = theta.sin_cos();
+        // alpha = 90 deg + theta: sin(alpha) = cos(theta), cos(alpha) = -sin(theta)
+        let [l, m, n] = if self.aerodynamics { self.model.moments_at_sc(&self.timeline, t, ct, -st, p, q, r, phib) } else { [0.0; 3] };
+        let (sf, cf) = phi.sin_cos();
         let a = q * sf + r * cf;
         State::from([l / self.ix, (m - r * p * self.ix) / self.iy, (n + q * p * self.ix) / self.iy, a * st / ct, q * cf - r * sf, a / ct, p])
     }

@@ -169,6 +169,15 @@ impl MomentModel<'_> {
     /// between trajectory nodes (exactly equal at the nodes).
     #[inline]
     pub fn moments_at(&self, tl: &AeroTimeline, t: f64, alpha: f64, p: f64, q: f64, r: f64, phib: f64) -> Moments {
+        let (s, c) = alpha.sin_cos();
+        self.moments_at_sc(tl, t, s, c, p, q, r, phib)
+    }
+
+    /// [`MomentModel::moments_at`] from sin(a) and cos(a) (alpha in [0, pi]): the
+    /// integrator passes cos(theta) and -sin(theta), which it computes anyway.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn moments_at_sc(&self, tl: &AeroTimeline, t: f64, sin_a: f64, cos_a: f64, p: f64, q: f64, r: f64, phib: f64) -> Moments {
         let a = self.aero;
         let sp = &self.params;
         let (k, f) = tl.locate(t);
@@ -187,11 +196,12 @@ impl MomentModel<'_> {
         let (s0, s1) = (&tl.scalars[k], &tl.scalars[k + 1]);
         let lerp = |j: usize| g * s0[j] + f * s1[j];
         let kk = a.d / (2.0 * c.speed_m_s);
-        let cl = a.roll_moment(alpha, phib, lerp(0), sp.dy_m, sp.dz_m);
-        let cm = a.pitching_moment(alpha, c.mach, Some(c.re_per_m), self.stations.x_cg);
-        let sa = alpha.sin();
-        let end = if alpha < std::f64::consts::FRAC_PI_2 { lerp(2) } else { lerp(3) };
-        let cmq = sa * sa * lerp(1) + (1.0 - sa * sa) * end;
+        let sa = sin_a;
+        let s2 = sa * sa;
+        let cl = a.roll_moment_s2(s2, phib, lerp(0), sp.dy_m, sp.dz_m);
+        let cm = a.pitching_moment_sc(sa, cos_a, c.mach, Some(c.re_per_m), self.stations.x_cg);
+        let end = if cos_a > 0.0 { lerp(2) } else { lerp(3) };
+        let cmq = s2 * lerp(1) + (1.0 - s2) * end;
         let drive = sp.side * sp.cs_scale;
         let kr = r / c.speed_m_s;
         let acc = if (kr * tl.arm_max).abs() <= YAW_SERIES_MAX_TAN_GAMMA {

@@ -16,14 +16,20 @@ impl Aerodynamics {
     /// c.g. offsets `dy`, `dz` (m) in body axes.
     #[inline]
     pub fn roll_moment(&self, alpha: f64, phib: f64, cn90: f64, dy: f64, dz: f64) -> f64 {
+        let s = alpha.sin();
+        self.roll_moment_s2(s * s, phib, cn90, dy, dz)
+    }
+
+    /// [`Aerodynamics::roll_moment`] from sin^2(a).
+    #[inline]
+    pub fn roll_moment_s2(&self, sin2_a: f64, phib: f64, cn90: f64, dy: f64, dz: f64) -> f64 {
         let (sp, cp) = phib.sin_cos();
         let ccg = cn90 * (dy * cp - dz * sp) / self.d;
         let mut c = ccg + self.fairing.eval(phib);
         if let Some(dev) = &self.roll_device {
             c += dev.eval(phib);
         }
-        let s = alpha.sin();
-        c * s * s
+        c * sin2_a
     }
 
     /// The fairing's C_l(phi_b) of the table (at 90 deg).

@@ -33,14 +33,27 @@ impl Aerodynamics {
         (2.0 * alpha).sin() * (0.5 * alpha).cos()
     }
 
+    /// The potential-flow shape factor from sin(a) and cos(a), a in [0, pi]:
+    /// sin(2a) cos(a/2) = 2 sin(a) cos(a) sqrt((1 + cos(a))/2).
+    #[inline(always)]
+    pub fn potential_factor_sc(sin_a: f64, cos_a: f64) -> f64 {
+        2.0 * sin_a * cos_a * (0.5 * (1.0 + cos_a)).max(0.0).sqrt()
+    }
+
     /// Viscous crossflow factor eta C_dc sin^2(a) at Mach `mach`, with the
     /// crossflow Reynolds number from `re_per_m` (rho V / mu, 1/m) on the
     /// reference diameter; None = subcritical.
     #[inline]
     pub fn viscous_factor(&self, alpha: f64, mach: f64, re_per_m: Option<f64>) -> f64 {
-        let s = alpha.sin();
-        let mc = mach * s.abs();
-        let re = re_per_m.map(|r| r * s.abs() * self.d);
+        self.viscous_factor_s(alpha.sin(), mach, re_per_m)
+    }
+
+    /// [`Aerodynamics::viscous_factor`] from sin(a).
+    #[inline]
+    pub fn viscous_factor_s(&self, sin_a: f64, mach: f64, re_per_m: Option<f64>) -> f64 {
+        let s = sin_a.abs();
+        let mc = mach * s;
+        let re = re_per_m.map(|r| r * s * self.d);
         self.eta(mc) * self.crossflow_drag(mc, re) * s * s
     }
 
@@ -58,9 +71,16 @@ impl Aerodynamics {
 
     /// Pitching moment coefficient about `x_ref_m` (m from the nose), positive nose-up.
     pub fn pitching_moment(&self, alpha: f64, mach: f64, re_per_m: Option<f64>, x_ref_m: f64) -> f64 {
+        let (s, c) = alpha.sin_cos();
+        self.pitching_moment_sc(s, c, mach, re_per_m, x_ref_m)
+    }
+
+    /// [`Aerodynamics::pitching_moment`] from sin(a) and cos(a), a in [0, pi].
+    #[inline]
+    pub fn pitching_moment_sc(&self, sin_a: f64, cos_a: f64, mach: f64, re_per_m: Option<f64>, x_ref_m: f64) -> f64 {
         let k = (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d);
-        k * Self::potential_factor(alpha)
-            + self.viscous_factor(alpha, mach, re_per_m) * (self.planform_area / self.area) * (x_ref_m - self.planform_centroid) / self.d
+        k * Self::potential_factor_sc(sin_a, cos_a)
+            + self.viscous_factor_s(sin_a, mach, re_per_m) * (self.planform_area / self.area) * (x_ref_m - self.planform_centroid) / self.d
     }
 
     /// Axial force coefficient C_A = C_A0(M) cos^2(a) sign(cos a).
@@ -147,6 +167,15 @@ mod tests {
         // at 0 and 180 deg: no normal force, no moment
         assert!(a.normal_force(0.0, 0.5, None).abs() < 1e-12);
         assert!(a.normal_force(PI, 0.5, None).abs() < 1e-12);
+    }
+
+    #[test]
+    fn trig_identity_forms_agree() {
+        for k in 0..=180 {
+            let a = (k as f64).to_radians();
+            let (s, c) = a.sin_cos();
+            assert!((Aerodynamics::potential_factor_sc(s, c) - Aerodynamics::potential_factor(a)).abs() < 1e-14);
+        }
     }
 
     #[test]
