@@ -202,9 +202,12 @@ fn builtin_tables() -> Vec<&'static str> {
     reentry_core::aero::builtin_table_names()
 }
 
+/// A pair of float64 arrays.
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// A built-in table's (x, y).
 #[pyfunction]
-fn builtin_table<'py>(py: Python<'py>, name: &str) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+fn builtin_table<'py>(py: Python<'py>, name: &str) -> PyResult<ArrayPair<'py>> {
     let t = reentry_core::aero::builtin_table(name).map_err(err)?;
     Ok((t.x.into_pyarray(py), t.y.into_pyarray(py)))
 }

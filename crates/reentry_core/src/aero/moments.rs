@@ -168,6 +168,7 @@ impl MomentModel<'_> {
     /// [`MomentModel::moments`] with the flight-condition parts interpolated linearly
     /// between trajectory nodes (exactly equal at the nodes).
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn moments_at(&self, tl: &AeroTimeline, t: f64, alpha: f64, p: f64, q: f64, r: f64, phib: f64) -> Moments {
         let (s, c) = alpha.sin_cos();
         self.moments_at_sc(tl, t, s, c, p, q, r, phib)
