@@ -1,6 +1,7 @@
 """The ``reentry-mc`` command line.
 
     reentry-mc run -n 10000 -o runs.parquet     Monte Carlo on the paper vehicle, default dispersions
+    reentry-mc run --design sobol --sobol-base 256 -o runs.parquet   a Saltelli design (the report gives Sobol indices)
     reentry-mc stats runs.parquet               yaw-rate (and other) statistics at deployment
     reentry-mc report runs.parquet -o report.html [--table envelope.csv]   the designer's report
     reentry-mc nominal [--plot nominal.png]     the paper's nominal case (Fig. 16)
@@ -107,10 +108,17 @@ def _cmd_run(a) -> int:
             client = Client(a.scheduler, timeout="20s")
     elif a.resume:
         raise ValueError("invalid --resume: resuming applies to a distributed run (--scheduler)")
+    if a.design == "random" and (a.sobol_base is not None or a.second_order):
+        raise ValueError("invalid --sobol-base/--second-order: they apply to --design sobol")
+    if a.design == "sobol" and a.sobol_base is None:
+        raise ValueError("invalid --design sobol: give --sobol-base N (a power of 2, e.g. 256); n then follows from the design")
+    if a.design == "sobol" and a.scheduler:
+        raise ValueError("invalid --scheduler: --design sobol is not supported yet in a distributed run")
     try:
         run_dispersions(n=a.n, seed=a.seed, vehicle=v, dispersions=a.dispersions, out=a.output, histories=hist, threads=a.threads,
                         progress=not a.quiet, dt=a.dt, chunk_size=a.chunk_size, return_frame=False, force=a.force, client=client,
-                        block_size=a.block_size, resume=a.resume)
+                        block_size=a.block_size, resume=a.resume, design=a.design, sobol_base=a.sobol_base,
+                        second_order=a.second_order)
     finally:
         if client is not None:
             client.close()
@@ -198,7 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_nominal)
 
     s = sub.add_parser("run", help="run a Monte Carlo dispersion study to a parquet file")
-    s.add_argument("-n", type=int, default=10000, help="number of samples (default 10000)")
+    s.add_argument("-n", type=int, default=None, help="number of samples (default 10000; with --design sobol it follows from the design)")
     s.add_argument("-o", "--output", required=True, help="output parquet file")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--vehicle", help="vehicle TOML file (default: the paper vehicle)")
@@ -213,6 +221,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "the output is then a dataset folder")
     s.add_argument("--block-size", type=int, default=None, help="samples per Dask task (default 2048)")
     s.add_argument("--resume", action="store_true", help="with --scheduler: run only the blocks missing from the output folder")
+    s.add_argument("--design", choices=("random", "sobol"), default="random",
+                   help="random: independent samples (default); sobol: a Saltelli design for Sobol sensitivity indices")
+    s.add_argument("--sobol-base", type=int, default=None, metavar="N",
+                   help="with --design sobol: base sample count, a power of 2; n = N (D + 2) for D dispersed parameters")
+    s.add_argument("--second-order", action="store_true", help="with --design sobol: also the rows for second-order indices, n = N (2D + 2)")
     s.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("report", help="self-contained HTML report of a results file for the recovery designer")

@@ -38,7 +38,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["DispersionSpec", "PARAMETERS", "BLOCK_SIZE", "DISTRIBUTIONS", "sample_inputs"]
+__all__ = ["DispersionSpec", "PARAMETERS", "BLOCK_SIZE", "DISTRIBUTIONS", "sample_inputs", "sobol_design", "sobol_problem", "sobol_size"]
 
 #: Samples per random-number block (part of the reproducibility contract; never change
 #: it without changing the file format version).
@@ -324,6 +324,68 @@ def sample_inputs(spec: DispersionSpec, vehicle: Vehicle, seed: int, start: int,
             dist = d.get(p.name)
             vals = np.full(hi - lo, nominal[p.name]) if dist is None else _inverse_cdf(dist, u[k, sl])
             out[p.name][lo - start:hi - start] = vals
+    return out
+
+
+def sobol_problem(names) -> dict[str, Any]:
+    """The SALib ``problem`` of a Sobol design: the parameters as uniform [0, 1] variables
+    (the design lives on the unit hypercube; each column is mapped by its inverse CDF)."""
+    names = [str(x) for x in names]
+    return {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
+
+
+def _check_sobol_base(n_base) -> int:
+    if isinstance(n_base, bool) or not isinstance(n_base, (int, np.integer)) or n_base < 1 or (int(n_base) & (int(n_base) - 1)):
+        raise ValueError(f"invalid n_base: {n_base!r} (allowed: a power of 2 >= 1, e.g. 256)")
+    return int(n_base)
+
+
+def sobol_size(n_dispersed: int, n_base: int, second_order: bool = False) -> int:
+    """Rows of a Saltelli design: ``n_base * (D + 2)``, or ``n_base * (2 D + 2)`` with second order."""
+    n_base = _check_sobol_base(n_base)
+    return n_base * ((2 * n_dispersed + 2) if second_order else (n_dispersed + 2))
+
+
+def sobol_design(spec: DispersionSpec, vehicle: Vehicle, seed: int, n_base: int, *, second_order: bool = False) -> dict[str, np.ndarray]:
+    """A Sobol' (Saltelli) design for variance-based sensitivity, in parameter units.
+
+    The design over the D = ``len(spec.dispersed)`` dispersed parameters (in the order of
+    ``spec.dispersed``) is ``SALib.sample.sobol.sample`` on the unit hypercube
+    (scrambled, seeded with ``seed``); each column, kept away from 0 and 1, is mapped
+    through its parameter's inverse CDF, so every marginal is the spec's distribution.
+    Parameters that are not dispersed stay at their fixed or nominal value. Row i of the
+    result is row i of the SALib design (``SALib.analyze.sobol.analyze`` needs the model
+    outputs in that order). Deterministic in (spec, vehicle, seed, n_base, second_order).
+
+    Returns the same columns as :func:`sample_inputs`, each of length
+    ``n_base * (D + 2)`` (or ``n_base * (2 D + 2)`` with ``second_order``).
+    """
+    from SALib.sample import sobol as _salib_sobol
+
+    n_base = _check_sobol_base(n_base)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"invalid seed: {seed!r} (allowed: an integer >= 0)")
+    if not isinstance(spec, DispersionSpec):
+        spec = DispersionSpec(spec)
+    names = spec.dispersed
+    if not names:
+        raise ValueError("invalid dispersions: no parameter is dispersed (a Sobol design needs at least one)")
+    if second_order and len(names) < 2:
+        raise ValueError("invalid second_order: second-order indices need at least two dispersed parameters")
+    problem = sobol_problem(names)
+    u = _salib_sobol.sample(problem, n_base, calc_second_order=bool(second_order), scramble=True, seed=int(seed))
+    u = np.clip(u, np.finfo(float).tiny, np.nextafter(1.0, 0.0))
+    nominal = nominal_values(vehicle)
+    d = spec.to_dict()
+    rows = u.shape[0]
+    out: dict[str, np.ndarray] = {}
+    for p in PARAMETERS:
+        if p.name in names:
+            out[p.name] = np.ascontiguousarray(_inverse_cdf(d[p.name], u[:, names.index(p.name)]), dtype=np.float64)
+        elif p.name in d:  # degenerate distribution: its single value
+            out[p.name] = np.ascontiguousarray(_inverse_cdf(d[p.name], np.full(rows, 0.5)), dtype=np.float64)
+        else:
+            out[p.name] = np.full(rows, nominal[p.name])
     return out
 
 

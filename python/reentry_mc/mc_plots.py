@@ -4,16 +4,20 @@
   deployment, P99 marked;
 - :func:`drivers`: binned means of |r| at deployment against each dispersed input;
 - :func:`rank_correlations`: Spearman rho of |r| at deployment with each input (DataFrame);
+- :func:`sobol_indices`: first-order and total Sobol' indices of |r| at deployment of a
+  run with ``design="sobol"`` (DataFrame); :func:`sobol_bars`: their bar chart;
 - :func:`convergence`: running percentile estimate with its 95 % order-statistic band vs n;
 - :func:`envelope`: P1-P99 bands of p, q, r against time from kept histories, with the
   nominal case (paper Fig. 16 style).
 
-Only rows with ``status == "ok"`` enter any of these.
+Only rows with ``status == "ok"`` enter any of these (the Sobol indices need every row of
+the design to be ok).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import matplotlib
 
@@ -24,7 +28,8 @@ import pandas as pd  # noqa: E402
 
 from .statistics import percentile_ci  # noqa: E402
 
-__all__ = ["yaw_rate_distribution", "drivers", "rank_correlations", "convergence", "envelope", "dispersed_inputs"]
+__all__ = ["yaw_rate_distribution", "drivers", "rank_correlations", "convergence", "envelope", "dispersed_inputs", "sobol_indices",
+           "sobol_bars"]
 
 _RATE = "r_deploy_dps"
 
@@ -194,6 +199,93 @@ def rank_correlations(df, inputs=None) -> pd.DataFrame:
     out = pd.DataFrame.from_records(rows, columns=["input", "rho", "abs_rho", "p_value", "n"])
     out = out.sort_values("abs_rho", ascending=False, na_position="last", kind="stable").reset_index(drop=True)
     return out
+
+
+def sobol_indices(df, conf_level: float = 0.95, seed: int = 0) -> pd.DataFrame:
+    """First-order and total Sobol' indices of |r_deploy_dps| of a run with ``design="sobol"``.
+
+    Uses the design recorded in ``df.attrs`` (``sobol_parameters``, ``sobol_base``,
+    ``second_order``) and ``SALib.analyze.sobol.analyze`` with the outputs in design
+    order (sorted by ``sample``); confidence intervals by bootstrap (``conf_level``,
+    resampling seeded with ``seed``).
+
+    Returns a DataFrame with columns ``parameter``, ``S1``, ``S1_conf``, ``ST``,
+    ``ST_conf``, sorted by ``ST`` (largest first); ``.attrs``: ``n``, ``sobol_base``,
+    ``second_order``, ``conf_level``, ``variance`` (of |r|) and, with second order,
+    ``S2`` / ``S2_conf`` (nested dicts by parameter).
+
+    Raises
+    ------
+    ValueError
+        Not a Sobol design, rows missing, or any sample not ok / with a non-finite
+        r_deploy_dps (a Saltelli design needs every row; the message says which and why).
+    """
+    from SALib.analyze import sobol as _salib
+
+    from .dispersions import sobol_problem, sobol_size
+
+    _check(df, ("sample", "status", _RATE))
+    attrs = df.attrs if hasattr(df, "attrs") else {}
+    if attrs.get("design") != "sobol":
+        raise ValueError(f"invalid df: not a Sobol design (design {attrs.get('design', 'random')!r}; run with design='sobol')")
+    names = list(attrs.get("sobol_parameters") or [])
+    base: Any = attrs.get("sobol_base")
+    second = bool(attrs.get("second_order", False))
+    try:
+        n_design = sobol_size(len(names), base, second)
+    except ValueError:
+        raise ValueError(f"invalid df: bad Sobol design metadata (sobol_base {base!r}, parameters {names})") from None
+    if not names:
+        raise ValueError("invalid df: the Sobol design has no parameter")
+    d = df.sort_values("sample", kind="stable")
+    if len(d) != n_design or not np.array_equal(d["sample"].to_numpy(), np.arange(n_design)):
+        raise ValueError(f"invalid df: {len(d)} rows, the Sobol design has samples 0..{n_design - 1} (every row is needed)")
+    y = np.abs(pd.to_numeric(d[_RATE], errors="coerce").to_numpy(dtype=float))
+    ok = d["status"].eq("ok").fillna(False).astype(bool).to_numpy() & np.isfinite(y)
+    if not ok.all():
+        st = d["status"].astype(str).to_numpy()[~ok]
+        bad = pd.Series(np.where(st == "ok", "ok but r_deploy_dps not finite", st))
+        why = ", ".join(f"{k} {v}" for k, v in bad.value_counts().items())
+        raise ValueError(f"Sobol indices not computed: {int((~ok).sum())} of {n_design} samples not ok ({why}); a Saltelli design needs every row")
+    if np.ptp(y) == 0:
+        raise ValueError("Sobol indices not computed: |r_deploy_dps| is the same in every sample (no variance to decompose)")
+    # SALib 1.6 tests ``if seed:``, so seed=0 would fall back to the unseeded global numpy RNG (CIs differing run to run);
+    # a Generator is passed through np.random.default_rng unchanged: the same stream as an int seed, 0 included
+    rng = np.random.default_rng(int(seed))
+    res = _salib.analyze(sobol_problem(names), y, calc_second_order=second, conf_level=conf_level, seed=rng, print_to_console=False)
+    out = pd.DataFrame({"parameter": names, "S1": np.asarray(res["S1"], float), "S1_conf": np.asarray(res["S1_conf"], float),
+                        "ST": np.asarray(res["ST"], float), "ST_conf": np.asarray(res["ST_conf"], float)})
+    out = out.sort_values("ST", ascending=False, kind="stable").reset_index(drop=True)
+    out.attrs.update(n=int(n_design), sobol_base=int(base), second_order=second, conf_level=float(conf_level), variance=float(np.var(y)),
+                     quantity="|r_deploy_dps|")
+    if second:
+        for key in ("S2", "S2_conf"):
+            m = np.asarray(res[key], float)
+            out.attrs[key] = {a: {b: float(m[i, j]) for j, b in enumerate(names) if j != i} for i, a in enumerate(names)}
+    return out
+
+
+def sobol_bars(indices: pd.DataFrame) -> plt.Figure:
+    """Bar chart of first-order and total Sobol' indices (``sobol_indices`` output) with their confidence intervals."""
+    need = ["parameter", "S1", "S1_conf", "ST", "ST_conf"]
+    if not isinstance(indices, pd.DataFrame) or any(c not in indices.columns for c in need):
+        raise ValueError(f"invalid indices: expected a DataFrame with columns {need}")
+    k = len(indices)
+    x = np.arange(k)
+    w = 0.38
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * k + 2.0), 3.8))
+    ax.bar(x - w / 2, indices["S1"], w, yerr=indices["S1_conf"], capsize=3, color="C0", label="first order S1")
+    ax.bar(x + w / 2, indices["ST"], w, yerr=indices["ST_conf"], capsize=3, color="C1", label="total ST")
+    ax.set_xticks(x)
+    ax.set_xticklabels(indices["parameter"], rotation=30, ha="right", fontsize=8)
+    ax.axhline(0.0, color="0.3", lw=0.8)
+    ax.set_ylabel("Sobol' index of |r| at deployment")
+    conf = indices.attrs.get("conf_level", 0.95)
+    ax.set_title(f"Sobol' indices of |r| at deployment (bars: {100 * conf:g} % CI)", fontsize=10)
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
 
 
 def convergence(df, q: float = 99.0, points: int = 40) -> plt.Figure:

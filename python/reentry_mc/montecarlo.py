@@ -19,7 +19,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from . import _core
-from .dispersions import BLOCK_SIZE, PARAMETERS, DispersionSpec, sample_inputs, to_core_columns
+from .dispersions import BLOCK_SIZE, PARAMETERS, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
 from .simulation import DEFAULT_DT_S, DEFAULT_TRAJECTORY_DT_S
 from .vehicle import Vehicle
 
@@ -35,6 +35,10 @@ ROW_GROUP_ROWS = 16384
 DEFAULT_CHUNK = 512
 #: Default history decimation: every 10th step (0.5 s at the default step).
 DEFAULT_HISTORY_EVERY = 10
+#: Default number of samples of a random design.
+DEFAULT_N = 10000
+#: Sampling designs of :func:`run_dispersions`.
+DESIGNS = ("random", "sobol")
 
 INPUT_COLUMNS = [p.name for p in PARAMETERS]
 #: Output columns (after ``sample`` and the inputs) with their units.
@@ -110,6 +114,7 @@ def _metadata(vehicle: Vehicle, spec: DispersionSpec, seed: int, n: int, dt: flo
         "vehicle": json.loads(vehicle.to_json()),
         "dispersions": spec.to_dict(),
         "input_columns": INPUT_COLUMNS,
+        "design": "random",
         "units": {**{p.name: p.unit for p in PARAMETERS}, **OUTPUT_COLUMNS},
     }
 
@@ -120,19 +125,24 @@ def _check_int(name: str, v, lo: int, hi: int | None = None) -> int:
     return int(v)
 
 
-def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = None, dispersions=None, out=None, histories=None,
+def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None = None, dispersions=None, out=None, histories=None,
                     threads: int | None = None, progress: bool = True, *, dt: float | None = None, trajectory_dt: float | None = None,
                     chunk_size: int = DEFAULT_CHUNK, history_every: int = DEFAULT_HISTORY_EVERY, histories_out=None,
                     return_frame: bool = True, force: bool = False, start: int = 0, client=None, block_size: int | None = None,
-                    resume: bool = False) -> pd.DataFrame | None:
+                    resume: bool = False, design: str = "random", sobol_base: int | None = None,
+                    second_order: bool = False) -> pd.DataFrame | None:
     """Run a Monte Carlo dispersion study of the re-entry to parachute deployment.
 
     Parameters
     ----------
-    n : int
-        Number of samples.
+    n : int, optional
+        Number of samples (default 10000). With ``design="sobol"`` it follows from the
+        design (``sobol_base * (D + 2)``, or ``sobol_base * (2 D + 2)`` with
+        ``second_order``; D the number of dispersed parameters): leave it out, or give
+        exactly that value.
     seed : int
-        Seed; sample i's inputs depend only on (seed, i).
+        Seed; sample i's inputs depend only on (seed, i) for the random design, on
+        (seed, sobol_base, second_order, i) for the Sobol design.
     vehicle : Vehicle, optional
         Default: the paper vehicle.
     dispersions : DispersionSpec, mapping, str or path, optional
@@ -164,6 +174,15 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
         (``return_frame``) read back from ``out``.
     resume : bool
         With ``client``: skip the blocks already written in ``out``.
+    design : {"random", "sobol"}
+        ``"random"``: independent random samples (deployment statistics). ``"sobol"``: a
+        Saltelli design for Sobol' sensitivity indices
+        (:func:`reentry_mc.dispersions.sobol_design`); sample i is row i of the design,
+        the report then computes the indices. Not with ``client`` or ``start`` yet.
+    sobol_base : int
+        With ``design="sobol"``: the base sample count N of the design, a power of 2.
+    second_order : bool
+        With ``design="sobol"``: also the rows for second-order indices.
 
     Returns
     -------
@@ -179,7 +198,12 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
     >>> len(df), list(df.status.unique())
     (8, ['ok'])
     """
-    n = _check_int("n", n, 0)
+    if design not in DESIGNS:
+        raise ValueError(f"invalid design: {design!r} (allowed: {', '.join(DESIGNS)})")
+    if design == "random":
+        if sobol_base is not None or second_order:
+            raise ValueError("invalid sobol_base: sobol_base and second_order apply to design='sobol'")
+        n = _check_int("n", DEFAULT_N if n is None else n, 0)
     seed = _check_int("seed", seed, 0, 2**63 - 1)
     start = _check_int("start", start, 0)
     chunk_size = _check_int("chunk_size", chunk_size, 1)
@@ -197,6 +221,25 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
         spec = DispersionSpec.from_toml(dispersions)
     else:
         spec = DispersionSpec(dispersions)
+    design_inputs = None
+    base_n = 0
+    if design == "sobol":
+        if sobol_base is None:
+            raise ValueError("invalid sobol_base: None (design='sobol' needs sobol_base, a power of 2 such as 256)")
+        if client is not None:
+            raise ValueError("invalid client: design='sobol' is not supported yet in a distributed run")
+        if start:
+            raise ValueError(f"invalid start: {start} (design='sobol' runs the whole design from sample 0)")
+        if isinstance(sobol_base, bool) or not isinstance(sobol_base, (int, np.integer)) or sobol_base < 1 or (int(sobol_base) & (int(sobol_base) - 1)):
+            raise ValueError(f"invalid sobol_base: {sobol_base!r} (allowed: a power of 2 >= 1, e.g. 256)")
+        base_n = int(sobol_base)
+        design_inputs = sobol_design(spec, v, seed, base_n, second_order=bool(second_order))
+        n_design = sobol_size(len(spec.dispersed), base_n, bool(second_order))
+        if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or int(n) != n_design):
+            raise ValueError(f"invalid n: {n!r} (a Sobol design with sobol_base {sobol_base} and {len(spec.dispersed)} dispersed "
+                             f"parameter(s) has n = {n_design}; leave n out)")
+        n = n_design
+    assert n is not None  # set by the branch of its design above
     dt_v = DEFAULT_DT_S if dt is None else float(dt)
     tdt_v = DEFAULT_TRAJECTORY_DT_S if trajectory_dt is None else float(trajectory_dt)
     for name, val, lo, hi in (("dt", dt_v, 1e-5, 1.0), ("trajectory_dt", tdt_v, 1e-4, 5.0)):
@@ -215,6 +258,8 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
     meta = _metadata(v, spec, seed, n, dt_v, tdt_v, history_every if histories is not None else None)
     if start:
         meta["start"] = start
+    if design == "sobol":
+        meta.update(design="sobol", sobol_base=base_n, second_order=bool(second_order), sobol_parameters=list(spec.dispersed))
     if client is not None:
         from .distributed import DEFAULT_BLOCK, run_distributed
 
@@ -250,7 +295,10 @@ def run_dispersions(n: int = 10000, seed: int = 0, vehicle: Vehicle | None = Non
             os.close(fd)
         for c0 in range(start, start + n, chunk_size):
             c1 = min(start + n, c0 + chunk_size)
-            inputs = sample_inputs(spec, v, seed, c0, c1)
+            if design_inputs is None:
+                inputs = sample_inputs(spec, v, seed, c0, c1)
+            else:
+                inputs = {k: col[c0:c1] for k, col in design_inputs.items()}
             mask = _history_mask(histories, c0, c1, start + n)
             res, hist = _core.run_batch_py(v._core, to_core_columns(inputs), mask, dt_v, tdt_v, history_every, threads)
             frame = pd.concat([pd.DataFrame({"sample": np.arange(c0, c1, dtype=np.int64)}), pd.DataFrame(inputs), _outcome_frame(res)], axis=1)

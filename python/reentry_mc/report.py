@@ -146,6 +146,38 @@ def _frame_html(df: pd.DataFrame, table_id: str, floatfmt=_fmt) -> str:
     return f'<table id="{table_id}"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
 
 
+def _design_text(meta: dict) -> str:
+    if meta.get("design") != "sobol":
+        return "independent random samples"
+    return (f"Sobol (Saltelli), base N = {meta.get('sobol_base')}, "
+            f"{'first, second' if meta.get('second_order') else 'first'}-order and total indices, "
+            f"{len(meta.get('sobol_parameters') or [])} parameters")
+
+
+def _sobol_html(sob: pd.DataFrame, meta: dict) -> str:
+    conf = int(round(100 * sob.attrs.get("conf_level", 0.95)))
+    rows = "".join(
+        f'<tr data-parameter="{_esc(r.parameter)}"><th scope="row"><code>{_esc(r.parameter)}</code></th>'
+        + "".join(f'<td data-index="{k}" data-value="{float(getattr(r, k))!r}">{_fmt(float(getattr(r, k)))}</td>'
+                  for k in ("S1", "S1_conf", "ST", "ST_conf")) + "</tr>"
+        for r in sob.itertuples())
+    s2 = ""
+    if sob.attrs.get("S2"):
+        names = list(meta.get("sobol_parameters") or [])
+        pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1:]]
+        s2_rows = "".join(f"<tr><th scope='row'><code>{_esc(a)}</code> x <code>{_esc(b)}</code></th><td>{_fmt(sob.attrs['S2'][a][b])}</td>"
+                          f"<td>{_fmt(sob.attrs['S2_conf'][a][b])}</td></tr>" for a, b in pairs)
+        s2 = ("<h4>Second-order indices</h4><table id='sobol-second-order'><thead><tr><th>pair</th><th>S2</th><th>S2_conf</th></tr></thead>"
+              f"<tbody>{s2_rows}</tbody></table>")
+    return (f'<div id="sobol"><h3>Sobol sensitivity indices of |r| at deployment</h3>'
+            f"<p>Variance-based indices from the Saltelli design of this run (base N = {_esc(sob.attrs.get('sobol_base'))}, "
+            f"{_esc(sob.attrs.get('n'))} samples, SALib): S1 is the share of the variance of |r| due to the parameter alone, ST "
+            f"including all its interactions; *_conf the half-width of the {conf} % bootstrap confidence interval. "
+            f"Sorted by ST.</p>"
+            f"<table id='sobol-indices'><thead><tr><th>parameter</th><th>S1</th><th>S1_conf</th><th>ST</th><th>ST_conf</th></tr></thead>"
+            f"<tbody>{rows}</tbody></table>{s2}</div>")
+
+
 _CSS = """
 body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:0.5em 0;font-size:0.85em}
@@ -183,7 +215,9 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None) -> 
         ``n_ok``, ``n_failed``, ``status_counts`` (dict), ``seed``, ``version``,
         ``histories`` (bool: the dispersed envelope was drawn), ``envelope``
         (DataFrame of :func:`envelope_table`), ``rank_correlations`` (DataFrame),
-        ``figures`` (names of the embedded figures).
+        ``sobol`` (DataFrame of :func:`reentry_mc.mc_plots.sobol_indices` for a run with
+        ``design="sobol"`` whose samples are all ok, else None), ``figures`` (names of the
+        embedded figures).
 
     Raises
     ------
@@ -224,6 +258,17 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None) -> 
     figures["drivers"] = _png(mc_plots.drivers(df))
     ranks = mc_plots.rank_correlations(df)
     figures["convergence"] = _png(mc_plots.convergence(df, q=99))
+    sobol, sobol_html = None, f'<p class="note" id="sobol">{_esc(_SOBOL)}</p>'
+    if meta.get("design") == "sobol":
+        try:
+            sobol = mc_plots.sobol_indices(df)
+        except ValueError as e:
+            sobol_html = (f'<p class="note" id="sobol">Sobol sensitivity indices could not be computed for this Sobol (Saltelli) '
+                          f'design: {_esc(e)}. The estimators combine the rows of the design, so a failed sample cannot simply be '
+                          f'dropped; see "Samples not ok" below.</p>')
+        else:
+            figures["sobol"] = _png(mc_plots.sobol_bars(sobol))
+            sobol_html = _sobol_html(sobol, meta) + _img(figures["sobol"], "First-order and total Sobol indices of |r| at deployment")
 
     nominal = run_nominal(vehicle, dt=meta.get("dt_s"), trajectory_dt=meta.get("trajectory_dt_s"))
     hist_path = results_path.rstrip("/\\") + ".histories"
@@ -252,6 +297,7 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None) -> 
         ("report date (UTC)", now),
         ("seed", meta.get("seed")),
         ("samples n", meta.get("n", n_total)),
+        ("sampling design", _design_text(meta)),
         ("first sample", meta.get("start", 0)),
         ("ok / not ok", f"{n_ok} / {n_total - n_ok}"),
         ("vehicle", vehicle.name or "(unnamed)"),
@@ -311,7 +357,7 @@ the sample is too small for the bound to exist).</p>
 {_img(figures["drivers"], "|r| at deployment against each dispersed input (binned means)")}
 <h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, by magnitude)</h3>
 {_frame_html(ranks_show, "rank-correlations") if len(ranks_show) else "<p>No dispersed input.</p>"}
-<p class="note" id="sobol">{_esc(_SOBOL)}</p>
+{sobol_html}
 <h2 id="convergence">Convergence</h2>
 {_img(figures["convergence"], "Running P99 of |r| at deployment with its 95 % order-statistic band")}
 <h2 id="histories">Rate histories</h2>
@@ -364,5 +410,6 @@ the sample is too small for the bound to exist).</p>
         "histories": bool(have_hist),
         "envelope": tab,
         "rank_correlations": ranks,
+        "sobol": sobol,
         "figures": list(figures),
     }
