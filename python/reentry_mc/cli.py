@@ -249,6 +249,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("reentry-mc: interrupted; no partial output was left", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # the reader of stdout went away (e.g. `| head`): not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except (ValueError, OSError) as e:
         print(f"reentry-mc: error: {e}", file=sys.stderr)
         return EXIT_ERROR
