@@ -43,3 +43,15 @@ def test_bad_vehicle_file_is_one_line_error(tmp_path):
     assert "Traceback" not in r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("reentry-mc: error:") and "mass.mass_kg" in lines[0]
+
+
+def test_the_physical_side_force_example_gives_a_much_weaker_flat_spin():
+    import pathlib
+
+    path = pathlib.Path(__file__).parent.parent / "examples" / "paper_physical_side_force.toml"
+    v = rm.Vehicle.from_toml(path)
+    assert v.config["aero"]["side_force_table"] == "cylinder_cs_vs_re_smooth"
+    phys = rm.run_nominal(v).deployment["r_deploy_dps"]
+    paper = rm.run_nominal().deployment["r_deploy_dps"]
+    # the narrow smooth-cylinder band reaches only the cone tip: far below the paper's 60 deg/s
+    assert 0.0 < phys < 0.3 * paper
