@@ -13,7 +13,7 @@
 //! The inertial z axis is along the (nominal) velocity, so alpha = 90 deg + theta.
 //! State vector order: [p, q, r, phi, theta, psi, phi_b], rad and rad/s.
 
-use crate::aero::moments::{AeroTimeline, FlightCondition, MomentModel, SampleAero};
+use crate::aero::moments::{AeroTimeline, MomentModel, SampleAero};
 use crate::rk4::{rk4_step, OdeSystem};
 use crate::trajectory::Trajectory;
 use crate::vehicle::Vehicle;
@@ -72,8 +72,6 @@ impl Status {
 pub struct AttitudeSystem<'a> {
     /// Moment model (vehicle aero, stations, sample parameters).
     pub model: MomentModel<'a>,
-    /// The trajectory that supplies V, qbar, Mach, Re along time.
-    pub trajectory: &'a Trajectory,
     /// The flight-condition parts of the moments at the trajectory nodes.
     pub timeline: AeroTimeline,
     /// Ix, kg m^2.
@@ -82,13 +80,6 @@ pub struct AttitudeSystem<'a> {
     pub iy: f64,
     /// False to switch the aerodynamic moments off (torque-free verification).
     pub aerodynamics: bool,
-}
-
-impl AttitudeSystem<'_> {
-    /// The flight condition at time t.
-    pub fn condition(&self, t: f64) -> FlightCondition {
-        self.trajectory.condition(t)
-    }
 }
 
 impl OdeSystem<7> for AttitudeSystem<'_> {
@@ -212,7 +203,6 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
     let timeline = AeroTimeline::new(&v.aero, &model.stations, traj);
     let sys = AttitudeSystem {
         model,
-        trajectory: traj,
         timeline,
         ix: v.config.mass.ix_kg_m2,
         iy: v.config.mass.iy_kg_m2,

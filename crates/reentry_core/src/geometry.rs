@@ -256,10 +256,7 @@ impl Body {
                         }
                     }
                 }
-                _ => {
-                    let one = Body { segments: vec![*s], ..self.clone() };
-                    out.extend(one.nodes(1, split_at));
-                }
+                _ => s.push_nodes(1, split_at, &mut out),
             }
         }
         out.sort_by(|a, b| a.x.total_cmp(&b.x));
@@ -269,50 +266,56 @@ impl Body {
     fn nodes_with(&self, n_sub: impl Fn(&Segment) -> usize, split_at: Option<f64>) -> Vec<Node> {
         let mut out = Vec::new();
         for s in &self.segments {
-            let n_sub = n_sub(s);
-            let mut cuts: Vec<f64> = (0..=n_sub).map(|k| s.x0 + (s.x1 - s.x0) * k as f64 / n_sub as f64).collect();
-            if let Some(c) = split_at {
-                if c > s.x0 && c < s.x1 {
-                    cuts.push(c);
-                    cuts.sort_by(|a, b| a.total_cmp(b));
-                }
-            }
-            for w in cuts.windows(2) {
-                let (a, b) = (w[0], w[1]);
-                if b <= a {
-                    continue;
-                }
-                match s.shape {
-                    Shape::Linear { r0, r1 } => {
-                        let slope = (r1 - r0) / (s.x1 - s.x0);
-                        let delta = slope.atan();
-                        for &(t, wt) in &GL4 {
-                            let x = 0.5 * (a + b) + 0.5 * (b - a) * t;
-                            out.push(Node { x, r: s.radius(x), delta, w: 0.5 * (b - a) * wt });
-                        }
-                    }
-                    Shape::Cap { radius } => {
-                        // x - x0 = R (1 - cos phi); dx = R sin phi dphi; r = R sin phi.
-                        let phi = |x: f64| (1.0 - (x - s.x0) / radius).clamp(-1.0, 1.0).acos();
-                        let (pa, pb) = (phi(a), phi(b));
-                        for &(t, wt) in &GL4 {
-                            let p = 0.5 * (pa + pb) + 0.5 * (pb - pa) * t;
-                            out.push(Node {
-                                x: s.x0 + radius * (1.0 - p.cos()),
-                                r: radius * p.sin(),
-                                delta: std::f64::consts::FRAC_PI_2 - p,
-                                w: 0.5 * (pb - pa) * wt * radius * p.sin(),
-                            });
-                        }
-                    }
-                }
-            }
+            s.push_nodes(n_sub(s), split_at, &mut out);
         }
         out
     }
 }
 
 impl Segment {
+    /// Append this segment's nodes: `n_sub` equal sub-intervals (also cut at `split_at`),
+    /// 4-point Gauss-Legendre each; a cap in the variable phi, x = R (1 - cos phi).
+    fn push_nodes(&self, n_sub: usize, split_at: Option<f64>, out: &mut Vec<Node>) {
+        let s = self;
+        let mut cuts: Vec<f64> = (0..=n_sub).map(|k| s.x0 + (s.x1 - s.x0) * k as f64 / n_sub as f64).collect();
+        if let Some(c) = split_at {
+            if c > s.x0 && c < s.x1 {
+                cuts.push(c);
+                cuts.sort_by(|a, b| a.total_cmp(b));
+            }
+        }
+        for w in cuts.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if b <= a {
+                continue;
+            }
+            match s.shape {
+                Shape::Linear { r0, r1 } => {
+                    let slope = (r1 - r0) / (s.x1 - s.x0);
+                    let delta = slope.atan();
+                    for &(t, wt) in &GL4 {
+                        let x = 0.5 * (a + b) + 0.5 * (b - a) * t;
+                        out.push(Node { x, r: s.radius(x), delta, w: 0.5 * (b - a) * wt });
+                    }
+                }
+                Shape::Cap { radius } => {
+                    // x - x0 = R (1 - cos phi); dx = R sin phi dphi; r = R sin phi.
+                    let phi = |x: f64| (1.0 - (x - s.x0) / radius).clamp(-1.0, 1.0).acos();
+                    let (pa, pb) = (phi(a), phi(b));
+                    for &(t, wt) in &GL4 {
+                        let p = 0.5 * (pa + pb) + 0.5 * (pb - pa) * t;
+                        out.push(Node {
+                            x: s.x0 + radius * (1.0 - p.cos()),
+                            r: radius * p.sin(),
+                            delta: std::f64::consts::FRAC_PI_2 - p,
+                            w: 0.5 * (pb - pa) * wt * radius * p.sin(),
+                        });
+                    }
+                }
+            }
+        }
+    }
+
     fn radius(&self, x: f64) -> f64 {
         match self.shape {
             Shape::Linear { r0, r1 } => r0 + (r1 - r0) * (x - self.x0) / (self.x1 - self.x0),

@@ -173,13 +173,20 @@ impl UniformTable {
     /// first value.
     #[inline(always)]
     pub fn eval(&self, x: f64) -> f64 {
-        let s = ((x - self.x0) * self.inv_h).max(0.0);
-        let last = self.y.len() - 1;
-        let i = (s as usize).min(last - 1);
-        let f = (s - i as f64).min(1.0);
+        let (i, f) = grid_cell((x - self.x0) * self.inv_h, self.y.len());
         let (a, b) = (self.y[i], self.y[i + 1]);
         a + (b - a) * f
     }
+}
+
+/// The cell of a uniform grid of `n >= 2` points that holds the fractional index `s`
+/// ((x - x0) / h): the index i of its left point and the fraction in [0, 1], clamped to the
+/// first and last cells (NaN gives the first point).
+#[inline(always)]
+pub fn grid_cell(s: f64, n: usize) -> (usize, f64) {
+    let s = s.max(0.0);
+    let i = (s as usize).min(n.saturating_sub(2));
+    (i, (s - i as f64).min(1.0))
 }
 
 /// Smooth step from 1 (x <= lo) to 0 (x >= hi), cubic in between

@@ -18,6 +18,7 @@ use crate::atmosphere;
 use crate::constants::{DEPLOYMENT_ALTITUDE_M, EARTH_RADIUS_M, G0_M_S2};
 use crate::error::{check_positive, check_range, Result};
 use crate::rk4::{rk4_step, OdeSystem};
+use crate::tables::grid_cell;
 use crate::vehicle::Vehicle;
 use nalgebra::Vector4;
 
@@ -195,10 +196,7 @@ impl Trajectory {
 
     #[inline(always)]
     fn locate(&self, t: f64) -> (usize, f64) {
-        let s = ((t - self.t0) / self.dt).max(0.0);
-        let last = self.t.len().saturating_sub(2);
-        let i = (s as usize).min(last);
-        (i, (s - i as f64).min(1.0))
+        grid_cell((t - self.t0) / self.dt, self.t.len())
     }
 
     /// The flight condition at time `t` (linear between nodes, clamped at the ends).

@@ -127,9 +127,13 @@ impl AeroTimeline {
             let c = FlightCondition { speed_m_s: traj.speed_m_s[k], qbar_pa: traj.qbar_pa[k], mach: traj.mach[k], re_per_m: traj.re_per_m[k] };
             let re = Some(c.re_per_m);
             let (ws, wd) = tl.station[2 * m * k..2 * m * (k + 1)].split_at_mut(m);
-            aero.yaw_station_weights(st, c.mach, c.re_per_m, ws, wd);
-            // Eq. (2) from the same local drag coefficients: C_d,i = wd_i / W_i
-            let cmq90: f64 = (0..m).map(|i| if st.yaw_w[i] != 0.0 { st.pitch_w[i] * wd[i] / st.yaw_w[i] } else { 0.0 }).sum();
+            // one pass over the stations for Eq. (3)'s weights and Eq. (2)
+            let mut cmq90 = 0.0;
+            aero.for_each_station(st, c.mach, c.re_per_m, true, |i, cs, cd| {
+                ws[i] = st.yaw_w[i] * cs;
+                wd[i] = st.yaw_w[i] * cd;
+                cmq90 += st.pitch_w[i] * cd;
+            });
             tl.scalars.push([
                 aero.normal_force_90(c.mach, re),
                 cmq90,
@@ -156,10 +160,7 @@ impl AeroTimeline {
     /// Node index and fraction for time t (clamped to the last interval).
     #[inline(always)]
     fn locate(&self, t: f64) -> (usize, f64) {
-        let s = ((t - self.t0) * self.inv_dt).max(0.0);
-        let last = self.cond.len().saturating_sub(2);
-        let i = (s as usize).min(last);
-        (i, (s - i as f64).min(1.0))
+        crate::tables::grid_cell((t - self.t0) * self.inv_dt, self.cond.len())
     }
 }
 

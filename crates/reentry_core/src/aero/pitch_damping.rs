@@ -47,17 +47,9 @@ impl Aerodynamics {
         match re_per_m {
             None => sub * st.pitch_w_sum,
             Some(re) => {
-                let w = self.crisis_weight(mc);
-                let lre = re.max(1.0).log10();
                 let mut acc = 0.0;
-                let mut f = 1.0;
-                for i in 0..st.len() {
-                    if !st.same_d[i] {
-                        f = self.crisis_factor(lre + st.log10_d[i]);
-                    }
-                    acc += st.pitch_w[i] * f;
-                }
-                sub * ((1.0 - w) * st.pitch_w_sum + w * acc)
+                self.for_each_station(st, mc, re, false, |i, _, cd| acc += st.pitch_w[i] * cd);
+                acc
             }
         }
     }

@@ -26,29 +26,24 @@ impl Aerodynamics {
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn yaw_moment(&self, st: &Stations, alpha: f64, mach: f64, re_per_m: f64, speed: f64, r: f64, side: f64, cs_scale: f64) -> f64 {
-        let drive = side * cs_scale * fade_out(mach, self.side_force_fade[0], self.side_force_fade[1]);
-        let sub = self.crossflow_drag_subcritical(mach);
-        let w = self.crisis_weight(mach);
-        let lre = re_per_m.max(1.0).log10();
+        let drive = side * cs_scale;
         let k = r / speed;
-        let (mut cs, mut cd) = (0.0, 0.0);
         let mut acc = 0.0;
-        for i in 0..st.len() {
-            if !st.same_d[i] {
-                let l = lre + st.log10_d[i];
-                cs = if drive != 0.0 { drive * self.side_force_fast.eval(l) } else { 0.0 };
-                cd = sub * (1.0 - w * (1.0 - self.crisis_factor(l)));
-            }
+        self.for_each_station(st, mach, re_per_m, true, |i, cs, cd| {
             let t = st.arm[i] * k;
-            acc += st.yaw_w[i] * (cs - cd * t) / (1.0 + t * t).sqrt();
-        }
+            acc += st.yaw_w[i] * (drive * cs - cd * t) / (1.0 + t * t).sqrt();
+        });
         alpha.sin() * acc
     }
 
-    /// The flight-condition part of Eq. (3) per station: `ws[i] = W_i F(M) C_s(Re_i)` and
-    /// `wd[i] = W_i C_d(Re_i, M)`, with W_i the station weight |x_i - x_cg| d_L w_i / (A d).
-    pub fn yaw_station_weights(&self, st: &Stations, mach: f64, re_per_m: f64, ws: &mut [f64], wd: &mut [f64]) {
-        let fade = fade_out(mach, self.side_force_fade[0], self.side_force_fade[1]);
+    /// The local 2-D coefficients of Eq. (2)-(3) at every station for one flight condition:
+    /// calls `f(i, cs_i, cd_i)` with cs_i = F(M) C_s(Re_i) (the side-force fade applied) and
+    /// cd_i = C_d(Re_i, M) through the drag crisis, Re_i = `re_per_m` d_L,i. Stations of the
+    /// same diameter as the previous one reuse its lookups. With `side_force` false, cs_i is
+    /// 0 and its table is not read (Eq. (2) needs only cd_i).
+    #[inline]
+    pub fn for_each_station(&self, st: &Stations, mach: f64, re_per_m: f64, side_force: bool, mut f: impl FnMut(usize, f64, f64)) {
+        let fade = if side_force { fade_out(mach, self.side_force_fade[0], self.side_force_fade[1]) } else { 0.0 };
         let sub = self.crossflow_drag_subcritical(mach);
         let w = self.crisis_weight(mach);
         let lre = re_per_m.max(1.0).log10();
@@ -59,8 +54,7 @@ impl Aerodynamics {
                 cs = if fade != 0.0 { fade * self.side_force_fast.eval(l) } else { 0.0 };
                 cd = sub * (1.0 - w * (1.0 - self.crisis_factor(l)));
             }
-            ws[i] = st.yaw_w[i] * cs;
-            wd[i] = st.yaw_w[i] * cd;
+            f(i, cs, cd);
         }
     }
 }
