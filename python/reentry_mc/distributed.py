@@ -20,8 +20,6 @@ import os
 import tempfile
 from typing import Any
 
-import numpy as np
-import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
@@ -40,13 +38,13 @@ def _run_block(vehicle_json: str, spec: dict, seed: int, start: int, stop: int, 
     """One Dask task: sample, run and write samples [start, stop). Runs on a worker."""
     from . import _core
     from .dispersions import DispersionSpec, sample_inputs, to_core_columns
-    from .montecarlo import METADATA_KEY, _outcome_frame
+    from .montecarlo import METADATA_KEY, _publish, _results_frame
     from .vehicle import Vehicle
 
     v = Vehicle.from_json(vehicle_json)
     inputs = sample_inputs(DispersionSpec(spec), v, seed, start, stop)
     res, _ = _core.run_batch_py(v._core, to_core_columns(inputs), None, dt, tdt, 1, 1)
-    frame = pd.concat([pd.DataFrame({"sample": np.arange(start, stop, dtype=np.int64)}), pd.DataFrame(inputs), _outcome_frame(res)], axis=1)
+    frame = _results_frame(start, inputs, res)
     table = pa.Table.from_pandas(frame, preserve_index=False)
     table = table.replace_schema_metadata({METADATA_KEY: meta_json.encode()})
     final = os.path.join(out_dir, partition_name(start))
@@ -54,10 +52,7 @@ def _run_block(vehicle_json: str, spec: dict, seed: int, start: int, stop: int, 
     os.close(fd)
     try:
         pq.write_table(table, tmp, compression="zstd", row_group_size=max(1, stop - start))
-        m = os.umask(0)
-        os.umask(m)
-        os.chmod(tmp, 0o666 & ~m)
-        os.replace(tmp, final)
+        _publish(tmp, final)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)

@@ -301,7 +301,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
                 inputs = {k: col[c0:c1] for k, col in design_inputs.items()}
             mask = _history_mask(histories, c0, c1, start + n)
             res, hist = _core.run_batch_py(v._core, to_core_columns(inputs), mask, dt_v, tdt_v, history_every, threads)
-            frame = pd.concat([pd.DataFrame({"sample": np.arange(c0, c1, dtype=np.int64)}), pd.DataFrame(inputs), _outcome_frame(res)], axis=1)
+            frame = _results_frame(c0, inputs, res)
             if hist_tmp is not None and hist:
                 _write_histories(hist_tmp, c0, hist)
             if out is not None:
@@ -325,18 +325,16 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
                 pending, pending_rows = _flush(writer, pending, ROW_GROUP_ROWS)
             writer.close()
             writer = None
-            os.chmod(tmp_out, 0o666 & ~_umask())  # mkstemp makes 0600; a result file is an ordinary file
-            os.replace(tmp_out, out)
+            _publish(tmp_out, out)
             tmp_out = None
         if hist_tmp is not None:
             if os.path.exists(hist_dir):
                 import shutil
 
                 shutil.rmtree(hist_dir)
-            os.chmod(hist_tmp, 0o777 & ~_umask())
             for name in os.listdir(hist_tmp):
                 os.chmod(os.path.join(hist_tmp, name), 0o666 & ~_umask())
-            os.replace(hist_tmp, hist_dir)
+            _publish(hist_tmp, hist_dir, 0o777)
             hist_tmp = None
         elif out is not None and force and os.path.isdir(out + ".histories") \
                 and all(x.startswith("part-") for x in os.listdir(out + ".histories")):
@@ -361,17 +359,29 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     return df
 
 
+def _results_frame(start: int, inputs: Mapping[str, np.ndarray], res: Mapping[str, np.ndarray]) -> pd.DataFrame:
+    """The rows of samples start, start+1, ...: index, inputs, outcome (the file's layout)."""
+    n = len(next(iter(inputs.values())))
+    return pd.concat([pd.DataFrame({"sample": np.arange(start, start + n, dtype=np.int64)}), pd.DataFrame(inputs), _outcome_frame(res)], axis=1)
+
+
 def _empty_frame() -> pd.DataFrame:
     """A results frame with no row and the full schema (dtypes as for a non-empty run)."""
-    df = pd.concat([pd.DataFrame({"sample": np.zeros(1, np.int64)}), pd.DataFrame({k: np.zeros(1) for k in INPUT_COLUMNS}),
-                    _outcome_frame({k: np.zeros(1, np.int8 if k == "status_code" else float) for k in _RES_KEYS})], axis=1)
-    return df.iloc[0:0].reset_index(drop=True)
+    one = _results_frame(0, {k: np.zeros(1) for k in INPUT_COLUMNS}, {k: np.zeros(1, np.int8 if k == "status_code" else float) for k in _RES_KEYS})
+    return one.iloc[0:0].reset_index(drop=True)
 
 
 def _umask() -> int:
     m = os.umask(0)
     os.umask(m)
     return m
+
+
+def _publish(tmp: str, final: str, mode: int = 0o666) -> None:
+    """Give a finished temporary output the usual mode under the umask (mkstemp makes 0600,
+    mkdtemp 0700) and rename it to its final name, atomically."""
+    os.chmod(tmp, mode & ~_umask())
+    os.replace(tmp, final)
 
 
 _RES_KEYS = ("status_code", "t_end_s", "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad", "theta_rad", "psi_rad", "phib_rad", "altitude_m",

@@ -386,11 +386,10 @@ the sample is too small for the bound to exist).</p>
             else:
                 with open(tmp, "w", encoding="utf-8") as f:
                     f.write(doc)
-        umask = os.umask(0)
-        os.umask(umask)
+        from .montecarlo import _publish
+
         for tmp, target in written:
-            os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the usual file mode
-            os.replace(tmp, target)
+            _publish(tmp, target)
         written = []
     finally:
         for tmp, _ in written:
