@@ -3,6 +3,7 @@
     reentry-mc run -n 10000 -o runs.parquet     Monte Carlo on the paper vehicle, default dispersions
     reentry-mc stats runs.parquet               yaw-rate (and other) statistics at deployment
     reentry-mc verify runs.parquet --limits limits.toml   the verdict: PASS / FAIL / NOT ENOUGH SAMPLES
+    reentry-mc replay runs.parquet --worst 10 --by r_deploy_dps   rerun the worst cases with their full histories
     reentry-mc report runs.parquet -o report.html [--table envelope.csv]   the designer's report
     reentry-mc nominal [--plot nominal.png]     the paper's nominal case (Fig. 16)
     reentry-mc aero [--vehicle my.toml] [--plot DIR]   coefficient tables (Figs. 3-6, 8)
@@ -12,7 +13,7 @@
 
 Errors are one line on stderr in the command line's own terms (its options, the user's
 files and keys), with exit code 2 (``verify`` exits 3 for FAIL and 4 for NOT ENOUGH
-SAMPLES); Ctrl-C, SIGTERM and SIGHUP stop a run cleanly with
+SAMPLES; ``replay`` exits 5 when a rerun differs from the file); Ctrl-C, SIGTERM and SIGHUP stop a run cleanly with
 exit code 128 + the signal number and leave no partial output file. No output ever
 replaces an existing file without ``--force``, and none ever replaces one of the
 command's own inputs.
@@ -32,6 +33,8 @@ EXIT_INTERNAL = 1
 EXIT_FAIL = 3
 #: ``verify``: too few samples for the requirement to be demonstrable at all.
 EXIT_NOT_ENOUGH = 4
+#: ``replay``: a rerun sample differs from its row in the results file.
+EXIT_MISMATCH = 5
 #: A stop by a signal exits with 128 + its number (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).
 EXIT_SIGNAL_BASE = 128
 EXIT_INTERRUPTED = EXIT_SIGNAL_BASE + signal.SIGINT
@@ -44,7 +47,7 @@ OPTIONS = {
     "client": "--scheduler", "out": "-o/--output", "out_html": "-o/--output", "table_csv": "--table",
     "table_parquet": "--table-parquet", "separation_side": "--side", "plot": "--plot", "csv": "--csv",
     "until": "--until", "max_n": "--max-n", "coverage": "--coverage", "confidence": "--confidence", "failures": "--failures",
-    "model": "--model", "wind": "--wind",
+    "model": "--model", "wind": "--wind", "sample": "--sample", "worst": "--worst", "by": "--by", "limits": "--limits",
 }
 #: API words in messages, and what the command line calls them.
 _API_WORDS = [
@@ -351,6 +354,44 @@ def _cmd_verify(a) -> int:
     return 0 if verdict == PASS else EXIT_FAIL
 
 
+def _parse_samples(text: str) -> list[int]:
+    try:
+        out = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        out = []
+    if not out:
+        raise ValueError(f"invalid --sample: {text!r} (allowed: a sample index i, or indices i,j,k)")
+    return out
+
+
+def _cmd_replay(a) -> int:
+    from .replays import replay
+    from .results import replays_path
+
+    if (a.sample is None) == (a.worst is None):
+        raise ValueError("invalid reentry-mc replay: give --sample I[,J,...] or --worst K --by COLUMN")
+    if a.sample is not None and (a.by is not None or a.lowest):
+        raise ValueError("invalid --by/--lowest: they apply to --worst")
+    out = a.output if a.output is not None else replays_path(a.results)
+    kw = dict(out=out, force=a.force, plot=not a.no_plot, threads=a.threads)
+    if a.worst is not None:
+        reps = replay(a.results, worst=a.worst, by=a.by or "r_deploy_dps", lowest=a.lowest, **kw)
+    else:
+        reps = replay(a.results, _parse_samples(a.sample), **kw)
+    for r in reps:
+        row = r.row.iloc[0]
+        state = (f"|r| at deployment {abs(float(row['r_deploy_dps'])):.4g} deg/s at t = {float(row['t_deploy_s']):.2f} s"
+                 if row["status"] == "ok" else f"status {row['status']} ({row['status_detail']})")
+        by = a.by or "r_deploy_dps"
+        extra = "" if a.worst is None or by in ("r_deploy_dps",) else f", {by} {float(row[by]):.6g}"
+        print(f"sample {r.sample} ({r.selected_by}): rerun identical to the file's row ({len(r.columns)} columns bit for bit); "
+              f"{state}{extra}; {len(r.history)} history points")
+    files = [f for r in reps for f in (r.files.get("history"), r.files.get("plot")) if f]
+    print(f"wrote {len(files)} files in {out}/ (a history parquet{' and a rate plot' if not a.no_plot else ''} per sample) and "
+          f"{os.path.join(out, 'index.parquet')}")
+    return 0
+
+
 def _cmd_report(a) -> int:
     from .report import build_report
 
@@ -499,6 +540,26 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--failures", type=int, default=None, metavar="K", help="with --required-n: samples allowed outside the limit (default 0)")
     s.set_defaults(func=_cmd_verify)
 
+    s = _sub(sub, "replay", "rerun samples of a results file with their full time histories",
+             "Rerun samples from the results file's metadata alone (vehicle, dispersions, seed, design, steps, model, wind), "
+             "recording every step, and check that each rerun reproduces the sample's row bit for bit (exit code 5 if not, and "
+             "nothing is written). Writes, per sample, its history (parquet) and a rate plot (PNG) into RESULTS.replays/ (the "
+             "folder the report reads) with an index.parquet. --worst K --by COLUMN picks the K worst ok samples: rates (*_dps) "
+             "by magnitude, any other column by value (largest first, --lowest for the smallest); failed samples are not "
+             "ranked (replay one by its index with --sample).",
+             ["reentry-mc replay runs.parquet --worst 10 --by r_deploy_dps", "reentry-mc replay runs.parquet --sample 1234",
+              "reentry-mc replay runs.parquet --worst 5 --by altitude_deploy_m --lowest -o low_deployments/"])
+    s.add_argument("results", help="results parquet file (or dataset folder)")
+    s.add_argument("--sample", metavar="I[,J,...]", help="the sample index (or indices) to replay")
+    s.add_argument("--worst", type=int, default=None, metavar="K", help="replay the K worst ok samples by --by")
+    s.add_argument("--by", metavar="COLUMN", default=None, help="with --worst: the column to rank by (default r_deploy_dps; rates by magnitude)")
+    s.add_argument("--lowest", action="store_true", help="with --worst: the smallest values instead of the largest")
+    s.add_argument("-o", "--output", metavar="DIR", default=None, help="folder to write into (default RESULTS.replays, which the report reads)")
+    s.add_argument("--no-plot", action="store_true", help="no rate plot, only the history files")
+    s.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it")
+    s.add_argument("--force", action="store_true", help=force_help)
+    s.set_defaults(func=_cmd_replay)
+
     s = _sub(sub, "report", "self-contained HTML report of a results file for the recovery designer",
              "Write one HTML file (images embedded) with the run's identity, the deployment envelope with confidence "
              "intervals, the yaw-rate distribution, its drivers, convergence and rate histories. Reads only files: the "
@@ -568,7 +629,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 ok, 2 bad input, 128 + signal if stopped, 1 internal error;
-    ``verify``: 3 a limit fails, 4 not enough samples)."""
+    ``verify``: 3 a limit fails, 4 not enough samples; ``replay``: 5 a rerun differs from the file)."""
     handlers = {}
     try:
         handlers[signal.SIGINT] = signal.getsignal(signal.SIGINT)
@@ -592,8 +653,10 @@ def main(argv=None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except (ValueError, OSError) as e:
+        from .errors import ReplayMismatchError
+
         print(f"reentry-mc: error: {user_message(e)}", file=sys.stderr)
-        return EXIT_ERROR
+        return EXIT_MISMATCH if isinstance(e, ReplayMismatchError) else EXIT_ERROR
     except BaseException as e:  # a panic from the core or any bug: one line, never a traceback
         if isinstance(e, SystemExit):
             raise

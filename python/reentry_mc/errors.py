@@ -17,7 +17,9 @@ and the Python layers add:
   set, it is one of the command's own inputs, its folder does not exist, ...): ``path``,
   ``reason`` (one of :data:`OUTPUT_REASONS`), ``option`` (the API argument that names it);
 - :class:`ResultsFileError`: a results file or dataset that cannot be read as one
-  (``path``, ``reason``).
+  (``path``, ``reason``);
+- :class:`ReplayMismatchError`: a replayed sample whose rerun differs from its row in the
+  results file (``sample``, ``columns``): the run does not reproduce with this version.
 
 Messages name the field and the allowed range in the API's terms (``force=True``); the
 command line rewrites them in its own terms (``--force``) from these attributes.
@@ -31,10 +33,10 @@ import os
 from ._core import ConfigError, InvalidParameterError, ReentryError, TableError
 
 __all__ = ["ReentryError", "InvalidParameterError", "ConfigError", "TableError", "OutputError", "ResultsFileError",
-           "invalid", "config_error", "with_path", "plain_os_error", "OUTPUT_REASONS"]
+           "ReplayMismatchError", "invalid", "config_error", "with_path", "plain_os_error", "OUTPUT_REASONS"]
 
 #: Why an output may not be written (``OutputError.reason``).
-OUTPUT_REASONS = ("exists", "is_input", "duplicate", "inside_input", "no_folder", "is_folder", "is_file", "write_failed")
+OUTPUT_REASONS = ("exists", "is_input", "duplicate", "inside_input", "no_folder", "is_folder", "is_file", "write_failed", "other_run")
 
 
 class OutputError(ReentryError):
@@ -54,6 +56,16 @@ class ResultsFileError(ReentryError):
         super().__init__(message)
         self.path = path
         self.reason = reason
+
+
+class ReplayMismatchError(ReentryError):
+    """A replayed sample whose rerun is not bit for bit its row in the results file."""
+
+    def __init__(self, message: str, *, path: str, sample: int, columns: list[str]):
+        super().__init__(message)
+        self.path = path
+        self.sample = sample
+        self.columns = list(columns)
 
 
 def invalid(field: str, value, allowed: str) -> InvalidParameterError:

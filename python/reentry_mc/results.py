@@ -45,6 +45,8 @@ __all__ = [
     "Output", "check_outputs", "atomic_path", "write_text", "write_figure", "write_frame",
     "results_frame", "empty_frame", "arrow_schema", "run_metadata", "ResultsWriter", "write_partition", "write_common_metadata", "partition_name",
     "HistoriesWriter", "histories_frame", "read_metadata", "read_results", "read_histories", "metadata_json",
+    "REPLAYS_SUFFIX", "REPLAY_INDEX", "replays_path", "results_identity", "replay_file_stem", "write_replay_history", "read_replay_info",
+    "replay_files", "read_replays", "write_replay_index",
 ]
 
 #: Key of the package's JSON metadata in the parquet schema.
@@ -529,3 +531,101 @@ def column_units(meta: Mapping[str, Any]) -> dict[str, str]:
     """Units of every column, as stored in the metadata (``units``)."""
     return dict(meta.get("units", {}))
 
+
+
+# ====================================================================== replays of single samples
+#: Suffix of the folder where ``reentry-mc replay`` writes the replayed samples of a
+#: results file (``runs.parquet`` -> ``runs.parquet.replays/``); the report reads it.
+REPLAYS_SUFFIX = ".replays"
+#: Key of a replay's JSON metadata in its history file's parquet schema.
+REPLAY_METADATA_KEY = b"reentry_mc_replay"
+#: File name of the index of a replays folder (rebuilt from the sample files after every
+#: replay: it holds nothing the sample files do not).
+REPLAY_INDEX = "index.parquet"
+
+
+def replays_path(results_path) -> str:
+    """The replays folder of a results file (or dataset folder): ``<results>.replays``."""
+    return os.fspath(results_path).rstrip("/\\") + REPLAYS_SUFFIX
+
+
+def results_identity(meta: Mapping[str, Any]) -> str:
+    """A short fingerprint of a run's metadata (SHA-256 of :func:`metadata_json`): replays
+    carry it, so that the replays of another run (a results file replaced since) are
+    recognised as such."""
+    import hashlib
+
+    return hashlib.sha256(metadata_json(meta).encode()).hexdigest()[:16]
+
+
+def replay_file_stem(sample: int) -> str:
+    """File name stem of a replayed sample: ``sample-000000001234``."""
+    return f"sample-{int(sample):012d}"
+
+
+def write_replay_history(path, history: pd.DataFrame, info: Mapping[str, Any], *, option: str = "out") -> str:
+    """Write one replayed sample's full history atomically (parquet) with its replay
+    metadata (``info``: the sample, the results file's identity, the rerun row, ...)."""
+    table = pa.Table.from_pandas(history.reset_index(drop=True), preserve_index=False)
+    table = table.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps(dict(info), sort_keys=True).encode()})
+    with atomic_path(path, option=option) as tmp:
+        pq.write_table(table, tmp, compression="zstd")
+    return os.fspath(path)
+
+
+def read_replay_info(path) -> dict[str, Any] | None:
+    """The replay metadata of a replayed sample's history file (None if it is not one)."""
+    try:
+        md = pq.read_schema(os.fspath(path)).metadata or {}
+    except (pa.ArrowInvalid, OSError):
+        return None
+    raw = md.get(REPLAY_METADATA_KEY)
+    return None if raw is None else json.loads(raw)
+
+
+def replay_files(folder) -> dict[int, str]:
+    """The replayed samples' history files of a replays folder: ``{sample: path}``."""
+    folder = os.fspath(folder)
+    out: dict[int, str] = {}
+    if not os.path.isdir(folder):
+        return out
+    for name in sorted(os.listdir(folder)):
+        if name.startswith("sample-") and name.endswith(".parquet") and name[7:-8].isdigit():
+            out[int(name[7:-8])] = os.path.join(folder, name)
+    return out
+
+
+def read_replays(folder, identity: str | None = None) -> tuple[pd.DataFrame, dict[int, pd.DataFrame], list[int]]:
+    """The replays of a folder: ``(index, histories, stale)``.
+
+    ``index``: one row per replayed sample (``sample``, ``selected_by``, ``rank``, the rerun
+    row's columns, ``history_file``, ``plot_file``), in the order they were selected;
+    ``histories``: ``{sample: full history}``; ``stale``: the samples whose replay belongs
+    to another run (its results identity differs from ``identity``), left out of both.
+    """
+    rows, hist, stale = [], {}, []
+    for s, path in replay_files(folder).items():
+        info = read_replay_info(path)
+        if info is None:
+            continue
+        if identity is not None and info.get("results_identity") != identity:
+            stale.append(s)
+            continue
+        rows.append({"sample": s, "selected_by": info.get("selected_by", ""), "rank": info.get("rank"), "order": info.get("order", s),
+                     **{k: v for k, v in (info.get("row") or {}).items() if k != "sample"},
+                     "history_file": os.path.basename(path), "plot_file": info.get("plot_file")})
+        hist[s] = pq.read_table(path).to_pandas()
+    index = pd.DataFrame(rows)
+    if len(index):
+        index = index.sort_values(["order", "sample"], kind="stable").drop(columns=["order"]).reset_index(drop=True)
+    return index, hist, stale
+
+
+def write_replay_index(folder, identity: str) -> str:
+    """Rebuild the folder's :data:`REPLAY_INDEX` from its sample files (atomically)."""
+    index, _, _ = read_replays(folder, identity)
+    path = os.path.join(os.fspath(folder), REPLAY_INDEX)
+    with atomic_path(path) as tmp:
+        t = pa.Table.from_pandas(index, preserve_index=False)
+        pq.write_table(t.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps({"results_identity": identity}).encode()}), tmp)
+    return path

@@ -9,7 +9,8 @@
 - :func:`convergence`: a running percentile with its band
   (:func:`reentry_mc.stats.tables.running_percentile`);
 - :func:`envelope`: bands of p, q, r against time
-  (:func:`reentry_mc.stats.histories.history_bands`) with the nominal case.
+  (:func:`reentry_mc.stats.histories.history_bands`) with the nominal case;
+- :func:`replay_rates`: one replayed sample's p, q, r with its events (``reentry-mc replay``).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-__all__ = ["yaw_rate_distribution", "drivers", "sobol_bars", "convergence", "envelope"]
+__all__ = ["yaw_rate_distribution", "drivers", "sobol_bars", "convergence", "envelope", "replay_rates"]
 
 
 def yaw_rate_distribution(abs_r: np.ndarray, percentile: tuple[float, float, float, float], bins: int | str = "auto") -> plt.Figure:
@@ -161,5 +162,37 @@ def envelope(bands: pd.DataFrame, nominal_history: pd.DataFrame | None = None) -
     axes[0].legend(fontsize=7, loc="best")
     axes[-1].set_xlabel("time, s")
     axes[0].set_title("Roll, pitch and yaw rates: dispersed envelope and nominal case (cf. Fig. 16)")
+    fig.tight_layout()
+    return fig
+
+
+#: Events of a sample's timeline marked on its rate plot: (row column, label).
+_EVENTS = (("t_spin_stop_s", "spin stop"), ("t_maxq_s", "max q"), ("t_subsonic_s", "subsonic"), ("t_deploy_s", "deployment"))
+
+
+def replay_rates(history: pd.DataFrame, row: Mapping[str, Any], nominal_history: pd.DataFrame | None = None,
+                 title: str | None = None) -> plt.Figure:
+    """One replayed sample's p, q, r against time (its full history) with the nominal case
+    and the events of its row (spin stop, max q, subsonic, deployment)."""
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+    for ax, col, lab in zip(axes, ("p_dps", "q_dps", "r_dps"), ("roll rate p", "pitch rate q", "yaw rate r")):
+        if nominal_history is not None and len(nominal_history):
+            ax.plot(nominal_history["t_s"], nominal_history[col], color="0.6", lw=0.8, ls="--", label="nominal")
+        if len(history):
+            ax.plot(history["t_s"], history[col], color="C3", lw=0.9, label=f"sample {int(history['sample'].iloc[0])}")
+        for c, name in _EVENTS:
+            tv = row.get(c)
+            if tv is not None and np.isfinite(tv):
+                ax.axvline(tv, color="0.3", lw=0.6, ls=":")
+                if ax is axes[0]:
+                    ax.text(tv, 1.0, f" {name}", transform=ax.get_xaxis_transform(), fontsize=7, va="top", rotation=90)
+        ax.set_ylabel(f"{lab}, deg/s")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, loc="lower left")
+    axes[-1].set_xlabel("time, s")
+    status = row.get("status", "")
+    r = row.get("r_deploy_dps")
+    what = f"r at deployment {r:.4g} deg/s" if status == "ok" and r is not None and np.isfinite(r) else f"status {status}"
+    axes[0].set_title((title + ": " if title else "") + what, fontsize=10)
     fig.tight_layout()
     return fig
