@@ -4,7 +4,7 @@
     reentry-mc stats runs.parquet               yaw-rate (and other) statistics at deployment
     reentry-mc verify runs.parquet --limits limits.toml   the verdict: PASS / FAIL / NOT ENOUGH SAMPLES
     reentry-mc replay runs.parquet --worst 10 --by r_deploy_dps   rerun the worst cases with their full histories
-    reentry-mc report runs.parquet -o report.html [--table envelope.csv]   the designer's report
+    reentry-mc report runs.parquet -o report.html [--limits limits.toml]   the designer's report
     reentry-mc nominal [--plot nominal.png]     the paper's nominal case (Fig. 16)
     reentry-mc aero [--vehicle my.toml] [--plot DIR]   coefficient tables (Figs. 3-6, 8)
     reentry-mc dispersions > my_dispersions.toml       the default dispersions, as an editable file
@@ -395,8 +395,8 @@ def _cmd_replay(a) -> int:
 def _cmd_report(a) -> int:
     from .report import build_report
 
-    out = build_report(a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force)
-    print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok)")
+    out = build_report(a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force, limits=a.limits)
+    print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok; verdict: {out['verdict']})")
     for k in ("table_csv", "table_parquet"):
         if out.get(k):
             print(f"wrote {out[k]}")
@@ -561,12 +561,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_replay)
 
     s = _sub(sub, "report", "self-contained HTML report of a results file for the recovery designer",
-             "Write one HTML file (images embedded) with the run's identity, the deployment envelope with confidence "
-             "intervals, the yaw-rate distribution, its drivers, convergence and rate histories. Reads only files: the "
-             "nominal case comes from the results file's metadata.",
-             ["reentry-mc report runs.parquet -o report.html", "reentry-mc report runs.parquet -o report.html --table envelope.csv --force"])
+             "Write one HTML file (images embedded) that opens with the verdict: with --limits, the PASS / FAIL table of "
+             "'reentry-mc verify'; without, P99 and P99.73 of |r| at deployment with their confidence intervals, the "
+             "exceedance probabilities, n and ok / not ok. Then the run's identity, the dispersions, the deployment envelope, "
+             "the yaw-rate distribution, its drivers, the worst cases (with their histories when 'reentry-mc replay' wrote "
+             "RESULTS.replays/), convergence and rate histories. Reads only files: the nominal case comes from the results "
+             "file's metadata.",
+             ["reentry-mc report runs.parquet -o report.html", "reentry-mc report runs.parquet -o report.html --limits limits.toml",
+              "reentry-mc report runs.parquet -o report.html --table envelope.csv --force"])
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("-o", "--output", required=True, help="output HTML file")
+    s.add_argument("--limits", metavar="TOML", default=None, help="limits file: the report opens with its PASS / FAIL table")
     s.add_argument("--table", metavar="CSV", help="also write the deployment envelope table as CSV")
     s.add_argument("--table-parquet", metavar="PARQUET", help="also write the envelope table as parquet")
     s.add_argument("--force", action="store_true", help=force_help)

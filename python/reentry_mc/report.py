@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from .errors import ResultsFileError
-from .stats.tables import ENVELOPE_QUANTITIES, ENVELOPE_STATISTICS, envelope_table
+from .stats.tables import ENVELOPE_QUANTITIES, ENVELOPE_STATISTICS, NO_SPREAD_RELATIVE, ROUNDOFF_RELATIVE, envelope_table
 
 __all__ = ["build_report", "envelope_table", "ENVELOPE_QUANTITIES", "ENVELOPE_STATISTICS"]
 
@@ -33,11 +33,18 @@ _SOBOL = ("Sobol sensitivity indices were not computed: this run was sampled for
           "screening measure only.")
 
 
+#: The no-spread level in words.
+NO_SPREAD_TEXT = f"{NO_SPREAD_RELATIVE:g}"
+
+
 # ------------------------------------------------------------------ helpers
-def _fmt(v: float) -> str:
+def _fmt(v: float, zero_below: float = 0.0) -> str:
+    """A number for the page (4 significant digits); round-off of zero (``|v| < zero_below``) is 0."""
     if v is None or not np.isfinite(v):
         return "&ndash;"
     a = abs(v)
+    if a < zero_below:
+        return "0"
     if a >= 1e4:
         return f"{v:.0f}"
     if a != 0 and a < 1e-3:
@@ -69,27 +76,37 @@ def _dist_text(d: dict) -> str:
 
 
 def _envelope_html(tab: pd.DataFrame) -> str:
+    from .stats.tables import roundoff_levels
+
+    levels = roundoff_levels(tab)
     head = "".join(f"<th>{_esc(s)}</th>" for s in ENVELOPE_STATISTICS)
     rows = []
     for q, g in tab.groupby("quantity", sort=False):
         g = g.set_index("statistic")
         unit = g["unit"].iloc[0]
+        lev = levels[q]
+        z, flat = lev["zero_below"], lev["no_spread"]
         cells = []
         for s in ENVELOPE_STATISTICS:
             r = g.loc[s]
             v, lo, hi = float(r.value), float(r.ci_low), float(r.ci_high)
-            txt = _fmt(v)
-            if s != "max":
-                txt += f'<br/><span class="ci">[{_fmt(lo)}, {_fmt(hi)}]</span>'
+            if flat and s == "std":
+                txt = '0<br/><span class="nospread">no spread</span>'
+            else:
+                txt = _fmt(v, z)
+                if s != "max" and not flat:
+                    txt += f'<br/><span class="ci">[{_fmt(lo, z)}, {_fmt(hi, z)}]</span>'
             cells.append(f'<td data-statistic="{_esc(s)}" data-value="{v!r}" data-ci-low="{lo!r}" data-ci-high="{hi!r}">{txt}</td>')
         label = g["label"].iloc[0]
-        rows.append(f'<tr data-quantity="{_esc(q)}"><th scope="row">{_esc(label)}<br/><code>{_esc(q)}</code></th>'
-                    f"<td>{_esc(unit)}</td>{''.join(cells)}</tr>")
+        note = (f'<br/><span class="nospread">no spread: std below {NO_SPREAD_TEXT} of its value (numerical resolution)</span>'
+                if flat else "")
+        rows.append(f'<tr data-quantity="{_esc(q)}" data-no-spread="{str(flat).lower()}"><th scope="row">{_esc(label)}<br/>'
+                    f"<code>{_esc(q)}</code>{note}</th><td>{_esc(unit)}</td>{''.join(cells)}</tr>")
     return (f'<table id="envelope"><thead><tr><th>quantity</th><th>unit</th>{head}</tr></thead>'
             f"<tbody>{''.join(rows)}</tbody></table>")
 
 
-def _frame_html(df: pd.DataFrame, table_id: str, floatfmt=_fmt) -> str:
+def _frame_html(df: pd.DataFrame, table_id: str, floatfmt=_fmt) -> str:  # noqa: D103
     head = "".join(f"<th>{_esc(c)}</th>" for c in df.columns)
     body = []
     for _, row in df.iterrows():
@@ -136,7 +153,8 @@ def _sobol_html(sob: pd.DataFrame, meta: dict) -> str:
 
 
 _CSS = """
-body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em;color:#222}
+body{font-family:sans-serif;max-width:1200px;margin:0.6em auto;padding:0 1em;color:#222}
+h1{font-size:1.35em;margin:0.2em 0 0.4em}
 table{border-collapse:collapse;margin:0.5em 0;font-size:0.85em}
 th,td{border:1px solid #bbb;padding:3px 6px;text-align:right;vertical-align:top}
 th[scope=row],thead th{background:#f2f2f2;text-align:left}
@@ -144,21 +162,140 @@ th[scope=row],thead th{background:#f2f2f2;text-align:left}
 figure{margin:0.5em 0}figure img{max-width:100%}figcaption{font-size:0.8em;color:#555}
 pre{background:#f7f7f7;padding:0.5em;overflow:auto;font-size:0.8em}
 .note{background:#fff8e0;padding:0.4em 0.8em;border-left:4px solid #e0b000}
+#verdict{border:2px solid #555;border-radius:6px;padding:0.5em 1em 0.6em;margin:0.4em 0 1em;background:#fbfbfb}
+#verdict h2{margin:0.1em 0 0.3em;font-size:1.25em}
+#verdict .headline{font-size:1.15em;margin:0.3em 0}
+#verdict table{font-size:0.95em}
+.badge{display:inline-block;font-weight:bold;padding:0.05em 0.45em;border-radius:4px;color:#fff}
+.big{font-size:1.5em}
+.v-PASS{background:#1a7f37}.v-FAIL{background:#c62828}.v-NOT-ENOUGH-SAMPLES{background:#b26a00}
+td.tail-high,td.tail-low{background:#ffe0d0;font-weight:bold}
+.nospread{color:#666;font-style:italic}
 """
 
 #: Rows of non-ok samples listed in the HTML at most.
 MAX_FAILED_LISTED = 1000
+#: The quantity of the headline verdict (without a limits file).
+HEADLINE_COLUMN = "r_deploy_dps"
+#: Percentiles of the headline verdict: P99 and the one-sided "3 sigma" P99.73.
+HEADLINE_PERCENTILES = ("P99", "P99.73")
+
+
+def _verdict_class(v: str) -> str:
+    return "v-" + str(v).replace(" ", "-")
+
+
+def _limits_verdict_html(t: pd.DataFrame, source: str) -> str:
+    at = t.attrs
+    cov, conf = at["coverage"], at["confidence"]
+    rows = []
+    for r in t.itertuples():
+        if r.side == "max":
+            limit = f"&le; {_fmt(r.max)}"
+        elif r.side == "min":
+            limit = f"&ge; {_fmt(r.min)}"
+        else:
+            limit = f"in [{_fmt(r.min)}, {_fmt(r.max)}]"
+        unit = "" if r.unit in ("", "-") else f" {_esc(r.unit)}"
+        if r.side == "either":
+            tol = "&ndash;"
+        elif np.isinf(r.tolerance_bound):
+            tol = "&infin; (failed samples reach its rank)"
+        else:
+            tol = _fmt(r.tolerance_bound) + unit + ("" if pd.isna(r.rank) else f' <span class="ci">x<sub>({int(r.rank)})</sub></span>')
+        rows.append(f'<tr data-quantity="{_esc(r.quantity)}" data-side="{_esc(r.side)}" data-verdict="{_esc(r.verdict)}">'
+                    f'<th scope="row"><code>{_esc(r.statistic)}</code></th><td>{limit}{unit}</td><td>{_esc(r.side)}</td>'
+                    f"<td>{int(r.n_outside)}</td><td>{r.fraction_outside:.4g}</td><td>{r.cp_upper:.4g}</td><td>{tol}</td>"
+                    f'<td><span class="badge {_verdict_class(r.verdict)}">{_esc(r.verdict)}</span></td></tr>')
+    overall = at["verdict"]
+    why = ""
+    if overall == "NOT ENOUGH SAMPLES":
+        why = f" &mdash; {at['n']} samples; at least {at['required_n']} are needed to demonstrate the requirement"
+    return (f'<p class="headline"><span class="badge big {_verdict_class(overall)}" id="verdict-value">{_esc(overall)}</span> '
+            f"each limit must hold for at least {100 * cov:.4g} % of the cases, shown with {100 * conf:.4g} % confidence "
+            f"(limits file <code>{_esc(os.path.basename(source))}</code>){why}</p>"
+            f"<table id='verdict-table'><thead><tr><th>quantity at deployment</th><th>limit</th><th>side</th><th>samples outside</th>"
+            f"<th>fraction outside</th><th>its upper bound ({100 * conf:.4g} %)</th><th>tolerance bound {100 * cov:.4g} / {100 * conf:.4g}</th>"
+            f"<th>verdict</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+            f"<p class='ci'>n = {at['n']} samples, {at['n_failed']} failed (a failed sample counts as outside every limit); "
+            f"rates are bounded in magnitude. PASS when the one-sided Clopper-Pearson upper bound of the fraction outside is at most "
+            f"{1 - cov:.4g}, i.e. the one-sided order-statistic tolerance bound x<sub>(r)</sub> lies inside the limit "
+            f"(docs/verification.md).</p>")
+
+
+def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
+    t = yaw.set_index("statistic")
+    conf = int(round(100 * yaw.attrs.get("confidence", 0.95)))
+    cells = []
+    for s in HEADLINE_PERCENTILES:
+        r = t.loc[s]
+        cells.append(f'<tr data-statistic="{_esc(s)}" data-value="{float(r.value)!r}" data-ci-low="{float(r.ci_low)!r}" '
+                     f'data-ci-high="{float(r.ci_high)!r}"><th scope="row">{_esc(s)} of |r|</th><td><b>{_fmt(r.value)}</b> deg/s</td>'
+                     f'<td>[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]</td></tr>')
+    exc = []
+    for s in [x for x in t.index if str(x).startswith("P(")]:
+        r = t.loc[s]
+        exc.append(f'<tr data-statistic="{_esc(s)}" data-value="{float(r.value)!r}" data-ci-low="{float(r.ci_low)!r}" '
+                   f'data-ci-high="{float(r.ci_high)!r}"><th scope="row">{_esc(s)}</th><td><b>{_fmt(r.value)}</b></td>'
+                   f"<td>[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]</td></tr>")
+    p99 = t.loc["P99"]
+    return (f'<p class="headline" id="verdict-value">99 % of the deployments have a yaw rate |r| below <b>{_fmt(p99.value)} deg/s</b> '
+            f"({conf} % CI {_fmt(p99.ci_low)} to {_fmt(p99.ci_high)} deg/s); n = {n_total} samples, ok / not ok = "
+            f"<b>{n_ok} / {n_total - n_ok}</b>.</p>"
+            f"<div style='display:flex;gap:2em;flex-wrap:wrap;align-items:flex-start'><table id='headline-percentiles'><thead><tr><th>|r| at deployment</th>"
+            f"<th>value</th><th>{conf} % CI</th></tr></thead><tbody>{''.join(cells)}</tbody></table>"
+            f"<table id='headline-exceedance'><thead><tr><th>exceedance probability</th><th>value</th><th>{conf} % CI "
+            f"(Clopper-Pearson)</th></tr></thead><tbody>{''.join(exc)}</tbody></table></div>"
+            f"<p class='ci'>Statistics over the ok samples (the numbers of <code>reentry-mc stats</code>). No limits file was given: "
+            f"<code>reentry-mc report RESULTS -o report.html --limits limits.toml</code> opens with the PASS / FAIL table of "
+            f"<code>reentry-mc verify</code>.</p>")
+
+
+def _worst_html(wt: pd.DataFrame, tails: pd.DataFrame, order: list[str], labels: dict[int, str], by: str, units: dict) -> str:
+    samples = list(wt["sample"])
+    head = "".join(f"<th>sample {int(s)}</th>" for s in samples)
+    what = f"|{by}|" if by.endswith("_dps") else by
+    vals = "".join(f"<td>{_fmt(float(v))}</td>" for v in wt["value"])
+    sel = "".join(f"<td style='text-align:left'>{_esc(labels.get(int(s), ''))}</td>" for s in samples)
+    t = tails.set_index(["input", "sample"])
+    body = []
+    for c in order:
+        cells = []
+        for s in samples:
+            r = t.loc[(c, int(s))]
+            flag, pct = str(r["tail"]), float(r["percentile"])
+            cls = f' class="tail-{flag}"' if flag else ""
+            cells.append(f'<td{cls} data-input="{_esc(c)}" data-sample="{int(s)}" data-percentile="{pct!r}" data-tail="{_esc(flag)}">'
+                         f'{_fmt(float(r["value"]))}<br/><span class="ci">P{pct:.3g}</span></td>')
+        u = units.get(c, "")
+        body.append(f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}</th>{''.join(cells)}</tr>")
+    n_tail = tails[tails["tail"] != ""].groupby("sample").size()
+    tail_row = "".join(f"<td>{int(n_tail.get(int(s), 0))}</td>" for s in samples)
+    return (f"<table id='worst-cases'><thead><tr><th>input (percentile among all samples)</th>{head}</tr></thead><tbody>"
+            f"<tr><th scope='row'>selected</th>{sel}</tr><tr><th scope='row'>{_esc(what)} at deployment</th>{vals}</tr>"
+            f"{''.join(body)}<tr><th scope='row'>inputs beyond P{tails.attrs['tail']:g} / P{100 - tails.attrs['tail']:g}</th>{tail_row}</tr>"
+            f"</tbody></table>")
 
 
 # ------------------------------------------------------------------ main entry point
-def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, force: bool = False) -> dict:
+def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, force: bool = False, limits=None) -> dict:
     """Write one self-contained HTML report of a Monte Carlo results file.
+
+    The page opens with the verdict (its first screen, 1400 x 900 px): with ``limits``,
+    the PASS / FAIL table of :func:`reentry_mc.verify`; without, P99 and P99.73 of |r| at
+    deployment with their confidence intervals, the exceedance probabilities of
+    :func:`reentry_mc.yaw_rate_statistics`, n and ok / not ok. The run's identity and the
+    dispersions follow, then the envelope, the yaw-rate distribution, the drivers (by
+    importance), the worst cases (the inputs in their tails; their histories when
+    ``reentry-mc replay`` wrote ``<results>.replays/``), convergence, the rate histories
+    and the samples not ok.
 
     Parameters
     ----------
     results_path : path
         Parquet results file (or dataset folder) written by ``run_dispersions``; the
-        histories dataset ``<results_path>.histories/`` is used when it exists.
+        histories dataset ``<results_path>.histories/`` and the replays folder
+        ``<results_path>.replays/`` are used when they exist.
     out_html : path
         HTML file to write (written under a temporary name, renamed when complete).
     table_csv, table_parquet : path, optional
@@ -167,41 +304,54 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
     force : bool
         Replace existing outputs. An output is never written onto the results file (or
         into its folder or histories), even with ``force``.
+    limits : path, mapping or Limits, optional
+        A limits file (:func:`reentry_mc.read_limits`): the report opens with its verdict.
 
     Returns
     -------
     dict
         ``html`` (path), ``table_csv``, ``table_parquet`` (paths or None), ``n``,
         ``n_ok``, ``n_failed``, ``status_counts`` (dict), ``seed``, ``version``,
-        ``histories`` (bool: the dispersed envelope was drawn), ``envelope``
-        (DataFrame of :func:`envelope_table`), ``rank_correlations`` (DataFrame),
-        ``sobol`` (DataFrame of :func:`reentry_mc.stats.sensitivity.sobol_indices` for a
-        run with ``design="sobol"`` whose samples are all ok, else None), ``figures``
-        (names of the embedded figures).
+        ``verdict`` (PASS / FAIL / NOT ENOUGH SAMPLES with ``limits``, else None),
+        ``verification`` (the :func:`reentry_mc.verify` table or None), ``histories``
+        (bool: the dispersed envelope was drawn), ``envelope`` (DataFrame of
+        :func:`envelope_table`), ``rank_correlations`` (DataFrame), ``drivers_order``
+        (the inputs in the order of the drivers' panels and table), ``sobol`` (DataFrame
+        of :func:`reentry_mc.stats.sensitivity.sobol_indices` for a run with
+        ``design="sobol"`` whose samples are all ok, else None), ``worst`` (the worst
+        cases shown), ``replays`` (samples whose replayed histories are shown),
+        ``figures`` (names of the embedded figures).
 
     Raises
     ------
     ReentryError
         Missing file, not a parquet file, no reentry-mc metadata, missing columns, no ok
-        sample (:class:`~reentry_mc.errors.ResultsFileError`), or an output that exists,
-        is an input or whose folder does not exist
-        (:class:`~reentry_mc.errors.OutputError`); raised before anything is written.
+        sample (:class:`~reentry_mc.errors.ResultsFileError`), a bad limits file
+        (:class:`~reentry_mc.errors.ConfigError`), or an output that exists, is an input
+        or whose folder does not exist (:class:`~reentry_mc.errors.OutputError`); raised
+        before anything is written.
     """
     from . import __version__
+    from .errors import invalid
     from .plots import montecarlo as mcp
     from .plots.paper import rate_histories
-    from .results import INPUT_COLUMNS, Output, check_outputs, read_histories, read_results, write_frame, write_text
+    from .results import (INPUT_COLUMNS, Output, check_outputs, read_histories, read_replays, read_results, replays_path, results_identity,
+                          write_frame, write_text)
     from .simulation import nominal_history_frame
     from .stats import sensitivity
-    from .stats.histories import history_bands
+    from .stats.histories import aligned_magnitudes, history_bands
     from .stats.intervals import percentile_ci
-    from .stats.tables import ok_values, running_percentile, status_counts
+    from .stats.tables import ok_values, running_percentile, status_counts, yaw_rate_statistics
+    from .stats.verdict import as_limits, verify
+    from .stats.worst_cases import DEFAULT_WORST, input_percentiles, worst_samples
 
     results_path = os.fspath(results_path)
     hist_path = results_path.rstrip("/\\") + ".histories"
+    rep_path = replays_path(results_path)
+    lim = None if limits is None else as_limits(limits)  # ConfigError for a bad limits file, before anything
     check_outputs([Output(out_html, "out_html"), None if table_csv is None else Output(table_csv, "table_csv"),
                    None if table_parquet is None else Output(table_parquet, "table_parquet")],
-                  force=force, inputs=[results_path, hist_path])
+                  force=force, inputs=[results_path, hist_path, rep_path, None if lim is None else lim.source])
     df = read_results(results_path)  # ResultsFileError: missing file, no metadata, missing output columns
     meta = dict(df.attrs)
     missing = [c for c in meta.get("input_columns", INPUT_COLUMNS) if c not in df.columns]
@@ -209,7 +359,11 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
         raise ResultsFileError(f"invalid results file {results_path!r}: missing columns {missing}", path=results_path, reason="columns")
     if not isinstance(meta.get("vehicle"), dict):
         raise ResultsFileError(f"invalid results file {results_path!r}: no vehicle in the metadata", path=results_path, reason="metadata")
+    if lim is not None and meta.get("design") == "sobol":
+        raise invalid("limits", lim.source or "limits", "a results file of independent random samples: this run is a Sobol (Saltelli) "
+                      "design, whose rows are not independent, so order statistics cannot verify it")
     vehicle_name = str(meta["vehicle"].get("name", ""))
+    units = meta.get("units", {}) or {}
 
     try:
         tab = envelope_table(df)  # ValueError if no ok sample
@@ -217,10 +371,11 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
         raise ResultsFileError(f"invalid results file {results_path!r}: {e}", path=results_path, reason="no_ok") from None
     counts = status_counts(df)
     n_total, n_ok = int(len(df)), int(tab.attrs["n_ok"])
+    verification = None if lim is None else verify(df, lim)
+    yaw = yaw_rate_statistics(df)
     abs_r = ok_values(df)
     figures: dict[str, str] = {}
     figures["yaw_rate_distribution"] = _png(mcp.yaw_rate_distribution(abs_r, (99.0, *percentile_ci(abs_r, 99.0))))
-    figures["drivers"] = _png(mcp.drivers(sensitivity.drivers_data(df), units=meta.get("units", {})))
     ranks = sensitivity.rank_correlations(df)
     figures["convergence"] = _png(mcp.convergence(running_percentile(abs_r, 99.0), q=99.0))
     sobol, sobol_html = None, f'<p class="note" id="sobol">{_esc(_SOBOL)}</p>'
@@ -234,18 +389,73 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
         else:
             figures["sobol"] = _png(mcp.sobol_bars(sobol))
             sobol_html = _sobol_html(sobol, meta) + _img(figures["sobol"], "First-order and total Sobol indices of |r| at deployment")
+    order = sensitivity.importance_order(ranks, sobol)
+    importance = "total Sobol index ST" if sobol is not None else "|Spearman rho|"
+    figures["drivers"] = _png(mcp.drivers(sensitivity.drivers_data(df, inputs=order), units=units))
+    ranks = ranks.set_index("input").loc[order].reset_index()
 
+    # ------------------------------------------------------------ worst cases (and their replays, if written)
+    identity = results_identity(meta)
+    rep_index, rep_hist, rep_stale = read_replays(rep_path, identity) if os.path.isdir(rep_path) else (pd.DataFrame(), {}, [])
+    wt = worst_samples(df, HEADLINE_COLUMN, DEFAULT_WORST)
+    labels = {int(s): f"worst {int(r)} by |{HEADLINE_COLUMN}|" for s, r in zip(wt["sample"], wt["rank"])}
+    if len(rep_index):  # replayed samples that are not among the worst by |r| (e.g. --sample I, --worst K --by OTHER) follow
+        extra = [int(s) for s in rep_index["sample"] if int(s) not in labels]
+        if extra:
+            r_abs = df.set_index("sample").loc[extra, HEADLINE_COLUMN].abs().to_numpy(dtype=np.float64, na_value=np.nan)
+            wt = pd.concat([wt, pd.DataFrame({"rank": pd.array([None] * len(extra), dtype="Int64"), "sample": np.asarray(extra, dtype=np.int64),
+                                              "value": r_abs})], ignore_index=True)
+        for s, why in zip(rep_index["sample"].astype(int), rep_index["selected_by"].astype(str)):
+            if s not in labels:
+                labels[s] = f"replayed ({why})" if why != "sample" else "replayed (--sample)"
+    tails = input_percentiles(df, list(wt["sample"]), order)
+    worst_html = _worst_html(wt, tails, order, labels, HEADLINE_COLUMN, units) if len(order) else "<p>No dispersed input.</p>"
     stored = meta.get("nominal")
     nominal_hist = nominal_history_frame(stored) if isinstance(stored, dict) else None
     nom_dep = stored.get("deployment", {}) if isinstance(stored, dict) else {}
+    nom_td = nom_dep.get("t_deploy_s")
+    nominal_aligned = None
+    if nominal_hist is not None and len(nominal_hist) and nom_td is not None and np.isfinite(nom_td):
+        nominal_aligned = aligned_magnitudes(nominal_hist, nom_td)
+    rep_name = os.path.basename(rep_path)
+    cmd = f"reentry-mc replay {_esc(os.path.basename(results_path))} --worst {DEFAULT_WORST} --by {HEADLINE_COLUMN}"
+    stale_html = (f"<p class='note'>{len(rep_stale)} replay(s) in <code>{_esc(rep_name)}/</code> belong to another run (the results "
+                  f"file was replaced since) and are not shown; <code>{cmd} --force</code> replaces them.</p>") if rep_stale else ""
+    if rep_hist:
+        aligned = {s: aligned_magnitudes(rep_hist[s], float(rep_index.set_index("sample").loc[s, "t_deploy_s"]))
+                   if rep_index.set_index("sample").loc[s, "status"] == "ok" else aligned_magnitudes(rep_hist[s])
+                   for s in rep_index["sample"].astype(int)}
+        figures["worst_histories"] = _png(mcp.worst_histories({s: h for s, h in aligned.items() if "t_to_deploy_s" in h}, nominal_aligned))
+        files = ", ".join(f"<code>{_esc(f)}</code>" for f in rep_index["history_file"])
+        worst_hist_html = (f"<p>Full histories (every step) of the {len(rep_index)} replayed sample(s), rerun by "
+                           f"<code>reentry-mc replay</code> from the results file's metadata and identical to their rows bit for bit "
+                           f"(<code>{_esc(rep_name)}/</code>: {files}; a rate plot per sample next to each).</p>"
+                           + _img(figures["worst_histories"], "Replayed worst cases: |p|, |q|, |r| against the time to deployment"))
+    else:
+        worst_hist_html = (f"<p class='note'>Their rate histories are not in the results file. <code>{cmd}</code> reruns them from "
+                           f"its metadata (bit for bit) and writes their full histories into <code>{_esc(rep_name)}/</code>, which "
+                           f"this report then shows.</p>")
+
+    n_worst = int((wt["rank"].notna()).sum())
+    n_extra = len(wt) - n_worst
+    worst_intro = (f"The {n_worst} ok samples with the largest |r| at deployment (failed samples are not ranked: see "
+                   f"&ldquo;Samples not ok&rdquo;)" + (f", then {n_extra} other replayed sample(s)" if n_extra else ""))
     have_hist = os.path.isdir(hist_path)
     hist_samples = 0
+    bands = None
     if have_hist:
         h = read_histories(hist_path)
         hist_samples = int(h["sample"].nunique()) if len(h) else 0
         have_hist = hist_samples > 0
     if have_hist:
-        figures["envelope"] = _png(mcp.envelope(history_bands(h), nominal_hist))
+        td = df.set_index("sample")["t_deploy_s"]
+        td = td[df.set_index("sample")["status"].eq("ok")]
+        try:
+            bands = history_bands(h, deploy_times=td)
+        except ValueError:
+            have_hist = False
+    if have_hist and bands is not None:
+        figures["envelope"] = _png(mcp.envelope(bands, nominal_aligned))
     elif nominal_hist is not None and len(nominal_hist):
         figures["nominal_rates"] = _png(rate_histories(nominal_hist, title="Nominal case: roll, pitch and yaw rates (Fig. 16)"))
 
@@ -253,7 +463,7 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     spec = meta.get("dispersions", {}) or {}
     spec_rows = "".join(f"<tr><th scope='row'>{_esc(k)}</th><td>{_esc(d.get('dist'))}</td><td>{_esc(_dist_text(d))}</td>"
-                        f"<td>{_esc(meta.get('units', {}).get(k, ''))}</td></tr>" for k, d in spec.items())
+                        f"<td>{_esc(units.get(k, ''))}</td></tr>" for k, d in spec.items())
     spec_html = (f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>parameters</th><th>unit</th></tr></thead>"
                  f"<tbody>{spec_rows}</tbody></table>" if spec else "<p>No parameter dispersed (every input at its nominal value).</p>")
     ident = [
@@ -271,31 +481,43 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
         ("wind", (meta.get("wind") or {}).get("source", "calm")),
         ("attitude step dt, s", meta.get("dt_s")),
         ("trajectory step, s", meta.get("trajectory_dt_s")),
-        ("history decimation", meta.get("history_every")),
+        ("histories kept", "none" if not meta.get("history_every") else f"every {meta.get('history_every')}-th step"),
     ]
+    if meta.get("until"):
+        u = meta["until"]
+        ident.append(("stop rule", f"{u.get('rule')}: {u.get('reason')} at n = {u.get('stopped_at')}"))
+    if meta.get("scheme") is not None:
+        ident.append(("numerical scheme", meta.get("scheme")))
     ident_html = "<table id='identity'><tbody>" + "".join(
         f"<tr><th scope='row'>{_esc(k)}</th><td style='text-align:left'>{_esc(v)}</td></tr>" for k, v in ident) + "</tbody></table>"
     vehicle_json = json.dumps(meta["vehicle"], indent=2, sort_keys=True)
 
-    counts_html = "<table id='status-counts'><thead><tr><th>status</th><th>count</th></tr></thead><tbody>" + "".join(
-        f"<tr><td style='text-align:left'>{_esc(k)}</td><td>{int(v)}</td></tr>" for k, v in counts.items()) + "</tbody></table>"
     failed = df[~df["status"].eq("ok").fillna(False).astype(bool)]
     if len(failed):
+        counts_html = "<table id='status-counts'><thead><tr><th>status</th><th>count</th></tr></thead><tbody>" + "".join(
+            f"<tr><td style='text-align:left'>{_esc(k)}</td><td>{int(v)}</td></tr>" for k, v in counts.items()) + "</tbody></table>"
         dcols = [c for c in sensitivity.dispersed_inputs(df) if c in failed.columns]
         listed = failed[["sample", "status", "status_detail"] + dcols].head(MAX_FAILED_LISTED)
         more = "" if len(failed) <= MAX_FAILED_LISTED else f"<p>First {MAX_FAILED_LISTED} of {len(failed)} listed.</p>"
-        failed_html = (f"<p>{len(failed)} of {n_total} samples did not reach a valid deployment and are excluded from every "
-                       f"statistic and figure (dispersed inputs shown):</p>" + _frame_html(listed, "failed-samples") + more)
+        failed_html = (counts_html + f"<p>{len(failed)} of {n_total} samples did not reach a valid deployment and are excluded from "
+                       f"every statistic and figure (dispersed inputs shown; <code>reentry-mc replay RESULTS --sample I</code> reruns "
+                       f"one with its history):</p>" + _frame_html(listed, "failed-samples") + more)
     else:
-        failed_html = f"<p>All {n_total} samples are ok; none excluded.</p>"
+        failed_html = f"<p id='no-failures'>None: all {n_total} samples are ok.</p>"
 
     ranks_show = ranks[["input", "rho", "p_value", "n"]]
+    rate_scale = max((abs(float(nom_dep.get(k, 0.0) or 0.0)) for k in ("p_deploy_dps", "q_deploy_dps", "r_deploy_dps")), default=0.0)
+    zr = ROUNDOFF_RELATIVE * rate_scale
     nom_txt = (f"Nominal case ({_esc(vehicle_name)}): status {_esc(nom_dep.get('status'))}, deployment at t = {_fmt(nom_dep.get('t_deploy_s', math.nan))} s, "
-               f"r = {_fmt(nom_dep.get('r_deploy_dps', math.nan))} deg/s, p = {_fmt(nom_dep.get('p_deploy_dps', math.nan))} deg/s.")
-    if have_hist:
-        hist_html = (f"<p>{nom_txt} Envelope of the {hist_samples} sample(s) whose histories were kept "
-                     f"(<code>{_esc(os.path.basename(hist_path))}/</code>); bands are P1-P99 over those samples.</p>"
-                     + _img(figures["envelope"], "Dispersed P1-P99 envelope of p, q, r with the nominal case"))
+               f"r = {_fmt(nom_dep.get('r_deploy_dps', math.nan), zr)} deg/s, p = {_fmt(nom_dep.get('p_deploy_dps', math.nan), zr)} deg/s.")
+    if have_hist and bands is not None:
+        ex = bands.attrs.get("excluded", 0)
+        hist_html = (f"<p>{nom_txt} Envelope of the magnitudes |p|, |q|, |r| of the {bands.attrs['samples']} deployed sample(s) whose "
+                     f"histories were kept (<code>{_esc(os.path.basename(hist_path))}/</code>"
+                     f"{f'; {ex} not deployed, left out' if ex else ''}), against the time to deployment: each sample is aligned at "
+                     f"its own deployment (0), so the band at 0 is the distribution of the rates at deployment. Bands are P1-P99 and "
+                     f"the median, drawn where at least {100 * bands.attrs['min_fraction']:g} % of these samples are flying.</p>"
+                     + _img(figures["envelope"], "Dispersed P1-P99 envelope of |p|, |q|, |r| against the time to deployment, with the nominal case"))
     elif "nominal_rates" in figures:
         hist_html = (f"<p class='note'>Time histories were not kept for this run (no <code>{_esc(os.path.basename(hist_path))}/</code>); "
                      f"only the nominal case is shown.</p><p>{nom_txt}</p>"
@@ -305,11 +527,20 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
                      "before reentry-mc stored the nominal case in the metadata); no rate history is shown.</p>")
     ci_methods = tab.attrs.get("ci_methods", {})
     ci_html = "".join(f"<li>{_esc(k)}: {_esc(v)}</li>" for k, v in ci_methods.items())
+    if verification is not None:
+        verdict_html = _limits_verdict_html(verification, lim.source or "limits")
+    else:
+        verdict_html = _headline_html(yaw, n_total, n_ok)
+    model = meta.get("model", "7state")
 
     doc = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"/><title>reentry-mc report: {_esc(vehicle_name)}, seed {_esc(meta.get('seed'))}, n {n_total}</title>
 <style>{_CSS}</style></head><body>
-<h1>Monte Carlo re-entry report: {_esc(vehicle_name or 'vehicle')}</h1>
+<h1>Re-entry Monte Carlo report: {_esc(vehicle_name or 'vehicle')} &middot; seed {_esc(meta.get('seed'))} &middot; n {n_total} &middot; model {_esc(model)}</h1>
+<section id="verdict">
+<h2>Verdict at parachute deployment</h2>
+{verdict_html}
+</section>
 <h2 id="run">Run identity</h2>
 {ident_html}
 <details><summary>Vehicle configuration</summary><pre id="vehicle-config">{_esc(vehicle_json)}</pre></details>
@@ -318,22 +549,29 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
 <h2 id="envelope-section">Deployment envelope</h2>
 <p>Statistics over the {n_ok} ok samples (rates as magnitudes); each cell: value and its
 {int(round(100 * tab.attrs.get('confidence', 0.95)))} % confidence interval in brackets (none for max; &ndash; where
-the sample is too small for the bound to exist).</p>
+the sample is too small for the bound to exist). A value below {ROUNDOFF_RELATIVE:g} of the largest value of its unit is round-off
+of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its value has no spread.</p>
 {_envelope_html(tab)}
 <ul class="ci">{ci_html}</ul>
 <h2 id="yaw">Yaw rate at deployment</h2>
 {_img(figures["yaw_rate_distribution"], "Distribution of |r| at deployment: histogram, empirical CDF, exceedance (P99 marked)")}
 <h2 id="drivers">Drivers</h2>
-{_img(figures["drivers"], "|r| at deployment against each dispersed input (binned means)")}
-<h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, by magnitude)</h3>
+<p>The dispersed inputs by importance ({importance}), in the same order in the panels and the table.</p>
+{_img(figures["drivers"], "|r| at deployment against each dispersed input (binned means), most important first")}
+<h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, by importance)</h3>
 {_frame_html(ranks_show, "rank-correlations") if len(ranks_show) else "<p>No dispersed input.</p>"}
 {sobol_html}
+<h2 id="worst">Worst cases</h2>
+<p>{worst_intro}: each dispersed input's value and its percentile among all {n_total} samples; highlighted beyond
+P{tails.attrs['tail']:g} / P{100 - tails.attrs['tail']:g} (in the tails of its distribution). Inputs by importance.</p>
+{stale_html}
+{worst_html}
+{worst_hist_html}
 <h2 id="convergence">Convergence</h2>
 {_img(figures["convergence"], "Running P99 of |r| at deployment with its 95 % order-statistic band")}
 <h2 id="histories">Rate histories</h2>
 {hist_html}
 <h2 id="failures">Samples not ok</h2>
-{counts_html}
 {failed_html}
 </body></html>
 """
@@ -355,9 +593,14 @@ the sample is too small for the bound to exist).</p>
         "status_counts": {str(k): int(v) for k, v in counts.items()},
         "seed": meta.get("seed"),
         "version": meta.get("version"),
+        "verdict": None if verification is None else verification.attrs["verdict"],
+        "verification": verification,
         "histories": bool(have_hist),
         "envelope": tab,
         "rank_correlations": ranks,
+        "drivers_order": order,
         "sobol": sobol,
+        "worst": wt,
+        "replays": [int(s) for s in rep_index["sample"]] if len(rep_index) else [],
         "figures": list(figures),
     }

@@ -8,9 +8,10 @@
   (:func:`reentry_mc.stats.sensitivity.sobol_indices`);
 - :func:`convergence`: a running percentile with its band
   (:func:`reentry_mc.stats.tables.running_percentile`);
-- :func:`envelope`: bands of p, q, r against time
+- :func:`envelope`: bands of |p|, |q|, |r| against the time to deployment
   (:func:`reentry_mc.stats.histories.history_bands`) with the nominal case;
-- :func:`replay_rates`: one replayed sample's p, q, r with its events (``reentry-mc replay``).
+- :func:`replay_rates`: one replayed sample's p, q, r with its events (``reentry-mc replay``);
+- :func:`worst_histories`: the replayed worst cases' |p|, |q|, |r| (the report).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-__all__ = ["yaw_rate_distribution", "drivers", "sobol_bars", "convergence", "envelope", "replay_rates"]
+__all__ = ["yaw_rate_distribution", "drivers", "sobol_bars", "convergence", "envelope", "replay_rates", "worst_histories"]
 
 
 def yaw_rate_distribution(abs_r: np.ndarray, percentile: tuple[float, float, float, float], bins: int | str = "auto") -> plt.Figure:
@@ -146,22 +147,26 @@ def convergence(running: pd.DataFrame, q: float = 99.0) -> plt.Figure:
     return fig
 
 
-def envelope(bands: pd.DataFrame, nominal_history: pd.DataFrame | None = None) -> plt.Figure:
-    """Bands of p, q, r against time (:func:`reentry_mc.stats.histories.history_bands`) with
-    the nominal case (a history with ``t_s, p_dps, q_dps, r_dps``)."""
+def envelope(bands: pd.DataFrame, nominal: pd.DataFrame | None = None) -> plt.Figure:
+    """Bands of |p|, |q|, |r| (:func:`reentry_mc.stats.histories.history_bands`) against its
+    grid (time to deployment, or time) with the nominal case (a frame of
+    :func:`reentry_mc.stats.histories.aligned_magnitudes` on the same axis)."""
     lo, hi, k = bands.attrs.get("lo", 1.0), bands.attrs.get("hi", 99.0), bands.attrs.get("samples", 0)
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 8))
-    t = bands["t_s"]
-    for ax, col, lab in zip(axes, ("p_dps", "q_dps", "r_dps"), ("roll rate p", "pitch rate q", "yaw rate r")):
+    axis = bands.attrs.get("axis", "t_s")
+    frac = bands.attrs.get("min_fraction", 0.9)
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5))
+    t = bands[axis]
+    for ax, col, lab in zip(axes, ("abs_p_dps", "abs_q_dps", "abs_r_dps"), ("|p| (roll)", "|q| (pitch)", "|r| (yaw)")):
         ax.fill_between(t, bands[f"{col}_lo"], bands[f"{col}_hi"], color="C0", alpha=0.3, label=f"dispersed P{lo:g}-P{hi:g} ({k} samples)")
-        ax.plot(t, bands[f"{col}_median"], color="C0", lw=0.8, label="dispersed median")
-        if nominal_history is not None and len(nominal_history):
-            ax.plot(nominal_history["t_s"], nominal_history[col], color="k", lw=0.9, label="nominal")
+        ax.plot(t, bands[f"{col}_median"], color="C0", lw=0.9, label="dispersed median")
+        if nominal is not None and len(nominal) and axis in nominal.columns:
+            ax.plot(nominal[axis], nominal[col], color="k", lw=0.9, label="nominal")
         ax.set_ylabel(f"{lab}, deg/s")
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, loc="best")
-    axes[-1].set_xlabel("time, s")
-    axes[0].set_title("Roll, pitch and yaw rates: dispersed envelope and nominal case (cf. Fig. 16)")
+    axes[0].legend(fontsize=7, loc="upper left")
+    axes[-1].set_xlabel("time to parachute deployment, s (each sample at its own deployment at 0)" if axis == "t_to_deploy_s" else "time, s")
+    axes[0].set_title(f"Rate magnitudes: dispersed envelope and nominal case (band where >= {100 * frac:g} % of the samples fly)",
+                      fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -194,5 +199,24 @@ def replay_rates(history: pd.DataFrame, row: Mapping[str, Any], nominal_history:
     r = row.get("r_deploy_dps")
     what = f"r at deployment {r:.4g} deg/s" if status == "ok" and r is not None and np.isfinite(r) else f"status {status}"
     axes[0].set_title((title + ": " if title else "") + what, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def worst_histories(histories: Mapping[int, pd.DataFrame], nominal: pd.DataFrame | None = None, axis: str = "t_to_deploy_s") -> plt.Figure:
+    """|p|, |q|, |r| of replayed samples (frames of
+    :func:`reentry_mc.stats.histories.aligned_magnitudes`, by sample) with the nominal case."""
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5))
+    for ax, col, lab in zip(axes, ("abs_p_dps", "abs_q_dps", "abs_r_dps"), ("|p| (roll)", "|q| (pitch)", "|r| (yaw)")):
+        if nominal is not None and len(nominal) and axis in nominal.columns:
+            ax.plot(nominal[axis], nominal[col], color="k", lw=1.0, label="nominal")
+        for i, (s, h) in enumerate(histories.items()):
+            if len(h) and axis in h.columns:
+                ax.plot(h[axis], h[col], lw=0.7, color=f"C{i % 10}", alpha=0.85, label=f"sample {s}" if i < 10 else None)
+        ax.set_ylabel(f"{lab}, deg/s")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper left", ncol=3)
+    axes[-1].set_xlabel("time to parachute deployment, s" if axis == "t_to_deploy_s" else "time, s")
+    axes[0].set_title("Replayed worst cases: rate magnitudes (full histories) and the nominal case", fontsize=10)
     fig.tight_layout()
     return fig

@@ -7,7 +7,9 @@
   (what :func:`reentry_mc.plots.montecarlo.drivers` draws);
 - :func:`rank_correlations`: Spearman rho of |r| at deployment with each input;
 - :func:`sobol_indices`: first-order and total Sobol' indices of |r| at deployment of a
-  run with ``design="sobol"`` (SALib, Saltelli 2010 / Jansen estimators).
+  run with ``design="sobol"`` (SALib, Saltelli 2010 / Jansen estimators);
+- :func:`importance_order`: the inputs by importance (total Sobol index ST for a Sobol
+  design whose indices exist, else |Spearman rho|), the order of the report's drivers.
 
 Only rows with ``status == "ok"`` enter these (the Sobol indices need every row of the
 design to be ok).
@@ -21,7 +23,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-__all__ = ["dispersed_inputs", "binned_means", "drivers_data", "rank_correlations", "sobol_indices", "RATE_COLUMN"]
+__all__ = ["dispersed_inputs", "binned_means", "drivers_data", "rank_correlations", "sobol_indices", "importance_order", "RATE_COLUMN"]
 
 #: The quantity whose drivers are studied.
 RATE_COLUMN = "r_deploy_dps"
@@ -193,3 +195,19 @@ def sobol_indices(df, conf_level: float = 0.95, seed: int = 0) -> pd.DataFrame:
             m = np.asarray(res[key], float)
             out.attrs[key] = {a: {b: float(m[i, j]) for j, b in enumerate(names) if j != i} for i, a in enumerate(names)}
     return out
+
+
+def importance_order(ranks: pd.DataFrame, sobol: pd.DataFrame | None = None) -> list[str]:
+    """The inputs by importance for |r| at deployment, most important first: by the total
+    Sobol' index ``ST`` when ``sobol`` (:func:`sobol_indices`) is given, else by |rho| of
+    ``ranks`` (:func:`rank_correlations`); inputs without a value (constant ones) last,
+    in their order."""
+    if sobol is not None and len(sobol):
+        st = dict(zip(sobol["parameter"], sobol["ST"]))
+        names = list(ranks["input"]) + [p for p in sobol["parameter"] if p not in set(ranks["input"])]
+        key = [(0, -float(st[c])) if c in st and np.isfinite(st[c]) else (1, 0.0) for c in names]
+    else:
+        names = list(ranks["input"])
+        key = [(0, -float(a)) if np.isfinite(a) else (1, 0.0) for a in ranks["abs_rho"]]
+    order = sorted(range(len(names)), key=lambda i: (key[i], i))
+    return [names[i] for i in order]

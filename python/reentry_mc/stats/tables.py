@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -32,6 +33,10 @@ __all__ = [
     "running_percentile",
     "ENVELOPE_QUANTITIES",
     "ENVELOPE_STATISTICS",
+    "ROUNDOFF_RELATIVE",
+    "NO_SPREAD_RELATIVE",
+    "roundoff_levels",
+    "at_roundoff",
 ]
 
 #: Percentiles (in percent) reported by default.  99.73 is the one-sided
@@ -534,3 +539,45 @@ def running_percentile(x, q: float = 99.0, points: int = 40, confidence: float =
     ns = np.unique(np.round(np.geomspace(min(n, 10), n, num=max(2, int(points)))).astype(int))
     rows = [(int(k), *percentile_ci_of_sorted(np.sort(x[:k]), float(q), conf)) for k in ns]
     return pd.DataFrame.from_records(rows, columns=["n", "estimate", "ci_low", "ci_high"])
+
+
+#: A value whose magnitude is below this fraction of the scale of its unit's quantities
+#: (:func:`roundoff_levels`) is round-off of a quantity that is zero (e.g. the roll rate
+#: at deployment of a case that never rolls, 1.4e-14 deg/s): it is reported as 0. Double
+#: precision carries about 16 digits; a few thousand integration steps lose a few of them,
+#: so 1e-9 of the scale is far above the round-off and far below any physical effect.
+ROUNDOFF_RELATIVE = 1e-9
+#: A quantity whose standard deviation is below this fraction of its own scale has no
+#: spread: its values agree to six significant digits, more than any report prints, and
+#: what varies is the numerical resolution (e.g. the altitude at a pressure switch that no
+#: dispersion moves: the trajectory's interpolation between its nodes, below a millimetre
+#: at 4572 m).
+NO_SPREAD_RELATIVE = 1e-6
+
+
+def roundoff_levels(tab: pd.DataFrame) -> dict[str, dict[str, Any]]:
+    """For each quantity of an envelope (or :func:`deployment_statistics`) table: its
+    ``scale`` (the largest magnitude of any statistic of the quantities sharing its unit:
+    the rates together), ``zero_below`` (``ROUNDOFF_RELATIVE`` x that scale: smaller
+    magnitudes are round-off, reported as 0) and ``no_spread`` (its std is below
+    ``NO_SPREAD_RELATIVE`` x its own largest magnitude, or every statistic of it is below
+    ``zero_below``: a quantity that is zero but for round-off)."""
+    vals = tab.assign(_abs=tab["value"].abs())
+    own = vals.groupby("quantity", sort=False)["_abs"].max()
+    unit_of = vals.groupby("quantity", sort=False)["unit"].first()
+    by_unit = own.groupby(unit_of).max()
+    out: dict[str, dict[str, Any]] = {}
+    for q in own.index:
+        scale = float(by_unit[unit_of[q]])
+        std = vals[(vals["quantity"] == q) & (vals["statistic"] == "std")]["value"]
+        s = float(std.iloc[0]) if len(std) else math.nan
+        zero_below = ROUNDOFF_RELATIVE * scale
+        # no spread: the std is at the numerical resolution of the values, or the quantity is round-off of zero throughout
+        no_spread = bool(np.isfinite(s) and (s <= NO_SPREAD_RELATIVE * float(own[q]) or float(own[q]) < zero_below))
+        out[q] = {"scale": scale, "zero_below": zero_below, "no_spread": no_spread}
+    return out
+
+
+def at_roundoff(value: float, scale: float) -> bool:
+    """Whether ``value`` is round-off of zero on a quantity of magnitude ``scale``."""
+    return bool(np.isfinite(value) and np.isfinite(scale) and abs(value) < ROUNDOFF_RELATIVE * abs(scale))
