@@ -223,6 +223,19 @@ def _limits_verdict_html(t: pd.DataFrame, source: str) -> str:
             f"(docs/verification.md).</p>")
 
 
+def _ci_text(lo: float, hi: float) -> str:
+    """A percentile's CI in a cell; an upper bound that does not exist yet (too few samples above) says so."""
+    if np.isfinite(hi):
+        return f"[{_fmt(lo)}, {_fmt(hi)}]"
+    return f'[{_fmt(lo)}, &ndash;] <span class="ci">upper bound: more samples needed</span>'
+
+
+def _ci_words(lo: float, hi: float) -> str:
+    if np.isfinite(hi):
+        return f"{_fmt(lo)} to {_fmt(hi)} deg/s"
+    return f"from {_fmt(lo)} deg/s; its upper bound needs more samples"
+
+
 def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
     t = yaw.set_index("statistic")
     conf = int(round(100 * yaw.attrs.get("confidence", 0.95)))
@@ -231,7 +244,7 @@ def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
         r = t.loc[s]
         cells.append(f'<tr data-statistic="{_esc(s)}" data-value="{float(r.value)!r}" data-ci-low="{float(r.ci_low)!r}" '
                      f'data-ci-high="{float(r.ci_high)!r}"><th scope="row">{_esc(s)} of |r|</th><td><b>{_fmt(r.value)}</b> deg/s</td>'
-                     f'<td>[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]</td></tr>')
+                     f'<td>{_ci_text(r.ci_low, r.ci_high)}</td></tr>')
     exc = []
     for s in [x for x in t.index if str(x).startswith("P(")]:
         r = t.loc[s]
@@ -240,7 +253,7 @@ def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
                    f"<td>[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]</td></tr>")
     p99 = t.loc["P99"]
     return (f'<p class="headline" id="verdict-value">99 % of the deployments have a yaw rate |r| below <b>{_fmt(p99.value)} deg/s</b> '
-            f"({conf} % CI {_fmt(p99.ci_low)} to {_fmt(p99.ci_high)} deg/s); n = {n_total} samples, ok / not ok = "
+            f"({conf} % CI {_ci_words(p99.ci_low, p99.ci_high)}); n = {n_total} samples, ok / not ok = "
             f"<b>{n_ok} / {n_total - n_ok}</b>.</p>"
             f"<div style='display:flex;gap:2em;flex-wrap:wrap;align-items:flex-start'><table id='headline-percentiles'><thead><tr><th>|r| at deployment</th>"
             f"<th>value</th><th>{conf} % CI</th></tr></thead><tbody>{''.join(cells)}</tbody></table>"
@@ -462,7 +475,7 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
     # ------------------------------------------------------------ HTML
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     spec = meta.get("dispersions", {}) or {}
-    spec_rows = "".join(f"<tr><th scope='row'>{_esc(k)}</th><td>{_esc(d.get('dist'))}</td><td>{_esc(_dist_text(d))}</td>"
+    spec_rows = "".join(f"<tr><th scope='row'>{_esc(k)}</th><td>{_esc(d.get('dist'))}</td><td style='text-align:left'>{_esc(_dist_text(d))}</td>"
                         f"<td>{_esc(units.get(k, ''))}</td></tr>" for k, d in spec.items())
     spec_html = (f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>parameters</th><th>unit</th></tr></thead>"
                  f"<tbody>{spec_rows}</tbody></table>" if spec else "<p>No parameter dispersed (every input at its nominal value).</p>")
@@ -481,7 +494,7 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
         ("wind", (meta.get("wind") or {}).get("source", "calm")),
         ("attitude step dt, s", meta.get("dt_s")),
         ("trajectory step, s", meta.get("trajectory_dt_s")),
-        ("histories kept", "none" if not meta.get("history_every") else f"every {meta.get('history_every')}-th step"),
+        ("histories kept", "none" if not meta.get("history_every") else f"every {meta.get('history_every')} steps"),
     ]
     if meta.get("until"):
         u = meta["until"]
