@@ -396,7 +396,8 @@ def _cmd_report(a) -> int:
     from .report import build_report
 
     out = build_report(a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force, limits=a.limits)
-    print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok; verdict: {out['verdict']})")
+    verdict = "" if out["verdict"] is None else f"; verdict: {out['verdict']}"
+    print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok{verdict})")
     for k in ("table_csv", "table_parquet"):
         if out.get(k):
             print(f"wrote {out[k]}")
