@@ -128,13 +128,135 @@ impl Table1D {
         }
         // partition_point: first index with x_i > x; 1 <= i <= n-1 here.
         let i = self.x.partition_point(|&xi| xi <= x);
-        let (x0, x1, y0, y1) = (self.x[i - 1], self.x[i], self.y[i - 1], self.y[i]);
+        self.lerp_cell(i - 1, x)
+    }
+
+    /// The interpolation formula on cell j (between points j and j + 1): the one formula
+    /// of [`Table1D::eval`] and [`IndexedTable::eval`], so that both give the same bits.
+    #[inline(always)]
+    fn lerp_cell(&self, j: usize, x: f64) -> f64 {
+        let (x0, x1, y0, y1) = (self.x[j], self.x[j + 1], self.y[j], self.y[j + 1]);
         y0 + (y1 - y0) * (x - x0) / (x1 - x0)
     }
 
     /// The same table with every abscissa mapped by `f` (e.g. log10).
     pub fn map_x(&self, name: &str, f: impl Fn(f64) -> f64) -> Result<Self> {
         Table1D::new(name, self.x.iter().map(|&v| f(v)).collect(), self.y.clone())
+    }
+}
+
+/// Most buckets of a [`CellIndex`] (a table whose points are closer than its span / this
+/// gets buckets wider than its closest spacing: its lookups scan a few cells more).
+pub const MAX_CELL_INDEX_BUCKETS: usize = 4096;
+
+/// O(1) search for the cell of a strictly increasing abscissa list x_0 < ... < x_{n-1}
+/// (n >= 2): a uniform grid of buckets over [x_0, x_{n-1}], about as wide as the closest
+/// spacing, each holding the cell where it starts. [`CellIndex::cell`] gives exactly
+/// the cell a binary search gives (it corrects the bucket's guess by comparisons), so a
+/// table looked up through it returns the same bits as through the binary search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellIndex {
+    x0: f64,
+    inv_w: f64,
+    start: Vec<u32>,
+}
+
+impl CellIndex {
+    /// The index of `x` (strictly increasing, at least 2 finite points).
+    pub fn new(x: &[f64]) -> Self {
+        let n = x.len();
+        let span = x[n - 1] - x[0];
+        let closest = x.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let buckets = ((span / closest).ceil() as usize).clamp(1, MAX_CELL_INDEX_BUCKETS);
+        let w = span / buckets as f64;
+        let start = (0..buckets)
+            .map(|b| {
+                let lo = x[0] + w * b as f64;
+                (x.partition_point(|&xi| xi <= lo).clamp(1, n - 1) - 1) as u32
+            })
+            .collect();
+        CellIndex { x0: x[0], inv_w: 1.0 / w, start }
+    }
+
+    /// The cell j of `v` in `x` (the list this index was built from): the largest j with
+    /// x_j <= v, for x_0 <= v < x_{n-1}.
+    #[inline(always)]
+    pub fn cell(&self, x: &[f64], v: f64) -> usize {
+        let b = index_below((v - self.x0) * self.inv_w, self.start.len() - 1);
+        let mut j = self.start[b] as usize;
+        while j > 0 && x[j] > v {
+            j -= 1;
+        }
+        while x[j + 1] <= v {
+            j += 1;
+        }
+        j
+    }
+}
+
+/// A [`Table1D`] with a [`CellIndex`], for the hot loop: the same values as
+/// [`Table1D::eval`], bit for bit, found in O(1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndexedTable {
+    table: Table1D,
+    index: CellIndex,
+}
+
+impl IndexedTable {
+    /// Index `table`.
+    pub fn new(table: Table1D) -> Self {
+        let index = CellIndex::new(&table.x);
+        IndexedTable { table, index }
+    }
+
+    /// The table.
+    pub fn table(&self) -> &Table1D {
+        &self.table
+    }
+
+    /// [`Table1D::eval`]: linear interpolation, clamped to the end values outside the range.
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        let t = &self.table;
+        let n = t.x.len();
+        if x <= t.x[0] {
+            return t.y[0];
+        }
+        if x >= t.x[n - 1] {
+            return t.y[n - 1];
+        }
+        t.lerp_cell(self.index.cell(&t.x, x), x)
+    }
+}
+
+/// `a` mod 2 pi in [0, 2 pi), exactly `a.rem_euclid(TAU)` (the same bits), without the
+/// software `fmod` for the angles of a run (0 <= a < 2^20 2 pi): binary long division by
+/// 2^j 2 pi, each subtraction exact (Sterbenz: m <= r < 2 m), so the result is the exact
+/// remainder, which is what `fmod` returns.
+#[inline]
+pub fn rem_tau(a: f64) -> f64 {
+    const TAU: f64 = std::f64::consts::TAU;
+    /// Above this multiple of 2 pi the library's fmod is used (more than 20 halvings).
+    const LONG_DIVISION_MAX: f64 = (1u64 << 20) as f64 * TAU;
+    if (0.0..TAU).contains(&a) {
+        return a;
+    }
+    if !(a > 0.0 && a < LONG_DIVISION_MAX) {
+        return a.rem_euclid(TAU);
+    }
+    let mut m = TAU;
+    while m * 2.0 <= a {
+        m *= 2.0;
+    }
+    let mut r = a;
+    loop {
+        if r >= m {
+            r -= m;
+        }
+        if m == TAU {
+            return r;
+        }
+        m *= 0.5;
     }
 }
 
@@ -145,6 +267,8 @@ impl Table1D {
 pub struct PeriodicTable {
     x: Vec<f64>,
     y: Vec<f64>,
+    /// O(1) cell search over `x` (None for a single point).
+    index: Option<CellIndex>,
 }
 
 impl PeriodicTable {
@@ -168,16 +292,24 @@ impl PeriodicTable {
             x.pop();
             y.pop();
         }
-        Ok(PeriodicTable { x, y })
+        let index = if x.len() >= 2 { Some(CellIndex::new(&x)) } else { None };
+        Ok(PeriodicTable { x, y, index })
     }
 
     /// Interpolated value at angle `a` (radians, any value).
     #[inline]
     pub fn eval(&self, a: f64) -> f64 {
         let tau = std::f64::consts::TAU;
-        let a = a.rem_euclid(tau);
+        let a = rem_tau(a);
         let n = self.x.len();
-        let i = self.x.partition_point(|&xi| xi <= a); // 0..=n
+        // i: the first index with x_i > a (0..=n), as a binary search gives it
+        let i = if a < self.x[0] {
+            0
+        } else if a >= self.x[n - 1] {
+            n
+        } else {
+            self.index.as_ref().map_or_else(|| self.x.partition_point(|&xi| xi <= a), |ix| ix.cell(&self.x, a) + 1)
+        };
         let (x0, y0, x1, y1) = if i == 0 {
             (self.x[n - 1] - tau, self.y[n - 1], self.x[0], self.y[0])
         } else if i == n {
@@ -225,8 +357,16 @@ impl UniformTable {
 #[inline(always)]
 pub fn grid_cell(s: f64, n: usize) -> (usize, f64) {
     let s = s.max(0.0);
-    let i = (s as usize).min(n.saturating_sub(2));
-    (i, (s - i as f64).min(1.0))
+    let i = index_below(s, n.saturating_sub(2));
+    (i, (s - i as i64 as f64).min(1.0))
+}
+
+/// trunc(s) clamped to [0, max] (NaN gives 0): the index of a cell, by the signed
+/// conversion, which is a few instructions cheaper than `s as usize` on x86-64 and gives
+/// the same index for every s.
+#[inline(always)]
+fn index_below(s: f64, max: usize) -> usize {
+    (s as i64).clamp(0, max as i64) as usize
 }
 
 /// Smooth step from 1 (x <= lo) to 0 (x >= hi), cubic in between
@@ -287,6 +427,81 @@ mod tests {
         assert!((p.eval(std::f64::consts::FRAC_PI_2) - 1.0).abs() < 1e-12);
         // wrap segment between 270 and 360 deg
         assert!((p.eval(315f64.to_radians()) + 0.5).abs() < 1e-12);
+    }
+
+    /// A deterministic sequence in [0, 1) (a 64-bit LCG): no dependency for test inputs.
+    fn unit_sequence(n: usize) -> Vec<f64> {
+        let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+        (0..n)
+            .map(|_| {
+                s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                (s >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .collect()
+    }
+
+    /// The neighbours of v (one ulp either side; v finite and nonzero).
+    fn neighbours(v: f64) -> [f64; 3] {
+        [v, f64::from_bits(v.to_bits() + 1), f64::from_bits(v.to_bits() - 1)]
+    }
+
+    #[test]
+    fn indexed_table_gives_the_binary_search_bits() {
+        // uneven spacing (a crowded stretch, a wide gap), queries on and between the points
+        let x = vec![0.0, 0.1, 0.1000001, 0.35, 0.5, 0.51, 0.52, 2.0, 7.5, 7.6];
+        let y: Vec<f64> = x.iter().map(|v: &f64| (3.0 * v).sin() + 0.1 * v).collect();
+        let t = Table1D::new("t", x.clone(), y).unwrap();
+        let fast = IndexedTable::new(t.clone());
+        let mut queries: Vec<f64> = unit_sequence(20_000).iter().map(|u| -0.5 + 8.6 * u).collect();
+        queries.extend(x.iter().filter(|v| **v != 0.0).flat_map(|&v| neighbours(v)));
+        for q in queries {
+            assert_eq!(fast.eval(q).to_bits(), t.eval(q).to_bits(), "x = {q:e}");
+        }
+    }
+
+    #[test]
+    fn rem_tau_gives_the_rem_euclid_bits() {
+        let tau = std::f64::consts::TAU;
+        let mut a: Vec<f64> = unit_sequence(50_000).iter().map(|u| -40.0 + 400.0 * u).collect();
+        for k in 0..200 {
+            let m = k as f64 * tau;
+            a.extend([m, 1e7 * m]);
+            if m != 0.0 {
+                a.extend(neighbours(m));
+            }
+        }
+        a.extend([0.0, -0.0, 1e300, -1e300, f64::MIN_POSITIVE]);
+        for v in a {
+            assert_eq!(rem_tau(v).to_bits(), v.rem_euclid(tau).to_bits(), "a = {v:e}");
+        }
+        assert!(rem_tau(f64::NAN).is_nan() && rem_tau(f64::INFINITY).is_nan());
+    }
+
+    #[test]
+    fn periodic_table_lookup_gives_the_binary_search_bits() {
+        // the reference: the former evaluation (rem_euclid and a binary search)
+        let t = Table1D::new("p", vec![0.0, 15.0, 40.0, 41.0, 180.0, 300.0, 360.0], vec![0.0, 0.3, -0.2, 0.1, 0.5, -1.0, 0.0]).unwrap();
+        let p = PeriodicTable::from_degrees("p", &t).unwrap();
+        let reference = |a: f64| {
+            let tau = std::f64::consts::TAU;
+            let a = a.rem_euclid(tau);
+            let n = p.x.len();
+            let i = p.x.partition_point(|&xi| xi <= a);
+            let (x0, y0, x1, y1) = if i == 0 {
+                (p.x[n - 1] - tau, p.y[n - 1], p.x[0], p.y[0])
+            } else if i == n {
+                (p.x[n - 1], p.y[n - 1], p.x[0] + tau, p.y[0])
+            } else {
+                (p.x[i - 1], p.y[i - 1], p.x[i], p.y[i])
+            };
+            y0 + (y1 - y0) * (a - x0) / (x1 - x0)
+        };
+        let mut a: Vec<f64> = unit_sequence(20_000).iter().map(|u| -30.0 + 100.0 * u).collect();
+        a.extend(p.x.iter().filter(|v| **v != 0.0).flat_map(|&v| neighbours(v)));
+        a.extend(p.x.iter().map(|&v| v + std::f64::consts::TAU));
+        for v in a {
+            assert_eq!(p.eval(v).to_bits(), reference(v).to_bits(), "a = {v:e}");
+        }
     }
 
     #[test]

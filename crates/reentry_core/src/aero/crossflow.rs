@@ -46,6 +46,11 @@ impl Aerodynamics {
             None => sub,
             Some(re) => {
                 let w = self.crisis_weight(mc);
+                if w == 0.0 {
+                    // the crisis is removed (M_c above the fade): sub * (1 - 0 * (1 - factor)) is
+                    // sub exactly (the factor is finite), so the lookup and its log10 are skipped
+                    return sub;
+                }
                 sub * (1.0 - w * (1.0 - self.crisis_factor(re.max(1.0).log10())))
             }
         }

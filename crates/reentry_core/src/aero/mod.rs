@@ -27,7 +27,7 @@ pub mod yaw_moment;
 use crate::config::AeroConfig;
 use crate::error::{CoreError, Result};
 use crate::geometry::Body;
-use crate::tables::{PeriodicTable, Table1D, UniformTable};
+use crate::tables::{IndexedTable, PeriodicTable, Table1D, UniformTable};
 
 /// The flight condition at one instant (from the trajectory).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -72,7 +72,8 @@ pub struct Aerodynamics {
     pub newtonian_integrals: [f64; 3],
     /// Base radius R_b, m.
     pub base_radius: f64,
-    pub(crate) cdn_vs_mach: Table1D,
+    /// Subcritical crossflow drag C_dn(M_c), indexed (the hot loop looks it up at every stage).
+    pub(crate) cdn_vs_mach: IndexedTable,
     pub(crate) cylinder_cd: Table1D,
     pub(crate) side_force: Table1D,
     pub(crate) eta_table: Table1D,
@@ -146,7 +147,7 @@ impl Aerodynamics {
             base_radius: body.base_diameter_m / 2.0,
             crisis_fast: UniformTable::resample(&crisis, lo, hi, LOG10_RE_POINTS),
             side_force_fast: UniformTable::resample(&cs_log, lo, hi, LOG10_RE_POINTS),
-            cdn_vs_mach,
+            cdn_vs_mach: IndexedTable::new(cdn_vs_mach),
             cylinder_cd,
             side_force,
             eta_table,

@@ -61,7 +61,11 @@ impl Aerodynamics {
 
     /// Newtonian C_mq about `x_m` at Mach `mach` with the gamma correction.
     pub fn pitch_damping_newtonian(&self, x_m: f64, mach: f64, nose_first: bool) -> f64 {
-        let cp = stagnation_pressure_coefficient(mach, GAMMA_AIR);
+        self.pitch_damping_newtonian_cp(x_m, stagnation_pressure_coefficient(mach, GAMMA_AIR), nose_first)
+    }
+
+    /// [`Aerodynamics::pitch_damping_newtonian`] for the stagnation pressure coefficient `cp`.
+    fn pitch_damping_newtonian_cp(&self, x_m: f64, cp: f64, nose_first: bool) -> f64 {
         let ad2 = self.area * self.d * self.d;
         if nose_first {
             let [i0, i1, i2] = self.newtonian_integrals;
@@ -79,6 +83,19 @@ impl Aerodynamics {
         let sb = if f > 0.0 { self.pitch_damping_slender_body(x_m, nose_first) } else { 0.0 };
         let nw = if f < 1.0 { self.pitch_damping_newtonian(x_m, mach, nose_first) } else { 0.0 };
         f * sb + (1.0 - f) * nw
+    }
+
+    /// [`Aerodynamics::pitch_damping_end`] nose first and base first at once:
+    /// [C_mq,end(alpha < 90 deg), C_mq,end(alpha > 90 deg)], the same bits, with the blend
+    /// and the stagnation pressure computed once.
+    pub fn pitch_damping_ends(&self, mach: f64, x_m: f64) -> [f64; 2] {
+        let f = fade_out(mach, END_ESTIMATE_BLEND_MACH[0], END_ESTIMATE_BLEND_MACH[1]);
+        let cp = if f < 1.0 { stagnation_pressure_coefficient(mach, GAMMA_AIR) } else { 0.0 };
+        [true, false].map(|nose_first| {
+            let sb = if f > 0.0 { self.pitch_damping_slender_body(x_m, nose_first) } else { 0.0 };
+            let nw = if f < 1.0 { self.pitch_damping_newtonian_cp(x_m, cp, nose_first) } else { 0.0 };
+            f * sb + (1.0 - f) * nw
+        })
     }
 
     /// The merged C_mq(alpha, M, Re) about the stations' c.g. (Fig. 8). Eq. (2) is
@@ -168,6 +185,16 @@ mod tests {
                 let got = v.aero.pitch_damping_newtonian(h * len, m, true);
                 assert!((got - want).abs() < 1e-9 * want.abs(), "h {h} M {m}: {got} vs {want}");
             }
+        }
+    }
+
+    #[test]
+    fn both_ends_at_once_are_the_bits_of_each() {
+        let v = Vehicle::paper();
+        for m in [0.3, 0.95, 1.0, 1.05, 2.0, 6.0] {
+            let [a, b] = v.aero.pitch_damping_ends(m, 2.01);
+            assert_eq!(a.to_bits(), v.aero.pitch_damping_end(0.0, m, 2.01).to_bits());
+            assert_eq!(b.to_bits(), v.aero.pitch_damping_end(PI, m, 2.01).to_bits());
         }
     }
 

@@ -64,9 +64,10 @@ impl Aerodynamics {
     }
 
     /// Normal force at alpha = 90 deg: eta C_dc A_p / A (the trim drag, Eq. 5's C_N|90).
+    /// (sin(90 deg) is 1 exactly: `FRAC_PI_2.sin()` rounds to 1.0, so the factor is passed as 1.)
     #[inline]
     pub fn normal_force_90(&self, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
-        self.viscous_factor(std::f64::consts::FRAC_PI_2, mach, reynolds_per_m) * self.planform_area / self.area
+        self.viscous_factor_s(1.0, mach, reynolds_per_m) * self.planform_area / self.area
     }
 
     /// Pitching moment coefficient about `x_ref_m` (m from the nose), positive nose-up.
@@ -113,6 +114,13 @@ mod tests {
         c.geometry.segments = vec![SegmentConfig::Cone { length_m: 1e-6, diameter_m: 1.0 }, SegmentConfig::Cylinder { length_m: 4.0 }];
         c.cg.x_m = Some(2.0);
         Vehicle::new(c).unwrap()
+    }
+
+    #[test]
+    fn normal_force_90_is_the_normal_force_at_90_deg() {
+        // normal_force_90 passes sin(90 deg) as 1, the same bits as viscous_factor(pi/2) only
+        // because the library's sin(FRAC_PI_2) rounds to 1.0 (sin(pi/2 - 6e-17) = 1 - 2e-33)
+        assert_eq!(std::hint::black_box(PI / 2.0).sin(), 1.0);
     }
 
     #[test]
