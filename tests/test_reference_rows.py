@@ -28,8 +28,10 @@ def test_rows_equal_the_pre_restructuring_file(name):
     assert meta["format"] == 1
     v = rm.Vehicle(meta["vehicle"])
     spec = DispersionSpec.from_metadata(meta, vehicle=v)
+    # a 0.1.0 file names no scheme: it was written by the legacy one
+    assert "scheme" not in meta
     new = rm.run_dispersions(n=meta["n"], seed=meta["seed"], vehicle=v, dispersions=spec, dt_s=meta["dt_s"],
-                             trajectory_dt_s=meta["trajectory_dt_s"], progress=False)
+                             trajectory_dt_s=meta["trajectory_dt_s"], scheme="legacy", progress=False)
     assert list(new["sample"]) == list(old["sample"])
     for c in old.columns:
         assert c in new.columns, f"column {c} of the old file is missing"

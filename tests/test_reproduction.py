@@ -238,9 +238,10 @@ def _deploy_rates(dt, trajectory_dt=None):
 
 def test_default_step_converged_nominal_and_fourth_order():
     dt = rm.simulation.DEFAULT_DT_S
-    a, b, c = _deploy_rates(2 * dt), _deploy_rates(dt), _deploy_rates(dt / 2)
-    assert np.abs(b - c).max() < 0.01
-    # q carries the largest step error: its successive differences shrink as dt^4
+    a, b, c = _deploy_rates(dt), _deploy_rates(dt / 2), _deploy_rates(dt / 4)
+    assert np.abs(a - b).max() < 0.01
+    # q carries the largest step error: its successive differences shrink as dt^4 (the
+    # schedule's entry-phase step halving with dt)
     order = math.log2(abs(a[1] - b[1]) / abs(b[1] - c[1]))
     assert 3.5 < order < 5.0
     # the trajectory grid whose nodes the moments are interpolated between: halving it too

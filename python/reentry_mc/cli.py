@@ -34,7 +34,7 @@ OPTIONS = {
     "threads": "--threads", "histories": "--histories", "histories_out": "--histories", "block_size": "--block-size",
     "sobol_base": "--sobol-base", "second_order": "--second-order", "design": "--design", "resume": "--resume",
     "client": "--scheduler", "out": "-o/--output", "out_html": "-o/--output", "table_csv": "--table",
-    "table_parquet": "--table-parquet", "separation_side": "--side", "plot": "--plot", "csv": "--csv",
+    "table_parquet": "--table-parquet", "separation_side": "--side", "plot": "--plot", "csv": "--csv", "scheme": "--scheme",
 }
 #: API words in messages, and what the command line calls them.
 _API_WORDS = [
@@ -182,7 +182,7 @@ def _cmd_run(a) -> int:
         run_dispersions(n=a.n, seed=a.seed, vehicle=v, dispersions=a.dispersions, out=a.output, histories=hist, threads=a.threads,
                         progress=not a.quiet, dt_s=a.dt, trajectory_dt_s=a.trajectory_dt, chunk_size=a.chunk_size, return_frame=False,
                         force=a.force, client=client, block_size=a.block_size, resume=a.resume, design=a.design,
-                        sobol_base=a.sobol_base, second_order=a.second_order,
+                        sobol_base=a.sobol_base, second_order=a.second_order, scheme=a.scheme,
                         announce=None if a.quiet else lambda line: print(line, file=sys.stderr, flush=True))
     finally:
         if client is not None:
@@ -314,8 +314,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "default spread unless it sets base = \"nominal\" (see 'reentry-mc dispersions')")
     s.add_argument("--histories", help="keep decimated time histories (in OUTPUT.histories/): 'all', k (the first k samples) or indices i,j,k")
     s.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it")
-    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default 0.05)")
+    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default 0.1; twice it in the near-vacuum entry)")
     s.add_argument("--trajectory-dt", type=float, default=None, help="trajectory RK4 step, s (default 0.2)")
+    s.add_argument("--scheme", choices=tuple(_core.scheme_names()), default=None,
+                   help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
+                        "(reentry-mc 0.1.0's uniform step: with a 0.1.0 file's --dt it reproduces its rows bit for bit)")
     s.add_argument("--chunk-size", type=int, default=512, help="samples per call into the core (default 512); results do not depend on it")
     s.add_argument("--force", action="store_true", help=force_help)
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no dispersion summary")
@@ -355,7 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
              "state there and the timeline (spin stop, maximum dynamic pressure, subsonic).",
              ["reentry-mc nominal", "reentry-mc nominal --vehicle my.toml --plot nominal.png --csv nominal.csv"])
     s.add_argument("--vehicle", help=vehicle_help)
-    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default 0.05)")
+    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default 0.1)")
     s.add_argument("--side", type=int, choices=(-1, 0, 1), default=1, help="separation side of the flat-spin model (default +1; 0: symmetric flow)")
     s.add_argument("--plot", metavar="PNG", help="write the Fig. 16-style rate plot")
     s.add_argument("--csv", metavar="CSV", help="write the time histories")

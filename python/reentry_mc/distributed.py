@@ -35,15 +35,15 @@ __all__ = ["run_distributed", "DEFAULT_BLOCK", "partition_name", "dataset_status
 #: Samples per Dask task (a few seconds of one core; overhead per task is milliseconds).
 DEFAULT_BLOCK = 2048
 #: Metadata that must agree for a resume.
-_RESUME_KEYS = ("seed", "n", "vehicle", "dispersions", "dt_s", "trajectory_dt_s", "block_size_tasks")
+_RESUME_KEYS = ("seed", "n", "vehicle", "dispersions", "dt_s", "trajectory_dt_s", "scheme", "block_size_tasks")
 
 
 def run_block(vehicle_json: str, spec: dict, seed: int, start: int, stop: int, dt_s: float, trajectory_dt_s: float, out_dir: str,
-              meta_json: str) -> dict:
+              meta_json: str, scheme: str | None = None) -> dict:
     """One Dask task: sample, run and write samples [start, stop). Runs on a worker."""
     v = Vehicle.from_json(vehicle_json)
     inputs = sample_inputs(DispersionSpec(spec, base="nominal", vehicle=v), v, seed, start, stop)
-    outcome, _ = run_batch(v, to_core_columns(inputs), dt_s=dt_s, trajectory_dt_s=trajectory_dt_s, threads=1)
+    outcome, _ = run_batch(v, to_core_columns(inputs), dt_s=dt_s, trajectory_dt_s=trajectory_dt_s, threads=1, scheme=scheme)
     frame = results_frame(start, inputs, outcome)
     final = write_partition(out_dir, start, frame, meta_json)
     return {"start": start, "stop": stop, "ok": int((frame["status"] == "ok").sum()), "path": final, "pid": os.getpid()}
@@ -67,6 +67,7 @@ def _check_resume(out: str, meta: dict[str, Any]) -> None:
 
 
 def run_distributed(client, *, vehicle, spec, seed: int, n: int, out: str, dt_s: float, trajectory_dt_s: float, meta: dict[str, Any],
+                    scheme: str | None = None,
                     block_size: int = DEFAULT_BLOCK, resume: bool = False, force: bool = False, progress: bool = True,
                     inputs: Iterable[str | None] = (), announce=None) -> dict[str, Any]:
     """Run samples 0..n-1 as Dask tasks of ``block_size`` samples into the dataset folder ``out``
@@ -101,7 +102,7 @@ def run_distributed(client, *, vehicle, spec, seed: int, n: int, out: str, dt_s:
         write_common_metadata(out, meta_str)  # first, so that a resume can check the settings
     vjson = vehicle.to_json()
     sd = spec.to_dict()
-    futures = [client.submit(run_block, vjson, sd, seed, a, b, dt_s, trajectory_dt_s, out, meta_str, key=f"reentry-mc-{seed}-{n}-{a}",
+    futures = [client.submit(run_block, vjson, sd, seed, a, b, dt_s, trajectory_dt_s, out, meta_str, scheme, key=f"reentry-mc-{seed}-{n}-{a}",
                              pure=False, retries=3) for a, b in todo]
     bar = None
     done = []

@@ -9,7 +9,10 @@ in parallel (rayon) with the GIL released; a failed sample keeps its row, with a
 ``status`` and a ``status_detail`` that say why.
 
 The steps' defaults and allowed ranges come from the core (``_core.limits()``), their
-one home.
+one home, and so do the numerical schemes (:data:`SCHEMES`): ``"scheduled"``, the default
+(fixed-step RK4 with a longer step in the near-vacuum entry, docs/convergence.md), and
+``"legacy"``, the scheme of reentry-mc 0.1.0 (one step throughout), which reproduces the
+rows of a 0.1.0 results file bit for bit from its steps.
 """
 
 from __future__ import annotations
@@ -23,8 +26,8 @@ from . import _core
 from .errors import invalid
 from .results import OUTPUT_COLUMNS
 
-__all__ = ["run_batch", "outcome_frame", "check_step", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S",
-           "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS"]
+__all__ = ["run_batch", "outcome_frame", "check_step", "check_scheme", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S",
+           "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS", "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
 
 #: Named defaults and limits of the core: ``{name: {default, low, high, unit, doc}}``.
 LIMITS: dict[str, dict[str, Any]] = dict(_core.limits())
@@ -38,6 +41,22 @@ STATE_NAMES = ("p", "q", "r", "phi", "theta", "psi", "phib")
 STATUS_NAMES: tuple[str, ...] = tuple(_core.status_names())
 #: The core's per-sample input columns (SI, radians).
 SAMPLE_COLUMNS: tuple[str, ...] = tuple(_core.sample_columns())
+#: The numerical schemes, the default first.
+SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
+#: The default scheme.
+DEFAULT_SCHEME: str = SCHEMES[0]
+#: The scheme of a results file whose metadata names none (written before schemes existed).
+FILE_SCHEME_BEFORE_0_2 = "legacy"
+
+
+def check_scheme(value: str | None) -> str:
+    """The scheme ``value`` (:data:`DEFAULT_SCHEME` for None), one of :data:`SCHEMES`
+    (:class:`~reentry_mc.errors.InvalidParameterError` otherwise)."""
+    if value is None:
+        return DEFAULT_SCHEME
+    if not isinstance(value, str) or value not in SCHEMES:
+        raise invalid("scheme", repr(value), " or ".join(repr(s) for s in SCHEMES))
+    return value
 
 def check_step(name: str, value: float | None) -> float:
     """The step ``name`` (``dt_s`` or ``trajectory_dt_s``), its default for None; checked
@@ -88,7 +107,8 @@ def outcome_frame(out: Mapping[str, Any]) -> pd.DataFrame:
 
 
 def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray | None = None, dt_s: float | None = None,
-              trajectory_dt_s: float | None = None, history_every: int = 1, threads: int | None = None) -> tuple[pd.DataFrame, list]:
+              trajectory_dt_s: float | None = None, history_every: int = 1, threads: int | None = None,
+              scheme: str | None = None) -> tuple[pd.DataFrame, list]:
     """Run samples through the core.
 
     Parameters
@@ -102,6 +122,8 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
         Attitude and trajectory RK4 steps, s (defaults from the core).
     threads : int, optional
         Worker threads (default: all cores); the results do not depend on it.
+    scheme : str, optional
+        Numerical scheme (:data:`SCHEMES`; default :data:`DEFAULT_SCHEME`).
 
     Returns
     -------
@@ -110,5 +132,5 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
         ``(index, t_s, states (k, 7) in rad)`` tuples.
     """
     cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
-    out, hist = _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads)
+    out, hist = _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_scheme(scheme))
     return outcome_frame(out), hist

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
-from .engine import check_step, run_batch
+from .engine import check_scheme, check_step, run_batch
 from .errors import invalid
 from .results import (HistoriesWriter, Output, ResultsWriter, check_outputs, empty_frame, read_histories, read_metadata,
                       read_results, results_frame, run_metadata)
@@ -30,8 +30,9 @@ __all__ = ["run_dispersions", "resolve_dispersions", "read_results", "read_metad
 
 #: Default samples per call into the core (about half a second on two cores).
 DEFAULT_CHUNK = 512
-#: Default history decimation: every 10th step (0.5 s at the default step).
-DEFAULT_HISTORY_EVERY = 10
+#: Default history decimation: every 5th step (0.5 s at the default step, 1 s in the
+#: near-vacuum entry).
+DEFAULT_HISTORY_EVERY = 5
 #: Default number of samples of a random design.
 DEFAULT_N = 10000
 #: Sampling designs of :func:`run_dispersions`.
@@ -87,7 +88,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
                     chunk_size: int = DEFAULT_CHUNK, history_every: int = DEFAULT_HISTORY_EVERY, histories_out=None,
                     return_frame: bool = True, force: bool = False, start: int = 0, client=None, block_size: int | None = None,
                     resume: bool = False, design: str = "random", sobol_base: int | None = None,
-                    second_order: bool = False, announce=None) -> pd.DataFrame | None:
+                    second_order: bool = False, announce=None, scheme: str | None = None) -> pd.DataFrame | None:
     """Run a Monte Carlo dispersion study of the re-entry to parachute deployment.
 
     Parameters
@@ -120,6 +121,11 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         Show a progress bar (stderr).
     dt_s, trajectory_dt_s : float, optional
         Attitude and trajectory RK4 steps, s (defaults and allowed ranges from the core).
+    scheme : str, optional
+        Numerical scheme: ``"scheduled"`` (default: ``dt_s`` with a longer step in the
+        near-vacuum entry, docs/convergence.md) or ``"legacy"`` (reentry-mc 0.1.0's: ``dt_s``
+        throughout; with a 0.1.0 file's steps it reproduces its rows bit for bit). Stored in
+        the metadata.
     chunk_size : int
         Samples per call into the core (results do not depend on it).
     return_frame : bool
@@ -202,6 +208,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     assert n is not None  # set by the branch of its design above
     dt = check_step("dt_s", dt_s)
     tdt = check_step("trajectory_dt_s", trajectory_dt_s)
+    scheme = check_scheme(scheme)
     _history_mask(histories, start, start + n, start + n)  # validate early
     want_hist = histories is not None and histories is not False
     if want_hist and out is None and histories_out is None:
@@ -209,7 +216,8 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     inputs = [v.source, os.fspath(dispersions) if isinstance(dispersions, (str, os.PathLike)) else None]
     meta = run_metadata(vehicle=v, spec=spec, seed=seed, n=n, block_size=BLOCK_SIZE, dt_s=dt, trajectory_dt_s=tdt,
                         history_every=history_every if want_hist else None,
-                        nominal=nominal_outcome(v, dt, tdt))
+                        nominal=nominal_outcome(v, dt, tdt, scheme=scheme))
+    meta["scheme"] = scheme
     if start:
         meta["start"] = start
     if design == "sobol":
@@ -220,7 +228,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         if want_hist or start:
             raise invalid("client", "a Dask client", "histories and start are not supported in a distributed run")
         bs = DEFAULT_BLOCK if block_size is None else _check_int("block_size", block_size, 1)
-        run_distributed(client, vehicle=v, spec=spec, seed=seed, n=n, out=out, dt_s=dt, trajectory_dt_s=tdt, meta=meta, block_size=bs,
+        run_distributed(client, vehicle=v, spec=spec, seed=seed, n=n, out=out, dt_s=dt, trajectory_dt_s=tdt, scheme=scheme, meta=meta, block_size=bs,
                         resume=resume, force=force, progress=progress, inputs=inputs, announce=announce)
         return read_results(out) if return_frame else None
     if resume:
@@ -255,7 +263,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             else:
                 inputs_chunk = {k: col[c0 - start:c1 - start] for k, col in design_inputs.items()}
             outcome, hist = run_batch(v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
-                                      trajectory_dt_s=tdt, history_every=history_every, threads=threads)
+                                      trajectory_dt_s=tdt, history_every=history_every, threads=threads, scheme=scheme)
             frame = results_frame(c0, inputs_chunk, outcome)
             if hwriter is not None:
                 hwriter.write(c0, hist)

@@ -17,16 +17,16 @@ import numpy as np
 import pandas as pd
 
 from . import _core
-from .engine import DEFAULT_DT_S, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_step, run_batch
+from .engine import DEFAULT_DT_S, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_scheme, check_step, run_batch
 from .errors import invalid
 from .vehicle import as_vehicle as _vehicle
 
 __all__ = ["trajectory", "run_nominal", "nominal_outcome", "NominalResult", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES",
            "NOMINAL_HISTORY_EVERY"]
 
-#: Decimation of the nominal history stored in a results file's metadata (every 10th
-#: step: 0.5 s at the default step, ~250 rows).
-NOMINAL_HISTORY_EVERY = 10
+#: Decimation of the nominal history stored in a results file's metadata (every 5th
+#: step: 0.5 s at the default step, 1 s in the entry phase, ~230 rows).
+NOMINAL_HISTORY_EVERY = 5
 #: Columns of a nominal history.
 HISTORY_COLUMNS = ("t_s", "altitude_m", "mach", "qbar_pa", "speed_m_s", "p_dps", "q_dps", "r_dps", "phi_deg", "theta_deg", "psi_deg",
                    "phib_deg", "alpha_deg")
@@ -88,7 +88,8 @@ def _history_frame(t: np.ndarray, y: np.ndarray, tr: pd.DataFrame) -> pd.DataFra
 _SUMMARY = ("t_spin_stop_s", "t_maxq_s", "qbar_max_pa", "t_subsonic_s", "p_peak_maxq_dps", "r_peak_dps", "alpha_dev_peak_deg")
 
 
-def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, trajectory_dt_s=None, **overrides) -> NominalResult:
+def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, trajectory_dt_s=None, scheme=None,
+                **overrides) -> NominalResult:
     """Simulate the vehicle's nominal case from the entry interface to parachute deployment.
 
     Parameters
@@ -96,13 +97,16 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     vehicle : Vehicle, optional
         Default: the paper vehicle (its ``[initial]`` section is the paper's case).
     dt_s : float, optional
-        Attitude RK4 step, s (default 0.05 s, from the convergence study).
+        Attitude RK4 step, s (default 0.1 s, from the convergence study; twice it in the
+        near-vacuum entry with the default scheme).
     separation_side : {+1, -1, 0}
         Separation side of the worst-case flat spin (0: symmetric flow).
     history_every : int
         Keep every k-th step in the history.
     trajectory_dt_s : float, optional
         Trajectory RK4 step, s (default 0.2 s).
+    scheme : str, optional
+        Numerical scheme, ``"scheduled"`` (default) or ``"legacy"`` (reentry-mc 0.1.0's).
     overrides
         Any sample column of :func:`reentry_mc.sample_columns` (SI/radians), e.g.
         ``p0_rad_s=0.0`` or ``cg_dy_m=0.01``.
@@ -124,6 +128,7 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     v = _vehicle(vehicle)
     dt = check_step("dt_s", dt_s)
     tdt = check_step("trajectory_dt_s", trajectory_dt_s)
+    scheme = check_scheme(scheme)
     cols = dict(_core.nominal_sample(v.core))
     if separation_side not in (-1, 0, 1):
         raise invalid("separation_side", separation_side, "+1, -1 or 0")
@@ -135,7 +140,8 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     if isinstance(history_every, bool) or not isinstance(history_every, (int, np.integer)) or history_every < 1:
         raise invalid("history_every", history_every, "an integer >= 1")
     arrays = {k: np.array([val], dtype=np.float64) for k, val in cols.items()}
-    out, hist = run_batch(v, arrays, history=np.array([True]), dt_s=dt, trajectory_dt_s=tdt, history_every=int(history_every), threads=1)
+    out, hist = run_batch(v, arrays, history=np.array([True]), dt_s=dt, trajectory_dt_s=tdt, history_every=int(history_every), threads=1,
+                          scheme=scheme)
     row = out.iloc[0].to_dict()
     tr = trajectory(v, mass_scale=cols["mass_scale"], drag_scale=cols["drag_scale"], density_scale=cols["density_scale"],
                     flight_path_deg=math.degrees(cols["flight_path_rad"]), dt_s=tdt)
@@ -147,20 +153,22 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     summary = {k: row[k] for k in _SUMMARY}
     summary["dt_s"] = dt
     summary["trajectory_dt_s"] = tdt
+    summary["scheme"] = scheme
     deployment = {k: row[k] for k in out.columns if "_deploy" in k}
     deployment["status"] = row["status"]
     deployment["status_detail"] = row["status_detail"]
     return NominalResult(history=history, deployment=deployment, trajectory=tr, summary=summary)
 
 
-def nominal_outcome(vehicle=None, dt_s=None, trajectory_dt_s=None, history_every: int = NOMINAL_HISTORY_EVERY) -> dict[str, Any]:
+def nominal_outcome(vehicle=None, dt_s=None, trajectory_dt_s=None, history_every: int = NOMINAL_HISTORY_EVERY,
+                    scheme=None) -> dict[str, Any]:
     """The nominal case in the compact form a results file's metadata stores:
     ``{"deployment": {...}, "summary": {...}, "history": {column: [values]}}`` (the
     history decimated to every ``history_every``-th step)."""
-    res = run_nominal(vehicle, dt_s, history_every=history_every, trajectory_dt_s=trajectory_dt_s)
+    res = run_nominal(vehicle, dt_s, history_every=history_every, trajectory_dt_s=trajectory_dt_s, scheme=scheme)
     return {
         "deployment": {k: (v if isinstance(v, str) else float(v)) for k, v in res.deployment.items()},
-        "summary": {k: float(v) for k, v in res.summary.items()},
+        "summary": {k: (v if isinstance(v, str) else float(v)) for k, v in res.summary.items()},
         "history_every": int(history_every),
         "history": {c: res.history[c].astype(float).tolist() for c in HISTORY_COLUMNS},
     }

@@ -15,6 +15,7 @@ use crate::constants::DEPLOYMENT_ALTITUDE_M;
 use crate::dynamics::{simulate, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::error::{CoreError, Result};
 use crate::limits::{self, TRAJECTORY_STOP_MARGIN_M};
+use crate::scheme::Scheme;
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::vehicle::Vehicle;
 use rayon::prelude::*;
@@ -161,14 +162,14 @@ impl Sample {
         Ok(())
     }
 
-    /// The trajectory inputs of the sample, integrated with step `dt_s`.
-    pub fn trajectory_params(&self, v: &Vehicle, dt_s: f64) -> TrajectoryParams {
+    /// The trajectory inputs of the sample, integrated with step `opts.trajectory_dt_s`.
+    pub fn trajectory_params(&self, v: &Vehicle, opts: &BatchOptions) -> TrajectoryParams {
         let mut p = TrajectoryParams::nominal(v);
         p.mass_scale = self.mass_scale;
         p.drag_scale = self.drag_scale;
         p.density_scale = self.density_scale;
         p.entry_flight_path_rad = self.flight_path_rad;
-        p.dt_s = dt_s;
+        p.dt_s = opts.trajectory_dt_s;
         // the attitude run ends at the pressure switch: no need to fly the trajectory further down
         p.stop_altitude_m = (DEPLOYMENT_ALTITUDE_M - TRAJECTORY_STOP_MARGIN_M).max(0.0);
         p
@@ -191,15 +192,20 @@ pub struct BatchOptions {
 
 impl Default for BatchOptions {
     fn default() -> Self {
-        BatchOptions { simulation: SimulationOptions::default(), trajectory_dt_s: limits::DEFAULT_TRAJECTORY_DT_S }
+        BatchOptions::for_scheme(Scheme::default())
     }
 }
 
 impl BatchOptions {
-    /// Options from the optional steps (None: the defaults of [`limits::DT_S`] and
-    /// [`limits::TRAJECTORY_DT_S`]) and the history decimation (>= 1), all checked.
-    pub fn new(dt_s: Option<f64>, trajectory_dt_s: Option<f64>, history_every: usize) -> Result<Self> {
-        let mut o = BatchOptions::default();
+    /// The default options of `scheme` (its step layout, the default steps, no history).
+    pub fn for_scheme(scheme: Scheme) -> Self {
+        BatchOptions { simulation: SimulationOptions::for_scheme(scheme), trajectory_dt_s: limits::DEFAULT_TRAJECTORY_DT_S }
+    }
+
+    /// Options of `scheme` from the optional steps (None: the defaults of [`limits::DT_S`]
+    /// and [`limits::TRAJECTORY_DT_S`]) and the history decimation (>= 1), all checked.
+    pub fn new(scheme: Scheme, dt_s: Option<f64>, trajectory_dt_s: Option<f64>, history_every: usize) -> Result<Self> {
+        let mut o = BatchOptions::for_scheme(scheme);
         o.simulation.dt_s = limits::DT_S.or_default(dt_s)?;
         o.trajectory_dt_s = limits::TRAJECTORY_DT_S.or_default(trajectory_dt_s)?;
         if (history_every as f64) < limits::HISTORY_EVERY.low {
@@ -293,7 +299,7 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)) {
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
-    let params = s.trajectory_params(v, opts.trajectory_dt_s);
+    let params = s.trajectory_params(v, opts);
     let own;
     let traj = match shared {
         Some((p, t)) if *p == params => t,
@@ -332,7 +338,7 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
 /// Run `samples` in parallel on the current rayon pool; `history[i]` asks for
 /// sample i's history. The output has one outcome per sample, in order.
 pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &BatchOptions) -> Vec<Outcome> {
-    let nominal = Sample::nominal(v).trajectory_params(v, opts.trajectory_dt_s);
+    let nominal = Sample::nominal(v).trajectory_params(v, opts);
     let shared = Trajectory::integrate(v, &nominal).ok();
     let shared_ref = shared.as_ref().map(|t| (&nominal, t));
     samples
@@ -379,7 +385,7 @@ mod tests {
         let v = Vehicle::paper();
         let s = Sample::nominal(&v);
         let opts = BatchOptions { simulation: SimulationOptions { dt_s: 0.05, ..Default::default() }, ..Default::default() };
-        let p = s.trajectory_params(&v, opts.trajectory_dt_s);
+        let p = s.trajectory_params(&v, &opts);
         let t = Trajectory::integrate(&v, &p).unwrap();
         let a = run_sample(&v, Some((&p, &t)), &s, &opts, false);
         let b = run_sample(&v, None, &s, &opts, false);
@@ -455,9 +461,12 @@ mod tests {
 
     #[test]
     fn options_are_checked_against_the_limits() {
-        assert_eq!(BatchOptions::new(None, None, 1).unwrap(), BatchOptions { simulation: SimulationOptions { history_every: 1, ..Default::default() }, ..Default::default() });
-        assert_eq!(BatchOptions::new(Some(2.0), None, 1).unwrap_err().to_string(), "invalid dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
-        assert!(BatchOptions::new(None, Some(10.0), 1).unwrap_err().to_string().starts_with("invalid trajectory_dt_s: 10 s"));
-        assert!(BatchOptions::new(None, None, 0).unwrap_err().to_string().starts_with("invalid history_every: 0"));
+        let s = Scheme::default();
+        assert_eq!(BatchOptions::new(s, None, None, 1).unwrap(), BatchOptions { simulation: SimulationOptions { history_every: 1, ..Default::default() }, ..Default::default() });
+        assert_eq!(BatchOptions::new(s, Some(2.0), None, 1).unwrap_err().to_string(), "invalid dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
+        assert!(BatchOptions::new(s, None, Some(10.0), 1).unwrap_err().to_string().starts_with("invalid trajectory_dt_s: 10 s"));
+        assert!(BatchOptions::new(s, None, None, 0).unwrap_err().to_string().starts_with("invalid history_every: 0"));
+        let legacy = BatchOptions::new(Scheme::Legacy, Some(0.05), None, 1).unwrap();
+        assert_eq!((legacy.simulation.schedule, legacy.simulation.trig), (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Platform));
     }
 }

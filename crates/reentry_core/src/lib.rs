@@ -7,7 +7,8 @@
 //! The modules form one-way layers; each uses only those above it in this list:
 //!
 //! - [`constants`], [`limits`] (every default and allowed range, the dispersion
-//!   parameters), [`error`], [`columns`] (name -> field tables), [`rk4`] (fixed-step RK4);
+//!   parameters), [`error`], [`columns`] (name -> field tables), [`rk4`] (fixed-step RK4),
+//!   [`scheme`] (the numerical scheme: where the RK4 steps fall), [`trig`] (sin and cos);
 //! - [`geometry`]: bodies of revolution made of segments; [`config`]: the vehicle file
 //!   schema and its parsers; [`tables`]: data tables and the built-in ones;
 //!   [`atmosphere`]: U.S. Standard Atmosphere 1976, -5 to 150 km;
@@ -33,8 +34,10 @@ pub mod error;
 pub mod geometry;
 pub mod limits;
 pub mod rk4;
+pub mod scheme;
 pub mod tables;
 pub mod trajectory;
+pub mod trig;
 pub mod vehicle;
 
 pub use config::VehicleConfig;

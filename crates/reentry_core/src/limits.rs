@@ -151,7 +151,7 @@ impl Parameter {
 
 /// Default attitude RK4 step, s: the convergence study in `docs/convergence.md`
 /// (halving it changes the deployment rates by less than 0.01 deg/s).
-pub const DEFAULT_DT_S: f64 = 0.05;
+pub const DEFAULT_DT_S: f64 = 0.1;
 /// Attitude RK4 step.
 pub const DT_S: Limit = Limit::new(
     "dt_s",

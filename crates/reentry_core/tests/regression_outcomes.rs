@@ -28,11 +28,13 @@
 //! - `drag_scale = 200`: outside [1e-3, 100] (old) and [0.2, 5] (new).
 
 use reentry_core::batch::{run_batch, BatchOptions, Outcome, Sample};
-use reentry_core::dynamics::SimulationOptions;
+use reentry_core::scheme::Scheme;
 use reentry_core::Vehicle;
 use std::fmt::Write as _;
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/outcomes_before_restructure.txt");
+/// The default attitude step of reentry-mc 0.1.0 (the code that wrote the file), s.
+const LEGACY_DT_S: f64 = 0.05;
 /// History decimation of the nominal run that is compared.
 const HISTORY_EVERY: usize = 20;
 
@@ -193,7 +195,10 @@ fn current() -> String {
     let v = Vehicle::paper();
     let cases = samples(&v);
     let list: Vec<Sample> = cases.iter().map(|c| c.1).collect();
-    let opts = BatchOptions { simulation: SimulationOptions { history_every: HISTORY_EVERY, ..Default::default() }, ..Default::default() };
+    // the scheme and step of the code that wrote the file: the legacy scheme at 0.05 s
+    let mut opts = BatchOptions::for_scheme(Scheme::Legacy);
+    opts.simulation.dt_s = LEGACY_DT_S;
+    opts.simulation.history_every = HISTORY_EVERY;
     // only the nominal run (index 0) records its history
     let out = run_batch(&v, &list, &[true], &opts);
     let mut text = String::from("# outcomes of tests/regression_outcomes.rs, written by the code before the layer restructuring; do not regenerate\n");

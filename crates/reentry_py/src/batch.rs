@@ -12,6 +12,7 @@ use pyo3::types::PyDict;
 use reentry_core::batch::{run_batch as core_run_batch, BatchOptions, Sample, OUTPUT_COLUMNS};
 use reentry_core::dynamics::{Status, N_STATES};
 use reentry_core::limits::DEFAULT_HISTORY_EVERY;
+use reentry_core::scheme::Scheme;
 
 /// One recorded history: (sample index, t_s, states (k, 7)).
 type HistoryTuple<'py> = (usize, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
@@ -26,6 +27,12 @@ pub fn sample_columns() -> Vec<&'static str> {
 #[pyfunction]
 pub fn output_columns() -> Vec<&'static str> {
     OUTPUT_COLUMNS.iter().map(|c| c.name).collect()
+}
+
+/// The numerical schemes' names, the default first.
+#[pyfunction]
+pub fn scheme_names() -> Vec<&'static str> {
+    Scheme::ALL.iter().map(|s| s.name()).collect()
 }
 
 /// Status names by code.
@@ -54,7 +61,7 @@ const _: () = assert!(DEFAULT_HISTORY_EVERY == 1);
 /// `out` has "status_code" (int8), "status_detail" (list of str) and one float64 array
 /// per `output_columns()` name; `histories` lists (index, t_s, states (k, 7)).
 #[pyfunction]
-#[pyo3(signature = (vehicle, columns, history=None, dt_s=None, trajectory_dt_s=None, history_every=1, threads=None))]
+#[pyo3(signature = (vehicle, columns, history=None, dt_s=None, trajectory_dt_s=None, history_every=1, threads=None, scheme=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_batch<'py>(
     py: Python<'py>,
@@ -65,6 +72,7 @@ pub fn run_batch<'py>(
     trajectory_dt_s: Option<f64>,
     history_every: usize,
     threads: Option<usize>,
+    scheme: Option<&str>,
 ) -> PyResult<(Bound<'py, PyDict>, Vec<HistoryTuple<'py>>)> {
     let cols = f64_columns("columns", columns)?;
     let refs: Vec<(&str, &[f64])> = cols.iter().map(|(k, v)| (k.as_str(), v.as_slice())).collect();
@@ -75,7 +83,8 @@ pub fn run_batch<'py>(
         None => vec![false; n],
     };
     same_length(&[("columns", n), ("history", mask.len())])?;
-    let opts = BatchOptions::new(dt_s, trajectory_dt_s, history_every).map_err(to_py)?;
+    let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
+    let opts = BatchOptions::new(scheme, dt_s, trajectory_dt_s, history_every).map_err(to_py)?;
     let v = vehicle.inner.clone();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build().map_err(|e| internal(format!("could not start the thread pool: {e}")))?;
     let out = py.detach(|| guarded(|| pool.install(|| core_run_batch(&v, &samples, &mask, &opts))))?;

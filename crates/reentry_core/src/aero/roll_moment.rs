@@ -24,6 +24,15 @@ impl Aerodynamics {
     #[inline]
     pub fn roll_moment_s2(&self, sin2_a: f64, phib: f64, cn90: f64, cg_dy_m: f64, cg_dz_m: f64) -> f64 {
         let (sp, cp) = phib.sin_cos();
+        self.roll_moment_sc(sin2_a, phib, sp, cp, cn90, cg_dy_m, cg_dz_m)
+    }
+
+    /// [`Aerodynamics::roll_moment`] from sin^2(a), phi_b (for the tables) and its sine and
+    /// cosine (for the c.g. term), as the integrator computes them.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn roll_moment_sc(&self, sin2_a: f64, phib: f64, sin_phib: f64, cos_phib: f64, cn90: f64, cg_dy_m: f64, cg_dz_m: f64) -> f64 {
+        let (sp, cp) = (sin_phib, cos_phib);
         let ccg = cn90 * (cg_dy_m * cp - cg_dz_m * sp) / self.d;
         let mut c = ccg + self.fairing.eval(phib);
         if let Some(dev) = &self.roll_device {

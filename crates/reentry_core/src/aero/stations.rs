@@ -12,6 +12,23 @@ pub const STATION_LOG_STEP: f64 = 0.35;
 /// is one plain Gauss interval (its weight, ~ d_L |x - x_cg|, is ~1e-4 of the cone's).
 pub const STATION_TIP_FRACTION: f64 = 0.01;
 
+/// The stations of one sample grouped by local diameter, for the sums of Eq. (2) and (3) at
+/// one flight condition: C_s and C_d depend on a station only through its local Reynolds
+/// number, hence its diameter, so each group needs one table lookup. Per group (and over
+/// all stations, `total`), the weights of the sums
+/// [sum w_y, sum w_y arm^2, sum w_y arm^4, sum w_y arm, sum w_y arm^3, sum w_y arm^5, sum w_p],
+/// w_y the Eq. (3) station weight ([`Stations::yaw_w`]), w_p the Eq. (2) one
+/// ([`Stations::pitch_w`]), arm = |x - x_cg|.
+#[derive(Debug, Clone)]
+pub struct DiameterGroups {
+    /// log10 of each group's diameter d_L, log10(m).
+    pub log10_d: Vec<f64>,
+    /// Each group's weights (see the type's documentation).
+    pub weights: Vec<[f64; 7]>,
+    /// The weights over all stations.
+    pub total: [f64; 7],
+}
+
 /// The stations of one vehicle for one axial c.g. position.
 #[derive(Debug, Clone)]
 pub struct Stations {
@@ -67,6 +84,27 @@ impl Stations {
         }
         s.pitch_w_sum = s.pitch_w.iter().sum();
         s
+    }
+
+    /// The stations grouped by diameter for the per-node sums of Eq. (2) and (3)
+    /// ([`DiameterGroups`]).
+    pub fn diameter_groups(&self) -> DiameterGroups {
+        let mut g = DiameterGroups { log10_d: Vec::new(), weights: Vec::new(), total: [0.0; 7] };
+        for i in 0..self.len() {
+            if !self.same_d[i] || g.weights.is_empty() {
+                g.log10_d.push(self.log10_d[i]);
+                g.weights.push([0.0; 7]);
+            }
+            let (a, w) = (self.arm[i], self.yaw_w[i]);
+            let a2 = a * a;
+            let row = [w, w * a2, w * a2 * a2, w * a, w * a * a2, w * a * a2 * a2, self.pitch_w[i]];
+            let last = g.weights.last_mut().expect("a group");
+            for j in 0..7 {
+                last[j] += row[j];
+                g.total[j] += row[j];
+            }
+        }
+        g
     }
 
     /// Number of stations.

@@ -28,7 +28,7 @@
 //!   ([`yaw_series_moments`]) precomputed per flight condition. It is used while
 //!   max_i tan(gamma_i) <= [`YAW_SERIES_MAX_TAN_GAMMA`].
 
-use super::stations::Stations;
+use super::stations::{DiameterGroups, Stations};
 use super::Aerodynamics;
 use crate::tables::fade_out;
 
@@ -78,6 +78,45 @@ pub fn yaw_series_moments(arm: &[f64], ws: &[f64], wd: &[f64]) -> [f64; 6] {
     sums
 }
 
+/// The series moments [S_0, S_2, S_4, D_1, D_3, D_5] of [`yaw_series_moments`] and
+/// C_mq(90 deg) of Eq. (2) at one flight condition from the stations' [`DiameterGroups`],
+/// by linearity: with F the side-force fade, C_s,i = F C_s(Re_i), and the drag through the
+/// crisis C_d,i = sub (1 - w) + sub w c(Re_i) (sub the subcritical C_dn, w the crisis
+/// weight, c the crisis factor),
+///
+/// S_j = F sum_g C_s(Re_g) W_g,j,   D_j = sub [(1 - w) W_j + w sum_g c(Re_g) W_g,j],
+///
+/// one lookup per diameter group g, none for the side force above its fade (F = 0, at
+/// Mach 1 and above for the paper's vehicle) nor for the crisis once compressibility
+/// removed it (w = 0). The same sums as [`yaw_series_moments`] over
+/// [`Aerodynamics::station_coefficients`] in another order (equal to rounding).
+pub fn series_and_pitch_sums(aero: &Aerodynamics, g: &DiameterGroups, mach: f64, reynolds_per_m: f64) -> ([f64; 6], f64) {
+    let fade = fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]);
+    let sub = aero.crossflow_drag_subcritical(mach);
+    let w = aero.crisis_weight(mach);
+    let lre = reynolds_per_m.max(1.0).log10();
+    let mut s = [0.0; 3];
+    if fade != 0.0 {
+        for (l, wt) in g.log10_d.iter().zip(&g.weights) {
+            let cs = aero.side_force_fast.eval(lre + l);
+            for j in 0..3 {
+                s[j] += wt[j] * cs;
+            }
+        }
+    }
+    let mut crisis = [0.0; 4];
+    if w != 0.0 {
+        for (l, wt) in g.log10_d.iter().zip(&g.weights) {
+            let c = aero.crisis_factor(lre + l);
+            for j in 0..4 {
+                crisis[j] += wt[3 + j] * c;
+            }
+        }
+    }
+    let drag = |j: usize| sub * ((1.0 - w) * g.total[3 + j] + w * crisis[j]);
+    ([fade * s[0], fade * s[1], fade * s[2], drag(0), drag(1), drag(2)], drag(3))
+}
+
 /// Eq. (3)'s station sum by its series in tan(gamma) (see the module documentation),
 /// from the station moments `m` of [`yaw_series_moments`]; valid where
 /// [`yaw_series_applies`].
@@ -114,7 +153,8 @@ impl Aerodynamics {
             if !same {
                 let l = lre + log10_d;
                 c.0 = if fade != 0.0 { fade * self.side_force_fast.eval(l) } else { 0.0 };
-                c.1 = sub * (1.0 - w * (1.0 - self.crisis_factor(l)));
+                // with the crisis removed (w = 0) the drag is sub exactly (see crossflow_drag)
+                c.1 = if w != 0.0 { sub * (1.0 - w * (1.0 - self.crisis_factor(l))) } else { sub };
             }
             Some(*c)
         })
@@ -199,6 +239,29 @@ mod tests {
         let want = s / (v.area() * v.d());
         let got = v.aero.yaw_moment(&st, PI / 2.0, mc, RE, V, r, 0.0, 1.0);
         assert!((got - want).abs() < 5e-3 * want.abs(), "{got} vs {want}");
+    }
+
+    #[test]
+    fn grouped_sums_equal_the_per_station_sums() {
+        use super::{series_and_pitch_sums, yaw_series_moments};
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        for dx in [-0.05, 0.0, 0.03] {
+            let st = Stations::new(a, v.x_cg_m + dx);
+            let groups = st.diameter_groups();
+            assert!(groups.log10_d.len() < st.len(), "the cylinder's stations share a group");
+            // supersonic (no side force, no crisis), transonic (side force), subsonic with the crisis
+            for (mach, re) in [(3.0, 4e5), (0.8, 3e6), (0.45, 2.5e6), (0.2, 8e5)] {
+                let (ws, wd): (Vec<f64>, Vec<f64>) = a.station_coefficients(&st, mach, re, true).zip(&st.yaw_w).map(|((cs, cd), w)| (w * cs, w * cd)).unzip();
+                let want = yaw_series_moments(&st.arm, &ws, &wd);
+                let cmq90: f64 = a.station_coefficients(&st, mach, re, false).zip(&st.pitch_w).map(|((_, cd), w)| w * cd).sum();
+                let (got, got_cmq90) = series_and_pitch_sums(a, &groups, mach, re);
+                for j in 0..6 {
+                    assert!((got[j] - want[j]).abs() <= 1e-13 * want[j].abs().max(1e-3 * want[3].abs()), "M {mach} moment {j}: {} vs {}", got[j], want[j]);
+                }
+                assert!((got_cmq90 - cmq90).abs() <= 1e-13 * cmq90.abs());
+            }
+        }
     }
 
     #[test]

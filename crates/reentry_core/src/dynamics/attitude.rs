@@ -14,9 +14,10 @@
 //! axis is along the (nominal) velocity, so alpha = 90 deg + theta.
 //! State vector order: [p, q, r, phi, theta, psi, phi_b], rad and rad/s.
 
-use super::timeline::AeroTimeline;
+use super::timeline::{AeroTimeline, StageState};
 use crate::aero::moments::MomentModel;
 use crate::rk4::OdeSystem;
+use crate::trig::Trig;
 use nalgebra::SVector;
 
 /// Number of attitude states.
@@ -37,16 +38,24 @@ pub struct AttitudeSystem<'a> {
     pub iy: f64,
     /// False to switch the aerodynamic moments off (torque-free verification).
     pub aerodynamics: bool,
+    /// How sin and cos of the angles are evaluated.
+    pub trig: Trig,
 }
 
 impl OdeSystem<7> for AttitudeSystem<'_> {
     #[inline]
     fn derivative(&self, t: f64, y: &State) -> State {
         let (p, q, r, phi, theta, phib) = (y[0], y[1], y[2], y[3], y[4], y[6]);
-        let (st, ct) = theta.sin_cos();
-        // alpha = 90 deg + theta: sin(alpha) = cos(theta), cos(alpha) = -sin(theta)
-        let [l, m, n] = if self.aerodynamics { self.model.moments_at_sc(&self.timeline, t, ct, -st, p, q, r, phib) } else { [0.0; 3] };
-        let (sf, cf) = phi.sin_cos();
+        let (st, ct) = self.trig.sin_cos(theta);
+        let [l, m, n] = if self.aerodynamics {
+            let (sin_phib, cos_phib) = self.trig.sin_cos(phib);
+            // alpha = 90 deg + theta: sin(alpha) = cos(theta), cos(alpha) = -sin(theta)
+            let x = StageState { p, q, r, sin_a: ct, cos_a: -st, phib, sin_phib, cos_phib };
+            self.model.moments_at_state(&self.timeline, t, &x)
+        } else {
+            [0.0; 3]
+        };
+        let (sf, cf) = self.trig.sin_cos(phi);
         let a = q * sf + r * cf;
         State::from([l / self.ix, (m - r * p * self.ix) / self.iy, (n + q * p * self.ix) / self.iy, a * st / ct, q * cf - r * sf, a / ct, p])
     }

@@ -10,16 +10,20 @@
 
 pub mod attitude;
 pub mod observer;
+pub mod schedule;
 pub mod timeline;
 
 use crate::aero::moments::{MomentModel, SampleAero};
 use crate::limits::{self, EULER_LIMIT_DEG, EULER_LIMIT_RAD};
 use crate::rk4::rk4_step;
+use crate::scheme::{Scheme, ENTRY_PHASE_QBAR_FRACTION, ENTRY_STEP_MULTIPLIER};
+use crate::trig::Trig;
 use crate::trajectory::Trajectory;
 use crate::vehicle::Vehicle;
 pub use attitude::{AttitudeSystem, State, N_STATES};
 pub use observer::{History, Summary, SummaryObserver};
-pub use timeline::AeroTimeline;
+pub use schedule::{StepPlan, StepSchedule};
+pub use timeline::{AeroTimeline, NodeSums, StageState};
 
 /// A last step shorter than this (s) is not taken: the run is at its stop time up to
 /// the rounding of the step grid.
@@ -104,17 +108,35 @@ impl SimulationInputs {
 pub struct SimulationOptions {
     /// RK4 step, s (within [`limits::DT_S`]).
     pub dt_s: f64,
-    /// Record the history every this many steps (0: no history).
+    /// Record the history every this many base steps dt (0: no history; see [`SummaryObserver`]).
     pub history_every: usize,
     /// Aerodynamic moments on (false only for verification).
     pub aerodynamics: bool,
     /// Stop time, s (None: the deployment time).
     pub t_stop_s: Option<f64>,
+    /// Where the steps fall (multiples of `dt_s`).
+    pub schedule: StepSchedule,
+    /// How sin and cos of the states are evaluated.
+    pub trig: Trig,
+    /// How the timeline sums the body stations at each trajectory node.
+    pub node_sums: NodeSums,
 }
 
 impl Default for SimulationOptions {
     fn default() -> Self {
-        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None }
+        SimulationOptions::for_scheme(Scheme::default())
+    }
+}
+
+impl SimulationOptions {
+    /// The default options of `scheme`: its schedule and trigonometry, the default step,
+    /// no history.
+    pub fn for_scheme(scheme: Scheme) -> Self {
+        let (schedule, trig, node_sums) = match scheme {
+            Scheme::Scheduled => (StepSchedule::Entry { qbar_fraction: ENTRY_PHASE_QBAR_FRACTION, multiplier: ENTRY_STEP_MULTIPLIER }, Trig::Kernel, NodeSums::ByDiameter),
+            Scheme::Legacy => (StepSchedule::Uniform, Trig::Platform, NodeSums::PerStation),
+        };
+        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None, schedule, trig, node_sums }
     }
 }
 
@@ -196,13 +218,14 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
         Err(why) => return not_run(Status::NotDeployed, why),
     };
     let model = MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero);
-    let timeline = AeroTimeline::new(&v.aero, &model.stations, traj);
+    let timeline = AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums);
     let sys = AttitudeSystem {
         model,
         timeline,
         ix: v.config.mass.ix_kg_m2,
         iy: v.config.mass.iy_kg_m2,
         aerodynamics: opts.aerodynamics,
+        trig: opts.trig,
     };
     let mut y = State::from(y0);
     let mut t = traj.t0;
@@ -210,26 +233,35 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
     let (mut status, mut detail) = (Status::Ok, String::new());
     let mut steps = 0;
     let dt = opts.dt_s;
-    let n_full = ((t_stop - t) / dt).floor() as usize;
-    for k in 0..=n_full {
-        let h = if k < n_full { dt } else { t_stop - t };
+    let plan = opts.schedule.plan(traj, dt);
+    // the step grid t0 + n dt: full steps of multiplier(n) dt up to n_full, then the last one to t_stop
+    let n_full = ((t_stop - t) / dt).floor() as u64;
+    let mut n: u64 = 0;
+    loop {
+        let last = n >= n_full;
+        let n_next = if last { n_full } else { (n + plan.multiplier_at(n)).min(n_full) };
+        let h = if last { t_stop - t } else { (n_next - n) as f64 * dt };
         if h <= MIN_LAST_STEP_S {
             break;
         }
         let y_new = rk4_step(&sys, t, &y, h);
-        let t_new = if k < n_full { traj.t0 + (k + 1) as f64 * dt } else { t_stop };
+        let t_new = if last { t_stop } else { traj.t0 + n_next as f64 * dt };
+        n = n_next;
         steps += 1;
         if !y_new.iter().all(|c| c.is_finite()) {
             status = Status::NonFinite;
             detail = format!("a state became non-finite in the step from t = {t:.3} s to {t_new:.3} s");
             break;
         }
-        observer.step(k, t, &y, t_new, &y_new, h);
+        observer.step(if last { None } else { Some(n) }, t, &y, t_new, &y_new, h);
         y = y_new;
         t = t_new;
         if y[4].abs() >= EULER_LIMIT_RAD {
             status = Status::EulerSingularity;
             detail = format!("|theta| reached the Euler limit {EULER_LIMIT_DEG} deg at t = {t:.3} s (theta = {:.3} deg)", y[4].to_degrees());
+            break;
+        }
+        if last {
             break;
         }
     }

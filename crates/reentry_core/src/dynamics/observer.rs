@@ -11,7 +11,9 @@
 //! - the peak |r| over the flight;
 //! - the peak |alpha - 90 deg| = |theta| once re-entry has started (qbar first
 //!   reaching [`REENTRY_QBAR_FRACTION`] of its peak);
-//! - the decimated history (the first state, every `history_every`-th step, the last).
+//! - the decimated history: the first state, the states on the step grid t0 + n dt whose
+//!   index n is a multiple of `history_every` (every `history_every` dt seconds, and, in
+//!   an entry phase of longer steps, at those of them the steps land on), and the last.
 //!
 //! The windows depend on the trajectory alone.
 
@@ -97,9 +99,10 @@ impl SummaryObserver {
         self.history.y.push(y.as_slice().try_into().expect("7 states"));
     }
 
-    /// The accepted step number `k` (0-based) of size `h` from (`t`, `y`) to (`t_new`, `y_new`).
+    /// An accepted step of size `h` from (`t`, `y`) to (`t_new`, `y_new`); `grid_index` is
+    /// the index n of `t_new` on the step grid t0 + n dt (None for the last, shorter step).
     #[inline]
-    pub fn step(&mut self, k: usize, t: f64, y: &State, t_new: f64, y_new: &State, h: f64) {
+    pub fn step(&mut self, grid_index: Option<u64>, t: f64, y: &State, t_new: f64, y_new: &State, h: f64) {
         let s = &mut self.summary;
         if self.spin0 != 0.0 && s.t_spin_stop_s.is_nan() && y_new[0] * self.spin0 <= 0.0 {
             let (a, b) = (y[0], y_new[0]);
@@ -118,7 +121,7 @@ impl SummaryObserver {
         if t_new >= self.t_reentry {
             s.alpha_dev_peak_rad = s.alpha_dev_peak_rad.max(y_new[4].abs());
         }
-        if self.history_every > 0 && (k + 1) % self.history_every == 0 {
+        if self.history_every > 0 && grid_index.is_some_and(|n| n % self.history_every as u64 == 0) {
             self.record(t_new, y_new);
         }
     }

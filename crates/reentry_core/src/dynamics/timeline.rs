@@ -16,64 +16,93 @@
 
 use crate::aero::moments::{eq11, Coefficients, MomentModel, Moments};
 use crate::aero::stations::Stations;
-use crate::aero::yaw_moment::{yaw_series_applies, yaw_series_moments, yaw_series_sum, yaw_station_sum};
+use crate::aero::yaw_moment::{series_and_pitch_sums, yaw_series_applies, yaw_series_moments, yaw_series_sum, yaw_station_sum};
 use crate::aero::{Aerodynamics, FlightCondition};
 use crate::tables::grid_cell;
 use crate::trajectory::Trajectory;
+use std::cell::RefCell;
 
 /// The flight-condition parts of the moments precomputed at every trajectory node
 /// for one sample (its stations), so that a Runge-Kutta stage only interpolates them
 /// in time and adds the state-dependent parts: Eq. (3)'s rate terms, the alpha and
 /// roll-angle dependence. Nodes are the trajectory's (uniform in time).
+///
+/// The per-station weights ws_i, wd_i of Eq. (3) are kept only as their series moments;
+/// the exact station loop (tan(gamma) > 0.1, rare) recomputes them for the two nodes
+/// around t, by the same function from the same node condition (the same bits), and
+/// keeps them for the next stages in the same node interval.
 #[derive(Debug, Clone)]
 pub struct AeroTimeline {
     t0: f64,
     inv_dt: f64,
-    n_st: usize,
     cond: Vec<FlightCondition>,
     /// Per node: [C_N(90), C_mq(90), C_mq,end nose first, C_mq,end base first].
     scalars: Vec<[f64; 4]>,
-    /// Per node and station: the side-force weights ws_i, then the drag weights wd_i.
-    station: Vec<f64>,
     /// Per node: sums S_j = sum ws_i arm_i^j (j = 0, 2, 4) and D_j = sum wd_i arm_i^j (j = 1, 3, 5).
     series: Vec<[f64; 6]>,
     /// Largest station arm |x - x_cg|, m.
     arm_max: f64,
+    /// The exact loop's station weights of one node interval: (k, [ws, wd of node k, then of node k + 1]).
+    exact: RefCell<(usize, Vec<f64>)>,
+}
+
+/// Eq. (3)'s station weights at one node: ws_i = w_i C_s,i into `ws`, wd_i = w_i C_d,i into
+/// `wd`; returns C_mq(90) of Eq. (2) (one pass over the stations for both).
+fn station_weights(aero: &Aerodynamics, st: &Stations, c: &FlightCondition, ws: &mut [f64], wd: &mut [f64]) -> f64 {
+    let mut cmq90 = 0.0;
+    for (i, (cs, cd)) in aero.station_coefficients(st, c.mach, c.reynolds_per_m, true).enumerate() {
+        ws[i] = st.yaw_w[i] * cs;
+        wd[i] = st.yaw_w[i] * cd;
+        cmq90 += st.pitch_w[i] * cd;
+    }
+    cmq90
+}
+
+/// How the timeline sums the stations at each node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NodeSums {
+    /// Station by station ([`station_weights`], then [`yaw_series_moments`]): the sums of
+    /// reentry-mc 0.1.0, bit for bit.
+    PerStation,
+    /// By diameter group and linearity ([`series_and_pitch_sums`]): a lookup per diameter,
+    /// none where the side force or the crisis is faded out. Equal to rounding.
+    ByDiameter,
 }
 
 impl AeroTimeline {
-    /// Precompute for `traj`'s nodes and the stations of `st`.
+    /// Precompute for `traj`'s nodes and the stations of `st`, summed station by station.
     pub fn new(aero: &Aerodynamics, st: &Stations, traj: &Trajectory) -> Self {
+        Self::with_sums(aero, st, traj, NodeSums::PerStation)
+    }
+
+    /// Precompute for `traj`'s nodes and the stations of `st`, summed as `sums` says.
+    pub fn with_sums(aero: &Aerodynamics, st: &Stations, traj: &Trajectory, sums: NodeSums) -> Self {
         let n = traj.len();
         let m = st.len();
         let mut tl = AeroTimeline {
             t0: traj.t0,
             inv_dt: 1.0 / traj.dt,
-            n_st: m,
             cond: Vec::with_capacity(n),
             scalars: Vec::with_capacity(n),
-            station: vec![0.0; n * 2 * m],
             series: Vec::with_capacity(n),
             arm_max: st.arm.iter().fold(0.0, |a, &b| a.max(b)),
+            exact: RefCell::new((usize::MAX, Vec::new())),
         };
+        let mut scratch = vec![0.0; if sums == NodeSums::PerStation { 2 * m } else { 0 }];
+        let groups = if sums == NodeSums::ByDiameter { Some(st.diameter_groups()) } else { None };
         for k in 0..n {
             let c = FlightCondition { speed_m_s: traj.speed_m_s[k], qbar_pa: traj.qbar_pa[k], mach: traj.mach[k], reynolds_per_m: traj.reynolds_per_m[k] };
-            let re = Some(c.reynolds_per_m);
-            let (ws, wd) = tl.station[2 * m * k..2 * m * (k + 1)].split_at_mut(m);
-            // one pass over the stations for Eq. (3)'s weights and Eq. (2)
-            let mut cmq90 = 0.0;
-            for (i, (cs, cd)) in aero.station_coefficients(st, c.mach, c.reynolds_per_m, true).enumerate() {
-                ws[i] = st.yaw_w[i] * cs;
-                wd[i] = st.yaw_w[i] * cd;
-                cmq90 += st.pitch_w[i] * cd;
-            }
-            tl.scalars.push([
-                aero.normal_force_90(c.mach, re),
-                cmq90,
-                aero.pitch_damping_end(0.0, c.mach, st.x_cg),
-                aero.pitch_damping_end(std::f64::consts::PI, c.mach, st.x_cg),
-            ]);
-            tl.series.push(yaw_series_moments(&st.arm, ws, wd));
+            let (series, cmq90) = match &groups {
+                None => {
+                    let (ws, wd) = scratch.split_at_mut(m);
+                    let cmq90 = station_weights(aero, st, &c, ws, wd);
+                    (yaw_series_moments(&st.arm, ws, wd), cmq90)
+                }
+                Some(g) => series_and_pitch_sums(aero, g, c.mach, c.reynolds_per_m),
+            };
+            let [end_nose, end_base] = aero.pitch_damping_ends(c.mach, st.x_cg);
+            tl.scalars.push([aero.normal_force_90(c.mach, Some(c.reynolds_per_m)), cmq90, end_nose, end_base]);
+            tl.series.push(series);
             tl.cond.push(c);
         }
         tl
@@ -84,6 +113,51 @@ impl AeroTimeline {
     fn locate(&self, t: f64) -> (usize, f64) {
         grid_cell((t - self.t0) * self.inv_dt, self.cond.len())
     }
+
+    /// Eq. (3)'s exact station sum at node fraction (k, f): the station weights of nodes
+    /// k and k + 1 (recomputed once per node interval) interpolated linearly.
+    #[inline(never)]
+    fn exact_yaw_sum(&self, aero: &Aerodynamics, st: &Stations, k: usize, f: f64, drive: f64, kr: f64) -> f64 {
+        let m = st.len();
+        let mut cache = self.exact.borrow_mut();
+        let (cached_k, w) = &mut *cache;
+        if *cached_k != k {
+            w.resize(4 * m, 0.0);
+            let (w0, w1) = w.split_at_mut(2 * m);
+            for (c, wk) in [(&self.cond[k], w0), (&self.cond[k + 1], w1)] {
+                let (ws, wd) = wk.split_at_mut(m);
+                station_weights(aero, st, c, ws, wd);
+            }
+            *cached_k = k;
+        }
+        let g = 1.0 - f;
+        let (b0, b1) = w.split_at(2 * m);
+        let stations = (0..m).map(|i| (st.arm[i], g * b0[i] + f * b1[i], g * b0[m + i] + f * b1[m + i]));
+        yaw_station_sum(drive, kr, stations)
+    }
+}
+
+/// The attitude state as Eq. (11) needs it at one stage: the body rates (rad/s), the
+/// angle of attack by its sine and cosine, and the body roll angle phi_b (rad) with its
+/// sine and cosine (computed by the integrator's [`crate::trig::Trig`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageState {
+    /// Roll rate p, rad/s.
+    pub p: f64,
+    /// Pitch rate q, rad/s.
+    pub q: f64,
+    /// Yaw rate r, rad/s.
+    pub r: f64,
+    /// sin(alpha), alpha in [0, pi].
+    pub sin_a: f64,
+    /// cos(alpha).
+    pub cos_a: f64,
+    /// Body roll angle phi_b, rad.
+    pub phib: f64,
+    /// sin(phi_b).
+    pub sin_phib: f64,
+    /// cos(phi_b).
+    pub cos_phib: f64,
 }
 
 impl MomentModel<'_> {
@@ -93,17 +167,18 @@ impl MomentModel<'_> {
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn moments_at(&self, tl: &AeroTimeline, t: f64, alpha: f64, p: f64, q: f64, r: f64, phib: f64) -> Moments {
-        let (s, c) = alpha.sin_cos();
-        self.moments_at_sc(tl, t, s, c, p, q, r, phib)
+        let (sin_a, cos_a) = alpha.sin_cos();
+        let (sin_phib, cos_phib) = phib.sin_cos();
+        self.moments_at_state(tl, t, &StageState { p, q, r, sin_a, cos_a, phib, sin_phib, cos_phib })
     }
 
-    /// [`MomentModel::moments_at`] from sin(a) and cos(a) (alpha in [0, pi]): the
-    /// integrator passes cos(theta) and -sin(theta), which it computes anyway.
+    /// [`MomentModel::moments_at`] from a [`StageState`] (the integrator passes
+    /// sin(alpha) = cos(theta) and cos(alpha) = -sin(theta), which it computes anyway).
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub fn moments_at_sc(&self, tl: &AeroTimeline, t: f64, sin_a: f64, cos_a: f64, p: f64, q: f64, r: f64, phib: f64) -> Moments {
+    pub fn moments_at_state(&self, tl: &AeroTimeline, t: f64, x: &StageState) -> Moments {
         let a = self.aero;
         let sp = &self.params;
+        let (sin_a, cos_a, r) = (x.sin_a, x.cos_a, x.r);
         let (k, f) = tl.locate(t);
         let g = 1.0 - f;
         let (c0, c1) = (&tl.cond[k], &tl.cond[k + 1]);
@@ -113,7 +188,7 @@ impl MomentModel<'_> {
             mach: g * c0.mach + f * c1.mach,
             reynolds_per_m: g * c0.reynolds_per_m + f * c1.reynolds_per_m,
         };
-        eq11(a.area, a.d, c.qbar_pa, c.speed_m_s, [p, q, r], || {
+        eq11(a.area, a.d, c.qbar_pa, c.speed_m_s, [x.p, x.q, r], || {
             let (s0, s1) = (&tl.scalars[k], &tl.scalars[k + 1]);
             let lerp = |j: usize| g * s0[j] + f * s1[j];
             let s2 = sin_a * sin_a;
@@ -125,13 +200,10 @@ impl MomentModel<'_> {
                 let moments: [f64; 6] = std::array::from_fn(|j| g * e0[j] + f * e1[j]);
                 yaw_series_sum(drive, kr, &moments)
             } else {
-                let m = tl.n_st;
-                let (b0, b1) = (&tl.station[2 * m * k..2 * m * (k + 1)], &tl.station[2 * m * (k + 1)..2 * m * (k + 2)]);
-                let stations = (0..m).map(|i| (self.stations.arm[i], g * b0[i] + f * b1[i], g * b0[m + i] + f * b1[m + i]));
-                yaw_station_sum(drive, kr, stations)
+                tl.exact_yaw_sum(a, &self.stations, k, f, drive, kr)
             };
             Coefficients {
-                cl: a.roll_moment_s2(s2, phib, lerp(0), sp.cg_dy_m, sp.cg_dz_m),
+                cl: a.roll_moment_sc(s2, x.phib, x.sin_phib, x.cos_phib, lerp(0), sp.cg_dy_m, sp.cg_dz_m),
                 cm: a.pitching_moment_sc(sin_a, cos_a, c.mach, Some(c.reynolds_per_m), self.stations.x_cg),
                 cn: sin_a * yaw_sum,
                 clp: sp.clp,

@@ -1,0 +1,72 @@
+//! The numerical scheme of a run: where the attitude run's fixed RK4 steps fall and how
+//! its sines and cosines are evaluated. Both schemes integrate by classical fixed-step
+//! RK4 (no error control, no rejected step), and the trajectory the same way in both.
+//!
+//! - [`Scheme::Scheduled`] (the default, docs/convergence.md): the attitude step is
+//!   `dt_s` except in the near-vacuum entry, where it is [`ENTRY_STEP_MULTIPLIER`] times
+//!   longer until the dynamic pressure first reaches [`ENTRY_PHASE_QBAR_FRACTION`] of its
+//!   peak (a piecewise-constant schedule decided per sample from its trajectory alone);
+//!   sin and cos by the core's own kernel ([`crate::trig`]), the same bits on every platform.
+//! - [`Scheme::Legacy`]: the scheme of reentry-mc 0.1.0: one attitude step `dt_s` from
+//!   entry to deployment and the platform's sin and cos. A run with it and the steps of a
+//!   0.1.0 results file reproduces that file's rows bit for bit (on the platform that
+//!   wrote it).
+
+use crate::error::{CoreError, Result};
+
+/// The numerical scheme of a run (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Scheme {
+    /// The step schedule of docs/convergence.md (the default).
+    #[default]
+    Scheduled,
+    /// The scheme of reentry-mc 0.1.0 (uniform steps).
+    Legacy,
+}
+
+impl Scheme {
+    /// All schemes, the default first.
+    pub const ALL: [Scheme; 2] = [Scheme::Scheduled, Scheme::Legacy];
+
+    /// The scheme's name, as the binding, the CLI and a results file's metadata write it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Scheme::Scheduled => "scheduled",
+            Scheme::Legacy => "legacy",
+        }
+    }
+
+    /// The scheme called `name`, or an error listing the names.
+    pub fn from_name(name: &str) -> Result<Scheme> {
+        Scheme::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| {
+            CoreError::invalid("scheme", format!("{name:?}"), Scheme::ALL.iter().map(|s| format!("{:?}", s.name())).collect::<Vec<_>>().join(" or "))
+        })
+    }
+}
+
+/// Fraction of a sample's peak dynamic pressure below which (before the peak is first
+/// approached) the attitude run is in its near-vacuum entry phase. Below it the moments
+/// are under 5 % of their peak and the motion is nearly torque-free coning (0.2 rad/s at
+/// the paper's spin), which the longer step integrates to the accuracy of the rest: the
+/// convergence study (docs/convergence.md) finds no change of the deployment rates
+/// beyond 2e-5 deg/s from it over 500 samples, where 20 % already costs 1e-2 deg/s.
+pub const ENTRY_PHASE_QBAR_FRACTION: f64 = 0.05;
+
+/// The attitude step of the entry phase, in units of `dt_s`: 2 (0.2 s at the default
+/// step, the trajectory's node spacing, so no step straddles a node of the interpolated
+/// flight condition).
+pub const ENTRY_STEP_MULTIPLIER: u64 = 2;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_bad_names_say_the_choices() {
+        for s in Scheme::ALL {
+            assert_eq!(Scheme::from_name(s.name()).unwrap(), s);
+        }
+        assert_eq!(Scheme::default(), Scheme::Scheduled);
+        assert_eq!(Scheme::from_name("fast").unwrap_err().to_string(), "invalid scheme: \"fast\" (allowed: \"scheduled\" or \"legacy\")");
+    }
+}
