@@ -33,11 +33,13 @@ HISTORY_COLUMNS = ("t_s", "altitude_m", "mach", "qbar_pa", "speed_m_s", "p_dps",
 
 
 def trajectory(vehicle=None, *, mass_scale=1.0, drag_scale=1.0, density_scale=1.0, flight_path_deg=None, dt_s=None,
-               stop_altitude_m=0.0) -> pd.DataFrame:
+               stop_altitude_m=0.0, scheme=None) -> pd.DataFrame:
     """Point-mass re-entry trajectory from the entry interface (paper Fig. 2).
 
     Drag from the trim (alpha = 90 deg) normal force; gravity varying with altitude;
-    spherical non-rotating Earth.
+    spherical non-rotating Earth. ``scheme`` (default ``"scheduled"``) picks the
+    atmosphere's evaluation: its tabulation below 86 km (within 3e-10 of the closed
+    form), or the closed form with ``"legacy"``.
 
     Returns
     -------
@@ -55,7 +57,7 @@ def trajectory(vehicle=None, *, mass_scale=1.0, drag_scale=1.0, density_scale=1.
     v = _vehicle(vehicle)
     d = _core.trajectory(v.core, float(mass_scale), float(drag_scale), float(density_scale),
                          None if flight_path_deg is None else float(flight_path_deg), None if dt_s is None else float(dt_s),
-                         float(stop_altitude_m))
+                         float(stop_altitude_m), check_scheme(scheme))
     return pd.DataFrame(d)
 
 
@@ -144,7 +146,7 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
                           scheme=scheme)
     row = out.iloc[0].to_dict()
     tr = trajectory(v, mass_scale=cols["mass_scale"], drag_scale=cols["drag_scale"], density_scale=cols["density_scale"],
-                    flight_path_deg=math.degrees(cols["flight_path_rad"]), dt_s=tdt)
+                    flight_path_deg=math.degrees(cols["flight_path_rad"]), dt_s=tdt, scheme=scheme)
     if hist:
         _, t, y = hist[0]
         history = _history_frame(np.asarray(t), np.asarray(y), tr)

@@ -71,6 +71,7 @@ use std::sync::OnceLock;
 
 use crate::constants::{EARTH_RADIUS_M, G0_M_S2, GAMMA_AIR};
 use crate::limits::ALTITUDE_M;
+use crate::tables::CellIndex;
 
 /// Properties of the standard atmosphere at one geometric altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -254,11 +255,18 @@ impl UpperTable {
 
 #[derive(Debug)]
 struct Model {
-    layers: [Layer; 7],
+    lower: Lower,
     upper: Result<UpperTable, String>,
+    lower_table: LowerTable,
 }
 
-impl Model {
+/// The closed-form lower region: its seven layers.
+#[derive(Debug, Clone, Copy)]
+struct Lower {
+    layers: [Layer; 7],
+}
+
+impl Lower {
     #[inline]
     fn lower_t_m_and_p(&self, z: f64) -> (f64, f64) {
         let h = EARTH_RADIUS_M * z / (EARTH_RADIUS_M + z);
@@ -434,11 +442,7 @@ fn build_upper(layers: &[Layer; 7]) -> Result<UpperTable, String> {
     let z_node = |i: usize| Z7_M + i as f64 * dz;
 
     // Lower-region values at 86 km, to which the table is joined.
-    let model_lower = Model {
-        layers: *layers,
-        upper: Err(String::new()),
-    };
-    let low = model_lower.lower_state(Z7_M);
+    let low = Lower { layers: *layers }.lower_state(Z7_M);
     let mut ln_p: Vec<f64> = rows.iter().map(|r| r.1.ln()).collect();
     let mut ln_m: Vec<f64> = rows
         .iter()
@@ -483,8 +487,150 @@ fn model() -> &'static Model {
     MODEL.get_or_init(|| {
         let layers = build_layers();
         let upper = build_upper(&layers);
-        Model { layers, upper }
+        let lower_table = LowerTable::new(&layers);
+        Model { lower: Lower { layers }, upper, lower_table }
     })
+}
+
+// ---------------------------------------------------------------------------------------
+// The lower region tabulated, for the trajectory's hot loop
+
+/// Cell width of the tabulated lower region ([`us76_tabulated`]), m: cubic Hermite
+/// interpolation over 100 m of quantities that vary on the 6-8 km scale height is
+/// accurate to about (100 m / 6.3 km)^4 / 384 = 2e-10 relative (the test measures it).
+pub const LOWER_TABLE_STEP_M: f64 = 100.0;
+
+/// The quantities of the lower region tabulated per cell, in [`AtmosphereState`] order:
+/// T, p, rho, a, mu.
+const TABULATED: usize = 5;
+
+/// The lower region (-5 to 86 km) as cubics in the geometric altitude: cells of
+/// [`LOWER_TABLE_STEP_M`] on the grid from `MIN_ALTITUDE_M`, cut also at the layer bases
+/// (where the temperature gradient, hence every curvature, jumps), each a cubic
+/// Hermite interpolant of the closed-form values and their exact derivatives at its ends
+/// (one-sided: those of the cell's own layer and molar-mass interval).
+#[derive(Debug)]
+struct LowerTable {
+    /// Cell edges, m (increasing; the last is Z7).
+    edges: Vec<f64>,
+    /// O(1) search of `edges`.
+    index: CellIndex,
+    /// 1 / width of each cell, 1/m.
+    inv_width: Vec<f64>,
+    /// Per cell, the cubic of each tabulated quantity in the local coordinate u in [0, 1].
+    cubics: Vec<[Cubic; TABULATED]>,
+}
+
+/// The closed-form lower state [T, p, rho, a, mu] at geometric altitude z in layer
+/// `layer` and molar-mass interval `j` (None below 80 km), and its derivatives d/dz
+/// (the layer's and the interval's formulas, also slightly beyond their ends).
+fn lower_state_and_slopes(layer: &Layer, j: Option<usize>, z: f64) -> ([f64; TABULATED], [f64; TABULATED]) {
+    let r = EARTH_RADIUS_M / (EARTH_RADIUS_M + z);
+    let h = EARTH_RADIUS_M * z / (EARTH_RADIUS_M + z);
+    let dh_dz = r * r;
+    let (t_m, p) = layer.t_m_and_p(h);
+    let dt_m = layer.lapse * dh_dz;
+    let (mmr, dmmr) = match j {
+        None => (1.0, 0.0),
+        Some(j) => {
+            let slope = (MOLAR_MASS_RATIO[j + 1] - MOLAR_MASS_RATIO[j]) / MOLAR_MASS_RATIO_STEP_M;
+            (MOLAR_MASS_RATIO[j] + slope * (z - (MOLAR_MASS_RATIO_BASE_M + j as f64 * MOLAR_MASS_RATIO_STEP_M)), slope)
+        }
+    };
+    let t = t_m * mmr;
+    let dt = dt_m * mmr + t_m * dmmr;
+    let rho = p * M0_KG_KMOL / (R_STAR_J_KMOL_K * t_m);
+    let a = (GAMMA_AIR * R_STAR_J_KMOL_K * t_m / M0_KG_KMOL).sqrt();
+    let mu = sutherland(t);
+    let dp = -p * GMR_K_M / t_m * dh_dz; // hydrostatic, eq. (33) differentiated
+    let drho = rho * (dp / p - dt_m / t_m);
+    let da = 0.5 * a * dt_m / t_m;
+    let dmu = mu * (1.5 / t - 1.0 / (t + SUTHERLAND_S_K)) * dt;
+    ([t, p, rho, a, mu], [dt, dp, drho, da, dmu])
+}
+
+impl LowerTable {
+    fn new(layers: &[Layer; 7]) -> Self {
+        let z_of_h = |h: f64| EARTH_RADIUS_M * h / (EARTH_RADIUS_M - h);
+        let n = ((Z7_M - MIN_ALTITUDE_M) / LOWER_TABLE_STEP_M).round() as usize;
+        let mut edges: Vec<f64> = (0..=n).map(|k| MIN_ALTITUDE_M + k as f64 * LOWER_TABLE_STEP_M).collect();
+        edges.extend(LAYER_BASE_GEOPOTENTIAL_M[1..].iter().map(|&h| z_of_h(h)));
+        edges.sort_by(|a, b| a.total_cmp(b));
+        edges.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+        let mut t = LowerTable { index: CellIndex::new(&edges), inv_width: Vec::new(), cubics: Vec::new(), edges: Vec::new() };
+        for w in edges.windows(2) {
+            let (z0, z1) = (w[0], w[1]);
+            let mid = 0.5 * (z0 + z1);
+            let h_mid = EARTH_RADIUS_M * mid / (EARTH_RADIUS_M + mid);
+            let layer = &layers[layers.iter().rposition(|l| h_mid >= l.h_b).unwrap_or(0)];
+            let j = (mid > MOLAR_MASS_RATIO_BASE_M)
+                .then(|| (((mid - MOLAR_MASS_RATIO_BASE_M) / MOLAR_MASS_RATIO_STEP_M) as usize).min(MOLAR_MASS_RATIO.len() - 2));
+            let width = z1 - z0;
+            let (f0, d0) = lower_state_and_slopes(layer, j, z0);
+            let (f1, d1) = lower_state_and_slopes(layer, j, z1);
+            t.cubics.push(std::array::from_fn(|q| {
+                let (m0, m1) = (d0[q] * width, d1[q] * width);
+                [f0[q], m0, 3.0 * (f1[q] - f0[q]) - 2.0 * m0 - m1, 2.0 * (f0[q] - f1[q]) + m0 + m1]
+            }));
+            t.inv_width.push(1.0 / width);
+        }
+        t.edges = edges;
+        t
+    }
+
+    /// The state at z in [MIN_ALTITUDE_M, Z7_M].
+    #[inline]
+    fn state(&self, z: f64) -> AtmosphereState {
+        let last = self.cubics.len() - 1;
+        let i = if z >= self.edges[last + 1] { last } else { self.index.cell(&self.edges, z.max(self.edges[0])) };
+        let u = (z - self.edges[i]) * self.inv_width[i];
+        let c = &self.cubics[i];
+        AtmosphereState {
+            temperature_k: horner(&c[0], u),
+            pressure_pa: horner(&c[1], u),
+            density_kg_m3: horner(&c[2], u),
+            speed_of_sound_m_s: horner(&c[3], u),
+            dynamic_viscosity_pa_s: horner(&c[4], u),
+        }
+    }
+}
+
+/// How a caller evaluates the standard atmosphere.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Evaluation {
+    /// [`us76`]: the closed form below 86 km.
+    ClosedForm,
+    /// [`us76_tabulated`]: its tabulation below 86 km.
+    Tabulated,
+}
+
+impl Evaluation {
+    /// The state at geometric altitude z (None outside the model's range).
+    #[inline]
+    pub fn state(self, z: f64) -> Option<AtmosphereState> {
+        match self {
+            Evaluation::ClosedForm => us76(z),
+            Evaluation::Tabulated => us76_tabulated(z),
+        }
+    }
+}
+
+/// [`us76`] with the lower region (below 86 km) from its tabulation: cubic Hermite
+/// interpolants of the closed form on [`LOWER_TABLE_STEP_M`] cells (cut at the layer bases),
+/// within 1e-9 relative of it (test `tabulated_lower_region_is_the_closed_form`) at a
+/// fraction of its cost (no pow or exp per call). Above 86 km it is [`us76`]. The
+/// trajectory of the default scheme uses it ([`crate::scheme`]).
+#[inline]
+pub fn us76_tabulated(geometric_altitude_m: f64) -> Option<AtmosphereState> {
+    let z = geometric_altitude_m;
+    if !(MIN_ALTITUDE_M..=MAX_ALTITUDE_M).contains(&z) {
+        return None;
+    }
+    if z <= Z7_M {
+        Some(model().lower_table.state(z))
+    } else {
+        us76(z)
+    }
 }
 
 /// U.S. Standard Atmosphere 1976 at a geometric altitude (m).
@@ -506,7 +652,7 @@ pub fn us76(geometric_altitude_m: f64) -> Option<AtmosphereState> {
     }
     let m = model();
     if z <= Z7_M {
-        Some(m.lower_state(z))
+        Some(m.lower.lower_state(z))
     } else {
         m.upper.as_ref().ok().map(|u| u.state(z))
     }
@@ -529,7 +675,7 @@ pub fn pressure_pa(geometric_altitude_m: f64) -> Option<f64> {
     }
     let m = model();
     if z <= Z7_M {
-        Some(m.lower_t_m_and_p(z).1)
+        Some(m.lower.lower_t_m_and_p(z).1)
     } else {
         m.upper.as_ref().ok().map(|u| u.pressure(z))
     }
@@ -848,5 +994,33 @@ mod tests {
             }
             z += 50.0;
         }
+    }
+
+    #[test]
+    fn tabulated_lower_region_is_the_closed_form() {
+        // every 7.3 m from -5 km to 150 km, and either side of each layer base
+        let z_of_h = |h: f64| EARTH_RADIUS_M * h / (EARTH_RADIUS_M - h);
+        let mut zs: Vec<f64> = (0..).map(|k| MIN_ALTITUDE_M + 7.3 * k as f64).take_while(|&z| z <= MAX_ALTITUDE_M).collect();
+        for &h in &LAYER_BASE_GEOPOTENTIAL_M[1..] {
+            zs.extend([z_of_h(h) - 1e-3, z_of_h(h), z_of_h(h) + 1e-3]);
+        }
+        zs.extend([MIN_ALTITUDE_M, Z7_M, MAX_ALTITUDE_M]);
+        let mut worst = [0.0f64; 5];
+        for z in zs {
+            let (a, b) = (us76(z).unwrap(), us76_tabulated(z).unwrap());
+            let pairs = [
+                (a.temperature_k, b.temperature_k),
+                (a.pressure_pa, b.pressure_pa),
+                (a.density_kg_m3, b.density_kg_m3),
+                (a.speed_of_sound_m_s, b.speed_of_sound_m_s),
+                (a.dynamic_viscosity_pa_s, b.dynamic_viscosity_pa_s),
+            ];
+            for (k, (x, y)) in pairs.into_iter().enumerate() {
+                worst[k] = worst[k].max((y / x - 1.0).abs());
+            }
+        }
+        println!("tabulated lower region, worst relative error [T, p, rho, a, mu]: {worst:?}");
+        assert!(worst.iter().all(|&e| e < 1e-9), "{worst:?}");
+        assert!(us76_tabulated(MIN_ALTITUDE_M - 1.0).is_none() && us76_tabulated(f64::NAN).is_none());
     }
 }

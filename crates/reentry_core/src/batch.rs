@@ -10,6 +10,8 @@
 //! field tables the binding uses, so nothing above the core depends on a position.
 
 use crate::aero::moments::SampleAero;
+use crate::atmosphere::Evaluation;
+use crate::trig::Trig;
 use crate::columns::{rows_from_columns, Column, OutputColumn};
 use crate::constants::DEPLOYMENT_ALTITUDE_M;
 use crate::dynamics::{simulate, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
@@ -170,6 +172,8 @@ impl Sample {
         p.density_scale = self.density_scale;
         p.entry_flight_path_rad = self.flight_path_rad;
         p.dt_s = opts.trajectory_dt_s;
+        p.atmosphere = opts.atmosphere;
+        p.trig = opts.trajectory_trig;
         // the attitude run ends at the pressure switch: no need to fly the trajectory further down
         p.stop_altitude_m = (DEPLOYMENT_ALTITUDE_M - TRAJECTORY_STOP_MARGIN_M).max(0.0);
         p
@@ -188,6 +192,10 @@ pub struct BatchOptions {
     pub simulation: SimulationOptions,
     /// Trajectory step, s.
     pub trajectory_dt_s: f64,
+    /// How the trajectory evaluates the atmosphere.
+    pub atmosphere: Evaluation,
+    /// How the trajectory evaluates sin and cos.
+    pub trajectory_trig: Trig,
 }
 
 impl Default for BatchOptions {
@@ -199,7 +207,12 @@ impl Default for BatchOptions {
 impl BatchOptions {
     /// The default options of `scheme` (its step layout, the default steps, no history).
     pub fn for_scheme(scheme: Scheme) -> Self {
-        BatchOptions { simulation: SimulationOptions::for_scheme(scheme), trajectory_dt_s: limits::DEFAULT_TRAJECTORY_DT_S }
+        BatchOptions {
+            simulation: SimulationOptions::for_scheme(scheme),
+            trajectory_dt_s: limits::DEFAULT_TRAJECTORY_DT_S,
+            atmosphere: scheme.atmosphere(),
+            trajectory_trig: scheme.trig(),
+        }
     }
 
     /// Options of `scheme` from the optional steps (None: the defaults of [`limits::DT_S`]
@@ -468,5 +481,6 @@ mod tests {
         assert!(BatchOptions::new(s, None, None, 0).unwrap_err().to_string().starts_with("invalid history_every: 0"));
         let legacy = BatchOptions::new(Scheme::Legacy, Some(0.05), None, 1).unwrap();
         assert_eq!((legacy.simulation.schedule, legacy.simulation.trig), (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Platform));
+        assert_eq!((legacy.simulation.node_sums, legacy.atmosphere, legacy.trajectory_trig), (crate::dynamics::NodeSums::PerStation, Evaluation::ClosedForm, Trig::Platform));
     }
 }

@@ -190,6 +190,16 @@ impl Body {
             .unwrap_or(0.0)
     }
 
+    /// The axial spans [x0, x1] (m) of the segments whose diameter varies along them
+    /// (cones, frusta, caps), in order.
+    pub fn varying_diameter_spans(&self) -> Vec<(f64, f64)> {
+        self.segments
+            .iter()
+            .filter(|s| !matches!(s.shape, Shape::Linear { r0, r1 } if r0 == r1))
+            .map(|s| (s.x0, s.x1))
+            .collect()
+    }
+
     /// Reference area A = pi d^2 / 4, m^2.
     pub fn reference_area_m2(&self) -> f64 {
         PI * self.reference_diameter_m.powi(2) / 4.0

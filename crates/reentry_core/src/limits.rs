@@ -208,10 +208,12 @@ pub const MAXQ_WINDOW_FRACTION: f64 = 0.8;
 /// Fraction of the peak dynamic pressure that marks "re-entry has started", after
 /// which the peak pitch deviation |alpha - 90 deg| is taken.
 pub const REENTRY_QBAR_FRACTION: f64 = 0.1;
-/// A sample's trajectory stops this far below the parachute switch altitude, m (the
-/// switch reads the standard pressure, which no dispersion changes, so deployment
-/// always happens above this stop).
-pub const TRAJECTORY_STOP_MARGIN_M: f64 = 1000.0;
+/// A sample's trajectory stops at its first node this far below the parachute switch
+/// altitude, m (the switch reads the standard pressure, which no dispersion changes, so
+/// deployment always happens above this stop, and the node interval around it, the last
+/// that any output interpolates in, is always integrated; 100 m is 0.7 s of the paper's
+/// descent there: 3 nodes).
+pub const TRAJECTORY_STOP_MARGIN_M: f64 = 100.0;
 /// Longest simulated flight after entry, s (guards a skip-out or a bad input).
 pub const MAX_FLIGHT_TIME_S: f64 = 3600.0;
 

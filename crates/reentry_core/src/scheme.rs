@@ -6,13 +6,18 @@
 //!   `dt_s` except in the near-vacuum entry, where it is [`ENTRY_STEP_MULTIPLIER`] times
 //!   longer until the dynamic pressure first reaches [`ENTRY_PHASE_QBAR_FRACTION`] of its
 //!   peak (a piecewise-constant schedule decided per sample from its trajectory alone);
-//!   sin and cos by the core's own kernel ([`crate::trig`]), the same bits on every platform.
+//!   sin and cos by the core's own kernel ([`crate::trig`]), the same bits on every platform;
+//!   the timeline's station sums by diameter group; the trajectory's atmosphere from its
+//!   tabulation ([`crate::atmosphere::us76_tabulated`]).
 //! - [`Scheme::Legacy`]: the scheme of reentry-mc 0.1.0: one attitude step `dt_s` from
-//!   entry to deployment and the platform's sin and cos. A run with it and the steps of a
+//!   entry to deployment, the platform's sin and cos, the per-station sums, the closed-form
+//!   atmosphere. A run with it and the steps of a
 //!   0.1.0 results file reproduces that file's rows bit for bit (on the platform that
 //!   wrote it).
 
+use crate::atmosphere::Evaluation;
 use crate::error::{CoreError, Result};
+use crate::trig::Trig;
 
 /// The numerical scheme of a run (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -33,6 +38,23 @@ impl Scheme {
         match self {
             Scheme::Scheduled => "scheduled",
             Scheme::Legacy => "legacy",
+        }
+    }
+
+    /// How the trajectory evaluates the atmosphere: the closed form (legacy) or its
+    /// tabulation below 86 km (within 3e-10 of it, a few times cheaper).
+    pub fn atmosphere(&self) -> Evaluation {
+        match self {
+            Scheme::Scheduled => Evaluation::Tabulated,
+            Scheme::Legacy => Evaluation::ClosedForm,
+        }
+    }
+
+    /// How sin and cos are evaluated: the platform's (legacy) or the core's kernel.
+    pub fn trig(&self) -> Trig {
+        match self {
+            Scheme::Scheduled => Trig::Kernel,
+            Scheme::Legacy => Trig::Platform,
         }
     }
 

@@ -19,9 +19,15 @@ use crate::constants::{DEPLOYMENT_ALTITUDE_M, EARTH_RADIUS_M, G0_M_S2};
 use crate::error::{check_finite, check_range, Result};
 use crate::limits::{self, DEFAULT_TRAJECTORY_DT_S, MAX_FLIGHT_TIME_S};
 use crate::rk4::{rk4_step, OdeSystem};
+use crate::scheme::Scheme;
+use crate::trig::Trig;
 use crate::tables::grid_cell;
 use crate::vehicle::Vehicle;
 use nalgebra::Vector4;
+
+/// Nodes a trajectory reserves room for at its start (a 0.2 s grid down to the pressure
+/// switch is about 620 nodes for the paper's entry; longer ones grow as needed).
+const NODES_RESERVED: usize = 1024;
 
 /// Inputs of one trajectory (the vehicle's entry state with dispersions applied).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,6 +48,10 @@ pub struct TrajectoryParams {
     pub entry_time_s: f64,
     /// Integration step, s.
     pub dt_s: f64,
+    /// How the atmosphere is evaluated (closed form, or its tabulation below 86 km).
+    pub atmosphere: atmosphere::Evaluation,
+    /// How sin and cos of the flight-path angle are evaluated.
+    pub trig: Trig,
     /// Stop altitude, m (the ground by default).
     pub stop_altitude_m: f64,
 }
@@ -59,6 +69,8 @@ impl TrajectoryParams {
             entry_flight_path_rad: e.flight_path_deg.to_radians(),
             entry_time_s: e.time_s,
             dt_s: DEFAULT_TRAJECTORY_DT_S,
+            atmosphere: Scheme::default().atmosphere(),
+            trig: Scheme::default().trig(),
             stop_altitude_m: 0.0,
         }
     }
@@ -122,7 +134,7 @@ struct PointMass<'a> {
 
 /// Atmosphere, Mach, qbar, Re/m and C_D at altitude h and speed V; None outside the atmosphere table.
 fn local(v: &Vehicle, p: &TrajectoryParams, h: f64, speed: f64) -> Option<(atmosphere::AtmosphereState, f64, f64, f64, f64)> {
-    let mut a = atmosphere::us76(h)?;
+    let mut a = p.atmosphere.state(h)?;
     a.density_kg_m3 *= p.density_scale;
     let mach = speed / a.speed_of_sound_m_s;
     let qbar = 0.5 * a.density_kg_m3 * speed * speed;
@@ -141,7 +153,7 @@ impl OdeSystem<4> for PointMass<'_> {
             return Vector4::repeat(f64::NAN);
         };
         let drag = qbar * self.v.area() * cd;
-        let (sg, cg) = gam.sin_cos();
+        let (sg, cg) = self.p.trig.sin_cos(gam);
         Vector4::new(speed * sg, -drag / self.mass_kg - g * sg, -(g / speed - speed / rr) * cg, speed * cg * EARTH_RADIUS_M / rr)
     }
 }
@@ -158,6 +170,7 @@ impl Trajectory {
     fn integrate_unchecked(v: &Vehicle, p: &TrajectoryParams) -> Self {
         let sys = PointMass { v, p, mass_kg: v.config.mass.mass_kg * p.mass_scale };
         let mut tr = Trajectory { t0: p.entry_time_s, dt: p.dt_s, ..Default::default() };
+        tr.reserve(NODES_RESERVED);
         let mut y = Vector4::new(p.entry_altitude_m, p.entry_speed_m_s, p.entry_flight_path_rad, 0.0);
         let n_max = (MAX_FLIGHT_TIME_S / p.dt_s).ceil() as usize;
         for k in 0..=n_max {
@@ -183,6 +196,26 @@ impl Trajectory {
             y = rk4_step(&sys, 0.0, &y, p.dt_s);
         }
         tr
+    }
+
+    /// Room for `n` more nodes in every history.
+    fn reserve(&mut self, n: usize) {
+        for c in [
+            &mut self.t,
+            &mut self.altitude_m,
+            &mut self.speed_m_s,
+            &mut self.flight_path_rad,
+            &mut self.range_m,
+            &mut self.mach,
+            &mut self.qbar_pa,
+            &mut self.density_kg_m3,
+            &mut self.viscosity_pa_s,
+            &mut self.pressure_pa,
+            &mut self.reynolds_per_m,
+            &mut self.drag_coefficient,
+        ] {
+            c.reserve(n);
+        }
     }
 
     /// Number of nodes.

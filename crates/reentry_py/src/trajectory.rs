@@ -7,6 +7,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use reentry_core::atmosphere;
+use reentry_core::scheme::Scheme;
 use reentry_core::trajectory::{Trajectory, TrajectoryParams};
 
 /// Standard pressure at the parachute switch altitude (4572 m), Pa.
@@ -19,7 +20,7 @@ pub fn deployment_pressure_pa() -> f64 {
 /// angle (None: the vehicle's), the step (None: the default `trajectory_dt_s`) and the
 /// stop altitude are checked by the core (InvalidParameterError).
 #[pyfunction]
-#[pyo3(signature = (vehicle, mass_scale=1.0, drag_scale=1.0, density_scale=1.0, flight_path_deg=None, dt_s=None, stop_altitude_m=0.0))]
+#[pyo3(signature = (vehicle, mass_scale=1.0, drag_scale=1.0, density_scale=1.0, flight_path_deg=None, dt_s=None, stop_altitude_m=0.0, scheme=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn trajectory<'py>(
     py: Python<'py>,
@@ -30,9 +31,12 @@ pub fn trajectory<'py>(
     flight_path_deg: Option<f64>,
     dt_s: Option<f64>,
     stop_altitude_m: f64,
+    scheme: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let v = vehicle.inner.clone();
     let mut p = TrajectoryParams::nominal(&v);
+    let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
+    (p.atmosphere, p.trig) = (scheme.atmosphere(), scheme.trig());
     p.mass_scale = mass_scale;
     p.drag_scale = drag_scale;
     p.density_scale = density_scale;

@@ -7,6 +7,7 @@
 //! - [`yaw_moment`]: the worst-case flat-spin yawing moment of Eq. (3);
 //! - [`roll_moment`]: the rolling moment of Eq. (4)-(5);
 //! - [`stations`]: the strip-integral stations of Eq. (2)-(3);
+//! - [`station_tables`]: their sums over the segments away from the c.g., tabulated in Re;
 //! - [`moments`]: all three moments L, M, N of Eq. (11) for one state: the one Eq. (11)
 //!   assembly, used by the direct path here and by the integrator's timeline path
 //!   (`dynamics::timeline`).
@@ -21,6 +22,7 @@ pub mod moments;
 pub mod pitch_damping;
 pub mod roll_moment;
 pub mod static_coeffs;
+pub mod station_tables;
 pub mod stations;
 pub mod yaw_moment;
 
@@ -28,6 +30,8 @@ use crate::config::AeroConfig;
 use crate::error::{CoreError, Result};
 use crate::geometry::Body;
 use crate::tables::{IndexedTable, PeriodicTable, Table1D, UniformTable};
+use station_tables::StationTables;
+use std::sync::OnceLock;
 
 /// The flight condition at one instant (from the trajectory).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -94,6 +98,8 @@ pub struct Aerodynamics {
     pub cnr: f64,
     /// The body (for station quadratures).
     pub(crate) body: Body,
+    /// The station sums over the varying-diameter segments, tabulated on first use.
+    station_tables: OnceLock<StationTables>,
 }
 
 fn check_band(field: &str, b: [f64; 2]) -> Result<[f64; 2]> {
@@ -161,7 +167,14 @@ impl Aerodynamics {
             clp: cfg.clp,
             cnr: cfg.cnr,
             body: body.clone(),
+            station_tables: OnceLock::new(),
         })
+    }
+
+    /// The station sums of the varying-diameter segments tabulated in log10 Re
+    /// ([`station_tables`]), built on the first call.
+    pub fn station_tables(&self) -> &StationTables {
+        self.station_tables.get_or_init(|| StationTables::new(self))
     }
 
     /// Axial c.g. station (m from the nose) at which C_m(90 deg) = 0: at

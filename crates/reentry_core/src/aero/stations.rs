@@ -2,6 +2,7 @@
 //! Gauss-Legendre nodes cut at the c.g., with the weights of each integral
 //! precomputed so that the hot loop is one multiply-add per station.
 
+use super::station_tables::SampleTables;
 use super::Aerodynamics;
 
 /// Width of a sub-interval in ln(d_L) on a segment of varying diameter (4 Gauss
@@ -27,6 +28,8 @@ pub struct DiameterGroups {
     pub weights: Vec<[f64; 7]>,
     /// The weights over all stations.
     pub total: [f64; 7],
+    /// The segments summed from the vehicle's tables (not in `weights`).
+    pub tables: SampleTables,
 }
 
 /// The stations of one vehicle for one axial c.g. position.
@@ -89,19 +92,37 @@ impl Stations {
     /// The stations grouped by diameter for the per-node sums of Eq. (2) and (3)
     /// ([`DiameterGroups`]).
     pub fn diameter_groups(&self) -> DiameterGroups {
-        let mut g = DiameterGroups { log10_d: Vec::new(), weights: Vec::new(), total: [0.0; 7] };
+        self.diameter_groups_with(SampleTables::default())
+    }
+
+    /// [`Stations::diameter_groups`] with the segments that `tables` covers summed from
+    /// the vehicle's [`super::station_tables::StationTables`] instead of by group (their
+    /// stations are in the totals only).
+    pub fn diameter_groups_with(&self, tables: SampleTables) -> DiameterGroups {
+        let mut g = DiameterGroups { log10_d: Vec::new(), weights: Vec::new(), total: [0.0; 7], tables };
+        let mut open = false;
         for i in 0..self.len() {
-            if !self.same_d[i] || g.weights.is_empty() {
-                g.log10_d.push(self.log10_d[i]);
-                g.weights.push([0.0; 7]);
+            let x = self.x[i];
+            let covered = g.tables.covered.iter().any(|&(x0, x1)| x > x0 && x < x1);
+            if covered || !self.same_d[i] {
+                open = false; // a new diameter (or a gap) starts a new group
             }
             let (a, w) = (self.arm[i], self.yaw_w[i]);
             let a2 = a * a;
             let row = [w, w * a2, w * a2 * a2, w * a, w * a * a2, w * a * a2 * a2, self.pitch_w[i]];
-            let last = g.weights.last_mut().expect("a group");
-            for j in 0..7 {
-                last[j] += row[j];
-                g.total[j] += row[j];
+            for (t, r) in g.total.iter_mut().zip(&row) {
+                *t += r;
+            }
+            if !covered {
+                if !open {
+                    g.log10_d.push(self.log10_d[i]);
+                    g.weights.push([0.0; 7]);
+                    open = true;
+                }
+                let last = g.weights.last_mut().expect("a group");
+                for (t, r) in last.iter_mut().zip(&row) {
+                    *t += r;
+                }
             }
         }
         g

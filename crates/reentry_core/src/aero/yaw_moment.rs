@@ -88,14 +88,21 @@ pub fn yaw_series_moments(arm: &[f64], ws: &[f64], wd: &[f64]) -> [f64; 6] {
 ///
 /// one lookup per diameter group g, none for the side force above its fade (F = 0, at
 /// Mach 1 and above for the paper's vehicle) nor for the crisis once compressibility
-/// removed it (w = 0). The same sums as [`yaw_series_moments`] over
-/// [`Aerodynamics::station_coefficients`] in another order (equal to rounding).
+/// removed it (w = 0). The segments that `g.tables` covers (those of varying diameter
+/// that do not hold the c.g.) come from the vehicle's tabulation instead, with one lookup
+/// per segment ([`super::station_tables`]). Without tables, the same sums as
+/// [`yaw_series_moments`] over [`Aerodynamics::station_coefficients`] in another order
+/// (equal to rounding).
 pub fn series_and_pitch_sums(aero: &Aerodynamics, g: &DiameterGroups, mach: f64, reynolds_per_m: f64) -> ([f64; 6], f64) {
     let fade = fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]);
     let sub = aero.crossflow_drag_subcritical(mach);
     let w = aero.crisis_weight(mach);
     let lre = reynolds_per_m.max(1.0).log10();
     let mut s = [0.0; 3];
+    let mut crisis = [0.0; 4];
+    if !g.tables.covered.is_empty() {
+        aero.station_tables().add_sums(&g.tables, lre, fade != 0.0, w != 0.0, &mut s, &mut crisis);
+    }
     if fade != 0.0 {
         for (l, wt) in g.log10_d.iter().zip(&g.weights) {
             let cs = aero.side_force_fast.eval(lre + l);
@@ -104,7 +111,6 @@ pub fn series_and_pitch_sums(aero: &Aerodynamics, g: &DiameterGroups, mach: f64,
             }
         }
     }
-    let mut crisis = [0.0; 4];
     if w != 0.0 {
         for (l, wt) in g.log10_d.iter().zip(&g.weights) {
             let c = aero.crisis_factor(lre + l);
@@ -262,6 +268,40 @@ mod tests {
                 assert!((got_cmq90 - cmq90).abs() <= 1e-13 * cmq90.abs());
             }
         }
+    }
+
+    #[test]
+    fn tabulated_sums_equal_the_per_station_sums() {
+        // over unit Reynolds numbers sweeping the critical band along the cone, Mach numbers
+        // with and without the side force and the crisis, c.g. shifts of the dispersions
+        use super::{series_and_pitch_sums, yaw_series_moments};
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        let mut worst = [0.0f64; 7];
+        for dx in [-0.05, -0.01, 0.0, 0.02, 0.05] {
+            let st = Stations::new(a, v.x_cg_m + dx);
+            let tables = a.station_tables().for_cg(st.x_cg, a.d);
+            assert_eq!(tables.covered.len(), 1, "the cone is tabulated");
+            let groups = st.diameter_groups_with(tables);
+            assert_eq!(groups.log10_d.len(), 1, "the cylinder is the one group left");
+            for mach in [0.2, 0.45, 0.8] {
+                for k in 0..400 {
+                    let re = 10f64.powf(4.0 + k as f64 * 0.0087);
+                    let (ws, wd): (Vec<f64>, Vec<f64>) = a.station_coefficients(&st, mach, re, true).zip(&st.yaw_w).map(|((cs, cd), w)| (w * cs, w * cd)).unzip();
+                    let want = yaw_series_moments(&st.arm, &ws, &wd);
+                    let cmq90: f64 = a.station_coefficients(&st, mach, re, false).zip(&st.pitch_w).map(|((_, cd), w)| w * cd).sum();
+                    let (got, got_cmq90) = series_and_pitch_sums(a, &groups, mach, re);
+                    for j in 0..6 {
+                        // relative to the size of the side-force (j < 3) or drag (j >= 3) sums
+                        let scale = if j < 3 { want[0].abs().max(1e-3 * want[3].abs()) * v.body.length_m.powi(j as i32 * 2) } else { want[j].abs() };
+                        worst[j] = worst[j].max((got[j] - want[j]).abs() / scale);
+                    }
+                    worst[6] = worst[6].max((got_cmq90 - cmq90).abs() / cmq90.abs());
+                }
+            }
+        }
+        println!("tabulated vs per-station sums, worst relative difference [S0 S2 S4 D1 D3 D5 Cmq90]: {worst:?}");
+        assert!(worst.iter().all(|&e| e < 1e-3), "{worst:?}");
     }
 
     #[test]

@@ -14,7 +14,8 @@
 //! axis is along the (nominal) velocity, so alpha = 90 deg + theta.
 //! State vector order: [p, q, r, phi, theta, psi, phi_b], rad and rad/s.
 
-use super::timeline::{AeroTimeline, StageState};
+use super::timeline::{AeroTimeline, StageState, TimelineAt};
+use std::cell::Cell;
 use crate::aero::moments::MomentModel;
 use crate::rk4::OdeSystem;
 use crate::trig::Trig;
@@ -40,6 +41,9 @@ pub struct AttitudeSystem<'a> {
     pub aerodynamics: bool,
     /// How sin and cos of the angles are evaluated.
     pub trig: Trig,
+    /// The timeline at the last stage's time (RK4's two midpoint stages, and often the
+    /// last stage of a step and the first of the next, share their time).
+    pub last_at: Cell<Option<(f64, TimelineAt)>>,
 }
 
 impl OdeSystem<7> for AttitudeSystem<'_> {
@@ -51,7 +55,15 @@ impl OdeSystem<7> for AttitudeSystem<'_> {
             let (sin_phib, cos_phib) = self.trig.sin_cos(phib);
             // alpha = 90 deg + theta: sin(alpha) = cos(theta), cos(alpha) = -sin(theta)
             let x = StageState { p, q, r, sin_a: ct, cos_a: -st, phib, sin_phib, cos_phib };
-            self.model.moments_at_state(&self.timeline, t, &x)
+            let at = match self.last_at.get() {
+                Some((t_at, at)) if t_at.to_bits() == t.to_bits() => at,
+                _ => {
+                    let at = self.timeline.at(t);
+                    self.last_at.set(Some((t, at)));
+                    at
+                }
+            };
+            self.model.moments_at_state(&self.timeline, &at, &x)
         } else {
             [0.0; 3]
         };

@@ -23,7 +23,7 @@ use crate::vehicle::Vehicle;
 pub use attitude::{AttitudeSystem, State, N_STATES};
 pub use observer::{History, Summary, SummaryObserver};
 pub use schedule::{StepPlan, StepSchedule};
-pub use timeline::{AeroTimeline, NodeSums, StageState};
+pub use timeline::{AeroTimeline, NodeSums, StageState, TimelineAt};
 
 /// A last step shorter than this (s) is not taken: the run is at its stop time up to
 /// the rounding of the step grid.
@@ -132,11 +132,11 @@ impl SimulationOptions {
     /// The default options of `scheme`: its schedule and trigonometry, the default step,
     /// no history.
     pub fn for_scheme(scheme: Scheme) -> Self {
-        let (schedule, trig, node_sums) = match scheme {
-            Scheme::Scheduled => (StepSchedule::Entry { qbar_fraction: ENTRY_PHASE_QBAR_FRACTION, multiplier: ENTRY_STEP_MULTIPLIER }, Trig::Kernel, NodeSums::ByDiameter),
-            Scheme::Legacy => (StepSchedule::Uniform, Trig::Platform, NodeSums::PerStation),
+        let (schedule, node_sums) = match scheme {
+            Scheme::Scheduled => (StepSchedule::Entry { qbar_fraction: ENTRY_PHASE_QBAR_FRACTION, multiplier: ENTRY_STEP_MULTIPLIER }, NodeSums::Tabulated),
+            Scheme::Legacy => (StepSchedule::Uniform, NodeSums::PerStation),
         };
-        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None, schedule, trig, node_sums }
+        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None, schedule, trig: scheme.trig(), node_sums }
     }
 }
 
@@ -226,6 +226,7 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
         iy: v.config.mass.iy_kg_m2,
         aerodynamics: opts.aerodynamics,
         trig: opts.trig,
+        last_at: std::cell::Cell::new(None),
     };
     let mut y = State::from(y0);
     let mut t = traj.t0;

@@ -67,6 +67,10 @@ pub enum NodeSums {
     /// By diameter group and linearity ([`series_and_pitch_sums`]): a lookup per diameter,
     /// none where the side force or the crisis is faded out. Equal to rounding.
     ByDiameter,
+    /// [`NodeSums::ByDiameter`] with the segments of varying diameter away from the c.g.
+    /// from the vehicle's tabulation in Re ([`crate::aero::station_tables`]): one lookup
+    /// per segment. Equal to the per-station sums to the fast tables' resolution.
+    Tabulated,
 }
 
 impl AeroTimeline {
@@ -89,7 +93,11 @@ impl AeroTimeline {
             exact: RefCell::new((usize::MAX, Vec::new())),
         };
         let mut scratch = vec![0.0; if sums == NodeSums::PerStation { 2 * m } else { 0 }];
-        let groups = if sums == NodeSums::ByDiameter { Some(st.diameter_groups()) } else { None };
+        let groups = match sums {
+            NodeSums::PerStation => None,
+            NodeSums::ByDiameter => Some(st.diameter_groups()),
+            NodeSums::Tabulated => Some(st.diameter_groups_with(aero.station_tables().for_cg(st.x_cg, aero.d))),
+        };
         for k in 0..n {
             let c = FlightCondition { speed_m_s: traj.speed_m_s[k], qbar_pa: traj.qbar_pa[k], mach: traj.mach[k], reynolds_per_m: traj.reynolds_per_m[k] };
             let (series, cmq90) = match &groups {
@@ -160,6 +168,47 @@ pub struct StageState {
     pub cos_phib: f64,
 }
 
+/// The timeline interpolated at one time: what a Runge-Kutta stage at that time needs of
+/// it, whatever the state (RK4's two midpoint stages share it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimelineAt {
+    /// Node interval k and fraction f in it.
+    k: usize,
+    f: f64,
+    /// The flight condition.
+    cond: FlightCondition,
+    /// [C_N(90), C_mq(90), C_mq,end nose first, C_mq,end base first].
+    scalars: [f64; 4],
+    /// The series moments [S_0, S_2, S_4, D_1, D_3, D_5].
+    series: [f64; 6],
+}
+
+impl AeroTimeline {
+    /// The timeline at time t: everything linearly interpolated between the two nodes
+    /// around t (exactly the node values at a node).
+    #[inline]
+    pub fn at(&self, t: f64) -> TimelineAt {
+        let (k, f) = self.locate(t);
+        let g = 1.0 - f;
+        let (c0, c1) = (&self.cond[k], &self.cond[k + 1]);
+        let cond = FlightCondition {
+            speed_m_s: g * c0.speed_m_s + f * c1.speed_m_s,
+            qbar_pa: g * c0.qbar_pa + f * c1.qbar_pa,
+            mach: g * c0.mach + f * c1.mach,
+            reynolds_per_m: g * c0.reynolds_per_m + f * c1.reynolds_per_m,
+        };
+        let (s0, s1) = (&self.scalars[k], &self.scalars[k + 1]);
+        let (e0, e1) = (&self.series[k], &self.series[k + 1]);
+        TimelineAt {
+            k,
+            f,
+            cond,
+            scalars: std::array::from_fn(|j| g * s0[j] + f * s1[j]),
+            series: std::array::from_fn(|j| g * e0[j] + f * e1[j]),
+        }
+    }
+}
+
 impl MomentModel<'_> {
     /// Eq. (11) at time `t` from a precomputed [`AeroTimeline`]: the same model as
     /// [`MomentModel::moments`] with the flight-condition parts interpolated linearly
@@ -169,38 +218,28 @@ impl MomentModel<'_> {
     pub fn moments_at(&self, tl: &AeroTimeline, t: f64, alpha: f64, p: f64, q: f64, r: f64, phib: f64) -> Moments {
         let (sin_a, cos_a) = alpha.sin_cos();
         let (sin_phib, cos_phib) = phib.sin_cos();
-        self.moments_at_state(tl, t, &StageState { p, q, r, sin_a, cos_a, phib, sin_phib, cos_phib })
+        self.moments_at_state(tl, &tl.at(t), &StageState { p, q, r, sin_a, cos_a, phib, sin_phib, cos_phib })
     }
 
-    /// [`MomentModel::moments_at`] from a [`StageState`] (the integrator passes
-    /// sin(alpha) = cos(theta) and cos(alpha) = -sin(theta), which it computes anyway).
+    /// [`MomentModel::moments_at`] from the timeline at the stage's time ([`AeroTimeline::at`])
+    /// and a [`StageState`] (the integrator passes sin(alpha) = cos(theta) and cos(alpha) =
+    /// -sin(theta), which it computes anyway).
     #[inline]
-    pub fn moments_at_state(&self, tl: &AeroTimeline, t: f64, x: &StageState) -> Moments {
+    pub fn moments_at_state(&self, tl: &AeroTimeline, at: &TimelineAt, x: &StageState) -> Moments {
         let a = self.aero;
         let sp = &self.params;
         let (sin_a, cos_a, r) = (x.sin_a, x.cos_a, x.r);
-        let (k, f) = tl.locate(t);
-        let g = 1.0 - f;
-        let (c0, c1) = (&tl.cond[k], &tl.cond[k + 1]);
-        let c = FlightCondition {
-            speed_m_s: g * c0.speed_m_s + f * c1.speed_m_s,
-            qbar_pa: g * c0.qbar_pa + f * c1.qbar_pa,
-            mach: g * c0.mach + f * c1.mach,
-            reynolds_per_m: g * c0.reynolds_per_m + f * c1.reynolds_per_m,
-        };
+        let c = &at.cond;
         eq11(a.area, a.d, c.qbar_pa, c.speed_m_s, [x.p, x.q, r], || {
-            let (s0, s1) = (&tl.scalars[k], &tl.scalars[k + 1]);
-            let lerp = |j: usize| g * s0[j] + f * s1[j];
+            let lerp = |j: usize| at.scalars[j];
             let s2 = sin_a * sin_a;
             let end = if cos_a > 0.0 { lerp(2) } else { lerp(3) };
             let drive = sp.separation_side * sp.cs_scale;
             let kr = r / c.speed_m_s;
             let yaw_sum = if yaw_series_applies(kr, tl.arm_max) {
-                let (e0, e1) = (&tl.series[k], &tl.series[k + 1]);
-                let moments: [f64; 6] = std::array::from_fn(|j| g * e0[j] + f * e1[j]);
-                yaw_series_sum(drive, kr, &moments)
+                yaw_series_sum(drive, kr, &at.series)
             } else {
-                tl.exact_yaw_sum(a, &self.stations, k, f, drive, kr)
+                tl.exact_yaw_sum(a, &self.stations, at.k, at.f, drive, kr)
             };
             Coefficients {
                 cl: a.roll_moment_sc(s2, x.phib, x.sin_phib, x.cos_phib, lerp(0), sp.cg_dy_m, sp.cg_dz_m),

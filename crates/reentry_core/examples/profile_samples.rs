@@ -1,0 +1,85 @@
+//! Run the 64 dispersed samples of `benches/data/dispersed_samples.csv` on one thread
+//! and print the time per sample, end to end and by stage (the minimum over repeats, which
+//! other load on the machine can only lengthen):
+//! `cargo run --release --example profile_samples [repeats]`. Also a small driver for
+//! `valgrind --tool=callgrind` (PROFILE_E2E_ONLY=1: end to end only; PROFILE_STAGE=trajectory
+//! or timeline: that stage only).
+use reentry_core::aero::moments::MomentModel;
+use reentry_core::batch::{run_sample, BatchOptions, Sample};
+use reentry_core::dynamics::{simulate, AeroTimeline};
+use reentry_core::scheme::Scheme;
+use reentry_core::trajectory::Trajectory;
+use reentry_core::Vehicle;
+use std::hint::black_box;
+use std::time::Instant;
+
+fn samples() -> Vec<Sample> {
+    let text = include_str!("../benches/data/dispersed_samples.csv");
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let cols: Vec<Vec<f64>> = (0..header.len()).map(|j| rows.iter().map(|r| r[j]).collect()).collect();
+    let refs: Vec<(&str, &[f64])> = header.iter().zip(&cols).map(|(h, c)| (*h, c.as_slice())).collect();
+    Sample::from_columns(&refs).unwrap()
+}
+
+/// The minimum over `reps` passes of the per-sample time of `f` over the samples, ms.
+fn min_ms(reps: usize, n: usize, mut f: impl FnMut()) -> f64 {
+    (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            1e3 * t.elapsed().as_secs_f64() / n as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn main() {
+    let reps: usize = std::env::args().nth(1).map_or(5, |a| a.parse().unwrap());
+    let scheme = std::env::var("PROFILE_SCHEME").map_or(Scheme::default(), |s| Scheme::from_name(&s).unwrap());
+    let v = Vehicle::paper();
+    let s = samples();
+    let mut opts = BatchOptions::for_scheme(scheme);
+    if scheme == Scheme::Legacy {
+        opts.simulation.dt_s = 0.05; // the 0.1.0 default
+    }
+    let n = s.len();
+    let trajs: Vec<Trajectory> = s.iter().map(|x| Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap()).collect();
+    let timeline = |x: &Sample, tr: &Trajectory| {
+        let inp = x.simulation_inputs(&v);
+        let m = MomentModel::new(&v.aero, inp.x_cg_m, inp.aero);
+        AeroTimeline::with_sums(&v.aero, &m.stations, tr, opts.simulation.node_sums)
+    };
+    if let Some(stage) = std::env::var_os("PROFILE_STAGE") {
+        for _ in 0..reps {
+            for (x, tr) in s.iter().zip(&trajs) {
+                if stage == "trajectory" {
+                    black_box(Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap());
+                } else {
+                    black_box(timeline(x, tr));
+                }
+            }
+        }
+        return;
+    }
+    let mut steps = 0;
+    let e2e = min_ms(reps, n, || {
+        steps = 0;
+        for x in &s {
+            steps += black_box(run_sample(&v, None, x, &opts, false)).sim.steps;
+        }
+    });
+    if std::env::var_os("PROFILE_E2E_ONLY").is_some() {
+        println!("end to end {e2e:.4} ms/sample");
+        return;
+    }
+    let traj = min_ms(reps, n, || s.iter().for_each(|x| drop(black_box(Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap()))));
+    let tl = min_ms(reps, n, || s.iter().zip(&trajs).for_each(|(x, tr)| drop(black_box(timeline(x, tr)))));
+    let sim = min_ms(reps, n, || s.iter().zip(&trajs).for_each(|(x, tr)| drop(black_box(simulate(&v, tr, &x.simulation_inputs(&v), &opts.simulation)))));
+    println!(
+        "{} scheme: end to end {e2e:.4} ms/sample ({} RK4 steps/sample); trajectory {traj:.4} ms, timeline {tl:.4} ms, RK4 (simulate - timeline) {:.4} ms",
+        scheme.name(),
+        steps / n,
+        sim - tl
+    );
+}
