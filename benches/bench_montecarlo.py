@@ -1,19 +1,32 @@
-"""Benchmark of the Monte Carlo engine (a script, not a test).
+"""Benchmark of the Monte Carlo engine (a script, not a test): every speed target of
+issue 12 with its measured figure and ratio, in one run.
 
 Prints, each figure with its unit:
 
-1. samples/s of ``rm.run_dispersions(n=10000)`` end to end (sampling, core, frame),
-   no histories, wall time, default threads (all cores);
-2. the 1 -> 2 thread speed ratio, measured in the same run;
-3. the per-sample time of the vectorized NumPy baseline (``benches/numpy_baseline.py``,
-   same model and RK4 step, a few hundred samples only: it is ~10x slower per core)
-   against the Rust engine on the same samples, measured in this process;
-4. the peak RSS of ``reentry-mc run -o runs.parquet -q`` at n = 20,000 and 200,000
-   (``/usr/bin/time -v`` if present, else ``getrusage(RUSAGE_CHILDREN)`` around a
-   subprocess) and their difference (memory must stay flat in n).
+1. ``rm.run_dispersions(n=10000)`` end to end (sampling, core, frame, the nominal case
+   of the metadata), no histories, default threads (all cores): wall time, samples/s;
+2. the same on one thread (``threads=1``, fewer samples): ms per sample, all included,
+   with its split by stage: sampling (the sampler and the unit conversion, Python),
+   trajectory, timeline, integration (the core's stages of the same samples timed one
+   after the other on one thread, ``engine.time_stages``), frame (the outcome and
+   results frames, Python), and the rest (the run's fixed costs: nominal case,
+   metadata, chunk loop); and the legacy scheme (reentry-mc 0.1.0's numerics: one
+   0.05 s step) on the same samples, for the ratio of the schemes in the same run;
+3. the 1 -> 2 thread speed ratio (the same samples on 1 and 2 threads);
+4. the per-sample time of the vectorized NumPy baseline (``benches/numpy_baseline.py``,
+   the same model on the same steps, a few hundred samples: it is slow) against the
+   engine on one thread on the same samples;
+5. the peak RSS of ``reentry-mc run -o runs.parquet -q`` at two n (``/usr/bin/time -v``
+   if present, else ``getrusage(RUSAGE_CHILDREN)``) and their difference (flat in n);
 
-    python benches/bench_montecarlo.py            # ~4.5 min on 2 idle cores (the n = 200,000 CLI run is ~3.5 min)
-    python benches/bench_montecarlo.py --quick    # smaller n everywhere, ~1 min
+then a table of the targets: measured, target, ratio (target / measured for times,
+measured / target for speed ratios: >= 1 meets it).
+
+    python benches/bench_montecarlo.py            # ~3 min on 2 idle cores (the n = 200,000 CLI run is most of it)
+    python benches/bench_montecarlo.py --quick    # smaller n everywhere, ~40 s
+
+Figures depend on what else runs on the machine: say what did when you report them;
+the ratios (same run) are the robust part.
 """
 
 from __future__ import annotations
@@ -34,15 +47,35 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import reentry_mc as rm  # noqa: E402
+from reentry_mc import engine  # noqa: E402
 from reentry_mc.dispersions import DispersionSpec, sample_inputs, to_core_columns  # noqa: E402
+from reentry_mc.montecarlo import DEFAULT_CHUNK  # noqa: E402
+from reentry_mc.results import results_frame  # noqa: E402
 
 import numpy_baseline  # noqa: E402
+
+#: The targets of issue 12.
+TARGET_10K_S = 3.0
+TARGET_ONE_THREAD_MS = 0.5
+TARGET_NUMPY_RATIO = 50.0
+TARGET_THREAD_RATIO = 1.9
+#: The 0.1.0 default attitude step, s (the legacy scheme's comparison run).
+LEGACY_DT_S = 0.05
 
 
 def wall(fn, *a, **k):
     t = time.perf_counter()
     out = fn(*a, **k)
     return time.perf_counter() - t, out
+
+
+def best_of(k: int, fn, *a, **kw):
+    """The shortest wall time of k calls (other load only lengthens a run) and the last result."""
+    times, out = [], None
+    for _ in range(k):
+        t, out = wall(fn, *a, **kw)
+        times.append(t)
+    return min(times), out
 
 
 def entry_point() -> list[str]:
@@ -78,54 +111,96 @@ def peak_rss(cmd: list[str], cwd: str) -> tuple[float, float, str]:
     return float(p.stdout.strip().splitlines()[-1]), elapsed, "getrusage(RUSAGE_CHILDREN)"
 
 
+def stage_split(v, spec, n: int, seed: int, scheme: str | None, dt_s: float | None) -> dict[str, float]:
+    """Seconds per sample of each stage of n samples on one thread: the sampler, the core's
+    three stages (one after the other on this thread, ``engine.time_stages``), the frames
+    (``engine.outcome_frame`` of the core's output, ``results.results_frame``)."""
+    t = dict.fromkeys(("sampling", "trajectory", "timeline", "integration", "frame"), 0.0)
+    sch = engine.check_scheme(scheme)
+    for c0 in range(0, n, DEFAULT_CHUNK):
+        c1 = min(n, c0 + DEFAULT_CHUNK)
+        t0 = time.perf_counter()
+        inputs = sample_inputs(spec, v, seed, c0, c1)
+        cols = to_core_columns(inputs)
+        t["sampling"] += time.perf_counter() - t0
+        st = engine.time_stages(v, cols, dt_s=dt_s, scheme=sch)
+        for k in ("trajectory", "timeline", "integration"):
+            t[k] += st[k + "_s"]
+        raw, _ = rm._core.run_batch(v.core, {k: np.ascontiguousarray(x) for k, x in cols.items()}, None, dt_s, None, 1, 1, sch)
+        t0 = time.perf_counter()
+        results_frame(c0, inputs, engine.outcome_frame(raw))
+        t["frame"] += time.perf_counter() - t0
+    return {k: x / n for k, x in t.items()}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=10000, help="samples of the end-to-end run (default 10000)")
-    ap.add_argument("--n-threads", type=int, default=2000, help="samples of each run of the thread ratio (default 2000)")
+    ap.add_argument("--n-one", type=int, default=2000, help="samples of the one-thread runs and the thread ratio (default 2000)")
     ap.add_argument("--n-numpy", type=int, default=300, help="samples of the NumPy baseline (default 300)")
     ap.add_argument("--rss-n", type=int, nargs=2, default=[20000, 200000], help="the two n of the RSS measurement")
     ap.add_argument("--no-rss", action="store_true", help="skip the RSS measurement")
-    ap.add_argument("--quick", action="store_true", help="n 2000, thread ratio 1000, NumPy 100, RSS 2000 and 20000")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each timing, the shortest kept (default 3)")
+    ap.add_argument("--quick", action="store_true", help="n 2000, one-thread runs 1000, NumPy 100, RSS 2000 and 20000, 2 repeats")
     a = ap.parse_args(argv)
     if a.quick:
-        a.n, a.n_threads, a.n_numpy, a.rss_n = 2000, 1000, 100, [2000, 20000]
+        a.n, a.n_one, a.n_numpy, a.rss_n, a.repeat = 2000, 1000, 100, [2000, 20000], 2
 
     print(f"machine: {os.cpu_count()} logical cores, {platform.machine()}, Python {platform.python_version()}, "
-          f"numpy {np.__version__}, reentry-mc {rm.__version__}")
-    print(f"model step: dt {rm.simulation.DEFAULT_DT_S} s (attitude), {rm.simulation.DEFAULT_TRAJECTORY_DT_S} s (trajectory); "
-          f"default dispersions; seed 0")
-    rm.run_dispersions(n=64, seed=99, progress=False)  # warm-up (first-call costs)
+          f"numpy {np.__version__}, reentry-mc {rm.__version__}; load average {os.getloadavg()[0]:.2f} at start")
+    print(f"scheme: {engine.DEFAULT_SCHEME} (attitude dt {engine.DEFAULT_DT_S} s, x{engine.LIMITS['entry_step_multiplier']['default']:g} "
+          f"until qbar reaches {engine.LIMITS['entry_phase_qbar_fraction']['default']:g} of its peak; trajectory "
+          f"{engine.DEFAULT_TRAJECTORY_DT_S} s); default dispersions; seed 0; shortest of {a.repeat} runs")
+    v = rm.Vehicle.paper()
+    spec = DispersionSpec.default(v)
+    rm.run_dispersions(n=64, seed=99, progress=False)  # warm-up (first-call costs, the station tables)
+    rows = []
 
-    # 1. end to end
-    t, df = wall(rm.run_dispersions, n=a.n, seed=0, progress=False)
+    # 1. end to end, default threads
+    t, df = best_of(a.repeat, rm.run_dispersions, n=a.n, seed=0, progress=False)
     ok = int((df.status == "ok").sum())
     print(f"\n[1] run_dispersions(n={a.n}), no histories, default threads ({os.cpu_count()}): {t:.2f} s wall, "
           f"{a.n / t:.0f} samples/s, {1e3 * t / a.n:.3f} ms/sample ({ok}/{a.n} ok)")
+    t10k = t * 10000 / a.n
+    rows.append((f"run_dispersions(n=10000) wall{'' if a.n == 10000 else f' (scaled from n={a.n})'}", f"{t10k:.2f} s",
+                 f"<= {TARGET_10K_S:g} s", TARGET_10K_S / t10k))
 
-    # 2. thread ratio
-    t1, _ = wall(rm.run_dispersions, n=a.n_threads, seed=1, threads=1, progress=False)
-    t2, _ = wall(rm.run_dispersions, n=a.n_threads, seed=1, threads=2, progress=False)
-    print(f"[2] n={a.n_threads}: threads=1 {t1:.2f} s ({a.n_threads / t1:.0f} samples/s), threads=2 {t2:.2f} s "
-          f"({a.n_threads / t2:.0f} samples/s): speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
+    # 2. one thread, all included, and its split
+    t1, _ = best_of(a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=1, progress=False)
+    per = t1 / a.n_one
+    split = min((stage_split(v, spec, a.n_one, 1, None, None) for _ in range(a.repeat)), key=lambda s: sum(s.values()))
+    rest = per - sum(split.values())
+    print(f"[2] run_dispersions(n={a.n_one}, threads=1): {t1:.2f} s wall, {1e3 * per:.3f} ms/sample, all included; by stage "
+          f"(same samples, one thread): " + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in split.items())
+          + f", rest (nominal case, metadata, chunk loop) {1e3 * rest:.3f} ms/sample")
+    rows.append(("one thread, per sample, all included", f"{1e3 * per:.3f} ms", f"<= {TARGET_ONE_THREAD_MS:g} ms", TARGET_ONE_THREAD_MS / (1e3 * per)))
+    tl, _ = best_of(a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=1, progress=False, scheme="legacy", dt_s=LEGACY_DT_S)
+    lsplit = min((stage_split(v, spec, a.n_one, 1, "legacy", LEGACY_DT_S) for _ in range(a.repeat)), key=lambda s: sum(s.values()))
+    print(f"    legacy scheme (0.1.0's numerics, dt {LEGACY_DT_S} s), same samples, threads=1: {1e3 * tl / a.n_one:.3f} ms/sample; by stage: "
+          + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in lsplit.items()) + f"; legacy / scheduled = {tl / t1:.2f}x")
 
-    # 3. NumPy baseline on the same samples
-    v = rm.Vehicle.paper()
-    spec = DispersionSpec.default(v)
+    # 3. thread ratio
+    t2, _ = best_of(a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=2, progress=False)
+    print(f"[3] n={a.n_one}: threads=1 {t1:.2f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.2f} s "
+          f"({a.n_one / t2:.0f} samples/s): speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
+    rows.append(("1 -> 2 threads", f"{t1 / t2:.2f}x", f">= {TARGET_THREAD_RATIO:g}x", (t1 / t2) / TARGET_THREAD_RATIO))
+
+    # 4. NumPy baseline on the same samples, one core each
     cols = to_core_columns(sample_inputs(spec, v, 0, 0, a.n_numpy))
-    tn, out = wall(numpy_baseline.run_numpy, cols, v)
-    tr1, d1 = wall(rm.run_dispersions, n=a.n_numpy, seed=0, threads=1, progress=False)
-    tr2, _ = wall(rm.run_dispersions, n=a.n_numpy, seed=0, threads=2, progress=False)
-    pn, p1, p2 = tn / a.n_numpy, tr1 / a.n_numpy, tr2 / a.n_numpy
-    print(f"[3] NumPy baseline, n={a.n_numpy} (smaller n: it is slow), {out['stations']} stations, {out['steps']} RK4 steps "
-          f"of {rm.simulation.DEFAULT_DT_S} s, one core: {tn:.2f} s wall, {1e3 * pn:.2f} ms/sample")
-    print(f"    Rust engine, same {a.n_numpy} samples: threads=1 {1e3 * p1:.3f} ms/sample, threads=2 {1e3 * p2:.3f} ms/sample")
-    print(f"    per-sample time ratio NumPy / Rust: {pn / p1:.1f}x (1 thread each), {pn / p2:.1f}x (Rust on 2 threads)")
+    tn, out = best_of(min(a.repeat, 2), numpy_baseline.run_numpy, cols, v)
+    tr1, d1 = best_of(a.repeat, rm.run_dispersions, n=a.n_numpy, seed=0, threads=1, progress=False)
+    pn, p1 = tn / a.n_numpy, tr1 / a.n_numpy
+    print(f"[4] NumPy baseline, n={a.n_numpy} (smaller n: it is slow), {out['stations']} stations, {out['steps']} RK4 steps "
+          f"(the default scheme's), one core: {tn:.2f} s wall, {1e3 * pn:.2f} ms/sample")
+    print(f"    engine, same {a.n_numpy} samples, threads=1, all included: {1e3 * p1:.3f} ms/sample; "
+          f"per-sample time ratio NumPy / engine: {pn / p1:.1f}x")
     r_np = np.abs(np.degrees(out["y_end"][2]))[out["status"] == "ok"]
     r_rs = np.abs(d1.r_deploy_dps[d1.status == "ok"].to_numpy())
     print(f"    plausibility (same model, shared nominal trajectory in NumPy): median |r| at deployment "
-          f"NumPy {np.median(r_np):.2f} deg/s vs Rust {np.median(r_rs):.2f} deg/s")
+          f"NumPy {np.median(r_np):.2f} deg/s vs engine {np.median(r_rs):.2f} deg/s")
+    rows.append(("NumPy / engine per sample, one core each", f"{pn / p1:.1f}x", f">= {TARGET_NUMPY_RATIO:g}x", (pn / p1) / TARGET_NUMPY_RATIO))
 
-    # 4. peak RSS of the CLI
+    # 5. peak RSS of the CLI
     if not a.no_rss:
         rss = []
         with tempfile.TemporaryDirectory(prefix="bench-rss-") as d:
@@ -133,11 +208,16 @@ def main(argv=None) -> int:
                 kib, el, how = peak_rss(entry_point() + ["run", "-n", str(n), "-o", "runs.parquet", "-q", "--force"], d)
                 size = os.path.getsize(os.path.join(d, "runs.parquet"))
                 rss.append(kib)
-                print(f"[4] reentry-mc run -n {n} -o runs.parquet -q: peak RSS {kib / 1024:.1f} MiB ({kib:.0f} KiB, {how}), "
+                print(f"[5] reentry-mc run -n {n} -o runs.parquet -q: peak RSS {kib / 1024:.1f} MiB ({kib:.0f} KiB, {how}), "
                       f"{el:.1f} s wall ({n / el:.0f} samples/s incl. start-up), file {size / 2**20:.2f} MiB")
         dn = a.rss_n[1] - a.rss_n[0]
         print(f"    peak RSS difference n={a.rss_n[1]} - n={a.rss_n[0]}: {(rss[1] - rss[0]) / 1024:+.1f} MiB "
               f"({1024 * (rss[1] - rss[0]) / dn:+.1f} bytes/sample)")
+
+    print(f"\ntargets (ratio >= 1 meets the target); load average {os.getloadavg()[0]:.2f} at the end")
+    w = max(len(r[0]) for r in rows)
+    for name, got, target, ratio in rows:
+        print(f"  {name:<{w}}  {got:>9}  target {target:<9}  ratio {ratio:5.2f}  {'met' if ratio >= 1 else 'NOT met'}")
     return 0
 
 

@@ -2,8 +2,11 @@
 speed ratio against the Rust engine.
 
 All samples are integrated at once (arrays over samples, and samples x stations for
-the strip integrals) by classical RK4 at the same fixed step as the engine, with
-the same equations evaluated at every Runge-Kutta stage:
+the strip integrals) by classical RK4 on the same steps as the engine's default scheme
+(``dt`` = 0.1 s, and ``entry_step_multiplier`` x dt until the dynamic pressure first
+reaches ``entry_phase_qbar_fraction`` of its peak: the baseline does the same work per
+unit of accuracy, so the speed ratio measures the implementations, not the schedules),
+with the same equations evaluated at every Runge-Kutta stage:
 
 - Eq. (3), the flat-spin yawing moment, summed over every body station:
   C_n = sin(a) sum_i W_i [s k F(M) C_s(Re_i) - C_d(Re_i, M) t_i] / sqrt(1 + t_i^2),
@@ -171,11 +174,23 @@ class Model:
         return qad * (cl + clp * p * k), qad * (cm + cmq * q * k), qad * (cn + cnr * r * k)
 
 
+def entry_steps(t_s: np.ndarray, qbar_pa: np.ndarray, dt: float) -> tuple[int, int]:
+    """The default scheme's entry phase on a trajectory: (grid index n where it ends, step
+    multiplier), the core's rule (``dynamics/schedule.rs``): the node where qbar first
+    reaches the fraction of its peak, rounded down to a whole long step."""
+    lim = rm.engine.LIMITS
+    frac, mult = float(lim["entry_phase_qbar_fraction"]["default"]), int(lim["entry_step_multiplier"]["default"])
+    k = int(np.argmax(qbar_pa >= frac * qbar_pa.max()))
+    n = int(math.floor((t_s[k] - t_s[0]) / dt))
+    return n // mult * mult, mult
+
+
 def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, dt: float = rm.simulation.DEFAULT_DT_S,
-              trajectory_dt: float = rm.simulation.DEFAULT_TRAJECTORY_DT_S) -> dict[str, np.ndarray]:
+              trajectory_dt: float = rm.simulation.DEFAULT_TRAJECTORY_DT_S, schedule: bool = True) -> dict[str, np.ndarray]:
     """Integrate every sample (core columns, SI/radians, as ``to_core_columns`` gives)
-    to the nominal deployment time. Returns the final state (rad, rad/s), the status
-    ('ok' or 'euler_singularity'), the deployment time and the number of steps."""
+    to the nominal deployment time, on the default scheme's steps (``schedule``; False:
+    ``dt`` throughout). Returns the final state (rad, rad/s), the status ('ok' or
+    'euler_singularity'), the deployment time and the number of steps."""
     v = vehicle or rm.Vehicle.paper()
     tr = rm.trajectory(v, dt_s=trajectory_dt)
     tt, V_t, q_t, m_t, re_t = (tr[c].to_numpy() for c in ("t_s", "speed_m_s", "qbar_pa", "mach", "reynolds_per_m"))
@@ -202,13 +217,17 @@ def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, 
 
     t0 = float(tt[0])
     n_full = int(math.floor((t_stop - t0) / dt))
+    n_entry, mult = entry_steps(tt, q_t, dt) if schedule else (0, 1)
     active = np.ones(y.shape[1], dtype=bool)
     t_end = np.full(y.shape[1], t_stop)
     t = t0
     steps = 0
+    n = 0  # grid index of t: t0 + n dt
     with np.errstate(all="ignore"):
-        for k in range(n_full + 1):
-            h = dt if k < n_full else t_stop - t
+        while True:
+            last = n >= n_full
+            n_next = n_full if last else min(n + (mult if n < n_entry else 1), n_full)
+            h = t_stop - t if last else (n_next - n) * dt
             if h <= 1e-12:
                 break
             k1 = f(t, y)
@@ -216,12 +235,15 @@ def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, 
             k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
             k4 = f(t + h, y + h * k3)
             y_new = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            t = t0 + (k + 1) * dt if k < n_full else t_stop
+            t = t_stop if last else t0 + n_next * dt
+            n = n_next
             y = np.where(active, y_new, y)
             hit = active & (np.abs(y[4]) >= EULER_LIMIT_RAD)
             t_end[hit] = t
             active &= ~hit
             steps += 1
+            if last:
+                break
     status = np.where(active, "ok", "euler_singularity")
     return {"y_end": y, "status": status, "t_end_s": t_end, "steps": steps, "stations": model.stations, "t_stop_s": t_stop}
 

@@ -15,7 +15,7 @@ from typing_extensions import TypeAlias
 __version__: str
 __all__ = ['ReentryError', 'InvalidParameterError', 'ConfigError', 'TableError', 'CoreVehicle', 'limits', 'parameters', 'paper_vehicle_json',
            'vehicle_toml_to_json', 'builtin_tables', 'builtin_table', 'atmosphere_arrays', 'deployment_pressure_pa', 'trajectory', 'sample_columns',
-           'output_columns', 'status_names', 'scheme_names', 'nominal_sample', 'run_batch', '__version__']
+           'output_columns', 'status_names', 'scheme_names', 'nominal_sample', 'run_batch', 'time_stages', '__version__']
 
 _F64: TypeAlias = npt.NDArray[np.float64]
 
@@ -68,3 +68,5 @@ def nominal_sample(vehicle: CoreVehicle) -> dict[str, float]: ...
 def run_batch(vehicle: CoreVehicle, columns: dict[str, _F64], history: Optional[npt.NDArray[np.bool_]] = None, dt_s: Optional[float] = None,
               trajectory_dt_s: Optional[float] = None, history_every: int = 1,
               threads: Optional[int] = None, scheme: Optional[str] = None) -> tuple[dict[str, Union[np.ndarray, list[str]]], list[tuple[int, _F64, _F64]]]: ...
+def time_stages(vehicle: CoreVehicle, columns: dict[str, _F64], dt_s: Optional[float] = None, trajectory_dt_s: Optional[float] = None,
+                scheme: Optional[str] = None) -> dict[str, float]: ...

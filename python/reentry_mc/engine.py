@@ -26,7 +26,7 @@ from . import _core
 from .errors import invalid
 from .results import OUTPUT_COLUMNS
 
-__all__ = ["run_batch", "outcome_frame", "check_step", "check_scheme", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S",
+__all__ = ["run_batch", "time_stages", "outcome_frame", "check_step", "check_scheme", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S",
            "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS", "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
 
 #: Named defaults and limits of the core: ``{name: {default, low, high, unit, doc}}``.
@@ -134,3 +134,14 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
     cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
     out, hist = _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_scheme(scheme))
     return outcome_frame(out), hist
+
+
+def time_stages(vehicle, columns: Mapping[str, np.ndarray], *, dt_s: float | None = None, trajectory_dt_s: float | None = None,
+                scheme: str | None = None) -> dict[str, float]:
+    """For benchmarks: run the samples one after the other on the calling thread in the
+    core and return the wall time of each stage, s: ``trajectory_s`` (validation and the
+    trajectory), ``timeline_s`` (stations and the per-node coefficients), ``integration_s``
+    (the attitude RK4 and the outcome), and ``samples`` (the valid ones, which ran)."""
+    cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
+    return dict(_core.time_stages(vehicle.core, cols, dt_s, trajectory_dt_s, check_scheme(scheme)))
+

@@ -14,7 +14,7 @@ use crate::atmosphere::Evaluation;
 use crate::trig::Trig;
 use crate::columns::{rows_from_columns, Column, OutputColumn};
 use crate::constants::DEPLOYMENT_ALTITUDE_M;
-use crate::dynamics::{simulate, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
+use crate::dynamics::{simulate, simulate_marked, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::error::{CoreError, Result};
 use crate::limits::{self, TRAJECTORY_STOP_MARGIN_M};
 use crate::scheme::Scheme;
@@ -359,6 +359,46 @@ pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &Batch
         .enumerate()
         .map(|(i, s)| run_sample(v, shared_ref, s, opts, history.get(i).copied().unwrap_or(false)))
         .collect()
+}
+
+/// Wall time of the stages of a batch run on the calling thread, s (for benchmarks).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    /// Validation and the trajectory integrations.
+    pub trajectory_s: f64,
+    /// The timelines (stations, per-node coefficients).
+    pub timeline_s: f64,
+    /// The attitude integrations and the outcomes.
+    pub integration_s: f64,
+    /// Samples that ran (valid ones).
+    pub samples: usize,
+}
+
+/// Run `samples` one after the other on this thread, as [`run_sample`] does (without the
+/// shared nominal trajectory), and time each stage: a benchmark's split of the time per
+/// sample ([`StageTimes`]). Invalid samples are skipped.
+pub fn time_stages(v: &Vehicle, samples: &[Sample], opts: &BatchOptions) -> StageTimes {
+    use std::time::Instant;
+    let mut t = StageTimes::default();
+    let mut sopts = opts.simulation;
+    sopts.history_every = 0;
+    for s in samples {
+        let t0 = Instant::now();
+        if opts.validate().and_then(|_| s.validate(v)).is_err() {
+            continue;
+        }
+        let Ok(traj) = Trajectory::integrate(v, &s.trajectory_params(v, opts)) else { continue };
+        let t1 = Instant::now();
+        let mut t2 = t1;
+        let sim = simulate_marked(v, &traj, &s.simulation_inputs(v), &sopts, &mut || t2 = Instant::now());
+        std::hint::black_box(&sim);
+        let t3 = Instant::now();
+        t.trajectory_s += (t1 - t0).as_secs_f64();
+        t.timeline_s += (t2 - t1).as_secs_f64();
+        t.integration_s += (t3 - t2).as_secs_f64();
+        t.samples += 1;
+    }
+    t
 }
 
 #[cfg(test)]

@@ -217,6 +217,19 @@ pub const TRAJECTORY_STOP_MARGIN_M: f64 = 100.0;
 /// Longest simulated flight after entry, s (guards a skip-out or a bad input).
 pub const MAX_FLIGHT_TIME_S: f64 = 3600.0;
 
+/// Fraction of a sample's peak dynamic pressure below which (before the peak is first
+/// approached) the attitude run is in its near-vacuum entry phase. Below it the moments
+/// are under 5 % of their peak and the motion is nearly torque-free coning (0.2 rad/s at
+/// the paper's spin), which the longer step integrates to the accuracy of the rest: the
+/// convergence study (docs/convergence.md) finds no change of the deployment rates
+/// beyond 2e-5 deg/s from it over 500 samples, where 20 % already costs 1e-2 deg/s.
+pub const ENTRY_PHASE_QBAR_FRACTION: f64 = 0.05;
+
+/// The attitude step of the entry phase, in units of `dt_s`: 2 (0.2 s at the default
+/// step, the trajectory's node spacing, so no step straddles a node of the interpolated
+/// flight condition).
+pub const ENTRY_STEP_MULTIPLIER: u64 = 2;
+
 // ---------------------------------------------------------------------------------------
 // Atmosphere and entry state
 
@@ -238,7 +251,7 @@ pub const ENTRY_ALTITUDE_M: Limit =
 pub const ENTRY_SPEED_M_S: Limit = Limit::new("entry_speed_m_s", "m/s", None, 1.0, 12_000.0, "speed at the entry interface (below escape speed with margin)");
 
 /// The named settings exported to Python (`_core.limits()`).
-pub const LIMITS: [Limit; 11] = [
+pub const LIMITS: [Limit; 13] = [
     DT_S,
     TRAJECTORY_DT_S,
     HISTORY_EVERY,
@@ -247,6 +260,13 @@ pub const LIMITS: [Limit; 11] = [
     Limit::fixed("reentry_qbar_fraction", "-", REENTRY_QBAR_FRACTION, "(fixed) re-entry starts when qbar first reaches this fraction of its peak (peak |alpha - 90 deg| after it)"),
     Limit::fixed("trajectory_stop_margin_m", "m", TRAJECTORY_STOP_MARGIN_M, "(fixed) a sample's trajectory stops this far below the parachute switch altitude"),
     Limit::fixed("max_flight_time_s", "s", MAX_FLIGHT_TIME_S, "(fixed) longest simulated flight after entry"),
+    Limit::fixed(
+        "entry_phase_qbar_fraction",
+        "-",
+        ENTRY_PHASE_QBAR_FRACTION,
+        "(fixed, scheduled scheme) the attitude step is entry_step_multiplier x dt_s until qbar first reaches this fraction of its peak",
+    ),
+    Limit::fixed("entry_step_multiplier", "-", ENTRY_STEP_MULTIPLIER as f64, "(fixed, scheduled scheme) the entry phase's attitude step in units of dt_s"),
     ALTITUDE_M,
     ENTRY_ALTITUDE_M,
     ENTRY_SPEED_M_S,

@@ -66,18 +66,7 @@ impl Scheme {
     }
 }
 
-/// Fraction of a sample's peak dynamic pressure below which (before the peak is first
-/// approached) the attitude run is in its near-vacuum entry phase. Below it the moments
-/// are under 5 % of their peak and the motion is nearly torque-free coning (0.2 rad/s at
-/// the paper's spin), which the longer step integrates to the accuracy of the rest: the
-/// convergence study (docs/convergence.md) finds no change of the deployment rates
-/// beyond 2e-5 deg/s from it over 500 samples, where 20 % already costs 1e-2 deg/s.
-pub const ENTRY_PHASE_QBAR_FRACTION: f64 = 0.05;
-
-/// The attitude step of the entry phase, in units of `dt_s`: 2 (0.2 s at the default
-/// step, the trajectory's node spacing, so no step straddles a node of the interpolated
-/// flight condition).
-pub const ENTRY_STEP_MULTIPLIER: u64 = 2;
+pub use crate::limits::{ENTRY_PHASE_QBAR_FRACTION, ENTRY_STEP_MULTIPLIER};
 
 #[cfg(test)]
 mod tests {

@@ -9,7 +9,7 @@ use crate::vehicle::PyVehicle;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use reentry_core::batch::{run_batch as core_run_batch, BatchOptions, Sample, OUTPUT_COLUMNS};
+use reentry_core::batch::{run_batch as core_run_batch, time_stages as core_time_stages, BatchOptions, Sample, OUTPUT_COLUMNS};
 use reentry_core::dynamics::{Status, N_STATES};
 use reentry_core::limits::DEFAULT_HISTORY_EVERY;
 use reentry_core::scheme::Scheme;
@@ -106,4 +106,32 @@ pub fn run_batch<'py>(
         hist.push((i, h.t.into_pyarray(py), y));
     }
     Ok((d, hist))
+}
+
+/// Run the samples of `columns` one after the other on the calling thread (GIL released)
+/// and return the wall time of each stage, s: {"trajectory_s", "timeline_s",
+/// "integration_s", "samples"} (for benchmarks; invalid samples are skipped).
+#[pyfunction]
+#[pyo3(signature = (vehicle, columns, dt_s=None, trajectory_dt_s=None, scheme=None))]
+pub fn time_stages<'py>(
+    py: Python<'py>,
+    vehicle: &PyVehicle,
+    columns: &Bound<'py, PyDict>,
+    dt_s: Option<f64>,
+    trajectory_dt_s: Option<f64>,
+    scheme: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cols = f64_columns("columns", columns)?;
+    let refs: Vec<(&str, &[f64])> = cols.iter().map(|(k, v)| (k.as_str(), v.as_slice())).collect();
+    let samples = Sample::from_columns(&refs).map_err(to_py)?;
+    let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
+    let opts = BatchOptions::new(scheme, dt_s, trajectory_dt_s, DEFAULT_HISTORY_EVERY).map_err(to_py)?;
+    let v = vehicle.inner.clone();
+    let t = py.detach(|| guarded(|| core_time_stages(&v, &samples, &opts)))?;
+    let d = PyDict::new(py);
+    d.set_item("trajectory_s", t.trajectory_s)?;
+    d.set_item("timeline_s", t.timeline_s)?;
+    d.set_item("integration_s", t.integration_s)?;
+    d.set_item("samples", t.samples)?;
+    Ok(d)
 }

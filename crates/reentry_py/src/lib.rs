@@ -38,6 +38,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::output_columns, m)?)?;
     m.add_function(wrap_pyfunction!(batch::status_names, m)?)?;
     m.add_function(wrap_pyfunction!(batch::scheme_names, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::time_stages, m)?)?;
     m.add_function(wrap_pyfunction!(batch::nominal_sample, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

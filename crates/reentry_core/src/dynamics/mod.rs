@@ -208,6 +208,12 @@ fn stop_time(traj: &Trajectory, opts: &SimulationOptions) -> Result<f64, String>
 
 /// Simulate one sample from the trajectory's first node to deployment.
 pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions) -> SimulationResult {
+    simulate_marked(v, traj, inputs, opts, &mut || {})
+}
+
+/// [`simulate`], calling `timeline_built` once the sample's timeline is precomputed, before
+/// the first RK4 step (where a benchmark splits the run's time, [`crate::batch::time_stages`]).
+pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions, timeline_built: &mut dyn FnMut()) -> SimulationResult {
     let y0 = inputs.initial;
     let not_run = |status, detail| SimulationResult::new(status, detail, traj.t0, y0, Summary::at_start(&y0), 0, History::default());
     if let Err(e) = limits::DT_S.check(opts.dt_s) {
@@ -228,6 +234,7 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
         trig: opts.trig,
         last_at: std::cell::Cell::new(None),
     };
+    timeline_built();
     let mut y = State::from(y0);
     let mut t = traj.t0;
     let mut observer = SummaryObserver::new(traj, t, &y, opts.history_every);
