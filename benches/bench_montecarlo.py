@@ -18,6 +18,9 @@ Prints, each figure with its unit:
    engine on one thread on the same samples;
 5. the peak RSS of ``reentry-mc run -o runs.parquet -q`` at two n (``/usr/bin/time -v``
    if present, else ``getrusage(RUSAGE_CHILDREN)``) and their difference (flat in n);
+6. the per-sample time of the coupled 6-DOF model (``model="6dof"``, docs/six_dof.md, its
+   own uniform step) next to the 7-state model's on the same samples, and their ratio
+   (each model twice, interleaved; the faster of the two runs of each);
 
 then a table of the targets: measured, target, ratio (target / measured for times,
 measured / target for speed ratios: >= 1 meets it).
@@ -142,9 +145,10 @@ def main(argv=None) -> int:
     ap.add_argument("--no-rss", action="store_true", help="skip the RSS measurement")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each timing, the shortest kept (default 3)")
     ap.add_argument("--quick", action="store_true", help="n 2000, one-thread runs 1000, NumPy 100, RSS 2000 and 20000, 2 repeats")
+    ap.add_argument("--n-six-dof", type=int, default=1000, help="samples of each run of the 6-DOF / 7-state comparison (default 1000)")
     a = ap.parse_args(argv)
     if a.quick:
-        a.n, a.n_one, a.n_numpy, a.rss_n, a.repeat = 2000, 1000, 100, [2000, 20000], 2
+        a.n, a.n_one, a.n_numpy, a.rss_n, a.repeat, a.n_six_dof = 2000, 1000, 100, [2000, 20000], 2, 300
 
     print(f"machine: {os.cpu_count()} logical cores, {platform.machine()}, Python {platform.python_version()}, "
           f"numpy {np.__version__}, reentry-mc {rm.__version__}; load average {os.getloadavg()[0]:.2f} at start")
@@ -184,6 +188,16 @@ def main(argv=None) -> int:
     print(f"[3] n={a.n_one}: threads=1 {t1:.2f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.2f} s "
           f"({a.n_one / t2:.0f} samples/s): speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
     rows.append(("1 -> 2 threads", f"{t1 / t2:.2f}x", f">= {TARGET_THREAD_RATIO:g}x", (t1 / t2) / TARGET_THREAD_RATIO))
+
+    # 6. the 6-DOF model against the 7-state model, same samples, same run
+    times: dict[str, list[float]] = {"7state": [], "6dof": []}
+    for _ in range(2):
+        for m in times:
+            tm, _ = wall(rm.run_dispersions, n=a.n_six_dof, seed=2, progress=False, model=m)
+            times[m].append(tm)
+    p7, p6 = min(times["7state"]) / a.n_six_dof, min(times["6dof"]) / a.n_six_dof
+    print(f"[6] n={a.n_six_dof}, default threads, run_dispersions end to end: 7-state {1e3 * p7:.3f} ms/sample, "
+          f"6-DOF {1e3 * p6:.3f} ms/sample (uniform dt {engine.DEFAULT_DT_S} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)")
 
     # 4. NumPy baseline on the same samples, one core each
     cols = to_core_columns(sample_inputs(spec, v, 0, 0, a.n_numpy))

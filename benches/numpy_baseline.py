@@ -1,9 +1,9 @@
-"""A vectorized NumPy baseline of the attitude model (MODEL.md section 7), for the
+"""A vectorized NumPy baseline of the attitude model (docs/model.md section 7), for the
 speed ratio against the Rust engine.
 
 All samples are integrated at once (arrays over samples, and samples x stations for
 the strip integrals) by classical RK4 on the same steps as the engine's default scheme
-(``dt`` = 0.1 s, and ``entry_step_multiplier`` x dt until the dynamic pressure first
+(``dt`` = 0.05 s, and ``entry_step_multiplier`` x dt until the dynamic pressure first
 reaches ``entry_phase_qbar_fraction`` of its peak: the baseline does the same work per
 unit of accuracy, so the speed ratio measures the implementations, not the schedules),
 with the same equations evaluated at every Runge-Kutta stage:

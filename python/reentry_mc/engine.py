@@ -26,8 +26,9 @@ from . import _core
 from .errors import invalid
 from .results import OUTPUT_COLUMNS
 
-__all__ = ["run_batch", "time_stages", "outcome_frame", "check_step", "check_scheme", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S",
-           "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS", "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
+__all__ = ["run_batch", "time_stages", "outcome_frame", "check_step", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
+           "DEFAULT_MODEL", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS",
+           "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
 
 #: Named defaults and limits of the core: ``{name: {default, low, high, unit, doc}}``.
 LIMITS: dict[str, dict[str, Any]] = dict(_core.limits())
@@ -57,6 +58,26 @@ def check_scheme(value: str | None) -> str:
     if not isinstance(value, str) or value not in SCHEMES:
         raise invalid("scheme", repr(value), " or ".join(repr(s) for s in SCHEMES))
     return value
+
+
+#: The models of record: the paper's 7-state aeroballistic model (the default) and the
+#: coupled quaternion 6-DOF model (docs/six_dof.md).
+MODELS = ("7state", "6dof")
+#: The verification configurations of the 6-DOF model (docs/six_dof.md, step 2): its
+#: attitude equations with the velocity direction held fixed on the sample's point-mass
+#: flight, moments in the plane of alpha ("6dof-fixed") or in the paper's frame
+#: ("6dof-fixed-paper"). For checks, not for results of record.
+VERIFICATION_MODELS = ("6dof-fixed", "6dof-fixed-paper")
+#: The default model.
+DEFAULT_MODEL = "7state"
+
+
+def check_model(model) -> str:
+    """``model`` if it is one of :data:`MODELS` (else an :class:`~reentry_mc.errors.InvalidParameterError`)."""
+    if model not in MODELS + VERIFICATION_MODELS:
+        raise invalid("model", repr(model), "'7state' (the paper's 7-state model, the default) or '6dof' (the coupled 6-DOF model)")
+    return str(model)
+
 
 def check_step(name: str, value: float | None) -> float:
     """The step ``name`` (``dt_s`` or ``trajectory_dt_s``), its default for None; checked
@@ -108,7 +129,7 @@ def outcome_frame(out: Mapping[str, Any]) -> pd.DataFrame:
 
 def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray | None = None, dt_s: float | None = None,
               trajectory_dt_s: float | None = None, history_every: int = 1, threads: int | None = None,
-              scheme: str | None = None) -> tuple[pd.DataFrame, list]:
+              scheme: str | None = None, model: str = DEFAULT_MODEL, wind=None) -> tuple[pd.DataFrame, list]:
     """Run samples through the core.
 
     Parameters
@@ -124,6 +145,11 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
         Worker threads (default: all cores); the results do not depend on it.
     scheme : str, optional
         Numerical scheme (:data:`SCHEMES`; default :data:`DEFAULT_SCHEME`).
+    model : {"7state", "6dof"}
+        The paper's 7-state model (default) or the coupled 6-DOF model.
+    wind : WindProfile, optional
+        The 6-DOF model's wind profile (:mod:`reentry_mc.wind`; None: calm). The 7-state
+        model has no wind.
 
     Returns
     -------
@@ -132,7 +158,10 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
         ``(index, t_s, states (k, 7) in rad)`` tuples.
     """
     cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
-    out, hist = _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_scheme(scheme))
+    from .wind import as_wind
+
+    out, hist = _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_scheme(scheme),
+                                check_model(model), as_wind(wind).core_arrays())
     return outcome_frame(out), hist
 
 

@@ -1,5 +1,5 @@
 //! U.S. Standard Atmosphere 1976 (USSA-1976, NASA-TM-X-74335 / NOAA-S/T 76-1562),
-//! geometric altitude -5 km to 150 km, SI units.
+//! geometric altitude -5 km to 150 km, SI units (docs/model.md section 2).
 //!
 //! # Lower region, Z <= 86 km (closed form)
 //! * Geopotential altitude `H = r0 Z / (r0 + Z)` (eq. 18), `r0` =
@@ -619,7 +619,7 @@ impl Evaluation {
 /// interpolants of the closed form on [`LOWER_TABLE_STEP_M`] cells (cut at the layer bases),
 /// within 1e-9 relative of it (test `tabulated_lower_region_is_the_closed_form`) at a
 /// fraction of its cost (no pow or exp per call). Above 86 km it is [`us76`]. The
-/// trajectory of the default scheme uses it ([`crate::scheme`]).
+/// trajectory of the default scheme uses it (the `scheme` module).
 #[inline]
 pub fn us76_tabulated(geometric_altitude_m: f64) -> Option<AtmosphereState> {
     let z = geometric_altitude_m;

@@ -1,6 +1,7 @@
 //! One home for every default and every allowed range that the core checks and the
-//! binding exports: the integration steps, the 18 dispersion parameters (in sampling
-//! order), the entry state, the atmosphere's altitude range and the fixed settings of
+//! binding exports: the integration steps, the 24 dispersion parameters (in sampling
+//! order: the paper's 18, then the parachute's four, then the wind's two), the entry
+//! state, the atmosphere's altitude range and the fixed settings of
 //! the run summary.
 //!
 //! A [`Limit`] is a named setting with its unit, default (if it has one) and allowed
@@ -113,6 +114,11 @@ impl Limit {
         }
     }
 
+    /// The allowed range in the words of the error messages (`a finite number in [0, 10]`).
+    pub fn allowed(&self) -> String {
+        range_words(self.low, self.high, self.unit)
+    }
+
     /// The default value, or `value` when given; checked.
     pub fn or_default(&self, value: Option<f64>) -> Result<f64> {
         match value.or(self.default) {
@@ -136,6 +142,11 @@ impl Parameter {
         self.check_as(self.name, value)
     }
 
+    /// The allowed range in the words of the error messages (`a finite number in [0, 10]`).
+    pub fn allowed(&self) -> String {
+        range_words(self.low, self.high, self.unit)
+    }
+
     /// `value` if allowed, else an error naming `field` (e.g. a vehicle file key).
     pub fn check_as(&self, field: &str, value: f64) -> Result<f64> {
         if self.contains(value) {
@@ -150,8 +161,12 @@ impl Parameter {
 // Integration steps and run settings
 
 /// Default attitude RK4 step, s: the convergence study in `docs/convergence.md`
-/// (halving it changes the deployment rates by less than 0.01 deg/s).
-pub const DEFAULT_DT_S: f64 = 0.1;
+/// (against both steps / 4, the deployment rates within 0.01 deg/s over 500 dispersed
+/// samples of the paper vehicle). 0.1 s passes that test too, but not on the second
+/// worked vehicle (examples/slim_payload: 4 of 200 samples end in a spurious Euler
+/// singularity, the median flat-spin rate moves by 0.7 deg/s), so the default stays
+/// 0.1.0's 0.05 s and the speed comes from the entry schedule and the cheaper steps.
+pub const DEFAULT_DT_S: f64 = 0.05;
 /// Attitude RK4 step.
 pub const DT_S: Limit = Limit::new(
     "dt_s",
@@ -214,20 +229,25 @@ pub const REENTRY_QBAR_FRACTION: f64 = 0.1;
 /// that any output interpolates in, is always integrated; 100 m is 0.7 s of the paper's
 /// descent there: 3 nodes).
 pub const TRAJECTORY_STOP_MARGIN_M: f64 = 100.0;
+/// Relative slack of the triangle inequality of the principal moments of inertia
+/// (a + b >= c): a thin disk or rod sits exactly on it, which the eigenvalue
+/// computation may miss by rounding.
+pub const INERTIA_TRIANGLE_SLACK: f64 = 1e-12;
 /// Longest simulated flight after entry, s (guards a skip-out or a bad input).
 pub const MAX_FLIGHT_TIME_S: f64 = 3600.0;
 
 /// Fraction of a sample's peak dynamic pressure below which (before the peak is first
 /// approached) the attitude run is in its near-vacuum entry phase. Below it the moments
 /// are under 5 % of their peak and the motion is nearly torque-free coning (0.2 rad/s at
-/// the paper's spin), which the longer step integrates to the accuracy of the rest: the
-/// convergence study (docs/convergence.md) finds no change of the deployment rates
-/// beyond 2e-5 deg/s from it over 500 samples, where 20 % already costs 1e-2 deg/s.
+/// the paper's spin), which the longer step integrates to the accuracy of the rest: in the
+/// convergence study (docs/convergence.md, 500 samples against both steps / 4) entry
+/// phases up to 20 % stay within the scatter of the uniform step; 5 % keeps a margin.
 pub const ENTRY_PHASE_QBAR_FRACTION: f64 = 0.05;
 
-/// The attitude step of the entry phase, in units of `dt_s`: 2 (0.2 s at the default
-/// step, the trajectory's node spacing, so no step straddles a node of the interpolated
-/// flight condition).
+/// The attitude step of the entry phase, in units of `dt_s`: 2 (0.1 s at the default
+/// step; a long step still divides the trajectory's 0.2 s node spacing, so no step
+/// straddles a node of the interpolated flight condition; 4 at a 0.1 s base step
+/// already moves a deployment rate by 0.03 deg/s, docs/convergence.md).
 pub const ENTRY_STEP_MULTIPLIER: u64 = 2;
 
 // ---------------------------------------------------------------------------------------
@@ -251,7 +271,7 @@ pub const ENTRY_ALTITUDE_M: Limit =
 pub const ENTRY_SPEED_M_S: Limit = Limit::new("entry_speed_m_s", "m/s", None, 1.0, 12_000.0, "speed at the entry interface (below escape speed with margin)");
 
 /// The named settings exported to Python (`_core.limits()`).
-pub const LIMITS: [Limit; 13] = [
+pub const LIMITS: [Limit; 14] = [
     DT_S,
     TRAJECTORY_DT_S,
     HISTORY_EVERY,
@@ -270,6 +290,7 @@ pub const LIMITS: [Limit; 13] = [
     ALTITUDE_M,
     ENTRY_ALTITUDE_M,
     ENTRY_SPEED_M_S,
+    PARACHUTE_D0_M,
 ];
 
 // ---------------------------------------------------------------------------------------
@@ -322,8 +343,67 @@ pub const DENSITY_SCALE: Parameter = Parameter { name: "density_scale", unit: "-
 pub const FLIGHT_PATH_DEG: Parameter =
     Parameter { name: "flight_path_deg", unit: "deg", low: -90.0, high: -0.1, doc: "entry flight-path angle at the entry interface" };
 
-/// The dispersion parameters, in sampling order.
-pub const PARAMETERS: [Parameter; 18] = [
+// The parachute's parameters (vehicle file `[parachute]`), appended after the 18 above
+// so that every earlier parameter keeps its random draws. They apply only to a vehicle
+// with a `[parachute]` section; the Python layer computes the handbook opening-load
+// estimates from them (`python/reentry_mc/parachute.py`, docs/parachute.md).
+
+/// Drag area of the fully open parachute.
+pub const PARACHUTE_CDS_M2: Parameter = Parameter {
+    name: "parachute_cds_m2",
+    unit: "m^2",
+    low: 1e-3,
+    high: 1e4,
+    doc: "drag area C_D S of the fully open parachute (vehicle file parachute.cds_m2)",
+};
+/// Opening-force coefficient at infinite mass.
+pub const PARACHUTE_CX: Parameter = Parameter {
+    name: "parachute_cx",
+    unit: "-",
+    low: 0.5,
+    high: 3.0,
+    doc: "opening-force coefficient C_x at infinite mass (Knacke Table 5-1: about 1.05 to 1.8 by canopy type)",
+};
+/// Force-reduction factor.
+pub const PARACHUTE_X1: Parameter = Parameter {
+    name: "parachute_x1",
+    unit: "-",
+    low: 0.01,
+    high: 1.0,
+    doc: "opening-force reduction factor X_1 of the finite payload mass (Knacke: from the mass ratio; 1 = infinite mass)",
+};
+/// Canopy fill constant.
+pub const PARACHUTE_FILL_CONSTANT: Parameter = Parameter {
+    name: "parachute_fill_constant",
+    unit: "-",
+    low: 0.1,
+    high: 100.0,
+    doc: "canopy fill constant n of the fill time t_f = n D_0 / V (Knacke)",
+};
+/// The parachute's dispersion parameters, in sampling order (the last entries of
+/// [`PARAMETERS`]).
+pub const PARACHUTE_PARAMETERS: [Parameter; 4] = [PARACHUTE_CDS_M2, PARACHUTE_CX, PARACHUTE_X1, PARACHUTE_FILL_CONSTANT];
+
+/// Nominal diameter D_0 of the parachute (vehicle file `parachute.d0_m`): the length of
+/// the fill time t_f = n D_0 / V. Not dispersed (a geometry, not a handbook factor).
+pub const PARACHUTE_D0_M: Limit =
+    Limit::new("parachute_d0_m", "m", None, 0.01, 200.0, "nominal diameter D_0 of the parachute canopy (fill time t_f = n D_0 / V)");
+
+/// Scale on the wind profile (6-DOF model only; issue 13).
+pub const WIND_SCALE: Parameter =
+    Parameter { name: "wind_scale", unit: "-", low: 0.0, high: 10.0, doc: "scale on the wind profile's speeds (6-DOF model only; the 7-state model has no wind)" };
+/// Rotation of the wind profile (6-DOF model only; issue 13).
+pub const WIND_DIRECTION_DEG: Parameter = Parameter {
+    name: "wind_direction_deg",
+    unit: "deg",
+    low: -360.0,
+    high: 360.0,
+    doc: "rotation of the wind profile's vectors about the local vertical, clockwise seen from above (north toward east); 6-DOF model only",
+};
+
+/// The dispersion parameters, in sampling order (appended parameters keep every earlier
+/// parameter's random draws: the parachute's after the paper's 18, the wind's after those).
+pub const PARAMETERS: [Parameter; 24] = [
     CG_OFFSET_M,
     CG_OFFSET_ANGLE_DEG,
     CG_DX_M,
@@ -342,6 +422,12 @@ pub const PARAMETERS: [Parameter; 18] = [
     DRAG_SCALE,
     DENSITY_SCALE,
     FLIGHT_PATH_DEG,
+    PARACHUTE_CDS_M2,
+    PARACHUTE_CX,
+    PARACHUTE_X1,
+    PARACHUTE_FILL_CONSTANT,
+    WIND_SCALE,
+    WIND_DIRECTION_DEG,
 ];
 
 /// The nominal separation side: +1, the paper's worst case of a one-sided separation.
@@ -359,11 +445,19 @@ mod tests {
         let names: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
         assert_eq!(names[0], "cg_offset_m");
         assert_eq!(names[17], "flight_path_deg");
+        assert_eq!(&names[22..], ["wind_scale", "wind_direction_deg"]);
         let mut u = names.clone();
         u.sort();
         u.dedup();
-        assert_eq!(u.len(), 18);
+        assert_eq!(u.len(), 24);
         assert!(PARAMETERS.iter().all(|p| p.low <= p.high));
+    }
+
+    #[test]
+    fn parachute_parameters_come_after_the_papers_so_earlier_draws_stay() {
+        assert_eq!(&PARAMETERS[18..22], &PARACHUTE_PARAMETERS[..]);
+        assert!(PARACHUTE_PARAMETERS.iter().all(|p| p.name.starts_with("parachute_")));
+        assert!(PARACHUTE_X1.check(1.0).is_ok() && PARACHUTE_X1.check(1.01).is_err());
     }
 
     #[test]

@@ -1,12 +1,13 @@
 //! The vehicle: a validated [`VehicleConfig`] with its derived data (body integrals,
-//! aerodynamic tables, trim c.g.).
+//! aerodynamic tables, trim c.g.; docs/model.md sections 1 and 3).
 //!
 //! [`Vehicle::new`] checks every value of the configuration: mass properties
-//! (positive, Ix <= Iy + Iz), the c.g. inside the body, and the entry state, nominal
+//! (positive, the triangle inequalities of the principal moments), the c.g. inside the body, and the entry state, nominal
 //! attitude, damping derivatives and c.g. offset inside the ranges of the dispersion
 //! parameters ([`crate::limits`]: `initial.p_dps` against `p0_dps`, `initial.theta_deg`
-//! against `theta0_deg`, `entry.flight_path_deg` against `flight_path_deg`, ...), so
-//! that the vehicle's nominal case is a valid sample. Every refusal names the field
+//! against `theta0_deg`, `entry.flight_path_deg` against `flight_path_deg`, ...,
+//! `parachute.cx` against `parachute_cx`), so that the vehicle's nominal case is a
+//! valid sample. Every refusal names the field
 //! and the allowed range.
 
 use crate::aero::Aerodynamics;
@@ -37,13 +38,38 @@ impl Vehicle {
         check_positive("mass.mass_kg", m.mass_kg)?;
         check_positive("mass.ix_kg_m2", m.ix_kg_m2)?;
         check_positive("mass.iy_kg_m2", m.iy_kg_m2)?;
-        // Triangle inequality of principal inertias with Iy = Iz: Ix <= 2 Iy.
-        if m.ix_kg_m2 > 2.0 * m.iy_kg_m2 {
-            return Err(CoreError::invalid(
-                "mass.ix_kg_m2",
-                m.ix_kg_m2,
-                format!("Ix <= Iy + Iz = {} for a physical body", 2.0 * m.iy_kg_m2),
-            ));
+        if let Some(iz) = m.iz_kg_m2 {
+            check_positive("mass.iz_kg_m2", iz)?;
+        }
+        for (k, x) in [("mass.ixy_kg_m2", m.ixy_kg_m2), ("mass.ixz_kg_m2", m.ixz_kg_m2), ("mass.iyz_kg_m2", m.iyz_kg_m2)] {
+            if let Some(x) = x {
+                check_finite(k, x)?;
+            }
+        }
+        // Triangle inequality of the diagonal inertias: Ix <= Iy + Iz (with Iy = Iz: Ix <= 2 Iy).
+        let iz = m.iz();
+        if m.ix_kg_m2 > m.iy_kg_m2 + iz {
+            return Err(CoreError::invalid("mass.ix_kg_m2", m.ix_kg_m2, format!("Ix <= Iy + Iz = {} for a physical body", m.iy_kg_m2 + iz)));
+        }
+        if m.iy_kg_m2 > m.ix_kg_m2 + iz {
+            return Err(CoreError::invalid("mass.iy_kg_m2", m.iy_kg_m2, format!("Iy <= Ix + Iz = {} for a physical body", m.ix_kg_m2 + iz)));
+        }
+        if iz > m.ix_kg_m2 + m.iy_kg_m2 {
+            return Err(CoreError::invalid("mass.iz_kg_m2", iz, format!("Iz <= Ix + Iy = {} for a physical body", m.ix_kg_m2 + m.iy_kg_m2)));
+        }
+        // With products of inertia: the principal moments must be positive and obey the
+        // same triangle inequalities (a physical mass distribution).
+        if !m.is_axisymmetric() {
+            let principal = m.principal_moments();
+            let [a, b, c] = principal;
+            let ok = a > 0.0 && a + b >= c * (1.0 - limits::INERTIA_TRIANGLE_SLACK); // sorted: a <= b <= c
+            if !ok {
+                return Err(CoreError::invalid(
+                    "mass.ixy_kg_m2/ixz_kg_m2/iyz_kg_m2",
+                    format!("principal moments {a:.6}, {b:.6}, {c:.6} kg m^2"),
+                    "a tensor whose principal moments are positive and satisfy the triangle inequalities (each <= the sum of the other two)",
+                ));
+            }
         }
         let body = Body::new(&config.geometry.segments)?;
         let aero = Aerodynamics::new(&body, &config.aero)?;
@@ -80,6 +106,13 @@ impl Vehicle {
         limits::PHIB0_DEG.check_as("initial.phib_deg", i.phib_deg)?;
         limits::CLP.check_as("aero.clp", config.aero.clp)?;
         limits::CNR.check_as("aero.cnr", config.aero.cnr)?;
+        if let Some(c) = &config.parachute {
+            limits::PARACHUTE_CDS_M2.check_as("parachute.cds_m2", c.cds_m2)?;
+            limits::PARACHUTE_D0_M.check_as("parachute.d0_m", c.d0_m)?;
+            limits::PARACHUTE_CX.check_as("parachute.cx", c.cx)?;
+            limits::PARACHUTE_X1.check_as("parachute.x1", c.x1)?;
+            limits::PARACHUTE_FILL_CONSTANT.check_as("parachute.fill_constant", c.fill_constant)?;
+        }
         Ok(Vehicle { config, body, aero, x_cg_m, x_cg_trim_m })
     }
 
@@ -101,7 +134,7 @@ impl Vehicle {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{TableSource, PAPER_VEHICLE_TOML};
+    use crate::config::{ParachuteConfig, TableSource, PAPER_VEHICLE_TOML};
     use crate::geometry::SegmentConfig;
 
     #[test]
@@ -125,6 +158,11 @@ mod tests {
         refused(|c| c.mass.ix_kg_m2 = 0.0, "mass.ix_kg_m2");
         refused(|c| c.mass.iy_kg_m2 = f64::NAN, "mass.iy_kg_m2");
         refused(|c| c.mass.ix_kg_m2 = 2000.0, "Ix <= Iy + Iz");
+        refused(|c| c.mass.iz_kg_m2 = Some(-1.0), "mass.iz_kg_m2");
+        refused(|c| c.mass.iz_kg_m2 = Some(2000.0), "invalid mass.iz_kg_m2: 2000 (allowed: Iz <= Ix + Iy = 983 for a physical body)");
+        refused(|c| c.mass.ixy_kg_m2 = Some(f64::NAN), "mass.ixy_kg_m2");
+        // Ix = 115, Iy = Iz = 868 with Iyz = 800: principal 68, 115, 1668 -> 68 + 115 < 1668
+        refused(|c| c.mass.iyz_kg_m2 = Some(800.0), "principal moments");
         refused(|c| c.cg.x_m = Some(10.0), "cg.x_m");
         refused(|c| c.cg.dz_m = 0.6, "cg.dy_m/cg.dz_m");
         refused(|c| c.cg.dz_m = 0.3, "invalid cg.dy_m/cg.dz_m: 0.3 m (allowed: a finite number in [0, 0.25] m)");
@@ -137,5 +175,14 @@ mod tests {
         refused(|c| c.aero.clp = f64::INFINITY, "aero.clp");
         refused(|c| c.aero.cnr = 1.0, "aero.cnr");
         refused(|c| c.aero.side_force_table = TableSource::Builtin("nope".into()), "nope");
+        let chute = || ParachuteConfig { cds_m2: 3.0, d0_m: 2.5, cx: 1.05, x1: 1.0, fill_constant: 14.0 };
+        refused(|c| c.parachute = Some(ParachuteConfig { cds_m2: 0.0, ..chute() }), "invalid parachute.cds_m2: 0 m^2 (allowed: a finite number in [0.001, 10000] m^2)");
+        refused(|c| c.parachute = Some(ParachuteConfig { d0_m: -1.0, ..chute() }), "parachute.d0_m");
+        refused(|c| c.parachute = Some(ParachuteConfig { cx: f64::NAN, ..chute() }), "parachute.cx");
+        refused(|c| c.parachute = Some(ParachuteConfig { x1: 1.5, ..chute() }), "invalid parachute.x1: 1.5 (allowed: a finite number in [0.01, 1])");
+        refused(|c| c.parachute = Some(ParachuteConfig { fill_constant: 0.0, ..chute() }), "parachute.fill_constant");
+        let mut c = VehicleConfig::paper();
+        c.parachute = Some(chute());
+        assert!(Vehicle::new(c).is_ok());
     }
 }

@@ -1,4 +1,4 @@
-//! Rolling moment, Eq. (4)-(5) (MODEL.md section 6).
+//! Rolling moment, Eq. (4)-(5) (docs/model.md section 6, Eq. 4-5).
 //!
 //! C_l = (C_l,cg + C_l,fairing(phi_b) + C_l,device(phi_b)) sin^2(a)                    (4)
 //! C_l,cg = C_N(90 deg) sqrt(dy^2 + dz^2) sin(xi) / d,  xi = atan2(dy, dz) - phi_b       (5)
@@ -76,7 +76,7 @@ mod tests {
     fn eq5_against_the_printed_form() {
         // Without fairing/device: C_l = C_N90 r sin(atan2(dy,dz) - phi_b)/d * sin^2 a.
         let mut c = VehicleConfig::paper();
-        c.aero.fairing_table = crate::config::TableSource::Inline { x: vec![0.0, 180.0], y: vec![0.0, 0.0] };
+        c.aero.fairing_table = crate::config::TableSource::inline(vec![0.0, 180.0], vec![0.0, 0.0]);
         let v = Vehicle::new(c).unwrap();
         let (dy, dz, cn): (f64, f64, f64) = (0.003, -0.002, 3.0);
         for k in 0..24 {

@@ -7,7 +7,7 @@
 //!
 //! with c_i = w_i d_i / (A d) (so that the Eq. (3) weight is c_i arm_i and the Eq. (2) one
 //! -(4/d) c_i arm_i^2), arm_i = |x_i - x_cg| and lre = log10(rho V / mu) (see
-//! [`super::yaw_moment::series_and_pitch_sums`]). On a segment that does not contain the
+//! `yaw_moment::series_and_pitch_sums`). On a segment that does not contain the
 //! c.g. the stations x_i, w_i, d_i are the same for every sample (they are cut at the c.g.
 //! only where it lies, [`crate::geometry::Body::station_nodes`]); only the arms move with it.
 //! With a fixed reference x_r (the planform centroid), v_i = x_r - x_i, delta = x_cg - x_r and
@@ -24,9 +24,16 @@
 //! table (by at most h/4 times the kink's slope jump, h = 0.002 decade), the same
 //! departure as the fast tables' from their source.
 
-use super::stations::{STATION_LOG_STEP, STATION_TIP_FRACTION};
 use super::{Aerodynamics, LOG10_RE_POINTS, LOG10_RE_RANGE};
 use crate::tables::grid_cell;
+
+/// Width of a sub-interval in ln(d_L) on a segment of varying diameter (4 Gauss
+/// points each). Chosen by the convergence test `yaw_quadrature_converges`.
+pub const STATION_LOG_STEP: f64 = 0.35;
+
+/// A cone's stations stop at this fraction of its base radius; the rest to the tip
+/// is one plain Gauss interval (its weight, ~ d_L |x - x_cg|, is ~1e-4 of the cone's).
+pub const STATION_TIP_FRACTION: f64 = 0.01;
 
 /// Grid points of the tables over [`LOG10_RE_RANGE`]: 0.001 decade, half the fast tables'
 /// spacing, which halves the departure at the source tables' kinks (to 1e-3 deg/s in the

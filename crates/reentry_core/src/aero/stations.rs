@@ -1,17 +1,11 @@
-//! Stations along the body for the strip integrals of Eq. (2) and Eq. (3):
+//! Stations along the body for the strip integrals of Eq. (2) and Eq. (3) (docs/model.md sections 4-5):
 //! Gauss-Legendre nodes cut at the c.g., with the weights of each integral
 //! precomputed so that the hot loop is one multiply-add per station.
 
 use super::station_tables::SampleTables;
 use super::Aerodynamics;
 
-/// Width of a sub-interval in ln(d_L) on a segment of varying diameter (4 Gauss
-/// points each). Chosen by the convergence test `yaw_quadrature_converges`.
-pub const STATION_LOG_STEP: f64 = 0.35;
-
-/// A cone's stations stop at this fraction of its base radius; the rest to the tip
-/// is one plain Gauss interval (its weight, ~ d_L |x - x_cg|, is ~1e-4 of the cone's).
-pub const STATION_TIP_FRACTION: f64 = 0.01;
+pub use super::station_tables::{STATION_LOG_STEP, STATION_TIP_FRACTION};
 
 /// The stations of one sample grouped by local diameter, for the sums of Eq. (2) and (3) at
 /// one flight condition: C_s and C_d depend on a station only through its local Reynolds

@@ -1,4 +1,4 @@
-//! The attitude run of one sample (MODEL.md section 7): the seven attitude equations
+//! The attitude run of one sample (docs/model.md section 7): the seven attitude equations
 //! of Eq. (6)-(11) ([`attitude`]), their moments from the sample's precomputed
 //! [`timeline`], integrated by fixed-step RK4 ([`crate::rk4`]) from the entry to
 //! parachute deployment (the standard pressure at 15 kft), with the run summary kept by
@@ -8,10 +8,15 @@
 //! [`EULER_LIMIT_RAD`]) or a state becomes non-finite; its [`Status`] and a sentence
 //! (`status_detail`) say why.
 
+pub mod aero_angles;
+pub mod aero_lattice;
 pub mod attitude;
 pub mod observer;
 pub mod schedule;
+pub mod rigid_body;
+pub mod six_dof;
 pub mod timeline;
+pub mod trigger;
 
 use crate::aero::moments::{MomentModel, SampleAero};
 use crate::limits::{self, EULER_LIMIT_DEG, EULER_LIMIT_RAD};
@@ -212,7 +217,7 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
 }
 
 /// [`simulate`], calling `timeline_built` once the sample's timeline is precomputed, before
-/// the first RK4 step (where a benchmark splits the run's time, [`crate::batch::time_stages`]).
+/// the first RK4 step (where a benchmark splits the run's time, `batch::time_stages`).
 pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions, timeline_built: &mut dyn FnMut()) -> SimulationResult {
     let y0 = inputs.initial;
     let not_run = |status, detail| SimulationResult::new(status, detail, traj.t0, y0, Summary::at_start(&y0), 0, History::default());
@@ -282,7 +287,7 @@ mod tests {
     use super::*;
     use crate::trajectory::TrajectoryParams;
 
-    /// Torque-free exact solution (MODEL section 7): p constant, (q, r) rotating at Ix p / Iy.
+    /// Torque-free exact solution (docs/model.md section 7): p constant, (q, r) rotating at Ix p / Iy.
     fn torque_free_error(dt: f64) -> f64 {
         let v = Vehicle::paper();
         let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
