@@ -1,0 +1,66 @@
+"""Accuracy of the default numerical scheme (issue 12): speed is not bought with accuracy.
+
+Over 500 dispersed samples, the default run (scheme "scheduled", its default steps) is
+compared with a reference run of the same samples with both steps divided by 4 (attitude
+0.0125 s, trajectory 0.05 s) on the legacy scheme: uniform attitude steps (no entry-phase
+step), the per-station sums, the closed-form atmosphere and the platform's sin/cos. So
+the reference shares none of the scheduled scheme's shortcuts (the longer entry step,
+the tabulated station sums and atmosphere, the sin/cos kernel), and the comparison
+bounds all of them together with the step error. Bound (the issue's): every deployment
+rate p, q, r within 0.01 deg/s, the deployment time within 0.01 s.
+
+Cost: the reference is about 4x the default run per sample; both together take about
+6 s on two idle cores (docs/convergence.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import reentry_mc as rm
+from reentry_mc import engine
+
+N = 500
+SEED = 12
+RATE_TOL_DPS = 0.01
+TIME_TOL_S = 0.01
+RATES = ("p_deploy_dps", "q_deploy_dps", "r_deploy_dps")
+
+
+@pytest.fixture(scope="module")
+def runs():
+    default = rm.run_dispersions(n=N, seed=SEED, progress=False)
+    reference = rm.run_dispersions(n=N, seed=SEED, progress=False, scheme="legacy", dt_s=engine.DEFAULT_DT_S / 4,
+                                   trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4)
+    return default, reference
+
+
+def test_the_default_is_the_scheduled_scheme_on_its_default_steps(runs):
+    default, _ = runs
+    assert engine.DEFAULT_SCHEME == "scheduled"
+    assert (default.status == "ok").all()
+
+
+def test_deployment_rates_within_0_01_dps_of_the_quarter_step_reference(runs):
+    default, reference = runs
+    assert (reference.status == "ok").all()
+    for col in RATES:
+        d = (default[col] - reference[col]).abs()
+        assert d.max() < RATE_TOL_DPS, f"{col}: max |default - reference| {d.max():.3g} deg/s at sample {int(d.idxmax())}"
+
+
+def test_deployment_time_within_0_01_s_of_the_quarter_step_reference(runs):
+    default, reference = runs
+    d = (default.t_deploy_s - reference.t_deploy_s).abs()
+    assert d.max() < TIME_TOL_S, f"max |default - reference| {d.max():.3g} s"
+
+
+def test_the_comparison_can_fail():
+    # the same bound catches a scheme that is too coarse: the default scheme at 4x its
+    # step (0.2 s, a 0.4 s entry step) against the same reference, on the first 100 samples
+    coarse = rm.run_dispersions(n=100, seed=SEED, progress=False, dt_s=4 * engine.DEFAULT_DT_S)
+    reference = rm.run_dispersions(n=100, seed=SEED, progress=False, scheme="legacy", dt_s=engine.DEFAULT_DT_S / 4,
+                                   trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4)
+    worst = max(np.nanmax(np.abs(coarse[c].to_numpy() - reference[c].to_numpy())) for c in RATES)
+    assert worst > RATE_TOL_DPS
