@@ -5,12 +5,19 @@
 //! - `moments/timeline_subsonic`: the integrator's stage evaluation, with the
 //!   flight-condition parts precomputed per trajectory node (`MomentModel::moments_at`);
 //! - `nominal_run`: one full nominal run, 91 km to deployment, at the default step
-//!   (trajectory + timeline + RK4).
+//!   (trajectory + timeline + RK4);
+//! - `sample/7state` and `sample/6dof`: one nominal sample of each model, entry to
+//!   deployment (the 6-DOF model's target: at most 2x the 7-state cost);
+//! - `dispersed_sample/scheduled` and `dispersed_sample/legacy_0.05`: one dispersed
+//!   sample end to end in the core (validation, its own trajectory, timeline, RK4 to
+//!   deployment, outcome), default scheme and 0.1.0's numerics (issue 12).
 use criterion::{criterion_group, criterion_main, Criterion};
 use reentry_core::aero::moments::MomentModel;
 use reentry_core::aero::FlightCondition;
 use reentry_core::dynamics::timeline::AeroTimeline;
-use reentry_core::batch::{run_sample, BatchOptions, Sample};
+use reentry_core::batch::{run_sample, run_sample_model, BatchOptions, Model, Sample};
+use reentry_core::scheme::Scheme;
+use reentry_core::wind::WindProfile;
 use reentry_core::dynamics::SimulationInputs;
 use reentry_core::trajectory::{Trajectory, TrajectoryParams};
 use reentry_core::Vehicle;
@@ -49,5 +56,51 @@ fn nominal_run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, moments, nominal_run);
+/// One sample of the coupled 6-DOF model next to one 7-state sample (issue 13): the same
+/// nominal sample through `run_sample_model`, entry to deployment, default steps.
+fn six_dof_sample(c: &mut Criterion) {
+    let v = Vehicle::paper();
+    let s = Sample::nominal(&v);
+    let opts = BatchOptions::default();
+    let calm = WindProfile::calm();
+    let mut g = c.benchmark_group("sample");
+    g.sample_size(20);
+    g.bench_function("7state", |b| b.iter(|| run_sample_model(&v, None, black_box(&s), &opts, false, Model::SevenState, &calm)));
+    g.bench_function("6dof", |b| b.iter(|| run_sample_model(&v, None, black_box(&s), &opts, false, Model::SixDof, &calm)));
+    g.finish();
+}
+
+/// A dispersed sample: off-nominal trajectory inputs (its own trajectory, no sharing),
+/// c.g. offsets, damping and side-force scale, typical of the default dispersions.
+fn dispersed(v: &Vehicle) -> Sample {
+    let mut s = Sample::nominal(v);
+    s.mass_scale = 1.02;
+    s.drag_scale = 0.97;
+    s.density_scale = 1.05;
+    s.flight_path_rad -= 0.01;
+    s.cg_dx_m = 0.01;
+    s.aero.cg_dy_m = 0.002;
+    s.aero.cg_dz_m = -0.003;
+    s.aero.cs_scale = 1.1;
+    s.aero.separation_side = -1.0;
+    s
+}
+
+fn dispersed_sample(c: &mut Criterion) {
+    let v = Vehicle::paper();
+    let s = dispersed(&v);
+    let scheduled = BatchOptions::default();
+    let legacy = BatchOptions::new(Scheme::Legacy, Some(0.05), None, 1).unwrap();
+    for o in [&scheduled, &legacy] {
+        let out = run_sample(&v, None, &s, o, false);
+        assert_eq!(out.sim.status, reentry_core::dynamics::Status::Ok, "{}", out.sim.status_detail);
+    }
+    let mut g = c.benchmark_group("dispersed_sample");
+    g.sample_size(30);
+    g.bench_function("scheduled", |b| b.iter(|| run_sample(&v, None, black_box(&s), &scheduled, false)));
+    g.bench_function("legacy_0.05", |b| b.iter(|| run_sample(&v, None, black_box(&s), &legacy, false)));
+    g.finish();
+}
+
+criterion_group!(benches, moments, nominal_run, six_dof_sample, dispersed_sample);
 criterion_main!(benches);

@@ -19,7 +19,14 @@ fn samples() -> Vec<Sample> {
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     let cols: Vec<Vec<f64>> = (0..header.len()).map(|j| rows.iter().map(|r| r[j]).collect()).collect();
-    let refs: Vec<(&str, &[f64])> = header.iter().zip(&cols).map(|(h, c)| (*h, c.as_slice())).collect();
+    let mut refs: Vec<(&str, &[f64])> = header.iter().zip(&cols).map(|(h, c)| (*h, c.as_slice())).collect();
+    // the file predates the wind's parameters (calm: the 7-state model has no wind)
+    let calm = vec![0.0; rows.len()];
+    for name in ["wind_scale", "wind_direction_rad"] {
+        if !header.contains(&name) {
+            refs.push((name, calm.as_slice()));
+        }
+    }
     Sample::from_columns(&refs).unwrap()
 }
 
