@@ -28,8 +28,10 @@ def test_rows_equal_the_pre_restructuring_file(name):
     assert meta["format"] == 1
     v = rm.Vehicle(meta["vehicle"])
     spec = DispersionSpec.from_metadata(meta, vehicle=v)
+    # a 0.1.0 file names no scheme: it was written by the legacy one
+    assert "scheme" not in meta
     new = rm.run_dispersions(n=meta["n"], seed=meta["seed"], vehicle=v, dispersions=spec, dt_s=meta["dt_s"],
-                             trajectory_dt_s=meta["trajectory_dt_s"], progress=False)
+                             trajectory_dt_s=meta["trajectory_dt_s"], scheme="legacy", progress=False)
     assert list(new["sample"]) == list(old["sample"])
     for c in old.columns:
         assert c in new.columns, f"column {c} of the old file is missing"
@@ -56,8 +58,11 @@ def test_a_format_2_file_still_reads_and_reruns_to_the_same_rows():
     assert meta["format"] == 2 and len(old) == meta["n"] == 60
     assert not any(c.startswith(("parachute_", "opening_force", "turns_fill")) for c in old.columns)
     v = rm.Vehicle(meta["vehicle"])
+    # a file that names no scheme was written by the legacy scheme's numerics (issue 12)
+    assert "scheme" not in meta and rm.engine.FILE_SCHEME_BEFORE_0_2 == "legacy"
     new = rm.run_dispersions(n=meta["n"], seed=meta["seed"], vehicle=v, dispersions=DispersionSpec.from_metadata(meta, vehicle=v),
-                             dt_s=meta["dt_s"], trajectory_dt_s=meta["trajectory_dt_s"], progress=False)
+                             dt_s=meta["dt_s"], trajectory_dt_s=meta["trajectory_dt_s"], scheme=rm.engine.FILE_SCHEME_BEFORE_0_2,
+                             progress=False)
     # the same columns in the same order, plus the inputs added since (the wind's, issue 13)
     assert [c for c in new.columns if c in old.columns] == list(old.columns)
     assert [c for c in new.columns if c not in old.columns] == ["wind_scale", "wind_direction_deg"]

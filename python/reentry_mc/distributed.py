@@ -44,7 +44,7 @@ __all__ = ["run_distributed", "run_distributed_until", "DEFAULT_BLOCK", "partiti
 #: Samples per Dask task (a few seconds of one core; overhead per task is milliseconds).
 DEFAULT_BLOCK = 2048
 #: Metadata that must agree for a resume.
-_RESUME_KEYS = ("seed", "n", "vehicle", "dispersions", "dt_s", "trajectory_dt_s", "block_size_tasks", "model", "wind")
+_RESUME_KEYS = ("seed", "n", "vehicle", "dispersions", "dt_s", "trajectory_dt_s", "scheme", "block_size_tasks", "model", "wind")
 
 
 def run_block(vehicle_json: str, spec: dict, seed: int, start: int, stop: int, dt_s: float, trajectory_dt_s: float, out_dir: str,
@@ -55,9 +55,9 @@ def run_block(vehicle_json: str, spec: dict, seed: int, start: int, stop: int, d
     rule's quantity (rates in magnitude, failed samples +inf) for the driver's check."""
     v = Vehicle.from_json(vehicle_json)
     inputs = sample_inputs(DispersionSpec(spec, base="nominal", vehicle=v), v, seed, start, stop)
-    run = json.loads(meta_json)  # the model and the wind of the run travel in its metadata
-    outcome, _ = run_batch(v, to_core_columns(inputs), dt_s=dt_s, trajectory_dt_s=trajectory_dt_s, threads=1, model=run.get("model", "7state"),
-                           wind=run.get("wind"))
+    run = json.loads(meta_json)  # the scheme, the model and the wind of the run travel in its metadata
+    outcome, _ = run_batch(v, to_core_columns(inputs), dt_s=dt_s, trajectory_dt_s=trajectory_dt_s, threads=1, scheme=run.get("scheme"),
+                           model=run.get("model", "7state"), wind=run.get("wind"))
     frame = results_frame(start, inputs, parachute_outcome(v, inputs, outcome))
     final = write_partition(out_dir, start, frame, meta_json)
     r = {"start": start, "stop": stop, "ok": int((frame["status"] == "ok").sum()), "path": final, "pid": os.getpid()}

@@ -9,7 +9,10 @@ in parallel (rayon) with the GIL released; a failed sample keeps its row, with a
 ``status`` and a ``status_detail`` that say why.
 
 The steps' defaults and allowed ranges come from the core (``_core.limits()``), their
-one home.
+one home, and so do the numerical schemes (:data:`SCHEMES`): ``"scheduled"``, the default
+(fixed-step RK4 with a longer step in the near-vacuum entry, docs/convergence.md), and
+``"legacy"``, the scheme of reentry-mc 0.1.0 (one step throughout), which reproduces the
+rows of a 0.1.0 results file bit for bit from its steps.
 """
 
 from __future__ import annotations
@@ -23,8 +26,9 @@ from . import _core
 from .errors import invalid
 from .results import OUTPUT_COLUMNS
 
-__all__ = ["run_batch", "outcome_frame", "check_step", "check_model", "MODELS", "VERIFICATION_MODELS", "DEFAULT_MODEL", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S",
-           "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS"]
+__all__ = ["run_batch", "time_stages", "outcome_frame", "check_step", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
+           "DEFAULT_MODEL", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS",
+           "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
 
 #: Named defaults and limits of the core: ``{name: {default, low, high, unit, doc}}``.
 LIMITS: dict[str, dict[str, Any]] = dict(_core.limits())
@@ -38,6 +42,23 @@ STATE_NAMES = ("p", "q", "r", "phi", "theta", "psi", "phib")
 STATUS_NAMES: tuple[str, ...] = tuple(_core.status_names())
 #: The core's per-sample input columns (SI, radians).
 SAMPLE_COLUMNS: tuple[str, ...] = tuple(_core.sample_columns())
+#: The numerical schemes, the default first.
+SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
+#: The default scheme.
+DEFAULT_SCHEME: str = SCHEMES[0]
+#: The scheme of a results file whose metadata names none (written before schemes existed).
+FILE_SCHEME_BEFORE_0_2 = "legacy"
+
+
+def check_scheme(value: str | None) -> str:
+    """The scheme ``value`` (:data:`DEFAULT_SCHEME` for None), one of :data:`SCHEMES`
+    (:class:`~reentry_mc.errors.InvalidParameterError` otherwise)."""
+    if value is None:
+        return DEFAULT_SCHEME
+    if not isinstance(value, str) or value not in SCHEMES:
+        raise invalid("scheme", repr(value), " or ".join(repr(s) for s in SCHEMES))
+    return value
+
 
 #: The models of record: the paper's 7-state aeroballistic model (the default) and the
 #: coupled quaternion 6-DOF model (docs/six_dof.md).
@@ -107,8 +128,8 @@ def outcome_frame(out: Mapping[str, Any]) -> pd.DataFrame:
 
 
 def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray | None = None, dt_s: float | None = None,
-              trajectory_dt_s: float | None = None, history_every: int = 1, threads: int | None = None, model: str = DEFAULT_MODEL,
-              wind=None) -> tuple[pd.DataFrame, list]:
+              trajectory_dt_s: float | None = None, history_every: int = 1, threads: int | None = None,
+              scheme: str | None = None, model: str = DEFAULT_MODEL, wind=None) -> tuple[pd.DataFrame, list]:
     """Run samples through the core.
 
     Parameters
@@ -122,6 +143,8 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
         Attitude and trajectory RK4 steps, s (defaults from the core).
     threads : int, optional
         Worker threads (default: all cores); the results do not depend on it.
+    scheme : str, optional
+        Numerical scheme (:data:`SCHEMES`; default :data:`DEFAULT_SCHEME`).
     model : {"7state", "6dof"}
         The paper's 7-state model (default) or the coupled 6-DOF model.
     wind : WindProfile, optional
@@ -137,6 +160,17 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
     cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
     from .wind import as_wind
 
-    out, hist = _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_model(model),
-                                as_wind(wind).core_arrays())
+    out, hist = _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_scheme(scheme),
+                                check_model(model), as_wind(wind).core_arrays())
     return outcome_frame(out), hist
+
+
+def time_stages(vehicle, columns: Mapping[str, np.ndarray], *, dt_s: float | None = None, trajectory_dt_s: float | None = None,
+                scheme: str | None = None) -> dict[str, float]:
+    """For benchmarks: run the samples one after the other on the calling thread in the
+    core and return the wall time of each stage, s: ``trajectory_s`` (validation and the
+    trajectory), ``timeline_s`` (stations and the per-node coefficients), ``integration_s``
+    (the attitude RK4 and the outcome), and ``samples`` (the valid ones, which ran)."""
+    cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
+    return dict(_core.time_stages(vehicle.core, cols, dt_s, trajectory_dt_s, check_scheme(scheme)))
+

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
-from .engine import DEFAULT_MODEL, check_model, check_step, run_batch
+from .engine import DEFAULT_MODEL, check_model, check_scheme, check_step, run_batch
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import (HistoriesWriter, Output, ResultsWriter, check_outputs, empty_frame, read_histories, read_metadata,
@@ -39,8 +39,9 @@ __all__ = ["run_dispersions", "resolve_dispersions", "read_results", "read_metad
 
 #: Default samples per call into the core (about half a second on two cores).
 DEFAULT_CHUNK = 512
-#: Default history decimation: every 10th step (0.5 s at the default step).
-DEFAULT_HISTORY_EVERY = 10
+#: Default history decimation: every 5th step (0.5 s at the default step, 1 s in the
+#: near-vacuum entry).
+DEFAULT_HISTORY_EVERY = 5
 #: Default number of samples of a random design.
 DEFAULT_N = 10000
 #: Sampling designs of :func:`run_dispersions`.
@@ -123,7 +124,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
                     chunk_size: int = DEFAULT_CHUNK, history_every: int = DEFAULT_HISTORY_EVERY, histories_out=None,
                     return_frame: bool = True, force: bool = False, start: int = 0, client=None, block_size: int | None = None,
                     resume: bool = False, design: str = "random", sobol_base: int | None = None,
-                    second_order: bool = False, announce=None, until=None, max_n: int | None = None, model: str = DEFAULT_MODEL,
+                    second_order: bool = False, announce=None, until=None, scheme: str | None = None, max_n: int | None = None, model: str = DEFAULT_MODEL,
                     wind=None) -> pd.DataFrame | None:
     """Run a Monte Carlo dispersion study of the re-entry to parachute deployment.
 
@@ -157,6 +158,11 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         Show a progress bar (stderr).
     dt_s, trajectory_dt_s : float, optional
         Attitude and trajectory RK4 steps, s (defaults and allowed ranges from the core).
+    scheme : str, optional
+        Numerical scheme: ``"scheduled"`` (default: ``dt_s`` with a longer step in the
+        near-vacuum entry, docs/convergence.md) or ``"legacy"`` (reentry-mc 0.1.0's: ``dt_s``
+        throughout; with a 0.1.0 file's steps it reproduces its rows bit for bit). Stored in
+        the metadata.
     chunk_size : int
         Samples per call into the core (results do not depend on it).
     return_frame : bool
@@ -281,6 +287,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     assert n is not None  # set by the branch of its design above
     dt = check_step("dt_s", dt_s)
     tdt = check_step("trajectory_dt_s", trajectory_dt_s)
+    scheme = check_scheme(scheme)
     _history_mask(histories, start, start + n, start + n)  # validate early
     want_hist = histories is not None and histories is not False
     if want_hist and out is None and histories_out is None:
@@ -289,7 +296,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
               os.fspath(wind) if isinstance(wind, (str, os.PathLike)) and wind != "calm" else None]
     meta = run_metadata(vehicle=v, spec=spec, seed=seed, n=n, block_size=BLOCK_SIZE, dt_s=dt, trajectory_dt_s=tdt,
                         history_every=history_every if want_hist else None,
-                        nominal=nominal_outcome(v, dt, tdt, model=model, wind=w), model=model, wind=w.to_dict())
+                        nominal=nominal_outcome(v, dt, tdt, model=model, wind=w, scheme=scheme), model=model, wind=w.to_dict(), scheme=scheme)
     if start:
         meta["start"] = start
     if design == "sobol":
@@ -345,7 +352,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             else:
                 inputs_chunk = {k: col[c0 - start:c1 - start] for k, col in design_inputs.items()}
             outcome, hist = run_batch(v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
-                                      trajectory_dt_s=tdt, history_every=history_every, threads=threads, model=model, wind=w)
+                                      trajectory_dt_s=tdt, history_every=history_every, threads=threads, scheme=scheme, model=model, wind=w)
             frame = results_frame(c0, inputs_chunk, parachute_outcome(v, inputs_chunk, outcome))
             if hwriter is not None:
                 hwriter.write(c0, hist)

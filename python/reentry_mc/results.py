@@ -302,10 +302,12 @@ def arrow_schema(meta: Mapping[str, Any] | None = None, *, parachute: bool | Non
 
 
 def run_metadata(*, vehicle, spec, seed: int, n: int, block_size: int, dt_s: float, trajectory_dt_s: float, history_every: int | None,
-                 nominal: Mapping[str, Any] | None = None, model: str = "7state", wind: Mapping[str, Any] | None = None) -> dict[str, Any]:
+                 nominal: Mapping[str, Any] | None = None, model: str = "7state", wind: Mapping[str, Any] | None = None,
+                 scheme: str | None = None) -> dict[str, Any]:
     """The metadata of a run: everything needed to reproduce it (``block_size`` is the
     sampler's random-number block; ``model`` the equations of motion, ``wind`` the 6-DOF
-    model's wind profile as :meth:`reentry_mc.wind.WindProfile.to_dict`), and the nominal outcome
+    model's wind profile as :meth:`reentry_mc.wind.WindProfile.to_dict`, ``scheme`` the
+    numerical scheme, None: the default), and the nominal outcome
     (:func:`reentry_mc.simulation.nominal_outcome`) that the report shows."""
     chute = getattr(vehicle, "config", {}).get("parachute") is not None
     return {
@@ -329,6 +331,7 @@ def run_metadata(*, vehicle, spec, seed: int, n: int, block_size: int, dt_s: flo
         "nominal": None if nominal is None else dict(nominal),
         "model": model,
         "wind": None if wind is None else dict(wind),
+        "scheme": _core.scheme_names()[0] if scheme is None else scheme,
     }
 
 

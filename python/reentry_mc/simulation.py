@@ -18,27 +18,29 @@ import numpy as np
 import pandas as pd
 
 from . import _core
-from .engine import DEFAULT_DT_S, DEFAULT_MODEL, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_model, check_step, run_batch
+from .engine import DEFAULT_DT_S, DEFAULT_MODEL, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_model, check_scheme, check_step, run_batch
 from .errors import invalid
 from .vehicle import as_vehicle as _vehicle
 
 __all__ = ["trajectory", "run_nominal", "nominal_outcome", "NominalResult", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES",
            "NOMINAL_HISTORY_EVERY"]
 
-#: Decimation of the nominal history stored in a results file's metadata (every 10th
-#: step: 0.5 s at the default step, ~250 rows).
-NOMINAL_HISTORY_EVERY = 10
+#: Decimation of the nominal history stored in a results file's metadata (every 5th
+#: step: 0.5 s at the default step, 1 s in the entry phase, ~230 rows).
+NOMINAL_HISTORY_EVERY = 5
 #: Columns of a nominal history.
 HISTORY_COLUMNS = ("t_s", "altitude_m", "mach", "qbar_pa", "speed_m_s", "p_dps", "q_dps", "r_dps", "phi_deg", "theta_deg", "psi_deg",
                    "phib_deg", "alpha_deg")
 
 
 def trajectory(vehicle=None, *, mass_scale=1.0, drag_scale=1.0, density_scale=1.0, flight_path_deg=None, dt_s=None,
-               stop_altitude_m=0.0) -> pd.DataFrame:
+               stop_altitude_m=0.0, scheme=None) -> pd.DataFrame:
     """Point-mass re-entry trajectory from the entry interface (paper Fig. 2).
 
     Drag from the trim (alpha = 90 deg) normal force; gravity varying with altitude;
-    spherical non-rotating Earth.
+    spherical non-rotating Earth. ``scheme`` (default ``"scheduled"``) picks the
+    atmosphere's evaluation: its tabulation below 86 km (within 3e-10 of the closed
+    form), or the closed form with ``"legacy"``.
 
     Returns
     -------
@@ -56,7 +58,7 @@ def trajectory(vehicle=None, *, mass_scale=1.0, drag_scale=1.0, density_scale=1.
     v = _vehicle(vehicle)
     d = _core.trajectory(v.core, float(mass_scale), float(drag_scale), float(density_scale),
                          None if flight_path_deg is None else float(flight_path_deg), None if dt_s is None else float(dt_s),
-                         float(stop_altitude_m))
+                         float(stop_altitude_m), check_scheme(scheme))
     return pd.DataFrame(d)
 
 
@@ -89,7 +91,8 @@ def _history_frame(t: np.ndarray, y: np.ndarray, tr: pd.DataFrame) -> pd.DataFra
 _SUMMARY = ("t_spin_stop_s", "t_maxq_s", "qbar_max_pa", "t_subsonic_s", "p_peak_maxq_dps", "r_peak_dps", "alpha_dev_peak_deg")
 
 
-def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, trajectory_dt_s=None, model: str = DEFAULT_MODEL, wind=None,
+def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, trajectory_dt_s=None, scheme=None, model: str = DEFAULT_MODEL,
+                wind=None,
                 **overrides) -> NominalResult:
     """Simulate the vehicle's nominal case from the entry interface to parachute deployment.
 
@@ -98,13 +101,16 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     vehicle : Vehicle, optional
         Default: the paper vehicle (its ``[initial]`` section is the paper's case).
     dt_s : float, optional
-        Attitude RK4 step, s (default 0.05 s, from the convergence study).
+        Attitude RK4 step, s (default 0.05 s, from the convergence study; twice it in the
+        near-vacuum entry with the default scheme).
     separation_side : {+1, -1, 0}
         Separation side of the worst-case flat spin (0: symmetric flow).
     history_every : int
         Keep every k-th step in the history.
     trajectory_dt_s : float, optional
         Trajectory RK4 step, s (default 0.2 s).
+    scheme : str, optional
+        Numerical scheme, ``"scheduled"`` (default) or ``"legacy"`` (reentry-mc 0.1.0's).
     model : {"7state", "6dof"}
         The paper's 7-state model (default) or the coupled 6-DOF model (docs/six_dof.md).
         With "6dof", ``deployment`` holds the 6-DOF state in the same terms (p the spin,
@@ -142,6 +148,7 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
         raise invalid("wind", w.source, f"calm air with model={model!r} (only the 6-DOF model has wind); use model='6dof'")
     dt = check_step("dt_s", dt_s)
     tdt = check_step("trajectory_dt_s", trajectory_dt_s)
+    scheme = check_scheme(scheme)
     cols = dict(_core.nominal_sample(v.core))
     if separation_side not in (-1, 0, 1):
         raise invalid("separation_side", separation_side, "+1, -1 or 0")
@@ -154,10 +161,10 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
         raise invalid("history_every", history_every, "an integer >= 1")
     arrays = {k: np.array([val], dtype=np.float64) for k, val in cols.items()}
     out, hist = run_batch(v, arrays, history=np.array([True]), dt_s=dt, trajectory_dt_s=tdt, history_every=int(history_every), threads=1,
-                          model=model, wind=w)
+                          scheme=scheme, model=model, wind=w)
     row = out.iloc[0].to_dict()
     tr = trajectory(v, mass_scale=cols["mass_scale"], drag_scale=cols["drag_scale"], density_scale=cols["density_scale"],
-                    flight_path_deg=math.degrees(cols["flight_path_rad"]), dt_s=tdt)
+                    flight_path_deg=math.degrees(cols["flight_path_rad"]), dt_s=tdt, scheme=scheme)
     if hist:
         _, t, y = hist[0]
         history = _history_frame(np.asarray(t), np.asarray(y), tr)
@@ -166,6 +173,7 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     summary = {k: row[k] for k in _SUMMARY}
     summary["dt_s"] = dt
     summary["trajectory_dt_s"] = tdt
+    summary["scheme"] = scheme
     summary["model"] = model
     deployment = {k: row[k] for k in out.columns if "_deploy" in k}
     deployment["status"] = row["status"]
@@ -174,11 +182,11 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
 
 
 def nominal_outcome(vehicle=None, dt_s=None, trajectory_dt_s=None, history_every: int = NOMINAL_HISTORY_EVERY, model: str = DEFAULT_MODEL,
-                    wind=None) -> dict[str, Any]:
+                    wind=None, scheme=None) -> dict[str, Any]:
     """The nominal case in the compact form a results file's metadata stores:
     ``{"deployment": {...}, "summary": {...}, "history": {column: [values]}}`` (the
     history decimated to every ``history_every``-th step)."""
-    res = run_nominal(vehicle, dt_s, history_every=history_every, trajectory_dt_s=trajectory_dt_s, model=model, wind=wind)
+    res = run_nominal(vehicle, dt_s, history_every=history_every, trajectory_dt_s=trajectory_dt_s, scheme=scheme, model=model, wind=wind)
     return {
         "deployment": {k: (v if isinstance(v, str) else float(v)) for k, v in res.deployment.items()},
         "summary": {k: (v if isinstance(v, str) else float(v)) for k, v in res.summary.items()},

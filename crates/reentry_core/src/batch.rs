@@ -10,13 +10,16 @@
 //! field tables the binding uses, so nothing above the core depends on a position.
 
 use crate::aero::moments::SampleAero;
+use crate::atmosphere::Evaluation;
+use crate::trig::Trig;
 use crate::columns::{rows_from_columns, Column, OutputColumn};
 use crate::constants::DEPLOYMENT_ALTITUDE_M;
+use crate::dynamics::{simulate, simulate_marked, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::dynamics::six_dof::{simulate_six_dof, MomentAxes, SixDofInputs, SixDofOptions};
-use crate::dynamics::{simulate, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::wind::{SampleWind, WindProfile};
 use crate::error::{CoreError, Result};
 use crate::limits::{self, TRAJECTORY_STOP_MARGIN_M};
+use crate::scheme::Scheme;
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::vehicle::Vehicle;
 use rayon::prelude::*;
@@ -175,14 +178,16 @@ impl Sample {
         Ok(())
     }
 
-    /// The trajectory inputs of the sample, integrated with step `dt_s`.
-    pub fn trajectory_params(&self, v: &Vehicle, dt_s: f64) -> TrajectoryParams {
+    /// The trajectory inputs of the sample, integrated with step `opts.trajectory_dt_s`.
+    pub fn trajectory_params(&self, v: &Vehicle, opts: &BatchOptions) -> TrajectoryParams {
         let mut p = TrajectoryParams::nominal(v);
         p.mass_scale = self.mass_scale;
         p.drag_scale = self.drag_scale;
         p.density_scale = self.density_scale;
         p.entry_flight_path_rad = self.flight_path_rad;
-        p.dt_s = dt_s;
+        p.dt_s = opts.trajectory_dt_s;
+        p.atmosphere = opts.atmosphere;
+        p.trig = opts.trajectory_trig;
         // the attitude run ends at the pressure switch: no need to fly the trajectory further down
         p.stop_altitude_m = (DEPLOYMENT_ALTITUDE_M - TRAJECTORY_STOP_MARGIN_M).max(0.0);
         p
@@ -201,19 +206,33 @@ pub struct BatchOptions {
     pub simulation: SimulationOptions,
     /// Trajectory step, s.
     pub trajectory_dt_s: f64,
+    /// How the trajectory evaluates the atmosphere.
+    pub atmosphere: Evaluation,
+    /// How the trajectory evaluates sin and cos.
+    pub trajectory_trig: Trig,
 }
 
 impl Default for BatchOptions {
     fn default() -> Self {
-        BatchOptions { simulation: SimulationOptions::default(), trajectory_dt_s: limits::DEFAULT_TRAJECTORY_DT_S }
+        BatchOptions::for_scheme(Scheme::default())
     }
 }
 
 impl BatchOptions {
-    /// Options from the optional steps (None: the defaults of [`limits::DT_S`] and
-    /// [`limits::TRAJECTORY_DT_S`]) and the history decimation (>= 1), all checked.
-    pub fn new(dt_s: Option<f64>, trajectory_dt_s: Option<f64>, history_every: usize) -> Result<Self> {
-        let mut o = BatchOptions::default();
+    /// The default options of `scheme` (its step layout, the default steps, no history).
+    pub fn for_scheme(scheme: Scheme) -> Self {
+        BatchOptions {
+            simulation: SimulationOptions::for_scheme(scheme),
+            trajectory_dt_s: limits::DEFAULT_TRAJECTORY_DT_S,
+            atmosphere: scheme.atmosphere(),
+            trajectory_trig: scheme.trig(),
+        }
+    }
+
+    /// Options of `scheme` from the optional steps (None: the defaults of [`limits::DT_S`]
+    /// and [`limits::TRAJECTORY_DT_S`]) and the history decimation (>= 1), all checked.
+    pub fn new(scheme: Scheme, dt_s: Option<f64>, trajectory_dt_s: Option<f64>, history_every: usize) -> Result<Self> {
+        let mut o = BatchOptions::for_scheme(scheme);
         o.simulation.dt_s = limits::DT_S.or_default(dt_s)?;
         o.trajectory_dt_s = limits::TRAJECTORY_DT_S.or_default(trajectory_dt_s)?;
         if (history_every as f64) < limits::HISTORY_EVERY.low {
@@ -307,7 +326,7 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)) {
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
-    let params = s.trajectory_params(v, opts.trajectory_dt_s);
+    let params = s.trajectory_params(v, opts);
     let own;
     let traj = match shared {
         Some((p, t)) if *p == params => t,
@@ -346,7 +365,7 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
 /// Run `samples` in parallel on the current rayon pool; `history[i]` asks for
 /// sample i's history. The output has one outcome per sample, in order.
 pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &BatchOptions) -> Vec<Outcome> {
-    let nominal = Sample::nominal(v).trajectory_params(v, opts.trajectory_dt_s);
+    let nominal = Sample::nominal(v).trajectory_params(v, opts);
     let shared = Trajectory::integrate(v, &nominal).ok();
     let shared_ref = shared.as_ref().map(|t| (&nominal, t));
     samples
@@ -354,6 +373,46 @@ pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &Batch
         .enumerate()
         .map(|(i, s)| run_sample(v, shared_ref, s, opts, history.get(i).copied().unwrap_or(false)))
         .collect()
+}
+
+/// Wall time of the stages of a batch run on the calling thread, s (for benchmarks).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    /// Validation and the trajectory integrations.
+    pub trajectory_s: f64,
+    /// The timelines (stations, per-node coefficients).
+    pub timeline_s: f64,
+    /// The attitude integrations and the outcomes.
+    pub integration_s: f64,
+    /// Samples that ran (valid ones).
+    pub samples: usize,
+}
+
+/// Run `samples` one after the other on this thread, as [`run_sample`] does (without the
+/// shared nominal trajectory), and time each stage: a benchmark's split of the time per
+/// sample ([`StageTimes`]). Invalid samples are skipped.
+pub fn time_stages(v: &Vehicle, samples: &[Sample], opts: &BatchOptions) -> StageTimes {
+    use std::time::Instant;
+    let mut t = StageTimes::default();
+    let mut sopts = opts.simulation;
+    sopts.history_every = 0;
+    for s in samples {
+        let t0 = Instant::now();
+        if opts.validate().and_then(|_| s.validate(v)).is_err() {
+            continue;
+        }
+        let Ok(traj) = Trajectory::integrate(v, &s.trajectory_params(v, opts)) else { continue };
+        let t1 = Instant::now();
+        let mut t2 = t1;
+        let sim = simulate_marked(v, &traj, &s.simulation_inputs(v), &sopts, &mut || t2 = Instant::now());
+        std::hint::black_box(&sim);
+        let t3 = Instant::now();
+        t.trajectory_s += (t1 - t0).as_secs_f64();
+        t.timeline_s += (t2 - t1).as_secs_f64();
+        t.integration_s += (t3 - t2).as_secs_f64();
+        t.samples += 1;
+    }
+    t
 }
 
 // ---------------------------------------------------------------------------------------
@@ -427,7 +486,7 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)).and_then(|_| Model::SixDof.check_vehicle(v)) {
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
-    let mut tp = s.trajectory_params(v, opts.trajectory_dt_s);
+    let mut tp = s.trajectory_params(v, opts);
     if let Err(e) = tp.validate() {
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
@@ -477,7 +536,7 @@ pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<(&TrajectoryParams, 
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)) {
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
-    let params = s.trajectory_params(v, opts.trajectory_dt_s);
+    let params = s.trajectory_params(v, opts);
     let own;
     let traj = match shared {
         Some((p, t)) if *p == params => t,
@@ -521,7 +580,7 @@ pub fn run_batch_model(v: &Vehicle, samples: &[Sample], history: &[bool], opts: 
     if model == Model::SevenState {
         return run_batch(v, samples, history, opts);
     }
-    let nominal = Sample::nominal(v).trajectory_params(v, opts.trajectory_dt_s);
+    let nominal = Sample::nominal(v).trajectory_params(v, opts);
     let shared = if let Model::SixDofFixed { .. } = model { Trajectory::integrate(v, &nominal).ok() } else { None };
     let shared_ref = shared.as_ref().map(|t| (&nominal, t));
     samples.par_iter().enumerate().map(|(i, s)| run_sample_model(v, shared_ref, s, opts, history.get(i).copied().unwrap_or(false), model, wind)).collect()
@@ -564,7 +623,7 @@ mod tests {
         let v = Vehicle::paper();
         let s = Sample::nominal(&v);
         let opts = BatchOptions { simulation: SimulationOptions { dt_s: 0.05, ..Default::default() }, ..Default::default() };
-        let p = s.trajectory_params(&v, opts.trajectory_dt_s);
+        let p = s.trajectory_params(&v, &opts);
         let t = Trajectory::integrate(&v, &p).unwrap();
         let a = run_sample(&v, Some((&p, &t)), &s, &opts, false);
         let b = run_sample(&v, None, &s, &opts, false);
@@ -640,9 +699,13 @@ mod tests {
 
     #[test]
     fn options_are_checked_against_the_limits() {
-        assert_eq!(BatchOptions::new(None, None, 1).unwrap(), BatchOptions { simulation: SimulationOptions { history_every: 1, ..Default::default() }, ..Default::default() });
-        assert_eq!(BatchOptions::new(Some(2.0), None, 1).unwrap_err().to_string(), "invalid dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
-        assert!(BatchOptions::new(None, Some(10.0), 1).unwrap_err().to_string().starts_with("invalid trajectory_dt_s: 10 s"));
-        assert!(BatchOptions::new(None, None, 0).unwrap_err().to_string().starts_with("invalid history_every: 0"));
+        let s = Scheme::default();
+        assert_eq!(BatchOptions::new(s, None, None, 1).unwrap(), BatchOptions { simulation: SimulationOptions { history_every: 1, ..Default::default() }, ..Default::default() });
+        assert_eq!(BatchOptions::new(s, Some(2.0), None, 1).unwrap_err().to_string(), "invalid dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
+        assert!(BatchOptions::new(s, None, Some(10.0), 1).unwrap_err().to_string().starts_with("invalid trajectory_dt_s: 10 s"));
+        assert!(BatchOptions::new(s, None, None, 0).unwrap_err().to_string().starts_with("invalid history_every: 0"));
+        let legacy = BatchOptions::new(Scheme::Legacy, Some(0.05), None, 1).unwrap();
+        assert_eq!((legacy.simulation.schedule, legacy.simulation.trig), (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Platform));
+        assert_eq!((legacy.simulation.node_sums, legacy.atmosphere, legacy.trajectory_trig), (crate::dynamics::NodeSums::PerStation, Evaluation::ClosedForm, Trig::Platform));
     }
 }

@@ -161,7 +161,11 @@ impl Parameter {
 // Integration steps and run settings
 
 /// Default attitude RK4 step, s: the convergence study in `docs/convergence.md`
-/// (halving it changes the deployment rates by less than 0.01 deg/s).
+/// (against both steps / 4, the deployment rates within 0.01 deg/s over 500 dispersed
+/// samples of the paper vehicle). 0.1 s passes that test too, but not on the second
+/// worked vehicle (examples/slim_payload: 4 of 200 samples end in a spurious Euler
+/// singularity, the median flat-spin rate moves by 0.7 deg/s), so the default stays
+/// 0.1.0's 0.05 s and the speed comes from the entry schedule and the cheaper steps.
 pub const DEFAULT_DT_S: f64 = 0.05;
 /// Attitude RK4 step.
 pub const DT_S: Limit = Limit::new(
@@ -219,16 +223,32 @@ pub const MAXQ_WINDOW_FRACTION: f64 = 0.8;
 /// Fraction of the peak dynamic pressure that marks "re-entry has started", after
 /// which the peak pitch deviation |alpha - 90 deg| is taken.
 pub const REENTRY_QBAR_FRACTION: f64 = 0.1;
-/// A sample's trajectory stops this far below the parachute switch altitude, m (the
-/// switch reads the standard pressure, which no dispersion changes, so deployment
-/// always happens above this stop).
-pub const TRAJECTORY_STOP_MARGIN_M: f64 = 1000.0;
+/// A sample's trajectory stops at its first node this far below the parachute switch
+/// altitude, m (the switch reads the standard pressure, which no dispersion changes, so
+/// deployment always happens above this stop, and the node interval around it, the last
+/// that any output interpolates in, is always integrated; 100 m is 0.7 s of the paper's
+/// descent there: 3 nodes).
+pub const TRAJECTORY_STOP_MARGIN_M: f64 = 100.0;
 /// Relative slack of the triangle inequality of the principal moments of inertia
 /// (a + b >= c): a thin disk or rod sits exactly on it, which the eigenvalue
 /// computation may miss by rounding.
 pub const INERTIA_TRIANGLE_SLACK: f64 = 1e-12;
 /// Longest simulated flight after entry, s (guards a skip-out or a bad input).
 pub const MAX_FLIGHT_TIME_S: f64 = 3600.0;
+
+/// Fraction of a sample's peak dynamic pressure below which (before the peak is first
+/// approached) the attitude run is in its near-vacuum entry phase. Below it the moments
+/// are under 5 % of their peak and the motion is nearly torque-free coning (0.2 rad/s at
+/// the paper's spin), which the longer step integrates to the accuracy of the rest: in the
+/// convergence study (docs/convergence.md, 500 samples against both steps / 4) entry
+/// phases up to 20 % stay within the scatter of the uniform step; 5 % keeps a margin.
+pub const ENTRY_PHASE_QBAR_FRACTION: f64 = 0.05;
+
+/// The attitude step of the entry phase, in units of `dt_s`: 2 (0.1 s at the default
+/// step; a long step still divides the trajectory's 0.2 s node spacing, so no step
+/// straddles a node of the interpolated flight condition; 4 at a 0.1 s base step
+/// already moves a deployment rate by 0.03 deg/s, docs/convergence.md).
+pub const ENTRY_STEP_MULTIPLIER: u64 = 2;
 
 // ---------------------------------------------------------------------------------------
 // Atmosphere and entry state
@@ -251,7 +271,7 @@ pub const ENTRY_ALTITUDE_M: Limit =
 pub const ENTRY_SPEED_M_S: Limit = Limit::new("entry_speed_m_s", "m/s", None, 1.0, 12_000.0, "speed at the entry interface (below escape speed with margin)");
 
 /// The named settings exported to Python (`_core.limits()`).
-pub const LIMITS: [Limit; 12] = [
+pub const LIMITS: [Limit; 14] = [
     DT_S,
     TRAJECTORY_DT_S,
     HISTORY_EVERY,
@@ -260,6 +280,13 @@ pub const LIMITS: [Limit; 12] = [
     Limit::fixed("reentry_qbar_fraction", "-", REENTRY_QBAR_FRACTION, "(fixed) re-entry starts when qbar first reaches this fraction of its peak (peak |alpha - 90 deg| after it)"),
     Limit::fixed("trajectory_stop_margin_m", "m", TRAJECTORY_STOP_MARGIN_M, "(fixed) a sample's trajectory stops this far below the parachute switch altitude"),
     Limit::fixed("max_flight_time_s", "s", MAX_FLIGHT_TIME_S, "(fixed) longest simulated flight after entry"),
+    Limit::fixed(
+        "entry_phase_qbar_fraction",
+        "-",
+        ENTRY_PHASE_QBAR_FRACTION,
+        "(fixed, scheduled scheme) the attitude step is entry_step_multiplier x dt_s until qbar first reaches this fraction of its peak",
+    ),
+    Limit::fixed("entry_step_multiplier", "-", ENTRY_STEP_MULTIPLIER as f64, "(fixed, scheduled scheme) the entry phase's attitude step in units of dt_s"),
     ALTITUDE_M,
     ENTRY_ALTITUDE_M,
     ENTRY_SPEED_M_S,

@@ -9,10 +9,11 @@ use crate::vehicle::PyVehicle;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use reentry_core::batch::{run_batch_model as core_run_batch, BatchOptions, Model, Sample, OUTPUT_COLUMNS};
+use reentry_core::batch::{run_batch_model as core_run_batch, time_stages as core_time_stages, BatchOptions, Model, Sample, OUTPUT_COLUMNS};
 use reentry_core::wind::WindProfile;
 use reentry_core::dynamics::{Status, N_STATES};
 use reentry_core::limits::DEFAULT_HISTORY_EVERY;
+use reentry_core::scheme::Scheme;
 
 /// One recorded history: (sample index, t_s, states (k, 7)).
 type HistoryTuple<'py> = (usize, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
@@ -27,6 +28,12 @@ pub fn sample_columns() -> Vec<&'static str> {
 #[pyfunction]
 pub fn output_columns() -> Vec<&'static str> {
     OUTPUT_COLUMNS.iter().map(|c| c.name).collect()
+}
+
+/// The numerical schemes' names, the default first.
+#[pyfunction]
+pub fn scheme_names() -> Vec<&'static str> {
+    Scheme::ALL.iter().map(|s| s.name()).collect()
 }
 
 /// Status names by code.
@@ -57,7 +64,7 @@ const _: () = assert!(DEFAULT_HISTORY_EVERY == 1);
 /// `model` is "7state" (the paper's model) or "6dof"; `wind` is the 6-DOF model's wind
 /// profile as (altitude_m, wind_east_m_s, wind_north_m_s) arrays, None for calm air.
 #[pyfunction]
-#[pyo3(signature = (vehicle, columns, history=None, dt_s=None, trajectory_dt_s=None, history_every=1, threads=None, model="7state", wind=None))]
+#[pyo3(signature = (vehicle, columns, history=None, dt_s=None, trajectory_dt_s=None, history_every=1, threads=None, scheme=None, model="7state", wind=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_batch<'py>(
     py: Python<'py>,
@@ -68,6 +75,7 @@ pub fn run_batch<'py>(
     trajectory_dt_s: Option<f64>,
     history_every: usize,
     threads: Option<usize>,
+    scheme: Option<&str>,
     model: &str,
     wind: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
 ) -> PyResult<(Bound<'py, PyDict>, Vec<HistoryTuple<'py>>)> {
@@ -86,7 +94,8 @@ pub fn run_batch<'py>(
         None => vec![false; n],
     };
     same_length(&[("columns", n), ("history", mask.len())])?;
-    let opts = BatchOptions::new(dt_s, trajectory_dt_s, history_every).map_err(to_py)?;
+    let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
+    let opts = BatchOptions::new(scheme, dt_s, trajectory_dt_s, history_every).map_err(to_py)?;
     let v = vehicle.inner.clone();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build().map_err(|e| internal(format!("could not start the thread pool: {e}")))?;
     let out = py.detach(|| guarded(|| pool.install(|| core_run_batch(&v, &samples, &mask, &opts, model, &wind))))?;
@@ -108,4 +117,32 @@ pub fn run_batch<'py>(
         hist.push((i, h.t.into_pyarray(py), y));
     }
     Ok((d, hist))
+}
+
+/// Run the samples of `columns` one after the other on the calling thread (GIL released)
+/// and return the wall time of each stage, s: {"trajectory_s", "timeline_s",
+/// "integration_s", "samples"} (for benchmarks; invalid samples are skipped).
+#[pyfunction]
+#[pyo3(signature = (vehicle, columns, dt_s=None, trajectory_dt_s=None, scheme=None))]
+pub fn time_stages<'py>(
+    py: Python<'py>,
+    vehicle: &PyVehicle,
+    columns: &Bound<'py, PyDict>,
+    dt_s: Option<f64>,
+    trajectory_dt_s: Option<f64>,
+    scheme: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cols = f64_columns("columns", columns)?;
+    let refs: Vec<(&str, &[f64])> = cols.iter().map(|(k, v)| (k.as_str(), v.as_slice())).collect();
+    let samples = Sample::from_columns(&refs).map_err(to_py)?;
+    let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
+    let opts = BatchOptions::new(scheme, dt_s, trajectory_dt_s, DEFAULT_HISTORY_EVERY).map_err(to_py)?;
+    let v = vehicle.inner.clone();
+    let t = py.detach(|| guarded(|| core_time_stages(&v, &samples, &opts)))?;
+    let d = PyDict::new(py);
+    d.set_item("trajectory_s", t.trajectory_s)?;
+    d.set_item("timeline_s", t.timeline_s)?;
+    d.set_item("integration_s", t.integration_s)?;
+    d.set_item("samples", t.samples)?;
+    Ok(d)
 }

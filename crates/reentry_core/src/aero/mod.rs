@@ -7,6 +7,7 @@
 //! - [`yaw_moment`]: the worst-case flat-spin yawing moment of Eq. (3);
 //! - [`roll_moment`]: the rolling moment of Eq. (4)-(5);
 //! - [`stations`]: the strip-integral stations of Eq. (2)-(3);
+//! - [`station_tables`]: their sums over the segments away from the c.g., tabulated in Re;
 //! - [`moments`]: all three moments L, M, N of Eq. (11) for one state: the one Eq. (11)
 //!   assembly, used by the direct path here and by the integrator's timeline path
 //!   (`dynamics::timeline`).
@@ -21,13 +22,16 @@ pub mod moments;
 pub mod pitch_damping;
 pub mod roll_moment;
 pub mod static_coeffs;
+pub mod station_tables;
 pub mod stations;
 pub mod yaw_moment;
 
 use crate::config::AeroConfig;
 use crate::error::{CoreError, Result};
 use crate::geometry::Body;
-use crate::tables::{PeriodicTable, Table1D, UniformTable};
+use crate::tables::{IndexedTable, PeriodicTable, Table1D, UniformTable};
+use station_tables::StationTables;
+use std::sync::OnceLock;
 
 /// The flight condition at one instant (from the trajectory).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -72,7 +76,8 @@ pub struct Aerodynamics {
     pub newtonian_integrals: [f64; 3],
     /// Base radius R_b, m.
     pub base_radius: f64,
-    pub(crate) cdn_vs_mach: Table1D,
+    /// Subcritical crossflow drag C_dn(M_c), indexed (the hot loop looks it up at every stage).
+    pub(crate) cdn_vs_mach: IndexedTable,
     pub(crate) cylinder_cd: Table1D,
     pub(crate) side_force: Table1D,
     pub(crate) eta_table: Table1D,
@@ -93,6 +98,8 @@ pub struct Aerodynamics {
     pub cnr: f64,
     /// The body (for station quadratures).
     pub(crate) body: Body,
+    /// The station sums over the varying-diameter segments, tabulated on first use.
+    station_tables: OnceLock<StationTables>,
 }
 
 fn check_band(field: &str, b: [f64; 2]) -> Result<[f64; 2]> {
@@ -146,7 +153,7 @@ impl Aerodynamics {
             base_radius: body.base_diameter_m / 2.0,
             crisis_fast: UniformTable::resample(&crisis, lo, hi, LOG10_RE_POINTS),
             side_force_fast: UniformTable::resample(&cs_log, lo, hi, LOG10_RE_POINTS),
-            cdn_vs_mach,
+            cdn_vs_mach: IndexedTable::new(cdn_vs_mach),
             cylinder_cd,
             side_force,
             eta_table,
@@ -160,7 +167,14 @@ impl Aerodynamics {
             clp: cfg.clp,
             cnr: cfg.cnr,
             body: body.clone(),
+            station_tables: OnceLock::new(),
         })
+    }
+
+    /// The station sums of the varying-diameter segments tabulated in log10 Re
+    /// ([`station_tables`]), built on the first call.
+    pub fn station_tables(&self) -> &StationTables {
+        self.station_tables.get_or_init(|| StationTables::new(self))
     }
 
     /// Axial c.g. station (m from the nose) at which C_m(90 deg) = 0: at

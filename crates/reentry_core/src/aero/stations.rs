@@ -2,15 +2,29 @@
 //! Gauss-Legendre nodes cut at the c.g., with the weights of each integral
 //! precomputed so that the hot loop is one multiply-add per station.
 
+use super::station_tables::SampleTables;
 use super::Aerodynamics;
 
-/// Width of a sub-interval in ln(d_L) on a segment of varying diameter (4 Gauss
-/// points each). Chosen by the convergence test `yaw_quadrature_converges`.
-pub const STATION_LOG_STEP: f64 = 0.35;
+pub use super::station_tables::{STATION_LOG_STEP, STATION_TIP_FRACTION};
 
-/// A cone's stations stop at this fraction of its base radius; the rest to the tip
-/// is one plain Gauss interval (its weight, ~ d_L |x - x_cg|, is ~1e-4 of the cone's).
-pub const STATION_TIP_FRACTION: f64 = 0.01;
+/// The stations of one sample grouped by local diameter, for the sums of Eq. (2) and (3) at
+/// one flight condition: C_s and C_d depend on a station only through its local Reynolds
+/// number, hence its diameter, so each group needs one table lookup. Per group (and over
+/// all stations, `total`), the weights of the sums
+/// [sum w_y, sum w_y arm^2, sum w_y arm^4, sum w_y arm, sum w_y arm^3, sum w_y arm^5, sum w_p],
+/// w_y the Eq. (3) station weight ([`Stations::yaw_w`]), w_p the Eq. (2) one
+/// ([`Stations::pitch_w`]), arm = |x - x_cg|.
+#[derive(Debug, Clone)]
+pub struct DiameterGroups {
+    /// log10 of each group's diameter d_L, log10(m).
+    pub log10_d: Vec<f64>,
+    /// Each group's weights (see the type's documentation).
+    pub weights: Vec<[f64; 7]>,
+    /// The weights over all stations.
+    pub total: [f64; 7],
+    /// The segments summed from the vehicle's tables (not in `weights`).
+    pub tables: SampleTables,
+}
 
 /// The stations of one vehicle for one axial c.g. position.
 #[derive(Debug, Clone)]
@@ -67,6 +81,45 @@ impl Stations {
         }
         s.pitch_w_sum = s.pitch_w.iter().sum();
         s
+    }
+
+    /// The stations grouped by diameter for the per-node sums of Eq. (2) and (3)
+    /// ([`DiameterGroups`]).
+    pub fn diameter_groups(&self) -> DiameterGroups {
+        self.diameter_groups_with(SampleTables::default())
+    }
+
+    /// [`Stations::diameter_groups`] with the segments that `tables` covers summed from
+    /// the vehicle's [`super::station_tables::StationTables`] instead of by group (their
+    /// stations are in the totals only).
+    pub fn diameter_groups_with(&self, tables: SampleTables) -> DiameterGroups {
+        let mut g = DiameterGroups { log10_d: Vec::new(), weights: Vec::new(), total: [0.0; 7], tables };
+        let mut open = false;
+        for i in 0..self.len() {
+            let x = self.x[i];
+            let covered = g.tables.covered.iter().any(|&(x0, x1)| x > x0 && x < x1);
+            if covered || !self.same_d[i] {
+                open = false; // a new diameter (or a gap) starts a new group
+            }
+            let (a, w) = (self.arm[i], self.yaw_w[i]);
+            let a2 = a * a;
+            let row = [w, w * a2, w * a2 * a2, w * a, w * a * a2, w * a * a2 * a2, self.pitch_w[i]];
+            for (t, r) in g.total.iter_mut().zip(&row) {
+                *t += r;
+            }
+            if !covered {
+                if !open {
+                    g.log10_d.push(self.log10_d[i]);
+                    g.weights.push([0.0; 7]);
+                    open = true;
+                }
+                let last = g.weights.last_mut().expect("a group");
+                for (t, r) in last.iter_mut().zip(&row) {
+                    *t += r;
+                }
+            }
+        }
+        g
     }
 
     /// Number of stations.

@@ -39,7 +39,7 @@ use super::aero_angles::AeroAngles;
 use super::aero_lattice::{AeroLattice, LatticeSpacing};
 use super::observer::{History, Summary, SummaryObserver};
 use super::rigid_body::{dcm, euler_321, quat_axis, quat_from_euler_321, quat_mul, quat_norm, quat_rate, Inertia, Quat};
-use super::timeline::AeroTimeline;
+use super::timeline::{AeroTimeline, StageState};
 use super::trigger::{DeploymentTrigger, TriggerCondition};
 use super::{SimulationInputs, SimulationOptions, SimulationResult, Status, MIN_LAST_STEP_S};
 use crate::aero::moments::{eq11, Coefficients, MomentModel};
@@ -233,7 +233,9 @@ impl SixDofSystem<'_> {
         let (sin_a, cos_a) = (ang.sin_alpha, ang.cos_alpha);
         match &self.flight {
             Flight::Prescribed { timeline, .. } => {
-                let m = self.model.moments_at_sc(timeline, t, sin_a, cos_a, ang.p, ang.q, ang.r, ang.frame_roll);
+                let (sin_phib, cos_phib) = ang.frame_roll.sin_cos();
+                let x = StageState { p: ang.p, q: ang.q, r: ang.r, sin_a, cos_a, phib: ang.frame_roll, sin_phib, cos_phib };
+                let m = self.model.moments_at_state(timeline, &timeline.at(t), &x);
                 (m, [0.0; 3])
             }
             Flight::Coupled { lattice, .. } => {
@@ -631,7 +633,7 @@ fn run_prescribed(sys: &SixDofSystem, traj: &Trajectory, y0: State6, t_stop: f64
         }
         drift = drift.max(renormalise(&mut y_new));
         let next = s7(t_new, &y_new);
-        observer.step(k, t, &prev, t_new, &next, h);
+        observer.step(Some(k as u64 + 1), t, &prev, t_new, &next, h);
         y = y_new;
         t = t_new;
         prev = next;
@@ -726,7 +728,7 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions) ->
         let mut observer = SummaryObserver::new(&flight, flight.t[0], &super::State::from(record.y7[0]), sopts.history_every);
         for j in 0..flight.len() - 1 {
             let (a, b) = (super::State::from(record.y7[j]), super::State::from(record.y7[j + 1]));
-            observer.step(j, flight.t[j], &a, flight.t[j + 1], &b, flight.t[j + 1] - flight.t[j]);
+            observer.step(Some(j as u64 + 1), flight.t[j], &a, flight.t[j + 1], &b, flight.t[j + 1] - flight.t[j]);
         }
         let last = super::State::from(*record.y7.last().expect("recorded"));
         observer.finish(t, &last)
@@ -843,7 +845,10 @@ mod tests {
         let v = Vehicle::paper();
         let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
         let inp = inputs(&v);
-        let sim = SimulationOptions::default();
+        // the 6-DOF model steps uniformly (it ignores the scheme's schedule): the 7-state
+        // run it reproduces is the uniform-step one at its step
+        let mut sim = SimulationOptions::for_scheme(crate::scheme::Scheme::Legacy);
+        sim.dt_s = limits::DEFAULT_DT_S;
         let r7 = simulate(&v, &traj, &inp.attitude, &sim);
         let r6 = simulate_six_dof(&v, &traj, &inp, &SixDofOptions::prescribed(sim, MomentAxes::Paper)).sim;
         assert_eq!((r7.status, r6.status), (Status::Ok, Status::Ok));
