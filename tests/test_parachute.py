@@ -37,6 +37,9 @@ def synthetic(status=("ok",), qbar=5000.0, speed=100.0, r=90.0, p=-36.0, q=18.0)
     out.insert(0, "status", list(status))
     out["qbar_deploy_pa"], out["speed_deploy_m_s"] = qbar, speed
     out["p_deploy_dps"], out["q_deploy_dps"], out["r_deploy_dps"] = p, q, r
+    # the loads read the state at line stretch (the deployment's without a delay)
+    out["qbar_line_stretch_pa"], out["speed_line_stretch_m_s"] = qbar, speed
+    out["p_line_stretch_dps"], out["q_line_stretch_dps"], out["r_line_stretch_dps"] = p, q, r
     return out
 
 
@@ -107,7 +110,7 @@ def test_each_row_follows_the_closed_forms(chute_run):
     np.testing.assert_allclose(df.parachute_mass_ratio, 2 * q / V**2 * cds**1.5 / (915.0 * df.mass_scale), rtol=1e-12)
     # the file's schema and metadata know the columns and their units
     md = df.attrs
-    assert md["format"] == 3 and md["input_columns"] == INPUT_COLUMNS + PARACHUTE_INPUT_COLUMNS
+    assert md["format"] == 4 and md["input_columns"] == INPUT_COLUMNS + PARACHUTE_INPUT_COLUMNS
     assert md["units"]["opening_force_n"] == "N" and md["units"]["parachute_cds_m2"] == "m^2"
     assert md["dispersion_sources"]["parachute_x1"] == "nominal" and md["dispersion_sources"]["parachute_cds_m2"] == "given"
     assert list(df.columns)[-len(PARACHUTE_COLUMNS):] == list(PARACHUTE_COLUMNS)

@@ -102,10 +102,37 @@ def user_message(e: BaseException) -> str:
     return _cli_words(str(e).replace("\n", "; "))
 
 
-def _vehicle(path):
+def _vehicle(path, a=None):
+    """The vehicle of --vehicle (the paper's without), with --trigger/--delay applied when ``a`` has them."""
     from .vehicle import Vehicle
 
-    return Vehicle.paper() if path is None else Vehicle.from_toml(path)
+    v = Vehicle.paper() if path is None else Vehicle.from_toml(path)
+    trigger, delay = getattr(a, "trigger", None), getattr(a, "delay", None)
+    if trigger is None and delay is None:
+        return v
+    return _with_deployment(v, trigger, delay)
+
+
+def _with_deployment(v, trigger, delay):
+    """``v`` with its [deployment] replaced by --trigger NAME[=VALUE] and --delay S (errors in the options' terms)."""
+    from .errors import ReentryError
+    from .vehicle import TRIGGER_KEYS
+
+    d = v.deployment
+    name, value = d["trigger"], d[TRIGGER_KEYS[d["trigger"]]]
+    if trigger is not None:
+        name, _, text = trigger.partition("=")
+        if name not in TRIGGER_KEYS:
+            raise ValueError(f"invalid --trigger: {trigger!r} (allowed: NAME or NAME=VALUE, NAME one of {', '.join(TRIGGER_KEYS)})")
+        try:
+            value = float(text) if text else None
+        except ValueError:
+            raise ValueError(f"invalid --trigger: {trigger!r} (the value after '=' must be a number: m, s after entry, Mach or Pa)") from None
+    try:
+        return v.with_deployment(name, value, delay_s=d["delay_s"] if delay is None else delay)
+    except ReentryError as e:
+        opt = "--delay" if "delay_s" in str(e) else "--trigger"
+        raise ValueError(f"invalid {opt}: {str(e).replace('deployment.', '[deployment] ')}") from None
 
 
 # ====================================================================== commands
@@ -146,14 +173,21 @@ def _cmd_nominal(a) -> int:
 
     check_outputs([Output(a.plot, "plot") if a.plot else None, Output(a.csv, "csv") if a.csv else None], force=a.force,
                   inputs=[a.vehicle, a.wind])
-    v = _vehicle(a.vehicle)
+    v = _vehicle(a.vehicle, a)
     res = run_nominal(v, dt_s=a.dt, separation_side=a.side, model=a.model, wind=a.wind)
     d, s = res.deployment, res.summary
+    trig = v.deployment
     print(f"model {a.model}; status {d['status']}" + (f" ({d['status_detail']})" if d.get("status_detail") else ""))
+    params = ", ".join(f"{k} {val:g}" for k, val in trig.items() if k != "trigger")
+    print(f"trigger {trig['trigger']} ({params})")
     print(f"deployment at t = {d['t_deploy_s']:.2f} s, altitude {d['altitude_deploy_m']:.0f} m, speed {d['speed_deploy_m_s']:.1f} m/s, "
           f"Mach {d['mach_deploy']:.3f}, qbar {d['qbar_deploy_pa']:.0f} Pa")
     print(f"rates at deployment: p {d['p_deploy_dps']:.2f}, q {d['q_deploy_dps']:.2f}, r {d['r_deploy_dps']:.2f} deg/s "
           f"(total {d['omega_deploy_dps']:.2f}); alpha {d['alpha_deploy_deg']:.2f} deg")
+    if trig["delay_s"] > 0:
+        print(f"line stretch at t = {d['t_line_stretch_s']:.2f} s, altitude {d['altitude_line_stretch_m']:.0f} m, speed "
+              f"{d['speed_line_stretch_m_s']:.1f} m/s, qbar {d['qbar_line_stretch_pa']:.0f} Pa; rates p {d['p_line_stretch_dps']:.2f}, "
+              f"q {d['q_line_stretch_dps']:.2f}, r {d['r_line_stretch_dps']:.2f} deg/s; alpha {d['alpha_line_stretch_deg']:.2f} deg")
     print(f"spin stop {s['t_spin_stop_s']:.1f} s; max qbar {s['qbar_max_pa']:.0f} Pa at {s['t_maxq_s']:.1f} s; subsonic from {s['t_subsonic_s']:.1f} s; "
           f"peak |r| {s['r_peak_dps']:.1f} deg/s")
     if a.plot:
@@ -177,7 +211,7 @@ def _parse_histories(text):
 def _cmd_run(a) -> int:
     from .montecarlo import run_dispersions
 
-    v = _vehicle(a.vehicle)
+    v = _vehicle(a.vehicle, a)
     hist = _parse_histories(a.histories)
     if a.design == "random" and (a.sobol_base is not None or a.second_order):
         raise ValueError("invalid --sobol-base/--second-order: they apply to --design sobol")
@@ -423,6 +457,16 @@ def _model_options(s) -> None:
                         "or 'calm' (default); the 7-state model has no wind")
 
 
+def _deployment_options(s) -> None:
+    s.add_argument("--trigger", metavar="NAME[=VALUE]", default=None,
+                   help="deployment trigger, replacing the vehicle's [deployment]: pressure_altitude[=ALTITUDE_M] (the paper's switch, "
+                        "4572 m), altitude=M, time=S (after the entry interface), mach=M or dynamic_pressure=PA (below the value on the "
+                        "descent after the maximum); docs/model.md section 2a")
+    s.add_argument("--delay", type=float, default=None, metavar="S",
+                   help="delay from the trigger to line stretch, s (default: the vehicle's, 0 without [deployment]); the results gain "
+                        "the state at line stretch")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import _core
 
@@ -469,6 +513,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "2%% of the P99 estimate); checked every 1024 samples; no -n")
     s.add_argument("--max-n", type=int, default=None, metavar="N", help="with --until: the most samples to run (default 100000)")
     _model_options(s)
+    _deployment_options(s)
     s.set_defaults(func=_cmd_run)
 
     s = _sub(sub, "stats", "statistics at deployment of a results file",
@@ -520,6 +565,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default 0.05)")
     s.add_argument("--side", type=int, choices=(-1, 0, 1), default=1, help="separation side of the flat-spin model (default +1; 0: symmetric flow)")
     _model_options(s)
+    _deployment_options(s)
     s.add_argument("--plot", metavar="PNG", help="write the Fig. 16-style rate plot")
     s.add_argument("--csv", metavar="CSV", help="write the time histories")
     s.add_argument("--force", action="store_true", help=force_help)

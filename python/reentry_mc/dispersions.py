@@ -250,7 +250,7 @@ def _inverse_cdf(d: Mapping[str, Any], u: np.ndarray) -> np.ndarray:
 def _default_spread(v: Vehicle) -> dict[str, dict[str, Any]]:
     """The default spread around the vehicle's nominal case (docs/dispersions.md says why)."""
     n = nominal_values(v)
-    return {
+    spread = {
         # c.g. offset: balancing tolerance, 0.36 cm nominal, 1.2 mm (1 sigma), within 1 cm
         "cg_offset_m": {"dist": "truncnormal", "mean": n["cg_offset_m"], "std": 0.0012, "low": 0.0, "high": max(0.01, 2 * n["cg_offset_m"])},
         "cg_offset_angle_deg": {"dist": "uniform", "low": -180.0, "high": 180.0},
@@ -268,6 +268,16 @@ def _default_spread(v: Vehicle) -> dict[str, dict[str, Any]]:
         "density_scale": {"dist": "normal", "mean": 1.0, "std": 0.05},
         "flight_path_deg": {"dist": "normal", "mean": n["flight_path_deg"], "std": 1.0},
     }
+    if v.config.get("trajectory") is not None:
+        # a trajectory from a file does not respond to these: they stay at nominal
+        for k in TRAJECTORY_PARAMETERS:
+            del spread[k]
+    return spread
+
+
+#: The parameters that act through the point-mass trajectory: a vehicle whose trajectory
+#: comes from a file (``[trajectory] file``) keeps them at nominal and refuses a spread.
+TRAJECTORY_PARAMETERS = ("mass_scale", "drag_scale", "density_scale", "flight_path_deg")
 
 
 def _degenerate(d: Mapping[str, Any]) -> bool:
@@ -323,6 +333,12 @@ class DispersionSpec:
                     raise _bad(k, f"invalid dispersions.{k}: the vehicle has no [{_BY_NAME[k].requires}] section "
                                f"(allowed: the parameters of the vehicle's own sections)")
             missing = [k for k in missing if applies(_BY_NAME[k], v)]
+            if v.config.get("trajectory") is not None:
+                for k in TRAJECTORY_PARAMETERS:
+                    if k in given and not _degenerate(given[k]):
+                        raise _bad(k, f"invalid dispersions.{k}: the vehicle's trajectory comes from a file ([trajectory] file = "
+                                   f"{v.config['trajectory']['file']!r}), which {k} cannot change (allowed: fixed at its nominal "
+                                   f"value, or a vehicle without [trajectory])")
         else:
             missing = [k for k in missing if _BY_NAME[k].requires is None]
         defaults = _default_spread(v) if missing and base == "default" else {}

@@ -103,6 +103,20 @@ def outcome_frame(out: Mapping[str, Any]) -> pd.DataFrame:
         "t_maxq_s": out["t_maxq_s"], "qbar_max_pa": out["qbar_max_pa"], "t_subsonic_s": out["t_subsonic_s"],
         "t_end_s": t_end,
     })
+    # the state at line stretch (the deployment's without a [deployment] delay_s)
+    pl, ql, rl = (np.asarray(out[k]) for k in ("p_line_stretch_rad_s", "q_line_stretch_rad_s", "r_line_stretch_rad_s"))
+    theta_l = np.asarray(out["theta_line_stretch_rad"])
+    frame = frame.assign(**{
+        "t_line_stretch_s": np.where(ok, np.asarray(out["t_line_stretch_s"]), np.nan),
+        "altitude_line_stretch_m": out["altitude_line_stretch_m"],
+        "speed_line_stretch_m_s": out["speed_line_stretch_m_s"],
+        "mach_line_stretch": out["mach_line_stretch"],
+        "qbar_line_stretch_pa": out["qbar_line_stretch_pa"],
+        "p_line_stretch_dps": d(pl), "q_line_stretch_dps": d(ql), "r_line_stretch_dps": d(rl),
+        "omega_line_stretch_dps": d(np.sqrt(pl * pl + ql * ql + rl * rl)),
+        "alpha_line_stretch_deg": 90.0 + d(theta_l),
+        "phib_line_stretch_deg": d(out["phib_line_stretch_rad"]),
+    })
     return frame[list(OUTPUT_COLUMNS)]
 
 

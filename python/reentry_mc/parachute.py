@@ -104,8 +104,8 @@ def parachute_outcome(vehicle, inputs: Mapping[str, np.ndarray], outcome: pd.Dat
             detail[i] = f"invalid {k}: {shown} (allowed: {_range_words(low, high, unit)})"
     ok = status == "ok"
     nan = np.where(ok, 1.0, np.nan)  # NaN for every sample that is not ok
-    q = out["qbar_deploy_pa"].to_numpy(dtype=np.float64)
-    v = out["speed_deploy_m_s"].to_numpy(dtype=np.float64)
+    q = out["qbar_line_stretch_pa"].to_numpy(dtype=np.float64)
+    v = out["speed_line_stretch_m_s"].to_numpy(dtype=np.float64)
     mass = float(vehicle.config["mass"]["mass_kg"]) * np.asarray(inputs["mass_scale"], dtype=np.float64)
     with np.errstate(invalid="ignore", divide="ignore"):
         force = opening_force_n(vals["parachute_cds_m2"], q, vals["parachute_cx"], vals["parachute_x1"]) * nan
@@ -114,9 +114,9 @@ def parachute_outcome(vehicle, inputs: Mapping[str, np.ndarray], outcome: pd.Dat
             "opening_force_n": force,
             "deceleration_g": force / (mass * STANDARD_GRAVITY_M_S2),
             "fill_time_s": t_fill,
-            "turns_fill_p": turns_during_fill(out["p_deploy_dps"].to_numpy(dtype=np.float64), t_fill),
-            "turns_fill_q": turns_during_fill(out["q_deploy_dps"].to_numpy(dtype=np.float64), t_fill),
-            "turns_fill_r": turns_during_fill(out["r_deploy_dps"].to_numpy(dtype=np.float64), t_fill),
+            "turns_fill_p": turns_during_fill(out["p_line_stretch_dps"].to_numpy(dtype=np.float64), t_fill),
+            "turns_fill_q": turns_during_fill(out["q_line_stretch_dps"].to_numpy(dtype=np.float64), t_fill),
+            "turns_fill_r": turns_during_fill(out["r_line_stretch_dps"].to_numpy(dtype=np.float64), t_fill),
             "parachute_mass_ratio": mass_ratio(vals["parachute_cds_m2"], q, v, mass) * nan,
         }
     out["status"] = status

@@ -41,7 +41,7 @@ from .errors import OutputError, ResultsFileError, plain_os_error
 
 __all__ = [
     "METADATA_KEY", "FORMAT_VERSION", "ROW_GROUP_ROWS", "INPUT_COLUMNS", "OUTPUT_COLUMNS", "HISTORY_COLUMNS",
-    "PARACHUTE_INPUT_COLUMNS", "PARACHUTE_COLUMNS", "has_parachute", "result_columns",
+    "PARACHUTE_INPUT_COLUMNS", "PARACHUTE_COLUMNS", "LINE_STRETCH_COLUMNS", "has_parachute", "result_columns",
     "Output", "check_outputs", "atomic_path", "write_text", "write_figure", "write_frame",
     "results_frame", "empty_frame", "arrow_schema", "run_metadata", "ResultsWriter", "write_partition", "write_common_metadata", "partition_name",
     "HistoriesWriter", "histories_frame", "read_metadata", "read_results", "read_histories", "metadata_json",
@@ -52,8 +52,9 @@ METADATA_KEY = b"reentry_mc"
 #: Version of the file layout (2: the ``status_detail`` column, the fully resolved
 #: dispersion specification and the nominal outcome in the metadata; 3: the parachute's
 #: columns for a vehicle with a ``[parachute]``, and the ``until`` stop rule of a run
-#: that stopped by it). Files of formats 1 and 2 still read.
-FORMAT_VERSION = 3
+#: that stopped by it; 4: the state at line stretch and the deployment trigger in the
+#: metadata, issue 10). Files of formats 1 to 3 still read.
+FORMAT_VERSION = 4
 #: Rows per parquet row group (fixed, so the file's bytes do not depend on the chunk size).
 ROW_GROUP_ROWS = 16384
 #: Prefix of every temporary output (rule 3).
@@ -74,7 +75,13 @@ OUTPUT_COLUMNS: dict[str, str] = {
     "alpha_deploy_deg": "deg", "phi_deploy_deg": "deg", "theta_deploy_deg": "deg", "psi_deploy_deg": "deg", "phib_deploy_deg": "deg",
     "t_spin_stop_s": "s", "p_peak_maxq_dps": "deg/s", "r_peak_dps": "deg/s", "alpha_dev_peak_deg": "deg",
     "t_maxq_s": "s", "qbar_max_pa": "Pa", "t_subsonic_s": "s", "t_end_s": "s",
+    # the state at line stretch, delay_s after the deployment trigger ([deployment]; the deployment's without a delay)
+    "t_line_stretch_s": "s", "altitude_line_stretch_m": "m", "speed_line_stretch_m_s": "m/s", "mach_line_stretch": "-",
+    "qbar_line_stretch_pa": "Pa", "p_line_stretch_dps": "deg/s", "q_line_stretch_dps": "deg/s", "r_line_stretch_dps": "deg/s",
+    "omega_line_stretch_dps": "deg/s", "alpha_line_stretch_deg": "deg", "phib_line_stretch_deg": "deg",
 }
+#: The output columns a file of format 4 added (the state at line stretch): not required of older files.
+LINE_STRETCH_COLUMNS: list[str] = [c for c in OUTPUT_COLUMNS if "_line_stretch" in c]
 #: The parachute's output columns with their units, after :data:`OUTPUT_COLUMNS`, only
 #: when the run's vehicle has a ``[parachute]``: handbook estimates from the state at
 #: deployment (:mod:`reentry_mc.parachute`, docs/parachute.md). NaN for a failed sample.
@@ -327,6 +334,7 @@ def run_metadata(*, vehicle, spec, seed: int, n: int, block_size: int, dt_s: flo
         "nominal": None if nominal is None else dict(nominal),
         "model": model,
         "wind": None if wind is None else dict(wind),
+        "deployment": vehicle.deployment if hasattr(vehicle, "deployment") else None,
     }
 
 
@@ -501,7 +509,8 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
         df["status_detail"] = ""
     chute = PARACHUTE_INPUT_COLUMNS + list(PARACHUTE_COLUMNS) if has_parachute(meta) else []
     ins = list(meta.get("input_columns", INPUT_COLUMNS))  # the inputs of the file's own format
-    need = ["sample", "status"] + (ins + [c for c in OUTPUT_COLUMNS if c != "status"] + chute if columns is None else [])
+    outs = [c for c in OUTPUT_COLUMNS if c != "status" and (meta.get("format", 1) >= 4 or c not in LINE_STRETCH_COLUMNS)]
+    need = ["sample", "status"] + (ins + outs + chute if columns is None else [])
     missing = [c for c in need if c not in df.columns]
     if missing:
         raise ResultsFileError(f"invalid results file {path!r}: missing columns {missing}", path=path, reason="columns")

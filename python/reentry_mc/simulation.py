@@ -167,7 +167,8 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     summary["dt_s"] = dt
     summary["trajectory_dt_s"] = tdt
     summary["model"] = model
-    deployment = {k: row[k] for k in out.columns if "_deploy" in k}
+    deployment = {k: row[k] for k in out.columns if "_deploy" in k or "_line_stretch" in k}
+    deployment["trigger"] = v.deployment["trigger"]
     deployment["status"] = row["status"]
     deployment["status_detail"] = row["status_detail"]
     return NominalResult(history=history, deployment=deployment, trajectory=tr, summary=summary)

@@ -33,10 +33,14 @@ from .errors import ConfigError, ReentryError, config_error, invalid, with_path
 if TYPE_CHECKING:
     from .vehicle_file import VehicleCheck
 
-__all__ = ["Vehicle", "as_vehicle", "OPTIONAL_SECTIONS"]
+__all__ = ["Vehicle", "as_vehicle", "OPTIONAL_SECTIONS", "TRIGGER_KEYS"]
 
 #: Sections a vehicle may leave out (and :meth:`Vehicle.replace` may add or, with None, remove).
-OPTIONAL_SECTIONS = ("parachute",)
+OPTIONAL_SECTIONS = ("parachute", "trajectory", "deployment")
+#: The deployment triggers (``[deployment] trigger``) and the one threshold key each reads
+#: (docs/model.md section 2a).
+TRIGGER_KEYS = {"pressure_altitude": "altitude_m", "altitude": "altitude_m", "time": "time_after_entry_s", "mach": "mach",
+                "dynamic_pressure": "qbar_pa"}
 
 
 class Vehicle:
@@ -154,6 +158,42 @@ class Vehicle:
         return None if chute is None else dict(chute)
 
     @property
+    def trajectory_file(self) -> str | None:
+        """The ``[trajectory] file`` the vehicle flies in place of the point-mass integration (None: the integration)."""
+        t = self._config.get("trajectory")
+        return None if t is None else str(t["file"])
+
+    @property
+    def deployment(self) -> dict[str, Any]:
+        """The deployment trigger as the core resolved it: ``trigger`` (its name), its one
+        threshold key (``altitude_m``, ``time_after_entry_s``, ``mach`` or ``qbar_pa``) and
+        ``delay_s`` (the paper's pressure switch at 4572 m, no delay, without ``[deployment]``).
+
+        >>> Vehicle.paper().deployment
+        {'trigger': 'pressure_altitude', 'altitude_m': 4572.0, 'delay_s': 0.0}
+        """
+        d = json.loads(self._core.deployment())
+        key = TRIGGER_KEYS[d["trigger"]]
+        return {"trigger": d["trigger"], key: float(d[key]), "delay_s": float(d["delay_s"])}
+
+    def with_deployment(self, trigger: str = "pressure_altitude", value: float | None = None, *, delay_s: float = 0.0) -> "Vehicle":
+        """A new vehicle whose ``[deployment]`` is replaced: ``trigger`` (one of
+        :data:`TRIGGER_KEYS`), its threshold ``value`` (m, s after the entry interface, Mach
+        or Pa; None: the default, 4572 m for ``pressure_altitude``) and ``delay_s`` to line stretch.
+
+        >>> Vehicle.paper().with_deployment("mach", 0.8, delay_s=1.0).deployment
+        {'trigger': 'mach', 'mach': 0.8, 'delay_s': 1.0}
+        """
+        if trigger not in TRIGGER_KEYS:
+            raise invalid("trigger", repr(trigger), ", ".join(repr(k) for k in TRIGGER_KEYS))
+        section: dict[str, Any] = {"trigger": trigger, "delay_s": delay_s}
+        if value is not None:
+            section[TRIGGER_KEYS[trigger]] = value
+        cfg = self.config
+        cfg["deployment"] = section
+        return Vehicle(cfg, base_dir=os.path.dirname(os.path.abspath(self.source)) if self.source else None)
+
+    @property
     def derived(self) -> dict[str, float]:
         """Derived quantities: c.g., lengths, areas, volume, fineness (SI)."""
         return dict(self._core.derived())
@@ -230,7 +270,9 @@ def as_vehicle(v: "Vehicle | None") -> "Vehicle":
 def _has_table_file(config: Mapping[str, Any]) -> bool:
     """Whether a table of the configuration is given as a file (``{file = ..., x = ..., y = ...}``)."""
     aero = config.get("aero")
-    return isinstance(aero, Mapping) and any(isinstance(t, Mapping) and "file" in t for t in aero.values())
+    traj = config.get("trajectory")
+    unread_trajectory = isinstance(traj, Mapping) and "file" in traj and "columns" not in traj
+    return unread_trajectory or (isinstance(aero, Mapping) and any(isinstance(t, Mapping) and "file" in t for t in aero.values()))
 
 
 def _check_finite(x: Any, path: str) -> None:

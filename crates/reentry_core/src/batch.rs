@@ -11,13 +11,13 @@
 
 use crate::aero::moments::SampleAero;
 use crate::columns::{rows_from_columns, Column, OutputColumn};
-use crate::constants::DEPLOYMENT_ALTITUDE_M;
 use crate::dynamics::six_dof::{simulate_six_dof, MomentAxes, SixDofInputs, SixDofOptions};
 use crate::dynamics::{simulate, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::wind::{SampleWind, WindProfile};
 use crate::error::{CoreError, Result};
-use crate::limits::{self, TRAJECTORY_STOP_MARGIN_M};
+use crate::limits;
 use crate::trajectory::{Trajectory, TrajectoryParams};
+use crate::trajectory_resample::vehicle_trajectory;
 use crate::vehicle::Vehicle;
 use rayon::prelude::*;
 
@@ -183,8 +183,9 @@ impl Sample {
         p.density_scale = self.density_scale;
         p.entry_flight_path_rad = self.flight_path_rad;
         p.dt_s = dt_s;
-        // the attitude run ends at the pressure switch: no need to fly the trajectory further down
-        p.stop_altitude_m = (DEPLOYMENT_ALTITUDE_M - TRAJECTORY_STOP_MARGIN_M).max(0.0);
+        // the attitude run ends at the trigger (the pressure switch by default): no need to fly the
+        // trajectory further down (module `deployment`)
+        p.stop_altitude_m = v.deployment.trajectory_stop_altitude_m();
         p
     }
 
@@ -250,11 +251,14 @@ pub struct Outcome {
     pub qbar_max_pa: f64,
     /// Time the flight became subsonic, s.
     pub t_subsonic_s: f64,
+    /// Altitude (m), speed (m/s), Mach number and dynamic pressure (Pa) at line stretch
+    /// (the deployment's without a delay).
+    pub line_stretch: [f64; 4],
 }
 
 /// The float output columns of a batch, by name (the state at the end is NaN for a
 /// failed sample; `steps` as a float).
-pub const OUTPUT_COLUMNS: [OutputColumn<Outcome>; 20] = [
+pub const OUTPUT_COLUMNS: [OutputColumn<Outcome>; 32] = [
     OutputColumn { name: "t_end_s", get: |o| o.sim.t_end_s },
     OutputColumn { name: "p_deploy_rad_s", get: |o| o.sim.y_end[0] },
     OutputColumn { name: "q_deploy_rad_s", get: |o| o.sim.y_end[1] },
@@ -275,6 +279,18 @@ pub const OUTPUT_COLUMNS: [OutputColumn<Outcome>; 20] = [
     OutputColumn { name: "qbar_max_pa", get: |o| o.qbar_max_pa },
     OutputColumn { name: "t_subsonic_s", get: |o| o.t_subsonic_s },
     OutputColumn { name: "steps", get: |o| o.sim.steps as f64 },
+    OutputColumn { name: "t_line_stretch_s", get: |o| o.sim.t_line_stretch_s },
+    OutputColumn { name: "p_line_stretch_rad_s", get: |o| o.sim.y_line_stretch[0] },
+    OutputColumn { name: "q_line_stretch_rad_s", get: |o| o.sim.y_line_stretch[1] },
+    OutputColumn { name: "r_line_stretch_rad_s", get: |o| o.sim.y_line_stretch[2] },
+    OutputColumn { name: "phi_line_stretch_rad", get: |o| o.sim.y_line_stretch[3] },
+    OutputColumn { name: "theta_line_stretch_rad", get: |o| o.sim.y_line_stretch[4] },
+    OutputColumn { name: "psi_line_stretch_rad", get: |o| o.sim.y_line_stretch[5] },
+    OutputColumn { name: "phib_line_stretch_rad", get: |o| o.sim.y_line_stretch[6] },
+    OutputColumn { name: "altitude_line_stretch_m", get: |o| o.line_stretch[0] },
+    OutputColumn { name: "speed_line_stretch_m_s", get: |o| o.line_stretch[1] },
+    OutputColumn { name: "mach_line_stretch", get: |o| o.line_stretch[2] },
+    OutputColumn { name: "qbar_line_stretch_pa", get: |o| o.line_stretch[3] },
 ];
 
 fn failed(status: Status, t: f64, detail: String) -> Outcome {
@@ -290,6 +306,8 @@ fn failed(status: Status, t: f64, detail: String) -> Outcome {
             alpha_dev_peak_rad: f64::NAN,
             steps: 0,
             history: History::default(),
+            t_line_stretch_s: t,
+            y_line_stretch: [f64::NAN; 7],
         },
         altitude_deploy_m: f64::NAN,
         speed_deploy_m_s: f64::NAN,
@@ -298,6 +316,7 @@ fn failed(status: Status, t: f64, detail: String) -> Outcome {
         t_maxq_s: f64::NAN,
         qbar_max_pa: f64::NAN,
         t_subsonic_s: f64::NAN,
+        line_stretch: [f64::NAN; 4],
     }
 }
 
@@ -311,7 +330,7 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
     let own;
     let traj = match shared {
         Some((p, t)) if *p == params => t,
-        _ => match Trajectory::integrate(v, &params) {
+        _ => match vehicle_trajectory(v, &params) {
             Ok(t) => {
                 own = t;
                 &own
@@ -326,6 +345,7 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
     let sim = simulate(v, traj, &s.simulation_inputs(v), &sopts);
     let ok = sim.status == Status::Ok;
     let at = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_end_s) } else { f64::NAN };
+    let at_ls = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_line_stretch_s) } else { f64::NAN };
     let imax = traj.max_qbar_index();
     let mut out = Outcome {
         altitude_deploy_m: at(&traj.altitude_m),
@@ -335,10 +355,12 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
         t_maxq_s: traj.t.get(imax).copied().unwrap_or(f64::NAN),
         qbar_max_pa: traj.qbar_pa.get(imax).copied().unwrap_or(f64::NAN),
         t_subsonic_s: traj.time_subsonic().unwrap_or(f64::NAN),
+        line_stretch: [at_ls(&traj.altitude_m), at_ls(&traj.speed_m_s), at_ls(&traj.mach), at_ls(&traj.qbar_pa)],
         sim,
     };
     if !ok {
         out.sim.y_end = [f64::NAN; 7];
+        out.sim.y_line_stretch = [f64::NAN; 7];
     }
     out
 }
@@ -347,7 +369,7 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
 /// sample i's history. The output has one outcome per sample, in order.
 pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &BatchOptions) -> Vec<Outcome> {
     let nominal = Sample::nominal(v).trajectory_params(v, opts.trajectory_dt_s);
-    let shared = Trajectory::integrate(v, &nominal).ok();
+    let shared = vehicle_trajectory(v, &nominal).ok();
     let shared_ref = shared.as_ref().map(|t| (&nominal, t));
     samples
         .par_iter()
@@ -417,6 +439,12 @@ impl Model {
             };
             return Err(CoreError::invalid(key, value, allowed));
         }
+        if *self == Model::SixDof && v.config.trajectory.is_some() {
+            return Err(CoreError::invalid("trajectory.file", format!("{:?}", v.config.trajectory.as_ref().map_or("", |t| t.file.as_str())), "no file with the coupled 6-DOF model (it integrates its own trajectory; use the 7-state model)"));
+        }
+        if *self != Model::SevenState && v.deployment.delay_s > 0.0 {
+            return Err(CoreError::invalid("deployment.delay_s", format!("{} s", v.deployment.delay_s), "0 with the 6-DOF model (the line-stretch delay is flown by the 7-state model only)"));
+        }
         Ok(())
     }
 }
@@ -437,7 +465,9 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
         sopts.history_every = 0;
     }
     let inputs = SixDofInputs { attitude: s.simulation_inputs(v), trajectory: tp, wind: SampleWind::new(wind, s.wind_scale, s.wind_direction_rad) };
-    let res = simulate_six_dof(v, &Trajectory::default(), &inputs, &SixDofOptions::coupled(sopts));
+    let mut six_opts = SixDofOptions::coupled(sopts);
+    six_opts.trigger = v.deployment.trigger;
+    let res = simulate_six_dof(v, &Trajectory::default(), &inputs, &six_opts);
     let ok = res.sim.status == Status::Ok;
     let f = &res.flight;
     let imax = f.max_qbar_index();
@@ -450,10 +480,12 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
         t_maxq_s: f.t.get(imax).copied().unwrap_or(f64::NAN),
         qbar_max_pa: f.qbar_pa.get(imax).copied().unwrap_or(f64::NAN),
         t_subsonic_s: f.time_subsonic().unwrap_or(f64::NAN),
+        line_stretch: [h, speed, mach, qbar],
         sim: res.sim,
     };
     if !ok {
         out.sim.y_end = [f64::NAN; 7];
+        out.sim.y_line_stretch = [f64::NAN; 7];
     }
     out
 }
@@ -474,14 +506,14 @@ pub fn run_sample_model(v: &Vehicle, shared: Option<(&TrajectoryParams, &Traject
 /// (velocity direction fixed): the verification configuration [`Model::SixDofFixed`].
 pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool, paper_axes: bool) -> Outcome {
     let t_entry = v.config.entry.time_s;
-    if let Err(e) = opts.validate().and_then(|_| s.validate(v)) {
+    if let Err(e) = opts.validate().and_then(|_| s.validate(v)).and_then(|_| Model::SixDofFixed { paper_axes }.check_vehicle(v)) {
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
     let params = s.trajectory_params(v, opts.trajectory_dt_s);
     let own;
     let traj = match shared {
         Some((p, t)) if *p == params => t,
-        _ => match Trajectory::integrate(v, &params) {
+        _ => match vehicle_trajectory(v, &params) {
             Ok(t) => {
                 own = t;
                 &own
@@ -496,7 +528,9 @@ pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<(&TrajectoryParams, 
     let calm = WindProfile::calm();
     let inputs = SixDofInputs { attitude: s.simulation_inputs(v), trajectory: params, wind: SampleWind::new(&calm, 0.0, 0.0) };
     let axes = if paper_axes { MomentAxes::Paper } else { MomentAxes::AlphaPlane };
-    let sim = simulate_six_dof(v, traj, &inputs, &SixDofOptions::prescribed(sopts, axes)).sim;
+    let mut six_opts = SixDofOptions::prescribed(sopts, axes);
+    six_opts.trigger = v.deployment.trigger;
+    let sim = simulate_six_dof(v, traj, &inputs, &six_opts).sim;
     let ok = sim.status == Status::Ok;
     let at = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_end_s) } else { f64::NAN };
     let imax = traj.max_qbar_index();
@@ -508,10 +542,13 @@ pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<(&TrajectoryParams, 
         t_maxq_s: traj.t.get(imax).copied().unwrap_or(f64::NAN),
         qbar_max_pa: traj.qbar_pa.get(imax).copied().unwrap_or(f64::NAN),
         t_subsonic_s: traj.time_subsonic().unwrap_or(f64::NAN),
+        line_stretch: [f64::NAN; 4],
         sim,
     };
+    out.line_stretch = [out.altitude_deploy_m, out.speed_deploy_m_s, out.mach_deploy, out.qbar_deploy_pa];
     if !ok {
         out.sim.y_end = [f64::NAN; 7];
+        out.sim.y_line_stretch = [f64::NAN; 7];
     }
     out
 }
@@ -522,7 +559,7 @@ pub fn run_batch_model(v: &Vehicle, samples: &[Sample], history: &[bool], opts: 
         return run_batch(v, samples, history, opts);
     }
     let nominal = Sample::nominal(v).trajectory_params(v, opts.trajectory_dt_s);
-    let shared = if let Model::SixDofFixed { .. } = model { Trajectory::integrate(v, &nominal).ok() } else { None };
+    let shared = if let Model::SixDofFixed { .. } = model { vehicle_trajectory(v, &nominal).ok() } else { None };
     let shared_ref = shared.as_ref().map(|t| (&nominal, t));
     samples.par_iter().enumerate().map(|(i, s)| run_sample_model(v, shared_ref, s, opts, history.get(i).copied().unwrap_or(false), model, wind)).collect()
 }
@@ -634,8 +671,79 @@ mod tests {
         assert_eq!(Sample::from_columns(&refs).unwrap(), vec![n, n]);
         let out = run_batch(&v, &[n], &[], &BatchOptions::default());
         let names: Vec<&str> = OUTPUT_COLUMNS.iter().map(|c| c.name).collect();
-        assert_eq!(names.len(), 20);
+        assert_eq!(names.len(), 32);
         assert_eq!((OUTPUT_COLUMNS[19].get)(&out[0]), out[0].sim.steps as f64);
+    }
+
+    /// The paper vehicle with `[deployment]` = `section` (TOML body).
+    fn with_deployment(section: &str) -> Vehicle {
+        let text = format!("{}\n[deployment]\n{section}\n", crate::config::PAPER_VEHICLE_TOML);
+        Vehicle::new(crate::config::VehicleConfig::from_toml(&text).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn the_default_deployment_section_gives_the_same_bits() {
+        let opts = BatchOptions::default();
+        let a = run_batch(&Vehicle::paper(), &[Sample::nominal(&Vehicle::paper())], &[], &opts);
+        let v = with_deployment("trigger = \"pressure_altitude\"\naltitude_m = 4572.0\ndelay_s = 0.0");
+        let b = run_batch(&v, &[Sample::nominal(&v)], &[], &opts);
+        for c in &OUTPUT_COLUMNS {
+            assert_eq!((c.get)(&a[0]).to_bits(), (c.get)(&b[0]).to_bits(), "{}", c.name);
+        }
+        // without a delay, line stretch is the deployment
+        assert_eq!(a[0].sim.y_line_stretch, a[0].sim.y_end);
+        assert_eq!(a[0].sim.t_line_stretch_s, a[0].sim.t_end_s);
+        assert_eq!(a[0].line_stretch, [a[0].altitude_deploy_m, a[0].speed_deploy_m_s, a[0].mach_deploy, a[0].qbar_deploy_pa]);
+    }
+
+    #[test]
+    fn the_delay_flies_on_to_line_stretch() {
+        let opts = BatchOptions::default();
+        let v0 = Vehicle::paper();
+        let a = &run_batch(&v0, &[Sample::nominal(&v0)], &[], &opts)[0];
+        let delay = 1.37;
+        let v = with_deployment(&format!("delay_s = {delay}"));
+        let b = &run_batch(&v, &[Sample::nominal(&v)], &[], &opts)[0];
+        assert_eq!(b.sim.status, Status::Ok, "{}", b.sim.status_detail);
+        // the state at the trigger is unchanged (the trajectory goes further down, the same nodes above)
+        assert_eq!(a.sim.t_end_s, b.sim.t_end_s);
+        assert_eq!(a.sim.y_end, b.sim.y_end);
+        assert!((b.sim.t_line_stretch_s - (b.sim.t_end_s + delay)).abs() < 1e-12);
+        // the state at line stretch: a run stopped at t_deploy + delay on the common step grid
+        let traj = Trajectory::integrate(&v, &Sample::nominal(&v).trajectory_params(&v, opts.trajectory_dt_s)).unwrap();
+        let stop = SimulationOptions { t_stop_s: Some(b.sim.t_line_stretch_s), ..opts.simulation };
+        let direct = simulate(&v, &traj, &Sample::nominal(&v).simulation_inputs(&v), &stop);
+        for k in 0..7 {
+            assert!((direct.y_end[k] - b.sim.y_line_stretch[k]).abs() < 1e-6, "state {k}: {} vs {}", direct.y_end[k], b.sim.y_line_stretch[k]);
+        }
+        assert!((b.line_stretch[0] - traj.interpolate(&traj.altitude_m, b.sim.t_line_stretch_s)).abs() < 1e-9);
+        assert!(b.line_stretch[0] < b.altitude_deploy_m - 50.0, "it fell on: {} vs {}", b.line_stretch[0], b.altitude_deploy_m);
+        // the 6-DOF model refuses a delay, naming the key
+        let six = run_batch_model(&v, &[Sample::nominal(&v)], &[], &opts, Model::SixDof, &WindProfile::calm());
+        assert_eq!(six[0].sim.status, Status::InvalidInput);
+        assert!(six[0].sim.status_detail.starts_with("invalid deployment.delay_s: 1.37 s"), "{}", six[0].sim.status_detail);
+        // a delay past the ground: not deployed, and why
+        let v = with_deployment("trigger = \"altitude\"\naltitude_m = 200.0\ndelay_s = 30.0");
+        let c = &run_batch(&v, &[Sample::nominal(&v)], &[], &opts)[0];
+        assert_eq!(c.sim.status, Status::NotDeployed);
+        assert!(c.sim.status_detail.contains("line stretch at t = ") && c.sim.status_detail.contains("after the trajectory's end"), "{}", c.sim.status_detail);
+    }
+
+    #[test]
+    fn the_6dof_model_reads_the_same_trigger() {
+        let opts = BatchOptions::default();
+        let v = with_deployment("trigger = \"altitude\"\naltitude_m = 8000.0");
+        let o = &run_batch_model(&v, &[Sample::nominal(&v)], &[], &opts, Model::SixDof, &WindProfile::calm())[0];
+        assert_eq!(o.sim.status, Status::Ok, "{}", o.sim.status_detail);
+        assert!((o.altitude_deploy_m - 8000.0).abs() < 0.01, "{}", o.altitude_deploy_m);
+        let v = with_deployment("trigger = \"dynamic_pressure\"\nqbar_pa = 8000.0");
+        let o = &run_batch_model(&v, &[Sample::nominal(&v)], &[], &opts, Model::SixDof, &WindProfile::calm())[0];
+        assert_eq!(o.sim.status, Status::Ok, "{}", o.sim.status_detail);
+        assert!((o.qbar_deploy_pa - 8000.0).abs() < 1.0, "{}", o.qbar_deploy_pa);
+        assert!(o.sim.t_end_s > o.t_maxq_s, "after the maximum");
+        let s = &run_batch(&v, &[Sample::nominal(&v)], &[], &opts)[0];
+        assert!((s.qbar_deploy_pa - 8000.0).abs() < 1e-6, "{}", s.qbar_deploy_pa);
+        assert!((s.sim.t_end_s - o.sim.t_end_s).abs() < 1.0, "7-state {} vs 6-DOF {}", s.sim.t_end_s, o.sim.t_end_s);
     }
 
     #[test]

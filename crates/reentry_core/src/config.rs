@@ -439,6 +439,109 @@ pub struct ParachuteConfig {
     pub fill_constant: f64,
 }
 
+/// A trajectory from a file in place of the point-mass integration (optional section
+/// `[trajectory]`; docs/model.md section 2b). The file is a CSV with columns `t_s`,
+/// `altitude_m`, `speed_m_s`, `flight_path_deg` (required) and `density_kg_m3`,
+/// `pressure_pa`, `temperature_k`, `viscosity_pa_s` (optional: the standard atmosphere at
+/// the file's altitudes otherwise); other columns are ignored. Its rows are read into the
+/// configuration when the vehicle is loaded (module `trajectory_file`), so a results file
+/// reruns without the CSV.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryConfig {
+    /// CSV file of the trajectory (path relative to the vehicle file's folder), used in place of the point-mass integration; the trajectory dispersions (mass_scale, drag_scale, density_scale, flight_path_deg) cannot act on it and are refused.
+    pub file: String,
+    /// The file's rows (written when the vehicle is loaded; not a key to write by hand).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(skip)]
+    pub columns: Option<TrajectoryColumns>,
+}
+
+/// The columns of a trajectory file, one value per row (SI; the flight-path angle in degrees).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryColumns {
+    /// Clock time, s (strictly increasing).
+    pub t_s: Vec<f64>,
+    /// Geometric altitude, m.
+    pub altitude_m: Vec<f64>,
+    /// Air-relative speed, m/s.
+    pub speed_m_s: Vec<f64>,
+    /// Flight-path angle, deg (negative descending).
+    pub flight_path_deg: Vec<f64>,
+    /// Density, kg/m^3 (None: the standard atmosphere's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_kg_m3: Option<Vec<f64>>,
+    /// Static pressure, Pa (None: the standard atmosphere's); the pressure switch reads it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure_pa: Option<Vec<f64>>,
+    /// Temperature, K (None: the standard atmosphere's); sets the speed of sound and, without viscosity, the viscosity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature_k: Option<Vec<f64>>,
+    /// Dynamic viscosity, Pa s (None: Sutherland's law at the temperature).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscosity_pa_s: Option<Vec<f64>>,
+}
+
+/// What fires the deployment (`[deployment] trigger`; docs/model.md section 2a).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TriggerKind {
+    /// The paper's pressure switch: the standard pressure at `altitude_m` (4572 m = 15 kft by default).
+    #[default]
+    PressureAltitude,
+    /// The geometric altitude falls to `altitude_m`.
+    Altitude,
+    /// `time_after_entry_s` after the entry interface (`entry.time_s`).
+    Time,
+    /// The Mach number falls below `mach` after it has been above it (the descent after the maximum).
+    Mach,
+    /// The dynamic pressure falls below `qbar_pa` after it has been above it (the descent after the maximum).
+    DynamicPressure,
+}
+
+impl TriggerKind {
+    /// The name as the vehicle file spells it.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            TriggerKind::PressureAltitude => "pressure_altitude",
+            TriggerKind::Altitude => "altitude",
+            TriggerKind::Time => "time",
+            TriggerKind::Mach => "mach",
+            TriggerKind::DynamicPressure => "dynamic_pressure",
+        }
+    }
+}
+
+/// When the parachute deploys (optional section `[deployment]`; docs/model.md section 2a):
+/// the trigger, its one threshold key, and the delay to line stretch during which the
+/// payload keeps flying under the same equations. Omitted: the paper's pressure switch
+/// at 15 kft, no delay. Each trigger reads its own key only (`altitude_m` for
+/// `pressure_altitude` and `altitude`, `time_after_entry_s` for `time`, `mach` for
+/// `mach`, `qbar_pa` for `dynamic_pressure`); another threshold key is refused.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DeploymentConfig {
+    /// What fires the deployment: "pressure_altitude" (the paper's pressure switch, the default), "altitude", "time" (after the entry interface), "mach" or "dynamic_pressure" (below a threshold on the descent after the maximum, as mortar-deployed systems do).
+    #[serde(default)]
+    pub trigger: TriggerKind,
+    /// Altitude of the trigger "pressure_altitude" (the switch fires at the standard pressure of this altitude; default 4572 m = 15 kft) or "altitude" (required).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_m: Option<f64>,
+    /// Time after the entry interface (`entry.time_s`) of the trigger "time" (required for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_after_entry_s: Option<f64>,
+    /// Mach number of the trigger "mach": fires when the Mach number falls below it after having been above it (required for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mach: Option<f64>,
+    /// Dynamic pressure of the trigger "dynamic_pressure": fires when qbar falls below it after having been above it (required for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qbar_pa: Option<f64>,
+    /// Delay from the trigger to line stretch, during which the payload keeps flying under the same equations (the results gain the state at line stretch; the parachute loads use it).
+    #[serde(default)]
+    pub delay_s: f64,
+}
+
 /// Everything a vehicle file holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -460,6 +563,12 @@ pub struct VehicleConfig {
     /// The parachute (optional): its opening-load estimates at deployment.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parachute: Option<ParachuteConfig>,
+    /// A trajectory from a file in place of the point-mass integration (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<TrajectoryConfig>,
+    /// When the parachute deploys (optional): the trigger and the delay to line stretch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deployment: Option<DeploymentConfig>,
 }
 
 /// The dotted key of a `serde_path_to_error` path (None for the document root).

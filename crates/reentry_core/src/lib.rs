@@ -34,6 +34,7 @@ pub mod batch;
 pub mod columns;
 pub mod config;
 pub mod constants;
+pub mod deployment;
 pub mod dynamics;
 pub mod error;
 pub mod geometry;
@@ -42,6 +43,8 @@ pub mod rk4;
 pub mod schema;
 pub mod tables;
 pub mod trajectory;
+pub mod trajectory_file;
+pub mod trajectory_resample;
 pub mod vehicle;
 pub mod wind;
 

@@ -250,8 +250,43 @@ pub const ENTRY_ALTITUDE_M: Limit =
 /// Speed at the entry interface (vehicle file `entry.speed_m_s`).
 pub const ENTRY_SPEED_M_S: Limit = Limit::new("entry_speed_m_s", "m/s", None, 1.0, 12_000.0, "speed at the entry interface (below escape speed with margin)");
 
+// ---------------------------------------------------------------------------------------
+// Deployment (vehicle file `[deployment]`; docs/model.md section 2a)
+
+/// Threshold altitude of the triggers "pressure_altitude" (default: the paper's 15 kft =
+/// [`crate::constants::DEPLOYMENT_ALTITUDE_M`]) and "altitude": from the ground (the
+/// trajectory's end) to the top of the atmosphere model.
+pub const TRIGGER_ALTITUDE_M: Limit = Limit::new(
+    "deployment_altitude_m",
+    "m",
+    Some(crate::constants::DEPLOYMENT_ALTITUDE_M),
+    0.0,
+    MAX_ALTITUDE_M,
+    "deployment trigger altitude (pressure_altitude: the switch fires at the standard pressure there; altitude: the geometric altitude)",
+);
+/// Time after the entry interface of the trigger "time": within the longest simulated flight.
+pub const TRIGGER_TIME_AFTER_ENTRY_S: Limit =
+    Limit::new("deployment_time_after_entry_s", "s", None, 0.0, MAX_FLIGHT_TIME_S, "deployment trigger time after the entry interface (entry.time_s)");
+/// Mach number of the trigger "mach" (fires below it on the descent after the maximum).
+pub const TRIGGER_MACH: Limit = Limit::new("deployment_mach", "-", None, 0.01, 30.0, "deployment trigger Mach number (fires when the Mach number falls below it after having been above it)");
+/// Dynamic pressure of the trigger "dynamic_pressure" (fires below it on the descent after the maximum).
+pub const TRIGGER_QBAR_PA: Limit =
+    Limit::new("deployment_qbar_pa", "Pa", None, 1.0, 1.0e6, "deployment trigger dynamic pressure (fires when qbar falls below it after having been above it)");
+/// Longest delay from the trigger to line stretch, s (a mortar or a pilot chute takes
+/// about 0.1-2 s; a minute leaves room for a drogue phase flown under the same equations).
+pub const MAX_DEPLOYMENT_DELAY_S: f64 = 60.0;
+/// Delay from the trigger to line stretch.
+pub const DEPLOYMENT_DELAY_S: Limit = Limit::new(
+    "deployment_delay_s",
+    "s",
+    Some(0.0),
+    0.0,
+    MAX_DEPLOYMENT_DELAY_S,
+    "delay from the deployment trigger to line stretch, flown under the same equations of motion",
+);
+
 /// The named settings exported to Python (`_core.limits()`).
-pub const LIMITS: [Limit; 12] = [
+pub const LIMITS: [Limit; 17] = [
     DT_S,
     TRAJECTORY_DT_S,
     HISTORY_EVERY,
@@ -264,6 +299,11 @@ pub const LIMITS: [Limit; 12] = [
     ENTRY_ALTITUDE_M,
     ENTRY_SPEED_M_S,
     PARACHUTE_D0_M,
+    TRIGGER_ALTITUDE_M,
+    TRIGGER_TIME_AFTER_ENTRY_S,
+    TRIGGER_MACH,
+    TRIGGER_QBAR_PA,
+    DEPLOYMENT_DELAY_S,
 ];
 
 // ---------------------------------------------------------------------------------------

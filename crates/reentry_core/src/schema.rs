@@ -203,6 +203,22 @@ pub fn key_rule(key: &str) -> Option<KeyRule> {
         "parachute.cx" => parameter(&limits::PARACHUTE_CX),
         "parachute.x1" => parameter(&limits::PARACHUTE_X1),
         "parachute.fill_constant" => parameter(&limits::PARACHUTE_FILL_CONSTANT),
+        "deployment.trigger" => KeyRule {
+            when_omitted: Some("\"pressure_altitude\" (the paper's pressure switch)"),
+            ..words("-", "one of \"pressure_altitude\", \"altitude\", \"time\", \"mach\", \"dynamic_pressure\"")
+        },
+        "deployment.altitude_m" => KeyRule {
+            when_omitted: Some("4572 m (15 kft) with trigger \"pressure_altitude\"; required with \"altitude\"; refused with another trigger"),
+            ..limit(&limits::TRIGGER_ALTITUDE_M)
+        },
+        "deployment.time_after_entry_s" => KeyRule { when_omitted: Some("required with trigger \"time\"; refused with another trigger"), ..limit(&limits::TRIGGER_TIME_AFTER_ENTRY_S) },
+        "deployment.mach" => KeyRule { when_omitted: Some("required with trigger \"mach\"; refused with another trigger"), ..limit(&limits::TRIGGER_MACH) },
+        "deployment.qbar_pa" => KeyRule { when_omitted: Some("required with trigger \"dynamic_pressure\"; refused with another trigger"), ..limit(&limits::TRIGGER_QBAR_PA) },
+        "deployment.delay_s" => limit(&limits::DEPLOYMENT_DELAY_S),
+        "trajectory.file" => words(
+            "-",
+            "a CSV file (relative to the vehicle file's folder) with columns t_s, altitude_m, speed_m_s, flight_path_deg (and optionally density_kg_m3, pressure_pa, temperature_k, viscosity_pa_s), at least 2 rows, t_s strictly increasing",
+        ),
         "segments.spherical_cap.radius_m" => positive("m", ""),
         "segments.spherical_cap.length_m" => positive("m", ", at most radius_m"),
         "segments.cone.length_m" | "segments.cone.diameter_m" | "segments.frustum.length_m" | "segments.frustum.diameter_m" | "segments.cylinder.length_m" => {
@@ -240,6 +256,11 @@ fn kind_of(defs: &Value, prop: &Value) -> &'static str {
     let (t, name) = deref(defs, prop);
     if name == Some("TableSource") {
         return "table";
+    }
+    // a unit enum (a choice of names, each documented): a string
+    let is_name = |x: &Value| x.get("const").is_some_and(Value::is_string) || x.get("enum").and_then(Value::as_array).is_some_and(|e| e.iter().all(Value::is_string));
+    if t.get("oneOf").and_then(Value::as_array).is_some_and(|alts| alts.iter().all(is_name)) {
+        return "string";
     }
     let ty = match t.get("type") {
         Some(Value::String(s)) => s.as_str(),
@@ -410,7 +431,7 @@ mod tests {
     fn units_follow_the_key_names() {
         for k in all_keys(&vehicle_schema()) {
             let name = k.key.rsplit('.').next().unwrap();
-            let want = [("_kg_m2", "kg m^2"), ("_m2", "m^2"), ("_kg", "kg"), ("_m_s", "m/s"), ("_dps", "deg/s"), ("_deg", "deg"), ("_m", "m"), ("_s", "s")]
+            let want = [("_kg_m2", "kg m^2"), ("_m2", "m^2"), ("_pa", "Pa"), ("_kg", "kg"), ("_m_s", "m/s"), ("_dps", "deg/s"), ("_deg", "deg"), ("_m", "m"), ("_s", "s")]
                 .iter()
                 .find(|(suffix, _)| name.ends_with(suffix))
                 .map_or("-", |(_, u)| *u);
@@ -426,6 +447,17 @@ mod tests {
         let (section, name) = key.split_once('.').unwrap();
         if section == "parachute" && v.get("parachute").is_none() {
             v["parachute"] = serde_json::json!({"cds_m2": 5.0, "d0_m": 3.0, "cx": 1.05, "x1": 0.9, "fill_constant": 14.0});
+        }
+        if section == "deployment" {
+            // the trigger that reads the key
+            let trigger = match name {
+                "altitude_m" => "altitude",
+                "time_after_entry_s" => "time",
+                "mach" => "mach",
+                "qbar_pa" => "dynamic_pressure",
+                _ => "pressure_altitude",
+            };
+            v["deployment"] = serde_json::json!({ "trigger": trigger });
         }
         v[section][name] = Value::from(value);
         serde_json::from_value(v).unwrap()

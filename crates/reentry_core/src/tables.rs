@@ -157,7 +157,8 @@ impl VehicleConfig {
     /// to `base_dir`) and put its values inline, recording the file and its columns as the
     /// table's `source`: the configuration then stands alone (its JSON form carries the
     /// values, so a results file reruns without the CSV). Errors name the table key, the
-    /// file, the column and the row ([`Table1D::from_csv_file`]).
+    /// file, the column and the row ([`Table1D::from_csv_file`]). The `[trajectory]` file is
+    /// read the same way ([`VehicleConfig::resolve_trajectory_file`]).
     pub fn resolve_table_files(&mut self, base_dir: &Path) -> Result<()> {
         for (key, t) in self.aero.tables_mut() {
             if let TableSource::File { file, x, y } = t {
@@ -166,7 +167,8 @@ impl VehicleConfig {
                 *t = TableSource::Inline { x: table.x, y: table.y, source };
             }
         }
-        Ok(())
+        // and the trajectory file of [trajectory] (module trajectory_file)
+        self.resolve_trajectory_file(base_dir)
     }
 }
 

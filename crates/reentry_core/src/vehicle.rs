@@ -12,6 +12,7 @@
 
 use crate::aero::Aerodynamics;
 use crate::config::VehicleConfig;
+use crate::deployment::Deployment;
 use crate::error::{check_finite, check_positive, check_range, CoreError, Result};
 use crate::geometry::Body;
 use crate::limits;
@@ -29,6 +30,8 @@ pub struct Vehicle {
     pub x_cg_m: f64,
     /// Axial c.g. station that trims at alpha = 90 deg, m from the nose.
     pub x_cg_trim_m: f64,
+    /// The deployment trigger and the delay to line stretch (`[deployment]`, or the paper's).
+    pub deployment: Deployment,
 }
 
 impl Vehicle {
@@ -113,7 +116,11 @@ impl Vehicle {
             limits::PARACHUTE_X1.check_as("parachute.x1", c.x1)?;
             limits::PARACHUTE_FILL_CONSTANT.check_as("parachute.fill_constant", c.fill_constant)?;
         }
-        Ok(Vehicle { config, body, aero, x_cg_m, x_cg_trim_m })
+        let deployment = Deployment::from_config(&config)?;
+        if let Some(t) = &config.trajectory {
+            t.check()?;
+        }
+        Ok(Vehicle { config, body, aero, x_cg_m, x_cg_trim_m, deployment })
     }
 
     /// The reconstructed paper vehicle.

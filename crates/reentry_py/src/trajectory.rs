@@ -43,7 +43,7 @@ pub fn trajectory<'py>(
         p.dt_s = dt;
     }
     p.stop_altitude_m = stop_altitude_m;
-    let tr = py.detach(|| guarded(|| Trajectory::integrate(&v, &p)))?.map_err(to_py)?;
+    let tr = py.detach(|| guarded(|| reentry_core::trajectory_resample::vehicle_trajectory(&v, &p)))?.map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("t_s", tr.t.into_pyarray(py))?;
     d.set_item("altitude_m", tr.altitude_m.into_pyarray(py))?;

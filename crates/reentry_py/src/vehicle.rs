@@ -61,6 +61,12 @@ impl PyVehicle {
         Ok(d)
     }
 
+    /// The deployment trigger, its parameter and the delay to line stretch, as JSON
+    /// (`{"trigger": "pressure_altitude", "altitude_m": 4572.0, "delay_s": 0.0}`).
+    fn deployment(&self) -> String {
+        self.inner.deployment.to_json()
+    }
+
     /// Local diameter d_L(x) at stations x (m).
     fn local_diameter<'py>(&self, py: Python<'py>, x_m: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = f64_vec("x_m", x_m)?;

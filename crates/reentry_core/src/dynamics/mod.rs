@@ -11,6 +11,7 @@
 pub mod aero_angles;
 pub mod aero_lattice;
 pub mod attitude;
+pub mod line_stretch;
 pub mod observer;
 pub mod rigid_body;
 pub mod six_dof;
@@ -146,6 +147,10 @@ pub struct SimulationResult {
     pub steps: usize,
     /// Recorded history (empty unless requested).
     pub history: History,
+    /// Time of line stretch, s: `t_end_s` plus the vehicle's deployment delay (`t_end_s` without one).
+    pub t_line_stretch_s: f64,
+    /// State at line stretch (`y_end` without a delay).
+    pub y_line_stretch: [f64; 7],
 }
 
 impl SimulationResult {
@@ -162,21 +167,23 @@ impl SimulationResult {
             alpha_dev_peak_rad: summary.alpha_dev_peak_rad,
             steps,
             history,
+            t_line_stretch_s: t,
+            y_line_stretch: y,
         }
     }
 }
 
-/// The stop time of a run on `traj`: `opts.t_stop_s` or the deployment time, or why none.
-fn stop_time(traj: &Trajectory, opts: &SimulationOptions) -> Result<f64, String> {
+/// The stop time of a run on `traj`: `opts.t_stop_s` or the time `trigger` fires, or why none.
+fn stop_time(trigger: &trigger::DeploymentTrigger, traj: &Trajectory, opts: &SimulationOptions) -> Result<f64, String> {
     if traj.len() < 2 {
         return Err(format!("the trajectory has {} node(s), too few to fly", traj.len()));
     }
-    let p_switch = Trajectory::deployment_pressure_pa();
     let t = match opts.t_stop_s {
         Some(t) => t,
-        None => traj.time_of_pressure(p_switch).ok_or_else(|| {
+        None => trigger::deployment_time(trigger, traj).ok_or_else(|| {
             format!(
-                "the trajectory never reached the deployment pressure {p_switch:.0} Pa (it ended at t = {:.3} s, altitude {:.0} m)",
+                "the trajectory never reached {} (it ended at t = {:.3} s, altitude {:.0} m)",
+                trigger.describe(),
                 traj.t_end(),
                 traj.altitude_m.last().copied().unwrap_or(f64::NAN)
             )
@@ -196,7 +203,7 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
     if let Err(e) = limits::DT_S.check(opts.dt_s) {
         return not_run(Status::InvalidInput, e.to_string());
     }
-    let t_stop = match stop_time(traj, opts) {
+    let t_stop = match stop_time(&v.deployment.trigger, traj, opts) {
         Ok(t) => t,
         Err(why) => return not_run(Status::NotDeployed, why),
     };
@@ -239,7 +246,11 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
         }
     }
     let (summary, history) = observer.finish(t, &y);
-    SimulationResult::new(status, detail, t, y.as_slice().try_into().expect("7 states"), summary, steps, history)
+    let mut res = SimulationResult::new(status, detail, t, y.as_slice().try_into().expect("7 states"), summary, steps, history);
+    if status == Status::Ok && opts.t_stop_s.is_none() && v.deployment.delay_s > 0.0 {
+        line_stretch::fly_delay(&sys, traj, &mut res, v.deployment.delay_s, dt);
+    }
+    res
 }
 
 #[cfg(test)]

@@ -40,7 +40,7 @@ use super::aero_lattice::{AeroLattice, LatticeSpacing};
 use super::observer::{History, Summary, SummaryObserver};
 use super::rigid_body::{dcm, euler_321, quat_axis, quat_from_euler_321, quat_mul, quat_norm, quat_rate, Inertia, Quat};
 use super::timeline::AeroTimeline;
-use super::trigger::{DeploymentTrigger, TriggerCondition};
+use super::trigger::{DeploymentTrigger, TriggerCondition, TriggerWatch};
 use super::{SimulationInputs, SimulationOptions, SimulationResult, Status, MIN_LAST_STEP_S};
 use crate::aero::moments::{eq11, Coefficients, MomentModel};
 use crate::aero::yaw_moment::{yaw_series_applies, yaw_series_sum, yaw_station_sum};
@@ -525,6 +525,8 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
             alpha_dev_peak_rad: 0.0,
             steps: 0,
             history: History::default(),
+            t_line_stretch_s: t,
+            y_line_stretch: inputs.attitude.initial,
         },
         flight: Trajectory::default(),
         state_end: y0.as_slice().try_into().expect("14 states"),
@@ -541,7 +543,7 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
     let mass_kg = v.config.mass.mass_kg * inputs.trajectory.mass_scale;
     match opts.translation {
         Translation::Prescribed => {
-            let t_stop = match super::stop_time(traj, sopts) {
+            let t_stop = match super::stop_time(&opts.trigger, traj, sopts) {
                 Ok(t) => t,
                 Err(why) => return bad(Status::NotDeployed, why, traj.t0),
             };
@@ -596,6 +598,8 @@ fn finish(sys: &SixDofSystem, status: Status, detail: String, t: f64, y: &State6
             alpha_dev_peak_rad: summary.alpha_dev_peak_rad,
             steps,
             history,
+            t_line_stretch_s: t,
+            y_line_stretch: y7,
         },
         flight,
         state_end: y.as_slice().try_into().expect("14 states"),
@@ -655,8 +659,9 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions) ->
         Some(ts) => ((ts - t0) / dt).ceil().max(0.0) as usize,
         None => (MAX_FLIGHT_TIME_S / dt).ceil() as usize,
     };
-    let residual = |t: f64, y: &State6| sys.trigger_condition(t, y).map_or(f64::NAN, |c| trigger.residual(&c));
-    let mut g = c0.map_or(f64::NAN, |c| trigger.residual(&c));
+    let watch = TriggerWatch::new(*trigger);
+    let residual = |t: f64, y: &State6| sys.trigger_condition(t, y).map_or(f64::NAN, |c| watch.residual(&c));
+    let mut g = c0.map_or(f64::NAN, |c| watch.observe(&c));
     if sopts.t_stop_s.is_none() && g >= 0.0 {
         status = Status::Ok; // already at the switch pressure at entry
     }
@@ -679,7 +684,7 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions) ->
         }
         drift = drift.max(renormalise(&mut y_new));
         let l_new = sys.local(t_new, &y_new);
-        let g_new = l_new.map_or(f64::NAN, |l| trigger.residual(&trigger_condition_at(t_new, &l)));
+        let g_new = l_new.map_or(f64::NAN, |l| watch.observe(&trigger_condition_at(t_new, &l)));
         let event = sopts.t_stop_s.is_none() && g_new >= 0.0;
         if event {
             // the event lies in (t, t_new]: regula falsi on partial steps from (t, y)
