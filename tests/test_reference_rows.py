@@ -17,6 +17,7 @@ import pytest
 
 import reentry_mc as rm
 from reentry_mc.dispersions import DispersionSpec
+from reentry_mc.results import LINE_STRETCH_COLUMNS
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -58,9 +59,10 @@ def test_a_format_2_file_still_reads_and_reruns_to_the_same_rows():
     v = rm.Vehicle(meta["vehicle"])
     new = rm.run_dispersions(n=meta["n"], seed=meta["seed"], vehicle=v, dispersions=DispersionSpec.from_metadata(meta, vehicle=v),
                              dt_s=meta["dt_s"], trajectory_dt_s=meta["trajectory_dt_s"], progress=False)
-    # the same columns in the same order, plus the inputs added since (the wind's, issue 13)
+    # the same columns in the same order, plus the inputs added since (the wind's, issue 13) and the
+    # state at line stretch (issue 10)
     assert [c for c in new.columns if c in old.columns] == list(old.columns)
-    assert [c for c in new.columns if c not in old.columns] == ["wind_scale", "wind_direction_deg"]
+    assert [c for c in new.columns if c not in old.columns] == ["wind_scale", "wind_direction_deg"] + LINE_STRETCH_COLUMNS
     for c in old.columns:
         a, b = old[c].to_numpy(), new[c].to_numpy()
         if a.dtype.kind == "f":

@@ -125,7 +125,7 @@ def template_text(config: dict[str, Any]) -> str:
             out.append(f"# [{name}]" if absent else f"[{name}]")
             out += _comment(sec["doc"][0].upper() + sec["doc"][1:])
             if absent:
-                out += _comment(f"Optional: uncomment the [{name}] line and give every key below to use it.")
+                out += _comment(f"Optional: uncomment the [{name}] line and its keys to use it (the required ones, and any optional one you set).")
         if name == "aero":
             out += _comment(f"A table is {s['table_forms']}. A file path is relative to the folder of this file; a file's "
                             "column names carry their units (an angle column ends in _deg). See docs/vehicle_file.md.")

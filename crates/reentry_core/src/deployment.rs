@@ -4,7 +4,7 @@
 //! A trigger is the first crossing of a threshold by one quantity of the flight
 //! condition ([`TriggerCondition`]: time, altitude, ambient pressure, Mach number,
 //! dynamic pressure). [`DeploymentTrigger::residual`] is negative before the event and
-//! >= 0 from it on. The 7-state model finds the event on the precomputed trajectory
+//! non-negative from it on. The 7-state model finds the event on the precomputed trajectory
 //! (`dynamics::trigger::deployment_time`); the coupled 6-DOF model watches the residual of
 //! its own state in its step loop. Both read the residual through a [`TriggerWatch`],
 //! which holds the one piece of history a trigger needs:
