@@ -66,7 +66,7 @@ def test_the_walkthrough_runs_as_written(tmp_path):
         for line in text.splitlines():
             assert line.rstrip() in [x.rstrip() for x in lines], f"block {k}: {line!r} is not in what it printed:\n{printed[k]}"
     folder = tmp_path / "my_payload"
-    for name in ("vehicle.toml", "ca0_vs_mach.csv", "nominal.png", "runs.parquet", "report.html", "trajectory.csv", "own_data.toml",
+    for name in ("vehicle.toml", "ca0_vs_mach.csv", "nominal.png", "runs.parquet", "report.html", "trajectory.csv", "coefficients.csv", "own_data.toml",
                  "runs_own.parquet"):
         assert (folder / name).is_file(), name
     assert "slim payload" in (folder / "report.html").read_text(encoding="utf-8")
@@ -76,6 +76,7 @@ def test_the_walkthrough_runs_as_written(tmp_path):
     own = rm.read_results(folder / "runs_own.parquet")
     assert own.attrs["deployment"] == {"trigger": "mach", "mach": 0.8, "delay_s": 1.0}
     assert (own.mass_scale == 1.0).all() and (own.status == "ok").all()
+    assert own.attrs["vehicle"]["coefficients"]["mach_outside"] == "clamp"
     assert ((own.mach_deploy - 0.8).abs() < 1e-9).all() and (own.t_line_stretch_s - own.t_deploy_s - 1.0).abs().max() < 1e-9
     # the Python block, from the folder that holds my_payload/
     p = subprocess.run([sys.executable, "-c", python_blocks[0]], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)

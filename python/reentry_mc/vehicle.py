@@ -36,7 +36,7 @@ if TYPE_CHECKING:
 __all__ = ["Vehicle", "as_vehicle", "OPTIONAL_SECTIONS", "TRIGGER_KEYS"]
 
 #: Sections a vehicle may leave out (and :meth:`Vehicle.replace` may add or, with None, remove).
-OPTIONAL_SECTIONS = ("parachute", "trajectory", "deployment")
+OPTIONAL_SECTIONS = ("parachute", "coefficients", "trajectory", "deployment")
 #: The deployment triggers (``[deployment] trigger``) and the one threshold key each reads
 #: (docs/model.md section 2a).
 TRIGGER_KEYS = {"pressure_altitude": "altitude_m", "altitude": "altitude_m", "time": "time_after_entry_s", "mach": "mach",
@@ -272,7 +272,9 @@ def _has_table_file(config: Mapping[str, Any]) -> bool:
     aero = config.get("aero")
     traj = config.get("trajectory")
     unread_trajectory = isinstance(traj, Mapping) and "file" in traj and "columns" not in traj
-    return unread_trajectory or (isinstance(aero, Mapping) and any(isinstance(t, Mapping) and "file" in t for t in aero.values()))
+    coeffs = config.get("coefficients")
+    unread_coefficients = isinstance(coeffs, Mapping) and "file" in coeffs and "data" not in coeffs
+    return unread_trajectory or unread_coefficients or (isinstance(aero, Mapping) and any(isinstance(t, Mapping) and "file" in t for t in aero.values()))
 
 
 def _check_finite(x: Any, path: str) -> None:

@@ -320,6 +320,17 @@ fn failed(status: Status, t: f64, detail: String) -> Outcome {
     }
 }
 
+/// With a user coefficient table whose `mach_outside` is "error": why the flight on `traj`
+/// leaves the table's Mach grid before it ends (at the deployment, plus the delay to line
+/// stretch; or `opts.t_stop_s`), or None (docs/model.md section 3a).
+fn table_mach_error(v: &Vehicle, traj: &Trajectory, opts: &SimulationOptions) -> Option<String> {
+    let t = v.aero.table.as_ref()?;
+    let t_end = opts.t_stop_s.or_else(|| crate::dynamics::trigger::deployment_time(&v.deployment.trigger, traj).map(|t| t + v.deployment.delay_s)).unwrap_or(traj.t_end());
+    // the nodes that bracket the flight up to t_end
+    let last = traj.t.iter().position(|&tk| tk >= t_end).unwrap_or(traj.len().saturating_sub(1));
+    (0..=last).find_map(|k| t.mach_error(traj.mach[k], traj.t[k]))
+}
+
 /// Run one sample, reusing `shared` when the sample's trajectory inputs equal its own.
 pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> Outcome {
     let t_entry = v.config.entry.time_s;
@@ -341,6 +352,9 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
     let mut sopts = opts.simulation;
     if !history {
         sopts.history_every = 0;
+    }
+    if let Some(why) = table_mach_error(v, traj, &sopts) {
+        return failed(Status::InvalidInput, t_entry, why);
     }
     let sim = simulate(v, traj, &s.simulation_inputs(v), &sopts);
     let ok = sim.status == Status::Ok;
@@ -468,6 +482,12 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
     let mut six_opts = SixDofOptions::coupled(sopts);
     six_opts.trigger = v.deployment.trigger;
     let res = simulate_six_dof(v, &Trajectory::default(), &inputs, &six_opts);
+    if let Some(t) = &v.aero.table {
+        // the coupled flight is known only once flown: a Mach number outside the grid fails the sample
+        if let Some(why) = (0..res.flight.len()).find_map(|k| t.mach_error(res.flight.mach[k], res.flight.t[k])) {
+            return failed(Status::InvalidInput, t_entry, why);
+        }
+    }
     let ok = res.sim.status == Status::Ok;
     let f = &res.flight;
     let imax = f.max_qbar_index();

@@ -439,6 +439,57 @@ pub struct ParachuteConfig {
     pub fill_constant: f64,
 }
 
+/// Static and pitch-damping coefficients from a user table in place of the estimates
+/// (optional section `[coefficients]`; docs/model.md section 3a). The file is a long-format
+/// CSV with one row per (alpha_deg, mach) point of a rectangular grid: columns `alpha_deg`,
+/// `mach`, `ca`, `cn`, `cm` (about `x_ref_m`) and optionally `cmq` (about `x_ref_m`, held as
+/// given for a dispersed c.g.). Interpolated bilinearly; alpha must cover 0-180 deg.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CoefficientsConfig {
+    /// CSV file of the coefficients (path relative to the vehicle file's folder): columns alpha_deg, mach, ca, cn, cm and optionally cmq, one row per grid point.
+    pub file: String,
+    /// Axial station of the moment reference point of the table's cm (and cmq), m from the nose; C_m is transferred to the sample's c.g. by C_m(x2) = C_m(x1) + C_N (x2 - x1)/d.
+    pub x_ref_m: f64,
+    /// What a Mach number outside the table's grid does at run time: "error" (the sample fails as invalid_input, naming the Mach number and the grid, the default) or "clamp" (the edge of the grid is used).
+    #[serde(default)]
+    pub mach_outside: MachOutside,
+    /// The file's grid and values (written when the vehicle is loaded; not a key to write by hand).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(skip)]
+    pub data: Option<CoefficientData>,
+}
+
+/// What a Mach number outside a coefficient table's grid does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum MachOutside {
+    /// The sample fails as invalid_input, naming the Mach number and the grid's range.
+    #[default]
+    Error,
+    /// The value at the edge of the grid is used.
+    Clamp,
+}
+
+/// A coefficient table on a rectangular grid: values[i_mach * n_alpha + i_alpha].
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoefficientData {
+    /// Angles of attack of the grid, deg, strictly increasing from 0 to 180.
+    pub alpha_deg: Vec<f64>,
+    /// Mach numbers of the grid, strictly increasing.
+    pub mach: Vec<f64>,
+    /// Axial force coefficient C_A.
+    pub ca: Vec<f64>,
+    /// Normal force coefficient C_N.
+    pub cn: Vec<f64>,
+    /// Pitching moment coefficient C_m about x_ref_m.
+    pub cm: Vec<f64>,
+    /// Pitch damping C_mq about x_ref_m (None: the Eq. 2 estimate).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cmq: Option<Vec<f64>>,
+}
+
 /// A trajectory from a file in place of the point-mass integration (optional section
 /// `[trajectory]`; docs/model.md section 2b). The file is a CSV with columns `t_s`,
 /// `altitude_m`, `speed_m_s`, `flight_path_deg` (required) and `density_kg_m3`,
@@ -563,6 +614,9 @@ pub struct VehicleConfig {
     /// The parachute (optional): its opening-load estimates at deployment.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parachute: Option<ParachuteConfig>,
+    /// Static and pitch-damping coefficients from a user table (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficients: Option<CoefficientsConfig>,
     /// A trajectory from a file in place of the point-mass integration (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<TrajectoryConfig>,

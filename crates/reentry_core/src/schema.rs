@@ -215,6 +215,12 @@ pub fn key_rule(key: &str) -> Option<KeyRule> {
         "deployment.mach" => KeyRule { when_omitted: Some("required with trigger \"mach\"; refused with another trigger"), ..limit(&limits::TRIGGER_MACH) },
         "deployment.qbar_pa" => KeyRule { when_omitted: Some("required with trigger \"dynamic_pressure\"; refused with another trigger"), ..limit(&limits::TRIGGER_QBAR_PA) },
         "deployment.delay_s" => limit(&limits::DEPLOYMENT_DELAY_S),
+        "coefficients.file" => words(
+            "-",
+            "a CSV file (relative to the vehicle file's folder) with columns alpha_deg, mach, ca, cn, cm (and optionally cmq), one row per point of a rectangular grid, alpha_deg covering 0 to 180",
+        ),
+        "coefficients.x_ref_m" => words("m", "a finite number (m from the nose)"),
+        "coefficients.mach_outside" => KeyRule { when_omitted: Some("\"error\""), ..words("-", "\"error\" or \"clamp\"") },
         "trajectory.file" => words(
             "-",
             "a CSV file (relative to the vehicle file's folder) with columns t_s, altitude_m, speed_m_s, flight_path_deg (and optionally density_kg_m3, pressure_pa, temperature_k, viscosity_pa_s), at least 2 rows, t_s strictly increasing",

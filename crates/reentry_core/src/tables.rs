@@ -167,7 +167,11 @@ impl VehicleConfig {
                 *t = TableSource::Inline { x: table.x, y: table.y, source };
             }
         }
-        // and the trajectory file of [trajectory] (module trajectory_file)
+        // the coefficient file of [coefficients] (module aero::coefficient_table) and the
+        // trajectory file of [trajectory] (module trajectory_file)
+        if let Some(c) = &mut self.coefficients {
+            c.resolve(base_dir)?;
+        }
         self.resolve_trajectory_file(base_dir)
     }
 }

@@ -75,7 +75,10 @@ impl Vehicle {
             }
         }
         let body = Body::new(&config.geometry.segments)?;
-        let aero = Aerodynamics::new(&body, &config.aero)?;
+        let mut aero = Aerodynamics::new(&body, &config.aero)?;
+        if let Some(c) = &config.coefficients {
+            aero.table = Some(std::sync::Arc::new(crate::aero::coefficient_table::CoefficientTable::new(c)?));
+        }
         let x_cg_trim_m = aero.trim_cg_90();
         let x_cg_m = match config.cg.x_m {
             None => x_cg_trim_m,

@@ -16,6 +16,7 @@
 //! Reference area A = pi d^2/4, reference length d; angles in radians;
 //! C_m positive nose-up (increasing alpha).
 
+pub mod coefficient_table;
 pub mod crossflow;
 pub mod moments;
 pub mod pitch_damping;
@@ -93,6 +94,9 @@ pub struct Aerodynamics {
     pub cnr: f64,
     /// The body (for station quadratures).
     pub(crate) body: Body,
+    /// The user's coefficient table (`[coefficients]`), in place of the static and (when it
+    /// gives C_mq) the pitch-damping estimates; None: the estimates.
+    pub table: Option<std::sync::Arc<coefficient_table::CoefficientTable>>,
 }
 
 fn check_band(field: &str, b: [f64; 2]) -> Result<[f64; 2]> {
@@ -160,13 +164,28 @@ impl Aerodynamics {
             clp: cfg.clp,
             cnr: cfg.cnr,
             body: body.clone(),
+            table: None,
         })
     }
 
     /// Axial c.g. station (m from the nose) at which C_m(90 deg) = 0: at
     /// alpha = 90 deg the potential term vanishes (sin 2 alpha = 0) and the
     /// crossflow term is zero when x_m = x_p, the planform centroid (Fig. 6).
+    ///
+    /// With a user coefficient table: where the table's C_m(90 deg) transfers to zero at the
+    /// grid's lowest Mach number (the subsonic descent where the parachute deploys),
+    /// x = x_ref - C_m(x_ref) d / C_N (docs/model.md section 3a).
     pub fn trim_cg_90(&self) -> f64 {
+        if let Some(t) = &self.table {
+            let (m, a) = (t.mach_range().0, std::f64::consts::FRAC_PI_2);
+            return t.x_ref_m - t.cm(a, m, t.x_ref_m, self.d) * self.d / t.cn(a, m);
+        }
         self.planform_centroid
+    }
+
+    /// C_mq of the user's table at sin(a), cos(a) and Mach (None: no table, or no cmq column).
+    #[inline]
+    pub fn table_pitch_damping_sc(&self, sin_a: f64, cos_a: f64, mach: f64) -> Option<f64> {
+        self.table.as_ref().and_then(|t| t.cmq(sin_a.atan2(cos_a), mach))
     }
 }

@@ -84,6 +84,9 @@ impl Aerodynamics {
     /// The merged C_mq(alpha, M, Re) about the stations' c.g. (Fig. 8). Eq. (2) is
     /// evaluated at the alpha = 90 deg crossflow condition (M_c = M, Re_L = rho V d_L / mu).
     pub fn pitch_damping(&self, st: &Stations, alpha: f64, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
+        if let Some(c) = self.table.as_ref().and_then(|t| t.cmq(alpha, mach)) {
+            return c; // the user's table (docs/model.md section 3a), held as given for the c.g.
+        }
         self.pitch_damping_merge(alpha, mach, st.x_cg, self.pitch_damping_90(st, mach, reynolds_per_m))
     }
 

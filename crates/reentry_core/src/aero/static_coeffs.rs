@@ -59,6 +59,9 @@ impl Aerodynamics {
 
     /// Normal force coefficient C_N(alpha, M[, Re]); alpha in rad, 0..pi.
     pub fn normal_force(&self, alpha: f64, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
+        if let Some(t) = &self.table {
+            return t.cn(alpha, mach);
+        }
         (self.base_area / self.area) * Self::potential_factor(alpha)
             + self.viscous_factor(alpha, mach, reynolds_per_m) * self.planform_area / self.area
     }
@@ -66,6 +69,9 @@ impl Aerodynamics {
     /// Normal force at alpha = 90 deg: eta C_dc A_p / A (the trim drag, Eq. 5's C_N|90).
     #[inline]
     pub fn normal_force_90(&self, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
+        if let Some(t) = &self.table {
+            return t.cn(std::f64::consts::FRAC_PI_2, mach);
+        }
         self.viscous_factor(std::f64::consts::FRAC_PI_2, mach, reynolds_per_m) * self.planform_area / self.area
     }
 
@@ -78,6 +84,9 @@ impl Aerodynamics {
     /// [`Aerodynamics::pitching_moment`] from sin(a) and cos(a), a in [0, pi].
     #[inline]
     pub fn pitching_moment_sc(&self, sin_a: f64, cos_a: f64, mach: f64, reynolds_per_m: Option<f64>, x_ref_m: f64) -> f64 {
+        if let Some(t) = &self.table {
+            return t.cm(sin_a.atan2(cos_a), mach, x_ref_m, self.d);
+        }
         let k = (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d);
         k * Self::potential_factor_sc(sin_a, cos_a)
             + self.viscous_factor_s(sin_a, mach, reynolds_per_m) * (self.planform_area / self.area) * (x_ref_m - self.planform_centroid) / self.d
@@ -85,6 +94,9 @@ impl Aerodynamics {
 
     /// Axial force coefficient C_A = C_A0(M) cos^2(a) sign(cos a).
     pub fn axial_force(&self, alpha: f64, mach: f64) -> f64 {
+        if let Some(t) = &self.table {
+            return t.ca(alpha, mach);
+        }
         let c = alpha.cos();
         let ca0 = if c >= 0.0 { self.ca0_nose.eval(mach) } else { -self.ca0_base.eval(mach) };
         ca0 * c * c
@@ -97,6 +109,10 @@ impl Aerodynamics {
     /// `pair_equals_the_single_coefficients`).
     #[inline]
     pub fn normal_force_and_pitching_moment_sc(&self, sin_a: f64, cos_a: f64, mach: f64, reynolds_per_m: Option<f64>, x_ref_m: f64) -> (f64, f64) {
+        if let Some(t) = &self.table {
+            let alpha = sin_a.atan2(cos_a);
+            return (t.cn(alpha, mach), t.cm(alpha, mach, x_ref_m, self.d));
+        }
         let pf = Self::potential_factor_sc(sin_a, cos_a);
         let vf = self.viscous_factor_s(sin_a, mach, reynolds_per_m) * self.planform_area / self.area;
         let k = (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d);
@@ -106,6 +122,9 @@ impl Aerodynamics {
     /// [`Aerodynamics::axial_force`] from cos(a).
     #[inline]
     pub fn axial_force_c(&self, cos_a: f64, mach: f64) -> f64 {
+        if let Some(t) = &self.table {
+            return t.ca(cos_a.clamp(-1.0, 1.0).acos(), mach);
+        }
         let ca0 = if cos_a >= 0.0 { self.ca0_nose.eval(mach) } else { -self.ca0_base.eval(mach) };
         ca0 * cos_a * cos_a
     }

@@ -257,7 +257,7 @@ impl SixDofSystem<'_> {
                     cm: c_m,
                     cn: sin_a * yaw_sum,
                     clp: sp.clp,
-                    cmq: s2 * parts.scalars[1] + (1.0 - s2) * if cos_a > 0.0 { parts.scalars[2] } else { parts.scalars[3] },
+                    cmq: a.table_pitch_damping_sc(sin_a, cos_a, c.mach).unwrap_or(s2 * parts.scalars[1] + (1.0 - s2) * if cos_a > 0.0 { parts.scalars[2] } else { parts.scalars[3] }),
                     cnr: sp.cnr,
                 });
                 let forces = [self.drag_scale * a.axial_force_c(cos_a, c.mach), sin_a * side_sum, self.drag_scale * c_n];

@@ -135,7 +135,7 @@ impl MomentModel<'_> {
                 cm: a.pitching_moment_sc(sin_a, cos_a, c.mach, Some(c.reynolds_per_m), self.stations.x_cg),
                 cn: sin_a * yaw_sum,
                 clp: sp.clp,
-                cmq: s2 * lerp(1) + (1.0 - s2) * end,
+                cmq: a.table_pitch_damping_sc(sin_a, cos_a, c.mach).unwrap_or(s2 * lerp(1) + (1.0 - s2) * end),
                 cnr: sp.cnr,
             }
         })
