@@ -5,8 +5,9 @@ engine, before the results are written).
 For a vehicle with a ``[parachute]`` section (``cds_m2``, ``d0_m``, ``cx``, ``x1``,
 ``fill_constant``; the four factors are also the dispersion parameters
 ``parachute_cds_m2``, ``parachute_cx``, ``parachute_x1``, ``parachute_fill_constant``),
-from the state at deployment (the state at line stretch once the line-stretch delay
-exists) of each sample that reached it:
+from the state at line stretch (``*_line_stretch_*``: ``delay_s`` after the deployment
+trigger of a ``[deployment]``, the state at the trigger without a delay) of each sample
+that reached it:
 
 - peak opening force ``F = (C_D S) q C_x X_1``, N (Knacke, *Parachute Recovery Systems
   Design Manual*, NWC TP 6575, 1991, sec. 5.5: the opening-force coefficient C_x of
