@@ -6,7 +6,6 @@ row was altered by one ulp must be refused (so the check can fail), and the wors
 selection is checked against a plain numpy sort of the file's column.
 """
 
-import inspect
 import os
 import subprocess
 import sys
@@ -83,7 +82,12 @@ def test_random_sample_reproduces_its_row_and_history(random_run):
     h = r.history
     assert (h["sample"] == s).all()
     dt = np.diff(h["t_s"].to_numpy())
-    np.testing.assert_allclose(dt[:-1], meta["dt_s"], rtol=1e-9)
+    # the scheduled scheme: entry_step_multiplier x dt_s until the entry phase ends, then dt_s
+    mult = rm._core.limits()["entry_step_multiplier"]["default"]
+    entry = np.isclose(dt[:-1], mult * meta["dt_s"], rtol=1e-9)
+    n_entry = int(entry.sum())
+    assert n_entry > 0 and entry[:n_entry].all(), "the long steps come first"
+    np.testing.assert_allclose(dt[n_entry:-1], meta["dt_s"], rtol=1e-9)
     assert 0 < dt[-1] <= meta["dt_s"] * (1 + 1e-9)
     last = h.iloc[-1]
     assert last["t_s"] == file_row["t_deploy_s"]
@@ -160,20 +164,21 @@ def test_six_dof_with_wind_replays_with_its_model_and_wind(tmp_path):
     assert calm["r_deploy_dps"].iloc[2] != df["r_deploy_dps"].iloc[2]
 
 
-def test_scheme_is_passed_through_when_the_engine_takes_one(random_run, monkeypatch):
+def test_the_run_scheme_is_replayed(random_run, tmp_path):
     meta = dict(rm.read_metadata(random_run))
-    assert "scheme" not in rp.engine_options(meta)
-    meta["scheme"] = "rk4-test"
-    if "scheme" not in inspect.signature(rm.engine.run_batch).parameters:
-        with pytest.raises(ValueError, match="scheme"):
-            rp.engine_options(meta)
-
-    def run_batch(vehicle, columns, *, history=None, dt_s=None, trajectory_dt_s=None, history_every=1, threads=None, model="7state",
-                  wind=None, scheme=None):
-        raise AssertionError
-
-    monkeypatch.setattr(rp, "run_batch", run_batch)
-    assert rp.engine_options(meta)["scheme"] == "rk4-test"
+    assert meta["scheme"] == rm.engine.DEFAULT_SCHEME == rp.engine_options(meta)["scheme"]
+    # a file that names no scheme was written by 0.1.0's numerics
+    assert rp.engine_options({k: v for k, v in meta.items() if k != "scheme"})["scheme"] == "legacy"
+    # a legacy run replays bit for bit with its own scheme; the default scheme gives another row,
+    # so the scheme taken from the metadata is what makes the replay identical
+    path = tmp_path / "legacy.parquet"
+    rm.run_dispersions(n=4, seed=11, out=path, progress=False, scheme="legacy", return_frame=False)
+    df = rm.read_results(path)
+    r = rm.replay(path, 3)
+    assert r.identical
+    assert_same_rows(r.row, df.set_index("sample", drop=False).loc[3])
+    scheduled = rm.read_results(random_run).set_index("sample").loc[3]
+    assert scheduled["r_deploy_dps"] != df.set_index("sample").loc[3, "r_deploy_dps"]
 
 
 def test_worst_by_magnitude_by_value_and_lowest(random_run):

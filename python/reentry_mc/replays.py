@@ -28,7 +28,6 @@ since) in the folder are refused without ``force`` and removed with it.
 
 from __future__ import annotations
 
-import inspect
 import numbers
 import os
 from dataclasses import dataclass, field
@@ -38,7 +37,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersions import DispersionSpec, sample_inputs, sobol_design, to_core_columns
-from .engine import run_batch
+from .engine import FILE_SCHEME_BEFORE_0_2, run_batch
 from .errors import OutputError, ReplayMismatchError, ResultsFileError, invalid
 from .parachute import parachute_outcome
 from .results import (HISTORY_COLUMNS, Output, check_outputs, histories_frame, read_replay_info, read_results, replay_file_stem,
@@ -88,15 +87,9 @@ def engine_options(meta: Mapping[str, Any]) -> dict[str, Any]:
         "model": str(meta.get("model") or "7state"),
         "wind": meta.get("wind"),
     }
-    # SCHEME: the run's numerical scheme (metadata key "scheme", being added to the engine in
-    # parallel). It is passed through as soon as engine.run_batch takes a `scheme` argument;
-    # until then a file that names a scheme cannot be rerun faithfully by this version.
-    scheme = meta.get("scheme")
-    if scheme is not None:
-        if "scheme" not in inspect.signature(run_batch).parameters:
-            raise ResultsFileError(f"this version of reentry-mc cannot rerun the numerical scheme {scheme!r} of the run", path="",
-                                   reason="scheme")
-        opts["scheme"] = scheme
+    # the run's numerical scheme (issue 12); a file that names none was written by 0.1.0's
+    # numerics, the legacy scheme
+    opts["scheme"] = str(meta.get("scheme") or FILE_SCHEME_BEFORE_0_2)
     return opts
 
 

@@ -439,6 +439,160 @@ pub struct ParachuteConfig {
     pub fill_constant: f64,
 }
 
+/// Static and pitch-damping coefficients from a user table in place of the estimates
+/// (optional section `[coefficients]`; docs/model.md section 3a). The file is a long-format
+/// CSV with one row per (alpha_deg, mach) point of a rectangular grid: columns `alpha_deg`,
+/// `mach`, `ca`, `cn`, `cm` (about `x_ref_m`) and optionally `cmq` (about `x_ref_m`, held as
+/// given for a dispersed c.g.). Interpolated bilinearly; alpha must cover 0-180 deg.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CoefficientsConfig {
+    /// CSV file of the coefficients (path relative to the vehicle file's folder): columns alpha_deg, mach, ca, cn, cm and optionally cmq, one row per grid point.
+    pub file: String,
+    /// Axial station of the moment reference point of the table's cm (and cmq), m from the nose; C_m is transferred to the sample's c.g. by C_m(x2) = C_m(x1) + C_N (x2 - x1)/d.
+    pub x_ref_m: f64,
+    /// What a Mach number outside the table's grid does at run time: "error" (the sample fails as invalid_input, naming the Mach number and the grid, the default) or "clamp" (the edge of the grid is used).
+    #[serde(default)]
+    pub mach_outside: MachOutside,
+    /// The file's grid and values (written when the vehicle is loaded; not a key to write by hand).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(skip)]
+    pub data: Option<CoefficientData>,
+}
+
+/// What a Mach number outside a coefficient table's grid does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum MachOutside {
+    /// The sample fails as invalid_input, naming the Mach number and the grid's range.
+    #[default]
+    Error,
+    /// The value at the edge of the grid is used.
+    Clamp,
+}
+
+/// A coefficient table on a rectangular grid: values[i_mach * n_alpha + i_alpha].
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoefficientData {
+    /// Angles of attack of the grid, deg, strictly increasing from 0 to 180.
+    pub alpha_deg: Vec<f64>,
+    /// Mach numbers of the grid, strictly increasing.
+    pub mach: Vec<f64>,
+    /// Axial force coefficient C_A.
+    pub ca: Vec<f64>,
+    /// Normal force coefficient C_N.
+    pub cn: Vec<f64>,
+    /// Pitching moment coefficient C_m about x_ref_m.
+    pub cm: Vec<f64>,
+    /// Pitch damping C_mq about x_ref_m (None: the Eq. 2 estimate).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cmq: Option<Vec<f64>>,
+}
+
+/// A trajectory from a file in place of the point-mass integration (optional section
+/// `[trajectory]`; docs/model.md section 2b). The file is a CSV with columns `t_s`,
+/// `altitude_m`, `speed_m_s`, `flight_path_deg` (required) and `density_kg_m3`,
+/// `pressure_pa`, `temperature_k`, `viscosity_pa_s` (optional: the standard atmosphere at
+/// the file's altitudes otherwise); other columns are ignored. Its rows are read into the
+/// configuration when the vehicle is loaded (module `trajectory_file`), so a results file
+/// reruns without the CSV.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryConfig {
+    /// CSV file of the trajectory (path relative to the vehicle file's folder), used in place of the point-mass integration; the trajectory dispersions (mass_scale, drag_scale, density_scale, flight_path_deg) cannot act on it and are refused.
+    pub file: String,
+    /// The file's rows (written when the vehicle is loaded; not a key to write by hand).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(skip)]
+    pub columns: Option<TrajectoryColumns>,
+}
+
+/// The columns of a trajectory file, one value per row (SI; the flight-path angle in degrees).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryColumns {
+    /// Clock time, s (strictly increasing).
+    pub t_s: Vec<f64>,
+    /// Geometric altitude, m.
+    pub altitude_m: Vec<f64>,
+    /// Air-relative speed, m/s.
+    pub speed_m_s: Vec<f64>,
+    /// Flight-path angle, deg (negative descending).
+    pub flight_path_deg: Vec<f64>,
+    /// Density, kg/m^3 (None: the standard atmosphere's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_kg_m3: Option<Vec<f64>>,
+    /// Static pressure, Pa (None: the standard atmosphere's); the pressure switch reads it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure_pa: Option<Vec<f64>>,
+    /// Temperature, K (None: the standard atmosphere's); sets the speed of sound and, without viscosity, the viscosity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature_k: Option<Vec<f64>>,
+    /// Dynamic viscosity, Pa s (None: Sutherland's law at the temperature).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscosity_pa_s: Option<Vec<f64>>,
+}
+
+/// What fires the deployment (`[deployment] trigger`; docs/model.md section 2a).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TriggerKind {
+    /// The paper's pressure switch: the standard pressure at `altitude_m` (4572 m = 15 kft by default).
+    #[default]
+    PressureAltitude,
+    /// The geometric altitude falls to `altitude_m`.
+    Altitude,
+    /// `time_after_entry_s` after the entry interface (`entry.time_s`).
+    Time,
+    /// The Mach number falls below `mach` after it has been above it (the descent after the maximum).
+    Mach,
+    /// The dynamic pressure falls below `qbar_pa` after it has been above it (the descent after the maximum).
+    DynamicPressure,
+}
+
+impl TriggerKind {
+    /// The name as the vehicle file spells it.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            TriggerKind::PressureAltitude => "pressure_altitude",
+            TriggerKind::Altitude => "altitude",
+            TriggerKind::Time => "time",
+            TriggerKind::Mach => "mach",
+            TriggerKind::DynamicPressure => "dynamic_pressure",
+        }
+    }
+}
+
+/// When the parachute deploys (optional section `[deployment]`; docs/model.md section 2a):
+/// the trigger, its one threshold key, and the delay to line stretch during which the
+/// payload keeps flying under the same equations. Omitted: the paper's pressure switch
+/// at 15 kft, no delay. Each trigger reads its own key only (`altitude_m` for
+/// `pressure_altitude` and `altitude`, `time_after_entry_s` for `time`, `mach` for
+/// `mach`, `qbar_pa` for `dynamic_pressure`); another threshold key is refused.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DeploymentConfig {
+    /// What fires the deployment: "pressure_altitude" (the paper's pressure switch, the default), "altitude", "time" (after the entry interface), "mach" or "dynamic_pressure" (below a threshold on the descent after the maximum, as mortar-deployed systems do).
+    #[serde(default)]
+    pub trigger: TriggerKind,
+    /// Altitude of the trigger "pressure_altitude" (the switch fires at the standard pressure of this altitude; default 4572 m = 15 kft) or "altitude" (required).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_m: Option<f64>,
+    /// Time after the entry interface (`entry.time_s`) of the trigger "time" (required for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_after_entry_s: Option<f64>,
+    /// Mach number of the trigger "mach": fires when the Mach number falls below it after having been above it (required for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mach: Option<f64>,
+    /// Dynamic pressure of the trigger "dynamic_pressure": fires when qbar falls below it after having been above it (required for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qbar_pa: Option<f64>,
+    /// Delay from the trigger to line stretch, during which the payload keeps flying under the same equations (the results gain the state at line stretch; the parachute loads use it).
+    #[serde(default)]
+    pub delay_s: f64,
+}
+
 /// Everything a vehicle file holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -460,6 +614,15 @@ pub struct VehicleConfig {
     /// The parachute (optional): its opening-load estimates at deployment.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parachute: Option<ParachuteConfig>,
+    /// Static and pitch-damping coefficients from a user table (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficients: Option<CoefficientsConfig>,
+    /// A trajectory from a file in place of the point-mass integration (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<TrajectoryConfig>,
+    /// When the parachute deploys (optional): the trigger and the delay to line stretch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deployment: Option<DeploymentConfig>,
 }
 
 /// The dotted key of a `serde_path_to_error` path (None for the document root).
