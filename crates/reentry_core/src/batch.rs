@@ -540,6 +540,7 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
     let inputs = SixDofInputs { attitude: s.simulation_inputs(v), trajectory: tp, wind: SampleWind::new(wind, s.wind_scale, s.wind_direction_rad) };
     let mut six_opts = SixDofOptions::coupled(sopts);
     six_opts.trigger = v.deployment.trigger;
+    six_opts.atmosphere = opts.atmosphere;
     let res = simulate_six_dof(v, &Trajectory::default(), &inputs, &six_opts);
     if let Some(t) = &v.aero.table {
         // the coupled flight is known only once flown: a Mach number outside the grid fails the sample
@@ -609,6 +610,7 @@ pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<(&TrajectoryParams, 
     let axes = if paper_axes { MomentAxes::Paper } else { MomentAxes::AlphaPlane };
     let mut six_opts = SixDofOptions::prescribed(sopts, axes);
     six_opts.trigger = v.deployment.trigger;
+    six_opts.atmosphere = opts.atmosphere;
     let sim = simulate_six_dof(v, traj, &inputs, &six_opts).sim;
     let ok = sim.status == Status::Ok;
     let at = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_end_s) } else { f64::NAN };

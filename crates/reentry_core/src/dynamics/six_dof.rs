@@ -100,12 +100,15 @@ pub struct SixDofOptions {
     pub lattice: LatticeSpacing,
     /// The deployment trigger of the coupled model.
     pub trigger: DeploymentTrigger,
+    /// How the coupled model evaluates the standard atmosphere at its state's altitude (the
+    /// scheme's: the closed form for 'legacy', its tabulation for 'scheduled', within 3e-10).
+    pub atmosphere: atmosphere::Evaluation,
 }
 
 impl SixDofOptions {
     /// The model of record (coupled, plane-of-alpha axes) with the 7-state options `sim`.
     pub fn coupled(sim: SimulationOptions) -> Self {
-        SixDofOptions { sim, axes: MomentAxes::AlphaPlane, translation: Translation::Coupled, lattice: LatticeSpacing::default(), trigger: DeploymentTrigger::paper() }
+        SixDofOptions { sim, axes: MomentAxes::AlphaPlane, translation: Translation::Coupled, lattice: LatticeSpacing::default(), trigger: DeploymentTrigger::paper(), atmosphere: atmosphere::Evaluation::ClosedForm }
     }
 
     /// The verification configuration of step 2 (prescribed flight) in `axes`.
@@ -145,7 +148,7 @@ struct Local {
 }
 
 enum Flight<'a> {
-    Coupled { lattice: RefCell<AeroLattice>, wind: SampleWind<'a>, density_scale: f64 },
+    Coupled { lattice: RefCell<AeroLattice>, wind: SampleWind<'a>, density_scale: f64, atmosphere: atmosphere::Evaluation },
     Prescribed { timeline: AeroTimeline, traj: &'a Trajectory },
 }
 
@@ -172,11 +175,11 @@ impl SixDofSystem<'_> {
     fn local(&self, t: f64, y: &State6) -> Option<Local> {
         let c = dcm(&quat_of(y));
         match &self.flight {
-            Flight::Coupled { wind, density_scale, .. } => {
+            Flight::Coupled { wind, density_scale, atmosphere, .. } => {
                 let r = Vector3::new(y[0], y[1], y[2]);
                 let rn = r.norm();
                 let h = rn - EARTH_RADIUS_M;
-                let a = atmosphere::us76(h)?;
+                let a = atmosphere.state(h)?;
                 let mut v = Vector3::new(y[3], y[4], y[5]);
                 if !wind.is_calm() {
                     let up = r / rn;
@@ -570,7 +573,7 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
                 inertia,
                 mass_kg,
                 drag_scale: inputs.trajectory.drag_scale,
-                flight: Flight::Coupled { lattice: RefCell::new(lattice), wind: inputs.wind, density_scale: inputs.trajectory.density_scale },
+                flight: Flight::Coupled { lattice: RefCell::new(lattice), wind: inputs.wind, density_scale: inputs.trajectory.density_scale, atmosphere: opts.atmosphere },
                 axes: opts.axes,
                 aerodynamics: sopts.aerodynamics,
             };
@@ -925,7 +928,7 @@ mod tests {
                 inertia: Inertia::new(&v.config.mass.tensor()).unwrap(),
                 mass_kg: v.config.mass.mass_kg,
                 drag_scale: 1.0,
-                flight: Flight::Coupled { lattice: RefCell::new(AeroLattice::new(&v.aero, &model.stations, o.lattice)), wind: inp.wind, density_scale: 1.0 },
+                flight: Flight::Coupled { lattice: RefCell::new(AeroLattice::new(&v.aero, &model.stations, o.lattice)), wind: inp.wind, density_scale: 1.0, atmosphere: o.atmosphere },
                 model,
                 axes: MomentAxes::AlphaPlane,
                 aerodynamics: true,
