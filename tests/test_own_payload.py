@@ -83,3 +83,36 @@ def test_the_walkthrough_runs_as_written(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "vehicle 'slim payload (0.438 m class)': valid" in p.stdout
     assert (folder / "report_py.html").is_file()
+
+
+def test_the_example_with_its_own_data_reads_its_files():
+    """examples/slim_payload/vehicle_own_data.toml: vehicle.toml plus the folder's coefficient table and
+    trajectory file, which the model then uses (checked against the CSV files' own numbers)."""
+    import json
+
+    import numpy as np
+    import pandas as pd
+
+    import reentry_mc as rm
+
+    own = rm.Vehicle.from_toml(EXAMPLE / "vehicle_own_data.toml")
+    base = rm.Vehicle.from_toml(EXAMPLE / "vehicle.toml")
+    # the same vehicle above the added sections (the copy cannot drift from vehicle.toml)
+    a, b = json.loads(own.to_json()), json.loads(base.to_json())
+    assert {k: v for k, v in a.items() if k not in ("coefficients", "trajectory")} == b
+    # the static coefficients at a grid node are the table's numbers
+    table = pd.read_csv(EXAMPLE / "coefficients.csv", comment="#")
+    row = table[(table.alpha_deg == 45.0) & (table.mach == 0.6)].iloc[0]
+    got = rm.aero.static(own, [45.0], [0.6]).iloc[0]
+    for k in ("ca", "cn", "cm"):
+        assert got[k] == row[k], k
+    # the trajectory at the file's rows is the file's (its 1 s rows fall on the 0.2 s grid)
+    traj = pd.read_csv(EXAMPLE / "trajectory.csv", comment="#")
+    tr = rm.trajectory(own)
+    k = np.searchsorted(tr["t_s"].to_numpy(), traj["t_s"].to_numpy()[:100] - 1e-9)
+    np.testing.assert_allclose(tr["altitude_m"].to_numpy()[k], traj["altitude_m"].to_numpy()[:100], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(tr["speed_m_s"].to_numpy()[k], traj["speed_m_s"].to_numpy()[:100], rtol=0, atol=1e-9)
+    # and the nominal case deploys at the pressure switch on that trajectory (the switch is found
+    # in ln p between nodes, the altitude interpolated linearly: within a centimetre)
+    nom = rm.run_nominal(own).deployment
+    assert nom["status"] == "ok" and abs(nom["altitude_deploy_m"] - 4572.0) < 0.01

@@ -35,6 +35,7 @@ pub mod batch;
 pub mod columns;
 pub mod config;
 pub mod constants;
+pub mod csv_text;
 pub mod deployment;
 pub mod dynamics;
 pub mod error;

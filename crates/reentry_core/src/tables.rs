@@ -10,6 +10,7 @@
 //! the same strict parser ([`Table1D::from_csv`]): its errors name the file, the line
 //! (and data row) and the column.
 
+use crate::csv_text;
 use crate::config::{TableKey, TableSource, VehicleConfig, TABLE_KEYS};
 use crate::error::{CoreError, Result};
 use serde::{Deserialize, Serialize};
@@ -181,11 +182,6 @@ fn at_line(line: usize, row: usize) -> String {
     format!("line {line} (data row {row})")
 }
 
-/// A CSV field without surrounding whitespace and double quotes.
-fn field_text(f: &str) -> &str {
-    let f = f.trim();
-    f.strip_prefix('"').and_then(|g| g.strip_suffix('"')).unwrap_or(f).trim()
-}
 
 /// A tabulated function y(x), linear between points, held constant beyond
 /// the ends. Exact at its data points.
@@ -272,12 +268,11 @@ impl Table1D {
     /// The strict CSV reader of [`Table1D::from_csv`]; the error is the reason, starting
     /// with where (`line 9 (data row 7), column cs: ...`, or `: ...` for the whole file).
     fn parse_csv(text: &str, xcol: &str, ycol: &str) -> std::result::Result<Self, String> {
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+        let mut lines = csv_text::content_lines(text);
         let Some((header_line, header)) = lines.next() else {
             return Err(": no header line (the first line that is not a # comment must name the columns)".into());
         };
-        let names: Vec<&str> = header.split(',').map(field_text).collect();
+        let names: Vec<&str> = csv_text::fields(header);
         if xcol == ycol {
             return Err(format!(": x and y name the same column {xcol}"));
         }
@@ -293,7 +288,7 @@ impl Table1D {
         let mut prev: Option<(usize, &str)> = None;
         for (row, (n, l)) in lines.enumerate() {
             let at = at_line(n, row + 1);
-            let f: Vec<&str> = l.split(',').map(field_text).collect();
+            let f: Vec<&str> = csv_text::fields(l);
             if f.len() > names.len() {
                 return Err(format!(
                     "{at} has {} fields but the header has {} (a decimal comma or a thousands separator? write 0.5 and 1000)",

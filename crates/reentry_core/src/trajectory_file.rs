@@ -12,6 +12,7 @@
 //! line (and data row) and the column, on one line:
 //! `traj.csv line 9 (data row 7), column speed_m_s: 'abc' is not a number`.
 
+use crate::csv_text;
 use crate::config::{TrajectoryColumns, TrajectoryConfig, VehicleConfig};
 use crate::error::{CoreError, Result};
 use crate::limits::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
@@ -28,21 +29,14 @@ fn bad(file: &str, reason: String) -> CoreError {
     CoreError::Table { table: "trajectory.file".into(), reason: format!("{file} {reason}") }
 }
 
-/// A field without surrounding whitespace and double quotes.
-fn field_text(f: &str) -> &str {
-    let f = f.trim();
-    f.strip_prefix('"').and_then(|g| g.strip_suffix('"')).unwrap_or(f).trim()
-}
-
 /// Parse the text of trajectory file `file` (the name for messages); the rows are then
 /// checked by [`check_columns`] with their line numbers.
 pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let mut lines = csv_text::content_lines(text);
     let Some((header_line, header)) = lines.next() else {
         return Err(bad(file, "has no header line (the first line that is not a # comment must name the columns)".into()));
     };
-    let names: Vec<&str> = header.split(',').map(field_text).collect();
+    let names: Vec<&str> = csv_text::fields(header);
     let col = |c: &str| -> Result<Option<usize>> {
         match names.iter().filter(|h| **h == c).count() {
             0 => Ok(None),
@@ -63,7 +57,7 @@ pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
     let mut lines_of_rows = Vec::new();
     for (row, (n, l)) in lines.enumerate() {
         let at = format!("line {n} (data row {})", row + 1);
-        let f: Vec<&str> = l.split(',').map(field_text).collect();
+        let f: Vec<&str> = csv_text::fields(l);
         if f.len() > names.len() {
             return Err(bad(file, format!("{at} has {} fields but the header has {} (a decimal comma or a thousands separator? write 0.5 and 1000)", f.len(), names.len())));
         }

@@ -18,6 +18,7 @@
 //! a dispersed axial c.g. (its transfer needs the normal force due to pitch rate, which no
 //! table gives; for the default 1 cm c.g. spread the change is second order).
 
+use crate::csv_text;
 use crate::config::{CoefficientData, CoefficientsConfig, MachOutside};
 use crate::error::{CoreError, Result};
 use std::path::Path;
@@ -29,19 +30,14 @@ fn bad(file: &str, reason: String) -> CoreError {
     CoreError::Table { table: "coefficients.file".into(), reason: format!("{file} {reason}") }
 }
 
-fn field_text(f: &str) -> &str {
-    let f = f.trim();
-    f.strip_prefix('"').and_then(|g| g.strip_suffix('"')).unwrap_or(f).trim()
-}
 
 /// Parse the text of coefficient file `file`.
 pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let mut lines = csv_text::content_lines(text);
     let Some((hl, header)) = lines.next() else {
         return Err(bad(file, "has no header line (the first line that is not a # comment must name the columns)".into()));
     };
-    let names: Vec<&str> = header.split(',').map(field_text).collect();
+    let names: Vec<&str> = csv_text::fields(header);
     let mut idx = [None; 6];
     for (k, c) in COLUMNS.iter().enumerate() {
         match names.iter().filter(|h| *h == c).count() {
@@ -54,7 +50,7 @@ pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
     let mut rows: Vec<(usize, usize, [f64; 6])> = Vec::new(); // (line, data row, values)
     for (row, (n, l)) in lines.enumerate() {
         let at = format!("line {n} (data row {})", row + 1);
-        let f: Vec<&str> = l.split(',').map(field_text).collect();
+        let f: Vec<&str> = csv_text::fields(l);
         if f.len() > names.len() {
             return Err(bad(file, format!("{at} has {} fields but the header has {} (a decimal comma or a thousands separator? write 0.5 and 1000)", f.len(), names.len())));
         }

@@ -1,0 +1,38 @@
+//! The strict CSV text reading that every data file of a vehicle shares: the table files
+//! (`tables.rs`), the coefficient table (`aero/coefficient_table.rs`) and the trajectory
+//! file (`trajectory_file.rs`). Comma-separated, a header line naming the columns, `#`
+//! comment lines and blank lines skipped, an optional UTF-8 byte-order mark, fields
+//! optionally in double quotes (docs/vehicle_file.md, "Table files").
+
+/// A CSV field without surrounding whitespace and double quotes.
+pub fn field_text(f: &str) -> &str {
+    let f = f.trim();
+    f.strip_prefix('"').and_then(|g| g.strip_suffix('"')).unwrap_or(f).trim()
+}
+
+/// The content lines of a CSV text with their line numbers as an editor counts them (from
+/// 1, comment and blank lines included in the count): without the byte-order mark, the
+/// blank lines and the `#` comment lines.
+pub fn content_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    text.lines().enumerate().map(|(i, l)| (i + 1, l)).filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+}
+
+/// The fields of one line, each through [`field_text`].
+pub fn fields(line: &str) -> Vec<&str> {
+    line.split(',').map(field_text).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_are_numbered_as_in_the_file_and_fields_unquoted() {
+        let text = "\u{feff}# source\n\n\"re\", cs \r\n1,2\n# note\n3,4\n";
+        let lines: Vec<_> = content_lines(text).collect();
+        assert_eq!(lines.iter().map(|(n, _)| *n).collect::<Vec<_>>(), [3, 4, 6]);
+        assert_eq!(fields(lines[0].1), ["re", "cs"]);
+        assert_eq!(fields(lines[2].1), ["3", "4"]);
+    }
+}
