@@ -15,6 +15,13 @@
 //! with the platform's over the run's angles). The kernel is a few times cheaper than the
 //! C library's sincos for the roll angle phi_b (tens of radians), and it gives the same
 //! bits on every platform. Beyond |x| = 2^20 pi/2 the platform's sin_cos is used.
+//!
+//! atan2 likewise (the 6-DOF model's angle of attack and aerodynamic roll angle): the
+//! platform's or msun's `e_atan2.c` over `s_atan.c` (the same copyright and permission):
+//! atan on |x| reduced to [0, 7/16] by the four breakpoints 7/16, 11/16, 19/16, 39/16 and
+//! atan(1/2), atan(1), atan(3/2), pi/2 in two parts, an 11-term odd minimax polynomial;
+//! the quadrant of (x, y) then places it. Error below 1 ulp (test against the platform's);
+//! non-finite arguments go to the platform's.
 
 /// How sin and cos of the states are evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,6 +39,15 @@ impl Trig {
         match self {
             Trig::Platform => x.sin_cos(),
             Trig::Kernel => sin_cos(x),
+        }
+    }
+
+    /// atan2(y, x), rad, in [-pi, pi].
+    #[inline(always)]
+    pub fn atan2(self, y: f64, x: f64) -> f64 {
+        match self {
+            Trig::Platform => y.atan2(x),
+            Trig::Kernel => atan2(y, x),
         }
     }
 }
@@ -167,6 +183,103 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// atan of the breakpoints 0.5, 1, 1.5 and of infinity, high parts (`atanhi`, s_atan.c).
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
+const ATAN_HI: [f64; 4] = [4.63647609000806093515e-01, 7.85398163397448278999e-01, 9.82793723247329054082e-01, 1.57079632679489655800e+00];
+/// The low parts (`atanlo`): ATAN_HI + ATAN_LO is atan to about 2^-107.
+#[allow(clippy::excessive_precision)]
+const ATAN_LO: [f64; 4] = [2.26987774529616870924e-17, 3.06161699786838301793e-17, 1.39033110312309984516e-17, 6.12323399573676603587e-17];
+/// The odd minimax polynomial of atan on [-7/16, 7/16] (`aT`): atan x = x - x (z aT0 + z^2 aT1 + ...), z = x^2.
+#[allow(clippy::excessive_precision)]
+const ATAN_T: [f64; 11] = [
+    3.33333333333329318027e-01,
+    -1.99999999998764832476e-01,
+    1.42857142725034663711e-01,
+    -1.11111104054623557880e-01,
+    9.09088713343650656196e-02,
+    -7.69187620504482999495e-02,
+    6.66107313738753120669e-02,
+    -5.83357013379057348645e-02,
+    4.97687799461593236017e-02,
+    -3.65315727442169155270e-02,
+    1.62858201153657823623e-02,
+];
+/// pi - PI as a double (`pi_lo`, e_atan2.c).
+#[allow(clippy::excessive_precision)]
+const PI_LO: f64 = 1.2246467991473531772e-16;
+/// |x| above which atan x = pi/2 to the last bit (2^66).
+const ATAN_HUGE: f64 = (1u128 << 66) as f64;
+/// |x| below which atan x = x to the last bit (2^-27).
+const ATAN_TINY: f64 = TINY;
+
+/// atan x by the kernel (msun's s_atan.c; see the module documentation).
+#[inline]
+pub fn atan(x: f64) -> f64 {
+    let a = x.abs();
+    if a.is_nan() || a >= ATAN_HUGE {
+        return if a.is_nan() { x } else { ATAN_HI[3].copysign(x) + ATAN_LO[3].copysign(x) };
+    }
+    let (id, r) = if a < 0.4375 {
+        if a < ATAN_TINY {
+            return x;
+        }
+        (usize::MAX, x)
+    } else if a < 0.6875 {
+        (0, (2.0 * a - 1.0) / (2.0 + a))
+    } else if a < 1.1875 {
+        (1, (a - 1.0) / (a + 1.0))
+    } else if a < 2.4375 {
+        (2, (a - 1.5) / (1.0 + 1.5 * a))
+    } else {
+        (3, -1.0 / a)
+    };
+    let z = r * r;
+    let w = z * z;
+    let t = &ATAN_T;
+    let s1 = z * (t[0] + w * (t[2] + w * (t[4] + w * (t[6] + w * (t[8] + w * t[10])))));
+    let s2 = w * (t[1] + w * (t[3] + w * (t[5] + w * (t[7] + w * t[9]))));
+    if id == usize::MAX {
+        return r - r * (s1 + s2);
+    }
+    let v = ATAN_HI[id] - ((r * (s1 + s2) - ATAN_LO[id]) - r);
+    v.copysign(x)
+}
+
+/// atan2(y, x) by the kernel (msun's e_atan2.c over [`atan`]), in [-pi, pi].
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    if !(x.is_finite() && y.is_finite()) {
+        return y.atan2(x);
+    }
+    if x == 1.0 {
+        return atan(y);
+    }
+    if y == 0.0 {
+        // atan2(+-0, x >= +0) = +-0, atan2(+-0, x <= -0) = +-pi
+        return if x.is_sign_negative() { std::f64::consts::PI.copysign(y) } else { y };
+    }
+    if x == 0.0 {
+        return std::f64::consts::FRAC_PI_2.copysign(y);
+    }
+    let ex = ((x.to_bits() >> 52) & 0x7ff) as i64;
+    let ey = ((y.to_bits() >> 52) & 0x7ff) as i64;
+    let k = ey - ex;
+    let z = if k > 60 {
+        // |y / x| > 2^60
+        std::f64::consts::FRAC_PI_2 + 0.5 * PI_LO
+    } else if x < 0.0 && k < -60 {
+        0.0 // |y| / x < -2^-60
+    } else {
+        atan((y / x).abs())
+    };
+    match (x < 0.0, y < 0.0) {
+        (false, false) => z,
+        (false, true) => -z,
+        (true, false) => std::f64::consts::PI - (z - PI_LO),
+        (true, true) => (z - PI_LO) - std::f64::consts::PI,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -266,5 +379,33 @@ mod tests {
         }
         let big = 355.0; // 113 pi + 3e-5
         assert!(ulps(sin_cos(big).0, big.sin()) <= 1);
+    }
+
+    #[test]
+    fn atan2_within_one_ulp_of_the_platform() {
+        // every quadrant, every branch of the reduction (|y/x| across the breakpoints and
+        // far beyond), the velocity components of a flight (tens to thousands of m/s)
+        let mut worst = 0;
+        let mut n = 0u64;
+        for i in 0..4001 {
+            let u = -12.0 + 24.0 * i as f64 / 4000.0;
+            for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+                for scale in [1e-3, 1.0, 2500.0] {
+                    let (x, y) = (sx * scale, sy * scale * 10f64.powf(u / 2.0));
+                    let (k, p) = (atan2(y, x), y.atan2(x));
+                    let d = ulps(k, p);
+                    worst = worst.max(d);
+                    n += 1;
+                    assert!(d <= 1, "atan2({y:e}, {x:e}): {k:e} vs {p:e} ({d} ulp)");
+                }
+            }
+        }
+        println!("atan2 kernel: worst {worst} ulp over {n} points");
+        for (y, x) in [(0.0, 1.0), (-0.0, 1.0), (0.0, -1.0), (-0.0, -1.0), (1.0, 0.0), (-1.0, 0.0), (3.0, 1.0), (1e-300, -1.0), (1e300, 1e-300), (f64::NAN, 1.0), (1.0, f64::INFINITY), (f64::INFINITY, -f64::INFINITY)] {
+            let (k, p) = (atan2(y, x), y.atan2(x));
+            assert!(k.to_bits() == p.to_bits() || ulps(k, p) <= 1 || (k.is_nan() && p.is_nan()), "atan2({y:e}, {x:e}): {k:e} vs {p:e}");
+        }
+        assert_eq!(atan2(1.0, 1.0), std::f64::consts::FRAC_PI_4);
+        assert_eq!(atan2(0.0, -1.0), PI);
     }
 }

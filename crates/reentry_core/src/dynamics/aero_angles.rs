@@ -24,6 +24,7 @@
 //! frame roll angle, so that the 6-DOF model can also be run in the paper's axes
 //! (verification step 2).
 
+use crate::trig::Trig;
 use nalgebra::Vector3;
 
 /// The aeroballistic quantities of one state.
@@ -54,9 +55,15 @@ impl AeroAngles {
     /// At alpha = 0 or 180 deg exactly (no transverse velocity) phi_a is taken as 0.
     #[inline(always)]
     pub fn alpha_plane(v_body: &Vector3<f64>, omega: &Vector3<f64>) -> Self {
+        Self::alpha_plane_with(v_body, omega, Trig::Platform)
+    }
+
+    /// [`AeroAngles::alpha_plane`] with phi_a = atan2(v, w) evaluated as `trig` says.
+    #[inline(always)]
+    pub fn alpha_plane_with(v_body: &Vector3<f64>, omega: &Vector3<f64>, trig: Trig) -> Self {
         let vt = (v_body.y * v_body.y + v_body.z * v_body.z).sqrt();
         let (s, c) = if vt > 0.0 { (v_body.y / vt, v_body.z / vt) } else { (0.0, 1.0) };
-        Self::build(v_body, omega, v_body.y.atan2(v_body.z), s, c)
+        Self::build(v_body, omega, trig.atan2(v_body.y, v_body.z), s, c)
     }
 
     /// The quantities in a frame rolled by `frame_roll` from the body (the paper's frame:
@@ -86,7 +93,12 @@ impl AeroAngles {
 
     /// Total angle of attack alpha, rad, in [0, pi].
     pub fn alpha(&self) -> f64 {
-        self.sin_alpha.atan2(self.cos_alpha)
+        self.alpha_with(Trig::Platform)
+    }
+
+    /// [`AeroAngles::alpha`] evaluated as `trig` says.
+    pub fn alpha_with(&self, trig: Trig) -> f64 {
+        trig.atan2(self.sin_alpha, self.cos_alpha)
     }
 
     /// A vector given in the aeroballistic frame (x_A, y_A, z_A) in body axes.
