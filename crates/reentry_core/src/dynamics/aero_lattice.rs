@@ -22,9 +22,18 @@
 //! order in which nodes are filled: a sample is deterministic whatever the thread count.
 //! Nodes are computed once each and kept in a per-sample table (no allocation per step
 //! beyond the table's amortised growth).
+//!
+//! How a node sums the stations is the timeline's [`NodeSums`] (the scheme's): station by
+//! station (`legacy`: the lattice of reentry-mc's first 6-DOF release, bit for bit), or by
+//! diameter group with the vehicle's tabulated segment sums ([`series_and_pitch_sums`],
+//! `scheduled`: one lookup per segment of varying diameter away from the c.g. for the yaw
+//! series and C_mq(90), one per diameter group for the side-force series). The per-station
+//! weights that the exact Eq. (3) sum needs (beyond the series' range of kr) are then
+//! computed only for the nodes where a stage needs them, as the 7-state timeline does.
 
-use crate::aero::stations::Stations;
-use crate::aero::yaw_moment::yaw_series_moments;
+use super::timeline::NodeSums;
+use crate::aero::stations::{DiameterGroups, Stations};
+use crate::aero::yaw_moment::{series_and_pitch_sums, yaw_series_moments};
 use crate::aero::Aerodynamics;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -175,11 +184,33 @@ pub struct AeroLattice {
     force_w: Vec<f64>,
     index: HashMap<u64, u32, BuildHasherDefault<CellHasher>>,
     parts: Vec<LatticeParts>,
-    /// Per node: ws_k then wd_k.
+    /// Per node: (Mach, Re/m).
+    cond: Vec<(f64, f64)>,
+    /// The diameter groups of the yaw sums (with the tabulated segments) and of the
+    /// side-force sums (weights yaw_w_k fw_k), when the nodes are summed by group.
+    groups: Option<Box<(DiameterGroups, DiameterGroups)>>,
+    /// Per node: where its station weights start in `station` ([`NO_STATIONS`]: not computed).
+    station_at: Vec<u32>,
+    /// Per node with station weights: ws_k then wd_k.
     station: Vec<f64>,
     scratch: Vec<f64>,
     cell: Option<(i64, i64, [u32; 4])>,
 }
+
+/// floor(x) for |x| < 2^52, inline (`f64::floor` is a library call on the baseline x86-64
+/// target); the lattice's indices are far below that (NaN gives 0, as the cast does).
+#[inline(always)]
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// A node whose station weights are not computed yet.
+const NO_STATIONS: u32 = u32::MAX;
 
 /// The key of node (i, j) of the subsonic (zone false) or supersonic (true) Re axis.
 fn key(i: i64, j: i64, supersonic: bool) -> u64 {
@@ -187,18 +218,36 @@ fn key(i: i64, j: i64, supersonic: bool) -> u64 {
 }
 
 impl AeroLattice {
-    /// An empty lattice for the stations `st` of `aero`'s body.
+    /// An empty lattice for the stations `st` of `aero`'s body, summed station by station.
     pub fn new(aero: &Aerodynamics, st: &Stations, spacing: LatticeSpacing) -> Self {
+        Self::with_sums(aero, st, spacing, NodeSums::PerStation)
+    }
+
+    /// An empty lattice for the stations `st` of `aero`'s body, the nodes summed as `sums` says.
+    pub fn with_sums(aero: &Aerodynamics, st: &Stations, spacing: LatticeSpacing, sums: NodeSums) -> Self {
         let m = st.len();
+        let force_w = side_force_weights(st, aero.d);
+        let groups = match sums {
+            NodeSums::PerStation => None,
+            NodeSums::ByDiameter | NodeSums::Tabulated => {
+                let yaw = if sums == NodeSums::Tabulated { st.diameter_groups_with(aero.station_tables().for_cg(st.x_cg, aero.d)) } else { st.diameter_groups() };
+                let mut fst = st.clone();
+                fst.yaw_w.iter_mut().zip(&force_w).for_each(|(w, f)| *w *= f);
+                Some(Box::new((yaw, fst.diameter_groups())))
+            }
+        };
         AeroLattice {
             mach_axis: Axis::new(LATTICE_MACH_BREAK.ln(), spacing.dln_mach, true),
             re_axis: Axis::new(LATTICE_RE_BREAK_PER_M.log10(), spacing.dlog10_re, false),
             re_axis_supersonic: Axis { at: 0.0, fine: spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR, coarse: spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR, fine_below: false },
             n_st: m,
-            force_w: side_force_weights(st, aero.d),
+            force_w,
             index: HashMap::with_capacity_and_hasher(1024, Default::default()),
             parts: Vec::with_capacity(1024),
-            station: Vec::with_capacity(1024 * 2 * m),
+            cond: Vec::with_capacity(1024),
+            station: Vec::with_capacity(if groups.is_none() { 1024 * 2 * m } else { 0 }),
+            station_at: Vec::with_capacity(1024),
+            groups,
             scratch: vec![0.0; 2 * m],
             cell: None,
         }
@@ -230,6 +279,37 @@ impl AeroLattice {
             return k;
         }
         let (mach, re) = self.node_condition(i, j, supersonic);
+        let k = self.parts.len() as u32;
+        let part = match self.groups.as_deref() {
+            None => {
+                let base = self.station.len();
+                let (cmq90, series, force_series) = self.fill_stations(aero, st, mach, re);
+                self.station_at.push(base as u32);
+                let scalars = [
+                    aero.normal_force_90(mach, Some(re)),
+                    cmq90,
+                    aero.pitch_damping_end(0.0, mach, st.x_cg),
+                    aero.pitch_damping_end(std::f64::consts::PI, mach, st.x_cg),
+                ];
+                LatticeParts { scalars, series, force_series }
+            }
+            Some((yaw, force)) => {
+                let (series, cmq90) = series_and_pitch_sums(aero, yaw, mach, re);
+                let (force_series, _) = series_and_pitch_sums(aero, force, mach, re);
+                self.station_at.push(NO_STATIONS);
+                let [end_nose, end_base] = aero.pitch_damping_ends(mach, st.x_cg);
+                LatticeParts { scalars: [aero.normal_force_90(mach, Some(re)), cmq90, end_nose, end_base], series, force_series }
+            }
+        };
+        self.parts.push(part);
+        self.cond.push((mach, re));
+        self.index.insert(key(i, j, supersonic), k);
+        k
+    }
+
+    /// Append the station weights ws_k, wd_k at (`mach`, `re`) to `station`; returns C_mq(90)
+    /// and the yaw and side-force series summed station by station.
+    fn fill_stations(&mut self, aero: &Aerodynamics, st: &Stations, mach: f64, re: f64) -> (f64, [f64; 6], [f64; 6]) {
         let m = self.n_st;
         let base = self.station.len();
         self.station.resize(base + 2 * m, 0.0);
@@ -246,17 +326,21 @@ impl AeroLattice {
             fws[k] = self.force_w[k] * ws[k];
             fwd[k] = self.force_w[k] * wd[k];
         }
-        let force_series = yaw_series_moments(&st.arm, fws, fwd);
-        let scalars = [
-            aero.normal_force_90(mach, Some(re)),
-            cmq90,
-            aero.pitch_damping_end(0.0, mach, st.x_cg),
-            aero.pitch_damping_end(std::f64::consts::PI, mach, st.x_cg),
-        ];
-        let k = self.parts.len() as u32;
-        self.parts.push(LatticeParts { scalars, series, force_series });
-        self.index.insert(key(i, j, supersonic), k);
-        k
+        (cmq90, series, yaw_series_moments(&st.arm, fws, fwd))
+    }
+
+    /// Compute the station weights of the corner nodes of `c` that do not have them yet
+    /// (before [`AeroLattice::stations`]).
+    #[inline(never)]
+    pub fn ensure_stations(&mut self, aero: &Aerodynamics, st: &Stations, c: &Corners) {
+        for &n in &c.nodes {
+            if self.station_at[n as usize] == NO_STATIONS {
+                let (mach, re) = self.cond[n as usize];
+                let base = self.station.len() as u32;
+                self.fill_stations(aero, st, mach, re);
+                self.station_at[n as usize] = base;
+            }
+        }
     }
 
     /// The four nodes around (`mach`, `reynolds_per_m`) (computed if new) and their weights.
@@ -264,12 +348,12 @@ impl AeroLattice {
     pub fn locate(&mut self, aero: &Aerodynamics, st: &Stations, mach: f64, reynolds_per_m: f64) -> Corners {
         let lm = mach.max(LATTICE_MIN_MACH).ln();
         let u = self.mach_axis.index(lm);
-        let i = u.floor();
+        let i = floor(u);
         // a cell whose lower Mach node is at or above the break uses the supersonic Re axis
         let supersonic = self.mach_axis.value(i as i64) >= self.mach_axis.at;
         let re_axis = if supersonic { &self.re_axis_supersonic } else { &self.re_axis };
         let w = re_axis.index(reynolds_per_m.max(LATTICE_MIN_REYNOLDS_PER_M).log10());
-        let j = w.floor();
+        let j = floor(w);
         let (fu, fw) = (u - i, w - j);
         let (i, j) = (i as i64, j as i64);
         let nodes = match self.cell {
@@ -303,7 +387,8 @@ impl AeroLattice {
 
     /// The interpolated station weights (arm_k, ws_k f_k, wd_k f_k) at `c`, with f_k = 1
     /// (`force` false: the yaw moment's sum) or the side-force weight fw_k (`force` true),
-    /// for [`crate::aero::yaw_moment::yaw_station_sum`].
+    /// for [`crate::aero::yaw_moment::yaw_station_sum`]. The corners must have their station
+    /// weights ([`AeroLattice::ensure_stations`]; always, when summed station by station).
     #[inline]
     pub fn stations<'s>(&'s self, st: &'s Stations, c: &Corners, force: bool) -> impl Iterator<Item = (f64, f64, f64)> + 's {
         let m = self.n_st;
@@ -311,7 +396,7 @@ impl AeroLattice {
         (0..m).map(move |k| {
             let (mut ws, mut wd) = (0.0, 0.0);
             for (&n, &w) in c.nodes.iter().zip(&c.weights) {
-                let b = &self.station[2 * m * n as usize..];
+                let b = &self.station[self.station_at[n as usize] as usize..];
                 ws += w * b[k];
                 wd += w * b[m + k];
             }
