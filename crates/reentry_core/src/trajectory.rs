@@ -28,6 +28,10 @@ use nalgebra::Vector4;
 /// Nodes a trajectory reserves room for at its start (a 0.2 s grid down to the pressure
 /// switch is about 620 nodes for the paper's entry; longer ones grow as needed).
 const NODES_RESERVED: usize = 1024;
+/// [`Trajectory::integrate_through_peak_qbar`] stops once qbar has fallen to this fraction
+/// of its peak: well past the peak (whose node it must include) and before the slow
+/// subsonic descent that makes most of a flight's nodes.
+pub const PEAK_PASSED_QBAR_FRACTION: f64 = 0.5;
 
 /// Inputs of one trajectory (the vehicle's entry state with dispersions applied).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -165,14 +169,32 @@ impl Trajectory {
         Ok(Self::integrate_unchecked(v, p))
     }
 
+    /// [`Trajectory::integrate`] stopped once the dynamic pressure has passed its peak and
+    /// fallen to [`PEAK_PASSED_QBAR_FRACTION`] of it (or at `p.stop_altitude_m` before): the
+    /// part of the flight that decides an entry-phase step schedule
+    /// ([`crate::dynamics::schedule::StepSchedule::plan`]), whose peak is the whole flight's
+    /// when qbar has one maximum (a ballistic entry's rises to it and then falls toward the
+    /// terminal-speed value, far below it).
+    pub fn integrate_through_peak_qbar(v: &Vehicle, p: &TrajectoryParams) -> Result<Self> {
+        p.validate()?;
+        Ok(Self::integrate_until(v, p, PEAK_PASSED_QBAR_FRACTION))
+    }
+
     /// [`Trajectory::integrate`] without the range checks (for the near-vacuum test, whose
     /// density scale lies far below the dispersion range).
     fn integrate_unchecked(v: &Vehicle, p: &TrajectoryParams) -> Self {
+        Self::integrate_until(v, p, 0.0)
+    }
+
+    /// The integration, stopped also once qbar falls below `past_peak` times its running
+    /// maximum (0: never).
+    fn integrate_until(v: &Vehicle, p: &TrajectoryParams, past_peak: f64) -> Self {
         let sys = PointMass { v, p, mass_kg: v.config.mass.mass_kg * p.mass_scale };
         let mut tr = Trajectory { t0: p.entry_time_s, dt: p.dt_s, ..Default::default() };
         tr.reserve(NODES_RESERVED);
         let mut y = Vector4::new(p.entry_altitude_m, p.entry_speed_m_s, p.entry_flight_path_rad, 0.0);
         let n_max = (MAX_FLIGHT_TIME_S / p.dt_s).ceil() as usize;
+        let mut q_peak = 0.0f64;
         for k in 0..=n_max {
             let Some((a, mach, qbar, re, cd)) = local(v, p, y[0], y[1]) else { break };
             if !y.iter().all(|c| c.is_finite()) || y[1] <= 0.0 {
@@ -191,6 +213,10 @@ impl Trajectory {
             tr.reynolds_per_m.push(re);
             tr.drag_coefficient.push(cd);
             if y[0] <= p.stop_altitude_m {
+                break;
+            }
+            q_peak = q_peak.max(qbar);
+            if qbar < past_peak * q_peak {
                 break;
             }
             y = rk4_step(&sys, 0.0, &y, p.dt_s);

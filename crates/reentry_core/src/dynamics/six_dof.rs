@@ -34,10 +34,16 @@
 //!
 //! Deployment is the [`DeploymentTrigger`] detected in the step loop (coupled) or the
 //! trajectory's deployment time (prescribed, as the 7-state model).
+//!
+//! Steps: the prescribed configuration steps uniformly on the 7-state grid; the coupled
+//! model on the plan of the scheme's [`StepSchedule`] fixed before the run
+//! ([`coupled_plan`]: under the default scheme 2 dt until the sample's point-mass qbar first
+//! reaches 5 % of its peak, dt after), still fixed-step RK4.
 
 use super::aero_angles::AeroAngles;
 use super::aero_lattice::{AeroLattice, LatticeSpacing};
 use super::observer::{History, Summary, SummaryObserver};
+use super::schedule::{StepPlan, StepSchedule};
 use super::rigid_body::{dcm, euler_321, quat_axis, quat_from_euler_321, quat_mul, quat_norm, quat_rate, Inertia, Quat};
 use super::timeline::{AeroTimeline, StageState};
 use super::trigger::{DeploymentTrigger, TriggerCondition, TriggerWatch};
@@ -49,6 +55,7 @@ use crate::atmosphere;
 use crate::constants::{EARTH_RADIUS_M, G0_M_S2};
 use crate::limits::{self, MAX_FLIGHT_TIME_S, MIN_ALTITUDE_M};
 use crate::rk4::{rk4_step, OdeSystem};
+use crate::trig::Trig;
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::vehicle::Vehicle;
 use crate::wind::SampleWind;
@@ -147,6 +154,8 @@ struct Local {
     c: Matrix3<f64>,
 }
 
+// one per sample, built once and never moved in the step loop: the size difference is harmless
+#[allow(clippy::large_enum_variant)]
 enum Flight<'a> {
     Coupled { lattice: RefCell<AeroLattice>, wind: SampleWind<'a>, density_scale: f64, atmosphere: atmosphere::Evaluation },
     Prescribed { timeline: AeroTimeline, traj: &'a Trajectory },
@@ -162,6 +171,12 @@ struct SixDofSystem<'a> {
     flight: Flight<'a>,
     axes: MomentAxes,
     aerodynamics: bool,
+    /// The scheme's trigonometry: with [`Trig::Kernel`] the angle of attack and the
+    /// aerodynamic roll angle are the kernel's atan2 and the roll moment takes the sine and
+    /// cosine of the frame roll from the mapping (v_y / v_t, v_z / v_t) instead of
+    /// evaluating them again; [`Trig::Platform`]: the platform's, as the first 6-DOF
+    /// release evaluated them.
+    trig: Trig,
 }
 
 #[inline(always)]
@@ -221,7 +236,7 @@ impl SixDofSystem<'_> {
     fn angles(&self, l: &Local, y: &State6) -> AeroAngles {
         let omega = Vector3::new(y[10], y[11], y[12]);
         match self.axes {
-            MomentAxes::AlphaPlane => AeroAngles::alpha_plane(&l.v_body, &omega),
+            MomentAxes::AlphaPlane => AeroAngles::alpha_plane_with(&l.v_body, &omega, self.trig),
             MomentAxes::Paper => AeroAngles::with_frame_roll(&l.v_body, &omega, y[13]),
         }
     }
@@ -253,12 +268,17 @@ impl SixDofSystem<'_> {
                 let (yaw_sum, side_sum) = if series {
                     (yaw_series_sum(drive, kr, &parts.series), yaw_series_sum(drive, kr, &parts.force_series))
                 } else {
+                    lat.ensure_stations(a, st, &corners);
                     (yaw_station_sum(drive, kr, lat.stations(st, &corners, false)), yaw_station_sum(drive, kr, lat.stations(st, &corners, true)))
                 };
                 let re = Some(c.reynolds_per_m);
                 let (c_n, c_m) = a.normal_force_and_pitching_moment_sc(sin_a, cos_a, c.mach, re, st.x_cg);
                 let moments = eq11(a.area, a.d, c.qbar_pa, c.speed_m_s, [ang.p, ang.q, ang.r], || Coefficients {
-                    cl: a.roll_moment_s2(s2, ang.frame_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m),
+                    cl: match self.trig {
+                        // the frame's sine and cosine as the mapping built it (the angle is for the tables)
+                        Trig::Kernel => a.roll_moment_sc(s2, ang.frame_roll, ang.sin_roll, ang.cos_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m),
+                        Trig::Platform => a.roll_moment_s2(s2, ang.frame_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m),
+                    },
                     cm: c_m,
                     cn: sin_a * yaw_sum,
                     clp: sp.clp,
@@ -414,7 +434,7 @@ impl SixDofSystem<'_> {
     /// [`Self::aeroballistic_state`] from the state's flight condition `l`.
     fn aeroballistic_state_at(&self, l: &Local, y: &State6) -> [f64; 7] {
         let ang = self.angles(l, y);
-        let theta = ang.alpha() - std::f64::consts::FRAC_PI_2;
+        let theta = ang.alpha_with(self.trig) - std::f64::consts::FRAC_PI_2;
         let (phi, psi) = match self.flight {
             Flight::Prescribed { .. } => {
                 let frame = l.c * dcm(&quat_axis(0, -y[13]));
@@ -422,7 +442,7 @@ impl SixDofSystem<'_> {
                 (phi, psi)
             }
             Flight::Coupled { .. } => {
-                let phi_a = if self.axes == MomentAxes::AlphaPlane { ang.frame_roll } else { l.v_body.y.atan2(l.v_body.z) };
+                let phi_a = if self.axes == MomentAxes::AlphaPlane { ang.frame_roll } else { self.trig.atan2(l.v_body.y, l.v_body.z) };
                 (wrap_pi(phi_a - y[13]), f64::NAN)
             }
         };
@@ -455,6 +475,9 @@ fn renormalise(y: &mut State6) -> f64 {
 struct Record {
     traj: Trajectory,
     y7: Vec<[f64; 7]>,
+    /// Per node after the first: its index n on the step grid t0 + n dt (the event's: one
+    /// past the last grid node).
+    grid: Vec<u64>,
 }
 
 impl Record {
@@ -478,6 +501,7 @@ impl Record {
                 drag_coefficient: v(),
             },
             y7: Vec::with_capacity(RECORD_RESERVE_STEPS),
+            grid: Vec::with_capacity(RECORD_RESERVE_STEPS),
         }
     }
 
@@ -562,11 +586,12 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
                 flight: Flight::Prescribed { timeline, traj },
                 axes: opts.axes,
                 aerodynamics: sopts.aerodynamics,
+                trig: sopts.trig,
             };
             run_prescribed(&sys, traj, y0, t_stop, sopts)
         }
         Translation::Coupled => {
-            let lattice = AeroLattice::new(&v.aero, &model.stations, opts.lattice);
+            let lattice = AeroLattice::with_sums(&v.aero, &model.stations, opts.lattice, sopts.node_sums);
             let sys = SixDofSystem {
                 arm_max: model.stations.arm.iter().fold(0.0, |m, &x| m.max(x)),
                 model,
@@ -576,9 +601,26 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
                 flight: Flight::Coupled { lattice: RefCell::new(lattice), wind: inputs.wind, density_scale: inputs.trajectory.density_scale, atmosphere: opts.atmosphere },
                 axes: opts.axes,
                 aerodynamics: sopts.aerodynamics,
+                trig: sopts.trig,
             };
-            run_coupled(&sys, inputs.trajectory.entry_time_s, y0, opts)
+            let plan = coupled_plan(v, &inputs.trajectory, sopts);
+            run_coupled(&sys, inputs.trajectory.entry_time_s, y0, opts, plan)
         }
+    }
+}
+
+/// The coupled model's step plan, fixed before the run: uniform, or the scheme's entry
+/// phase ([`StepSchedule::Entry`]: `multiplier` dt until qbar first reaches its fraction of
+/// the peak) placed on the sample's point-mass trajectory (the same entry state, scales and
+/// atmosphere; integrated only through its qbar peak,
+/// [`Trajectory::integrate_through_peak_qbar`]). The coupled flight's own qbar differs
+/// from it by a few per cent near the peak (its drag is the attitude's C_A, C_N), and the
+/// phase ends at 5 % of the peak, where the attitude motion is still a free rotation; a
+/// trajectory that fails to integrate gives the uniform plan.
+fn coupled_plan(v: &Vehicle, tp: &TrajectoryParams, sopts: &SimulationOptions) -> StepPlan {
+    match sopts.schedule {
+        StepSchedule::Uniform => StepPlan::UNIFORM,
+        schedule @ StepSchedule::Entry { .. } => Trajectory::integrate_through_peak_qbar(v, tp).map_or(StepPlan::UNIFORM, |traj| schedule.plan(&traj, sopts.dt_s)),
     }
 }
 
@@ -651,7 +693,7 @@ fn run_prescribed(sys: &SixDofSystem, traj: &Trajectory, y0: State6, t_stop: f64
 
 /// The coupled model: steps on the grid t0 + k dt until the trigger fires, the event found
 /// within its step and integrated by a partial step.
-fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions) -> SixDofResult {
+fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, plan: StepPlan) -> SixDofResult {
     let sopts = &opts.sim;
     let dt = sopts.dt_s;
     let trigger = &opts.trigger;
@@ -670,9 +712,10 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions) ->
     if sopts.t_stop_s.is_none() && g >= 0.0 {
         status = Status::Ok; // already at the switch pressure at entry
     }
-    let mut k = 0;
-    while status != Status::Ok && k < n_max {
-        let mut t_new = t0 + (k + 1) as f64 * dt;
+    let mut n: u64 = 0;
+    while status != Status::Ok && (n as usize) < n_max {
+        let n_next = n + plan.multiplier_at(n);
+        let mut t_new = t0 + n_next as f64 * dt;
         if let Some(ts) = sopts.t_stop_s {
             t_new = t_new.min(ts);
         }
@@ -719,7 +762,8 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions) ->
         t = t_new;
         g = g_new;
         let _ = if event { record.push(sys, t, &y) } else { record.push_local(sys, t, &y, l_new) };
-        k += 1;
+        record.grid.push(n_next);
+        n = n_next;
         if status != Status::Ok && record.traj.altitude_m.last().is_some_and(|&h| h < MIN_ALTITUDE_M + 1.0) {
             break;
         }
@@ -736,7 +780,7 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions) ->
         let mut observer = SummaryObserver::new(&flight, flight.t[0], &super::State::from(record.y7[0]), sopts.history_every);
         for j in 0..flight.len() - 1 {
             let (a, b) = (super::State::from(record.y7[j]), super::State::from(record.y7[j + 1]));
-            observer.step(Some(j as u64 + 1), flight.t[j], &a, flight.t[j + 1], &b, flight.t[j + 1] - flight.t[j]);
+            observer.step(Some(record.grid[j]), flight.t[j], &a, flight.t[j + 1], &b, flight.t[j + 1] - flight.t[j]);
         }
         let last = super::State::from(*record.y7.last().expect("recorded"));
         observer.finish(t, &last)
@@ -853,8 +897,8 @@ mod tests {
         let v = Vehicle::paper();
         let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
         let inp = inputs(&v);
-        // the 6-DOF model steps uniformly (it ignores the scheme's schedule): the 7-state
-        // run it reproduces is the uniform-step one at its step
+        // the prescribed configuration steps uniformly (it ignores the scheme's schedule):
+        // the 7-state run it reproduces is the uniform-step one at its step
         let mut sim = SimulationOptions::for_scheme(crate::scheme::Scheme::Legacy);
         sim.dt_s = limits::DEFAULT_DT_S;
         let r7 = simulate(&v, &traj, &inp.attitude, &sim);
@@ -911,6 +955,36 @@ mod tests {
         assert!(d2 < d1, "no convergence: {d1} then {d2}");
     }
 
+    /// The scheduled scheme's entry phase (steps of 2 dt until qbar first reaches 5 % of the
+    /// peak of the sample's point-mass trajectory, fixed before the run) against uniform
+    /// steps dt: it saves the entry phase's half steps and moves the nominal deployment
+    /// state by less than the uniform run's own step error (its change from dt to dt / 2).
+    #[test]
+    fn entry_phase_schedule_error_vs_uniform_steps() {
+        let v = Vehicle::paper();
+        let inp = inputs(&v);
+        let run = |schedule: StepSchedule, dt: f64| {
+            let sim = SimulationOptions { schedule, dt_s: dt, ..SimulationOptions::default() };
+            simulate_six_dof(&v, &Trajectory::default(), &inp, &SixDofOptions::coupled(sim))
+        };
+        let dt = limits::DEFAULT_DT_S;
+        let scheduled = run(SimulationOptions::default().schedule, dt);
+        let (uniform, half) = (run(StepSchedule::Uniform, dt), run(StepSchedule::Uniform, dt / 2.0));
+        for r in [&scheduled, &uniform, &half] {
+            assert_eq!(r.sim.status, Status::Ok, "{}", r.sim.status_detail);
+        }
+        let diff = |x: &SixDofResult, y: &SixDofResult| (0..3).map(|k| (x.sim.y_end[k] - y.sim.y_end[k]).to_degrees().abs()).fold(0.0, f64::max);
+        let (d_sched, d_step) = (diff(&scheduled, &uniform), diff(&uniform, &half));
+        println!(
+            "6-DOF entry schedule: {} steps vs {} uniform; max deployment rate change {d_sched:e} deg/s (uniform dt -> dt/2: {d_step:e}); deployment {:.6} / {:.6} / {:.6} s",
+            scheduled.sim.steps, uniform.sim.steps, scheduled.sim.t_end_s, uniform.sim.t_end_s, half.sim.t_end_s
+        );
+        // the paper's entry: 5 % of the peak 19.6 s after entry, 196 long steps instead of 392
+        assert!(uniform.sim.steps - scheduled.sim.steps > 150, "{} vs {}", scheduled.sim.steps, uniform.sim.steps);
+        assert!(d_sched < d_step, "schedule {d_sched:e} vs step error {d_step:e} deg/s");
+        assert!((scheduled.sim.t_end_s - uniform.sim.t_end_s).abs() < 1e-3);
+    }
+
     /// Galilean check of the wind: a wind uniform in altitude with the entry velocity moved
     /// by the same vector leaves the air-relative flight unchanged (up to the curvature of
     /// the Earth under the 2 km drift), so the deployment state is the calm one.
@@ -928,16 +1002,17 @@ mod tests {
                 inertia: Inertia::new(&v.config.mass.tensor()).unwrap(),
                 mass_kg: v.config.mass.mass_kg,
                 drag_scale: 1.0,
-                flight: Flight::Coupled { lattice: RefCell::new(AeroLattice::new(&v.aero, &model.stations, o.lattice)), wind: inp.wind, density_scale: 1.0, atmosphere: o.atmosphere },
+                flight: Flight::Coupled { lattice: RefCell::new(AeroLattice::with_sums(&v.aero, &model.stations, o.lattice, o.sim.node_sums)), wind: inp.wind, density_scale: 1.0, atmosphere: o.atmosphere },
                 model,
                 axes: MomentAxes::AlphaPlane,
                 aerodynamics: true,
+                trig: o.sim.trig,
             };
             let mut y0 = initial_state(&calm_in, Translation::Coupled);
             for k in 0..3 {
                 y0[3 + k] += dv[k];
             }
-            run_coupled(&sys, calm_in.trajectory.entry_time_s, y0, &o)
+            run_coupled(&sys, calm_in.trajectory.entry_time_s, y0, &o, StepPlan::UNIFORM)
         };
         let a = run(&calm_in, Vector3::zeros());
         let b = run(&windy_in, Vector3::new(0.0, 12.0, -16.0)); // east = y, north = z at the entry point
