@@ -171,8 +171,8 @@ impl Trajectory {
 
     /// [`Trajectory::integrate`] stopped once the dynamic pressure has passed its peak and
     /// fallen to [`PEAK_PASSED_QBAR_FRACTION`] of it (or at `p.stop_altitude_m` before): the
-    /// part of the flight that decides an entry-phase step schedule
-    /// ([`crate::dynamics::schedule::StepSchedule::plan`]), whose peak is the whole flight's
+    /// part of the flight that decides an entry-phase step schedule (the attitude run's
+    /// step plan, module `dynamics::schedule`), whose peak is the whole flight's
     /// when qbar has one maximum (a ballistic entry's rises to it and then falls toward the
     /// terminal-speed value, far below it).
     pub fn integrate_through_peak_qbar(v: &Vehicle, p: &TrajectoryParams) -> Result<Self> {

@@ -87,30 +87,35 @@ pub struct LatticeSpacing {
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Axis {
     at: f64,
-    fine: f64,
-    coarse: f64,
-    fine_below: bool,
+    /// Spacing below and above `at`.
+    below: f64,
+    above: f64,
+    /// The fractional index of `at`, at / below (computed once: the same bits as per call).
+    b: f64,
 }
 
 impl Axis {
     fn new(at: f64, fine: f64, fine_below: bool) -> Self {
-        Axis { at, fine, coarse: fine * LATTICE_COARSE_FACTOR, fine_below }
+        let coarse = fine * LATTICE_COARSE_FACTOR;
+        let (below, above) = if fine_below { (fine, coarse) } else { (coarse, fine) };
+        Self::with_spacings(at, below, above)
+    }
+    fn with_spacings(at: f64, below: f64, above: f64) -> Self {
+        Axis { at, below, above, b: at / below }
     }
     /// The fractional node index of the variable value `x`.
     #[inline(always)]
     fn index(&self, x: f64) -> f64 {
-        let (below, above) = if self.fine_below { (self.fine, self.coarse) } else { (self.coarse, self.fine) };
-        let b = self.at / below;
         if x <= self.at {
-            x / below
+            x / self.below
         } else {
-            b + (x - self.at) / above
+            self.b + (x - self.at) / self.above
         }
     }
     /// The variable value of node `i`.
+    #[inline(always)]
     fn value(&self, i: i64) -> f64 {
-        let (below, above) = if self.fine_below { (self.fine, self.coarse) } else { (self.coarse, self.fine) };
-        let b = self.at / below;
+        let (below, above, b) = (self.below, self.above, self.b);
         let u = i as f64;
         if u <= b {
             u * below
@@ -239,7 +244,7 @@ impl AeroLattice {
         AeroLattice {
             mach_axis: Axis::new(LATTICE_MACH_BREAK.ln(), spacing.dln_mach, true),
             re_axis: Axis::new(LATTICE_RE_BREAK_PER_M.log10(), spacing.dlog10_re, false),
-            re_axis_supersonic: Axis { at: 0.0, fine: spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR, coarse: spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR, fine_below: false },
+            re_axis_supersonic: Axis::with_spacings(0.0, spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR, spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR),
             n_st: m,
             force_w,
             index: HashMap::with_capacity_and_hasher(1024, Default::default()),

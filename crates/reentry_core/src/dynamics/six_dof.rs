@@ -142,6 +142,8 @@ struct Local {
     cond: FlightCondition,
     /// Altitude, m.
     altitude_m: f64,
+    /// Distance from the Earth's centre |r|, m (coupled; NaN prescribed).
+    radius_m: f64,
     /// Standard ambient pressure, Pa.
     pressure_pa: f64,
     /// Density (scaled), kg/m^3.
@@ -213,7 +215,7 @@ impl SixDofSystem<'_> {
                     mach: speed / a.speed_of_sound_m_s,
                     reynolds_per_m: rho * speed / a.dynamic_viscosity_pa_s,
                 };
-                Some(Local { cond, altitude_m: h, pressure_pa: a.pressure_pa, density_kg_m3: rho, viscosity_pa_s: a.dynamic_viscosity_pa_s, v_body: c.transpose() * v, c })
+                Some(Local { cond, altitude_m: h, radius_m: rn, pressure_pa: a.pressure_pa, density_kg_m3: rho, viscosity_pa_s: a.dynamic_viscosity_pa_s, v_body: c.transpose() * v, c })
             }
             Flight::Prescribed { traj, .. } => {
                 let cond = traj.condition(t);
@@ -222,6 +224,7 @@ impl SixDofSystem<'_> {
                 Some(Local {
                     cond,
                     altitude_m: at(&traj.altitude_m),
+                    radius_m: f64::NAN,
                     pressure_pa: at(&traj.pressure_pa),
                     density_kg_m3: at(&traj.density_kg_m3),
                     viscosity_pa_s: at(&traj.viscosity_pa_s),
@@ -309,7 +312,7 @@ impl OdeSystem<N_STATES_6DOF> for SixDofSystem<'_> {
             let qa = l.cond.qbar_pa * self.model.aero.area;
             let f_b = ang.to_body([-f_c[0] * qa, f_c[1] * qa, -f_c[2] * qa]);
             let r = Vector3::new(y[0], y[1], y[2]);
-            let rn = r.norm();
+            let rn = l.radius_m; // |r| of this state, as `local` computed it
             let g = r * (-G0_M_S2 * EARTH_RADIUS_M * EARTH_RADIUS_M / (rn * rn * rn));
             let acc = l.c * f_b / self.mass_kg + g;
             d[0] = y[3];
