@@ -197,7 +197,7 @@ def main(argv=None) -> int:
             times[m].append(tm)
     p7, p6 = min(times["7state"]) / a.n_six_dof, min(times["6dof"]) / a.n_six_dof
     print(f"[6] n={a.n_six_dof}, default threads, run_dispersions end to end: 7-state {1e3 * p7:.3f} ms/sample, "
-          f"6-DOF {1e3 * p6:.3f} ms/sample (uniform dt {engine.DEFAULT_DT_S} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)")
+          f"6-DOF {1e3 * p6:.3f} ms/sample (both the default scheme, dt {engine.DEFAULT_DT_S} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)")
 
     # 4. NumPy baseline on the same samples, one core each
     cols = to_core_columns(sample_inputs(spec, v, 0, 0, a.n_numpy))
