@@ -23,6 +23,7 @@ use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::trajectory_resample::vehicle_trajectory;
 use crate::vehicle::Vehicle;
 use rayon::prelude::*;
+use std::borrow::Cow;
 
 /// The dispersed inputs of one sample (absolute values, SI, radians).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -350,6 +351,15 @@ fn table_mach_error(v: &Vehicle, traj: &Trajectory, opts: &SimulationOptions) ->
     (0..=last).find_map(|k| t.mach_error(traj.mach[k], traj.t[k]))
 }
 
+/// The sample's trajectory: `shared` when its inputs equal the sample's own (`params`), else
+/// the vehicle's trajectory for `params` (integrated, or resampled from its file).
+fn sample_trajectory<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, params: &TrajectoryParams) -> Result<Cow<'a, Trajectory>> {
+    match shared {
+        Some((p, t)) if p == params => Ok(Cow::Borrowed(t)),
+        _ => vehicle_trajectory(v, params).map(Cow::Owned),
+    }
+}
+
 /// Run one sample, reusing `shared` when the sample's trajectory inputs equal its own.
 pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> Outcome {
     let t_entry = v.config.entry.time_s;
@@ -357,17 +367,11 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
     let params = s.trajectory_params(v, opts);
-    let own;
-    let traj = match shared {
-        Some((p, t)) if *p == params => t,
-        _ => match vehicle_trajectory(v, &params) {
-            Ok(t) => {
-                own = t;
-                &own
-            }
-            Err(e) => return failed(Status::InvalidInput, t_entry, e.to_string()),
-        },
+    let traj = match sample_trajectory(v, shared, &params) {
+        Ok(t) => t,
+        Err(e) => return failed(Status::InvalidInput, t_entry, e.to_string()),
     };
+    let traj: &Trajectory = &traj;
     let mut sopts = opts.simulation;
     if !history {
         sopts.history_every = 0;
@@ -590,17 +594,11 @@ pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<(&TrajectoryParams, 
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
     let params = s.trajectory_params(v, opts);
-    let own;
-    let traj = match shared {
-        Some((p, t)) if *p == params => t,
-        _ => match vehicle_trajectory(v, &params) {
-            Ok(t) => {
-                own = t;
-                &own
-            }
-            Err(e) => return failed(Status::InvalidInput, t_entry, e.to_string()),
-        },
+    let traj = match sample_trajectory(v, shared, &params) {
+        Ok(t) => t,
+        Err(e) => return failed(Status::InvalidInput, t_entry, e.to_string()),
     };
+    let traj: &Trajectory = &traj;
     let mut sopts = opts.simulation;
     if !history {
         sopts.history_every = 0;

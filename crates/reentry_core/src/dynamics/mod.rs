@@ -177,7 +177,7 @@ pub struct SimulationResult {
 
 impl SimulationResult {
     /// A run that ended at `t` in state `y` with `summary`.
-    fn new(status: Status, status_detail: String, t: f64, y: [f64; 7], summary: Summary, steps: usize, history: History) -> Self {
+    pub(crate) fn new(status: Status, status_detail: String, t: f64, y: [f64; 7], summary: Summary, steps: usize, history: History) -> Self {
         SimulationResult {
             status,
             status_detail,

@@ -637,20 +637,7 @@ fn finish(sys: &SixDofSystem, status: Status, detail: String, t: f64, y: &State6
         Flight::Prescribed { .. } => 0,
     };
     SixDofResult {
-        sim: SimulationResult {
-            status,
-            status_detail: detail,
-            t_end_s: t,
-            y_end: y7,
-            t_spin_stop_s: summary.t_spin_stop_s,
-            p_peak_maxq_rad_s: summary.p_peak_maxq_rad_s,
-            r_peak_rad_s: summary.r_peak_rad_s,
-            alpha_dev_peak_rad: summary.alpha_dev_peak_rad,
-            steps,
-            history,
-            t_line_stretch_s: t,
-            y_line_stretch: y7,
-        },
+        sim: SimulationResult::new(status, detail, t, y7, summary, steps, history),
         flight,
         state_end: y.as_slice().try_into().expect("14 states"),
         quaternion_drift_max: drift,
