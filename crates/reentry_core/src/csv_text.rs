@@ -23,6 +23,21 @@ pub fn fields(line: &str) -> Vec<&str> {
     line.split(',').map(field_text).collect()
 }
 
+/// The header line of `lines` (the first content line): its line number and its fields.
+pub fn header<'a>(lines: &mut impl Iterator<Item = (usize, &'a str)>) -> Option<(usize, Vec<&'a str>)> {
+    lines.next().map(|(n, l)| (n, fields(l)))
+}
+
+/// Where a CSV line sits, for messages: `line 9 (data row 7)` (`row` from 1).
+pub fn at_line(line: usize, row: usize) -> String {
+    format!("line {line} (data row {row})")
+}
+
+/// The message for a data line with more fields than the header has (`at`: [`at_line`]).
+pub fn too_many_fields(at: &str, fields: usize, header_fields: usize) -> String {
+    format!("{at} has {fields} fields but the header has {header_fields} (a decimal comma or a thousands separator? write 0.5 and 1000)")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

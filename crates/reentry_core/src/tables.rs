@@ -177,11 +177,6 @@ impl VehicleConfig {
     }
 }
 
-/// Where a CSV line sits, for messages: `line 9 (data row 7)`.
-fn at_line(line: usize, row: usize) -> String {
-    format!("line {line} (data row {row})")
-}
-
 
 /// A tabulated function y(x), linear between points, held constant beyond
 /// the ends. Exact at its data points.
@@ -269,10 +264,9 @@ impl Table1D {
     /// with where (`line 9 (data row 7), column cs: ...`, or `: ...` for the whole file).
     fn parse_csv(text: &str, xcol: &str, ycol: &str) -> std::result::Result<Self, String> {
         let mut lines = csv_text::content_lines(text);
-        let Some((header_line, header)) = lines.next() else {
+        let Some((header_line, names)) = csv_text::header(&mut lines) else {
             return Err(": no header line (the first line that is not a # comment must name the columns)".into());
         };
-        let names: Vec<&str> = csv_text::fields(header);
         if xcol == ycol {
             return Err(format!(": x and y name the same column {xcol}"));
         }
@@ -287,14 +281,10 @@ impl Table1D {
         let (mut x, mut y) = (Vec::new(), Vec::new());
         let mut prev: Option<(usize, &str)> = None;
         for (row, (n, l)) in lines.enumerate() {
-            let at = at_line(n, row + 1);
+            let at = csv_text::at_line(n, row + 1);
             let f: Vec<&str> = csv_text::fields(l);
             if f.len() > names.len() {
-                return Err(format!(
-                    "{at} has {} fields but the header has {} (a decimal comma or a thousands separator? write 0.5 and 1000)",
-                    f.len(),
-                    names.len()
-                ));
+                return Err(csv_text::too_many_fields(&at, f.len(), names.len()));
             }
             let value = |i: usize, c: &str| -> std::result::Result<f64, String> {
                 let s = f.get(i).copied().unwrap_or("");

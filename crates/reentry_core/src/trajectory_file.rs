@@ -33,10 +33,9 @@ fn bad(file: &str, reason: String) -> CoreError {
 /// checked by [`check_columns`] with their line numbers.
 pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
     let mut lines = csv_text::content_lines(text);
-    let Some((header_line, header)) = lines.next() else {
+    let Some((header_line, names)) = csv_text::header(&mut lines) else {
         return Err(bad(file, "has no header line (the first line that is not a # comment must name the columns)".into()));
     };
-    let names: Vec<&str> = csv_text::fields(header);
     let col = |c: &str| -> Result<Option<usize>> {
         match names.iter().filter(|h| **h == c).count() {
             0 => Ok(None),
@@ -56,10 +55,10 @@ pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
     let mut opt_v: [Vec<f64>; 4] = Default::default();
     let mut lines_of_rows = Vec::new();
     for (row, (n, l)) in lines.enumerate() {
-        let at = format!("line {n} (data row {})", row + 1);
+        let at = csv_text::at_line(n, row + 1);
         let f: Vec<&str> = csv_text::fields(l);
         if f.len() > names.len() {
-            return Err(bad(file, format!("{at} has {} fields but the header has {} (a decimal comma or a thousands separator? write 0.5 and 1000)", f.len(), names.len())));
+            return Err(bad(file, csv_text::too_many_fields(&at, f.len(), names.len())));
         }
         let value = |i: usize, c: &str| -> Result<f64> {
             let s = f.get(i).copied().unwrap_or("");
@@ -93,7 +92,7 @@ pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
         temperature_k: keep(2, temp),
         viscosity_pa_s: keep(3, mu),
     };
-    check_columns(&cols, &|row| format!("line {} (data row {})", lines_of_rows[row], row + 1)).map_err(|e| bad(file, e))?;
+    check_columns(&cols, &|row| csv_text::at_line(lines_of_rows[row], row + 1)).map_err(|e| bad(file, e))?;
     Ok(cols)
 }
 

@@ -30,14 +30,12 @@ fn bad(file: &str, reason: String) -> CoreError {
     CoreError::Table { table: "coefficients.file".into(), reason: format!("{file} {reason}") }
 }
 
-
 /// Parse the text of coefficient file `file`.
 pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
     let mut lines = csv_text::content_lines(text);
-    let Some((hl, header)) = lines.next() else {
+    let Some((hl, names)) = csv_text::header(&mut lines) else {
         return Err(bad(file, "has no header line (the first line that is not a # comment must name the columns)".into()));
     };
-    let names: Vec<&str> = csv_text::fields(header);
     let mut idx = [None; 6];
     for (k, c) in COLUMNS.iter().enumerate() {
         match names.iter().filter(|h| *h == c).count() {
@@ -49,10 +47,10 @@ pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
     }
     let mut rows: Vec<(usize, usize, [f64; 6])> = Vec::new(); // (line, data row, values)
     for (row, (n, l)) in lines.enumerate() {
-        let at = format!("line {n} (data row {})", row + 1);
+        let at = csv_text::at_line(n, row + 1);
         let f: Vec<&str> = csv_text::fields(l);
         if f.len() > names.len() {
-            return Err(bad(file, format!("{at} has {} fields but the header has {} (a decimal comma or a thousands separator? write 0.5 and 1000)", f.len(), names.len())));
+            return Err(bad(file, csv_text::too_many_fields(&at, f.len(), names.len())));
         }
         let mut v = [f64::NAN; 6];
         for k in 0..6 {
