@@ -152,10 +152,11 @@ def main(argv=None) -> int:
 
     print(f"machine: {os.cpu_count()} logical cores, {platform.machine()}, Python {platform.python_version()}, "
           f"numpy {np.__version__}, reentry-mc {rm.__version__}; load average {os.getloadavg()[0]:.2f} at start")
-    print(f"scheme: {engine.DEFAULT_SCHEME} (attitude dt {engine.DEFAULT_DT_S} s, x{engine.LIMITS['entry_step_multiplier']['default']:g} "
-          f"until qbar reaches {engine.LIMITS['entry_phase_qbar_fraction']['default']:g} of its peak; trajectory "
-          f"{engine.DEFAULT_TRAJECTORY_DT_S} s); default dispersions; seed 0; shortest of {a.repeat} runs")
     v = rm.Vehicle.paper()
+    dt_s, tdt_s = v.core.default_steps()
+    print(f"scheme: {engine.DEFAULT_SCHEME} on the paper vehicle's steps (its [integration]: attitude dt {dt_s:g} s, "
+          f"x{engine.LIMITS['entry_step_multiplier']['default']:g} until qbar reaches {engine.LIMITS['entry_phase_qbar_fraction']['default']:g} "
+          f"of its peak; trajectory {tdt_s:g} s); default dispersions; seed 0; shortest of {a.repeat} runs")
     spec = DispersionSpec.default(v)
     rm.run_dispersions(n=64, seed=99, progress=False)  # warm-up (first-call costs, the station tables)
     rows = []
@@ -197,7 +198,7 @@ def main(argv=None) -> int:
             times[m].append(tm)
     p7, p6 = min(times["7state"]) / a.n_six_dof, min(times["6dof"]) / a.n_six_dof
     print(f"[6] n={a.n_six_dof}, default threads, run_dispersions end to end: 7-state {1e3 * p7:.3f} ms/sample, "
-          f"6-DOF {1e3 * p6:.3f} ms/sample (both the default scheme, dt {engine.DEFAULT_DT_S} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)")
+          f"6-DOF {1e3 * p6:.3f} ms/sample (both the default scheme, dt {dt_s:g} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)")
 
     # 4. NumPy baseline on the same samples, one core each
     cols = to_core_columns(sample_inputs(spec, v, 0, 0, a.n_numpy))

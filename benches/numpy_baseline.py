@@ -185,13 +185,16 @@ def entry_steps(t_s: np.ndarray, qbar_pa: np.ndarray, dt: float) -> tuple[int, i
     return n // mult * mult, mult
 
 
-def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, dt: float = rm.simulation.DEFAULT_DT_S,
-              trajectory_dt: float = rm.simulation.DEFAULT_TRAJECTORY_DT_S, schedule: bool = True) -> dict[str, np.ndarray]:
+def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, dt: float | None = None,
+              trajectory_dt: float | None = None, schedule: bool = True) -> dict[str, np.ndarray]:
     """Integrate every sample (core columns, SI/radians, as ``to_core_columns`` gives)
     to the nominal deployment time, on the default scheme's steps (``schedule``; False:
     ``dt`` throughout). Returns the final state (rad, rad/s), the status ('ok' or
     'euler_singularity'), the deployment time and the number of steps."""
     v = vehicle or rm.Vehicle.paper()
+    own_dt, own_tdt = v.core.default_steps()  # the engine's steps for this vehicle (its [integration])
+    dt = own_dt if dt is None else dt
+    trajectory_dt = own_tdt if trajectory_dt is None else trajectory_dt
     tr = rm.trajectory(v, dt_s=trajectory_dt)
     tt, V_t, q_t, m_t, re_t = (tr[c].to_numpy() for c in ("t_s", "speed_m_s", "qbar_pa", "mach", "reynolds_per_m"))
     t_stop = float(np.interp(_core.deployment_pressure_pa(), tr["pressure_pa"].to_numpy(), tt))
@@ -245,7 +248,7 @@ def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, 
             if last:
                 break
     status = np.where(active, "ok", "euler_singularity")
-    return {"y_end": y, "status": status, "t_end_s": t_end, "steps": steps, "stations": model.stations, "t_stop_s": t_stop}
+    return {"y_end": y, "status": status, "t_end_s": t_end, "steps": steps, "stations": model.stations, "t_stop_s": t_stop, "dt_s": dt}
 
 
 def _inputs(n: int, seed: int = 0, vehicle=None, spec=None):
@@ -263,7 +266,7 @@ def main(argv=None) -> int:
     t = time.perf_counter()
     out = run_numpy(cols)
     wall = time.perf_counter() - t
-    print(f"numpy baseline: {n} samples, {out['stations']} stations, {out['steps']} RK4 steps of {rm.simulation.DEFAULT_DT_S} s: "
+    print(f"numpy baseline: {n} samples, {out['stations']} stations, {out['steps']} RK4 steps of {out['dt_s']} s: "
           f"{wall:.2f} s wall, {1e3 * wall / n:.3f} ms/sample")
     return 0
 

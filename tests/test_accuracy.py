@@ -1,8 +1,9 @@
 """Accuracy of the default numerical scheme (issue 12): speed is not bought with accuracy.
 
-Over 500 dispersed samples, the default run (scheme "scheduled", its default steps) is
-compared with a reference run of the same samples with both steps divided by 4 (attitude
-0.0125 s, trajectory 0.05 s) on the legacy scheme: uniform attitude steps (no entry-phase
+Over 500 dispersed samples, the default run (scheme "scheduled" on the paper vehicle's own
+steps, 0.1 s and 0.2 s: its ``[integration]`` section) is compared with a reference run of the
+same samples with both steps divided by 4 or more (attitude 0.0125 s, trajectory 0.05 s) on
+the legacy scheme: uniform attitude steps (no entry-phase
 step), the per-station sums, the closed-form atmosphere and the platform's sin/cos. So
 the reference shares none of the scheduled scheme's shortcuts (the longer entry step,
 the tabulated station sums and atmosphere, the sin/cos kernel), and the comparison
@@ -39,6 +40,7 @@ def runs():
 def test_the_default_is_the_scheduled_scheme_on_its_default_steps(runs):
     default, _ = runs
     assert engine.DEFAULT_SCHEME == "scheduled"
+    assert rm.Vehicle.paper().core.default_steps() == (0.1, 0.2)
     assert (default.status == "ok").all()
 
 
@@ -57,9 +59,9 @@ def test_deployment_time_within_0_01_s_of_the_quarter_step_reference(runs):
 
 
 def test_the_comparison_can_fail():
-    # the same bound catches a scheme that is too coarse: the default scheme at 4x its
-    # step (0.2 s, a 0.4 s entry step) against the same reference, on the first 100 samples
-    coarse = rm.run_dispersions(n=100, seed=SEED, progress=False, dt_s=4 * engine.DEFAULT_DT_S)
+    # the same bound catches a scheme that is too coarse: the default scheme at 4x the paper
+    # vehicle's step (0.4 s, a 0.8 s entry step) against the same reference, on the first 100 samples
+    coarse = rm.run_dispersions(n=100, seed=SEED, progress=False, dt_s=4 * rm.Vehicle.paper().core.default_steps()[0])
     reference = rm.run_dispersions(n=100, seed=SEED, progress=False, scheme="legacy", dt_s=engine.DEFAULT_DT_S / 4,
                                    trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4)
     worst = max(np.nanmax(np.abs(coarse[c].to_numpy() - reference[c].to_numpy())) for c in RATES)

@@ -48,6 +48,8 @@ _LAZY = {
     "read_limits": ("stats.verdict", "read_limits"),
     "required_n": ("stats.verdict", "required_n"),
     "replay": ("replays", "replay"),
+    "study_steps": ("step_study", "study_steps"),
+    "step_study": ("step_study", None),
     "replays": ("replays", None),
     "Replay": ("replays", "Replay"),
     "ReplayMismatchError": ("errors", "ReplayMismatchError"),

@@ -47,13 +47,15 @@ OPTIONS = {
     "client": "--scheduler", "out": "-o/--output", "out_html": "-o/--output", "table_csv": "--table",
     "table_parquet": "--table-parquet", "separation_side": "--side", "plot": "--plot", "csv": "--csv", "scheme": "--scheme",
     "until": "--until", "max_n": "--max-n", "coverage": "--coverage", "confidence": "--confidence", "failures": "--failures",
+    "tolerance_dps": "--tolerance", "tolerance_s": "--time-tolerance",
     "model": "--model", "wind": "--wind", "sample": "--sample", "worst": "--worst", "by": "--by", "limits": "--limits",
 }
-#: API words in messages, and what the command line calls them.
+#: API words in messages, and what the command line calls them (a word that is part of a
+#: dotted vehicle-file key, such as ``integration.dt_s``, stays the key).
 _API_WORDS = [
     (r"force=True", "--force"), (r"resume=True", "--resume"), (r"design='sobol'", "--design sobol"),
-    (r"client=", "--scheduler"), (r"\bout=", "-o"), (r"histories_out=", "--histories"), (r"\bsobol_base\b", "--sobol-base"),
-    (r"\bsecond_order\b", "--second-order"), (r"\bdt_s\b", "--dt"), (r"\btrajectory_dt_s\b", "--trajectory-dt"),
+    (r"client=", "--scheduler"), (r"\bout=", "-o"), (r"histories_out=", "--histories"), (r"(?<![.\w])sobol_base\b", "--sobol-base"),
+    (r"(?<![.\w])second_order\b", "--second-order"), (r"(?<![.\w])dt_s\b", "--dt"), (r"(?<![.\w])trajectory_dt_s\b", "--trajectory-dt"),
     (r"model='6dof'", "--model 6dof"), (r"model='7state'", "--model 7state"),
 ]
 
@@ -456,6 +458,17 @@ def _cmd_vehicle(a) -> int:
     from .results import Output, check_outputs, write_text
     from .vehicle import Vehicle
 
+    if a.vehicle_command == "steps":
+        from .step_study import study_steps
+
+        v = Vehicle.from_toml(a.file) if a.file else Vehicle.paper()
+        st = study_steps(v, n=a.n, seed=a.seed, dt_s=a.dt, trajectory_dt_s=a.trajectory_dt, tolerance_dps=a.tolerance,
+                         tolerance_s=a.time_tolerance, threads=a.threads)
+        text = st.text()
+        if a.file:
+            text = text.replace(f"vehicle {v.name!r}:", f"vehicle {v.name!r} ({a.file}):", 1)
+        sys.stdout.write(text)
+        return 0 if st.passed else EXIT_FAIL
     if a.vehicle_command == "check":
         if a.template or a.output:
             raise ValueError("invalid --template/-o: they apply to 'reentry-mc vehicle --template', not to 'vehicle check'")
@@ -466,7 +479,7 @@ def _cmd_vehicle(a) -> int:
     if not a.template:
         if a.output:
             raise ValueError("invalid -o/--output: it applies to 'reentry-mc vehicle --template'")
-        raise ValueError("invalid reentry-mc vehicle: give --template (a commented vehicle file) or 'check FILE'")
+        raise ValueError("invalid reentry-mc vehicle: give --template (a commented vehicle file), 'check FILE' or 'steps [FILE]'")
     if a.output:
         check_outputs([Output(a.output, "out")], force=a.force)
     text = Vehicle.template()
@@ -536,8 +549,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "default spread unless it sets base = \"nominal\" (see 'reentry-mc dispersions')")
     s.add_argument("--histories", help="keep decimated time histories (in OUTPUT.histories/): 'all', k (the first k samples) or indices i,j,k")
     s.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it")
-    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default 0.05; twice it in the near-vacuum entry with the 7-state model)")
-    s.add_argument("--trajectory-dt", type=float, default=None, help="trajectory RK4 step, s (default 0.2)")
+    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.1 for the paper vehicle, else 0.05; twice it in the near-vacuum entry)")
+    s.add_argument("--trajectory-dt", type=float, default=None, help="trajectory RK4 step, s (default: the vehicle's [integration] trajectory_dt_s, else 0.2)")
     s.add_argument("--scheme", choices=tuple(_core.scheme_names()), default=None,
                    help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
                         "(reentry-mc 0.1.0's uniform step: with a 0.1.0 file's --dt it reproduces its rows bit for bit)")
@@ -632,7 +645,7 @@ def build_parser() -> argparse.ArgumentParser:
              ["reentry-mc nominal", "reentry-mc nominal --vehicle my.toml --plot nominal.png --csv nominal.csv",
               "reentry-mc nominal --model 6dof --wind winds.csv"])
     s.add_argument("--vehicle", help=vehicle_help)
-    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default 0.05; twice it in the near-vacuum entry with the 7-state model)")
+    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.1 for the paper vehicle, else 0.05; twice it in the near-vacuum entry)")
     s.add_argument("--side", type=int, choices=(-1, 0, 1), default=1, help="separation side of the flat-spin model (default +1; 0: symmetric flow)")
     _model_options(s)
     _deployment_options(s)
@@ -678,6 +691,23 @@ def build_parser() -> argparse.ArgumentParser:
              "Exit code 0 for a valid file (warnings included), 2 for an invalid one.",
              ["reentry-mc vehicle check my.toml", "reentry-mc vehicle check examples/slim_payload/vehicle.toml"])
     c.add_argument("file", help="the vehicle TOML file")
+    c.set_defaults(func=_cmd_vehicle)
+    c = _sub(actions, "steps", "check that a vehicle's integration steps are converged (the step study)",
+             "Run N samples of the vehicle's default dispersions on its steps (its [integration] section, or --dt / "
+             "--trajectory-dt) with the default scheme, and again with both steps divided by 4 on the legacy scheme; print the "
+             "largest difference of the deployment rates p, q, r and of the deployment time, and PASS when every one is within "
+             "its tolerance and no sample's status differs (docs/convergence.md, \"A vehicle's steps\"). Exit code 0 PASS, "
+             "3 FAIL, 2 bad input. The reference costs about 16x a run: use a few hundred samples.",
+             ["reentry-mc vehicle steps my.toml", "reentry-mc vehicle steps my.toml --dt 0.025 -n 300",
+              "reentry-mc vehicle steps   # the built-in paper vehicle"])
+    c.add_argument("file", nargs="?", help="the vehicle TOML file (default: the built-in paper vehicle)")
+    c.add_argument("-n", type=int, default=200, help="samples (default 200)")
+    c.add_argument("--seed", type=int, default=0, help="seed of the dispersions (default 0)")
+    c.add_argument("--dt", type=float, default=None, help="attitude step to check, s (default: the vehicle's)")
+    c.add_argument("--trajectory-dt", type=float, default=None, help="trajectory node spacing to check, s (default: the vehicle's)")
+    c.add_argument("--tolerance", type=float, default=0.01, help="bound on each deployment rate, deg/s (default 0.01)")
+    c.add_argument("--time-tolerance", type=float, default=0.01, help="bound on the deployment time, s (default 0.01)")
+    c.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
     c.set_defaults(func=_cmd_vehicle)
     return p
 

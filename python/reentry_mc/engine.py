@@ -26,7 +26,7 @@ from . import _core
 from .errors import invalid
 from .results import OUTPUT_COLUMNS
 
-__all__ = ["run_batch", "time_stages", "outcome_frame", "check_step", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
+__all__ = ["run_batch", "time_stages", "outcome_frame", "check_step", "check_steps", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
            "DEFAULT_MODEL", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS",
            "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
 
@@ -79,12 +79,13 @@ def check_model(model) -> str:
     return str(model)
 
 
-def check_step(name: str, value: float | None) -> float:
-    """The step ``name`` (``dt_s`` or ``trajectory_dt_s``), its default for None; checked
-    against the core's allowed range (:class:`~reentry_mc.errors.InvalidParameterError`)."""
+def check_step(name: str, value: float | None, default: float | None = None) -> float:
+    """The step ``name`` (``dt_s`` or ``trajectory_dt_s``); for None ``default`` (None: the
+    engine's default); checked against the core's allowed range
+    (:class:`~reentry_mc.errors.InvalidParameterError`)."""
     lim = LIMITS[name]
     if value is None:
-        return float(lim["default"])
+        return float(lim["default"] if default is None else default)
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -92,6 +93,15 @@ def check_step(name: str, value: float | None) -> float:
     if not (np.isfinite(v) and lim["low"] <= v <= lim["high"]):
         raise invalid(name, value, f"a step in [{lim['low']:g}, {lim['high']:g}] {lim['unit']}")
     return v
+
+
+def check_steps(vehicle, dt_s: float | None, trajectory_dt_s: float | None, scheme: str) -> tuple[float, float]:
+    """The steps ``(dt_s, trajectory_dt_s)`` of a run of ``vehicle`` under ``scheme`` (a
+    checked scheme name): each given one checked, each None the vehicle's own (its
+    ``[integration]`` section under the scheduled scheme, else the engine's defaults;
+    docs/convergence.md, "A vehicle's steps")."""
+    dt, tdt = vehicle.core.default_steps(scheme)
+    return check_step("dt_s", dt_s, dt), check_step("trajectory_dt_s", trajectory_dt_s, tdt)
 
 
 def outcome_frame(out: Mapping[str, Any]) -> pd.DataFrame:

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
-from .engine import DEFAULT_MODEL, check_model, check_scheme, check_step, run_batch
+from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, run_batch
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import (HistoriesWriter, Output, ResultsWriter, check_outputs, empty_frame, read_histories, read_metadata,
@@ -157,7 +157,10 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     progress : bool
         Show a progress bar (stderr).
     dt_s, trajectory_dt_s : float, optional
-        Attitude and trajectory RK4 steps, s (defaults and allowed ranges from the core).
+        Attitude and trajectory RK4 steps, s. Default: the vehicle's own steps (its
+        ``[integration]`` section: 0.1 s and 0.2 s for the paper vehicle) under the scheduled
+        scheme, else 0.05 s and 0.2 s (docs/convergence.md); the steps used are stored in the
+        metadata. Allowed ranges from the core.
     scheme : str, optional
         Numerical scheme: ``"scheduled"`` (default: ``dt_s`` with a longer step in the
         near-vacuum entry, docs/convergence.md) or ``"legacy"`` (reentry-mc 0.1.0's: ``dt_s``
@@ -285,9 +288,8 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
                           f"dispersed parameter(s) has n = {n_design}")
         n = n_design
     assert n is not None  # set by the branch of its design above
-    dt = check_step("dt_s", dt_s)
-    tdt = check_step("trajectory_dt_s", trajectory_dt_s)
     scheme = check_scheme(scheme)
+    dt, tdt = check_steps(v, dt_s, trajectory_dt_s, scheme)
     _history_mask(histories, start, start + n, start + n)  # validate early
     want_hist = histories is not None and histories is not False
     if want_hist and out is None and histories_out is None:

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from . import _core
-from .engine import DEFAULT_DT_S, DEFAULT_MODEL, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_model, check_scheme, check_step, run_batch
+from .engine import DEFAULT_DT_S, DEFAULT_MODEL, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_model, check_scheme, check_steps, run_batch
 from .errors import invalid
 from .vehicle import as_vehicle as _vehicle
 
@@ -101,14 +101,15 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     vehicle : Vehicle, optional
         Default: the paper vehicle (its ``[initial]`` section is the paper's case).
     dt_s : float, optional
-        Attitude RK4 step, s (default 0.05 s, from the convergence study; twice it in the
-        near-vacuum entry with the default scheme).
+        Attitude RK4 step, s. Default: the vehicle's own (its ``[integration]`` section, 0.1 s
+        for the paper vehicle, from the convergence study) under the scheduled scheme, else
+        0.05 s; twice it in the near-vacuum entry with the default scheme.
     separation_side : {+1, -1, 0}
         Separation side of the worst-case flat spin (0: symmetric flow).
     history_every : int
         Keep every k-th step in the history.
     trajectory_dt_s : float, optional
-        Trajectory RK4 step, s (default 0.2 s).
+        Trajectory RK4 step, s (default: the vehicle's own, else 0.2 s).
     scheme : str, optional
         Numerical scheme, ``"scheduled"`` (default) or ``"legacy"`` (reentry-mc 0.1.0's).
     model : {"7state", "6dof"}
@@ -146,9 +147,8 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     w = as_wind(wind)
     if model != "6dof" and not w.is_calm:
         raise invalid("wind", w.source, f"calm air with model={model!r} (only the 6-DOF model has wind); use model='6dof'")
-    dt = check_step("dt_s", dt_s)
-    tdt = check_step("trajectory_dt_s", trajectory_dt_s)
     scheme = check_scheme(scheme)
+    dt, tdt = check_steps(v, dt_s, trajectory_dt_s, scheme)
     cols = dict(_core.nominal_sample(v.core))
     if separation_side not in (-1, 0, 1):
         raise invalid("separation_side", separation_side, "+1, -1 or 0")

@@ -94,6 +94,9 @@ class Vehicle:
 
         cfg = json.loads(_core.paper_vehicle_json())
         cfg["name"] = "my payload"
+        # the paper vehicle's steps come from its own step study: a new payload starts from
+        # the engine's defaults (the section stays commented) until its study is made
+        cfg.pop("integration", None)
         return template_text(cfg)
 
     @classmethod

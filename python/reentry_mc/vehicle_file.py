@@ -165,6 +165,7 @@ class VehicleCheck:
     derived: dict[str, float]
     at_90_deg: list[dict[str, float]]
     warnings: list[str] = field(default_factory=list)
+    steps_source: str = "the engine's defaults"
 
     def text(self) -> str:
         """The check as the command line prints it."""
@@ -181,6 +182,8 @@ class VehicleCheck:
             f"{d['radius_of_gyration_x_m']:.4g} m (roll), {d['radius_of_gyration_y_m']:.4g} m (pitch); against a uniform solid "
             f"cylinder of this length and diameter: Ix x{d['ix_over_solid_cylinder']:.3g}, Iy x{d['iy_over_solid_cylinder']:.3g}",
             f"crossflow: eta {d['eta_subsonic']:.4g} (subsonic, l/d {d['fineness_ratio']:.4g})",
+            f"steps (default scheme): attitude {d['dt_s']:g} s, trajectory nodes {d['trajectory_dt_s']:g} s "
+            f"({self.steps_source}; docs/convergence.md says how to choose them)",
             "at alpha = 90 deg (subcritical crossflow drag; C_m about the c.g.; trim: where C_m = 0 with dC_m/dalpha < 0):",
             f"  {'Mach':>5}  {'C_N':>8}  {'C_m':>9}  {'dC_m/dalpha /deg':>17}  {'trim alpha deg':>14}",
         ]
@@ -237,6 +240,7 @@ def check_vehicle(v) -> VehicleCheck:
         "ix_max_kg_m2": ix_max, "iy_max_kg_m2": iy_max,
         "x_cg_from_trim_m": x_cg - d["x_cg_trim_m"], "cg_offset_m": offset,
     })
+    d["dt_s"], d["trajectory_dt_s"] = core.default_steps()
     alpha = np.arange(TRIM_SEARCH_STEP_DEG, 180.0, TRIM_SEARCH_STEP_DEG)
     rows = []
     for mach in CHECK_MACH:
@@ -289,4 +293,6 @@ def check_vehicle(v) -> VehicleCheck:
     if eta_range and not (eta_range[0] <= d["fineness_ratio"] <= eta_range[1]):
         w.append(f"the fineness l/d = {d['fineness_ratio']:.3g} lies outside the eta table's {eta_range[0]:g}-{eta_range[1]:g}: "
                  "eta is held at the table's end value")
-    return VehicleCheck(name=v.name, derived=d, at_90_deg=rows, warnings=w)
+    own = cfg.get("integration") or {}
+    source = "the vehicle's [integration]" if own.get("dt_s") is not None or own.get("trajectory_dt_s") is not None else "the engine's defaults"
+    return VehicleCheck(name=v.name, derived=d, at_90_deg=rows, warnings=w, steps_source=source)

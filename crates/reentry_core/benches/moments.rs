@@ -89,8 +89,9 @@ fn dispersed(v: &Vehicle) -> Sample {
 fn dispersed_sample(c: &mut Criterion) {
     let v = Vehicle::paper();
     let s = dispersed(&v);
-    let scheduled = BatchOptions::default();
-    let legacy = BatchOptions::new(Scheme::Legacy, Some(0.05), None, 1).unwrap();
+    // each scheme on its default steps for this vehicle (the scheduled scheme: the vehicle's [integration] steps)
+    let scheduled = BatchOptions::new(&v, Scheme::Scheduled, None, None, 1).unwrap();
+    let legacy = BatchOptions::new(&v, Scheme::Legacy, None, None, 1).unwrap();
     for o in [&scheduled, &legacy] {
         let out = run_sample(&v, None, &s, o, false);
         assert_eq!(out.sim.status, reentry_core::dynamics::Status::Ok, "{}", out.sim.status_detail);

@@ -231,12 +231,13 @@ impl BatchOptions {
         }
     }
 
-    /// Options of `scheme` from the optional steps (None: the defaults of [`limits::DT_S`]
-    /// and [`limits::TRAJECTORY_DT_S`]) and the history decimation (>= 1), all checked.
-    pub fn new(scheme: Scheme, dt_s: Option<f64>, trajectory_dt_s: Option<f64>, history_every: usize) -> Result<Self> {
+    /// Options of `scheme` for vehicle `v` from the optional steps (None: the vehicle's,
+    /// [`Vehicle::default_steps`]) and the history decimation (>= 1), all checked.
+    pub fn new(v: &Vehicle, scheme: Scheme, dt_s: Option<f64>, trajectory_dt_s: Option<f64>, history_every: usize) -> Result<Self> {
         let mut o = BatchOptions::for_scheme(scheme);
-        o.simulation.dt_s = limits::DT_S.or_default(dt_s)?;
-        o.trajectory_dt_s = limits::TRAJECTORY_DT_S.or_default(trajectory_dt_s)?;
+        let (dt, tdt) = v.default_steps(scheme);
+        o.simulation.dt_s = limits::DT_S.check(dt_s.unwrap_or(dt))?;
+        o.trajectory_dt_s = limits::TRAJECTORY_DT_S.check(trajectory_dt_s.unwrap_or(tdt))?;
         if (history_every as f64) < limits::HISTORY_EVERY.low {
             return Err(CoreError::invalid(limits::HISTORY_EVERY.name, history_every, "an integer >= 1"));
         }
@@ -828,12 +829,31 @@ mod tests {
     #[test]
     fn options_are_checked_against_the_limits() {
         let s = Scheme::default();
-        assert_eq!(BatchOptions::new(s, None, None, 1).unwrap(), BatchOptions { simulation: SimulationOptions { history_every: 1, ..Default::default() }, ..Default::default() });
-        assert_eq!(BatchOptions::new(s, Some(2.0), None, 1).unwrap_err().to_string(), "invalid dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
-        assert!(BatchOptions::new(s, None, Some(10.0), 1).unwrap_err().to_string().starts_with("invalid trajectory_dt_s: 10 s"));
-        assert!(BatchOptions::new(s, None, None, 0).unwrap_err().to_string().starts_with("invalid history_every: 0"));
-        let legacy = BatchOptions::new(Scheme::Legacy, Some(0.05), None, 1).unwrap();
+        let mut v = Vehicle::paper();
+        v.config.integration = None;
+        assert_eq!(BatchOptions::new(&v, s, None, None, 1).unwrap(), BatchOptions { simulation: SimulationOptions { history_every: 1, ..Default::default() }, ..Default::default() });
+        assert_eq!(BatchOptions::new(&v, s, Some(2.0), None, 1).unwrap_err().to_string(), "invalid dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
+        assert!(BatchOptions::new(&v, s, None, Some(10.0), 1).unwrap_err().to_string().starts_with("invalid trajectory_dt_s: 10 s"));
+        assert!(BatchOptions::new(&v, s, None, None, 0).unwrap_err().to_string().starts_with("invalid history_every: 0"));
+        let legacy = BatchOptions::new(&v, Scheme::Legacy, Some(0.05), None, 1).unwrap();
         assert_eq!((legacy.simulation.schedule, legacy.simulation.trig), (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Platform));
         assert_eq!((legacy.simulation.node_sums, legacy.atmosphere, legacy.trajectory_trig), (crate::dynamics::NodeSums::PerStation, Evaluation::ClosedForm, Trig::Platform));
+    }
+
+    #[test]
+    fn a_vehicles_integration_section_sets_the_default_steps_of_the_scheduled_scheme() {
+        let text = format!("{}\n[integration]\ndt_s = 0.025\ntrajectory_dt_s = 0.1\n", crate::config::PAPER_VEHICLE_TOML.split("\n[integration]").next().unwrap());
+        let v = Vehicle::new(crate::config::VehicleConfig::from_toml(&text).unwrap()).unwrap();
+        let o = BatchOptions::new(&v, Scheme::Scheduled, None, None, 1).unwrap();
+        assert_eq!((o.simulation.dt_s, o.trajectory_dt_s), (0.025, 0.1));
+        // an explicit step overrides the vehicle's; the legacy scheme keeps 0.1.0's defaults
+        let o = BatchOptions::new(&v, Scheme::Scheduled, Some(0.05), None, 1).unwrap();
+        assert_eq!((o.simulation.dt_s, o.trajectory_dt_s), (0.05, 0.1));
+        let o = BatchOptions::new(&v, Scheme::Legacy, None, None, 1).unwrap();
+        assert_eq!((o.simulation.dt_s, o.trajectory_dt_s), (limits::DEFAULT_DT_S, limits::DEFAULT_TRAJECTORY_DT_S));
+        // a step outside its range is refused naming the key
+        let bad = format!("{}\n[integration]\ndt_s = 2.0\n", crate::config::PAPER_VEHICLE_TOML.split("\n[integration]").next().unwrap());
+        let e = Vehicle::new(crate::config::VehicleConfig::from_toml(&bad).unwrap()).unwrap_err().to_string();
+        assert_eq!(e, "invalid integration.dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
     }
 }

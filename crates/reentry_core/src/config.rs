@@ -593,6 +593,24 @@ pub struct DeploymentConfig {
     pub delay_s: f64,
 }
 
+/// The integration steps this vehicle needs (docs/convergence.md, "A vehicle's steps").
+///
+/// The fixed RK4 step that converges the deployment rates scales with the vehicle's fastest
+/// rates (a payload in a 900 deg/s flat spin needs a much shorter step than one at 100 deg/s),
+/// so it belongs to the vehicle, chosen by a step study like the one docs/convergence.md gives
+/// for the two worked vehicles. Used by the default scheme ("scheduled"); the "legacy" scheme
+/// keeps reentry-mc 0.1.0's defaults. An explicit step (`dt_s=` / `--dt`) overrides it.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct IntegrationConfig {
+    /// Attitude RK4 step of this vehicle, s (when omitted: the engine's default, 0.05 s). Choose it by halving until the deployment rates of a few hundred dispersed samples move by less than you need (docs/convergence.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_s: Option<f64>,
+    /// Node spacing of this vehicle's point-mass trajectory, s (when omitted: the engine's default, 0.2 s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory_dt_s: Option<f64>,
+}
+
 /// Everything a vehicle file holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -623,6 +641,9 @@ pub struct VehicleConfig {
     /// When the parachute deploys (optional): the trigger and the delay to line stretch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub deployment: Option<DeploymentConfig>,
+    /// The integration steps this vehicle needs (optional; default scheme only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integration: Option<IntegrationConfig>,
 }
 
 /// The dotted key of a `serde_path_to_error` path (None for the document root).

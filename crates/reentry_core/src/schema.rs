@@ -215,6 +215,8 @@ pub fn key_rule(key: &str) -> Option<KeyRule> {
         "deployment.mach" => KeyRule { when_omitted: Some("required with trigger \"mach\"; refused with another trigger"), ..limit(&limits::TRIGGER_MACH) },
         "deployment.qbar_pa" => KeyRule { when_omitted: Some("required with trigger \"dynamic_pressure\"; refused with another trigger"), ..limit(&limits::TRIGGER_QBAR_PA) },
         "deployment.delay_s" => limit(&limits::DEPLOYMENT_DELAY_S),
+        "integration.dt_s" => KeyRule { when_omitted: Some("the engine's default attitude step (0.05 s)"), ..limit(&limits::DT_S) },
+        "integration.trajectory_dt_s" => KeyRule { when_omitted: Some("the engine's default node spacing (0.2 s)"), ..limit(&limits::TRAJECTORY_DT_S) },
         "coefficients.file" => words(
             "-",
             "a CSV file (relative to the vehicle file's folder) with columns alpha_deg, mach, ca, cn, cm (and optionally cmq), one row per point of a rectangular grid, alpha_deg covering 0 to 180",

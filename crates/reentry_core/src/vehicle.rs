@@ -16,6 +16,7 @@ use crate::deployment::Deployment;
 use crate::error::{check_finite, check_positive, check_range, CoreError, Result};
 use crate::geometry::Body;
 use crate::limits;
+use crate::scheme::Scheme;
 
 /// A validated vehicle with its derived data.
 #[derive(Debug, Clone)]
@@ -119,6 +120,14 @@ impl Vehicle {
             limits::PARACHUTE_X1.check_as("parachute.x1", c.x1)?;
             limits::PARACHUTE_FILL_CONSTANT.check_as("parachute.fill_constant", c.fill_constant)?;
         }
+        if let Some(i) = &config.integration {
+            if let Some(dt) = i.dt_s {
+                limits::DT_S.check_as("integration.dt_s", dt)?;
+            }
+            if let Some(dt) = i.trajectory_dt_s {
+                limits::TRAJECTORY_DT_S.check_as("integration.trajectory_dt_s", dt)?;
+            }
+        }
         let deployment = Deployment::from_config(&config)?;
         if let Some(t) = &config.trajectory {
             t.check()?;
@@ -129,6 +138,18 @@ impl Vehicle {
     /// The reconstructed paper vehicle.
     pub fn paper() -> Self {
         Vehicle::new(VehicleConfig::paper()).expect("the built-in paper vehicle is valid")
+    }
+
+    /// The steps `(dt_s, trajectory_dt_s)` this vehicle runs with under `scheme` when the
+    /// caller gives none: under the scheduled scheme its `[integration]` section's, each
+    /// defaulting to [`limits::DEFAULT_DT_S`] / [`limits::DEFAULT_TRAJECTORY_DT_S`]; under the
+    /// legacy scheme always those defaults (reentry-mc 0.1.0's).
+    pub fn default_steps(&self, scheme: Scheme) -> (f64, f64) {
+        let own = match (scheme, &self.config.integration) {
+            (Scheme::Scheduled, Some(i)) => (i.dt_s, i.trajectory_dt_s),
+            _ => (None, None),
+        };
+        (own.0.unwrap_or(limits::DEFAULT_DT_S), own.1.unwrap_or(limits::DEFAULT_TRAJECTORY_DT_S))
     }
 
     /// Reference diameter d, m.

@@ -95,8 +95,8 @@ pub fn run_batch<'py>(
     };
     same_length(&[("columns", n), ("history", mask.len())])?;
     let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
-    let opts = BatchOptions::new(scheme, dt_s, trajectory_dt_s, history_every).map_err(to_py)?;
     let v = vehicle.inner.clone();
+    let opts = BatchOptions::new(&v, scheme, dt_s, trajectory_dt_s, history_every).map_err(to_py)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build().map_err(|e| internal(format!("could not start the thread pool: {e}")))?;
     let out = py.detach(|| guarded(|| pool.install(|| core_run_batch(&v, &samples, &mask, &opts, model, &wind))))?;
 
@@ -136,8 +136,8 @@ pub fn time_stages<'py>(
     let refs: Vec<(&str, &[f64])> = cols.iter().map(|(k, v)| (k.as_str(), v.as_slice())).collect();
     let samples = Sample::from_columns(&refs).map_err(to_py)?;
     let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
-    let opts = BatchOptions::new(scheme, dt_s, trajectory_dt_s, DEFAULT_HISTORY_EVERY).map_err(to_py)?;
     let v = vehicle.inner.clone();
+    let opts = BatchOptions::new(&v, scheme, dt_s, trajectory_dt_s, DEFAULT_HISTORY_EVERY).map_err(to_py)?;
     let t = py.detach(|| guarded(|| core_time_stages(&v, &samples, &opts)))?;
     let d = PyDict::new(py);
     d.set_item("trajectory_s", t.trajectory_s)?;

@@ -17,7 +17,8 @@ pub fn deployment_pressure_pa() -> f64 {
 }
 
 /// Point-mass trajectory histories as a dict of arrays. The scales, the flight-path
-/// angle (None: the vehicle's), the step (None: the default `trajectory_dt_s`) and the
+/// angle (None: the vehicle's), the step (None: the vehicle's `trajectory_dt_s` under the
+/// scheme, `Vehicle::default_steps`) and the
 /// stop altitude are checked by the core (InvalidParameterError).
 #[pyfunction]
 #[pyo3(signature = (vehicle, mass_scale=1.0, drag_scale=1.0, density_scale=1.0, flight_path_deg=None, dt_s=None, stop_altitude_m=0.0, scheme=None))]
@@ -43,9 +44,7 @@ pub fn trajectory<'py>(
     if let Some(g) = flight_path_deg {
         p.entry_flight_path_rad = g.to_radians();
     }
-    if let Some(dt) = dt_s {
-        p.dt_s = dt;
-    }
+    p.dt_s = dt_s.unwrap_or(v.default_steps(scheme).1);
     p.stop_altitude_m = stop_altitude_m;
     let tr = py.detach(|| guarded(|| reentry_core::trajectory_resample::vehicle_trajectory(&v, &p)))?.map_err(to_py)?;
     let d = PyDict::new(py);

@@ -11,6 +11,7 @@ use reentry_core::aero::moments::{MomentModel, SampleAero};
 use reentry_core::aero::stations::Stations;
 use reentry_core::aero::FlightCondition;
 use reentry_core::columns::record_from_pairs;
+use reentry_core::scheme::Scheme;
 use reentry_core::{Vehicle, VehicleConfig};
 use std::path::Path;
 use std::sync::Arc;
@@ -59,6 +60,15 @@ impl PyVehicle {
         d.set_item("fineness_ratio", b.fineness_ratio())?;
         d.set_item("eta_subsonic", v.aero.eta_subsonic)?;
         Ok(d)
+    }
+
+    /// The steps `(dt_s, trajectory_dt_s)` this vehicle runs with under `scheme` (None: the
+    /// default scheme) when none is given: its `[integration]` section's under the scheduled
+    /// scheme, else the engine's defaults (docs/convergence.md).
+    #[pyo3(signature = (scheme=None))]
+    fn default_steps(&self, scheme: Option<&str>) -> PyResult<(f64, f64)> {
+        let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
+        Ok(self.inner.default_steps(scheme))
     }
 
     /// The deployment trigger, its parameter and the delay to line stretch, as JSON
