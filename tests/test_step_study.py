@@ -84,7 +84,7 @@ def _cli(*args):
 def test_the_command_line_study_exit_codes():
     p = _cli("vehicle", "steps", "-n", "16")
     assert p.returncode == 0, p.stderr
-    assert p.stdout.splitlines()[0].startswith("vehicle 'paper': steps dt 0.1 s, trajectory nodes 0.2 s")
+    assert p.stdout.splitlines()[0].startswith("vehicle 'paper', model 7state: steps dt 0.1 s, trajectory nodes 0.2 s")
     assert p.stdout.rstrip().endswith("PASS: the steps are converged for these samples")
     # a tolerance no step meets: exit 3 (FAIL)
     p = _cli("vehicle", "steps", "-n", "4", "--tolerance", "1e-9")
@@ -92,3 +92,12 @@ def test_the_command_line_study_exit_codes():
     p = _cli("vehicle", "steps", "-n", "0")
     assert p.returncode == 2
     assert p.stderr.strip() == "reentry-mc: error: invalid -n: 0 (allowed: an integer >= 1)"
+
+
+def test_bad_study_inputs_name_the_argument():
+    with pytest.raises(rm.InvalidParameterError, match="invalid model"):
+        rm.study_steps(n=2, model="5dof")
+    with pytest.raises(rm.InvalidParameterError, match=r"invalid tolerance_dps: 0 \(allowed: a positive number \(deg/s\)\)"):
+        rm.study_steps(n=2, tolerance_dps=0)
+    with pytest.raises(rm.InvalidParameterError, match="invalid dt_s"):
+        rm.study_steps(n=2, dt_s=5.0)

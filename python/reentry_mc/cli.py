@@ -463,7 +463,7 @@ def _cmd_vehicle(a) -> int:
 
         v = Vehicle.from_toml(a.file) if a.file else Vehicle.paper()
         st = study_steps(v, n=a.n, seed=a.seed, dt_s=a.dt, trajectory_dt_s=a.trajectory_dt, tolerance_dps=a.tolerance,
-                         tolerance_s=a.time_tolerance, threads=a.threads)
+                         tolerance_s=a.time_tolerance, threads=a.threads, model=a.model)
         text = st.text()
         if a.file:
             text = text.replace(f"vehicle {v.name!r}:", f"vehicle {v.name!r} ({a.file}):", 1)
@@ -708,6 +708,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--tolerance", type=float, default=0.01, help="bound on each deployment rate, deg/s (default 0.01)")
     c.add_argument("--time-tolerance", type=float, default=0.01, help="bound on the deployment time, s (default 0.01)")
     c.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
+    c.add_argument("--model", choices=("7state", "6dof"), default="7state",
+                   help="equations of motion of both runs: 7state (default) or 6dof (docs/six_dof.md)")
     c.set_defaults(func=_cmd_vehicle)
     return p
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .engine import check_scheme, check_steps
+from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps
 from .errors import invalid
 
 __all__ = ["StepStudy", "study_steps", "REFERENCE_DIVISOR", "DEFAULT_N", "RATE_TOLERANCE_DPS", "TIME_TOLERANCE_S"]
@@ -45,6 +45,7 @@ class StepStudy:
     many samples lie outside a tolerance, and the samples whose status differs."""
 
     vehicle: str
+    model: str
     n: int
     seed: int
     dt_s: float
@@ -68,7 +69,7 @@ class StepStudy:
         """The study as the command line prints it."""
         m = self.max_difference
         lines = [
-            f"vehicle {self.vehicle!r}: steps dt {self.dt_s:g} s, trajectory nodes {self.trajectory_dt_s:g} s (default scheme) "
+            f"vehicle {self.vehicle!r}, model {self.model}: steps dt {self.dt_s:g} s, trajectory nodes {self.trajectory_dt_s:g} s (default scheme) "
             f"against a reference with both divided by {REFERENCE_DIVISOR} (legacy scheme: dt {self.reference_dt_s:g} s, "
             f"nodes {self.reference_trajectory_dt_s:g} s); {self.n} dispersed samples, seed {self.seed}",
             "max |difference| over the samples: " + ", ".join(f"{c[0]} {m[c]:.2g}" for c in RATES)
@@ -82,7 +83,9 @@ class StepStudy:
             lines.append("PASS: the steps are converged for these samples")
         else:
             rates_off = max(m[c] for c in RATES) > self.tolerance_dps or self.status_differs
-            hint = "halve dt_s" if rates_off else "halve trajectory_dt_s"
+            # the 7-state model's deployment time is the point-mass trajectory's (its node
+            # spacing); the 6-DOF model integrates its own trajectory on the attitude step
+            hint = "halve dt_s" if rates_off or self.model != "7state" else "halve trajectory_dt_s"
             lines.append(f"FAIL: {hint} in the vehicle's [integration] (or with --dt / --trajectory-dt) and run the study again")
         return "\n".join(lines) + "\n"
 
@@ -104,7 +107,8 @@ def _tolerance(name: str, value, unit: str) -> float:
 
 
 def study_steps(vehicle=None, *, n: int = DEFAULT_N, seed: int = 0, dt_s: float | None = None, trajectory_dt_s: float | None = None,
-                tolerance_dps: float = RATE_TOLERANCE_DPS, tolerance_s: float = TIME_TOLERANCE_S, threads: int | None = None) -> StepStudy:
+                tolerance_dps: float = RATE_TOLERANCE_DPS, tolerance_s: float = TIME_TOLERANCE_S, threads: int | None = None,
+                model: str = DEFAULT_MODEL) -> StepStudy:
     """Check a vehicle's integration steps against a reference with both steps divided by
     :data:`REFERENCE_DIVISOR` (see the module documentation).
 
@@ -118,6 +122,8 @@ def study_steps(vehicle=None, *, n: int = DEFAULT_N, seed: int = 0, dt_s: float 
         The steps to check (default: the vehicle's own, its ``[integration]`` section).
     tolerance_dps, tolerance_s : float
         The bounds on each deployment rate (deg/s) and on the deployment time (s).
+    model : {"7state", "6dof"}
+        The equations of motion of both runs.
 
     Examples
     --------
@@ -133,7 +139,8 @@ def study_steps(vehicle=None, *, n: int = DEFAULT_N, seed: int = 0, dt_s: float 
     tol_r = _tolerance("tolerance_dps", tolerance_dps, "deg/s")
     tol_t = _tolerance("tolerance_s", tolerance_s, "s")
     dt, tdt = check_steps(v, dt_s, trajectory_dt_s, check_scheme(None))
-    run = dict(n=n, seed=seed, vehicle=v, progress=False, threads=threads)
+    model = check_model(model)
+    run = dict(n=n, seed=seed, vehicle=v, progress=False, threads=threads, model=model)
     d = run_dispersions(dt_s=dt, trajectory_dt_s=tdt, **run)
     ref_dt, ref_tdt = dt / REFERENCE_DIVISOR, tdt / REFERENCE_DIVISOR
     r = run_dispersions(scheme="legacy", dt_s=ref_dt, trajectory_dt_s=ref_tdt, **run)
@@ -148,7 +155,7 @@ def study_steps(vehicle=None, *, n: int = DEFAULT_N, seed: int = 0, dt_s: float 
     for c in RATES:
         out |= diffs[c] > tol_r
     out |= diffs[TIME] > tol_t
-    return StepStudy(vehicle=v.name, n=n, seed=int(seed), dt_s=dt, trajectory_dt_s=tdt, reference_dt_s=ref_dt,
+    return StepStudy(vehicle=v.name, model=model, n=n, seed=int(seed), dt_s=dt, trajectory_dt_s=tdt, reference_dt_s=ref_dt,
                      reference_trajectory_dt_s=ref_tdt, tolerance_dps=tol_r, tolerance_s=tol_t, max_difference=max_diff,
                      worst_sample=worst, outside=int(out.sum()), status_differs=differs,
                      not_ok_in_both=int((~ok_d & ~ok_r).sum()))
