@@ -52,6 +52,22 @@ DEFAULT_MAX_N = 100_000
 UNTIL_CHECK_EVERY = BLOCK_SIZE
 
 
+class _CoreWorker:
+    """One worker thread for the core's batch calls, as a context manager: on leaving it,
+    a chunk not yet started is cancelled and the running one is waited for (the core cannot
+    be interrupted mid-chunk; a chunk takes a fraction of a second)."""
+
+    def __enter__(self):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="reentry-mc-core")
+        return self._pool
+
+    def __exit__(self, *exc) -> bool:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        return False
+
+
 def chunk_bounds(start: int, stop: int, chunk_size: int, boundary: int | None = None):
     """The ``(c0, c1)`` chunks of samples [start, stop): ``chunk_size`` at most, and (with
     ``boundary``) never across a multiple of ``boundary``."""
@@ -348,13 +364,28 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             from tqdm import tqdm
 
             bar = stack.enter_context(tqdm(total=n, unit="sample", desc="reentry-mc", leave=True, dynamic_ncols=True))
-        for c0, c1 in chunk_bounds(start, start + n, chunk_size, UNTIL_CHECK_EVERY if rule is not None else None):
+        # The core runs chunk k in a worker thread (the GIL released) while this thread samples
+        # chunk k + 1 and builds and writes the frame of chunk k - 1: the Python work around the
+        # call overlaps the core's. One chunk in flight; the rows are the same as one after the other.
+        pool = stack.enter_context(_CoreWorker())
+
+        def submit(c0: int, c1: int):
             if design_inputs is None:
                 inputs_chunk = sample_inputs(spec, v, seed, c0, c1)
             else:
                 inputs_chunk = {k: col[c0 - start:c1 - start] for k, col in design_inputs.items()}
-            outcome, hist = run_batch(v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
-                                      trajectory_dt_s=tdt, history_every=history_every, threads=threads, scheme=scheme, model=model, wind=w)
+            fut = pool.submit(run_batch, v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
+                              trajectory_dt_s=tdt, history_every=history_every, threads=threads, scheme=scheme, model=model, wind=w)
+            return c0, c1, inputs_chunk, fut
+
+        bounds = chunk_bounds(start, start + n, chunk_size, UNTIL_CHECK_EVERY if rule is not None else None)
+        first = next(bounds, None)
+        pending = submit(*first) if first is not None else None
+        while pending is not None:
+            c0, c1, inputs_chunk, fut = pending
+            following = next(bounds, None)
+            pending = submit(*following) if following is not None else None
+            outcome, hist = fut.result()
             frame = results_frame(c0, inputs_chunk, parachute_outcome(v, inputs_chunk, outcome))
             if hwriter is not None:
                 hwriter.write(c0, hist)
