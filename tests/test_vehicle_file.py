@@ -97,7 +97,10 @@ def test_the_template_parses_to_a_valid_vehicle_and_mentions_every_key():
     v = rm.Vehicle.from_toml_text(text)
     want = rm.Vehicle.paper().config
     want["name"] = "my payload"
+    # the paper vehicle's steps come from its own study: the template leaves [integration] commented
+    assert want.pop("integration") == {"dt_s": 0.1}
     assert v.config == want
+    assert "# [integration]" in text
     for k in schema_keys():
         name = k.rsplit(".", 1)[-1]
         assert re.search(rf"(^|\W){name} = ", text, flags=re.M), f"the template does not show {k}"
