@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
-from .engine import DEFAULT_MODEL, check_model, check_scheme, check_step, run_batch
+from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, run_batch
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import (HistoriesWriter, Output, ResultsWriter, check_outputs, empty_frame, read_histories, read_metadata,
@@ -50,6 +50,22 @@ DESIGNS = ("random", "sobol")
 DEFAULT_MAX_N = 100_000
 #: Samples between two checks of a stop rule: the sampler's block.
 UNTIL_CHECK_EVERY = BLOCK_SIZE
+
+
+class _CoreWorker:
+    """One worker thread for the core's batch calls, as a context manager: on leaving it,
+    a chunk not yet started is cancelled and the running one is waited for (the core cannot
+    be interrupted mid-chunk; a chunk takes a fraction of a second)."""
+
+    def __enter__(self):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="reentry-mc-core")
+        return self._pool
+
+    def __exit__(self, *exc) -> bool:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        return False
 
 
 def chunk_bounds(start: int, stop: int, chunk_size: int, boundary: int | None = None):
@@ -157,7 +173,10 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     progress : bool
         Show a progress bar (stderr).
     dt_s, trajectory_dt_s : float, optional
-        Attitude and trajectory RK4 steps, s (defaults and allowed ranges from the core).
+        Attitude and trajectory RK4 steps, s. Default: the vehicle's own steps (its
+        ``[integration]`` section: 0.1 s and 0.2 s for the paper vehicle) under the scheduled
+        scheme, else 0.05 s and 0.2 s (docs/convergence.md); the steps used are stored in the
+        metadata. Allowed ranges from the core.
     scheme : str, optional
         Numerical scheme: ``"scheduled"`` (default: ``dt_s`` with a longer step in the
         near-vacuum entry, docs/convergence.md) or ``"legacy"`` (reentry-mc 0.1.0's: ``dt_s``
@@ -285,9 +304,8 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
                           f"dispersed parameter(s) has n = {n_design}")
         n = n_design
     assert n is not None  # set by the branch of its design above
-    dt = check_step("dt_s", dt_s)
-    tdt = check_step("trajectory_dt_s", trajectory_dt_s)
     scheme = check_scheme(scheme)
+    dt, tdt = check_steps(v, dt_s, trajectory_dt_s, scheme)
     _history_mask(histories, start, start + n, start + n)  # validate early
     want_hist = histories is not None and histories is not False
     if want_hist and out is None and histories_out is None:
@@ -346,13 +364,28 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             from tqdm import tqdm
 
             bar = stack.enter_context(tqdm(total=n, unit="sample", desc="reentry-mc", leave=True, dynamic_ncols=True))
-        for c0, c1 in chunk_bounds(start, start + n, chunk_size, UNTIL_CHECK_EVERY if rule is not None else None):
+        # The core runs chunk k in a worker thread (the GIL released) while this thread samples
+        # chunk k + 1 and builds and writes the frame of chunk k - 1: the Python work around the
+        # call overlaps the core's. One chunk in flight; the rows are the same as one after the other.
+        pool = stack.enter_context(_CoreWorker())
+
+        def submit(c0: int, c1: int):
             if design_inputs is None:
                 inputs_chunk = sample_inputs(spec, v, seed, c0, c1)
             else:
                 inputs_chunk = {k: col[c0 - start:c1 - start] for k, col in design_inputs.items()}
-            outcome, hist = run_batch(v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
-                                      trajectory_dt_s=tdt, history_every=history_every, threads=threads, scheme=scheme, model=model, wind=w)
+            fut = pool.submit(run_batch, v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
+                              trajectory_dt_s=tdt, history_every=history_every, threads=threads, scheme=scheme, model=model, wind=w)
+            return c0, c1, inputs_chunk, fut
+
+        bounds = chunk_bounds(start, start + n, chunk_size, UNTIL_CHECK_EVERY if rule is not None else None)
+        first = next(bounds, None)
+        pending = submit(*first) if first is not None else None
+        while pending is not None:
+            c0, c1, inputs_chunk, fut = pending
+            following = next(bounds, None)
+            pending = submit(*following) if following is not None else None
+            outcome, hist = fut.result()
             frame = results_frame(c0, inputs_chunk, parachute_outcome(v, inputs_chunk, outcome))
             if hwriter is not None:
                 hwriter.write(c0, hist)
