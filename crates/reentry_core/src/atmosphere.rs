@@ -615,6 +615,96 @@ impl Evaluation {
     }
 }
 
+/// The properties of the standard atmosphere that a flight condition needs (Mach number,
+/// unit Reynolds number and dynamic pressure): density, speed of sound, viscosity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlowProperties {
+    /// Mass density, kg/m^3.
+    pub density_kg_m3: f64,
+    /// Speed of sound, m/s.
+    pub speed_of_sound_m_s: f64,
+    /// Dynamic viscosity, Pa s.
+    pub dynamic_viscosity_pa_s: f64,
+}
+
+impl From<AtmosphereState> for FlowProperties {
+    #[inline(always)]
+    fn from(a: AtmosphereState) -> Self {
+        FlowProperties { density_kg_m3: a.density_kg_m3, speed_of_sound_m_s: a.speed_of_sound_m_s, dynamic_viscosity_pa_s: a.dynamic_viscosity_pa_s }
+    }
+}
+
+/// A caller's view of the tabulated lower region that remembers the cell of its last
+/// lookup: a caller whose altitude moves by a small part of a [`LOWER_TABLE_STEP_M`] cell
+/// per call (the 6-DOF model's Runge-Kutta stages) skips the cell search, and evaluates
+/// only the three cubics of [`FlowProperties`] (not the temperature and the pressure).
+/// The values are those of [`us76_tabulated`], bit for bit (the same cell, the same
+/// cubics; test `cursor_is_the_tabulation_bit_for_bit`).
+#[derive(Debug, Default, Clone)]
+pub struct TabulatedCursor {
+    cell: std::cell::Cell<usize>,
+}
+
+impl TabulatedCursor {
+    /// [`us76_tabulated`]'s density, speed of sound and viscosity at geometric altitude z
+    /// (None outside the model's range).
+    #[inline]
+    pub fn flow(&self, geometric_altitude_m: f64) -> Option<FlowProperties> {
+        let z = geometric_altitude_m;
+        if !(MIN_ALTITUDE_M..=MAX_ALTITUDE_M).contains(&z) {
+            return None;
+        }
+        if z > Z7_M {
+            return us76(z).map(FlowProperties::from);
+        }
+        let (c, u) = self.lower_cell(z);
+        Some(FlowProperties { density_kg_m3: horner(&c[2], u), speed_of_sound_m_s: horner(&c[3], u), dynamic_viscosity_pa_s: horner(&c[4], u) })
+    }
+
+    /// [`us76_tabulated`] at geometric altitude z, bit for bit.
+    #[inline]
+    pub fn state(&self, geometric_altitude_m: f64) -> Option<AtmosphereState> {
+        let z = geometric_altitude_m;
+        if !(MIN_ALTITUDE_M..=MAX_ALTITUDE_M).contains(&z) {
+            return None;
+        }
+        if z > Z7_M {
+            return us76(z);
+        }
+        let (c, u) = self.lower_cell(z);
+        Some(AtmosphereState {
+            temperature_k: horner(&c[0], u),
+            pressure_pa: horner(&c[1], u),
+            density_kg_m3: horner(&c[2], u),
+            speed_of_sound_m_s: horner(&c[3], u),
+            dynamic_viscosity_pa_s: horner(&c[4], u),
+        })
+    }
+
+    /// The cubics of the lower table's cell of z (MIN_ALTITUDE_M <= z <= Z7_M) and the local
+    /// coordinate: the cell `LowerTable::state` picks (the last one from its upper edge on,
+    /// else the largest i with edges[i] <= max(z, edges[0])), the remembered one when z is in it.
+    #[inline(always)]
+    fn lower_cell(&self, z: f64) -> (&'static [Cubic; TABULATED], f64) {
+        let t = &model().lower_table;
+        let (edges, last) = (&t.edges, t.cubics.len() - 1);
+        let i = if z >= edges[last + 1] {
+            last
+        } else {
+            let zc = z.max(edges[0]);
+            let i = self.cell.get();
+            if i <= last && edges[i] <= zc && zc < edges[i + 1] {
+                i
+            } else {
+                let i = t.index.cell(edges, zc);
+                self.cell.set(i);
+                i
+            }
+        };
+        (&t.cubics[i], (z - edges[i]) * t.inv_width[i])
+    }
+}
+
 /// [`us76`] with the lower region (below 86 km) from its tabulation: cubic Hermite
 /// interpolants of the closed form on [`LOWER_TABLE_STEP_M`] cells (cut at the layer bases),
 /// within 1e-9 relative of it (test `tabulated_lower_region_is_the_closed_form`) at a
@@ -693,6 +783,29 @@ mod tests {
 
     fn z_from_h(h: f64) -> f64 {
         EARTH_RADIUS_M * h / (EARTH_RADIUS_M - h)
+    }
+
+    /// The cursor returns the tabulation's values bit for bit, whatever the order of the
+    /// altitudes (steps within a cell, across cells and layer bases, jumps, the region's
+    /// ends and outside it): it fails if a remembered cell is used outside its edges.
+    #[test]
+    fn cursor_is_the_tabulation_bit_for_bit() {
+        let cursor = TabulatedCursor::default();
+        let mut zs: Vec<f64> = (0..20_000).map(|k| 91_000.0 - k as f64 * 4.7).collect();
+        zs.extend(LAYER_BASE_GEOPOTENTIAL_M.iter().map(|&h| z_from_h(h)));
+        zs.extend([MIN_ALTITUDE_M, MIN_ALTITUDE_M - 1.0, Z7_M, Z7_M + 1e-9, 30_000.0, 100.0, 100.0 + 1e-12, 99.99999, MAX_ALTITUDE_M, f64::NAN, 11_019.0, 50.0]);
+        let mut state = 12345u64;
+        for _ in 0..5000 {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            zs.push(MIN_ALTITUDE_M + (state >> 11) as f64 / (1u64 << 53) as f64 * (Z7_M - MIN_ALTITUDE_M + 2000.0));
+        }
+        for &z in &zs {
+            let a = us76_tabulated(z);
+            let bits = |f: Option<FlowProperties>| f.map(|f| [f.density_kg_m3.to_bits(), f.speed_of_sound_m_s.to_bits(), f.dynamic_viscosity_pa_s.to_bits()]);
+            assert_eq!(bits(a.map(FlowProperties::from)), bits(cursor.flow(z)), "altitude {z}");
+            let all = |s: Option<AtmosphereState>| s.map(|s| [s.temperature_k, s.pressure_pa, s.density_kg_m3, s.speed_of_sound_m_s, s.dynamic_viscosity_pa_s].map(f64::to_bits));
+            assert_eq!(all(a), all(cursor.state(z)), "altitude {z}");
+        }
     }
 
     #[test]

@@ -567,6 +567,7 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
         line_stretch: [h, speed, mach, qbar],
         sim: res.sim,
     };
+    crate::dynamics::six_dof::recycle_flight(res.flight);
     if !ok {
         out.sim.y_end = [f64::NAN; 7];
         out.sim.y_line_stretch = [f64::NAN; 7];

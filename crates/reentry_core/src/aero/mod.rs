@@ -82,8 +82,10 @@ pub struct Aerodynamics {
     pub(crate) cylinder_cd: Table1D,
     pub(crate) side_force: Table1D,
     pub(crate) eta_table: Table1D,
-    pub(crate) ca0_nose: Table1D,
-    pub(crate) ca0_base: Table1D,
+    /// C_A0(M) nose first and base first, indexed (the 6-DOF model looks them up at every
+    /// Runge-Kutta stage; the same bits as the tables' binary search).
+    pub(crate) ca0_nose: IndexedTable,
+    pub(crate) ca0_base: IndexedTable,
     pub(crate) fairing: PeriodicTable,
     pub(crate) roll_device: Option<PeriodicTable>,
     /// Drag-crisis factor C_d(Re)/C_d(subcritical), uniform in log10 Re.
@@ -161,8 +163,8 @@ impl Aerodynamics {
             cylinder_cd,
             side_force,
             eta_table,
-            ca0_nose,
-            ca0_base,
+            ca0_nose: IndexedTable::new(ca0_nose),
+            ca0_base: IndexedTable::new(ca0_base),
             fairing,
             roll_device: if cfg.roll_device { Some(device) } else { None },
             side_force_fade: check_band("aero.side_force_fade_mach", cfg.side_force_fade_mach)?,

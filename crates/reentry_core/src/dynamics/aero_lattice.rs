@@ -230,6 +230,19 @@ impl AeroLattice {
 
     /// An empty lattice for the stations `st` of `aero`'s body, the nodes summed as `sums` says.
     pub fn with_sums(aero: &Aerodynamics, st: &Stations, spacing: LatticeSpacing, sums: NodeSums) -> Self {
+        Self::with_storage(aero, st, spacing, sums, None)
+    }
+
+    /// [`AeroLattice::with_sums`] in the tables of `old` (an earlier sample's lattice, of any
+    /// vehicle): emptied, their allocations kept, so that a thread's next sample does not
+    /// allocate (and fault in) its tables again. The lattice is the one
+    /// [`AeroLattice::with_sums`] builds: its nodes are computed anew (test
+    /// `a_recycled_lattice_is_a_new_one`).
+    pub fn recycled(old: AeroLattice, aero: &Aerodynamics, st: &Stations, spacing: LatticeSpacing, sums: NodeSums) -> Self {
+        Self::with_storage(aero, st, spacing, sums, Some(old))
+    }
+
+    fn with_storage(aero: &Aerodynamics, st: &Stations, spacing: LatticeSpacing, sums: NodeSums, old: Option<AeroLattice>) -> Self {
         let m = st.len();
         let force_w = side_force_weights(st, aero.d);
         let groups = match sums {
@@ -241,17 +254,34 @@ impl AeroLattice {
                 Some(Box::new((yaw, fst.diameter_groups())))
             }
         };
+        let (index, parts, cond, station, station_at) = match old {
+            Some(mut o) => {
+                o.index.clear();
+                o.parts.clear();
+                o.cond.clear();
+                o.station.clear();
+                o.station_at.clear();
+                (o.index, o.parts, o.cond, o.station, o.station_at)
+            }
+            None => (
+                HashMap::with_capacity_and_hasher(1024, Default::default()),
+                Vec::with_capacity(1024),
+                Vec::with_capacity(1024),
+                Vec::with_capacity(if groups.is_none() { 1024 * 2 * m } else { 0 }),
+                Vec::with_capacity(1024),
+            ),
+        };
         AeroLattice {
             mach_axis: Axis::new(LATTICE_MACH_BREAK.ln(), spacing.dln_mach, true),
             re_axis: Axis::new(LATTICE_RE_BREAK_PER_M.log10(), spacing.dlog10_re, false),
             re_axis_supersonic: Axis::with_spacings(0.0, spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR, spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR),
             n_st: m,
             force_w,
-            index: HashMap::with_capacity_and_hasher(1024, Default::default()),
-            parts: Vec::with_capacity(1024),
-            cond: Vec::with_capacity(1024),
-            station: Vec::with_capacity(if groups.is_none() { 1024 * 2 * m } else { 0 }),
-            station_at: Vec::with_capacity(1024),
+            index,
+            parts,
+            cond,
+            station,
+            station_at,
             groups,
             scratch: vec![0.0; 2 * m],
             cell: None,
@@ -442,6 +472,37 @@ mod tests {
         // the same cell again computes nothing new
         lat.locate(&v.aero, &st, mach * 1.001, re * 1.001);
         assert_eq!(lat.len(), 4);
+    }
+
+    /// A lattice built in the tables of another one (another c.g., another node sum, nodes
+    /// with station weights) holds exactly the nodes a new lattice computes, in any order:
+    /// it fails if a recycled table keeps a node, a key or a station weight.
+    #[test]
+    fn a_recycled_lattice_is_a_new_one() {
+        let v = Vehicle::paper();
+        let st = Stations::new(&v.aero, v.x_cg_m);
+        let other = Stations::new(&v.aero, v.x_cg_m + 0.1);
+        let conds = [(0.41, 3.0e6), (0.8, 1.0e6), (2.5, 2.0e5), (0.412, 3.1e6), (5.0, 10.0)];
+        for sums in [NodeSums::PerStation, NodeSums::Tabulated] {
+            let mut old = AeroLattice::with_sums(&v.aero, &other, LatticeSpacing::default(), NodeSums::PerStation);
+            for &(m, re) in conds.iter().rev() {
+                let c = old.locate(&v.aero, &other, m * 1.01, re);
+                old.ensure_stations(&v.aero, &other, &c);
+            }
+            let mut fresh = AeroLattice::with_sums(&v.aero, &st, LatticeSpacing::default(), sums);
+            let mut reused = AeroLattice::recycled(old, &v.aero, &st, LatticeSpacing::default(), sums);
+            assert!(reused.is_empty());
+            for &(m, re) in &conds {
+                let (a, b) = (fresh.locate(&v.aero, &st, m, re), reused.locate(&v.aero, &st, m, re));
+                assert_eq!(a, b);
+                assert_eq!(fresh.parts(&a), reused.parts(&b));
+                fresh.ensure_stations(&v.aero, &st, &a);
+                reused.ensure_stations(&v.aero, &st, &b);
+                let (x, y): (Vec<_>, Vec<_>) = (fresh.stations(&st, &a, true).collect(), reused.stations(&st, &b, true).collect());
+                assert_eq!(x, y);
+            }
+            assert_eq!(fresh.len(), reused.len());
+        }
     }
 
     #[test]

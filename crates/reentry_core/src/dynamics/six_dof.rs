@@ -54,7 +54,7 @@ use crate::aero::FlightCondition;
 use crate::atmosphere;
 use crate::constants::{EARTH_RADIUS_M, G0_M_S2};
 use crate::limits::{self, MAX_FLIGHT_TIME_S, MIN_ALTITUDE_M};
-use crate::rk4::{rk4_step, OdeSystem};
+use crate::rk4::{rk4_step, rk4_step_with_k1, OdeSystem};
 use crate::trig::Trig;
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::vehicle::Vehicle;
@@ -159,7 +159,14 @@ struct Local {
 // one per sample, built once and never moved in the step loop: the size difference is harmless
 #[allow(clippy::large_enum_variant)]
 enum Flight<'a> {
-    Coupled { lattice: RefCell<AeroLattice>, wind: SampleWind<'a>, density_scale: f64, atmosphere: atmosphere::Evaluation },
+    Coupled {
+        lattice: RefCell<AeroLattice>,
+        wind: SampleWind<'a>,
+        density_scale: f64,
+        atmosphere: atmosphere::Evaluation,
+        /// The stages' view of the tabulated atmosphere (its last cell; [`atmosphere::Evaluation::Tabulated`]).
+        cursor: atmosphere::TabulatedCursor,
+    },
     Prescribed { timeline: AeroTimeline, traj: &'a Trajectory },
 }
 
@@ -187,16 +194,41 @@ fn quat_of(y: &State6) -> Quat {
 }
 
 impl SixDofSystem<'_> {
-    /// The flight condition of state `y` at time `t` (None outside the atmosphere).
+    /// The flight condition of state `y` at time `t` (None outside the atmosphere), with
+    /// the standard pressure (the deployment trigger's and the record's).
     #[inline]
     fn local(&self, t: f64, y: &State6) -> Option<Local> {
+        self.local_with(t, y, true)
+    }
+
+    /// [`Self::local`] for a Runge-Kutta stage: the same flight condition, bit for bit,
+    /// without the pressure (NaN: the derivative does not read it), the tabulated
+    /// atmosphere's three cubics from the cell of the previous stage
+    /// ([`atmosphere::TabulatedCursor`]).
+    #[inline]
+    fn stage_local(&self, t: f64, y: &State6) -> Option<Local> {
+        self.local_with(t, y, false)
+    }
+
+    #[inline(always)]
+    fn local_with(&self, t: f64, y: &State6, with_pressure: bool) -> Option<Local> {
         let c = dcm(&quat_of(y));
         match &self.flight {
-            Flight::Coupled { wind, density_scale, atmosphere, .. } => {
+            Flight::Coupled { wind, density_scale, atmosphere, cursor, .. } => {
                 let r = Vector3::new(y[0], y[1], y[2]);
                 let rn = r.norm();
                 let h = rn - EARTH_RADIUS_M;
-                let a = atmosphere.state(h)?;
+                let (a, pressure_pa) = match (with_pressure, atmosphere) {
+                    (false, atmosphere::Evaluation::Tabulated) => (cursor.flow(h)?, f64::NAN),
+                    (true, atmosphere::Evaluation::Tabulated) => {
+                        let s = cursor.state(h)?;
+                        (atmosphere::FlowProperties::from(s), s.pressure_pa)
+                    }
+                    (_, atmosphere::Evaluation::ClosedForm) => {
+                        let s = atmosphere::us76(h)?;
+                        (atmosphere::FlowProperties::from(s), s.pressure_pa)
+                    }
+                };
                 let mut v = Vector3::new(y[3], y[4], y[5]);
                 if !wind.is_calm() {
                     let up = r / rn;
@@ -215,7 +247,7 @@ impl SixDofSystem<'_> {
                     mach: speed / a.speed_of_sound_m_s,
                     reynolds_per_m: rho * speed / a.dynamic_viscosity_pa_s,
                 };
-                Some(Local { cond, altitude_m: h, radius_m: rn, pressure_pa: a.pressure_pa, density_kg_m3: rho, viscosity_pa_s: a.dynamic_viscosity_pa_s, v_body: c.transpose() * v, c })
+                Some(Local { cond, altitude_m: h, radius_m: rn, pressure_pa, density_kg_m3: rho, viscosity_pa_s: a.dynamic_viscosity_pa_s, v_body: c.transpose() * v, c })
             }
             Flight::Prescribed { traj, .. } => {
                 let cond = traj.condition(t);
@@ -298,9 +330,19 @@ impl SixDofSystem<'_> {
 impl OdeSystem<N_STATES_6DOF> for SixDofSystem<'_> {
     #[inline]
     fn derivative(&self, t: f64, y: &State6) -> State6 {
-        let Some(l) = self.local(t, y) else {
-            return State6::repeat(f64::NAN);
-        };
+        match self.stage_local(t, y) {
+            Some(l) => self.derivative_at(t, y, &l).0,
+            None => State6::repeat(f64::NAN),
+        }
+    }
+}
+
+impl SixDofSystem<'_> {
+    /// The derivative at (t, y) from the state's flight condition `l`, and the state's
+    /// aeroballistic angles (the record's, at a step end).
+    #[inline(always)]
+    fn derivative_at(&self, t: f64, y: &State6, l: &Local) -> (State6, AeroAngles) {
+        let l = *l;
         let omega = Vector3::new(y[10], y[11], y[12]);
         let ang = self.angles(&l, y);
         let (m_a, f_c) = if self.aerodynamics { self.aerodynamics(t, &l, &ang) } else { ([0.0; 3], [0.0; 3]) };
@@ -330,7 +372,7 @@ impl OdeSystem<N_STATES_6DOF> for SixDofSystem<'_> {
         d[11] = domega.y;
         d[12] = domega.z;
         d[13] = omega.x;
-        d
+        (d, ang)
     }
 }
 
@@ -413,7 +455,11 @@ pub fn quat_from_dcm(m: &Matrix3<f64>) -> Quat {
 
 /// Wrap an angle to (-pi, pi].
 fn wrap_pi(a: f64) -> f64 {
-    let t = a.rem_euclid(std::f64::consts::TAU);
+    // a.rem_euclid(TAU), the same bits, without the software fmod for the angles of a run:
+    // rem_euclid is fmod (exact, with the sign of a: -(|a| mod TAU) for a < 0) plus TAU when
+    // negative, and rem_tau is that fmod for a >= 0
+    let r = if a >= 0.0 { crate::tables::rem_tau(a) } else { -crate::tables::rem_tau(-a) };
+    let t = if r < 0.0 { r + std::f64::consts::TAU } else { r };
     if t > std::f64::consts::PI {
         t - std::f64::consts::TAU
     } else {
@@ -436,7 +482,11 @@ impl SixDofSystem<'_> {
 
     /// [`Self::aeroballistic_state`] from the state's flight condition `l`.
     fn aeroballistic_state_at(&self, l: &Local, y: &State6) -> [f64; 7] {
-        let ang = self.angles(l, y);
+        self.aeroballistic_state_from(l, y, &self.angles(l, y))
+    }
+
+    /// [`Self::aeroballistic_state_at`] with the state's angles `ang` already computed.
+    fn aeroballistic_state_from(&self, l: &Local, y: &State6, ang: &AeroAngles) -> [f64; 7] {
         let theta = ang.alpha_with(self.trig) - std::f64::consts::FRAC_PI_2;
         let (phi, psi) = match self.flight {
             Flight::Prescribed { .. } => {
@@ -474,6 +524,40 @@ fn renormalise(y: &mut State6) -> f64 {
     (n - 1.0).abs()
 }
 
+/// The buffers of a thread's previous coupled run (its flight record, when the caller gave
+/// it back with [`recycle_flight`], and its lattice's tables), reused by the thread's next
+/// one: a run then writes into memory that is already allocated and mapped instead of
+/// asking the allocator for about a megabyte that it has just returned to the system (the
+/// page faults were 5 % of a sample's time). Only capacity is reused: every buffer is
+/// emptied first, so a run's results do not depend on what ran before on its thread.
+#[derive(Default)]
+struct Buffers {
+    flight: Option<Trajectory>,
+    y7: Vec<[f64; 7]>,
+    grid: Vec<u64>,
+    lattice: Option<AeroLattice>,
+}
+
+thread_local! {
+    static BUFFERS: RefCell<Buffers> = RefCell::new(Buffers::default());
+}
+
+/// The thread's buffers, taken (the pool is left empty: a nested run allocates its own).
+fn take_buffers() -> Buffers {
+    BUFFERS.with(|b| std::mem::take(&mut *b.borrow_mut()))
+}
+
+/// Give the flight record of a coupled run ([`SixDofResult::flight`]) back once read: the
+/// thread's next coupled run records into its buffers.
+pub fn recycle_flight(flight: Trajectory) {
+    BUFFERS.with(|b| {
+        let mut b = b.borrow_mut();
+        if b.flight.is_none() {
+            b.flight = Some(flight);
+        }
+    });
+}
+
 /// The flight record of the coupled model (one node per step).
 struct Record {
     traj: Trajectory,
@@ -483,29 +567,48 @@ struct Record {
     grid: Vec<u64>,
 }
 
+/// `v` emptied, with room for [`RECORD_RESERVE_STEPS`].
+fn emptied<T>(mut v: Vec<T>) -> Vec<T> {
+    v.clear();
+    v.reserve(RECORD_RESERVE_STEPS);
+    v
+}
+
 impl Record {
-    fn new(t0: f64, dt: f64) -> Self {
-        let v = || Vec::with_capacity(RECORD_RESERVE_STEPS);
+    /// An empty record in the buffers `b` (taken from it).
+    fn new(t0: f64, dt: f64, b: &mut Buffers) -> Self {
+        let old = b.flight.take().unwrap_or_default();
+        let v = emptied;
         Record {
             traj: Trajectory {
                 t0,
                 dt,
-                t: v(),
-                altitude_m: v(),
-                speed_m_s: v(),
-                flight_path_rad: v(),
-                range_m: v(),
-                mach: v(),
-                qbar_pa: v(),
-                density_kg_m3: v(),
-                viscosity_pa_s: v(),
-                pressure_pa: v(),
-                reynolds_per_m: v(),
-                drag_coefficient: v(),
+                t: v(old.t),
+                altitude_m: v(old.altitude_m),
+                speed_m_s: v(old.speed_m_s),
+                flight_path_rad: v(old.flight_path_rad),
+                range_m: v(old.range_m),
+                mach: v(old.mach),
+                qbar_pa: v(old.qbar_pa),
+                density_kg_m3: v(old.density_kg_m3),
+                viscosity_pa_s: v(old.viscosity_pa_s),
+                pressure_pa: v(old.pressure_pa),
+                reynolds_per_m: v(old.reynolds_per_m),
+                drag_coefficient: v(old.drag_coefficient),
             },
-            y7: Vec::with_capacity(RECORD_RESERVE_STEPS),
-            grid: Vec::with_capacity(RECORD_RESERVE_STEPS),
+            y7: emptied(std::mem::take(&mut b.y7)),
+            grid: emptied(std::mem::take(&mut b.grid)),
         }
+    }
+
+    /// The recorded flight (taken), its unrecorded columns NaN.
+    fn flight(&mut self) -> Trajectory {
+        let mut f = std::mem::take(&mut self.traj);
+        let n = f.t.len();
+        for col in [&mut f.flight_path_rad, &mut f.range_m, &mut f.drag_coefficient] {
+            col.resize(n, f64::NAN);
+        }
+        f
     }
 
     /// Record the step end (t, y) and return the trigger's view of it.
@@ -515,6 +618,11 @@ impl Record {
 
     /// [`Record::push`] with the state's flight condition `l` already computed.
     fn push_local(&mut self, sys: &SixDofSystem, t: f64, y: &State6, l: Option<Local>) -> Option<TriggerCondition> {
+        self.push_local_angles(sys, t, y, l, None)
+    }
+
+    /// [`Record::push_local`] with the state's angles also computed (`ang`, when `l` is Some).
+    fn push_local_angles(&mut self, sys: &SixDofSystem, t: f64, y: &State6, l: Option<Local>, ang: Option<&AeroAngles>) -> Option<TriggerCondition> {
         let tr = &mut self.traj;
         let (c, h, p, rho, mu) = match l {
             Some(l) => (l.cond, l.altitude_m, l.pressure_pa, l.density_kg_m3, l.viscosity_pa_s),
@@ -523,17 +631,19 @@ impl Record {
         tr.t.push(t);
         tr.altitude_m.push(h);
         tr.speed_m_s.push(c.speed_m_s);
-        // not recorded (nothing reads them; they would cost two transcendentals a step)
-        tr.flight_path_rad.push(f64::NAN);
-        tr.range_m.push(f64::NAN);
+        // flight path angle, range and drag coefficient are not recorded (nothing reads them;
+        // they would cost two transcendentals a step): NaN, filled in by `Record::flight`
         tr.mach.push(c.mach);
         tr.qbar_pa.push(c.qbar_pa);
         tr.density_kg_m3.push(rho);
         tr.viscosity_pa_s.push(mu);
         tr.pressure_pa.push(p);
         tr.reynolds_per_m.push(c.reynolds_per_m);
-        tr.drag_coefficient.push(f64::NAN);
-        self.y7.push(l.as_ref().map_or([f64::NAN; 7], |l| sys.aeroballistic_state_at(l, y)));
+        self.y7.push(match (l.as_ref(), ang) {
+            (Some(l), Some(ang)) => sys.aeroballistic_state_from(l, y, ang),
+            (Some(l), None) => sys.aeroballistic_state_at(l, y),
+            (None, _) => [f64::NAN; 7],
+        });
         l.map(|l| trigger_condition_at(t, &l))
     }
 }
@@ -594,20 +704,34 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
             run_prescribed(&sys, traj, y0, t_stop, sopts)
         }
         Translation::Coupled => {
-            let lattice = AeroLattice::with_sums(&v.aero, &model.stations, opts.lattice, sopts.node_sums);
+            let mut buffers = take_buffers();
+            let lattice = match buffers.lattice.take() {
+                Some(old) => AeroLattice::recycled(old, &v.aero, &model.stations, opts.lattice, sopts.node_sums),
+                None => AeroLattice::with_sums(&v.aero, &model.stations, opts.lattice, sopts.node_sums),
+            };
             let sys = SixDofSystem {
                 arm_max: model.stations.arm.iter().fold(0.0, |m, &x| m.max(x)),
                 model,
                 inertia,
                 mass_kg,
                 drag_scale: inputs.trajectory.drag_scale,
-                flight: Flight::Coupled { lattice: RefCell::new(lattice), wind: inputs.wind, density_scale: inputs.trajectory.density_scale, atmosphere: opts.atmosphere },
+                flight: Flight::Coupled { lattice: RefCell::new(lattice), wind: inputs.wind, density_scale: inputs.trajectory.density_scale, atmosphere: opts.atmosphere, cursor: Default::default() },
                 axes: opts.axes,
                 aerodynamics: sopts.aerodynamics,
                 trig: sopts.trig,
             };
             let plan = coupled_plan(v, &inputs.trajectory, sopts);
-            run_coupled(&sys, inputs.trajectory.entry_time_s, y0, opts, plan)
+            let res = run_coupled(&sys, inputs.trajectory.entry_time_s, y0, opts, plan, &mut buffers);
+            if let Flight::Coupled { lattice, .. } = sys.flight {
+                buffers.lattice = Some(lattice.into_inner());
+            }
+            BUFFERS.with(|b| {
+                let mut b = b.borrow_mut();
+                if b.lattice.is_none() {
+                    *b = buffers;
+                }
+            });
+            res
         }
     }
 }
@@ -683,11 +807,11 @@ fn run_prescribed(sys: &SixDofSystem, traj: &Trajectory, y0: State6, t_stop: f64
 
 /// The coupled model: steps on the grid t0 + k dt until the trigger fires, the event found
 /// within its step and integrated by a partial step.
-fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, plan: StepPlan) -> SixDofResult {
+fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, plan: StepPlan, buffers: &mut Buffers) -> SixDofResult {
     let sopts = &opts.sim;
     let dt = sopts.dt_s;
     let trigger = &opts.trigger;
-    let mut record = Record::new(t0, dt);
+    let mut record = Record::new(t0, dt, buffers);
     let (mut y, mut t) = (y0, t0);
     let c0 = record.push(sys, t, &y);
     let (mut status, mut detail) = (Status::NotDeployed, String::new());
@@ -703,6 +827,9 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
         status = Status::Ok; // already at the switch pressure at entry
     }
     let mut n: u64 = 0;
+    // the derivative at the step's start (t, y): computed at the end of the previous step
+    // from the flight condition the trigger and the record needed there (the same bits)
+    let mut k1_next: Option<State6> = None;
     while status != Status::Ok && (n as usize) < n_max {
         let n_next = n + plan.multiplier_at(n);
         let mut t_new = t0 + n_next as f64 * dt;
@@ -713,7 +840,8 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
         if h <= MIN_LAST_STEP_S {
             break;
         }
-        let mut y_new = rk4_step(sys, t, &y, h);
+        let k1 = k1_next.take().unwrap_or_else(|| sys.derivative(t, &y));
+        let mut y_new = rk4_step_with_k1(sys, t, &y, h, &k1);
         steps += 1;
         if !y_new.iter().all(|c| c.is_finite()) {
             status = Status::NonFinite;
@@ -730,7 +858,7 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
             let mut best = (h, y_new);
             for _ in 0..EVENT_ITERATIONS {
                 let he = lo + (hi - lo) * g_lo / (g_lo - g_hi);
-                let mut ye = rk4_step(sys, t, &y, he);
+                let mut ye = rk4_step_with_k1(sys, t, &y, he, &k1);
                 renormalise(&mut ye);
                 let ge = residual(t + he, &ye);
                 let moved = (he - best.0).abs();
@@ -751,7 +879,21 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
         y = y_new;
         t = t_new;
         g = g_new;
-        let _ = if event { record.push(sys, t, &y) } else { record.push_local(sys, t, &y, l_new) };
+        // the next step's first stage, when there is one (it reads the lattice: computed
+        // only for a step that will be taken, so that the nodes are those of the flight)
+        let next = !event
+            && (n_next as usize) < n_max
+            && sopts.t_stop_s.is_none_or(|ts| ts - t > MIN_LAST_STEP_S)
+            && l_new.as_ref().is_some_and(|l| l.altitude_m >= MIN_ALTITUDE_M + 1.0);
+        let _ = if event {
+            record.push(sys, t, &y)
+        } else if let (true, Some(l)) = (next, l_new.as_ref()) {
+            let (k1, ang) = sys.derivative_at(t, &y, l);
+            k1_next = Some(k1);
+            record.push_local_angles(sys, t, &y, l_new, Some(&ang))
+        } else {
+            record.push_local(sys, t, &y, l_new)
+        };
         record.grid.push(n_next);
         n = n_next;
         if status != Status::Ok && record.traj.altitude_m.last().is_some_and(|&h| h < MIN_ALTITUDE_M + 1.0) {
@@ -765,7 +907,7 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
         detail = format!("the 6-DOF flight never reached {} (it ended at t = {t:.3} s, altitude {:.0} m)", trigger.describe(), record.traj.altitude_m.last().copied().unwrap_or(f64::NAN));
     }
     // the summary over the recorded steps, with the windows of this flight's own qbar
-    let flight = std::mem::take(&mut record.traj);
+    let flight = record.flight();
     let (summary, history) = if flight.len() >= 2 {
         let mut observer = SummaryObserver::new(&flight, flight.t[0], &super::State::from(record.y7[0]), sopts.history_every);
         for j in 0..flight.len() - 1 {
@@ -777,6 +919,8 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
     } else {
         (Summary::at_start(&record.y7[0]), History::default())
     };
+    buffers.y7 = std::mem::take(&mut record.y7);
+    buffers.grid = std::mem::take(&mut record.grid);
     let mut res = finish(sys, status, detail, t, &y, summary, steps, history, flight, drift);
     if res.sim.status == Status::Ok && res.sim.y_end.iter().enumerate().any(|(i, x)| i != 5 && !x.is_finite()) {
         res.sim.status = Status::NonFinite;
@@ -798,6 +942,31 @@ mod tests {
 
     fn inputs(v: &Vehicle) -> SixDofInputs<'static> {
         SixDofInputs { attitude: SimulationInputs::nominal(v), trajectory: TrajectoryParams::nominal(v), wind: SampleWind::new(calm(), 1.0, 0.0) }
+    }
+
+    /// wrap_pi is (-pi, pi] with the bits of the rem_euclid form it replaced.
+    #[test]
+    fn wrap_pi_is_the_rem_euclid_form_bit_for_bit() {
+        let tau = std::f64::consts::TAU;
+        let reference = |a: f64| {
+            let t = a.rem_euclid(tau);
+            if t > std::f64::consts::PI {
+                t - tau
+            } else {
+                t
+            }
+        };
+        let mut a = -3.0e4;
+        while a < 3.0e4 {
+            for x in [a, -a, a * (1.0 + 1e-13), tau * (a / tau).round()] {
+                assert_eq!(wrap_pi(x).to_bits(), reference(x).to_bits(), "{x}");
+            }
+            a += 0.7371;
+        }
+        for x in [0.0, -0.0, tau, -tau, std::f64::consts::PI, -std::f64::consts::PI, 1e-300, -1e-300, 1e7] {
+            assert_eq!(wrap_pi(x).to_bits(), reference(x).to_bits(), "{x}");
+        }
+        assert!(wrap_pi(f64::NAN).is_nan());
     }
 
     /// Torque-free axisymmetric body (Ix = 115, Iy = Iz = 868 kg m^2): the exact solution
@@ -992,7 +1161,7 @@ mod tests {
                 inertia: Inertia::new(&v.config.mass.tensor()).unwrap(),
                 mass_kg: v.config.mass.mass_kg,
                 drag_scale: 1.0,
-                flight: Flight::Coupled { lattice: RefCell::new(AeroLattice::with_sums(&v.aero, &model.stations, o.lattice, o.sim.node_sums)), wind: inp.wind, density_scale: 1.0, atmosphere: o.atmosphere },
+                flight: Flight::Coupled { lattice: RefCell::new(AeroLattice::with_sums(&v.aero, &model.stations, o.lattice, o.sim.node_sums)), wind: inp.wind, density_scale: 1.0, atmosphere: o.atmosphere, cursor: Default::default() },
                 model,
                 axes: MomentAxes::AlphaPlane,
                 aerodynamics: true,
@@ -1002,7 +1171,7 @@ mod tests {
             for k in 0..3 {
                 y0[3 + k] += dv[k];
             }
-            run_coupled(&sys, calm_in.trajectory.entry_time_s, y0, &o, StepPlan::UNIFORM)
+            run_coupled(&sys, calm_in.trajectory.entry_time_s, y0, &o, StepPlan::UNIFORM, &mut Buffers::default())
         };
         let a = run(&calm_in, Vector3::zeros());
         let b = run(&windy_in, Vector3::new(0.0, 12.0, -16.0)); // east = y, north = z at the entry point
