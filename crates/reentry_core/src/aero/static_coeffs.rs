@@ -110,14 +110,30 @@ impl Aerodynamics {
     /// `pair_equals_the_single_coefficients`).
     #[inline]
     pub fn normal_force_and_pitching_moment_sc(&self, sin_a: f64, cos_a: f64, mach: f64, reynolds_per_m: Option<f64>, x_ref_m: f64) -> (f64, f64) {
+        self.normal_force_and_pitching_moment_with(&self.pair_constants(x_ref_m), sin_a, cos_a, mach, reynolds_per_m)
+    }
+
+    /// The factors of [`Aerodynamics::normal_force_and_pitching_moment_sc`] that depend on
+    /// the body and `x_ref_m` only (computed once per sample by the 6-DOF model).
+    pub fn pair_constants(&self, x_ref_m: f64) -> PairConstants {
+        PairConstants {
+            x_ref_m,
+            cn_potential: self.base_area / self.area,
+            cm_potential: (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d),
+        }
+    }
+
+    /// [`Aerodynamics::normal_force_and_pitching_moment_sc`] with its constant factors `k`
+    /// ([`Aerodynamics::pair_constants`]): the same formulas, the same bits.
+    #[inline]
+    pub fn normal_force_and_pitching_moment_with(&self, k: &PairConstants, sin_a: f64, cos_a: f64, mach: f64, reynolds_per_m: Option<f64>) -> (f64, f64) {
         if let Some(t) = &self.table {
             let alpha = sin_a.atan2(cos_a);
-            return (t.cn(alpha, mach), t.cm(alpha, mach, x_ref_m, self.d));
+            return (t.cn(alpha, mach), t.cm(alpha, mach, k.x_ref_m, self.d));
         }
         let pf = Self::potential_factor_sc(sin_a, cos_a);
         let vf = self.viscous_factor_s(sin_a, mach, reynolds_per_m) * self.planform_area / self.area;
-        let k = (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d);
-        ((self.base_area / self.area) * pf + vf, k * pf + vf * (x_ref_m - self.planform_centroid) / self.d)
+        (k.cn_potential * pf + vf, k.cm_potential * pf + vf * (k.x_ref_m - self.planform_centroid) / self.d)
     }
 
     /// [`Aerodynamics::axial_force`] from cos(a).
@@ -137,6 +153,18 @@ impl Aerodynamics {
         let xcp_m = if cn.abs() > 1e-12 { x_ref_m - cm * self.d / cn } else { f64::NAN };
         StaticCoefficients { ca: self.axial_force(alpha, mach), cn, cm, xcp_m }
     }
+}
+
+/// The factors of the slender-body (potential) terms of C_N and C_m about one reference
+/// point ([`Aerodynamics::pair_constants`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairConstants {
+    /// The reference point, m from the nose.
+    pub x_ref_m: f64,
+    /// A_base / A, the potential term's factor in C_N.
+    pub cn_potential: f64,
+    /// (V - A_base (l - x_ref)) / (A d), the potential term's factor in C_m.
+    pub cm_potential: f64,
 }
 
 #[cfg(test)]

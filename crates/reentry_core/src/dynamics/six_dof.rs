@@ -50,6 +50,7 @@ use super::trigger::{DeploymentTrigger, TriggerCondition, TriggerWatch};
 use super::{SimulationInputs, SimulationOptions, SimulationResult, Status, MIN_LAST_STEP_S};
 use crate::aero::moments::{eq11, Coefficients, MomentModel};
 use crate::aero::yaw_moment::{yaw_series_applies, yaw_series_sum, yaw_station_sum};
+use crate::aero::static_coeffs::PairConstants;
 use crate::aero::FlightCondition;
 use crate::atmosphere;
 use crate::constants::{EARTH_RADIUS_M, G0_M_S2};
@@ -172,6 +173,8 @@ enum Flight<'a> {
 
 struct SixDofSystem<'a> {
     model: MomentModel<'a>,
+    /// The constant factors of C_N and C_m about the sample's c.g.
+    pair: PairConstants,
     /// Largest station arm |x - x_cg|, m (the series test of Eq. 3).
     arm_max: f64,
     inertia: Inertia,
@@ -307,7 +310,7 @@ impl SixDofSystem<'_> {
                     (yaw_station_sum(drive, kr, lat.stations(st, &corners, false)), yaw_station_sum(drive, kr, lat.stations(st, &corners, true)))
                 };
                 let re = Some(c.reynolds_per_m);
-                let (c_n, c_m) = a.normal_force_and_pitching_moment_sc(sin_a, cos_a, c.mach, re, st.x_cg);
+                let (c_n, c_m) = a.normal_force_and_pitching_moment_with(&self.pair, sin_a, cos_a, c.mach, re);
                 let moments = eq11(a.area, a.d, c.qbar_pa, c.speed_m_s, [ang.p, ang.q, ang.r], || Coefficients {
                     cl: match self.trig {
                         // the frame's sine and cosine as the mapping built it (the angle is for the tables)
@@ -692,6 +695,7 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
             let timeline = AeroTimeline::new(&v.aero, &model.stations, traj);
             let sys = SixDofSystem {
                 arm_max: model.stations.arm.iter().fold(0.0, |m, &x| m.max(x)),
+                pair: v.aero.pair_constants(model.stations.x_cg),
                 model,
                 inertia,
                 mass_kg,
@@ -711,6 +715,7 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
             };
             let sys = SixDofSystem {
                 arm_max: model.stations.arm.iter().fold(0.0, |m, &x| m.max(x)),
+                pair: v.aero.pair_constants(model.stations.x_cg),
                 model,
                 inertia,
                 mass_kg,
@@ -1158,6 +1163,7 @@ mod tests {
             let model = MomentModel::new(&v.aero, inp.attitude.x_cg_m, inp.attitude.aero);
             let sys = SixDofSystem {
                 arm_max: model.stations.arm.iter().fold(0.0, |m, &x| m.max(x)),
+                pair: v.aero.pair_constants(model.stations.x_cg),
                 inertia: Inertia::new(&v.config.mass.tensor()).unwrap(),
                 mass_kg: v.config.mass.mass_kg,
                 drag_scale: 1.0,
