@@ -2,7 +2,8 @@
 //! one thread, interleaved pass by pass, and print the time per sample of each (the minimum
 //! over repeats, which other load on the machine can only lengthen) and their ratio:
 //! `cargo run --release --example profile_six_dof [repeats]` (PROFILE_SCHEME=legacy for the
-//! legacy scheme; PROFILE_MODEL=6dof runs only the 6-DOF model, a driver for `perf record`).
+//! legacy scheme; PROFILE_MODEL=6dof or 7state runs only that model, a driver for `perf record` or
+//! `perf stat`).
 use reentry_core::batch::{run_sample_model, BatchOptions, Model, Sample};
 use reentry_core::scheme::Scheme;
 use reentry_core::wind::WindProfile;
@@ -28,9 +29,13 @@ fn main() {
         }
         1e3 * t.elapsed().as_secs_f64() / PASS as f64
     };
-    if only.as_deref() == Some("6dof") {
-        let best = (0..reps).map(|_| pass(Model::SixDof)).fold(f64::INFINITY, f64::min);
-        println!("6dof {best:.3} ms/sample");
+    if let Some((name, model)) = match only.as_deref() {
+        Some("6dof") => Some(("6dof", Model::SixDof)),
+        Some("7state") => Some(("7state", Model::SevenState)),
+        _ => None,
+    } {
+        let best = (0..reps).map(|_| pass(model)).fold(f64::INFINITY, f64::min);
+        println!("{name} {best:.3} ms/sample");
         return;
     }
     // the two models interleaved pass by pass, so that other load hits both alike
