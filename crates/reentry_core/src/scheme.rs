@@ -8,15 +8,17 @@
 //!   peak (a piecewise-constant schedule decided per sample from its trajectory alone);
 //!   sin and cos by the core's own kernel ([`crate::trig`]), the same bits on every platform;
 //!   the timeline's station sums by diameter group; the trajectory's atmosphere from its
-//!   tabulation ([`crate::atmosphere::us76_tabulated`]).
+//!   tabulation ([`crate::atmosphere::us76_tabulated`]); the tables of a Runge-Kutta stage
+//!   and of a trajectory step on uniform grids ([`Lookup::Uniform`]).
 //! - [`Scheme::Legacy`]: the scheme of reentry-mc 0.1.0: one attitude step `dt_s` from
 //!   entry to deployment, the platform's sin and cos, the per-station sums, the closed-form
-//!   atmosphere. A run with it and the steps of a
+//!   atmosphere, the source tables. A run with it and the steps of a
 //!   0.1.0 results file reproduces that file's rows bit for bit (on the platform that
 //!   wrote it).
 
 use crate::atmosphere::Evaluation;
 use crate::error::{CoreError, Result};
+use crate::tables::Lookup;
 use crate::trig::Trig;
 
 /// The numerical scheme of a run (see the module documentation).
@@ -47,6 +49,15 @@ impl Scheme {
         match self {
             Scheme::Scheduled => Evaluation::Tabulated,
             Scheme::Legacy => Evaluation::ClosedForm,
+        }
+    }
+
+    /// How the hot loops look up the vehicle's tables: the source tables (legacy) or their
+    /// uniform grids with the stage constants precomputed ([`Lookup`]).
+    pub fn lookup(&self) -> Lookup {
+        match self {
+            Scheme::Scheduled => Lookup::Uniform,
+            Scheme::Legacy => Lookup::Source,
         }
     }
 

@@ -518,15 +518,65 @@ impl PeriodicTable {
     }
 }
 
+/// How the hot loops (a Runge-Kutta stage of the 7-state model, a step of the point-mass
+/// trajectory) look up the vehicle's tables (docs/performance.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Lookup {
+    /// The source tables through their cell index ([`IndexedTable`], [`PeriodicTable`]),
+    /// the library's log10 for the drag crisis: the numerics of reentry-mc 0.1.0, bit for bit.
+    Source,
+    /// Their uniform-grid versions ([`UniformTable::on_grid`], [`UniformPeriodicTable::of_sum`]:
+    /// a direct index, no cell search; equal to the source tables to rounding where the
+    /// source abscissae lie on the grid, as those of the built-in tables do), ln(Re) / ln(10)
+    /// for the drag crisis, and the per-sample constants of the stage formulas precomputed.
+    Uniform,
+}
+
+/// The most cells a uniform-grid version of a source table may have ([`UniformTable::on_grid`],
+/// [`UniformPeriodicTable::of_sum`]): 0.05 deg for a table of the roll angle, 0.001 for
+/// C_dn(M_c) over Mach 0-7; 64 KiB of values at most.
+pub const UNIFORM_GRID_MAX_CELLS: usize = 7200;
+
+/// A source abscissa counts as a point of a uniform grid when it lies within this fraction
+/// of the grid step of one (the degrees-to-radians rounding of a periodic table's abscissae
+/// is some 1e-16 of a step).
+pub const ON_GRID_TOLERANCE: f64 = 1e-9;
+
+/// The fewest cells n >= `min_cells` (at most [`UNIFORM_GRID_MAX_CELLS`]) of a uniform grid
+/// over [x0, x0 + span] that has every abscissa of `xs` among its points (within
+/// [`ON_GRID_TOLERANCE`] of a step), or None when no such grid is that fine.
+fn commensurate_cells<'a>(xs: impl Iterator<Item = &'a f64> + Clone, x0: f64, span: f64, min_cells: usize) -> Option<usize> {
+    (min_cells.max(1)..=UNIFORM_GRID_MAX_CELLS).find(|&n| {
+        let cells_per_x = n as f64 / span;
+        xs.clone().all(|&x| {
+            let s = (x - x0) * cells_per_x;
+            (s - s.round()).abs() <= ON_GRID_TOLERANCE
+        })
+    })
+}
+
+/// The smallest spacing of the strictly increasing `x` (at least 2 points).
+fn closest_spacing(x: &[f64]) -> f64 {
+    x.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min)
+}
+
 /// A table resampled on a uniform grid for O(1) lookup in the hot loop.
 /// Built from a [`Table1D`] by sampling it every `h`; between grid points it
 /// is linear, so it departs from the source only inside a grid cell that
 /// holds a kink of the source.
+///
+/// The departure is at most max over cells of (h / 4) sum |s_j+1 - s_j| over the source
+/// kinks in the cell (s_j the source slopes): the linear interpolant across a cell with one
+/// kink at x_k misses it by |dslope| (x_k - a)(a + h - x_k) / h <= |dslope| h / 4. It is
+/// zero (to rounding) when every source abscissa is a grid point ([`UniformTable::on_grid`]).
 #[derive(Debug, Clone)]
 pub struct UniformTable {
     x0: f64,
     inv_h: f64,
     y: Vec<f64>,
+    /// The largest |uniform - source| over the source's range: at the source's abscissae,
+    /// where the difference of the two piecewise-linear functions peaks (0 at grid points).
+    max_departure: f64,
 }
 
 impl UniformTable {
@@ -535,7 +585,42 @@ impl UniformTable {
         let n = n.max(2);
         let h = (x1 - x0) / (n - 1) as f64;
         let y = (0..n).map(|i| t.eval(x0 + h * i as f64)).collect();
-        UniformTable { x0, inv_h: 1.0 / h, y }
+        let mut u = UniformTable { x0, inv_h: 1.0 / h, y, max_departure: 0.0 };
+        u.max_departure = t.x.iter().filter(|&&x| x >= x0 && x <= x1).map(|&x| (u.eval(x) - t.eval(x)).abs()).fold(0.0, f64::max);
+        u
+    }
+
+    /// `t` on a uniform grid over its own range: the coarsest grid that holds every source
+    /// abscissa (then equal to `t` to rounding everywhere: the same points, linear between
+    /// them), else [`UNIFORM_GRID_MAX_CELLS`] cells (departing from `t` by at most
+    /// [`UniformTable::max_departure`]). Clamped to the end values outside the range, as
+    /// [`Table1D::eval`] is.
+    pub fn on_grid(t: &Table1D) -> Self {
+        let n = t.x.len();
+        let (x0, x1) = (t.x[0], t.x[n - 1]);
+        if n < 2 || x1 <= x0 {
+            return UniformTable { x0, inv_h: 1.0, y: vec![t.y[0]; 2], max_departure: 0.0 };
+        }
+        let span = x1 - x0;
+        let min_cells = (span / closest_spacing(&t.x)).round() as usize;
+        let cells = commensurate_cells(t.x.iter(), x0, span, min_cells).unwrap_or(UNIFORM_GRID_MAX_CELLS);
+        Self::resample(t, x0, x1, cells + 1)
+    }
+
+    /// The largest |self - source| over the source's range (0 up to rounding when the
+    /// source abscissae are grid points).
+    pub fn max_departure(&self) -> f64 {
+        self.max_departure
+    }
+
+    /// Number of grid points.
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+
+    /// False: a uniform table has at least 2 points.
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
     }
 
     /// Linear interpolation on the grid, clamped at the ends; NaN gives the
@@ -546,6 +631,87 @@ impl UniformTable {
         let (a, b) = (self.y[i], self.y[i + 1]);
         a + (b - a) * f
     }
+}
+
+/// 1 / (2 pi).
+const INV_TAU: f64 = 1.0 / std::f64::consts::TAU;
+
+/// The sum of one or more [`PeriodicTable`]s on a uniform grid of the period, looked up by a
+/// direct index (no cell search, no exact remainder): the fairing's and the roll device's
+/// C_l(phi_b) at every Runge-Kutta stage. Equal to the sum to rounding when every source
+/// abscissa is a grid point (the built-in tables: every 15 deg); else on
+/// [`UNIFORM_GRID_MAX_CELLS`] cells, within [`UniformPeriodicTable::max_departure`] (the
+/// bound of [`UniformTable`]).
+#[derive(Debug, Clone)]
+pub struct UniformPeriodicTable {
+    /// Cells per radian, n / (2 pi).
+    inv_h: f64,
+    /// Values at the n grid points 2 pi j / n, then the first again (n + 1 values).
+    y: Vec<f64>,
+    max_departure: f64,
+}
+
+impl UniformPeriodicTable {
+    /// The sum of `tables` on the coarsest uniform grid of [0, 2 pi) holding all their
+    /// abscissae (at most [`UNIFORM_GRID_MAX_CELLS`] cells, else that many).
+    pub fn of_sum(tables: &[&PeriodicTable]) -> Self {
+        let tau = std::f64::consts::TAU;
+        let xs = tables.iter().flat_map(|t| t.x.iter());
+        let closest = tables.iter().map(|t| closest_periodic_spacing(&t.x)).fold(tau, f64::min);
+        let min_cells = (tau / closest).round() as usize;
+        let n = commensurate_cells(xs, 0.0, tau, min_cells).unwrap_or(UNIFORM_GRID_MAX_CELLS);
+        let sum = |a: f64| tables.iter().map(|t| t.eval(a)).sum::<f64>();
+        let y: Vec<f64> = (0..=n).map(|j| sum(tau * (j % n) as f64 / n as f64)).collect();
+        let mut u = UniformPeriodicTable { inv_h: n as f64 * INV_TAU, y, max_departure: 0.0 };
+        u.max_departure = tables.iter().flat_map(|t| t.x.iter()).map(|&x| (u.eval(x) - sum(x)).abs()).fold(0.0, f64::max);
+        u
+    }
+
+    /// The largest |self - sum of the sources| (at the source abscissae, where it peaks).
+    pub fn max_departure(&self) -> f64 {
+        self.max_departure
+    }
+
+    /// Number of cells over the period.
+    pub fn cells(&self) -> usize {
+        self.y.len() - 1
+    }
+
+    /// Interpolated value at angle `a` (radians, |a| < 2^62): a - 2 pi floor(a / 2 pi)
+    /// then the cell by truncation (the remainder's rounding, some 1e-16 |a|, moves the
+    /// value by that fraction of a cell's change).
+    #[inline(always)]
+    pub fn eval(&self, a: f64) -> f64 {
+        let r = a - std::f64::consts::TAU * floor_by_truncation(a * INV_TAU);
+        let n = self.y.len() - 1;
+        let s = r * self.inv_h;
+        let i = index_below(s, n - 1);
+        let f = s - i as f64;
+        let (y0, y1) = (self.y[i], self.y[i + 1]);
+        y0 + (y1 - y0) * f
+    }
+}
+
+/// floor(x) for |x| < 2^62 by the integer conversion (`f64::floor` is a library call on the
+/// baseline x86-64 target, which has no SSE4.1 rounding instruction); NaN gives 0 (a NaN angle stays NaN in the remainder).
+#[inline(always)]
+fn floor_by_truncation(x: f64) -> f64 {
+    let t = (x as i64) as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// The smallest spacing of a periodic table's abscissae, the wrap from the last to the
+/// first included (2 pi for a single point).
+fn closest_periodic_spacing(x: &[f64]) -> f64 {
+    let tau = std::f64::consts::TAU;
+    if x.len() < 2 {
+        return tau;
+    }
+    closest_spacing(x).min(x[0] + tau - x[x.len() - 1])
 }
 
 /// The cell of a uniform grid of `n >= 2` points that holds the fractional index `s`
@@ -576,6 +742,21 @@ pub fn fade_out(x: f64, lo: f64, hi: f64) -> f64 {
         0.0
     } else {
         let t = (x - lo) / (hi - lo);
+        1.0 - t * t * (3.0 - 2.0 * t)
+    }
+}
+
+/// [`fade_out`] with the band's inverse width 1/(hi - lo) given (a product in place of its
+/// division; infinite for a sharp step, whose middle branch is never taken): equal to it to
+/// rounding.
+#[inline(always)]
+pub fn fade_out_scaled(x: f64, lo: f64, hi: f64, inv_width: f64) -> f64 {
+    if x <= lo {
+        1.0
+    } else if x >= hi {
+        0.0
+    } else {
+        let t = (x - lo) * inv_width;
         1.0 - t * t * (3.0 - 2.0 * t)
     }
 }
@@ -773,6 +954,101 @@ mod tests {
         }
         assert_eq!(u.eval(-1.0), 0.0);
         assert_eq!(u.eval(5.0), 0.0);
+    }
+
+    /// A deterministic sequence in [0, 1) (golden-ratio steps), for sweeps between table points.
+    fn sweep(n: usize) -> impl Iterator<Item = f64> {
+        (1..=n).map(|k| (k as f64 * 0.618_033_988_749_894_9).fract())
+    }
+
+    #[test]
+    fn uniform_table_on_the_source_grid_equals_the_source_everywhere() {
+        // C_dn(M_c) of Jorgensen Fig. 1: abscissae 0, 0.2, 0.3, ..., 0.85, 0.97, ..., 4.8, 6, 7,
+        // all multiples of 0.01: the grid is 0.01 (700 cells over Mach 0-7)
+        let t = builtin_table("crossflow_cdn_vs_mach").unwrap();
+        let u = UniformTable::on_grid(&t);
+        assert_eq!(u.len(), 701);
+        assert!(u.max_departure() <= 1e-15, "{}", u.max_departure());
+        for (&x, &y) in t.x.iter().zip(&t.y) {
+            assert!((u.eval(x) - y).abs() <= 4e-16 * y.abs(), "at M_c {x}: {} vs {y}", u.eval(x));
+        }
+        let span = t.x[t.x.len() - 1] - t.x[0];
+        for f in sweep(20_000) {
+            let x = t.x[0] + f * span;
+            let (a, b) = (u.eval(x), t.eval(x));
+            assert!((a - b).abs() <= 1e-15 * b.abs(), "at M_c {x}: {a} vs {b}");
+        }
+        // clamped to the end values outside the range, as the source is
+        assert_eq!((u.eval(-0.5), u.eval(9.0)), (t.eval(-0.5), t.eval(9.0)));
+    }
+
+    #[test]
+    fn uniform_table_off_the_source_grid_stays_within_its_stated_bound() {
+        // irrational abscissae: no grid of at most UNIFORM_GRID_MAX_CELLS holds them
+        let x = vec![0.0, std::f64::consts::SQRT_2, std::f64::consts::PI, 5.0_f64.sqrt() + 3.0];
+        let y = vec![1.0, 3.0, -2.0, 0.5];
+        let t = Table1D::new("kinks", x.clone(), y.clone()).unwrap();
+        let u = UniformTable::on_grid(&t);
+        assert_eq!(u.len(), UNIFORM_GRID_MAX_CELLS + 1);
+        let h = (x[3] - x[0]) / UNIFORM_GRID_MAX_CELLS as f64;
+        let slope = |j: usize| (y[j + 1] - y[j]) / (x[j + 1] - x[j]);
+        let bound = (1..3).map(|j| (slope(j) - slope(j - 1)).abs()).fold(0.0, f64::max) * h / 4.0;
+        assert!(u.max_departure() > 0.0 && u.max_departure() <= bound * (1.0 + 1e-9), "{} vs bound {bound}", u.max_departure());
+        for f in sweep(50_000) {
+            let v = f * x[3];
+            assert!((u.eval(v) - t.eval(v)).abs() <= u.max_departure() + 1e-15, "at {v}");
+        }
+    }
+
+    #[test]
+    fn uniform_periodic_sum_equals_the_tables_on_their_grid_at_any_angle() {
+        let fairing = PeriodicTable::from_degrees("f", &builtin_table("fairing_cl_vs_roll").unwrap()).unwrap();
+        let device = PeriodicTable::from_degrees("d", &builtin_table("roll_device_cl_vs_roll").unwrap()).unwrap();
+        let one = UniformPeriodicTable::of_sum(&[&fairing]);
+        let both = UniformPeriodicTable::of_sum(&[&fairing, &device]);
+        // both tables every 15 deg: 24 cells, exact
+        assert_eq!((one.cells(), both.cells()), (24, 24));
+        assert!(one.max_departure() <= 1e-17 && both.max_departure() <= 1e-17);
+        for f in sweep(20_000) {
+            // roll angles of a run: negative spins, and tens to thousands of radians
+            for a in [f * std::f64::consts::TAU, -40.0 + 80.0 * f, 5e3 * (f - 0.5)] {
+                let want = fairing.eval(a) + device.eval(a);
+                // the remainder's rounding: a few ulps of |a| (2.2e-16 |a| rad each), times the
+                // tables' slope (at most 0.02 per rad)
+                let tol = 1e-17 + 4.0 * f64::EPSILON * a.abs() * 0.02;
+                assert!((both.eval(a) - want).abs() <= tol, "at {a}: {} vs {want}", both.eval(a));
+                assert!((one.eval(a) - fairing.eval(a)).abs() <= tol, "at {a}: {} vs {}", one.eval(a), fairing.eval(a));
+            }
+        }
+    }
+
+    #[test]
+    fn uniform_periodic_table_off_grid_stays_within_its_bound() {
+        let deg = Table1D::new("p", vec![0.0, 100.0 / 3.0f64.sqrt(), 200.0], vec![0.0, 1.0, -1.0]).unwrap();
+        let t = PeriodicTable::from_degrees("p", &deg).unwrap();
+        let u = UniformPeriodicTable::of_sum(&[&t]);
+        assert_eq!(u.cells(), UNIFORM_GRID_MAX_CELLS);
+        let h = std::f64::consts::TAU / UNIFORM_GRID_MAX_CELLS as f64;
+        // the largest slope change of the three kinks (per radian), times h / 4
+        let xr: Vec<f64> = deg.x.iter().map(|d| d.to_radians()).collect();
+        let s = [1.0 / xr[1], -2.0 / (xr[2] - xr[1]), 1.0 / (std::f64::consts::TAU - xr[2])];
+        let bound = [(s[0] - s[2]).abs(), (s[1] - s[0]).abs(), (s[2] - s[1]).abs()].into_iter().fold(0.0, f64::max) * h / 4.0;
+        assert!(u.max_departure() > 0.0 && u.max_departure() <= bound * (1.0 + 1e-9), "{} vs {bound}", u.max_departure());
+        for f in sweep(50_000) {
+            let a = 20.0 * (f - 0.5);
+            assert!((u.eval(a) - t.eval(a)).abs() <= u.max_departure() + 1e-14, "at {a}");
+        }
+    }
+
+    #[test]
+    fn scaled_fade_is_the_fade_to_rounding() {
+        for (lo, hi) in [(0.4, 0.5), (0.8, 1.2), (0.4, 1.0), (0.3, 0.3)] {
+            let inv = 1.0 / (hi - lo);
+            for i in 0..=2000 {
+                let x = 0.2 + 1.2 * i as f64 / 2000.0;
+                assert!((fade_out_scaled(x, lo, hi, inv) - fade_out(x, lo, hi)).abs() <= 4e-16, "{x} in [{lo}, {hi}]");
+            }
+        }
     }
 
     #[test]

@@ -16,7 +16,8 @@
 //! smoothly to 1 over `eta_fade_mach` (supersonic crossflow, Jorgensen).
 
 use super::Aerodynamics;
-use crate::tables::fade_out;
+use crate::tables::{fade_out, fade_out_scaled, Lookup};
+use std::f64::consts::LOG10_E;
 
 impl Aerodynamics {
     /// Drag-crisis factor C_d(Re)/C_d,sub at log10(Re) (fast uniform table).
@@ -56,6 +57,35 @@ impl Aerodynamics {
         }
     }
 
+    /// [`Aerodynamics::crossflow_drag`] by [`Lookup::Uniform`]: C_dn(M_c) from its uniform
+    /// grid (equal to the source to rounding for the built-in table), the crisis weight's
+    /// division by its band done once, and log10(Re) as
+    /// ln(Re) log10(e) (the library's ln is a fraction of its log10's cost; the two differ by
+    /// an ulp or so, which moves the crisis factor by ~1e-16 of itself).
+    #[inline]
+    pub fn crossflow_drag_uniform(&self, mc: f64, re: Option<f64>) -> f64 {
+        let sub = self.cdn_fast.eval(mc.abs());
+        match re {
+            None => sub,
+            Some(re) => {
+                let w = fade_out_scaled(mc, self.crisis_fade[0], self.crisis_fade[1], self.crisis_fade_inv_width);
+                if w == 0.0 {
+                    return sub;
+                }
+                sub * (1.0 - w * (1.0 - self.crisis_factor(re.max(1.0).ln() * LOG10_E)))
+            }
+        }
+    }
+
+    /// [`Aerodynamics::crossflow_drag`] or [`Aerodynamics::crossflow_drag_uniform`], as `lookup` says.
+    #[inline]
+    pub fn crossflow_drag_with(&self, lookup: Lookup, mc: f64, re: Option<f64>) -> f64 {
+        match lookup {
+            Lookup::Source => self.crossflow_drag(mc, re),
+            Lookup::Uniform => self.crossflow_drag_uniform(mc, re),
+        }
+    }
+
     /// The 2-D cylinder drag coefficient of the source table at Re (exact at its points),
     /// incompressible.
     pub fn cylinder_drag_2d(&self, re: f64) -> f64 {
@@ -71,6 +101,13 @@ impl Aerodynamics {
     #[inline]
     pub fn eta(&self, mc: f64) -> f64 {
         let f = fade_out(mc, self.eta_fade[0], self.eta_fade[1]);
+        self.eta_subsonic * f + (1.0 - f)
+    }
+
+    /// [`Aerodynamics::eta`] with the fade's division done once (for [`Lookup::Uniform`]).
+    #[inline(always)]
+    pub fn eta_uniform(&self, mc: f64) -> f64 {
+        let f = fade_out_scaled(mc, self.eta_fade[0], self.eta_fade[1], self.eta_fade_inv_width);
         self.eta_subsonic * f + (1.0 - f)
     }
 
@@ -107,6 +144,26 @@ mod tests {
             n += 1;
         }
         assert!(n >= 20);
+    }
+
+    #[test]
+    fn uniform_lookup_equals_the_source_lookup_to_rounding() {
+        // the uniform C_dn grid holds every Jorgensen abscissa and ln(Re)/ln(10) is log10(Re)
+        // to an ulp: the two paths agree to ~1e-15 over crossflow Mach 0-8 and Re_c 1e2-1e10,
+        // through the crisis and its fade (M_c 0.40-0.50)
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        for i in 0..=1600 {
+            let mc = i as f64 * 0.005 + 1e-4 * (i % 7) as f64;
+            for e in 0..=80 {
+                let re = 10f64.powf(2.0 + 0.1 * e as f64);
+                for r in [None, Some(re)] {
+                    let (u, s) = (a.crossflow_drag_uniform(mc, r), a.crossflow_drag(mc, r));
+                    assert!((u - s).abs() <= 2e-15 * s, "M_c {mc}, Re {r:?}: {u} vs {s}");
+                    assert!((a.eta_uniform(mc) - a.eta(mc)).abs() <= 1e-15, "eta at M_c {mc}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -30,7 +30,7 @@ pub mod yaw_moment;
 use crate::config::AeroConfig;
 use crate::error::{CoreError, Result};
 use crate::geometry::Body;
-use crate::tables::{IndexedTable, PeriodicTable, Table1D, UniformTable};
+use crate::tables::{IndexedTable, PeriodicTable, Table1D, UniformPeriodicTable, UniformTable};
 use station_tables::StationTables;
 use std::sync::OnceLock;
 
@@ -86,10 +86,21 @@ pub struct Aerodynamics {
     pub(crate) ca0_base: Table1D,
     pub(crate) fairing: PeriodicTable,
     pub(crate) roll_device: Option<PeriodicTable>,
+    /// C_dn(M_c) on a uniform grid ([`UniformTable::on_grid`]: every 0.01 in M_c for the
+    /// built-in table, equal to `cdn_vs_mach` to rounding), for [`crate::tables::Lookup::Uniform`].
+    pub(crate) cdn_fast: UniformTable,
+    /// The fairing's C_l(phi_b) plus the roll device's when installed, on a uniform grid of the
+    /// roll angle ([`UniformPeriodicTable::of_sum`]), for [`crate::tables::Lookup::Uniform`].
+    pub(crate) roll_fast: UniformPeriodicTable,
     /// Drag-crisis factor C_d(Re)/C_d(subcritical), uniform in log10 Re.
     pub(crate) crisis_fast: UniformTable,
     /// Side-force coefficient, uniform in log10 Re.
     pub(crate) side_force_fast: UniformTable,
+    /// 1 / (band width) of `crisis_fade` and `eta_fade`, and A_p / A: the divisions of a
+    /// [`crate::tables::Lookup::Uniform`] stage done once.
+    pub(crate) crisis_fade_inv_width: f64,
+    pub(crate) eta_fade_inv_width: f64,
+    pub(crate) planform_ratio: f64,
     pub(crate) side_force_fade: [f64; 2],
     pub(crate) crisis_fade: [f64; 2],
     pub(crate) eta_fade: [f64; 2],
@@ -144,6 +155,11 @@ impl Aerodynamics {
             ni[1] += k * a * c;
             ni[2] += k * c * c;
         }
+        let roll_device = if cfg.roll_device { Some(device) } else { None };
+        let roll_fast = match &roll_device {
+            Some(dev) => UniformPeriodicTable::of_sum(&[&fairing, dev]),
+            None => UniformPeriodicTable::of_sum(&[&fairing]),
+        };
         Ok(Aerodynamics {
             d,
             area: body.reference_area_m2(),
@@ -157,6 +173,7 @@ impl Aerodynamics {
             base_radius: body.base_diameter_m / 2.0,
             crisis_fast: UniformTable::resample(&crisis, lo, hi, LOG10_RE_POINTS),
             side_force_fast: UniformTable::resample(&cs_log, lo, hi, LOG10_RE_POINTS),
+            cdn_fast: UniformTable::on_grid(&cdn_vs_mach),
             cdn_vs_mach: IndexedTable::new(cdn_vs_mach),
             cylinder_cd,
             side_force,
@@ -164,7 +181,11 @@ impl Aerodynamics {
             ca0_nose,
             ca0_base,
             fairing,
-            roll_device: if cfg.roll_device { Some(device) } else { None },
+            roll_device,
+            roll_fast,
+            crisis_fade_inv_width: 1.0 / (cfg.drag_crisis_fade_mach[1] - cfg.drag_crisis_fade_mach[0]),
+            eta_fade_inv_width: 1.0 / (cfg.eta_fade_mach[1] - cfg.eta_fade_mach[0]),
+            planform_ratio: body.planform_area_m2 / body.reference_area_m2(),
             side_force_fade: check_band("aero.side_force_fade_mach", cfg.side_force_fade_mach)?,
             crisis_fade: check_band("aero.drag_crisis_fade_mach", cfg.drag_crisis_fade_mach)?,
             eta_fade: check_band("aero.eta_fade_mach", cfg.eta_fade_mach)?,

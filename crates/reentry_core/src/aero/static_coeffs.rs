@@ -12,6 +12,7 @@
 //! 180 deg: this is how Jorgensen's form swaps the roles of nose and base.
 
 use super::Aerodynamics;
+use crate::tables::Lookup;
 
 /// Static coefficients at one (alpha, Mach, Re) point. C_m about `x_ref_m`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,6 +75,21 @@ impl Aerodynamics {
             return t.cn(std::f64::consts::FRAC_PI_2, mach);
         }
         self.viscous_factor_s(1.0, mach, reynolds_per_m) * self.planform_area / self.area
+    }
+
+    /// [`Aerodynamics::normal_force_90`] with the crossflow drag looked up as `lookup` says
+    /// ([`Aerodynamics::crossflow_drag_with`]); the same formula, so equal to rounding.
+    #[inline]
+    pub fn normal_force_90_with(&self, lookup: Lookup, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
+        match lookup {
+            Lookup::Source => self.normal_force_90(mach, reynolds_per_m),
+            Lookup::Uniform => {
+                if let Some(t) = &self.table {
+                    return t.cn(std::f64::consts::FRAC_PI_2, mach);
+                }
+                self.eta_uniform(mach) * self.crossflow_drag_uniform(mach, reynolds_per_m.map(|r| r * self.d)) * self.planform_ratio
+            }
+        }
     }
 
     /// Pitching moment coefficient about `x_ref_m` (m from the nose), positive nose-up.
