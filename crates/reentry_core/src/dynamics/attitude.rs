@@ -14,8 +14,8 @@
 //! axis is along the (nominal) velocity, so alpha = 90 deg + theta.
 //! State vector order: [p, q, r, phi, theta, psi, phi_b], rad and rad/s.
 
-use super::timeline::{AeroTimeline, StageState, TimelineAt};
-use std::cell::Cell;
+use super::timeline::{AeroTimeline, StageConstants, StageState, TimelineAt};
+use std::cell::RefCell;
 use crate::aero::moments::MomentModel;
 use crate::rk4::OdeSystem;
 use crate::trig::Trig;
@@ -41,29 +41,60 @@ pub struct AttitudeSystem<'a> {
     pub aerodynamics: bool,
     /// How sin and cos of the angles are evaluated.
     pub trig: Trig,
+    /// The stage constants for [`crate::tables::Lookup::Uniform`]
+    /// ([`MomentModel::moments_at_state_uniform`], the divisions by Ix, Iy and cos(theta)
+    /// as products); None: the source path, the formulas as written above.
+    pub uniform: Option<StageConstants>,
     /// The timeline at the last stage's time (RK4's two midpoint stages, and often the
     /// last stage of a step and the first of the next, share their time).
-    pub last_at: Cell<Option<(f64, TimelineAt)>>,
+    /// Held in place (a stage reads it by reference: no copy of its 17 numbers per stage).
+    pub last_at: RefCell<Option<(f64, TimelineAt)>>,
+}
+
+impl AttitudeSystem<'_> {
+    /// `f` of the timeline at `t`, shared with the previous stage when at the same time.
+    #[inline(always)]
+    fn with_timeline_at<R>(&self, t: f64, f: impl FnOnce(&TimelineAt) -> R) -> R {
+        let mut cache = self.last_at.borrow_mut();
+        match &*cache {
+            Some((t_at, at)) if t_at.to_bits() == t.to_bits() => f(at),
+            _ => f(&cache.insert((t, self.timeline.at(t))).1),
+        }
+    }
+
+    /// The derivative by [`crate::tables::Lookup::Uniform`]: Eq. (8)-(10) with 1/cos(theta)
+    /// once and the products by 1/Ix, 1/Iy, Ix/Iy, the moments by
+    /// [`MomentModel::moments_at_state_uniform`]. Equal to the source path to rounding.
+    #[inline(always)]
+    fn derivative_uniform(&self, t: f64, y: &State, k: &StageConstants) -> State {
+        let (p, q, r, phi, theta, phib) = (y[0], y[1], y[2], y[3], y[4], y[6]);
+        let (st, ct) = self.trig.sin_cos(theta);
+        let (sf, cf) = self.trig.sin_cos(phi);
+        let [l, m, n] = if self.aerodynamics {
+            let (sin_phib, cos_phib) = self.trig.sin_cos(phib);
+            let x = StageState { p, q, r, sin_a: ct, cos_a: -st, phib, sin_phib, cos_phib };
+            self.with_timeline_at(t, |at| self.model.moments_at_state_uniform(&self.timeline, at, &x, k))
+        } else {
+            [0.0; 3]
+        };
+        let a_ct = (q * sf + r * cf) * (1.0 / ct);
+        State::from([l * k.inv_ix, m * k.inv_iy - r * p * k.ix_over_iy, n * k.inv_iy + q * p * k.ix_over_iy, a_ct * st, q * cf - r * sf, a_ct, p])
+    }
 }
 
 impl OdeSystem<7> for AttitudeSystem<'_> {
     #[inline]
     fn derivative(&self, t: f64, y: &State) -> State {
+        if let Some(k) = &self.uniform {
+            return self.derivative_uniform(t, y, k);
+        }
         let (p, q, r, phi, theta, phib) = (y[0], y[1], y[2], y[3], y[4], y[6]);
         let (st, ct) = self.trig.sin_cos(theta);
         let [l, m, n] = if self.aerodynamics {
             let (sin_phib, cos_phib) = self.trig.sin_cos(phib);
             // alpha = 90 deg + theta: sin(alpha) = cos(theta), cos(alpha) = -sin(theta)
             let x = StageState { p, q, r, sin_a: ct, cos_a: -st, phib, sin_phib, cos_phib };
-            let at = match self.last_at.get() {
-                Some((t_at, at)) if t_at.to_bits() == t.to_bits() => at,
-                _ => {
-                    let at = self.timeline.at(t);
-                    self.last_at.set(Some((t, at)));
-                    at
-                }
-            };
-            self.model.moments_at_state(&self.timeline, &at, &x)
+            self.with_timeline_at(t, |at| self.model.moments_at_state(&self.timeline, at, &x))
         } else {
             [0.0; 3]
         };

@@ -23,13 +23,14 @@ use crate::aero::moments::{MomentModel, SampleAero};
 use crate::limits::{self, EULER_LIMIT_DEG, EULER_LIMIT_RAD};
 use crate::rk4::rk4_step;
 use crate::scheme::{Scheme, ENTRY_PHASE_QBAR_FRACTION, ENTRY_STEP_MULTIPLIER};
+use crate::tables::Lookup;
 use crate::trig::Trig;
 use crate::trajectory::Trajectory;
 use crate::vehicle::Vehicle;
 pub use attitude::{AttitudeSystem, State, N_STATES};
 pub use observer::{History, Summary, SummaryObserver};
 pub use schedule::{StepPlan, StepSchedule};
-pub use timeline::{AeroTimeline, NodeSums, StageState, TimelineAt};
+pub use timeline::{AeroTimeline, NodeSums, StageConstants, StageState, TimelineAt};
 
 /// A last step shorter than this (s) is not taken: the run is at its stop time up to
 /// the rounding of the step grid.
@@ -126,6 +127,8 @@ pub struct SimulationOptions {
     pub trig: Trig,
     /// How the timeline sums the body stations at each trajectory node.
     pub node_sums: NodeSums,
+    /// How a Runge-Kutta stage looks up the tables and divides ([`Lookup`]).
+    pub lookup: Lookup,
 }
 
 impl Default for SimulationOptions {
@@ -142,7 +145,7 @@ impl SimulationOptions {
             Scheme::Scheduled => (StepSchedule::Entry { qbar_fraction: ENTRY_PHASE_QBAR_FRACTION, multiplier: ENTRY_STEP_MULTIPLIER }, NodeSums::Tabulated),
             Scheme::Legacy => (StepSchedule::Uniform, NodeSums::PerStation),
         };
-        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None, schedule, trig: scheme.trig(), node_sums }
+        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None, schedule, trig: scheme.trig(), node_sums, lookup: scheme.lookup() }
     }
 }
 
@@ -237,14 +240,17 @@ pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs
     };
     let model = MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero);
     let timeline = AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums);
+    let (ix, iy) = (v.config.mass.ix_kg_m2, v.config.mass.iy_kg_m2);
+    let uniform = (opts.lookup == Lookup::Uniform).then(|| StageConstants::new(&model, ix, iy));
     let sys = AttitudeSystem {
         model,
         timeline,
-        ix: v.config.mass.ix_kg_m2,
-        iy: v.config.mass.iy_kg_m2,
+        ix,
+        iy,
         aerodynamics: opts.aerodynamics,
         trig: opts.trig,
-        last_at: std::cell::Cell::new(None),
+        uniform,
+        last_at: std::cell::RefCell::new(None),
     };
     timeline_built();
     let mut y = State::from(y0);

@@ -177,6 +177,8 @@ pub struct TimelineAt {
     f: f64,
     /// The flight condition.
     cond: FlightCondition,
+    /// 1 / V, s/m (for [`MomentModel::moments_at_state_uniform`]: one division per stage time).
+    inv_speed: f64,
     /// [C_N(90), C_mq(90), C_mq,end nose first, C_mq,end base first].
     scalars: [f64; 4],
     /// The series moments [S_0, S_2, S_4, D_1, D_3, D_5].
@@ -186,7 +188,7 @@ pub struct TimelineAt {
 impl AeroTimeline {
     /// The timeline at time t: everything linearly interpolated between the two nodes
     /// around t (exactly the node values at a node).
-    #[inline]
+    #[inline(always)]
     pub fn at(&self, t: f64) -> TimelineAt {
         let (k, f) = self.locate(t);
         let g = 1.0 - f;
@@ -202,6 +204,7 @@ impl AeroTimeline {
         TimelineAt {
             k,
             f,
+            inv_speed: 1.0 / cond.speed_m_s,
             cond,
             scalars: std::array::from_fn(|j| g * s0[j] + f * s1[j]),
             series: std::array::from_fn(|j| g * e0[j] + f * e1[j]),
@@ -253,12 +256,135 @@ impl MomentModel<'_> {
     }
 }
 
+/// The per-sample constants of the stage formulas of [`MomentModel::moments_at_state_uniform`]
+/// (and of the attitude equations' divisions, [`crate::dynamics::AttitudeSystem`]): what the
+/// source path recomputes at every stage, computed once per sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageConstants {
+    /// A d, m^3: Eq. (11)'s qbar A d per pascal.
+    area_d: f64,
+    /// d / 2, m: Eq. (11)'s rate scale d/(2V) times V.
+    half_d: f64,
+    /// (Vol - A_b (l - x_cg)) / (A d): C_m's potential-term factor about the sample's c.g.
+    pot_cm: f64,
+    /// (A_p / A) (x_cg - x_p) / d: C_m's crossflow-term factor per eta C_dc sin^2(a).
+    visc_cm: f64,
+    /// dy / d and dz / d: Eq. (5)'s c.g. offsets over the reference length.
+    dy_d: f64,
+    dz_d: f64,
+    /// Eq. (3)'s drive s C_s scale.
+    drive: f64,
+    /// 1 / Ix, 1 / Iy (1 / (kg m^2)) and Ix / Iy.
+    pub(crate) inv_ix: f64,
+    pub(crate) inv_iy: f64,
+    pub(crate) ix_over_iy: f64,
+}
+
+impl StageConstants {
+    /// The constants of `model`'s sample with moments of inertia `ix`, `iy` (kg m^2).
+    pub fn new(model: &MomentModel, ix: f64, iy: f64) -> Self {
+        let a = model.aero;
+        let (x_cg, sp) = (model.stations.x_cg, &model.params);
+        StageConstants {
+            area_d: a.area * a.d,
+            half_d: 0.5 * a.d,
+            pot_cm: (a.volume - a.base_area * (a.length - x_cg)) / (a.area * a.d),
+            visc_cm: (a.planform_area / a.area) * (x_cg - a.planform_centroid) / a.d,
+            dy_d: sp.cg_dy_m / a.d,
+            dz_d: sp.cg_dz_m / a.d,
+            drive: sp.separation_side * sp.cs_scale,
+            inv_ix: 1.0 / ix,
+            inv_iy: 1.0 / iy,
+            ix_over_iy: ix / iy,
+        }
+    }
+}
+
+impl MomentModel<'_> {
+    /// [`MomentModel::moments_at_state`] by [`crate::tables::Lookup::Uniform`]: the same
+    /// formulas (Eq. 2-5, 11) with the fairing / roll-device C_l(phi_b) and C_dn(M_c) from their
+    /// uniform grids ([`crate::tables::UniformPeriodicTable`], [`crate::tables::UniformTable`]),
+    /// log10(Re_c) as ln(Re_c) log10(e), the sample's constants from `k` and 1/V from `at`
+    /// (no division in a stage). Equal to the source path to rounding for tables whose
+    /// abscissae lie on their grids (the built-in ones; test
+    /// `uniform_stage_equals_the_source_stage`). With a user coefficient table
+    /// (`[coefficients]`): the source path.
+    #[inline]
+    pub fn moments_at_state_uniform(&self, tl: &AeroTimeline, at: &TimelineAt, x: &StageState, k: &StageConstants) -> Moments {
+        let a = self.aero;
+        if a.table.is_some() {
+            return self.moments_at_state(tl, at, x);
+        }
+        let c = &at.cond;
+        let qad = c.qbar_pa * k.area_d;
+        if qad == 0.0 || c.speed_m_s <= 0.0 {
+            return [0.0; 3];
+        }
+        let sp = &self.params;
+        let (sin_a, cos_a, r) = (x.sin_a, x.cos_a, x.r);
+        let s2 = sin_a * sin_a;
+        let [cn90, cmq90, end_nose, end_base] = at.scalars;
+        let kr = r * at.inv_speed;
+        let yaw_sum = if yaw_series_applies(kr, tl.arm_max) {
+            yaw_series_sum(k.drive, kr, &at.series)
+        } else {
+            tl.exact_yaw_sum(a, &self.stations, at.k, at.f, k.drive, kr)
+        };
+        // eta C_dc(M_c, Re_c) sin^2(a), M_c = M |sin a|, Re_c = (rho V / mu) |sin a| d
+        let s = sin_a.abs();
+        let mc = c.mach * s;
+        let viscous = a.eta_uniform(mc) * a.crossflow_drag_uniform(mc, Some(c.reynolds_per_m * s * a.d)) * s * s;
+        let cl = (cn90 * (k.dy_d * x.cos_phib - k.dz_d * x.sin_phib) + a.roll_fast.eval(x.phib)) * s2;
+        let cm = k.pot_cm * Aerodynamics::potential_factor_sc(sin_a, cos_a) + viscous * k.visc_cm;
+        let cn = sin_a * yaw_sum;
+        let cmq = s2 * cmq90 + (1.0 - s2) * if cos_a > 0.0 { end_nose } else { end_base };
+        let kd = k.half_d * at.inv_speed;
+        [qad * (cl + sp.clp * x.p * kd), qad * (cm + cmq * x.q * kd), qad * (cn + sp.cnr * r * kd)]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::aero::moments::SampleAero;
     use crate::trajectory::TrajectoryParams;
     use crate::vehicle::Vehicle;
+
+    #[test]
+    fn uniform_stage_equals_the_source_stage() {
+        // the uniform path is the source path's formulas with the built-in tables on grids
+        // that hold their abscissae and the divisions moved out: equal to ~1e-13 (rounding),
+        // with and without the roll device, over the flight and alpha 5-175 deg, roll angles
+        // of tens of radians either way, and yaw rates through the series and the exact loop
+        for device in [false, true] {
+            let mut cfg = crate::config::VehicleConfig::paper();
+            cfg.aero.roll_device = device;
+            let v = Vehicle::new(cfg).unwrap();
+            let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
+            let p = SampleAero { cg_dy_m: 0.001, cg_dz_m: 0.0036, clp: -10.0, cnr: -1.0, separation_side: -1.0, cs_scale: 1.3 };
+            let m = MomentModel::new(&v.aero, v.x_cg_m + 0.01, p);
+            let tl = AeroTimeline::with_sums(&v.aero, &m.stations, &traj, NodeSums::Tabulated);
+            let k = StageConstants::new(&m, 1.0, 2.0);
+            let mut worst: f64 = 0.0;
+            for j in 0..400 {
+                let t = traj.t0 + (traj.t_end() - traj.t0) * (j as f64 + 0.37) / 400.0;
+                let at = tl.at(t);
+                let alpha = (5.0 + 170.0 * ((j * 37) % 101) as f64 / 100.0).to_radians();
+                let phib = -60.0 + 120.0 * ((j * 53) % 97) as f64 / 96.0;
+                for r in [0.3, -2.0, 40.0] {
+                    let x = StageState { p: 2.0, q: -0.4, r, sin_a: alpha.sin(), cos_a: alpha.cos(), phib, sin_phib: phib.sin(), cos_phib: phib.cos() };
+                    let (u, s) = (m.moments_at_state_uniform(&tl, &at, &x, &k), m.moments_at_state(&tl, &at, &x));
+                    for i in 0..3 {
+                        let scale = s.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+                        let e = (u[i] - s[i]).abs() / scale;
+                        worst = worst.max(e);
+                        assert!(e <= 1e-13, "t {t}, alpha {alpha}, phib {phib}, r {r}, moment {i}: {} vs {}", u[i], s[i]);
+                    }
+                }
+            }
+            println!("roll device {device}: largest relative difference {worst:e}");
+        }
+    }
 
     #[test]
     fn timeline_equals_direct_evaluation_at_nodes_and_interpolates_between() {
