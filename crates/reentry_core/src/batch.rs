@@ -11,6 +11,7 @@
 
 use crate::aero::moments::SampleAero;
 use crate::atmosphere::Evaluation;
+use crate::tables::Lookup;
 use crate::trig::Trig;
 use crate::columns::{rows_from_columns, Column, OutputColumn};
 use crate::dynamics::{simulate, simulate_marked, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
@@ -189,6 +190,7 @@ impl Sample {
         p.dt_s = opts.trajectory_dt_s;
         p.atmosphere = opts.atmosphere;
         p.trig = opts.trajectory_trig;
+        p.lookup = opts.trajectory_lookup;
         // the attitude run ends at the trigger (the pressure switch by default): no need to fly the
         // trajectory further down (module `deployment`)
         p.stop_altitude_m = v.deployment.trajectory_stop_altitude_m();
@@ -212,6 +214,8 @@ pub struct BatchOptions {
     pub atmosphere: Evaluation,
     /// How the trajectory evaluates sin and cos.
     pub trajectory_trig: Trig,
+    /// How the trajectory looks up the drag's tables.
+    pub trajectory_lookup: Lookup,
 }
 
 impl Default for BatchOptions {
@@ -228,6 +232,7 @@ impl BatchOptions {
             trajectory_dt_s: limits::DEFAULT_TRAJECTORY_DT_S,
             atmosphere: scheme.atmosphere(),
             trajectory_trig: scheme.trig(),
+            trajectory_lookup: scheme.lookup(),
         }
     }
 
@@ -835,5 +840,6 @@ mod tests {
         let legacy = BatchOptions::new(Scheme::Legacy, Some(0.05), None, 1).unwrap();
         assert_eq!((legacy.simulation.schedule, legacy.simulation.trig), (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Platform));
         assert_eq!((legacy.simulation.node_sums, legacy.atmosphere, legacy.trajectory_trig), (crate::dynamics::NodeSums::PerStation, Evaluation::ClosedForm, Trig::Platform));
+        assert_eq!((legacy.simulation.lookup, legacy.trajectory_lookup), (Lookup::Source, Lookup::Source));
     }
 }

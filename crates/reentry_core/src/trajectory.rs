@@ -21,7 +21,7 @@ use crate::limits::{self, DEFAULT_TRAJECTORY_DT_S, MAX_FLIGHT_TIME_S};
 use crate::rk4::{rk4_step, OdeSystem};
 use crate::scheme::Scheme;
 use crate::trig::Trig;
-use crate::tables::grid_cell;
+use crate::tables::{grid_cell, Lookup};
 use crate::vehicle::Vehicle;
 use nalgebra::Vector4;
 
@@ -56,6 +56,8 @@ pub struct TrajectoryParams {
     pub atmosphere: atmosphere::Evaluation,
     /// How sin and cos of the flight-path angle are evaluated.
     pub trig: Trig,
+    /// How a step looks up the drag's tables (C_dn(M), the drag crisis).
+    pub lookup: Lookup,
     /// Stop altitude, m (the ground by default).
     pub stop_altitude_m: f64,
 }
@@ -75,6 +77,7 @@ impl TrajectoryParams {
             dt_s: DEFAULT_TRAJECTORY_DT_S,
             atmosphere: Scheme::default().atmosphere(),
             trig: Scheme::default().trig(),
+            lookup: Scheme::default().lookup(),
             stop_altitude_m: 0.0,
         }
     }
@@ -143,7 +146,7 @@ fn local(v: &Vehicle, p: &TrajectoryParams, h: f64, speed: f64) -> Option<(atmos
     let mach = speed / a.speed_of_sound_m_s;
     let qbar = 0.5 * a.density_kg_m3 * speed * speed;
     let re = a.density_kg_m3 * speed / a.dynamic_viscosity_pa_s;
-    let cd = p.drag_scale * v.aero.normal_force_90(mach, Some(re));
+    let cd = p.drag_scale * v.aero.normal_force_90_with(p.lookup, mach, Some(re));
     Some((a, mach, qbar, re, cd))
 }
 

@@ -36,7 +36,7 @@ pub fn trajectory<'py>(
     let v = vehicle.inner.clone();
     let mut p = TrajectoryParams::nominal(&v);
     let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
-    (p.atmosphere, p.trig) = (scheme.atmosphere(), scheme.trig());
+    (p.atmosphere, p.trig, p.lookup) = (scheme.atmosphere(), scheme.trig(), scheme.lookup());
     p.mass_scale = mass_scale;
     p.drag_scale = drag_scale;
     p.density_scale = density_scale;
