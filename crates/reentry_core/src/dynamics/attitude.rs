@@ -42,8 +42,7 @@ pub struct AttitudeSystem<'a> {
     /// How sin and cos of the angles are evaluated.
     pub trig: Trig,
     /// The stage constants for [`crate::tables::Lookup::Uniform`]
-    /// ([`MomentModel::moments_at_state_uniform`], the divisions by Ix, Iy and cos(theta)
-    /// as products); None: the source path, the formulas as written above.
+    /// ([`MomentModel::moments_at_state_uniform`]); None: the source path.
     pub uniform: Option<StageConstants>,
     /// The timeline at the last stage's time (RK4's two midpoint stages, and often the
     /// last stage of a step and the first of the next, share their time).
@@ -62,9 +61,12 @@ impl AttitudeSystem<'_> {
         }
     }
 
-    /// The derivative by [`crate::tables::Lookup::Uniform`]: Eq. (8)-(10) with 1/cos(theta)
-    /// once and the products by 1/Ix, 1/Iy, Ix/Iy, the moments by
-    /// [`MomentModel::moments_at_state_uniform`]. Equal to the source path to rounding.
+    /// The derivative by [`crate::tables::Lookup::Uniform`]: the moments by
+    /// [`MomentModel::moments_at_state_uniform`] (equal to the source path's to rounding),
+    /// Eq. (8)-(10) in the source path's very arithmetic. (Not 1/cos(theta) once and products:
+    /// a midpoint stage can fall on theta = 90 deg to the last bit, where tan(theta) ~ 1e16
+    /// and the step's outcome, flagged at the Euler limit or not, hangs on that bit; test
+    /// `test_theta0_near_89_deg_hits_the_euler_singularity`. Two divisions more cost ~1 %.)
     #[inline(always)]
     fn derivative_uniform(&self, t: f64, y: &State, k: &StageConstants) -> State {
         let (p, q, r, phi, theta, phib) = (y[0], y[1], y[2], y[3], y[4], y[6]);
@@ -77,8 +79,8 @@ impl AttitudeSystem<'_> {
         } else {
             [0.0; 3]
         };
-        let a_ct = (q * sf + r * cf) * (1.0 / ct);
-        State::from([l * k.inv_ix, m * k.inv_iy - r * p * k.ix_over_iy, n * k.inv_iy + q * p * k.ix_over_iy, a_ct * st, q * cf - r * sf, a_ct, p])
+        let a = q * sf + r * cf;
+        State::from([l / self.ix, (m - r * p * self.ix) / self.iy, (n + q * p * self.ix) / self.iy, a * st / ct, q * cf - r * sf, a / ct, p])
     }
 }
 

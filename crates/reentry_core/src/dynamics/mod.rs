@@ -240,13 +240,12 @@ pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs
     };
     let model = MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero);
     let timeline = AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums);
-    let (ix, iy) = (v.config.mass.ix_kg_m2, v.config.mass.iy_kg_m2);
-    let uniform = (opts.lookup == Lookup::Uniform).then(|| StageConstants::new(&model, ix, iy));
+    let uniform = (opts.lookup == Lookup::Uniform).then(|| StageConstants::new(&model));
     let sys = AttitudeSystem {
         model,
         timeline,
-        ix,
-        iy,
+        ix: v.config.mass.ix_kg_m2,
+        iy: v.config.mass.iy_kg_m2,
         aerodynamics: opts.aerodynamics,
         trig: opts.trig,
         uniform,

@@ -256,9 +256,8 @@ impl MomentModel<'_> {
     }
 }
 
-/// The per-sample constants of the stage formulas of [`MomentModel::moments_at_state_uniform`]
-/// (and of the attitude equations' divisions, [`crate::dynamics::AttitudeSystem`]): what the
-/// source path recomputes at every stage, computed once per sample.
+/// The per-sample constants of the stage formulas of [`MomentModel::moments_at_state_uniform`]:
+/// what the source path recomputes at every stage, computed once per sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StageConstants {
     /// A d, m^3: Eq. (11)'s qbar A d per pascal.
@@ -274,15 +273,11 @@ pub struct StageConstants {
     dz_d: f64,
     /// Eq. (3)'s drive s C_s scale.
     drive: f64,
-    /// 1 / Ix, 1 / Iy (1 / (kg m^2)) and Ix / Iy.
-    pub(crate) inv_ix: f64,
-    pub(crate) inv_iy: f64,
-    pub(crate) ix_over_iy: f64,
 }
 
 impl StageConstants {
-    /// The constants of `model`'s sample with moments of inertia `ix`, `iy` (kg m^2).
-    pub fn new(model: &MomentModel, ix: f64, iy: f64) -> Self {
+    /// The constants of `model`'s sample.
+    pub fn new(model: &MomentModel) -> Self {
         let a = model.aero;
         let (x_cg, sp) = (model.stations.x_cg, &model.params);
         StageConstants {
@@ -293,9 +288,6 @@ impl StageConstants {
             dy_d: sp.cg_dy_m / a.d,
             dz_d: sp.cg_dz_m / a.d,
             drive: sp.separation_side * sp.cs_scale,
-            inv_ix: 1.0 / ix,
-            inv_iy: 1.0 / iy,
-            ix_over_iy: ix / iy,
         }
     }
 }
@@ -364,7 +356,7 @@ mod tests {
             let p = SampleAero { cg_dy_m: 0.001, cg_dz_m: 0.0036, clp: -10.0, cnr: -1.0, separation_side: -1.0, cs_scale: 1.3 };
             let m = MomentModel::new(&v.aero, v.x_cg_m + 0.01, p);
             let tl = AeroTimeline::with_sums(&v.aero, &m.stations, &traj, NodeSums::Tabulated);
-            let k = StageConstants::new(&m, 1.0, 2.0);
+            let k = StageConstants::new(&m);
             let mut worst: f64 = 0.0;
             for j in 0..400 {
                 let t = traj.t0 + (traj.t_end() - traj.t0) * (j as f64 + 0.37) / 400.0;
