@@ -16,7 +16,13 @@ pub trait OdeSystem<const N: usize> {
 /// One RK4 step of size `h` from (t, y).
 #[inline]
 pub fn rk4_step<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVector<f64, N>, h: f64) -> SVector<f64, N> {
-    let k1 = sys.derivative(t, y);
+    rk4_step_from(sys, t, y, h, sys.derivative(t, y))
+}
+
+/// [`rk4_step`] with its first stage k1 = f(t, y) given (a caller that has evaluated the
+/// derivative at (t, y) anyway): the same arithmetic, so the same bits.
+#[inline]
+pub fn rk4_step_from<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVector<f64, N>, h: f64, k1: SVector<f64, N>) -> SVector<f64, N> {
     let k2 = sys.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)));
     let k3 = sys.derivative(t + 0.5 * h, &(y + k2 * (0.5 * h)));
     let k4 = sys.derivative(t + h, &(y + k3 * h));

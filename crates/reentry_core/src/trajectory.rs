@@ -18,7 +18,7 @@ use crate::atmosphere;
 use crate::constants::{DEPLOYMENT_ALTITUDE_M, EARTH_RADIUS_M, G0_M_S2};
 use crate::error::{check_finite, check_range, Result};
 use crate::limits::{self, DEFAULT_TRAJECTORY_DT_S, MAX_FLIGHT_TIME_S};
-use crate::rk4::{rk4_step, OdeSystem};
+use crate::rk4::{rk4_step_from, OdeSystem};
 use crate::scheme::Scheme;
 use crate::trig::Trig;
 use crate::tables::{grid_cell, Lookup};
@@ -137,6 +137,8 @@ struct PointMass<'a> {
     p: &'a TrajectoryParams,
     /// Mass, kg (the vehicle's, scaled).
     mass_kg: f64,
+    /// Reference area A, m^2 (`v.area()`, computed once: the same bits).
+    area_m2: f64,
 }
 
 /// Atmosphere, Mach, qbar, Re/m and C_D at altitude h and speed V; None outside the atmosphere table.
@@ -150,18 +152,27 @@ fn local(v: &Vehicle, p: &TrajectoryParams, h: f64, speed: f64) -> Option<(atmos
     Some((a, mach, qbar, re, cd))
 }
 
-impl OdeSystem<4> for PointMass<'_> {
-    fn derivative(&self, _t: f64, y: &Vector4<f64>) -> Vector4<f64> {
+impl PointMass<'_> {
+    /// The derivative at `y` from its [`local`] values `(qbar, C_D)` (None: below the
+    /// atmosphere table, where NaN stops the run).
+    #[inline(always)]
+    fn derivative_from(&self, y: &Vector4<f64>, local_qbar_cd: Option<(f64, f64)>) -> Vector4<f64> {
         let (h, speed, gam) = (y[0], y[1], y[2]);
         let rr = EARTH_RADIUS_M + h;
         let g = G0_M_S2 * (EARTH_RADIUS_M / rr).powi(2);
-        // Below the table (h < MIN_ALTITUDE_M) there is no atmosphere lookup: NaN stops the run.
-        let Some((_, _, qbar, _, cd)) = local(self.v, self.p, h, speed) else {
+        let Some((qbar, cd)) = local_qbar_cd else {
             return Vector4::repeat(f64::NAN);
         };
-        let drag = qbar * self.v.area() * cd;
+        let drag = qbar * self.area_m2 * cd;
         let (sg, cg) = self.p.trig.sin_cos(gam);
         Vector4::new(speed * sg, -drag / self.mass_kg - g * sg, -(g / speed - speed / rr) * cg, speed * cg * EARTH_RADIUS_M / rr)
+    }
+}
+
+impl OdeSystem<4> for PointMass<'_> {
+    fn derivative(&self, _t: f64, y: &Vector4<f64>) -> Vector4<f64> {
+        let loc = local(self.v, self.p, y[0], y[1]).map(|(_, _, qbar, _, cd)| (qbar, cd));
+        self.derivative_from(y, loc)
     }
 }
 
@@ -192,7 +203,7 @@ impl Trajectory {
     /// The integration, stopped also once qbar falls below `past_peak` times its running
     /// maximum (0: never).
     fn integrate_until(v: &Vehicle, p: &TrajectoryParams, past_peak: f64) -> Self {
-        let sys = PointMass { v, p, mass_kg: v.config.mass.mass_kg * p.mass_scale };
+        let sys = PointMass { v, p, mass_kg: v.config.mass.mass_kg * p.mass_scale, area_m2: v.area() };
         let mut tr = Trajectory { t0: p.entry_time_s, dt: p.dt_s, ..Default::default() };
         tr.reserve(NODES_RESERVED);
         let mut y = Vector4::new(p.entry_altitude_m, p.entry_speed_m_s, p.entry_flight_path_rad, 0.0);
@@ -222,7 +233,8 @@ impl Trajectory {
             if qbar < past_peak * q_peak {
                 break;
             }
-            y = rk4_step(&sys, 0.0, &y, p.dt_s);
+            // the node's local values are the first stage's: k1 from them (the same bits)
+            y = rk4_step_from(&sys, 0.0, &y, p.dt_s, sys.derivative_from(&y, Some((qbar, cd))));
         }
         tr
     }
