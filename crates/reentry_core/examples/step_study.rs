@@ -3,6 +3,7 @@
 use reentry_core::batch::{run_batch, BatchOptions, Sample};
 use reentry_core::dynamics::{NodeSums, Status, StepSchedule};
 use reentry_core::scheme::Scheme;
+use reentry_core::tables::Lookup;
 use reentry_core::trig::Trig;
 use reentry_core::Vehicle;
 
@@ -17,7 +18,8 @@ fn samples(path: &str) -> Vec<Sample> {
 }
 
 /// Options from `key=value,...`: scheme (scheduled|legacy, first), dt, tdt (node spacing),
-/// entry=FRACTIONxMULT, trig (platform|kernel).
+/// entry=FRACTIONxMULT, trig (platform|kernel), lookup (source|uniform: the stage's and the
+/// trajectory's tables).
 fn options(cfg: &str) -> BatchOptions {
     let mut o = BatchOptions::default();
     for kv in cfg.split(',') {
@@ -40,6 +42,10 @@ fn options(cfg: &str) -> BatchOptions {
             }
             "atm" => o.atmosphere = if v == "closed" { reentry_core::atmosphere::Evaluation::ClosedForm } else { reentry_core::atmosphere::Evaluation::Tabulated },
             "trig" => o.simulation.trig = if v == "platform" { Trig::Platform } else { Trig::Kernel },
+            "lookup" => {
+                let l = if v == "source" { Lookup::Source } else { Lookup::Uniform };
+                (o.simulation.lookup, o.trajectory_lookup) = (l, l);
+            }
             _ => panic!("{k}"),
         }
     }
