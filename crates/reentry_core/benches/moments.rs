@@ -57,11 +57,12 @@ fn nominal_run(c: &mut Criterion) {
 }
 
 /// One sample of the coupled 6-DOF model next to one 7-state sample (issue 13): the same
-/// nominal sample through `run_sample_model`, entry to deployment, default steps.
+/// nominal sample through `run_sample_model`, entry to deployment, on the vehicle's own
+/// steps (the default run's: 0.1 s for the paper vehicle).
 fn six_dof_sample(c: &mut Criterion) {
     let v = Vehicle::paper();
     let s = Sample::nominal(&v);
-    let opts = BatchOptions::default();
+    let opts = BatchOptions::new(&v, Scheme::Scheduled, None, None, 1).unwrap();
     let calm = WindProfile::calm();
     let mut g = c.benchmark_group("sample");
     g.sample_size(20);
