@@ -1,4 +1,4 @@
-//! Run the paper's nominal sample with the coupled 6-DOF model and the 7-state model on
+//! Run the paper's nominal sample, at the vehicle's own steps, with the coupled 6-DOF model and the 7-state model on
 //! one thread, interleaved pass by pass, and print the time per sample of each (the minimum
 //! over repeats, which other load on the machine can only lengthen) and their ratio:
 //! `cargo run --release --example profile_six_dof [repeats]` (PROFILE_SCHEME=legacy for the
@@ -20,7 +20,8 @@ fn main() {
     let only = std::env::var("PROFILE_MODEL").ok();
     let v = Vehicle::paper();
     let s = Sample::nominal(&v);
-    let opts = BatchOptions::for_scheme(scheme);
+    // the vehicle's own steps ([integration] in its file), as the default run uses them
+    let opts = BatchOptions::new(&v, scheme, None, None, 1).unwrap();
     let calm = WindProfile::calm();
     let pass = |model: Model| {
         let t = Instant::now();
