@@ -123,6 +123,48 @@ pub fn series_and_pitch_sums(aero: &Aerodynamics, g: &DiameterGroups, mach: f64,
     ([fade * s[0], fade * s[1], fade * s[2], drag(0), drag(1), drag(2)], drag(3))
 }
 
+/// The table lookups of [`series_and_pitch_sums`] for groups `g` at lre = log10(Re/m),
+/// appended to `out`: C_s(Re_g) of every group, then the crisis factor c(Re_g) of every
+/// group. They depend on the Reynolds number alone, so a lattice computes them once per
+/// Reynolds-number node and reuses them at every Mach number
+/// ([`series_and_pitch_sums_from_lookups`]).
+pub fn group_lookups(aero: &Aerodynamics, g: &DiameterGroups, lre: f64, out: &mut Vec<f64>) {
+    out.extend(g.log10_d.iter().map(|l| aero.side_force_fast.eval(lre + l)));
+    out.extend(g.log10_d.iter().map(|l| aero.crisis_factor(lre + l)));
+}
+
+/// [`series_and_pitch_sums`] at lre = `reynolds_per_m.max(1.0).log10()` from that
+/// Reynolds number's [`group_lookups`] `lookups`: the same operations in the same order on
+/// the same values, so the same bits (test `sums_from_lookups_are_the_same_bits`).
+pub fn series_and_pitch_sums_from_lookups(aero: &Aerodynamics, g: &DiameterGroups, mach: f64, lre: f64, lookups: &[f64]) -> ([f64; 6], f64) {
+    let fade = fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]);
+    let sub = aero.crossflow_drag_subcritical(mach);
+    let w = aero.crisis_weight(mach);
+    let n = g.log10_d.len();
+    let (cs, cr) = lookups.split_at(n);
+    let mut s = [0.0; 3];
+    let mut crisis = [0.0; 4];
+    if !g.tables.covered.is_empty() {
+        aero.station_tables().add_sums(&g.tables, lre, fade != 0.0, w != 0.0, &mut s, &mut crisis);
+    }
+    if fade != 0.0 {
+        for (c, wt) in cs.iter().zip(&g.weights) {
+            for j in 0..3 {
+                s[j] += wt[j] * c;
+            }
+        }
+    }
+    if w != 0.0 {
+        for (c, wt) in cr.iter().zip(&g.weights) {
+            for j in 0..4 {
+                crisis[j] += wt[3 + j] * c;
+            }
+        }
+    }
+    let drag = |j: usize| sub * ((1.0 - w) * g.total[3 + j] + w * crisis[j]);
+    ([fade * s[0], fade * s[1], fade * s[2], drag(0), drag(1), drag(2)], drag(3))
+}
+
 /// Eq. (3)'s station sum by its series in tan(gamma) (see the module documentation),
 /// from the station moments `m` of [`yaw_series_moments`]; valid where
 /// [`yaw_series_applies`].
@@ -175,6 +217,32 @@ mod tests {
 
     const RE: f64 = 2.0e6; // 1/m: puts the critical band on the cone
     const V: f64 = 150.0;
+
+    /// The lattice's per-Re lookups give [`super::series_and_pitch_sums`] bit for bit, with
+    /// the tabulated segments and without, on both sides of every fade band: it fails if
+    /// a lookup, an accumulation order or a skipped branch differs.
+    #[test]
+    fn sums_from_lookups_are_the_same_bits() {
+        use super::{group_lookups, series_and_pitch_sums, series_and_pitch_sums_from_lookups};
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        let st = Stations::new(a, v.x_cg_m);
+        let tabulated = st.diameter_groups_with(a.station_tables().for_cg(st.x_cg, a.d));
+        assert!(!tabulated.tables.covered.is_empty());
+        for g in [tabulated, st.diameter_groups()] {
+            for re in [0.5, 40.0, 3.0e4, 2.0e5, 1.3e6, 3.0e6, 8.0e7] {
+                let lre = f64::max(re, 1.0).log10();
+                let mut lookups = Vec::new();
+                group_lookups(a, &g, lre, &mut lookups);
+                assert_eq!(lookups.len(), 2 * g.log10_d.len());
+                for mach in [0.1, 0.41, 0.45, 0.49, 0.8, 0.99, 1.2, 2.5] {
+                    let (x, y) = (series_and_pitch_sums(a, &g, mach, re), series_and_pitch_sums_from_lookups(a, &g, mach, lre, &lookups));
+                    assert_eq!(x.0.map(f64::to_bits), y.0.map(f64::to_bits), "M {mach} Re {re}");
+                    assert_eq!(x.1.to_bits(), y.1.to_bits(), "M {mach} Re {re}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn odd_in_side_and_zero_for_symmetric_flow() {

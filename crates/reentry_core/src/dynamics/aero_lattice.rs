@@ -30,10 +30,16 @@
 //! series and C_mq(90), one per diameter group for the side-force series). The per-station
 //! weights that the exact Eq. (3) sum needs (beyond the series' range of kr) are then
 //! computed only for the nodes where a stage needs them, as the 7-state timeline does.
+//! The groups' table lookups C_s(Re_g) and c(Re_g) depend on the Reynolds number alone, so
+//! when summed by group they are computed once per Reynolds-number node (j, zone) and reused
+//! by every node of that row ([`group_lookups`], [`series_and_pitch_sums_from_lookups`]: the
+//! same operations on the same values, the same bits); nodes above both fade bands, which
+//! read no lookup, keep [`series_and_pitch_sums`].
 
 use super::timeline::NodeSums;
 use crate::aero::stations::{DiameterGroups, Stations};
-use crate::aero::yaw_moment::{series_and_pitch_sums, yaw_series_moments};
+use crate::aero::yaw_moment::{group_lookups, series_and_pitch_sums, series_and_pitch_sums_from_lookups, yaw_series_moments};
+use crate::tables::fade_out;
 use crate::aero::Aerodynamics;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -200,6 +206,12 @@ pub struct AeroLattice {
     station: Vec<f64>,
     scratch: Vec<f64>,
     cell: Option<(i64, i64, [u32; 4])>,
+    /// Per Reynolds-number node (j, zone), when the nodes are summed by group: where its
+    /// entry starts in `re_lookups`.
+    re_index: HashMap<u64, u32, BuildHasherDefault<CellHasher>>,
+    /// Per Reynolds-number node: log10(Re/m), then the [`group_lookups`] of the yaw groups
+    /// and of the side-force groups (functions of Re alone: every node of that Re reuses them).
+    re_lookups: Vec<f64>,
 }
 
 /// floor(x) for |x| < 2^52, inline (`f64::floor` is a library call on the baseline x86-64
@@ -254,14 +266,16 @@ impl AeroLattice {
                 Some(Box::new((yaw, fst.diameter_groups())))
             }
         };
-        let (index, parts, cond, station, station_at) = match old {
+        let (index, parts, cond, station, station_at, re_index, re_lookups) = match old {
             Some(mut o) => {
                 o.index.clear();
                 o.parts.clear();
                 o.cond.clear();
                 o.station.clear();
                 o.station_at.clear();
-                (o.index, o.parts, o.cond, o.station, o.station_at)
+                o.re_index.clear();
+                o.re_lookups.clear();
+                (o.index, o.parts, o.cond, o.station, o.station_at, o.re_index, o.re_lookups)
             }
             None => (
                 HashMap::with_capacity_and_hasher(1024, Default::default()),
@@ -269,6 +283,8 @@ impl AeroLattice {
                 Vec::with_capacity(1024),
                 Vec::with_capacity(if groups.is_none() { 1024 * 2 * m } else { 0 }),
                 Vec::with_capacity(1024),
+                HashMap::with_capacity_and_hasher(if groups.is_none() { 0 } else { 256 }, Default::default()),
+                Vec::new(),
             ),
         };
         AeroLattice {
@@ -285,6 +301,8 @@ impl AeroLattice {
             groups,
             scratch: vec![0.0; 2 * m],
             cell: None,
+            re_index,
+            re_lookups,
         }
     }
 
@@ -328,9 +346,33 @@ impl AeroLattice {
                 ];
                 LatticeParts { scalars, series, force_series }
             }
-            Some((yaw, force)) => {
+            Some((yaw, force)) if fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]) == 0.0 && aero.crisis_weight(mach) == 0.0 => {
+                // above both fades no group lookup is read
                 let (series, cmq90) = series_and_pitch_sums(aero, yaw, mach, re);
                 let (force_series, _) = series_and_pitch_sums(aero, force, mach, re);
+                self.station_at.push(NO_STATIONS);
+                let [end_nose, end_base] = aero.pitch_damping_ends(mach, st.x_cg);
+                LatticeParts { scalars: [aero.normal_force_90(mach, Some(re)), cmq90, end_nose, end_base], series, force_series }
+            }
+            Some((yaw, force)) => {
+                // the groups' lookups at this node's Re (computed at its first node of that Re)
+                let rk = key(0, j, supersonic);
+                let at = match self.re_index.get(&rk) {
+                    Some(&at) => at as usize,
+                    None => {
+                        let at = self.re_lookups.len();
+                        let lre = re.max(1.0).log10();
+                        self.re_lookups.push(lre);
+                        group_lookups(aero, yaw, lre, &mut self.re_lookups);
+                        group_lookups(aero, force, lre, &mut self.re_lookups);
+                        self.re_index.insert(rk, at as u32);
+                        at
+                    }
+                };
+                let (ny, nf) = (2 * yaw.log10_d.len(), 2 * force.log10_d.len());
+                let e = &self.re_lookups[at..at + 1 + ny + nf];
+                let (series, cmq90) = series_and_pitch_sums_from_lookups(aero, yaw, mach, e[0], &e[1..1 + ny]);
+                let (force_series, _) = series_and_pitch_sums_from_lookups(aero, force, mach, e[0], &e[1 + ny..]);
                 self.station_at.push(NO_STATIONS);
                 let [end_nose, end_base] = aero.pitch_damping_ends(mach, st.x_cg);
                 LatticeParts { scalars: [aero.normal_force_90(mach, Some(re)), cmq90, end_nose, end_base], series, force_series }
@@ -475,16 +517,17 @@ mod tests {
     }
 
     /// A lattice built in the tables of another one (another c.g., another node sum, nodes
-    /// with station weights) holds exactly the nodes a new lattice computes, in any order:
-    /// it fails if a recycled table keeps a node, a key or a station weight.
+    /// with station weights and per-Re lookups) holds exactly the nodes a new lattice
+    /// computes, in any order: it fails if a recycled table keeps a node, a key, a station
+    /// weight or a Reynolds-number node's lookups.
     #[test]
     fn a_recycled_lattice_is_a_new_one() {
         let v = Vehicle::paper();
         let st = Stations::new(&v.aero, v.x_cg_m);
         let other = Stations::new(&v.aero, v.x_cg_m + 0.1);
         let conds = [(0.41, 3.0e6), (0.8, 1.0e6), (2.5, 2.0e5), (0.412, 3.1e6), (5.0, 10.0)];
-        for sums in [NodeSums::PerStation, NodeSums::Tabulated] {
-            let mut old = AeroLattice::with_sums(&v.aero, &other, LatticeSpacing::default(), NodeSums::PerStation);
+        for (old_sums, sums) in [(NodeSums::PerStation, NodeSums::PerStation), (NodeSums::PerStation, NodeSums::Tabulated), (NodeSums::Tabulated, NodeSums::Tabulated)] {
+            let mut old = AeroLattice::with_sums(&v.aero, &other, LatticeSpacing::default(), old_sums);
             for &(m, re) in conds.iter().rev() {
                 let c = old.locate(&v.aero, &other, m * 1.01, re);
                 old.ensure_stations(&v.aero, &other, &c);
