@@ -38,6 +38,23 @@ pub fn too_many_fields(at: &str, fields: usize, header_fields: usize) -> String 
     format!("{at} has {fields} fields but the header has {header_fields} (a decimal comma or a thousands separator? write 0.5 and 1000)")
 }
 
+/// The text of the data file `file` (relative to `base_dir`), or why it cannot be read, in
+/// words that follow the file's name (`does not exist (looked for ...)`, `is a folder, not a
+/// CSV file`, `cannot be read: permission denied`, `is not a UTF-8 text file (...)`): the
+/// coefficient table's and the trajectory file's reader.
+pub fn read_data_file(base_dir: &std::path::Path, file: &str) -> Result<String, String> {
+    let path = base_dir.join(file);
+    if path.is_dir() {
+        return Err("is a folder, not a CSV file".into());
+    }
+    let bytes = std::fs::read(&path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => format!("does not exist (looked for {})", path.display()),
+        std::io::ErrorKind::PermissionDenied => "cannot be read: permission denied".into(),
+        _ => format!("cannot be read ({e})"),
+    })?;
+    String::from_utf8(bytes).map_err(|e| format!("is not a UTF-8 text file (invalid byte at offset {})", e.utf8_error().valid_up_to()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -145,21 +145,7 @@ impl TrajectoryConfig {
             return Ok(());
         }
         let file = self.file.as_str();
-        let path = base_dir.join(file);
-        if path.is_dir() {
-            return Err(bad(file, "is a folder, not a CSV file".into()));
-        }
-        let bytes = std::fs::read(&path).map_err(|e| {
-            bad(
-                file,
-                match e.kind() {
-                    std::io::ErrorKind::NotFound => format!("does not exist (looked for {})", path.display()),
-                    std::io::ErrorKind::PermissionDenied => "cannot be read: permission denied".into(),
-                    _ => format!("cannot be read ({e})"),
-                },
-            )
-        })?;
-        let text = String::from_utf8(bytes).map_err(|e| bad(file, format!("is not a UTF-8 text file (invalid byte at offset {})", e.utf8_error().valid_up_to())))?;
+        let text = csv_text::read_data_file(base_dir, file).map_err(|reason| bad(file, reason))?;
         self.columns = Some(parse(file, &text)?);
         Ok(())
     }
