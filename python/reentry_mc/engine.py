@@ -104,49 +104,44 @@ def check_steps(vehicle, dt_s: float | None, trajectory_dt_s: float | None, sche
     return check_step("dt_s", dt_s, dt), check_step("trajectory_dt_s", trajectory_dt_s, tdt)
 
 
+def _event_columns(out: Mapping[str, Any], event: str, t: np.ndarray, ok: np.ndarray) -> dict[str, np.ndarray]:
+    """The columns of one event of the samples, ``event`` being ``deploy`` or ``line_stretch``
+    (the state at line stretch is the deployment's without a [deployment] delay_s): its time
+    (NaN for a failed sample), flight condition, rates, total rate, angle of attack and body
+    roll angle."""
+    d = np.degrees
+    p, q, r = (np.asarray(out[f"{c}_{event}_rad_s"]) for c in "pqr")
+    return {
+        f"t_{event}_s": np.where(ok, t, np.nan),
+        **{f"{k}_{event}{unit}": out[f"{k}_{event}{unit}"] for k, unit in (("altitude", "_m"), ("speed", "_m_s"), ("mach", ""), ("qbar", "_pa"))},
+        f"p_{event}_dps": d(p), f"q_{event}_dps": d(q), f"r_{event}_dps": d(r),
+        f"omega_{event}_dps": d(np.sqrt(p * p + q * q + r * r)),
+        f"alpha_{event}_deg": 90.0 + d(np.asarray(out[f"theta_{event}_rad"])),
+        f"phib_{event}_deg": d(out[f"phib_{event}_rad"]),
+    }
+
+
 def outcome_frame(out: Mapping[str, Any]) -> pd.DataFrame:
     """The outcome columns of a results file (:data:`reentry_mc.results.OUTPUT_COLUMNS`, in
     that order) from the core's batch output."""
     names = np.asarray(STATUS_NAMES, dtype=object)
     d = np.degrees
-    p, q, r = (np.asarray(out[k]) for k in ("p_deploy_rad_s", "q_deploy_rad_s", "r_deploy_rad_s"))
     code = np.asarray(out["status_code"], dtype=np.int64)
     ok = code == 0
     t_end = np.asarray(out["t_end_s"])
-    theta = np.asarray(out["theta_deploy_rad"])
     frame = pd.DataFrame({
         "status": names[code],
         "status_detail": np.asarray(out["status_detail"], dtype=object),
-        "t_deploy_s": np.where(ok, t_end, np.nan),
-        "altitude_deploy_m": out["altitude_deploy_m"],
-        "speed_deploy_m_s": out["speed_deploy_m_s"],
-        "mach_deploy": out["mach_deploy"],
-        "qbar_deploy_pa": out["qbar_deploy_pa"],
-        "p_deploy_dps": d(p), "q_deploy_dps": d(q), "r_deploy_dps": d(r),
-        "omega_deploy_dps": d(np.sqrt(p * p + q * q + r * r)),
-        "alpha_deploy_deg": 90.0 + d(theta),
-        "phi_deploy_deg": d(out["phi_deploy_rad"]), "theta_deploy_deg": d(theta),
-        "psi_deploy_deg": d(out["psi_deploy_rad"]), "phib_deploy_deg": d(out["phib_deploy_rad"]),
+        **_event_columns(out, "deploy", t_end, ok),
+        "phi_deploy_deg": d(out["phi_deploy_rad"]), "theta_deploy_deg": d(out["theta_deploy_rad"]),
+        "psi_deploy_deg": d(out["psi_deploy_rad"]),
         "t_spin_stop_s": out["t_spin_stop_s"],
         "p_peak_maxq_dps": d(out["p_peak_maxq_rad_s"]),
         "r_peak_dps": d(out["r_peak_rad_s"]),
         "alpha_dev_peak_deg": d(out["alpha_dev_peak_rad"]),
         "t_maxq_s": out["t_maxq_s"], "qbar_max_pa": out["qbar_max_pa"], "t_subsonic_s": out["t_subsonic_s"],
         "t_end_s": t_end,
-    })
-    # the state at line stretch (the deployment's without a [deployment] delay_s)
-    pl, ql, rl = (np.asarray(out[k]) for k in ("p_line_stretch_rad_s", "q_line_stretch_rad_s", "r_line_stretch_rad_s"))
-    theta_l = np.asarray(out["theta_line_stretch_rad"])
-    frame = frame.assign(**{
-        "t_line_stretch_s": np.where(ok, np.asarray(out["t_line_stretch_s"]), np.nan),
-        "altitude_line_stretch_m": out["altitude_line_stretch_m"],
-        "speed_line_stretch_m_s": out["speed_line_stretch_m_s"],
-        "mach_line_stretch": out["mach_line_stretch"],
-        "qbar_line_stretch_pa": out["qbar_line_stretch_pa"],
-        "p_line_stretch_dps": d(pl), "q_line_stretch_dps": d(ql), "r_line_stretch_dps": d(rl),
-        "omega_line_stretch_dps": d(np.sqrt(pl * pl + ql * ql + rl * rl)),
-        "alpha_line_stretch_deg": 90.0 + d(theta_l),
-        "phib_line_stretch_deg": d(out["phib_line_stretch_rad"]),
+        **_event_columns(out, "line_stretch", np.asarray(out["t_line_stretch_s"]), ok),
     })
     return frame[list(OUTPUT_COLUMNS)]
 
