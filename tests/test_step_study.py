@@ -82,6 +82,9 @@ def _cli(*args):
 
 
 def test_the_command_line_study_exit_codes():
+    p = _cli("vehicle", "steps", str(SLIM), "-n", "1", "--tolerance", "1e9", "--time-tolerance", "1e9")
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith(f"vehicle 'slim payload (0.438 m class)' ({SLIM}), model 7state: steps dt 0.00625 s"), p.stdout
     p = _cli("vehicle", "steps", "-n", "16")
     assert p.returncode == 0, p.stderr
     assert p.stdout.splitlines()[0].startswith("vehicle 'paper', model 7state: steps dt 0.1 s, trajectory nodes 0.2 s")

@@ -466,7 +466,7 @@ def _cmd_vehicle(a) -> int:
                          tolerance_s=a.time_tolerance, threads=a.threads, model=a.model)
         text = st.text()
         if a.file:
-            text = text.replace(f"vehicle {v.name!r}:", f"vehicle {v.name!r} ({a.file}):", 1)
+            text = text.replace(f"vehicle {v.name!r}, model", f"vehicle {v.name!r} ({a.file}), model", 1)
         sys.stdout.write(text)
         return 0 if st.passed else EXIT_FAIL
     if a.vehicle_command == "check":

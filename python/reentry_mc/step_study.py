@@ -90,12 +90,6 @@ class StepStudy:
         return "\n".join(lines) + "\n"
 
 
-def _positive_int(name: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise invalid(name, repr(value), "an integer >= 1")
-    return int(value)
-
-
 def _tolerance(name: str, value, unit: str) -> float:
     try:
         v = float(value)
@@ -135,13 +129,12 @@ def study_steps(vehicle=None, *, n: int = DEFAULT_N, seed: int = 0, dt_s: float 
     from .vehicle import as_vehicle
 
     v = as_vehicle(vehicle)
-    n = _positive_int("n", n)
     tol_r = _tolerance("tolerance_dps", tolerance_dps, "deg/s")
     tol_t = _tolerance("tolerance_s", tolerance_s, "s")
     dt, tdt = check_steps(v, dt_s, trajectory_dt_s, check_scheme(None))
     model = check_model(model)
     run = dict(n=n, seed=seed, vehicle=v, progress=False, threads=threads, model=model)
-    d = run_dispersions(dt_s=dt, trajectory_dt_s=tdt, **run)
+    d = run_dispersions(dt_s=dt, trajectory_dt_s=tdt, **run)  # checks n
     ref_dt, ref_tdt = dt / REFERENCE_DIVISOR, tdt / REFERENCE_DIVISOR
     r = run_dispersions(scheme="legacy", dt_s=ref_dt, trajectory_dt_s=ref_tdt, **run)
     ok_d, ok_r = (d.status == "ok").to_numpy(), (r.status == "ok").to_numpy()
@@ -155,7 +148,7 @@ def study_steps(vehicle=None, *, n: int = DEFAULT_N, seed: int = 0, dt_s: float 
     for c in RATES:
         out |= diffs[c] > tol_r
     out |= diffs[TIME] > tol_t
-    return StepStudy(vehicle=v.name, model=model, n=n, seed=int(seed), dt_s=dt, trajectory_dt_s=tdt, reference_dt_s=ref_dt,
+    return StepStudy(vehicle=v.name, model=model, n=len(d), seed=int(seed), dt_s=dt, trajectory_dt_s=tdt, reference_dt_s=ref_dt,
                      reference_trajectory_dt_s=ref_tdt, tolerance_dps=tol_r, tolerance_s=tol_t, max_difference=max_diff,
                      worst_sample=worst, outside=int(out.sum()), status_differs=differs,
                      not_ok_in_both=int((~ok_d & ~ok_r).sum()))
