@@ -1,17 +1,19 @@
 """Accuracy of the default numerical scheme (issue 12): speed is not bought with accuracy.
 
 Over 500 dispersed samples, the default run (scheme "scheduled" on the paper vehicle's own
-steps, 0.1 s and 0.2 s: its ``[integration]`` section) is compared with a reference run of the
+steps, 0.08 s and 0.4 s: its ``[integration]`` section) is compared with a reference run of the
 same samples with both steps divided by 4 or more (attitude 0.0125 s, trajectory 0.05 s) on
 the legacy scheme: uniform attitude steps (no entry-phase
-step), the per-station sums, the closed-form atmosphere and the platform's sin/cos. So
+step), the per-station sums, the closed-form atmosphere, the platform's sin/cos and the
+flight condition interpolated linearly between nodes 8 times closer than the default's. So
 the reference shares none of the scheduled scheme's shortcuts (the longer entry step,
-the tabulated station sums and atmosphere, the sin/cos kernel), and the comparison
+the tabulated station sums and atmosphere, the sin/cos kernel, the cubic interpolation
+between trajectory nodes), and the comparison
 bounds all of them together with the step error. Bound (the issue's): every deployment
 rate p, q, r within 0.01 deg/s, the deployment time within 0.01 s.
 
-Cost: the reference is about 4x the default run per sample; both together take about
-6 s on two idle cores (docs/convergence.md).
+Cost: the reference is about 9x the default run per sample; both together take about
+4 s per seed on two idle cores (docs/convergence.md).
 """
 
 from __future__ import annotations
@@ -29,10 +31,12 @@ TIME_TOL_S = 0.01
 RATES = ("p_deploy_dps", "q_deploy_dps", "r_deploy_dps")
 
 
-@pytest.fixture(scope="module")
-def runs():
-    default = rm.run_dispersions(n=N, seed=SEED, progress=False)
-    reference = rm.run_dispersions(n=N, seed=SEED, progress=False, scheme="legacy", dt_s=engine.DEFAULT_DT_S / 4,
+# seed 12, and seed 2, whose sample 436 (a 179 deg/s flat spin at deployment, the fastest of
+# the 2000 samples of seeds 1, 2, 3, 12) missed the bound (q 0.011 deg/s) on the paper vehicle's former 0.1 s step
+@pytest.fixture(scope="module", params=[SEED, 2], ids=["seed12", "seed2"])
+def runs(request):
+    default = rm.run_dispersions(n=N, seed=request.param, progress=False)
+    reference = rm.run_dispersions(n=N, seed=request.param, progress=False, scheme="legacy", dt_s=engine.DEFAULT_DT_S / 4,
                                    trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4)
     return default, reference
 
@@ -40,7 +44,7 @@ def runs():
 def test_the_default_is_the_scheduled_scheme_on_its_default_steps(runs):
     default, _ = runs
     assert engine.DEFAULT_SCHEME == "scheduled"
-    assert rm.Vehicle.paper().core.default_steps() == (0.1, 0.2)
+    assert rm.Vehicle.paper().core.default_steps() == (0.08, 0.4)
     assert (default.status == "ok").all()
 
 
@@ -60,7 +64,7 @@ def test_deployment_time_within_0_01_s_of_the_quarter_step_reference(runs):
 
 def test_the_comparison_can_fail():
     # the same bound catches a scheme that is too coarse: the default scheme at 4x the paper
-    # vehicle's step (0.4 s, a 0.8 s entry step) against the same reference, on the first 100 samples
+    # vehicle's step (0.32 s, a 0.64 s entry step) against the same reference, on the first 100 samples
     coarse = rm.run_dispersions(n=100, seed=SEED, progress=False, dt_s=4 * rm.Vehicle.paper().core.default_steps()[0])
     reference = rm.run_dispersions(n=100, seed=SEED, progress=False, scheme="legacy", dt_s=engine.DEFAULT_DT_S / 4,
                                    trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4)

@@ -171,14 +171,16 @@ def test_r9_cg_closer_to_center_lowers_peak_spin_rate_at_maxq(maxq_window):
 
 def reference_solution(v: rm.Vehicle, side: float = 1.0, **overrides):
     """Integrate docs/model.md section 7 with scipy DOP853 (rtol 1e-10) and the binding's
-    direct moment model, the flight condition interpolated linearly from the trajectory
-    nodes. Integrated node interval by node interval (the interpolated condition has a
-    kink at each node). Returns (deployment time from ln p, state at it in deg and
-    deg/s, first zero of p)."""
+    direct moment model, the flight condition between the trajectory's nodes (the vehicle's
+    own node spacing) as the default scheme defines it: the cubic through the four nodes
+    around t (the first or last four at the ends; Lagrange weights written out here).
+    Integrated node interval by node interval (the interpolated condition has a kink at
+    each node). Returns (deployment time from ln p, state at it in deg and deg/s, first
+    zero of p)."""
     cols = dict(rm._core.nominal_sample(v.core))
     cols.update(overrides)
     cols["separation_side"] = float(side)
-    tr = rm.trajectory(v, dt_s=0.2)
+    tr = rm.trajectory(v, dt_s=v.core.default_steps()[1])
     t = tr.t_s.to_numpy()
     cond = tr[["speed_m_s", "qbar_pa", "mach", "reynolds_per_m"]].to_numpy()
     pres, p_sw = tr.pressure_pa.to_numpy(), rm._core.deployment_pressure_pa()
@@ -195,11 +197,14 @@ def reference_solution(v: rm.Vehicle, side: float = 1.0, **overrides):
     for i in range(len(t) - 1):
         if t[i] >= t_dep:
             break
-        c0, dc, t0, h = cond[i], cond[i + 1] - cond[i], t[i], t[i + 1] - t[i]
+        j0 = min(max(i - 1, 0), len(t) - 4)
+        stencil, t0, h = cond[j0:j0 + 4], t[j0], t[i + 1] - t[i]
 
-        def rhs(tt, yy, c0=c0, dc=dc, t0=t0, h=h):
+        def rhs(tt, yy, stencil=stencil, t0=t0, h=h):
             p, q, r, phi, th, _psi, phib = yy
-            buf[:4] = c0 + dc * ((tt - t0) / h)
+            x = (tt - t0) / h
+            w = np.array([-(x - 1) * (x - 2) * (x - 3) / 6, x * (x - 2) * (x - 3) / 2, -x * (x - 1) * (x - 3) / 2, x * (x - 1) * (x - 2) / 6])
+            buf[:4] = w @ stencil
             buf[4:] = (math.pi / 2 + th, p, q, r, phib)
             l_, m_, n_ = v.core.moments(buf, sample, x_cg)[0]
             a = q * math.sin(phi) + r * math.cos(phi)

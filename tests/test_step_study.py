@@ -31,7 +31,7 @@ def slim():
 
 def test_the_vehicles_steps_are_the_defaults_of_the_scheduled_scheme_only(slim):
     paper = rm.Vehicle.paper()
-    assert paper.core.default_steps() == (0.1, 0.2)
+    assert paper.core.default_steps() == (0.08, 0.4)
     assert slim.core.default_steps() == (0.00625, 0.1)
     # the legacy scheme keeps reentry-mc 0.1.0's defaults whatever the vehicle says
     assert slim.core.default_steps("legacy") == (engine.DEFAULT_DT_S, engine.DEFAULT_TRAJECTORY_DT_S)
@@ -87,7 +87,7 @@ def test_the_command_line_study_exit_codes():
     assert p.stdout.startswith(f"vehicle 'slim payload (0.438 m class)' ({SLIM}), model 7state: steps dt 0.00625 s"), p.stdout
     p = _cli("vehicle", "steps", "-n", "16")
     assert p.returncode == 0, p.stderr
-    assert p.stdout.splitlines()[0].startswith("vehicle 'paper', model 7state: steps dt 0.1 s, trajectory nodes 0.2 s")
+    assert p.stdout.splitlines()[0].startswith("vehicle 'paper', model 7state: steps dt 0.08 s, trajectory nodes 0.4 s")
     assert p.stdout.rstrip().endswith("PASS: the steps are converged for these samples")
     # a tolerance no step meets: exit 3 (FAIL)
     p = _cli("vehicle", "steps", "-n", "4", "--tolerance", "1e-9")

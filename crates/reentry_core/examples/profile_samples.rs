@@ -46,16 +46,14 @@ fn main() {
     let scheme = std::env::var("PROFILE_SCHEME").map_or(Scheme::default(), |s| Scheme::from_name(&s).unwrap());
     let v = Vehicle::paper();
     let s = samples();
-    let mut opts = BatchOptions::for_scheme(scheme);
-    if scheme == Scheme::Legacy {
-        opts.simulation.dt_s = 0.05; // the 0.1.0 default
-    }
+    // the vehicle's own steps under the default scheme, 0.1.0's under legacy (as a run without --dt)
+    let opts = BatchOptions::new(&v, scheme, None, None, 1).unwrap();
     let n = s.len();
     let trajs: Vec<Trajectory> = s.iter().map(|x| Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap()).collect();
     let timeline = |x: &Sample, tr: &Trajectory| {
         let inp = x.simulation_inputs(&v);
         let m = MomentModel::new(&v.aero, inp.x_cg_m, inp.aero);
-        AeroTimeline::with_sums(&v.aero, &m.stations, tr, opts.simulation.node_sums)
+        AeroTimeline::with_sums(&v.aero, &m.stations, tr, opts.simulation.node_sums).interpolated(opts.simulation.interpolation)
     };
     if let Some(stage) = std::env::var_os("PROFILE_STAGE") {
         for _ in 0..reps {

@@ -3,7 +3,7 @@
 use reentry_core::batch::{run_batch, BatchOptions, Sample};
 use reentry_core::dynamics::{NodeSums, Status, StepSchedule};
 use reentry_core::scheme::Scheme;
-use reentry_core::tables::Lookup;
+use reentry_core::tables::{Interpolation, Lookup};
 use reentry_core::trig::Trig;
 use reentry_core::Vehicle;
 
@@ -19,7 +19,7 @@ fn samples(path: &str) -> Vec<Sample> {
 
 /// Options from `key=value,...`: scheme (scheduled|legacy, first), dt, tdt (node spacing),
 /// entry=FRACTIONxMULT, trig (platform|kernel), lookup (source|uniform: the stage's and the
-/// trajectory's tables).
+/// trajectory's tables), interp (linear|cubic: the flight condition between nodes).
 fn options(cfg: &str) -> BatchOptions {
     let mut o = BatchOptions::default();
     for kv in cfg.split(',') {
@@ -46,6 +46,7 @@ fn options(cfg: &str) -> BatchOptions {
                 let l = if v == "source" { Lookup::Source } else { Lookup::Uniform };
                 (o.simulation.lookup, o.trajectory_lookup) = (l, l);
             }
+            "interp" => o.simulation.interpolation = if v == "linear" { Interpolation::Linear } else { Interpolation::Cubic },
             _ => panic!("{k}"),
         }
     }

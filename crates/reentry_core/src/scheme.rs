@@ -9,16 +9,17 @@
 //!   sin and cos by the core's own kernel ([`crate::trig`]), the same bits on every platform;
 //!   the timeline's station sums by diameter group; the trajectory's atmosphere from its
 //!   tabulation ([`crate::atmosphere::us76_tabulated`]); the tables of a Runge-Kutta stage
-//!   and of a trajectory step on uniform grids ([`Lookup::Uniform`]).
+//!   and of a trajectory step on uniform grids ([`Lookup::Uniform`]); the flight condition
+//!   between trajectory nodes by the cubic through four nodes ([`Interpolation::Cubic`]).
 //! - [`Scheme::Legacy`]: the scheme of reentry-mc 0.1.0: one attitude step `dt_s` from
 //!   entry to deployment, the platform's sin and cos, the per-station sums, the closed-form
-//!   atmosphere, the source tables. A run with it and the steps of a
+//!   atmosphere, the source tables, linear interpolation between nodes. A run with it and the steps of a
 //!   0.1.0 results file reproduces that file's rows bit for bit (on the platform that
 //!   wrote it).
 
 use crate::atmosphere::Evaluation;
 use crate::error::{CoreError, Result};
-use crate::tables::Lookup;
+use crate::tables::{Interpolation, Lookup};
 use crate::trig::Trig;
 
 /// The numerical scheme of a run (see the module documentation).
@@ -58,6 +59,16 @@ impl Scheme {
         match self {
             Scheme::Scheduled => Lookup::Uniform,
             Scheme::Legacy => Lookup::Source,
+        }
+    }
+
+    /// How a Runge-Kutta stage interpolates the flight condition and the timeline between
+    /// trajectory nodes: linearly (legacy) or by the cubic through four nodes, which lets the
+    /// trajectory's nodes lie further apart at the same accuracy (docs/convergence.md).
+    pub fn interpolation(&self) -> Interpolation {
+        match self {
+            Scheme::Scheduled => Interpolation::Cubic,
+            Scheme::Legacy => Interpolation::Linear,
         }
     }
 

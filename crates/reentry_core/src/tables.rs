@@ -633,6 +633,37 @@ impl UniformTable {
     }
 }
 
+/// How a Runge-Kutta stage interpolates the timeline (and with it the flight condition)
+/// between the trajectory's nodes, h apart (`dynamics::timeline`). Both are exact at the nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Linearly between the two nodes around t (reentry-mc 0.1.0): error h^2/8 |f''|,
+    /// which at the paper vehicle's 0.2 s nodes was most of its deployment rates' step error
+    /// (docs/convergence.md).
+    Linear,
+    /// The cubic through four consecutive nodes (Lagrange on the uniform grid: the nodes
+    /// k - 1 .. k + 2 around t, the first or last four at the ends; [`cubic_weights`]):
+    /// error ~ h^4/24 |f''''| where the flight condition is smooth, and no worse than the
+    /// linear's order at a kink of a table (C_dn(M), the drag crisis) inside the stencil.
+    Cubic,
+}
+
+/// The Lagrange weights of the cubic through nodes 0, 1, 2, 3 of a unit grid at x
+/// (0 <= x <= 3): sum_j w_j y_j is the cubic's value at x, exact for every polynomial of
+/// degree <= 3, and w = e_j at x = j.
+#[inline(always)]
+pub fn cubic_weights(x: f64) -> [f64; 4] {
+    let (a, b, c, d) = (x, x - 1.0, x - 2.0, x - 3.0);
+    let (ab, cd) = (a * b, c * d);
+    [-(b * cd) * (1.0 / 6.0), a * cd * 0.5, -(ab * d) * 0.5, ab * c * (1.0 / 6.0)]
+}
+
+/// sum_j w_j y(j) over a four-node stencil.
+#[inline(always)]
+pub fn lagrange(w: &[f64; 4], y: impl Fn(usize) -> f64) -> f64 {
+    w[0] * y(0) + w[1] * y(1) + w[2] * y(2) + w[3] * y(3)
+}
+
 /// 1 / (2 pi).
 const INV_TAU: f64 = 1.0 / std::f64::consts::TAU;
 
@@ -764,6 +795,24 @@ pub fn fade_out_scaled(x: f64, lo: f64, hi: f64, inv_width: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cubic_weights_reproduce_cubics_and_the_nodes() {
+        // closed form: the weights reproduce every polynomial of degree <= 3 on nodes 0..3
+        // (to rounding) and are the unit vectors at the nodes (exactly)
+        let cubic = |x: f64| 0.7 - 1.3 * x + 0.45 * x * x - 0.21 * x * x * x;
+        for j in 0..=300 {
+            let x = 3.0 * j as f64 / 300.0;
+            let w = cubic_weights(x);
+            let y = lagrange(&w, |i| cubic(i as f64));
+            assert!((y - cubic(x)).abs() <= 1e-14, "x {x}: {y} vs {}", cubic(x));
+            assert!((w.iter().sum::<f64>() - 1.0).abs() <= 1e-15);
+        }
+        for n in 0..4 {
+            let w = cubic_weights(n as f64);
+            assert_eq!(w, std::array::from_fn(|i| if i == n { 1.0 } else { 0.0 }), "node {n}");
+        }
+    }
 
     #[test]
     fn linear_table_is_exact_at_points_and_clamped() {

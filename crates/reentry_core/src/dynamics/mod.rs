@@ -129,6 +129,8 @@ pub struct SimulationOptions {
     pub node_sums: NodeSums,
     /// How a Runge-Kutta stage looks up the tables and divides ([`Lookup`]).
     pub lookup: Lookup,
+    /// How a stage interpolates the timeline between trajectory nodes.
+    pub interpolation: crate::tables::Interpolation,
 }
 
 impl Default for SimulationOptions {
@@ -145,7 +147,7 @@ impl SimulationOptions {
             Scheme::Scheduled => (StepSchedule::Entry { qbar_fraction: ENTRY_PHASE_QBAR_FRACTION, multiplier: ENTRY_STEP_MULTIPLIER }, NodeSums::Tabulated),
             Scheme::Legacy => (StepSchedule::Uniform, NodeSums::PerStation),
         };
-        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None, schedule, trig: scheme.trig(), node_sums, lookup: scheme.lookup() }
+        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None, schedule, trig: scheme.trig(), node_sums, lookup: scheme.lookup(), interpolation: scheme.interpolation() }
     }
 }
 
@@ -239,7 +241,7 @@ pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs
         Err(why) => return not_run(Status::NotDeployed, why),
     };
     let model = MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero);
-    let timeline = AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums);
+    let timeline = AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums).interpolated(opts.interpolation);
     let uniform = (opts.lookup == Lookup::Uniform).then(|| StageConstants::new(&model));
     let sys = AttitudeSystem {
         model,

@@ -18,7 +18,7 @@ use crate::aero::moments::{eq11, Coefficients, MomentModel, Moments};
 use crate::aero::stations::Stations;
 use crate::aero::yaw_moment::{series_and_pitch_sums, yaw_series_applies, yaw_series_moments, yaw_series_sum, yaw_station_sum};
 use crate::aero::{Aerodynamics, FlightCondition};
-use crate::tables::grid_cell;
+use crate::tables::{cubic_weights, grid_cell, lagrange, Interpolation};
 use crate::trajectory::Trajectory;
 use std::cell::RefCell;
 
@@ -42,9 +42,13 @@ pub struct AeroTimeline {
     series: Vec<[f64; 6]>,
     /// Largest station arm |x - x_cg|, m.
     arm_max: f64,
-    /// The exact loop's station weights of one node interval: (k, [ws, wd of node k, then of node k + 1]).
+    /// How a stage interpolates between the nodes.
+    interpolation: Interpolation,
+    /// The exact loop's station weights of the nodes of one stencil: (its key, [ws, wd of
+    /// each node of the stencil in turn]).
     exact: RefCell<(usize, Vec<f64>)>,
 }
+
 
 /// Eq. (3)'s station weights at one node: ws_i = w_i C_s,i into `ws`, wd_i = w_i C_d,i into
 /// `wd`; returns C_mq(90) of Eq. (2) (one pass over the stations for both).
@@ -90,6 +94,7 @@ impl AeroTimeline {
             scalars: Vec::with_capacity(n),
             series: Vec::with_capacity(n),
             arm_max: st.arm.iter().fold(0.0, |a, &b| a.max(b)),
+            interpolation: Interpolation::Linear,
             exact: RefCell::new((usize::MAX, Vec::new())),
         };
         let mut scratch = vec![0.0; if sums == NodeSums::PerStation { 2 * m } else { 0 }];
@@ -116,31 +121,51 @@ impl AeroTimeline {
         tl
     }
 
+    /// The timeline interpolated as `interpolation` says (built linear).
+    pub fn interpolated(mut self, interpolation: Interpolation) -> Self {
+        self.interpolation = interpolation;
+        self
+    }
+
+    /// How this timeline interpolates between its nodes.
+    pub fn interpolation(&self) -> Interpolation {
+        self.interpolation
+    }
+
     /// Node index and fraction for time t (clamped to the last interval).
     #[inline(always)]
     fn locate(&self, t: f64) -> (usize, f64) {
         grid_cell((t - self.t0) * self.inv_dt, self.cond.len())
     }
 
-    /// Eq. (3)'s exact station sum at node fraction (k, f): the station weights of nodes
-    /// k and k + 1 (recomputed once per node interval) interpolated linearly.
+    /// Eq. (3)'s exact station sum at the time of `at`: the station weights of the nodes of
+    /// its stencil (recomputed when the stencil moves) interpolated with its weights.
     #[inline(never)]
-    fn exact_yaw_sum(&self, aero: &Aerodynamics, st: &Stations, k: usize, f: f64, drive: f64, kr: f64) -> f64 {
+    fn exact_yaw_sum(&self, aero: &Aerodynamics, st: &Stations, at: &TimelineAt, drive: f64, kr: f64) -> f64 {
         let m = st.len();
+        let (j0, nw) = (at.j0, at.nodes);
         let mut cache = self.exact.borrow_mut();
-        let (cached_k, w) = &mut *cache;
-        if *cached_k != k {
-            w.resize(4 * m, 0.0);
-            let (w0, w1) = w.split_at_mut(2 * m);
-            for (c, wk) in [(&self.cond[k], w0), (&self.cond[k + 1], w1)] {
+        let (cached, w) = &mut *cache;
+        // the key holds the stencil's size too: a linear and a cubic stencil never share
+        let key = j0 * 4 + nw;
+        if *cached != key {
+            w.resize(2 * m * nw, 0.0);
+            for (c, wk) in self.cond[j0..j0 + nw].iter().zip(w.chunks_exact_mut(2 * m)) {
                 let (ws, wd) = wk.split_at_mut(m);
                 station_weights(aero, st, c, ws, wd);
             }
-            *cached_k = k;
+            *cached = key;
         }
-        let g = 1.0 - f;
-        let (b0, b1) = w.split_at(2 * m);
-        let stations = (0..m).map(|i| (st.arm[i], g * b0[i] + f * b1[i], g * b0[m + i] + f * b1[m + i]));
+        let w: &[f64] = w;
+        let stations = (0..m).map(|i| {
+            if nw == 2 {
+                let (g, f) = (at.w[0], at.w[1]);
+                (st.arm[i], g * w[i] + f * w[2 * m + i], g * w[m + i] + f * w[3 * m + i])
+            } else {
+                let sum = |o: usize| lagrange(&at.w, |j| w[2 * m * j + o + i]);
+                (st.arm[i], sum(0), sum(m))
+            }
+        });
         yaw_station_sum(drive, kr, stations)
     }
 }
@@ -172,9 +197,10 @@ pub struct StageState {
 /// it, whatever the state (RK4's two midpoint stages share it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimelineAt {
-    /// Node interval k and fraction f in it.
-    k: usize,
-    f: f64,
+    /// The stencil: its first node, its number of nodes (2 linear, 4 cubic) and their weights.
+    j0: usize,
+    nodes: usize,
+    w: [f64; 4],
     /// The flight condition.
     cond: FlightCondition,
     /// 1 / V, s/m (for [`MomentModel::moments_at_state_uniform`]: one division per stage time).
@@ -186,11 +212,17 @@ pub struct TimelineAt {
 }
 
 impl AeroTimeline {
-    /// The timeline at time t: everything linearly interpolated between the two nodes
-    /// around t (exactly the node values at a node).
+    /// The timeline at time t, interpolated as [`AeroTimeline::interpolation`] says
+    /// (exactly the node values at a node). A cubic timeline of fewer than 4 nodes
+    /// interpolates linearly.
     #[inline(always)]
     pub fn at(&self, t: f64) -> TimelineAt {
         let (k, f) = self.locate(t);
+        let n = self.cond.len();
+        if self.interpolation == Interpolation::Cubic && n >= 4 {
+            let j0 = k.saturating_sub(1).min(n - 4);
+            return self.cubic_at(j0, cubic_weights((k - j0) as f64 + f));
+        }
         let g = 1.0 - f;
         let (c0, c1) = (&self.cond[k], &self.cond[k + 1]);
         let cond = FlightCondition {
@@ -201,14 +233,36 @@ impl AeroTimeline {
         };
         let (s0, s1) = (&self.scalars[k], &self.scalars[k + 1]);
         let (e0, e1) = (&self.series[k], &self.series[k + 1]);
-        TimelineAt {
-            k,
-            f,
-            inv_speed: 1.0 / cond.speed_m_s,
-            cond,
-            scalars: std::array::from_fn(|j| g * s0[j] + f * s1[j]),
-            series: std::array::from_fn(|j| g * e0[j] + f * e1[j]),
+        // by plain loops: `std::array::from_fn` can leave a call per element (callgrind)
+        let (mut scalars, mut series) = ([0.0; 4], [0.0; 6]);
+        for (j, x) in scalars.iter_mut().enumerate() {
+            *x = g * s0[j] + f * s1[j];
         }
+        for (j, x) in series.iter_mut().enumerate() {
+            *x = g * e0[j] + f * e1[j];
+        }
+        TimelineAt { j0: k, nodes: 2, w: [g, f, 0.0, 0.0], inv_speed: 1.0 / cond.speed_m_s, cond, scalars, series }
+    }
+
+    /// The timeline from nodes j0 .. j0 + 3 with the cubic's weights `w`.
+    #[inline(always)]
+    fn cubic_at(&self, j0: usize, w: [f64; 4]) -> TimelineAt {
+        let c = &self.cond[j0..j0 + 4];
+        let cond = FlightCondition {
+            speed_m_s: lagrange(&w, |i| c[i].speed_m_s),
+            qbar_pa: lagrange(&w, |i| c[i].qbar_pa),
+            mach: lagrange(&w, |i| c[i].mach),
+            reynolds_per_m: lagrange(&w, |i| c[i].reynolds_per_m),
+        };
+        let (s, e) = (&self.scalars[j0..j0 + 4], &self.series[j0..j0 + 4]);
+        let (mut scalars, mut series) = ([0.0; 4], [0.0; 6]);
+        for (j, x) in scalars.iter_mut().enumerate() {
+            *x = lagrange(&w, |i| s[i][j]);
+        }
+        for (j, x) in series.iter_mut().enumerate() {
+            *x = lagrange(&w, |i| e[i][j]);
+        }
+        TimelineAt { j0, nodes: 4, w, inv_speed: 1.0 / cond.speed_m_s, cond, scalars, series }
     }
 }
 
@@ -242,7 +296,7 @@ impl MomentModel<'_> {
             let yaw_sum = if yaw_series_applies(kr, tl.arm_max) {
                 yaw_series_sum(drive, kr, &at.series)
             } else {
-                tl.exact_yaw_sum(a, &self.stations, at.k, at.f, drive, kr)
+                tl.exact_yaw_sum(a, &self.stations, at, drive, kr)
             };
             Coefficients {
                 cl: a.roll_moment_sc(s2, x.phib, x.sin_phib, x.cos_phib, lerp(0), sp.cg_dy_m, sp.cg_dz_m),
@@ -320,7 +374,7 @@ impl MomentModel<'_> {
         let yaw_sum = if yaw_series_applies(kr, tl.arm_max) {
             yaw_series_sum(k.drive, kr, &at.series)
         } else {
-            tl.exact_yaw_sum(a, &self.stations, at.k, at.f, k.drive, kr)
+            tl.exact_yaw_sum(a, &self.stations, at, k.drive, kr)
         };
         // eta C_dc(M_c, Re_c) sin^2(a), M_c = M |sin a|, Re_c = (rho V / mu) |sin a| d
         let s = sin_a.abs();
@@ -379,27 +433,120 @@ mod tests {
     }
 
     #[test]
+    fn cubic_timeline_is_exact_at_nodes_and_an_order_closer_between() {
+        // against an independent reference: the same timeline on the trajectory's nodes 32
+        // times denser (0.0125 s, linear between them: its own error ~1e-3 of the 0.4 s
+        // linear's). The coarse trajectory is every 32nd node of the fine one, so that only
+        // the interpolation differs. The cubic through its 0.4 s nodes is the node values at
+        // the nodes, and between them closer to the reference than the linear interpolation
+        // of the same nodes: an order of magnitude for the flight condition
+        let v = Vehicle::paper();
+        let mut p = TrajectoryParams::nominal(&v);
+        p.dt_s = 0.0125;
+        let fine = Trajectory::integrate(&v, &p).unwrap();
+        let every = |c: &Vec<f64>| c.iter().step_by(32).copied().collect::<Vec<f64>>();
+        let coarse = Trajectory {
+            t0: fine.t0,
+            dt: 32.0 * fine.dt,
+            t: every(&fine.t),
+            altitude_m: every(&fine.altitude_m),
+            speed_m_s: every(&fine.speed_m_s),
+            flight_path_rad: every(&fine.flight_path_rad),
+            range_m: every(&fine.range_m),
+            mach: every(&fine.mach),
+            qbar_pa: every(&fine.qbar_pa),
+            density_kg_m3: every(&fine.density_kg_m3),
+            viscosity_pa_s: every(&fine.viscosity_pa_s),
+            pressure_pa: every(&fine.pressure_pa),
+            reynolds_per_m: every(&fine.reynolds_per_m),
+            drag_coefficient: every(&fine.drag_coefficient),
+        };
+        let sp = SampleAero { cg_dy_m: 0.001, cg_dz_m: 0.0036, clp: -10.0, cnr: -1.0, separation_side: -1.0, cs_scale: 1.3 };
+        let m = MomentModel::new(&v.aero, v.x_cg_m, sp);
+        let build = |t: &Trajectory| AeroTimeline::with_sums(&v.aero, &m.stations, t, NodeSums::Tabulated);
+        let (lin, cub, reference) = (build(&coarse), build(&coarse).interpolated(Interpolation::Cubic), build(&fine));
+        assert_eq!(cub.interpolation(), Interpolation::Cubic);
+        let values = |a: &TimelineAt| {
+            let c = a.cond;
+            let mut x = vec![c.speed_m_s, c.qbar_pa, c.mach, c.reynolds_per_m];
+            x.extend(a.scalars);
+            x.extend(a.series);
+            x
+        };
+        // at a node time (t0 + k dt, whose grid coordinate may round to just below k): the
+        // node's values, to rounding of each quantity's largest magnitude
+        let node = |k: usize| {
+            let c = cub.cond[k];
+            [c.speed_m_s, c.qbar_pa, c.mach, c.reynolds_per_m].into_iter().chain(cub.scalars[k]).chain(cub.series[k]).collect::<Vec<f64>>()
+        };
+        let node_scale: Vec<f64> = (0..14).map(|i| (0..coarse.len()).map(|k| node(k)[i].abs()).fold(0.0, f64::max)).collect();
+        for k in 0..coarse.len() {
+            for (i, (a, b)) in values(&cub.at(coarse.t[k])).iter().zip(node(k)).enumerate() {
+                assert!((a - b).abs() <= 1e-12 * node_scale[i], "node {k}, quantity {i}: {a} vs {b}");
+            }
+        }
+        // each quantity's mean and worst error over the flight, relative to its largest magnitude
+        let (mut mean, mut worst, mut scale) = ([[0.0f64; 14]; 2], [[0.0f64; 14]; 2], [0.0f64; 14]);
+        let t_end = coarse.t_end();
+        let n = 4000;
+        for j in 0..n {
+            let t = coarse.t0 + (t_end - coarse.t0) * (j as f64 + 0.5) / n as f64;
+            let r = values(&reference.at(t));
+            for (m, tl) in [&lin, &cub].into_iter().enumerate() {
+                for (i, x) in values(&tl.at(t)).into_iter().enumerate() {
+                    scale[i] = scale[i].max(r[i].abs());
+                    mean[m][i] += (x - r[i]).abs() / n as f64;
+                    worst[m][i] = worst[m][i].max((x - r[i]).abs());
+                }
+            }
+        }
+        for i in 0..14 {
+            let (l, c) = (mean[0][i] / scale[i], mean[1][i] / scale[i]);
+            let (lw, cw) = (worst[0][i] / scale[i], worst[1][i] / scale[i]);
+            println!("quantity {i}: mean error linear {l:.2e}, cubic {c:.2e}; worst linear {lw:.2e}, cubic {cw:.2e}");
+            // on average over the flight the cubic is closer: V and qbar by more than an order
+            // of magnitude, Re by 5x, Mach (the speed of sound's kinks at the lapse-rate
+            // changes) by 2x; the parts built from the tables (C_dn(M) and the crisis,
+            // piecewise linear) by less, and no worse anywhere; its worst errors, at those
+            // kinks inside a stencil, are of the linear's order
+            let gain = [10.0, 10.0, 2.0, 5.0].get(i).copied().unwrap_or(1.0);
+            assert!(mean[1][i] * gain <= mean[0][i], "quantity {i}: mean cubic {c:e} vs linear {l:e}");
+            assert!(worst[1][i] <= 1.2 * worst[0][i], "quantity {i}: worst cubic {cw:e} vs linear {lw:e}");
+        }
+    }
+
+    #[test]
     fn timeline_equals_direct_evaluation_at_nodes_and_interpolates_between() {
         let v = Vehicle::paper();
         let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
         let p = SampleAero { cg_dy_m: 0.001, cg_dz_m: 0.0036, clp: -10.0, cnr: -1.0, separation_side: -1.0, cs_scale: 1.3 };
         let m = MomentModel::new(&v.aero, v.x_cg_m + 0.01, p);
-        let tl = AeroTimeline::new(&v.aero, &m.stations, &traj);
+        for interpolation in [Interpolation::Linear, Interpolation::Cubic] {
+            let tl = AeroTimeline::new(&v.aero, &m.stations, &traj).interpolated(interpolation);
+            check_nodes_and_midpoints(&m, &traj, &tl);
+        }
+    }
+
+    fn check_nodes_and_midpoints(m: &MomentModel, traj: &Trajectory, tl: &AeroTimeline) {
         let near_90 = std::f64::consts::FRAC_PI_2 - 1e-4;
         for k in (0..traj.len() - 1).step_by(97) {
             let c = traj.condition(traj.t[k]);
             // r = 0.4 and -1.1 rad/s use the series, 30 rad/s the exact station loop
             for (alpha, r) in [(1.3, 0.4), (1.9, -1.1), (near_90, 0.0), (1.5, 30.0)] {
                 let a = m.moments(&c, alpha, 0.3, 0.1, r, 0.8);
-                let b = m.moments_at(&tl, traj.t[k], alpha, 0.3, 0.1, r, 0.8);
+                let b = m.moments_at(tl, traj.t[k], alpha, 0.3, 0.1, r, 0.8);
                 for j in 0..3 {
                     // series remainder < 3.2e-7 of the yaw terms
                     assert!((a[j] - b[j]).abs() <= 1e-6 * a[j].abs().max(1e-3), "node {k}, moment {j}, r {r}: {} vs {}", a[j], b[j]);
                 }
             }
-            // midway: between the two node values' direct evaluations (interpolated)
+            // midway (linear): between the two node values' direct evaluations; the cubic's
+            // accuracy between nodes is `cubic_timeline_is_exact_at_nodes_and_an_order_closer_between`
+            if tl.interpolation() == Interpolation::Cubic {
+                continue;
+            }
             let tm = traj.t[k] + 0.5 * traj.dt;
-            let b = m.moments_at(&tl, tm, 1.5, 0.0, 0.0, 0.3, 0.0);
+            let b = m.moments_at(tl, tm, 1.5, 0.0, 0.0, 0.3, 0.0);
             let lo = m.moments(&traj.condition(traj.t[k]), 1.5, 0.0, 0.0, 0.3, 0.0);
             let hi = m.moments(&traj.condition(traj.t[k + 1]), 1.5, 0.0, 0.0, 0.3, 0.0);
             for j in 0..3 {
