@@ -9,6 +9,7 @@
 //! increment present only when `roll_device` is set. Roll damping C_lp enters Eq. (11a).
 
 use super::Aerodynamics;
+use crate::tables::Lookup;
 
 impl Aerodynamics {
     /// Eq. (4)-(5): C_l at angle of attack `alpha` and body roll angle `phib` (rad),
@@ -41,6 +42,18 @@ impl Aerodynamics {
         c * sin2_a
     }
 
+    /// [`Aerodynamics::roll_moment_sc`] with the fairing and roll-device tables looked up as
+    /// `lookup` says ([`Lookup::Uniform`]: their sum on one uniform grid by a direct index,
+    /// equal to the source tables' sum to rounding for the built-in tables).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn roll_moment_sc_with(&self, lookup: Lookup, sin2_a: f64, phib: f64, sin_phib: f64, cos_phib: f64, cn90: f64, cg_dy_m: f64, cg_dz_m: f64) -> f64 {
+        match lookup {
+            Lookup::Source => self.roll_moment_sc(sin2_a, phib, sin_phib, cos_phib, cn90, cg_dy_m, cg_dz_m),
+            Lookup::Uniform => (cn90 * (cg_dy_m * cos_phib - cg_dz_m * sin_phib) / self.d + self.roll_fast.eval(phib)) * sin2_a,
+        }
+    }
+
     /// The fairing's C_l(phi_b) of the table (at 90 deg).
     pub fn fairing_roll_moment(&self, phib: f64) -> f64 {
         self.fairing.eval(phib)
@@ -55,8 +68,29 @@ impl Aerodynamics {
 #[cfg(test)]
 mod tests {
     use crate::config::VehicleConfig;
+    use crate::tables::Lookup;
     use crate::vehicle::Vehicle;
     use std::f64::consts::{PI, TAU};
+
+    #[test]
+    fn roll_moment_on_the_uniform_grid_equals_the_source_tables_to_rounding() {
+        // with and without the roll device, roll angles of tens of radians either way, a c.g. offset
+        for device in [false, true] {
+            let mut cfg = VehicleConfig::paper();
+            cfg.aero.roll_device = device;
+            let v = Vehicle::new(cfg).unwrap();
+            let a = &v.aero;
+            for j in 0..2000 {
+                let phib = -70.0 + 140.0 * j as f64 / 1999.0;
+                let (sp, cp) = phib.sin_cos();
+                let args = (0.8, phib, sp, cp, 1.3, 0.002, -0.003);
+                let s = a.roll_moment_sc_with(Lookup::Source, args.0, args.1, args.2, args.3, args.4, args.5, args.6);
+                let u = a.roll_moment_sc_with(Lookup::Uniform, args.0, args.1, args.2, args.3, args.4, args.5, args.6);
+                assert_eq!(s, a.roll_moment_sc(args.0, args.1, args.2, args.3, args.4, args.5, args.6));
+                assert!((s - u).abs() <= 1e-13 * s.abs().max(1e-3), "device {device}, phi_b {phib}: {s} vs {u}");
+            }
+        }
+    }
 
     #[test]
     fn periodic_in_roll_angle() {

@@ -52,10 +52,21 @@ impl Aerodynamics {
     /// [`Aerodynamics::viscous_factor`] from sin(a).
     #[inline]
     pub fn viscous_factor_s(&self, sin_a: f64, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
+        self.viscous_factor_s_with(Lookup::Source, sin_a, mach, reynolds_per_m)
+    }
+
+    /// [`Aerodynamics::viscous_factor_s`] with the tables looked up as `lookup` says
+    /// ([`Aerodynamics::eta_uniform`] and [`Aerodynamics::crossflow_drag_uniform`] for
+    /// [`Lookup::Uniform`]: equal to the source tables' to rounding for the built-in tables).
+    #[inline]
+    pub fn viscous_factor_s_with(&self, lookup: Lookup, sin_a: f64, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
         let s = sin_a.abs();
         let mc = mach * s;
         let re = reynolds_per_m.map(|r| r * s * self.d);
-        self.eta(mc) * self.crossflow_drag(mc, re) * s * s
+        match lookup {
+            Lookup::Source => self.eta(mc) * self.crossflow_drag(mc, re) * s * s,
+            Lookup::Uniform => self.eta_uniform(mc) * self.crossflow_drag_uniform(mc, re) * s * s,
+        }
     }
 
     /// Normal force coefficient C_N(alpha, M[, Re]); alpha in rad, 0..pi.
@@ -133,6 +144,7 @@ impl Aerodynamics {
     /// the body and `x_ref_m` only (computed once per sample by the 6-DOF model).
     pub fn pair_constants(&self, x_ref_m: f64) -> PairConstants {
         PairConstants {
+            lookup: Lookup::Source,
             x_ref_m,
             cn_potential: self.base_area / self.area,
             cm_potential: (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d),
@@ -140,7 +152,8 @@ impl Aerodynamics {
     }
 
     /// [`Aerodynamics::normal_force_and_pitching_moment_sc`] with its constant factors `k`
-    /// ([`Aerodynamics::pair_constants`]): the same formulas, the same bits.
+    /// ([`Aerodynamics::pair_constants`]): the same formulas, the same bits (with `k.lookup`
+    /// [`Lookup::Uniform`]: the crossflow tables on their uniform grids, equal to rounding).
     #[inline]
     pub fn normal_force_and_pitching_moment_with(&self, k: &PairConstants, sin_a: f64, cos_a: f64, mach: f64, reynolds_per_m: Option<f64>) -> (f64, f64) {
         if let Some(t) = &self.table {
@@ -148,7 +161,7 @@ impl Aerodynamics {
             return (t.cn(alpha, mach), t.cm(alpha, mach, k.x_ref_m, self.d));
         }
         let pf = Self::potential_factor_sc(sin_a, cos_a);
-        let vf = self.viscous_factor_s(sin_a, mach, reynolds_per_m) * self.planform_area / self.area;
+        let vf = self.viscous_factor_s_with(k.lookup, sin_a, mach, reynolds_per_m) * self.planform_area / self.area;
         (k.cn_potential * pf + vf, k.cm_potential * pf + vf * (k.x_ref_m - self.planform_centroid) / self.d)
     }
 
@@ -175,6 +188,8 @@ impl Aerodynamics {
 /// point ([`Aerodynamics::pair_constants`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PairConstants {
+    /// How the crossflow tables are looked up ([`Lookup::Source`] as built; [`PairConstants::with_lookup`]).
+    pub lookup: Lookup,
     /// The reference point, m from the nose.
     pub x_ref_m: f64,
     /// A_base / A, the potential term's factor in C_N.
@@ -183,12 +198,20 @@ pub struct PairConstants {
     pub cm_potential: f64,
 }
 
+impl PairConstants {
+    /// The same constants, the tables looked up as `lookup` says.
+    pub fn with_lookup(self, lookup: Lookup) -> Self {
+        PairConstants { lookup, ..self }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use crate::aero::Aerodynamics;
     use crate::geometry::{Body, SegmentConfig};
     use crate::config::VehicleConfig;
     use crate::vehicle::Vehicle;
+    use crate::tables::Lookup;
     use std::f64::consts::PI;
 
     fn cylinder_vehicle() -> Vehicle {
@@ -219,6 +242,33 @@ mod tests {
                 assert!((a.axial_force_c(al.cos(), m) - a.axial_force(al, m)).abs() < 1e-15);
             }
         }
+    }
+
+    #[test]
+    fn pair_on_the_uniform_grids_equals_the_source_pair_to_rounding() {
+        // the 6-DOF model's stage under the default scheme: C_dn(M_c) and eta on their
+        // uniform grids, the crisis by ln; against the source tables over 0-180 deg, through
+        // the crisis band and the compressible range (a wrong grid or a lost crisis fails)
+        let v = Vehicle::paper();
+        let a = &v.aero;
+        let (src, uni) = (a.pair_constants(v.x_cg_m), a.pair_constants(v.x_cg_m).with_lookup(Lookup::Uniform));
+        assert_eq!((src.lookup, uni.lookup), (Lookup::Source, Lookup::Uniform));
+        let mut worst: f64 = 0.0;
+        for deg in (1..180).step_by(3) {
+            let al = (deg as f64).to_radians();
+            for m in [0.1, 0.3, 0.45, 0.62, 0.95, 1.2, 2.5, 6.0] {
+                for re in [None, Some(3e5), Some(2e6), Some(6e6), Some(3e7)] {
+                    let s = a.normal_force_and_pitching_moment_with(&src, al.sin(), al.cos(), m, re);
+                    let u = a.normal_force_and_pitching_moment_with(&uni, al.sin(), al.cos(), m, re);
+                    for (x, y) in [(s.0, u.0), (s.1, u.1)] {
+                        let e = (x - y).abs() / x.abs().max(1e-3);
+                        worst = worst.max(e);
+                        assert!(e <= 1e-13, "{deg} deg, M {m}, Re {re:?}: {x} vs {y}");
+                    }
+                }
+            }
+        }
+        println!("largest relative difference {worst:e}");
     }
 
     #[test]

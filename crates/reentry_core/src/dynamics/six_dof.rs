@@ -314,7 +314,7 @@ impl SixDofSystem<'_> {
                 let moments = eq11(a.area, a.d, c.qbar_pa, c.speed_m_s, [ang.p, ang.q, ang.r], || Coefficients {
                     cl: match self.trig {
                         // the frame's sine and cosine as the mapping built it (the angle is for the tables)
-                        Trig::Kernel => a.roll_moment_sc(s2, ang.frame_roll, ang.sin_roll, ang.cos_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m),
+                        Trig::Kernel => a.roll_moment_sc_with(self.pair.lookup, s2, ang.frame_roll, ang.sin_roll, ang.cos_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m),
                         Trig::Platform => a.roll_moment_s2(s2, ang.frame_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m),
                     },
                     cm: c_m,
@@ -695,7 +695,7 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
             let timeline = AeroTimeline::new(&v.aero, &model.stations, traj);
             let sys = SixDofSystem {
                 arm_max: model.stations.arm.iter().fold(0.0, |m, &x| m.max(x)),
-                pair: v.aero.pair_constants(model.stations.x_cg),
+                pair: v.aero.pair_constants(model.stations.x_cg).with_lookup(sopts.lookup),
                 model,
                 inertia,
                 mass_kg,
@@ -715,7 +715,7 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
             };
             let sys = SixDofSystem {
                 arm_max: model.stations.arm.iter().fold(0.0, |m, &x| m.max(x)),
-                pair: v.aero.pair_constants(model.stations.x_cg),
+                pair: v.aero.pair_constants(model.stations.x_cg).with_lookup(sopts.lookup),
                 model,
                 inertia,
                 mass_kg,
@@ -1163,7 +1163,7 @@ mod tests {
             let model = MomentModel::new(&v.aero, inp.attitude.x_cg_m, inp.attitude.aero);
             let sys = SixDofSystem {
                 arm_max: model.stations.arm.iter().fold(0.0, |m, &x| m.max(x)),
-                pair: v.aero.pair_constants(model.stations.x_cg),
+                pair: v.aero.pair_constants(model.stations.x_cg).with_lookup(o.sim.lookup),
                 inertia: Inertia::new(&v.config.mass.tensor()).unwrap(),
                 mass_kg: v.config.mass.mass_kg,
                 drag_scale: 1.0,
