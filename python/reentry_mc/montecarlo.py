@@ -174,7 +174,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         Show a progress bar (stderr).
     dt_s, trajectory_dt_s : float, optional
         Attitude and trajectory RK4 steps, s. Default: the vehicle's own steps (its
-        ``[integration]`` section: 0.1 s and 0.2 s for the paper vehicle) under the scheduled
+        ``[integration]`` section: 0.08 s and 0.4 s for the paper vehicle) under the scheduled
         scheme, else 0.05 s and 0.2 s (docs/convergence.md); the steps used are stored in the
         metadata. Allowed ranges from the core.
     scheme : str, optional

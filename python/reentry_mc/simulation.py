@@ -101,7 +101,7 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     vehicle : Vehicle, optional
         Default: the paper vehicle (its ``[initial]`` section is the paper's case).
     dt_s : float, optional
-        Attitude RK4 step, s. Default: the vehicle's own (its ``[integration]`` section, 0.1 s
+        Attitude RK4 step, s. Default: the vehicle's own (its ``[integration]`` section, 0.08 s
         for the paper vehicle, from the convergence study) under the scheduled scheme, else
         0.05 s; twice it in the near-vacuum entry with the default scheme.
     separation_side : {+1, -1, 0}

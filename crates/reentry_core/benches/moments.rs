@@ -58,7 +58,7 @@ fn nominal_run(c: &mut Criterion) {
 
 /// One sample of the coupled 6-DOF model next to one 7-state sample (issue 13): the same
 /// nominal sample through `run_sample_model`, entry to deployment, on the vehicle's own
-/// steps (the default run's: 0.1 s for the paper vehicle).
+/// steps (the default run's: 0.08 s for the paper vehicle).
 fn six_dof_sample(c: &mut Criterion) {
     let v = Vehicle::paper();
     let s = Sample::nominal(&v);

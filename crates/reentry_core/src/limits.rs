@@ -162,7 +162,8 @@ impl Parameter {
 
 /// Default attitude RK4 step, s: the convergence study in `docs/convergence.md`
 /// (against both steps / 4, the deployment rates within 0.01 deg/s over 500 dispersed
-/// samples of the paper vehicle). 0.1 s passes that test too, but not on the second
+/// samples of the paper vehicle). 0.1 s passes that test for seed 12 but not for seed 2
+/// (the paper vehicle's own step is 0.08 s, its `[integration]`), nor on the second
 /// worked vehicle (examples/slim_payload: 4 of 200 samples end in a spurious Euler
 /// singularity, the median flat-spin rate moves by 0.7 deg/s), so the default stays
 /// 0.1.0's 0.05 s and the speed comes from the entry schedule and the cheaper steps.
