@@ -239,9 +239,9 @@ impl Trajectory {
         tr
     }
 
-    /// Room for `n` more nodes in every history.
-    fn reserve(&mut self, n: usize) {
-        for c in [
+    /// Every history column, in the struct's order.
+    fn columns_mut(&mut self) -> [&mut Vec<f64>; 12] {
+        [
             &mut self.t,
             &mut self.altitude_m,
             &mut self.speed_m_s,
@@ -254,9 +254,26 @@ impl Trajectory {
             &mut self.pressure_pa,
             &mut self.reynolds_per_m,
             &mut self.drag_coefficient,
-        ] {
+        ]
+    }
+
+    /// Room for `n` more nodes in every history.
+    fn reserve(&mut self, n: usize) {
+        for c in self.columns_mut() {
             c.reserve(n);
         }
+    }
+
+    /// The trajectory on every `k`-th node (spacing k dt, the same values at those nodes):
+    /// a coarser grid of the same flight, for comparing interpolations between nodes.
+    pub fn every_nth(&self, k: usize) -> Trajectory {
+        let k = k.max(1);
+        let mut out = self.clone();
+        out.dt *= k as f64;
+        for c in out.columns_mut() {
+            *c = c.iter().step_by(k).copied().collect();
+        }
+        out
     }
 
     /// Number of nodes.

@@ -444,23 +444,7 @@ mod tests {
         let mut p = TrajectoryParams::nominal(&v);
         p.dt_s = 0.0125;
         let fine = Trajectory::integrate(&v, &p).unwrap();
-        let every = |c: &Vec<f64>| c.iter().step_by(32).copied().collect::<Vec<f64>>();
-        let coarse = Trajectory {
-            t0: fine.t0,
-            dt: 32.0 * fine.dt,
-            t: every(&fine.t),
-            altitude_m: every(&fine.altitude_m),
-            speed_m_s: every(&fine.speed_m_s),
-            flight_path_rad: every(&fine.flight_path_rad),
-            range_m: every(&fine.range_m),
-            mach: every(&fine.mach),
-            qbar_pa: every(&fine.qbar_pa),
-            density_kg_m3: every(&fine.density_kg_m3),
-            viscosity_pa_s: every(&fine.viscosity_pa_s),
-            pressure_pa: every(&fine.pressure_pa),
-            reynolds_per_m: every(&fine.reynolds_per_m),
-            drag_coefficient: every(&fine.drag_coefficient),
-        };
+        let coarse = fine.every_nth(32);
         let sp = SampleAero { cg_dy_m: 0.001, cg_dz_m: 0.0036, clp: -10.0, cnr: -1.0, separation_side: -1.0, cs_scale: 1.3 };
         let m = MomentModel::new(&v.aero, v.x_cg_m, sp);
         let build = |t: &Trajectory| AeroTimeline::with_sums(&v.aero, &m.stations, t, NodeSums::Tabulated);
