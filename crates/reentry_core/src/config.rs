@@ -606,7 +606,7 @@ pub struct IntegrationConfig {
     /// Attitude RK4 step of this vehicle, s (when omitted: the engine's default, 0.05 s). Choose it by halving until the deployment rates of a few hundred dispersed samples move by less than you need (docs/convergence.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt_s: Option<f64>,
-    /// Node spacing of this vehicle's point-mass trajectory, s (when omitted: the engine's default, 0.2 s).
+    /// Node spacing of this vehicle's point-mass trajectory, s (when omitted: the engine's default, 0.2 s). The default scheme interpolates the flight condition between nodes by a cubic; make the spacing a whole number of attitude steps (a step across a node loses accuracy: docs/convergence.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectory_dt_s: Option<f64>,
 }

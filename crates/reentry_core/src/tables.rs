@@ -643,8 +643,9 @@ pub enum Interpolation {
     Linear,
     /// The cubic through four consecutive nodes (Lagrange on the uniform grid: the nodes
     /// k - 1 .. k + 2 around t, the first or last four at the ends; [`cubic_weights`]):
-    /// error ~ h^4/24 |f''''| where the flight condition is smooth, and no worse than the
-    /// linear's order at a kink of a table (C_dn(M), the drag crisis) inside the stencil.
+    /// error ~ h^4/24 |f''''| where the flight condition is smooth, and of the
+    /// linear's order at a kink of a table (C_dn(M), the drag crisis) inside the stencil
+    /// (test `cubic_timeline_is_exact_at_nodes_and_an_order_closer_between`).
     Cubic,
 }
 

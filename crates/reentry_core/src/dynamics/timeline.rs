@@ -49,7 +49,6 @@ pub struct AeroTimeline {
     exact: RefCell<(usize, Vec<f64>)>,
 }
 
-
 /// Eq. (3)'s station weights at one node: ws_i = w_i C_s,i into `ws`, wd_i = w_i C_d,i into
 /// `wd`; returns C_mq(90) of Eq. (2) (one pass over the stations for both).
 fn station_weights(aero: &Aerodynamics, st: &Stations, c: &FlightCondition, ws: &mut [f64], wd: &mut [f64]) -> f64 {
