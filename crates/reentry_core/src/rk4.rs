@@ -19,22 +19,12 @@ pub fn rk4_step<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVector<f6
     rk4_step_from(sys, t, y, h, sys.derivative(t, y))
 }
 
-/// [`rk4_step`] with its first stage k1 = f(t, y) given (a caller that has evaluated the
-/// derivative at (t, y) anyway): the same arithmetic, so the same bits.
-#[inline]
-pub fn rk4_step_from<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVector<f64, N>, h: f64, k1: SVector<f64, N>) -> SVector<f64, N> {
-    let k2 = sys.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)));
-    let k3 = sys.derivative(t + 0.5 * h, &(y + k2 * (0.5 * h)));
-    let k4 = sys.derivative(t + h, &(y + k3 * h));
-    y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
-}
-
-/// [`rk4_step`] with the first stage's derivative `k1` = f(t, y) already known (a caller
-/// that evaluated f at the end of its previous step, or takes several steps from the same
-/// (t, y)): the same arithmetic, so the same bits as [`rk4_step`] (test
+/// [`rk4_step`] with its first stage k1 = f(t, y) given (a caller that evaluated the
+/// derivative at (t, y) anyway, at the end of its previous step, or that takes several
+/// steps from the same (t, y)): the same arithmetic, so the same bits as [`rk4_step`] (test
 /// `step_with_k1_is_rk4_step_bit_for_bit`).
 #[inline]
-pub fn rk4_step_with_k1<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVector<f64, N>, h: f64, k1: &SVector<f64, N>) -> SVector<f64, N> {
+pub fn rk4_step_from<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVector<f64, N>, h: f64, k1: SVector<f64, N>) -> SVector<f64, N> {
     let k2 = sys.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)));
     let k3 = sys.derivative(t + 0.5 * h, &(y + k2 * (0.5 * h)));
     let k4 = sys.derivative(t + h, &(y + k3 * h));
@@ -84,7 +74,7 @@ mod tests {
         for k in 0..200 {
             let (t, h) = (k as f64 * 0.037, 0.037 + 1e-3 * (k % 7) as f64);
             let a = rk4_step(&Pendulum, t, &y, h);
-            let b = rk4_step_with_k1(&Pendulum, t, &y, h, &Pendulum.derivative(t, &y));
+            let b = rk4_step_from(&Pendulum, t, &y, h, Pendulum.derivative(t, &y));
             assert_eq!((a[0].to_bits(), a[1].to_bits()), (b[0].to_bits(), b[1].to_bits()), "step {k}");
             y = a;
         }

@@ -55,7 +55,7 @@ use crate::aero::FlightCondition;
 use crate::atmosphere;
 use crate::constants::{EARTH_RADIUS_M, G0_M_S2};
 use crate::limits::{self, MAX_FLIGHT_TIME_S, MIN_ALTITUDE_M};
-use crate::rk4::{rk4_step, rk4_step_with_k1, OdeSystem};
+use crate::rk4::{rk4_step, rk4_step_from, OdeSystem};
 use crate::trig::Trig;
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::vehicle::Vehicle;
@@ -846,7 +846,7 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
             break;
         }
         let k1 = k1_next.take().unwrap_or_else(|| sys.derivative(t, &y));
-        let mut y_new = rk4_step_with_k1(sys, t, &y, h, &k1);
+        let mut y_new = rk4_step_from(sys, t, &y, h, k1);
         steps += 1;
         if !y_new.iter().all(|c| c.is_finite()) {
             status = Status::NonFinite;
@@ -863,7 +863,7 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
             let mut best = (h, y_new);
             for _ in 0..EVENT_ITERATIONS {
                 let he = lo + (hi - lo) * g_lo / (g_lo - g_hi);
-                let mut ye = rk4_step_with_k1(sys, t, &y, he, &k1);
+                let mut ye = rk4_step_from(sys, t, &y, he, k1);
                 renormalise(&mut ye);
                 let ge = residual(t + he, &ye);
                 let moved = (he - best.0).abs();
