@@ -82,24 +82,20 @@ impl Aerodynamics {
     /// (sin(90 deg) is 1 exactly: `FRAC_PI_2.sin()` rounds to 1.0, so the factor is passed as 1.)
     #[inline]
     pub fn normal_force_90(&self, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
-        if let Some(t) = &self.table {
-            return t.cn(std::f64::consts::FRAC_PI_2, mach);
-        }
-        self.viscous_factor_s(1.0, mach, reynolds_per_m) * self.planform_area / self.area
+        self.normal_force_90_with(Lookup::Source, mach, reynolds_per_m)
     }
 
     /// [`Aerodynamics::normal_force_90`] with the crossflow drag looked up as `lookup` says
     /// ([`Aerodynamics::crossflow_drag_with`]); the same formula, so equal to rounding.
     #[inline]
     pub fn normal_force_90_with(&self, lookup: Lookup, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
+        if let Some(t) = &self.table {
+            return t.cn(std::f64::consts::FRAC_PI_2, mach);
+        }
+        let vf = self.viscous_factor_s_with(lookup, 1.0, mach, reynolds_per_m);
         match lookup {
-            Lookup::Source => self.normal_force_90(mach, reynolds_per_m),
-            Lookup::Uniform => {
-                if let Some(t) = &self.table {
-                    return t.cn(std::f64::consts::FRAC_PI_2, mach);
-                }
-                self.eta_uniform(mach) * self.crossflow_drag_uniform(mach, reynolds_per_m.map(|r| r * self.d)) * self.planform_ratio
-            }
+            Lookup::Source => vf * self.planform_area / self.area,
+            Lookup::Uniform => vf * self.planform_ratio,
         }
     }
 

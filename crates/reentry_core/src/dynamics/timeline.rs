@@ -18,7 +18,7 @@ use crate::aero::moments::{eq11, Coefficients, MomentModel, Moments};
 use crate::aero::stations::Stations;
 use crate::aero::yaw_moment::{series_and_pitch_sums, yaw_series_applies, yaw_series_moments, yaw_series_sum, yaw_station_sum};
 use crate::aero::{Aerodynamics, FlightCondition};
-use crate::tables::{cubic_weights, grid_cell, lagrange, Interpolation};
+use crate::tables::{cubic_weights, grid_cell, lagrange, Interpolation, Lookup};
 use crate::trajectory::Trajectory;
 use std::cell::RefCell;
 
@@ -376,9 +376,7 @@ impl MomentModel<'_> {
             tl.exact_yaw_sum(a, &self.stations, at, k.drive, kr)
         };
         // eta C_dc(M_c, Re_c) sin^2(a), M_c = M |sin a|, Re_c = (rho V / mu) |sin a| d
-        let s = sin_a.abs();
-        let mc = c.mach * s;
-        let viscous = a.eta_uniform(mc) * a.crossflow_drag_uniform(mc, Some(c.reynolds_per_m * s * a.d)) * s * s;
+        let viscous = a.viscous_factor_s_with(Lookup::Uniform, sin_a, c.mach, Some(c.reynolds_per_m));
         let cl = (cn90 * (k.dy_d * x.cos_phib - k.dz_d * x.sin_phib) + a.roll_fast.eval(x.phib)) * s2;
         let cm = k.pot_cm * Aerodynamics::potential_factor_sc(sin_a, cos_a) + viscous * k.visc_cm;
         let cn = sin_a * yaw_sum;
