@@ -346,33 +346,31 @@ impl AeroLattice {
                 ];
                 LatticeParts { scalars, series, force_series }
             }
-            Some((yaw, force)) if fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]) == 0.0 && aero.crisis_weight(mach) == 0.0 => {
-                // above both fades no group lookup is read
-                let (series, cmq90) = series_and_pitch_sums(aero, yaw, mach, re);
-                let (force_series, _) = series_and_pitch_sums(aero, force, mach, re);
-                self.station_at.push(NO_STATIONS);
-                let [end_nose, end_base] = aero.pitch_damping_ends(mach, st.x_cg);
-                LatticeParts { scalars: [aero.normal_force_90(mach, Some(re)), cmq90, end_nose, end_base], series, force_series }
-            }
             Some((yaw, force)) => {
-                // the groups' lookups at this node's Re (computed at its first node of that Re)
-                let rk = key(0, j, supersonic);
-                let at = match self.re_index.get(&rk) {
-                    Some(&at) => at as usize,
-                    None => {
-                        let at = self.re_lookups.len();
-                        let lre = re.max(1.0).log10();
-                        self.re_lookups.push(lre);
-                        group_lookups(aero, yaw, lre, &mut self.re_lookups);
-                        group_lookups(aero, force, lre, &mut self.re_lookups);
-                        self.re_index.insert(rk, at as u32);
-                        at
-                    }
+                let (series, cmq90, force_series) = if fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]) == 0.0 && aero.crisis_weight(mach) == 0.0 {
+                    // above both fades no group lookup is read
+                    let (series, cmq90) = series_and_pitch_sums(aero, yaw, mach, re);
+                    (series, cmq90, series_and_pitch_sums(aero, force, mach, re).0)
+                } else {
+                    // the groups' lookups at this node's Re (computed at its first node of that Re)
+                    let rk = key(0, j, supersonic);
+                    let at = match self.re_index.get(&rk) {
+                        Some(&at) => at as usize,
+                        None => {
+                            let at = self.re_lookups.len();
+                            let lre = re.max(1.0).log10();
+                            self.re_lookups.push(lre);
+                            group_lookups(aero, yaw, lre, &mut self.re_lookups);
+                            group_lookups(aero, force, lre, &mut self.re_lookups);
+                            self.re_index.insert(rk, at as u32);
+                            at
+                        }
+                    };
+                    let (ny, nf) = (2 * yaw.log10_d.len(), 2 * force.log10_d.len());
+                    let e = &self.re_lookups[at..at + 1 + ny + nf];
+                    let (series, cmq90) = series_and_pitch_sums_from_lookups(aero, yaw, mach, e[0], &e[1..1 + ny]);
+                    (series, cmq90, series_and_pitch_sums_from_lookups(aero, force, mach, e[0], &e[1 + ny..]).0)
                 };
-                let (ny, nf) = (2 * yaw.log10_d.len(), 2 * force.log10_d.len());
-                let e = &self.re_lookups[at..at + 1 + ny + nf];
-                let (series, cmq90) = series_and_pitch_sums_from_lookups(aero, yaw, mach, e[0], &e[1..1 + ny]);
-                let (force_series, _) = series_and_pitch_sums_from_lookups(aero, force, mach, e[0], &e[1 + ny..]);
                 self.station_at.push(NO_STATIONS);
                 let [end_nose, end_base] = aero.pitch_damping_ends(mach, st.x_cg);
                 LatticeParts { scalars: [aero.normal_force_90(mach, Some(re)), cmq90, end_nose, end_base], series, force_series }
