@@ -60,43 +60,28 @@ impl AttitudeSystem<'_> {
             _ => f(&cache.insert((t, self.timeline.at(t))).1),
         }
     }
-
-    /// The derivative by [`crate::tables::Lookup::Uniform`]: the moments by
-    /// [`MomentModel::moments_at_state_uniform`] (equal to the source path's to rounding),
-    /// Eq. (8)-(10) in the source path's very arithmetic. (Not 1/cos(theta) once and products:
-    /// a midpoint stage can fall on theta = 90 deg to the last bit, where tan(theta) ~ 1e16
-    /// and the step's outcome, flagged at the Euler limit or not, hangs on that bit; test
-    /// `test_theta0_near_89_deg_hits_the_euler_singularity`. Two divisions more cost ~1 %.)
-    #[inline(always)]
-    fn derivative_uniform(&self, t: f64, y: &State, k: &StageConstants) -> State {
-        let (p, q, r, phi, theta, phib) = (y[0], y[1], y[2], y[3], y[4], y[6]);
-        let (st, ct) = self.trig.sin_cos(theta);
-        let (sf, cf) = self.trig.sin_cos(phi);
-        let [l, m, n] = if self.aerodynamics {
-            let (sin_phib, cos_phib) = self.trig.sin_cos(phib);
-            let x = StageState { p, q, r, sin_a: ct, cos_a: -st, phib, sin_phib, cos_phib };
-            self.with_timeline_at(t, |at| self.model.moments_at_state_uniform(&self.timeline, at, &x, k))
-        } else {
-            [0.0; 3]
-        };
-        let a = q * sf + r * cf;
-        State::from([l / self.ix, (m - r * p * self.ix) / self.iy, (n + q * p * self.ix) / self.iy, a * st / ct, q * cf - r * sf, a / ct, p])
-    }
 }
 
 impl OdeSystem<7> for AttitudeSystem<'_> {
+    /// Eq. (8)-(10) with the moments of Eq. (11): by [`MomentModel::moments_at_state_uniform`]
+    /// when the stage constants are there ([`crate::tables::Lookup::Uniform`], equal to the
+    /// source path's to rounding), else [`MomentModel::moments_at_state`]. The attitude
+    /// equations keep their divisions in both (not 1/cos(theta) once and products: a midpoint
+    /// stage can fall on theta = 90 deg to the last bit, where tan(theta) ~ 1e16 and the
+    /// step's outcome, flagged at the Euler limit or not, hangs on that bit; test
+    /// `test_theta0_near_89_deg_hits_the_euler_singularity`).
     #[inline]
     fn derivative(&self, t: f64, y: &State) -> State {
-        if let Some(k) = &self.uniform {
-            return self.derivative_uniform(t, y, k);
-        }
         let (p, q, r, phi, theta, phib) = (y[0], y[1], y[2], y[3], y[4], y[6]);
         let (st, ct) = self.trig.sin_cos(theta);
         let [l, m, n] = if self.aerodynamics {
             let (sin_phib, cos_phib) = self.trig.sin_cos(phib);
             // alpha = 90 deg + theta: sin(alpha) = cos(theta), cos(alpha) = -sin(theta)
             let x = StageState { p, q, r, sin_a: ct, cos_a: -st, phib, sin_phib, cos_phib };
-            self.with_timeline_at(t, |at| self.model.moments_at_state(&self.timeline, at, &x))
+            self.with_timeline_at(t, |at| match &self.uniform {
+                Some(k) => self.model.moments_at_state_uniform(&self.timeline, at, &x, k),
+                None => self.model.moments_at_state(&self.timeline, at, &x),
+            })
         } else {
             [0.0; 3]
         };
