@@ -549,7 +549,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "default spread unless it sets base = \"nominal\" (see 'reentry-mc dispersions')")
     s.add_argument("--histories", help="keep decimated time histories (in OUTPUT.histories/): 'all', k (the first k samples) or indices i,j,k")
     s.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it")
-    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.1 for the paper vehicle, else 0.05; twice it in the near-vacuum entry)")
+    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; twice it in the near-vacuum entry)")
     s.add_argument("--trajectory-dt", type=float, default=None, help="trajectory RK4 step, s (default: the vehicle's [integration] trajectory_dt_s, else 0.2)")
     s.add_argument("--scheme", choices=tuple(_core.scheme_names()), default=None,
                    help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
@@ -645,7 +645,7 @@ def build_parser() -> argparse.ArgumentParser:
              ["reentry-mc nominal", "reentry-mc nominal --vehicle my.toml --plot nominal.png --csv nominal.csv",
               "reentry-mc nominal --model 6dof --wind winds.csv"])
     s.add_argument("--vehicle", help=vehicle_help)
-    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.1 for the paper vehicle, else 0.05; twice it in the near-vacuum entry)")
+    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; twice it in the near-vacuum entry)")
     s.add_argument("--side", type=int, choices=(-1, 0, 1), default=1, help="separation side of the flat-spin model (default +1; 0: symmetric flow)")
     _model_options(s)
     _deployment_options(s)
