@@ -11,11 +11,11 @@
 //! - `dispersed_sample/scheduled` and `dispersed_sample/legacy_0.05`: one dispersed
 //!   sample end to end in the core (validation, its own trajectory, timeline, RK4 to
 //!   deployment, outcome), default scheme and 0.1.0's numerics (issue 12).
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use reentry_core::aero::moments::MomentModel;
 use reentry_core::aero::FlightCondition;
 use reentry_core::dynamics::timeline::AeroTimeline;
-use reentry_core::batch::{run_sample, run_sample_model, BatchOptions, Model, Sample};
+use reentry_core::batch::{run_sample, run_sample_model, run_sample_pair, BatchOptions, Model, Sample};
 use reentry_core::scheme::Scheme;
 use reentry_core::wind::WindProfile;
 use reentry_core::dynamics::SimulationInputs;
@@ -99,8 +99,16 @@ fn dispersed_sample(c: &mut Criterion) {
     }
     let mut g = c.benchmark_group("dispersed_sample");
     g.sample_size(30);
+    g.throughput(Throughput::Elements(1));
     g.bench_function("scheduled", |b| b.iter(|| run_sample(&v, None, black_box(&s), &scheduled, false)));
     g.bench_function("legacy_0.05", |b| b.iter(|| run_sample(&v, None, black_box(&s), &legacy, false)));
+    // two samples as the batch runner flies them (run_batch: samples 2k, 2k + 1 as a pair);
+    // the throughput line gives samples/s to compare with "scheduled" above
+    let mut s2 = s.clone();
+    s2.aero.separation_side = 1.0;
+    s2.density_scale = 0.97;
+    g.throughput(Throughput::Elements(2));
+    g.bench_function("scheduled_pair", |b| b.iter(|| run_sample_pair(&v, None, [black_box(&s), black_box(&s2)], &scheduled, [false, false])));
     g.finish();
 }
 

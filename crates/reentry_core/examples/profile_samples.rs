@@ -5,7 +5,7 @@
 //! `valgrind --tool=callgrind` (PROFILE_E2E_ONLY=1: end to end only; PROFILE_STAGE=trajectory
 //! or timeline: that stage only).
 use reentry_core::aero::moments::MomentModel;
-use reentry_core::batch::{run_sample, BatchOptions, Sample};
+use reentry_core::batch::{run_batch, run_sample, BatchOptions, Sample};
 use reentry_core::dynamics::{simulate, AeroTimeline};
 use reentry_core::scheme::Scheme;
 use reentry_core::trajectory::Trajectory;
@@ -78,13 +78,17 @@ fn main() {
         println!("end to end {e2e:.4} ms/sample");
         return;
     }
+    // the batch runner on one thread: samples 2k and 2k + 1 as a pair (`run_sample_pair`)
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let batch = min_ms(reps, n, || drop(black_box(one.install(|| run_batch(&v, &s, &[], &opts)))));
     let traj = min_ms(reps, n, || s.iter().for_each(|x| drop(black_box(Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap()))));
     let tl = min_ms(reps, n, || s.iter().zip(&trajs).for_each(|(x, tr)| drop(black_box(timeline(x, tr)))));
     let sim = min_ms(reps, n, || s.iter().zip(&trajs).for_each(|(x, tr)| drop(black_box(simulate(&v, tr, &x.simulation_inputs(&v), &opts.simulation)))));
     println!(
-        "{} scheme: end to end {e2e:.4} ms/sample ({} RK4 steps/sample); trajectory {traj:.4} ms, timeline {tl:.4} ms, RK4 (simulate - timeline) {:.4} ms",
+        "{} scheme: end to end {e2e:.4} ms/sample ({} RK4 steps/sample), by pairs (run_batch, one thread) {batch:.4} ms ({:.2}x); trajectory {traj:.4} ms, timeline {tl:.4} ms, RK4 (simulate - timeline) {:.4} ms",
         scheme.name(),
         steps / n,
+        e2e / batch,
         sim - tl
     );
 }

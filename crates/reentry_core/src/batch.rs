@@ -14,7 +14,7 @@ use crate::atmosphere::Evaluation;
 use crate::tables::Lookup;
 use crate::trig::Trig;
 use crate::columns::{rows_from_columns, Column, OutputColumn};
-use crate::dynamics::{simulate, simulate_marked, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
+use crate::dynamics::{simulate, simulate_marked, simulate_pair, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::dynamics::six_dof::{simulate_six_dof, MomentAxes, SixDofInputs, SixDofOptions};
 use crate::wind::{SampleWind, WindProfile};
 use crate::error::{CoreError, Result};
@@ -368,24 +368,59 @@ fn sample_trajectory<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Tra
 
 /// Run one sample, reusing `shared` when the sample's trajectory inputs equal its own.
 pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> Outcome {
+    match prepare(v, shared, s, opts, history) {
+        Ok((traj, sopts, inputs)) => {
+            let sim = simulate(v, &traj, &inputs, &sopts);
+            outcome(&traj, sim)
+        }
+        Err(failed) => *failed,
+    }
+}
+
+/// Two samples' [`run_sample`], their attitude runs interleaved ([`simulate_pair`]): the same
+/// outcomes, bit for bit.
+pub fn run_sample_pair(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Outcome; 2] {
+    match (prepare(v, shared, s[0], opts, history[0]), prepare(v, shared, s[1], opts, history[1])) {
+        (Ok((ta, oa, ia)), Ok((tb, ob, ib))) => {
+            let [sa, sb] = simulate_pair(v, [&ta, &tb], [&ia, &ib], [&oa, &ob]);
+            [outcome(&ta, sa), outcome(&tb, sb)]
+        }
+        (a, b) => [a, b].map(|p| match p {
+            Ok((traj, sopts, inputs)) => {
+                let sim = simulate(v, &traj, &inputs, &sopts);
+                outcome(&traj, sim)
+            }
+            Err(failed) => *failed,
+        }),
+    }
+}
+
+/// What a sample's attitude run needs: its trajectory, options and inputs, or the outcome
+/// of a sample that cannot run (boxed: the rare case).
+#[allow(clippy::type_complexity)]
+fn prepare<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> std::result::Result<(Cow<'a, Trajectory>, SimulationOptions, SimulationInputs), Box<Outcome>> {
     let t_entry = v.config.entry.time_s;
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)) {
-        return failed(Status::InvalidInput, t_entry, e.to_string());
+        return Err(Box::new(failed(Status::InvalidInput, t_entry, e.to_string())));
     }
     let params = s.trajectory_params(v, opts);
     let traj = match sample_trajectory(v, shared, &params) {
         Ok(t) => t,
-        Err(e) => return failed(Status::InvalidInput, t_entry, e.to_string()),
+        Err(e) => return Err(Box::new(failed(Status::InvalidInput, t_entry, e.to_string()))),
     };
-    let traj: &Trajectory = &traj;
     let mut sopts = opts.simulation;
     if !history {
         sopts.history_every = 0;
     }
-    if let Some(why) = table_mach_error(v, traj, &sopts) {
-        return failed(Status::InvalidInput, t_entry, why);
+    if let Some(why) = table_mach_error(v, &traj, &sopts) {
+        return Err(Box::new(failed(Status::InvalidInput, t_entry, why)));
     }
-    let sim = simulate(v, traj, &s.simulation_inputs(v), &sopts);
+    Ok((traj, sopts, s.simulation_inputs(v)))
+}
+
+/// The outcome of the attitude run `sim` on `traj`: the flight condition at deployment and
+/// at line stretch, the trajectory's landmarks; a failed run's states NaN.
+fn outcome(traj: &Trajectory, sim: SimulationResult) -> Outcome {
     let ok = sim.status == Status::Ok;
     let at = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_end_s) } else { f64::NAN };
     let at_ls = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_line_stretch_s) } else { f64::NAN };
@@ -409,16 +444,23 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
 }
 
 /// Run `samples` in parallel on the current rayon pool; `history[i]` asks for
-/// sample i's history. The output has one outcome per sample, in order.
+/// sample i's history. The output has one outcome per sample, in order. Samples 2k and
+/// 2k + 1 run as a pair ([`run_sample_pair`]; the same outcomes as one by one, bit for bit,
+/// so the grouping by sample index is only a matter of speed).
 pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &BatchOptions) -> Vec<Outcome> {
     let nominal = Sample::nominal(v).trajectory_params(v, opts);
     let shared = vehicle_trajectory(v, &nominal).ok();
     let shared_ref = shared.as_ref().map(|t| (&nominal, t));
-    samples
-        .par_iter()
+    let wants = |i: usize| history.get(i).copied().unwrap_or(false);
+    let pairs: Vec<Vec<Outcome>> = samples
+        .par_chunks(2)
         .enumerate()
-        .map(|(i, s)| run_sample(v, shared_ref, s, opts, history.get(i).copied().unwrap_or(false)))
-        .collect()
+        .map(|(k, c)| match c {
+            [a, b] => run_sample_pair(v, shared_ref, [a, b], opts, [wants(2 * k), wants(2 * k + 1)]).into(),
+            _ => c.iter().map(|s| run_sample(v, shared_ref, s, opts, wants(2 * k))).collect(),
+        })
+        .collect();
+    pairs.into_iter().flatten().collect()
 }
 
 /// Wall time of the stages of a batch run on the calling thread, s (for benchmarks).
@@ -653,6 +695,43 @@ pub fn run_batch_model(v: &Vehicle, samples: &[Sample], history: &[bool], opts: 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn batch_by_pairs_equals_samples_one_by_one_bit_for_bit() {
+        // 7 samples (pairs and a last one alone), an invalid one paired with a valid one,
+        // histories for some, every output column compared by its bits
+        let v = Vehicle::paper();
+        let samples: Vec<Sample> = (0..7)
+            .map(|k| {
+                let mut s = Sample::nominal(&v);
+                s.aero.cg_dy_m = 0.0015 * k as f64;
+                s.aero.separation_side = [-1.0, 0.0, 1.0][k % 3];
+                s.density_scale = 0.9 + 0.04 * k as f64;
+                s.flight_path_rad = (-85.0 + 4.0 * k as f64).to_radians();
+                s.initial[0] = 0.5 * k as f64;
+                s
+            })
+            .collect();
+        let mut samples = samples;
+        samples[2].mass_scale = -1.0; // invalid, paired with sample 3
+        let history = [false, true, false, true, true, false, true];
+        let mut opts = BatchOptions::default();
+        opts.simulation.history_every = 10;
+        let batch = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_batch(&v, &samples, &history, &opts));
+        assert_eq!(batch.len(), samples.len());
+        for (i, (b, s)) in batch.iter().zip(&samples).enumerate() {
+            let one = run_sample(&v, None, s, &opts, history[i]);
+            assert_eq!((b.sim.status, &b.sim.status_detail), (one.sim.status, &one.sim.status_detail), "sample {i}");
+            for c in &OUTPUT_COLUMNS {
+                assert_eq!((c.get)(b).to_bits(), (c.get)(&one).to_bits(), "sample {i}, {}", c.name);
+            }
+            let bits = |h: &History| (h.t.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), h.y.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>());
+            assert_eq!(bits(&b.sim.history), bits(&one.sim.history), "sample {i}");
+            assert_eq!(b.sim.history.t.is_empty(), !history[i] || i == 2, "sample {i}");
+        }
+        assert_eq!(batch[2].sim.status, Status::InvalidInput);
+        assert!(batch.iter().enumerate().all(|(i, o)| i == 2 || o.sim.status == Status::Ok));
+    }
 
     #[test]
     fn batch_is_independent_of_thread_count_and_keeps_failed_rows() {

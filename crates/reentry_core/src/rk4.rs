@@ -31,6 +31,28 @@ pub fn rk4_step_from<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVect
     y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
 }
 
+/// Two systems' [`rk4_step`]s, `(sys, t, y, h)` each, stage by stage in turn: the same
+/// operations on each as [`rk4_step`] (the same bits); the two independent chains of
+/// dependent operations give the core work for each other's latencies
+/// ([`crate::dynamics::simulate_pair`]).
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn rk4_step_pair<S: OdeSystem<N>, const N: usize>(
+    a: (&S, f64, &SVector<f64, N>, f64),
+    b: (&S, f64, &SVector<f64, N>, f64),
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    let ((sa, ta, ya, ha), (sb, tb, yb, hb)) = (a, b);
+    let k1a = sa.derivative(ta, ya);
+    let k1b = sb.derivative(tb, yb);
+    let k2a = sa.derivative(ta + 0.5 * ha, &(ya + k1a * (0.5 * ha)));
+    let k2b = sb.derivative(tb + 0.5 * hb, &(yb + k1b * (0.5 * hb)));
+    let k3a = sa.derivative(ta + 0.5 * ha, &(ya + k2a * (0.5 * ha)));
+    let k3b = sb.derivative(tb + 0.5 * hb, &(yb + k2b * (0.5 * hb)));
+    let k4a = sa.derivative(ta + ha, &(ya + k3a * ha));
+    let k4b = sb.derivative(tb + hb, &(yb + k3b * hb));
+    (ya + (k1a + k2a * 2.0 + k3a * 2.0 + k4a) * (ha / 6.0), yb + (k1b + k2b * 2.0 + k3b * 2.0 + k4b) * (hb / 6.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -77,6 +99,30 @@ mod tests {
             let b = rk4_step_from(&Pendulum, t, &y, h, Pendulum.derivative(t, &y));
             assert_eq!((a[0].to_bits(), a[1].to_bits()), (b[0].to_bits(), b[1].to_bits()), "step {k}");
             y = a;
+        }
+    }
+
+    #[test]
+    fn step_pair_is_two_rk4_steps_bit_for_bit() {
+        // two different systems at different times and steps: each lane's result is its own
+        // rk4_step's, to the bit (the pair only interleaves the stages)
+        struct Damped(f64);
+        impl OdeSystem<2> for Damped {
+            fn derivative(&self, t: f64, y: &Vector2<f64>) -> Vector2<f64> {
+                Vector2::new(y[1], -y[0].sin() * self.0 * (1.0 + 0.1 * t).sqrt() - 0.3 * y[1] * y[1].abs())
+            }
+        }
+        let (sa, sb) = (Damped(1.0), Damped(2.7));
+        let (mut ya, mut yb) = (Vector2::new(1.1, -0.4), Vector2::new(-0.2, 3.0));
+        for k in 0..300 {
+            let (ta, ha) = (k as f64 * 0.037, 0.037 + 1e-3 * (k % 7) as f64);
+            let (tb, hb) = (5.0 + k as f64 * 0.05, 0.05);
+            let (pa, pb) = rk4_step_pair((&sa, ta, &ya, ha), (&sb, tb, &yb, hb));
+            let (a, b) = (rk4_step(&sa, ta, &ya, ha), rk4_step(&sb, tb, &yb, hb));
+            assert_eq!([pa[0].to_bits(), pa[1].to_bits(), pb[0].to_bits(), pb[1].to_bits()], [a[0].to_bits(), a[1].to_bits(), b[0].to_bits(), b[1].to_bits()], "step {k}");
+            // and the two lanes are not the same computation
+            assert_ne!(a, b);
+            (ya, yb) = (a, b);
         }
     }
 

@@ -21,7 +21,7 @@ pub mod trigger;
 
 use crate::aero::moments::{MomentModel, SampleAero};
 use crate::limits::{self, EULER_LIMIT_DEG, EULER_LIMIT_RAD};
-use crate::rk4::rk4_step;
+use crate::rk4::{rk4_step, rk4_step_pair};
 use crate::scheme::{Scheme, ENTRY_PHASE_QBAR_FRACTION, ENTRY_STEP_MULTIPLIER};
 use crate::tables::Lookup;
 use crate::trig::Trig;
@@ -231,73 +231,171 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
 /// [`simulate`], calling `timeline_built` once the sample's timeline is precomputed, before
 /// the first RK4 step (where a benchmark splits the run's time, `batch::time_stages`).
 pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions, timeline_built: &mut dyn FnMut()) -> SimulationResult {
-    let y0 = inputs.initial;
-    let not_run = |status, detail| SimulationResult::new(status, detail, traj.t0, y0, Summary::at_start(&y0), 0, History::default());
-    if let Err(e) = limits::DT_S.check(opts.dt_s) {
-        return not_run(Status::InvalidInput, e.to_string());
-    }
-    let t_stop = match stop_time(&v.deployment.trigger, traj, opts) {
-        Ok(t) => t,
-        Err(why) => return not_run(Status::NotDeployed, why),
-    };
-    let model = MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero);
-    let timeline = AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums).interpolated(opts.interpolation);
-    let uniform = (opts.lookup == Lookup::Uniform).then(|| StageConstants::new(&model));
-    let sys = AttitudeSystem {
-        model,
-        timeline,
-        ix: v.config.mass.ix_kg_m2,
-        iy: v.config.mass.iy_kg_m2,
-        aerodynamics: opts.aerodynamics,
-        trig: opts.trig,
-        uniform,
-        last_at: std::cell::RefCell::new(None),
+    let mut f = match Flight::start(v, traj, inputs, opts) {
+        Ok(f) => f,
+        Err(not_run) => return *not_run,
     };
     timeline_built();
-    let mut y = State::from(y0);
-    let mut t = traj.t0;
-    let mut observer = SummaryObserver::new(traj, t, &y, opts.history_every);
-    let (mut status, mut detail) = (Status::Ok, String::new());
-    let mut steps = 0;
-    let dt = opts.dt_s;
-    let plan = opts.schedule.plan(traj, dt);
-    // the step grid t0 + n dt: full steps of multiplier(n) dt up to n_full, then the last one to t_stop
-    let n_full = ((t_stop - t) / dt).floor() as u64;
-    let mut n: u64 = 0;
-    loop {
-        let last = n >= n_full;
-        let n_next = if last { n_full } else { (n + plan.multiplier_at(n)).min(n_full) };
-        let h = if last { t_stop - t } else { (n_next - n) as f64 * dt };
-        if h <= MIN_LAST_STEP_S {
-            break;
+    f.fly_on();
+    f.finish(v, opts)
+}
+
+/// Two samples' [`simulate`], their RK4 steps interleaved stage by stage
+/// ([`rk4_step_pair`]) while both fly, then the longer one alone: the same results as two
+/// [`simulate`] calls, bit for bit (each sample's arithmetic is the same, only its order in
+/// time on the core differs), in less time. A stage's work is a chain of dependent
+/// operations (the state's sines, the moments, the derivative), and the core runs the
+/// other sample's chain in the gaps of this one's.
+pub fn simulate_pair(v: &Vehicle, traj: [&Trajectory; 2], inputs: [&SimulationInputs; 2], opts: [&SimulationOptions; 2]) -> [SimulationResult; 2] {
+    let (mut a, mut b) = match (Flight::start(v, traj[0], inputs[0], opts[0]), Flight::start(v, traj[1], inputs[1], opts[1])) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(a), Err(b)) => return [*a, *b],
+        (Err(a), Ok(_)) => return [*a, simulate(v, traj[1], inputs[1], opts[1])],
+        (Ok(_), Err(b)) => return [simulate(v, traj[0], inputs[0], opts[0]), *b],
+    };
+    // `accept` ends a flight that failed or reached its stop time (next_step: None)
+    while let (Some(sa), Some(sb)) = (a.next_step(), b.next_step()) {
+        let (ya, yb) = rk4_step_pair((&a.sys, a.t, &a.y, sa.h), (&b.sys, b.t, &b.y, sb.h));
+        a.accept(&sa, ya);
+        b.accept(&sb, yb);
+    }
+    a.fly_on();
+    b.fly_on();
+    [a.finish(v, opts[0]), b.finish(v, opts[1])]
+}
+
+/// One step of a [`Flight`]: its length and where it ends on the step grid.
+struct Step {
+    /// Length, s.
+    h: f64,
+    /// True for the last step (to the stop time, off the grid).
+    last: bool,
+    /// The grid index the step ends on.
+    n_next: u64,
+}
+
+/// One sample's attitude run between its steps: the system, the state, the step plan and
+/// the observer (what [`simulate_marked`] and [`simulate_pair`] step through).
+struct Flight<'a> {
+    sys: AttitudeSystem<'a>,
+    traj: &'a Trajectory,
+    y: State,
+    t: f64,
+    observer: SummaryObserver,
+    status: Status,
+    detail: String,
+    steps: usize,
+    dt: f64,
+    t_stop: f64,
+    plan: schedule::StepPlan,
+    /// The step grid t0 + n dt: full steps of multiplier(n) dt up to n_full, then the last
+    /// one to t_stop.
+    n_full: u64,
+    n: u64,
+    done: bool,
+}
+
+impl<'a> Flight<'a> {
+    /// The run of `inputs` on `traj` before its first step, or the result of a run that
+    /// cannot start (boxed: it is the rare case).
+    fn start(v: &'a Vehicle, traj: &'a Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions) -> Result<Self, Box<SimulationResult>> {
+        let y0 = inputs.initial;
+        let not_run = |status, detail| Box::new(SimulationResult::new(status, detail, traj.t0, y0, Summary::at_start(&y0), 0, History::default()));
+        if let Err(e) = limits::DT_S.check(opts.dt_s) {
+            return Err(not_run(Status::InvalidInput, e.to_string()));
         }
-        let y_new = rk4_step(&sys, t, &y, h);
-        let t_new = if last { t_stop } else { traj.t0 + n_next as f64 * dt };
-        n = n_next;
-        steps += 1;
+        let t_stop = match stop_time(&v.deployment.trigger, traj, opts) {
+            Ok(t) => t,
+            Err(why) => return Err(not_run(Status::NotDeployed, why)),
+        };
+        let model = MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero);
+        let timeline = AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums).interpolated(opts.interpolation);
+        let uniform = (opts.lookup == Lookup::Uniform).then(|| StageConstants::new(&model));
+        let sys = AttitudeSystem {
+            model,
+            timeline,
+            ix: v.config.mass.ix_kg_m2,
+            iy: v.config.mass.iy_kg_m2,
+            aerodynamics: opts.aerodynamics,
+            trig: opts.trig,
+            uniform,
+            last_at: std::cell::RefCell::new(None),
+        };
+        let y = State::from(y0);
+        let t = traj.t0;
+        let dt = opts.dt_s;
+        Ok(Flight {
+            sys,
+            traj,
+            y,
+            t,
+            observer: SummaryObserver::new(traj, t, &y, opts.history_every),
+            status: Status::Ok,
+            detail: String::new(),
+            steps: 0,
+            dt,
+            t_stop,
+            plan: opts.schedule.plan(traj, dt),
+            n_full: ((t_stop - t) / dt).floor() as u64,
+            n: 0,
+            done: false,
+        })
+    }
+
+    /// The next step, None once the run is over.
+    #[inline]
+    fn next_step(&self) -> Option<Step> {
+        if self.done {
+            return None;
+        }
+        let last = self.n >= self.n_full;
+        let n_next = if last { self.n_full } else { (self.n + self.plan.multiplier_at(self.n)).min(self.n_full) };
+        let h = if last { self.t_stop - self.t } else { (n_next - self.n) as f64 * self.dt };
+        (h > MIN_LAST_STEP_S).then_some(Step { h, last, n_next })
+    }
+
+    /// Step on to the end of the run.
+    fn fly_on(&mut self) {
+        while let Some(step) = self.next_step() {
+            let y_new = rk4_step(&self.sys, self.t, &self.y, step.h);
+            self.accept(&step, y_new);
+        }
+    }
+
+    /// Take `y_new` as the state at the end of `step`; the run is over (no next step) once
+    /// it reached its stop time or failed (with its status).
+    #[inline]
+    fn accept(&mut self, step: &Step, y_new: State) {
+        let t_new = if step.last { self.t_stop } else { self.traj.t0 + step.n_next as f64 * self.dt };
+        self.n = step.n_next;
+        self.steps += 1;
+        self.done = true;
         if !y_new.iter().all(|c| c.is_finite()) {
-            status = Status::NonFinite;
-            detail = format!("a state became non-finite in the step from t = {t:.3} s to {t_new:.3} s");
-            break;
+            self.status = Status::NonFinite;
+            self.detail = format!("a state became non-finite in the step from t = {:.3} s to {t_new:.3} s", self.t);
+            return;
         }
-        observer.step(if last { None } else { Some(n) }, t, &y, t_new, &y_new, h);
-        y = y_new;
-        t = t_new;
-        if y[4].abs() >= EULER_LIMIT_RAD {
-            status = Status::EulerSingularity;
-            detail = format!("|theta| reached the Euler limit {EULER_LIMIT_DEG} deg at t = {t:.3} s (theta = {:.3} deg)", y[4].to_degrees());
-            break;
+        self.observer.step(if step.last { None } else { Some(self.n) }, self.t, &self.y, t_new, &y_new, step.h);
+        self.y = y_new;
+        self.t = t_new;
+        if self.y[4].abs() >= EULER_LIMIT_RAD {
+            self.status = Status::EulerSingularity;
+            self.detail = format!("|theta| reached the Euler limit {EULER_LIMIT_DEG} deg at t = {t_new:.3} s (theta = {:.3} deg)", self.y[4].to_degrees());
+            return;
         }
-        if last {
-            break;
-        }
+        self.done = step.last;
     }
-    let (summary, history) = observer.finish(t, &y);
-    let mut res = SimulationResult::new(status, detail, t, y.as_slice().try_into().expect("7 states"), summary, steps, history);
-    if status == Status::Ok && opts.t_stop_s.is_none() && v.deployment.delay_s > 0.0 {
-        line_stretch::fly_delay(&sys, traj, &mut res, v.deployment.delay_s, dt);
+
+    /// The run's result, with the line-stretch delay flown after a deployment.
+    fn finish(self, v: &Vehicle, opts: &SimulationOptions) -> SimulationResult {
+        let (summary, history) = self.observer.finish(self.t, &self.y);
+        let y_end = self.y.as_slice().try_into().expect("7 states");
+        let mut res = SimulationResult::new(self.status, self.detail, self.t, y_end, summary, self.steps, history);
+        if self.status == Status::Ok && opts.t_stop_s.is_none() && v.deployment.delay_s > 0.0 {
+            line_stretch::fly_delay(&self.sys, self.traj, &mut res, v.deployment.delay_s, self.dt);
+        }
+        res
     }
-    res
 }
 
 #[cfg(test)]
@@ -345,6 +443,62 @@ mod tests {
         // the event lies between grid steps, not on one
         let frac = ((res.t_end_s - traj.t0) / limits::DEFAULT_DT_S).fract();
         assert!(frac > 1e-9 && frac < 1.0 - 1e-9 || frac == 0.0);
+    }
+
+    /// Every field of two results, floats by their bits.
+    fn same_result(a: &SimulationResult, b: &SimulationResult) -> bool {
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+        let hist = |r: &SimulationResult| (bits(&r.history.t), r.history.y.iter().map(|y| bits(y)).collect::<Vec<_>>());
+        let scalars = |r: &SimulationResult| bits(&[r.t_end_s, r.t_spin_stop_s, r.p_peak_maxq_rad_s, r.r_peak_rad_s, r.alpha_dev_peak_rad, r.t_line_stretch_s]);
+        (a.status, &a.status_detail, a.steps) == (b.status, &b.status_detail, b.steps)
+            && bits(&a.y_end) == bits(&b.y_end)
+            && bits(&a.y_line_stretch) == bits(&b.y_line_stretch)
+            && scalars(a) == scalars(b)
+            && hist(a) == hist(b)
+    }
+
+    #[test]
+    fn a_pair_flies_as_two_single_runs_bit_for_bit() {
+        // flights of different lengths and step plans (entry phases of their own, the paper
+        // vehicle's line-stretch delay), one with its history, one that fails at the Euler limit
+        // early (the other then flies on alone), one that cannot start; a line-stretch delay
+        let mut v = Vehicle::paper();
+        v.deployment.delay_s = 1.5;
+        let trajectory = |density: f64, gamma_deg: f64| {
+            let mut p = TrajectoryParams::nominal(&v);
+            (p.density_scale, p.entry_flight_path_rad) = (density, gamma_deg.to_radians());
+            Trajectory::integrate(&v, &p).unwrap()
+        };
+        let (t1, t2) = (trajectory(1.0, -80.0), trajectory(1.3, -60.0));
+        let mut spin = SimulationInputs::nominal(&v);
+        spin.initial = [3.0, 0.2, -0.1, 0.3, -0.4, 0.0, 1.0];
+        spin.aero.cg_dy_m = 0.004;
+        let nominal = SimulationInputs::nominal(&v);
+        let mut euler = SimulationInputs::nominal(&v);
+        euler.initial = [0.0, 0.5, 0.0, 0.0, 1.4, 0.0, 0.0];
+        let opts = SimulationOptions::default();
+        let with_history = SimulationOptions { history_every: 7, ..opts };
+        let bad_step = SimulationOptions { dt_s: -1.0, ..opts };
+        let cases: [([&Trajectory; 2], [&SimulationInputs; 2], [&SimulationOptions; 2]); 4] = [
+            ([&t1, &t2], [&nominal, &spin], [&opts, &with_history]),
+            ([&t2, &t1], [&euler, &nominal], [&opts, &opts]),
+            ([&t1, &t1], [&spin, &euler], [&with_history, &opts]),
+            ([&t1, &t2], [&nominal, &spin], [&bad_step, &opts]),
+        ];
+        for (k, (traj, inputs, o)) in cases.into_iter().enumerate() {
+            let pair = simulate_pair(&v, traj, inputs, o);
+            for i in 0..2 {
+                let single = simulate(&v, traj[i], inputs[i], o[i]);
+                assert!(same_result(&pair[i], &single), "case {k} lane {i}: {:?} vs {:?}", pair[i], single);
+            }
+            assert!(!same_result(&pair[0], &pair[1]), "case {k}: the lanes are different flights");
+        }
+        // the cases hold what they say
+        let first = simulate_pair(&v, [&t1, &t2], [&nominal, &spin], [&opts, &with_history]);
+        assert!(first[0].steps != first[1].steps && first[1].history.t.len() > 10 && first[0].history.t.is_empty());
+        assert!(first[0].t_line_stretch_s > first[0].t_end_s + 1.0);
+        assert_eq!(simulate_pair(&v, [&t2, &t1], [&euler, &nominal], [&opts, &opts]).map(|r| r.status), [Status::EulerSingularity, Status::Ok]);
+        assert_eq!(simulate_pair(&v, [&t1, &t2], [&nominal, &spin], [&bad_step, &opts]).map(|r| r.status), [Status::InvalidInput, Status::Ok]);
     }
 
     #[test]
