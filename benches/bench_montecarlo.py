@@ -9,8 +9,9 @@ Prints, each figure with its unit:
    with its split by stage: sampling (the sampler and the unit conversion, Python),
    trajectory, timeline, integration (the core's stages of the same samples timed one
    after the other on one thread, ``engine.time_stages``), frame (the outcome and
-   results frames, Python), and the rest (the run's fixed costs: nominal case,
-   metadata, chunk loop); and the legacy scheme (reentry-mc 0.1.0's numerics: one
+   results frames, Python); the core as the batch runs it (samples 2k and 2k + 1 as a
+   pair, their RK4 stages interleaved) against the three stages one sample at a time;
+   and the rest (the run's fixed costs: nominal case, metadata, chunk loop); and the legacy scheme (reentry-mc 0.1.0's numerics: one
    0.05 s step) on the same samples, for the ratio of the schemes in the same run;
 3. the 1 -> 2 thread speed ratio (the same samples on 1 and 2 threads);
 4. the per-sample time of the vectorized NumPy baseline (``benches/numpy_baseline.py``,
@@ -116,9 +117,12 @@ def peak_rss(cmd: list[str], cwd: str) -> tuple[float, float, str]:
 
 def stage_split(v, spec, n: int, seed: int, scheme: str | None, dt_s: float | None) -> dict[str, float]:
     """Seconds per sample of each stage of n samples on one thread: the sampler, the core's
-    three stages (one after the other on this thread, ``engine.time_stages``), the frames
-    (``engine.outcome_frame`` of the core's output, ``results.results_frame``)."""
-    t = dict.fromkeys(("sampling", "trajectory", "timeline", "integration", "frame"), 0.0)
+    three stages (sample after sample on this thread, ``engine.time_stages``), the frames
+    (``engine.outcome_frame`` of the core's output, ``results.results_frame``); and
+    "core_pairs", the core's batch runner on the same samples on one thread, which flies
+    samples 2k and 2k + 1 as a pair (their RK4 stages interleaved: the same rows, faster
+    than one at a time)."""
+    t = dict.fromkeys(("sampling", "trajectory", "timeline", "integration", "frame", "core_pairs"), 0.0)
     sch = engine.check_scheme(scheme)
     for c0 in range(0, n, DEFAULT_CHUNK):
         c1 = min(n, c0 + DEFAULT_CHUNK)
@@ -129,7 +133,9 @@ def stage_split(v, spec, n: int, seed: int, scheme: str | None, dt_s: float | No
         st = engine.time_stages(v, cols, dt_s=dt_s, scheme=sch)
         for k in ("trajectory", "timeline", "integration"):
             t[k] += st[k + "_s"]
+        t0 = time.perf_counter()
         raw, _ = rm._core.run_batch(v.core, {k: np.ascontiguousarray(x) for k, x in cols.items()}, None, dt_s, None, 1, 1, sch)
+        t["core_pairs"] += time.perf_counter() - t0
         t0 = time.perf_counter()
         results_frame(c0, inputs, engine.outcome_frame(raw))
         t["frame"] += time.perf_counter() - t0
@@ -173,14 +179,18 @@ def main(argv=None) -> int:
     # 2. one thread, all included, and its split
     t1, _ = best_of(a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=1, progress=False)
     per = t1 / a.n_one
-    split = min((stage_split(v, spec, a.n_one, 1, None, None) for _ in range(a.repeat)), key=lambda s: sum(s.values()))
-    rest = per - sum(split.values())
+    split = min((stage_split(v, spec, a.n_one, 1, None, None) for _ in range(a.repeat)), key=lambda s: s["core_pairs"])
+    pairs = split.pop("core_pairs")
+    single = split["trajectory"] + split["timeline"] + split["integration"]
+    rest = per - (split["sampling"] + pairs + split["frame"])
     print(f"[2] run_dispersions(n={a.n_one}, threads=1): {t1:.2f} s wall, {1e3 * per:.3f} ms/sample, all included; by stage "
-          f"(same samples, one thread): " + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in split.items())
-          + f", rest (nominal case, metadata, chunk loop) {1e3 * rest:.3f} ms/sample")
+          f"(same samples, one thread; the core's stages sample after sample): " + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in split.items())
+          + f"; the core as the batch runs it (samples in pairs) {1e3 * pairs:.3f} ms/sample against {1e3 * single:.3f} one at a time "
+          f"({single / pairs:.2f}x); rest (nominal case, metadata, chunk loop) {1e3 * rest:.3f} ms/sample")
     rows.append(("one thread, per sample, all included", f"{1e3 * per:.3f} ms", f"<= {TARGET_ONE_THREAD_MS:g} ms", TARGET_ONE_THREAD_MS / (1e3 * per)))
     tl, _ = best_of(a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=1, progress=False, scheme="legacy", dt_s=LEGACY_DT_S)
-    lsplit = min((stage_split(v, spec, a.n_one, 1, "legacy", LEGACY_DT_S) for _ in range(a.repeat)), key=lambda s: sum(s.values()))
+    lsplit = min((stage_split(v, spec, a.n_one, 1, "legacy", LEGACY_DT_S) for _ in range(a.repeat)), key=lambda s: s["core_pairs"])
+    lsplit.pop("core_pairs")
     print(f"    legacy scheme (0.1.0's numerics, dt {LEGACY_DT_S} s), same samples, threads=1: {1e3 * tl / a.n_one:.3f} ms/sample; by stage: "
           + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in lsplit.items()) + f"; legacy / scheduled = {tl / t1:.2f}x")
 

@@ -34,7 +34,7 @@ pub fn rk4_step_from<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVect
 /// Two systems' [`rk4_step`]s, `(sys, t, y, h)` each, stage by stage in turn: the same
 /// operations on each as [`rk4_step`] (the same bits); the two independent chains of
 /// dependent operations give the core work for each other's latencies
-/// ([`crate::dynamics::simulate_pair`]).
+/// (the attitude runs of `dynamics::simulate_pair`).
 #[inline]
 #[allow(clippy::type_complexity)]
 pub fn rk4_step_pair<S: OdeSystem<N>, const N: usize>(
