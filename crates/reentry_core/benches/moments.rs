@@ -104,7 +104,7 @@ fn dispersed_sample(c: &mut Criterion) {
     g.bench_function("legacy_0.05", |b| b.iter(|| run_sample(&v, None, black_box(&s), &legacy, false)));
     // two samples as the batch runner flies them (run_batch: samples 2k, 2k + 1 as a pair);
     // the throughput line gives samples/s to compare with "scheduled" above
-    let mut s2 = s.clone();
+    let mut s2 = s;
     s2.aero.separation_side = 1.0;
     s2.density_scale = 0.97;
     g.throughput(Throughput::Elements(2));
