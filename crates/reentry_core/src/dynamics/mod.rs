@@ -247,11 +247,15 @@ pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs
 /// operations (the state's sines, the moments, the derivative), and the core runs the
 /// other sample's chain in the gaps of this one's.
 pub fn simulate_pair(v: &Vehicle, traj: [&Trajectory; 2], inputs: [&SimulationInputs; 2], opts: [&SimulationOptions; 2]) -> [SimulationResult; 2] {
+    let alone = |mut f: Flight, o: &SimulationOptions| {
+        f.fly_on();
+        f.finish(v, o)
+    };
     let (mut a, mut b) = match (Flight::start(v, traj[0], inputs[0], opts[0]), Flight::start(v, traj[1], inputs[1], opts[1])) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(a), Err(b)) => return [*a, *b],
-        (Err(a), Ok(_)) => return [*a, simulate(v, traj[1], inputs[1], opts[1])],
-        (Ok(_), Err(b)) => return [simulate(v, traj[0], inputs[0], opts[0]), *b],
+        (Err(a), Ok(b)) => return [*a, alone(b, opts[1])],
+        (Ok(a), Err(b)) => return [alone(a, opts[0]), *b],
     };
     // `accept` ends a flight that failed or reached its stop time (next_step: None)
     while let (Some(sa), Some(sb)) = (a.next_step(), b.next_step()) {
