@@ -701,7 +701,7 @@ mod tests {
         // 7 samples (pairs and a last one alone), an invalid one paired with a valid one,
         // histories for some, every output column compared by its bits
         let v = Vehicle::paper();
-        let samples: Vec<Sample> = (0..7)
+        let mut samples: Vec<Sample> = (0..7)
             .map(|k| {
                 let mut s = Sample::nominal(&v);
                 s.aero.cg_dy_m = 0.0015 * k as f64;
@@ -712,7 +712,6 @@ mod tests {
                 s
             })
             .collect();
-        let mut samples = samples;
         samples[2].mass_scale = -1.0; // invalid, paired with sample 3
         let history = [false, true, false, true, true, false, true];
         let mut opts = BatchOptions::default();
