@@ -368,13 +368,7 @@ fn sample_trajectory<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Tra
 
 /// Run one sample, reusing `shared` when the sample's trajectory inputs equal its own.
 pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> Outcome {
-    match prepare(v, shared, s, opts, history) {
-        Ok((traj, sopts, inputs)) => {
-            let sim = simulate(v, &traj, &inputs, &sopts);
-            outcome(&traj, sim)
-        }
-        Err(failed) => *failed,
-    }
+    run_prepared(v, prepare(v, shared, s, opts, history))
 }
 
 /// Two samples' [`run_sample`], their attitude runs interleaved ([`simulate_pair`]): the same
@@ -385,20 +379,27 @@ pub fn run_sample_pair(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajecto
             let [sa, sb] = simulate_pair(v, [&ta, &tb], [&ia, &ib], [&oa, &ob]);
             [outcome(&ta, sa), outcome(&tb, sb)]
         }
-        (a, b) => [a, b].map(|p| match p {
-            Ok((traj, sopts, inputs)) => {
-                let sim = simulate(v, &traj, &inputs, &sopts);
-                outcome(&traj, sim)
-            }
-            Err(failed) => *failed,
-        }),
+        (a, b) => [a, b].map(|p| run_prepared(v, p)),
+    }
+}
+
+/// What a sample's attitude run needs (see [`prepare`]).
+type Prepared<'a> = std::result::Result<(Cow<'a, Trajectory>, SimulationOptions, SimulationInputs), Box<Outcome>>;
+
+/// The outcome of one prepared sample, flown alone (or its failure).
+fn run_prepared(v: &Vehicle, p: Prepared) -> Outcome {
+    match p {
+        Ok((traj, sopts, inputs)) => {
+            let sim = simulate(v, &traj, &inputs, &sopts);
+            outcome(&traj, sim)
+        }
+        Err(failed) => *failed,
     }
 }
 
 /// What a sample's attitude run needs: its trajectory, options and inputs, or the outcome
 /// of a sample that cannot run (boxed: the rare case).
-#[allow(clippy::type_complexity)]
-fn prepare<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> std::result::Result<(Cow<'a, Trajectory>, SimulationOptions, SimulationInputs), Box<Outcome>> {
+fn prepare<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> Prepared<'a> {
     let t_entry = v.config.entry.time_s;
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)) {
         return Err(Box::new(failed(Status::InvalidInput, t_entry, e.to_string())));

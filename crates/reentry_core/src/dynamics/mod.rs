@@ -231,13 +231,12 @@ pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts:
 /// [`simulate`], calling `timeline_built` once the sample's timeline is precomputed, before
 /// the first RK4 step (where a benchmark splits the run's time, `batch::time_stages`).
 pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions, timeline_built: &mut dyn FnMut()) -> SimulationResult {
-    let mut f = match Flight::start(v, traj, inputs, opts) {
+    let f = match Flight::start(v, traj, inputs, opts) {
         Ok(f) => f,
         Err(not_run) => return *not_run,
     };
     timeline_built();
-    f.fly_on();
-    f.finish(v, opts)
+    f.fly_to_end(v, opts)
 }
 
 /// Two samples' [`simulate`], their RK4 steps interleaved stage by stage
@@ -247,15 +246,11 @@ pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs
 /// operations (the state's sines, the moments, the derivative), and the core runs the
 /// other sample's chain in the gaps of this one's.
 pub fn simulate_pair(v: &Vehicle, traj: [&Trajectory; 2], inputs: [&SimulationInputs; 2], opts: [&SimulationOptions; 2]) -> [SimulationResult; 2] {
-    let alone = |mut f: Flight, o: &SimulationOptions| {
-        f.fly_on();
-        f.finish(v, o)
-    };
     let (mut a, mut b) = match (Flight::start(v, traj[0], inputs[0], opts[0]), Flight::start(v, traj[1], inputs[1], opts[1])) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(a), Err(b)) => return [*a, *b],
-        (Err(a), Ok(b)) => return [*a, alone(b, opts[1])],
-        (Ok(a), Err(b)) => return [alone(a, opts[0]), *b],
+        (Err(a), Ok(b)) => return [*a, b.fly_to_end(v, opts[1])],
+        (Ok(a), Err(b)) => return [a.fly_to_end(v, opts[0]), *b],
     };
     // `accept` ends a flight that failed or reached its stop time (next_step: None)
     while let (Some(sa), Some(sb)) = (a.next_step(), b.next_step()) {
@@ -263,9 +258,7 @@ pub fn simulate_pair(v: &Vehicle, traj: [&Trajectory; 2], inputs: [&SimulationIn
         a.accept(&sa, ya);
         b.accept(&sb, yb);
     }
-    a.fly_on();
-    b.fly_on();
-    [a.finish(v, opts[0]), b.finish(v, opts[1])]
+    [a.fly_to_end(v, opts[0]), b.fly_to_end(v, opts[1])]
 }
 
 /// One step of a [`Flight`]: its length and where it ends on the step grid.
@@ -358,12 +351,13 @@ impl<'a> Flight<'a> {
         (h > MIN_LAST_STEP_S).then_some(Step { h, last, n_next })
     }
 
-    /// Step on to the end of the run.
-    fn fly_on(&mut self) {
+    /// Step on alone to the end of the run, and its result.
+    fn fly_to_end(mut self, v: &Vehicle, opts: &SimulationOptions) -> SimulationResult {
         while let Some(step) = self.next_step() {
             let y_new = rk4_step(&self.sys, self.t, &self.y, step.h);
             self.accept(&step, y_new);
         }
+        self.finish(v, opts)
     }
 
     /// Take `y_new` as the state at the end of `step`; the run is over (no next step) once
