@@ -522,6 +522,11 @@ def _deployment_options(s) -> None:
                         "the state at line stretch")
 
 
+#: The --dt help of `run` and `nominal` (the paper vehicle's step is its [integration] dt_s).
+DT_HELP = ("attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; "
+           "twice it in the near-vacuum entry)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import _core
 
@@ -549,7 +554,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "default spread unless it sets base = \"nominal\" (see 'reentry-mc dispersions')")
     s.add_argument("--histories", help="keep decimated time histories (in OUTPUT.histories/): 'all', k (the first k samples) or indices i,j,k")
     s.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it")
-    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; twice it in the near-vacuum entry)")
+    s.add_argument("--dt", type=float, default=None, help=DT_HELP)
     s.add_argument("--trajectory-dt", type=float, default=None, help="trajectory RK4 step, s (default: the vehicle's [integration] trajectory_dt_s, else 0.2)")
     s.add_argument("--scheme", choices=tuple(_core.scheme_names()), default=None,
                    help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
@@ -645,7 +650,7 @@ def build_parser() -> argparse.ArgumentParser:
              ["reentry-mc nominal", "reentry-mc nominal --vehicle my.toml --plot nominal.png --csv nominal.csv",
               "reentry-mc nominal --model 6dof --wind winds.csv"])
     s.add_argument("--vehicle", help=vehicle_help)
-    s.add_argument("--dt", type=float, default=None, help="attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; twice it in the near-vacuum entry)")
+    s.add_argument("--dt", type=float, default=None, help=DT_HELP)
     s.add_argument("--side", type=int, choices=(-1, 0, 1), default=1, help="separation side of the flat-spin model (default +1; 0: symmetric flow)")
     _model_options(s)
     _deployment_options(s)
