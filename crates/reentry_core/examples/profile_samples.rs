@@ -67,6 +67,12 @@ fn main() {
         }
         return;
     }
+    if std::env::var_os("PROFILE_BATCH_ONLY").is_some() {
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let batch = min_ms(reps, n, || drop(black_box(one.install(|| run_batch(&v, &s, &[], &opts)))));
+        println!("by pairs {batch:.4} ms/sample");
+        return;
+    }
     let mut steps = 0;
     let e2e = min_ms(reps, n, || {
         steps = 0;

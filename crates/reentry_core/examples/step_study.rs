@@ -65,7 +65,12 @@ fn main() {
     };
     let (reference, tr) = run(&args[2]);
     println!("reference {} ({tr:.2} s, {} ok)", args[2], reference.iter().filter(|o| o.sim.status == Status::Ok).count());
-    for cfg in &args[3..] {
+    let mut dump = std::env::var_os("STEP_STUDY_DUMP").map(|p| std::fs::File::create(p).unwrap());
+    if let Some(f) = dump.as_mut() {
+        use std::io::Write;
+        writeln!(f, "config,sample,steps,err_p_dps,err_q_dps,err_r_dps,err_t_s,ref_p_end_dps,ref_q_end_dps,ref_r_end_dps,ref_r_peak_dps").unwrap();
+    }
+    for (c, cfg) in args[3..].iter().enumerate() {
         let (out, t) = run(cfg);
         let mut emax = [0.0f64; 4];
         let mut worst = [0usize; 4];
@@ -87,6 +92,11 @@ fn main() {
                 (a.sim.y_end[2] - b.sim.y_end[2]).abs().to_degrees(),
                 (a.sim.t_end_s - b.sim.t_end_s).abs(),
             ];
+            if let Some(f) = dump.as_mut() {
+                use std::io::Write;
+                let d = |x: f64| x.to_degrees();
+                writeln!(f, "{c},{i},{},{},{},{},{},{},{},{},{}", a.sim.steps, e[0], e[1], e[2], e[3], d(b.sim.y_end[0]), d(b.sim.y_end[1]), d(b.sim.y_end[2]), d(b.sim.r_peak_rad_s)).unwrap();
+            }
             if e[..3].iter().any(|&x| x > 0.01) {
                 over += 1;
             }

@@ -371,15 +371,33 @@ pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>,
     run_prepared(v, prepare(v, shared, s, opts, history))
 }
 
-/// Two samples' [`run_sample`], their attitude runs interleaved ([`simulate_pair`]): the same
-/// outcomes, bit for bit.
+/// Two samples' [`run_sample`], their point-mass trajectories and attitude runs interleaved
+/// ([`Trajectory::integrate_pair`], [`simulate_pair`]): the same outcomes, bit for bit.
 pub fn run_sample_pair(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Outcome; 2] {
-    match (prepare(v, shared, s[0], opts, history[0]), prepare(v, shared, s[1], opts, history[1])) {
-        (Ok((ta, oa, ia)), Ok((tb, ob, ib))) => {
+    match prepare_pair(v, shared, s, opts, history) {
+        [Ok((ta, oa, ia)), Ok((tb, ob, ib))] => {
             let [sa, sb] = simulate_pair(v, [&ta, &tb], [&ia, &ib], [&oa, &ob]);
             [outcome(&ta, sa), outcome(&tb, sb)]
         }
-        (a, b) => [a, b].map(|p| run_prepared(v, p)),
+        [a, b] => [a, b].map(|p| run_prepared(v, p)),
+    }
+}
+
+/// Two samples' [`prepare`]: their trajectories integrated as a pair when both are the
+/// point-mass integration of their own inputs ([`Trajectory::integrate_pair`]; the same
+/// trajectories as one by one), else each as [`prepare`] has it.
+fn prepare_pair<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Prepared<'a>; 2] {
+    // what `sample_trajectory` integrates: no trajectory file, not the shared nominal inputs
+    let integrates = |p: &TrajectoryParams| v.config.trajectory.is_none() && !matches!(shared, Some((sp, _)) if sp == p);
+    match [checked_params(v, s[0], opts), checked_params(v, s[1], opts)] {
+        [Ok(pa), Ok(pb)] if integrates(&pa) && integrates(&pb) => {
+            let [ta, tb] = Trajectory::integrate_pair(v, [&pa, &pb]);
+            [prepare_on(v, ta.map(Cow::Owned), s[0], opts, history[0]), prepare_on(v, tb.map(Cow::Owned), s[1], opts, history[1])]
+        }
+        [a, b] => {
+            let on = |p: std::result::Result<TrajectoryParams, Box<Outcome>>, k: usize| p.and_then(|p| prepare_on(v, sample_trajectory(v, shared, &p), s[k], opts, history[k]));
+            [on(a, 0), on(b, 1)]
+        }
     }
 }
 
@@ -400,12 +418,22 @@ fn run_prepared(v: &Vehicle, p: Prepared) -> Outcome {
 /// What a sample's attitude run needs: its trajectory, options and inputs, or the outcome
 /// of a sample that cannot run (boxed: the rare case).
 fn prepare<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> Prepared<'a> {
-    let t_entry = v.config.entry.time_s;
+    let params = checked_params(v, s, opts)?;
+    prepare_on(v, sample_trajectory(v, shared, &params), s, opts, history)
+}
+
+/// The parameters of a valid sample's trajectory, or the outcome of an invalid sample.
+fn checked_params(v: &Vehicle, s: &Sample, opts: &BatchOptions) -> std::result::Result<TrajectoryParams, Box<Outcome>> {
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)) {
-        return Err(Box::new(failed(Status::InvalidInput, t_entry, e.to_string())));
+        return Err(Box::new(failed(Status::InvalidInput, v.config.entry.time_s, e.to_string())));
     }
-    let params = s.trajectory_params(v, opts);
-    let traj = match sample_trajectory(v, shared, &params) {
+    Ok(s.trajectory_params(v, opts))
+}
+
+/// [`prepare`] of a valid sample once its trajectory is there (or why it is not).
+fn prepare_on<'a>(v: &Vehicle, traj: Result<Cow<'a, Trajectory>>, s: &Sample, opts: &BatchOptions, history: bool) -> Prepared<'a> {
+    let t_entry = v.config.entry.time_s;
+    let traj = match traj {
         Ok(t) => t,
         Err(e) => return Err(Box::new(failed(Status::InvalidInput, t_entry, e.to_string()))),
     };

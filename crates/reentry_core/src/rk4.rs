@@ -44,6 +44,18 @@ pub fn rk4_step_pair<S: OdeSystem<N>, const N: usize>(
     let ((sa, ta, ya, ha), (sb, tb, yb, hb)) = (a, b);
     let k1a = sa.derivative(ta, ya);
     let k1b = sb.derivative(tb, yb);
+    rk4_step_from_pair((sa, ta, ya, ha, k1a), (sb, tb, yb, hb, k1b))
+}
+
+/// [`rk4_step_pair`] with each first stage k1 given (as [`rk4_step_from`]): the same bits
+/// as two [`rk4_step_from`] calls (the point-mass trajectories of a pair).
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn rk4_step_from_pair<S: OdeSystem<N>, const N: usize>(
+    a: (&S, f64, &SVector<f64, N>, f64, SVector<f64, N>),
+    b: (&S, f64, &SVector<f64, N>, f64, SVector<f64, N>),
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    let ((sa, ta, ya, ha, k1a), (sb, tb, yb, hb, k1b)) = (a, b);
     let k2a = sa.derivative(ta + 0.5 * ha, &(ya + k1a * (0.5 * ha)));
     let k2b = sb.derivative(tb + 0.5 * hb, &(yb + k1b * (0.5 * hb)));
     let k3a = sa.derivative(ta + 0.5 * ha, &(ya + k2a * (0.5 * ha)));

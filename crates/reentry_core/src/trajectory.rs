@@ -18,7 +18,7 @@ use crate::atmosphere;
 use crate::constants::{DEPLOYMENT_ALTITUDE_M, EARTH_RADIUS_M, G0_M_S2};
 use crate::error::{check_finite, check_range, Result};
 use crate::limits::{self, DEFAULT_TRAJECTORY_DT_S, MAX_FLIGHT_TIME_S};
-use crate::rk4::{rk4_step_from, OdeSystem};
+use crate::rk4::{rk4_step_from, rk4_step_from_pair, OdeSystem};
 use crate::scheme::Scheme;
 use crate::trig::Trig;
 use crate::tables::{grid_cell, Lookup};
@@ -176,6 +176,93 @@ impl OdeSystem<4> for PointMass<'_> {
     }
 }
 
+/// One trajectory integration between its nodes ([`Trajectory::integrate_pair`] steps two):
+/// `node` records the node at the state and gives the first stage of the step from it, or
+/// None once the integration is over (below the stop altitude, qbar past its peak by the
+/// given fraction, out of the atmosphere table, non-finite or out of time).
+struct Integration<'a> {
+    sys: PointMass<'a>,
+    tr: Trajectory,
+    y: Vector4<f64>,
+    /// The node index of `y`.
+    k: usize,
+    n_max: usize,
+    q_peak: f64,
+    past_peak: f64,
+}
+
+impl<'a> Integration<'a> {
+    fn start(v: &'a Vehicle, p: &'a TrajectoryParams, past_peak: f64) -> Self {
+        let mut tr = Trajectory { t0: p.entry_time_s, dt: p.dt_s, ..Default::default() };
+        tr.reserve(NODES_RESERVED);
+        Integration {
+            sys: PointMass { v, p, mass_kg: v.config.mass.mass_kg * p.mass_scale, area_m2: v.area() },
+            tr,
+            y: Vector4::new(p.entry_altitude_m, p.entry_speed_m_s, p.entry_flight_path_rad, 0.0),
+            k: 0,
+            n_max: (MAX_FLIGHT_TIME_S / p.dt_s).ceil() as usize,
+            q_peak: 0.0,
+            past_peak,
+        }
+    }
+
+    /// Record the node at the state; the derivative there (the step's first stage, from the
+    /// node's own local values: the same bits), or None once the integration is over.
+    #[inline]
+    fn node(&mut self) -> Option<Vector4<f64>> {
+        let (p, y, tr) = (self.sys.p, &self.y, &mut self.tr);
+        if self.k > self.n_max {
+            return None;
+        }
+        let (a, mach, qbar, re, cd) = local(self.sys.v, p, y[0], y[1])?;
+        if !y.iter().all(|c| c.is_finite()) || y[1] <= 0.0 {
+            return None;
+        }
+        tr.t.push(p.entry_time_s + self.k as f64 * p.dt_s);
+        tr.altitude_m.push(y[0]);
+        tr.speed_m_s.push(y[1]);
+        tr.flight_path_rad.push(y[2]);
+        tr.range_m.push(y[3]);
+        tr.mach.push(mach);
+        tr.qbar_pa.push(qbar);
+        tr.density_kg_m3.push(a.density_kg_m3);
+        tr.viscosity_pa_s.push(a.dynamic_viscosity_pa_s);
+        tr.pressure_pa.push(a.pressure_pa);
+        tr.reynolds_per_m.push(re);
+        tr.drag_coefficient.push(cd);
+        if y[0] <= p.stop_altitude_m {
+            return None;
+        }
+        self.q_peak = self.q_peak.max(qbar);
+        if qbar < self.past_peak * self.q_peak {
+            return None;
+        }
+        Some(self.sys.derivative_from(y, Some((qbar, cd))))
+    }
+
+    /// Take `y` as the state at the next node.
+    #[inline]
+    fn advance(&mut self, y: Vector4<f64>) {
+        self.y = y;
+        self.k += 1;
+    }
+
+    /// The RK4 step from the node just recorded, its first stage `k1` given.
+    fn step_from(mut self, k1: Vector4<f64>) -> Self {
+        let y = rk4_step_from(&self.sys, 0.0, &self.y, self.sys.p.dt_s, k1);
+        self.advance(y);
+        self
+    }
+
+    /// Integrate on alone; the trajectory.
+    fn to_end(mut self) -> Trajectory {
+        while let Some(k1) = self.node() {
+            self = self.step_from(k1);
+        }
+        self.tr
+    }
+}
+
 impl Trajectory {
     /// Integrate the trajectory of `v` with `p`.
     pub fn integrate(v: &Vehicle, p: &TrajectoryParams) -> Result<Self> {
@@ -203,40 +290,31 @@ impl Trajectory {
     /// The integration, stopped also once qbar falls below `past_peak` times its running
     /// maximum (0: never).
     fn integrate_until(v: &Vehicle, p: &TrajectoryParams, past_peak: f64) -> Self {
-        let sys = PointMass { v, p, mass_kg: v.config.mass.mass_kg * p.mass_scale, area_m2: v.area() };
-        let mut tr = Trajectory { t0: p.entry_time_s, dt: p.dt_s, ..Default::default() };
-        tr.reserve(NODES_RESERVED);
-        let mut y = Vector4::new(p.entry_altitude_m, p.entry_speed_m_s, p.entry_flight_path_rad, 0.0);
-        let n_max = (MAX_FLIGHT_TIME_S / p.dt_s).ceil() as usize;
-        let mut q_peak = 0.0f64;
-        for k in 0..=n_max {
-            let Some((a, mach, qbar, re, cd)) = local(v, p, y[0], y[1]) else { break };
-            if !y.iter().all(|c| c.is_finite()) || y[1] <= 0.0 {
-                break;
-            }
-            tr.t.push(p.entry_time_s + k as f64 * p.dt_s);
-            tr.altitude_m.push(y[0]);
-            tr.speed_m_s.push(y[1]);
-            tr.flight_path_rad.push(y[2]);
-            tr.range_m.push(y[3]);
-            tr.mach.push(mach);
-            tr.qbar_pa.push(qbar);
-            tr.density_kg_m3.push(a.density_kg_m3);
-            tr.viscosity_pa_s.push(a.dynamic_viscosity_pa_s);
-            tr.pressure_pa.push(a.pressure_pa);
-            tr.reynolds_per_m.push(re);
-            tr.drag_coefficient.push(cd);
-            if y[0] <= p.stop_altitude_m {
-                break;
-            }
-            q_peak = q_peak.max(qbar);
-            if qbar < past_peak * q_peak {
-                break;
-            }
-            // the node's local values are the first stage's: k1 from them (the same bits)
-            y = rk4_step_from(&sys, 0.0, &y, p.dt_s, sys.derivative_from(&y, Some((qbar, cd))));
+        Integration::start(v, p, past_peak).to_end()
+    }
+
+    /// Two samples' [`Trajectory::integrate`], their RK4 steps interleaved stage by stage
+    /// while both fly ([`rk4_step_from_pair`]), then the longer one alone: the same
+    /// trajectories as two [`Trajectory::integrate`] calls, bit for bit (each one's
+    /// arithmetic is its own; the core runs one's chain of dependent operations in the
+    /// gaps of the other's, as the attitude runs of a pair do).
+    pub fn integrate_pair(v: &Vehicle, p: [&TrajectoryParams; 2]) -> [Result<Self>; 2] {
+        if p[0].validate().is_err() || p[1].validate().is_err() {
+            return p.map(|p| Self::integrate(v, p));
         }
-        tr
+        let (mut a, mut b) = (Integration::start(v, p[0], 0.0), Integration::start(v, p[1], 0.0));
+        loop {
+            match (a.node(), b.node()) {
+                (Some(ka), Some(kb)) => {
+                    let (ya, yb) = rk4_step_from_pair((&a.sys, 0.0, &a.y, p[0].dt_s, ka), (&b.sys, 0.0, &b.y, p[1].dt_s, kb));
+                    a.advance(ya);
+                    b.advance(yb);
+                }
+                (None, None) => return [Ok(a.tr), Ok(b.tr)],
+                (None, Some(kb)) => return [Ok(a.tr), Ok(b.step_from(kb).to_end())],
+                (Some(ka), None) => return [Ok(a.step_from(ka).to_end()), Ok(b.tr)],
+            }
+        }
     }
 
     /// Every history column, in the struct's order.
@@ -346,6 +424,38 @@ impl Trajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_pair_integrates_as_two_trajectories_bit_for_bit() {
+        // flights of different lengths (stop altitudes, steps, entries), each column of each
+        // node compared by its bits; an invalid one beside a valid one gets its own error
+        let v = Vehicle::paper();
+        let params = |density: f64, gamma_deg: f64, dt: f64, stop: f64| {
+            let mut p = TrajectoryParams::nominal(&v);
+            (p.density_scale, p.entry_flight_path_rad, p.dt_s, p.stop_altitude_m) = (density, gamma_deg.to_radians(), dt, stop);
+            p
+        };
+        let (a, b, c) = (params(1.0, -80.0, 0.4, 4000.0), params(1.2, -55.0, 0.4, 0.0), params(0.9, -70.0, 0.25, 20_000.0));
+        let mut bad = a;
+        bad.mass_scale = -1.0;
+        let bits = |t: &Trajectory| {
+            let mut t = t.clone();
+            t.columns_mut().iter().map(|c| c.iter().map(|x| x.to_bits()).collect::<Vec<u64>>()).collect::<Vec<_>>()
+        };
+        for (pa, pb) in [(&a, &b), (&b, &a), (&c, &a), (&b, &c), (&a, &a)] {
+            let pair = Trajectory::integrate_pair(&v, [pa, pb]);
+            for (got, p) in pair.iter().zip([pa, pb]) {
+                let one = Trajectory::integrate(&v, p).unwrap();
+                assert_eq!(bits(got.as_ref().unwrap()), bits(&one));
+            }
+        }
+        let [x, y] = Trajectory::integrate_pair(&v, [&b, &bad]);
+        assert_eq!(bits(&x.unwrap()), bits(&Trajectory::integrate(&v, &b).unwrap()));
+        assert_eq!(y.unwrap_err().to_string(), Trajectory::integrate(&v, &bad).unwrap_err().to_string());
+        // the cases hold what they say: different lengths
+        let [x, y] = Trajectory::integrate_pair(&v, [&a, &b]).map(|t| t.unwrap().len());
+        assert!(x + 20 < y && Trajectory::integrate(&v, &c).unwrap().len() < x, "{x} {y}");
+    }
 
     #[test]
     fn vacuum_ballistic_energy_is_conserved() {
