@@ -215,7 +215,7 @@ def main(argv=None) -> int:
     tn, out = best_of(min(a.repeat, 2), numpy_baseline.run_numpy, cols, v)
     tr1, d1 = best_of(a.repeat, rm.run_dispersions, n=a.n_numpy, seed=0, threads=1, progress=False)
     pn, p1 = tn / a.n_numpy, tr1 / a.n_numpy
-    print(f"[4] NumPy baseline, n={a.n_numpy} (smaller n: it is slow), {out['stations']} stations, {out['steps']} RK4 steps "
+    print(f"[4] NumPy baseline, n={a.n_numpy} (smaller n: it is slow), {out['stations']} stations, {out['steps']:.0f} RK4 steps per sample "
           f"(the default scheme's), one core: {tn:.2f} s wall, {1e3 * pn:.2f} ms/sample")
     print(f"    engine, same {a.n_numpy} samples, threads=1, all included: {1e3 * p1:.3f} ms/sample; "
           f"per-sample time ratio NumPy / engine: {pn / p1:.1f}x")

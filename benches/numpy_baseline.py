@@ -3,8 +3,11 @@ speed ratio against the Rust engine.
 
 All samples are integrated at once (arrays over samples, and samples x stations for
 the strip integrals) by classical RK4 on the same steps as the engine's default scheme
-(``dt`` = 0.05 s, and ``entry_step_multiplier`` x dt until the dynamic pressure first
-reaches ``entry_phase_qbar_fraction`` of its peak: the baseline does the same work per
+(the vehicle's ``dt``, ``entry_step_multiplier`` x dt until the dynamic pressure first
+reaches ``entry_phase_qbar_fraction`` of its peak, and in the slow descent the engine's
+blocks of two node intervals, each flown in ``descent_step_multiplier`` x dt steps by the
+samples whose |r| at its start is below the vehicle's ``descent_long_step_below_r_dps``
+and in dt steps by the others, each group vectorized: the baseline does the same work per
 unit of accuracy, so the speed ratio measures the implementations, not the schedules),
 with the same equations evaluated at every Runge-Kutta stage:
 
@@ -25,7 +28,8 @@ that is ~600 RK4 steps of a 4-state ODE, small next to the attitude integration)
 C_mq,end(M) is the vehicle's end estimate about the nominal c.g., interpolated in
 Mach; the stations are 4-point Gauss-Legendre rules of this script (log-spaced on the
 cone, split at each sample's c.g.), not the engine's; all samples stop at the
-nominal trajectory's deployment time. The station table lookups (C_s and the drag
+nominal trajectory's deployment time, and their entry phase and descent start on the nominal
+trajectory's nodes. The station table lookups (C_s and the drag
 crisis) are done once per distinct station diameter, as the engine does.
 
     python benches/numpy_baseline.py [n]      # runs n samples, prints the time per sample
@@ -33,6 +37,7 @@ crisis) are done once per distinct station diameter, as the engine does.
 
 from __future__ import annotations
 
+import copy
 import math
 import sys
 import time
@@ -127,6 +132,13 @@ class Model:
     def stations(self) -> int:
         return self.x.shape[1]
 
+    def take(self, idx: np.ndarray) -> "Model":
+        """The model of the samples ``idx`` only."""
+        m = copy.copy(self)
+        for k in ("x", "arm", "yaw_w", "pitch_w", "x_cg", "k_pot"):
+            setattr(m, k, getattr(self, k)[idx])
+        return m
+
     def cdc(self, mc, log10_re):
         """Crossflow drag C_dc(M_c, Re) with the drag crisis."""
         sub = np.interp(mc, self.cdn_x, self.cdn_y)
@@ -185,6 +197,24 @@ def entry_steps(t_s: np.ndarray, qbar_pa: np.ndarray, dt: float) -> tuple[int, i
     return n // mult * mult, mult
 
 
+def descent_blocks(v: rm.Vehicle, t_s: np.ndarray, qbar_pa: np.ndarray, dt: float, trajectory_dt: float):
+    """The engine's descent on a trajectory (``dynamics/schedule.rs``): (grid index where it
+    starts, block length and long step in units of dt, the rate limit in rad/s), or None for a
+    vehicle without ``descent_long_step_below_r_dps`` or a flight that never gets there."""
+    r_dps = (v.config.get("integration") or {}).get("descent_long_step_below_r_dps")
+    if r_dps is None:
+        return None
+    lim = _core.limits()
+    frac, m = float(lim["descent_qbar_fraction"]["default"]), int(lim["descent_step_multiplier"]["default"])
+    block = -(-2 * max(1, round(trajectory_dt / dt)) // m) * m
+    k_peak = int(np.argmax(qbar_pa))
+    past = np.nonzero(qbar_pa[k_peak:] < frac * qbar_pa[k_peak])[0]
+    if past.size == 0:
+        return None
+    n = math.ceil((t_s[k_peak + past[0]] - t_s[0]) / dt)
+    return -(-n // block) * block, block, m, math.radians(r_dps)
+
+
 def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, dt: float | None = None,
               trajectory_dt: float | None = None, schedule: bool = True) -> dict[str, np.ndarray]:
     """Integrate every sample (core columns, SI/radians, as ``to_core_columns`` gives)
@@ -205,39 +235,69 @@ def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, 
     dy, dz, clp, cnr = (np.asarray(inputs[k], dtype=float) for k in ("cg_dy_m", "cg_dz_m", "clp", "cnr"))
     y = np.stack([np.asarray(inputs[k], dtype=float) for k in ("p0_rad_s", "q0_rad_s", "r0_rad_s", "phi0_rad", "theta0_rad", "psi0_rad", "phib0_rad")])
     ix, iy = model.ix, model.iy
+    # the per-sample parameters of the derivative, and those of a group of samples
+    params = (model, dens, drive, dy, dz, clp, cnr)
 
-    def f(t, y):
+    def take(idx):
+        return (model.take(idx),) + tuple(a[idx] for a in params[1:])
+
+    def f(t, y, P):
+        mod, dens_, drive_, dy_, dz_, clp_, cnr_ = P
         V = float(np.interp(t, tt, V_t))
-        qbar = float(np.interp(t, tt, q_t)) * dens
+        qbar = float(np.interp(t, tt, q_t)) * dens_
         mach = float(np.interp(t, tt, m_t))
-        re = float(np.interp(t, tt, re_t)) * dens
-        L, M, N = model.moments(V, qbar, mach, re, y, drive, dy, dz, clp, cnr)
+        re = float(np.interp(t, tt, re_t)) * dens_
+        L, M, N = mod.moments(V, qbar, mach, re, y, drive_, dy_, dz_, clp_, cnr_)
         p, q, r, phi, theta = y[0], y[1], y[2], y[3], y[4]
         sf, cf = np.sin(phi), np.cos(phi)
         ct = np.cos(theta)
         a = q * sf + r * cf
         return np.stack([L / ix, (M - r * p * ix) / iy, (N + q * p * ix) / iy, a * np.tan(theta), q * cf - r * sf, a / ct, p])
 
+    def rk4(t, y, h, P):
+        k1 = f(t, y, P)
+        k2 = f(t + 0.5 * h, y + 0.5 * h * k1, P)
+        k3 = f(t + 0.5 * h, y + 0.5 * h * k2, P)
+        k4 = f(t + h, y + h * k3, P)
+        return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
     t0 = float(tt[0])
     n_full = int(math.floor((t_stop - t0) / dt))
     n_entry, mult = entry_steps(tt, q_t, dt) if schedule else (0, 1)
+    descent = descent_blocks(v, tt, q_t, dt, trajectory_dt) if schedule else None
     active = np.ones(y.shape[1], dtype=bool)
     t_end = np.full(y.shape[1], t_stop)
+    steps = np.zeros(y.shape[1], dtype=np.int64)
     t = t0
-    steps = 0
     n = 0  # grid index of t: t0 + n dt
     with np.errstate(all="ignore"):
         while True:
+            if descent is not None and n >= descent[0] and n % descent[1] == 0 and n + descent[1] <= n_full:
+                # a block of the descent: long steps for the samples below the rate, dt for the others
+                n_start, block, m_long, r_limit = descent
+                long = np.abs(y[2]) < r_limit
+                for sel, m in ((long, m_long), (~long, 1)):
+                    idx = np.nonzero(sel)[0]
+                    if idx.size == 0:
+                        continue
+                    P, ys, act = take(idx), y[:, idx], active[idx]
+                    for j in range(block // m):
+                        tj = t0 + (n + j * m) * dt
+                        ys = np.where(act, rk4(tj, ys, m * dt, P), ys)
+                        hit = act & (np.abs(ys[4]) >= EULER_LIMIT_RAD)
+                        t_end[idx[hit]] = t0 + (n + (j + 1) * m) * dt
+                        act &= ~hit
+                    y[:, idx], active[idx] = ys, act
+                    steps[idx] += block // m
+                n += block
+                t = t0 + n * dt
+                continue
             last = n >= n_full
             n_next = n_full if last else min(n + (mult if n < n_entry else 1), n_full)
             h = t_stop - t if last else (n_next - n) * dt
             if h <= 1e-12:
                 break
-            k1 = f(t, y)
-            k2 = f(t + 0.5 * h, y + 0.5 * h * k1)
-            k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
-            k4 = f(t + h, y + h * k3)
-            y_new = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            y_new = rk4(t, y, h, params)
             t = t_stop if last else t0 + n_next * dt
             n = n_next
             y = np.where(active, y_new, y)
@@ -248,6 +308,7 @@ def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, 
             if last:
                 break
     status = np.where(active, "ok", "euler_singularity")
+    steps = float(steps.mean())
     return {"y_end": y, "status": status, "t_end_s": t_end, "steps": steps, "stations": model.stations, "t_stop_s": t_stop, "dt_s": dt}
 
 

@@ -45,7 +45,28 @@ def test_the_default_is_the_scheduled_scheme_on_its_default_steps(runs):
     default, _ = runs
     assert engine.DEFAULT_SCHEME == "scheduled"
     assert rm.Vehicle.paper().core.default_steps() == (0.08, 0.4)
+    assert rm.Vehicle.paper().config["integration"]["descent_long_step_below_r_dps"] == 100.0
     assert (default.status == "ok").all()
+
+
+def test_the_descent_rate_limit_is_what_holds_the_bound(runs, request):
+    # the paper vehicle's descent takes 0.16 s steps only while |r| < 100 deg/s; with every
+    # descent step long (a limit above any rate) seed 2's fastest flat spins miss the bound,
+    # and without long steps the run is another one within it
+    if request.node.callspec.id != "seed2":
+        pytest.skip("seed 2 holds the fast flat spins")
+    default, reference = runs
+    cfg = rm.Vehicle.paper().config
+    all_long = rm.Vehicle.paper().replace(integration={"descent_long_step_below_r_dps": 10_000.0})
+    del cfg["integration"]["descent_long_step_below_r_dps"]
+    without = rm.Vehicle(cfg)
+    runs_of = {name: rm.run_dispersions(n=N, seed=2, progress=False, vehicle=v) for name, v in (("all long", all_long), ("without", without))}
+    worst = {name: max(float((run[c] - reference[c]).abs().max()) for c in RATES) for name, run in runs_of.items()}
+    ours = max(float((default[c] - reference[c]).abs().max()) for c in RATES)
+    assert worst["all long"] > RATE_TOL_DPS, worst
+    assert worst["without"] < RATE_TOL_DPS and ours < RATE_TOL_DPS, (worst, ours)
+    # the long steps are taken: the default's rows are not those of the run without them
+    assert (default.q_deploy_dps != runs_of["without"].q_deploy_dps).mean() > 0.9
 
 
 def test_deployment_rates_within_0_01_dps_of_the_quarter_step_reference(runs):

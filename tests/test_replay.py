@@ -82,18 +82,29 @@ def test_random_sample_reproduces_its_row_and_history(random_run):
     h = r.history
     assert (h["sample"] == s).all()
     dt = np.diff(h["t_s"].to_numpy())
-    # the scheduled scheme: entry_step_multiplier x dt_s until the entry phase ends, then dt_s
-    mult = rm._core.limits()["entry_step_multiplier"]["default"]
-    entry = np.isclose(dt[:-1], mult * meta["dt_s"], rtol=1e-9)
-    n_entry = int(entry.sum())
-    assert n_entry > 0 and entry[:n_entry].all(), "the long steps come first"
-    np.testing.assert_allclose(dt[n_entry:-1], meta["dt_s"], rtol=1e-9)
-    assert 0 < dt[-1] <= meta["dt_s"] * (1 + 1e-9)
+    # the scheduled scheme: entry_step_multiplier x dt_s until the entry phase ends, then dt_s,
+    # except the descent's blocks of long steps (the paper vehicle's, while |r| < 100 deg/s):
+    # whole blocks of two node intervals (10 dt), each starting on a multiple of 10 dt
+    lim = rm._core.limits()
+    mult = lim["entry_step_multiplier"]["default"]
+    assert lim["descent_step_multiplier"]["default"] == mult
+    long = np.isclose(dt[:-1], mult * meta["dt_s"], rtol=1e-9)
+    assert (long | np.isclose(dt[:-1], meta["dt_s"], rtol=1e-9)).all()
+    n_entry = int(np.argmin(long))
+    assert n_entry > 0 and long[:n_entry].all(), "the long steps come first"
+    t0 = h["t_s"].iloc[0]
+    edges = np.flatnonzero(np.diff(long[n_entry:].astype(int)))  # where a run of long steps starts or ends
+    starts, ends = edges[::2] + 1 + n_entry, edges[1::2] + 1 + n_entry
+    for a, b in zip(starts, ends):
+        assert (b - a) % 5 == 0, (a, b)
+        k = (h["t_s"].iloc[a] - t0) / meta["dt_s"]
+        assert abs(k - round(k)) < 1e-6 and round(k) % 10 == 0, k
+    assert 0 < dt[-1] <= mult * meta["dt_s"] * (1 + 1e-9)
     last = h.iloc[-1]
     assert last["t_s"] == file_row["t_deploy_s"]
     for k in ("p", "q", "r"):
         np.testing.assert_allclose(last[f"{k}_dps"], file_row[f"{k}_deploy_dps"], rtol=1e-12, atol=1e-12)
-    assert len(h) > 1000
+    assert len(h) > 800  # every attitude step (about 980 per sample for the paper vehicle)
 
 
 def test_a_row_that_does_not_reproduce_is_refused(random_run, tmp_path):

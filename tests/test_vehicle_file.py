@@ -98,7 +98,7 @@ def test_the_template_parses_to_a_valid_vehicle_and_mentions_every_key():
     want = rm.Vehicle.paper().config
     want["name"] = "my payload"
     # the paper vehicle's steps come from its own study: the template leaves [integration] commented
-    assert want.pop("integration") == {"dt_s": 0.08, "trajectory_dt_s": 0.4}
+    assert want.pop("integration") == {"dt_s": 0.08, "trajectory_dt_s": 0.4, "descent_long_step_below_r_dps": 100.0}
     assert v.config == want
     assert "# [integration]" in text
     for k in schema_keys():

@@ -524,7 +524,7 @@ def _deployment_options(s) -> None:
 
 #: The --dt help of `run` and `nominal` (the paper vehicle's step is its [integration] dt_s).
 DT_HELP = ("attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; "
-           "twice it in the near-vacuum entry)")
+           "twice it in the near-vacuum entry and, for the paper vehicle, in the slow descent while |r| < 100 deg/s)")
 
 
 def build_parser() -> argparse.ArgumentParser:

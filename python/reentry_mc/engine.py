@@ -10,7 +10,8 @@ in parallel (rayon) with the GIL released; a failed sample keeps its row, with a
 
 The steps' defaults and allowed ranges come from the core (``_core.limits()``), their
 one home, and so do the numerical schemes (:data:`SCHEMES`): ``"scheduled"``, the default
-(fixed-step RK4 with a longer step in the near-vacuum entry, docs/convergence.md), and
+(fixed-step RK4 with a longer step in the near-vacuum entry and, where the vehicle says so,
+in the slow descent; docs/convergence.md), and
 ``"legacy"``, the scheme of reentry-mc 0.1.0 (one step throughout), which reproduces the
 rows of a 0.1.0 results file bit for bit from its steps.
 """

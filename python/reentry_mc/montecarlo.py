@@ -39,8 +39,8 @@ __all__ = ["run_dispersions", "resolve_dispersions", "read_results", "read_metad
 
 #: Default samples per call into the core (about half a second on two cores).
 DEFAULT_CHUNK = 512
-#: Default history decimation: every 5th step (0.5 s at the default step, 1 s in the
-#: near-vacuum entry).
+#: Default history decimation: every 5th step of the base grid (0.4 s at the paper vehicle's
+#: step; 0.8 s where it takes long steps: the near-vacuum entry and the slow descent).
 DEFAULT_HISTORY_EVERY = 5
 #: Default number of samples of a random design.
 DEFAULT_N = 10000
@@ -179,7 +179,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         metadata. Allowed ranges from the core.
     scheme : str, optional
         Numerical scheme: ``"scheduled"`` (default: ``dt_s`` with a longer step in the
-        near-vacuum entry, docs/convergence.md) or ``"legacy"`` (reentry-mc 0.1.0's: ``dt_s``
+        near-vacuum entry and, where the vehicle says so, in the slow descent; docs/convergence.md) or ``"legacy"`` (reentry-mc 0.1.0's: ``dt_s``
         throughout; with a 0.1.0 file's steps it reproduces its rows bit for bit). Stored in
         the metadata.
     chunk_size : int

@@ -103,7 +103,9 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     dt_s : float, optional
         Attitude RK4 step, s. Default: the vehicle's own (its ``[integration]`` section, 0.08 s
         for the paper vehicle, from the convergence study) under the scheduled scheme, else
-        0.05 s; twice it in the near-vacuum entry with the default scheme.
+        0.05 s; with the default scheme twice it in the near-vacuum entry and in the slow
+        descent while |r| is below the vehicle's ``descent_long_step_below_r_dps`` (100 deg/s
+        for the paper vehicle; docs/convergence.md).
     separation_side : {+1, -1, 0}
         Separation side of the worst-case flat spin (0: symmetric flow).
     history_every : int

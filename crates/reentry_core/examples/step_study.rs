@@ -1,7 +1,7 @@
 //! Step-schedule experiments (development tool): `step_study SAMPLES.csv REF CONFIG...`,
 //! each config `dt=0.1,tdt=0.2,pre=0.01x4,post=0.3x2`.
 use reentry_core::batch::{run_batch, BatchOptions, Sample};
-use reentry_core::dynamics::{NodeSums, Status, StepSchedule};
+use reentry_core::dynamics::{DescentSteps, NodeSums, Status, StepSchedule};
 use reentry_core::scheme::Scheme;
 use reentry_core::tables::{Interpolation, Lookup};
 use reentry_core::trig::Trig;
@@ -19,7 +19,10 @@ fn samples(path: &str) -> Vec<Sample> {
 
 /// Options from `key=value,...`: scheme (scheduled|legacy, first), dt, tdt (node spacing),
 /// entry=FRACTIONxMULT, trig (platform|kernel), lookup (source|uniform: the stage's and the
-/// trajectory's tables), interp (linear|cubic: the flight condition between nodes).
+/// trajectory's tables), interp (linear|cubic: the flight condition between nodes),
+/// descent=R (long steps in the descent below |r| = R deg/s; 0: none). A configuration
+/// starts from the scheme's defaults, without the paper vehicle's `[integration]`.
+/// STEP_STUDY_DUMP=FILE writes every sample's errors and reference rates (CSV).
 fn options(cfg: &str) -> BatchOptions {
     let mut o = BatchOptions::default();
     for kv in cfg.split(',') {
@@ -33,6 +36,11 @@ fn options(cfg: &str) -> BatchOptions {
                 o.simulation.schedule = StepSchedule::Entry { qbar_fraction: f.parse().unwrap(), multiplier: m.parse().unwrap() };
             }
             "uniform" => o.simulation.schedule = StepSchedule::Uniform,
+            // descent=R: long steps in the descent below |r| = R deg/s (0: none)
+            "descent" => {
+                let r: f64 = v.parse().unwrap();
+                o.simulation.descent = (r > 0.0).then(|| DescentSteps { below_r_rad_s: r.to_radians() });
+            }
             "sums" => {
                 o.simulation.node_sums = match v {
                     "station" => NodeSums::PerStation,

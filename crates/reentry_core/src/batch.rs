@@ -14,7 +14,7 @@ use crate::atmosphere::Evaluation;
 use crate::tables::Lookup;
 use crate::trig::Trig;
 use crate::columns::{rows_from_columns, Column, OutputColumn};
-use crate::dynamics::{simulate, simulate_marked, simulate_pair, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
+use crate::dynamics::{simulate, DescentSteps, simulate_marked, simulate_pair, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::dynamics::six_dof::{simulate_six_dof, MomentAxes, SixDofInputs, SixDofOptions};
 use crate::wind::{SampleWind, WindProfile};
 use crate::error::{CoreError, Result};
@@ -243,6 +243,7 @@ impl BatchOptions {
         let (dt, tdt) = v.default_steps(scheme);
         o.simulation.dt_s = limits::DT_S.check(dt_s.unwrap_or(dt))?;
         o.trajectory_dt_s = limits::TRAJECTORY_DT_S.check(trajectory_dt_s.unwrap_or(tdt))?;
+        o.simulation.descent = v.descent_long_step_below_r_rad_s(scheme).map(|below_r_rad_s| DescentSteps { below_r_rad_s });
         if (history_every as f64) < limits::HISTORY_EVERY.low {
             return Err(CoreError::invalid(limits::HISTORY_EVERY.name, history_every, "an integer >= 1"));
         }

@@ -609,6 +609,9 @@ pub struct IntegrationConfig {
     /// Node spacing of this vehicle's point-mass trajectory, s (when omitted: the engine's default, 0.2 s). The default scheme interpolates the flight condition between nodes by a cubic; make the spacing a whole number of attitude steps (a step across a node loses accuracy: docs/convergence.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectory_dt_s: Option<f64>,
+    /// Yaw rate below which the attitude run takes steps of 2 x dt_s in the slow descent (past the peak dynamic pressure, once qbar is below 20 % of it), deg/s; each block of two node intervals is flown in long steps when |r| at its start is below this (when omitted: dt_s throughout). Choose it by a step study (docs/convergence.md, "Long steps in the slow descent").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub descent_long_step_below_r_dps: Option<f64>,
 }
 
 /// Everything a vehicle file holds.

@@ -251,6 +251,29 @@ pub const ENTRY_PHASE_QBAR_FRACTION: f64 = 0.05;
 /// already moves a deployment rate by 0.03 deg/s, docs/convergence.md).
 pub const ENTRY_STEP_MULTIPLIER: u64 = 2;
 
+/// Fraction of a sample's peak dynamic pressure below which, once past the peak, the
+/// attitude run is in its descent: from there a vehicle whose `[integration]` names a
+/// `descent_long_step_below_r_dps` takes [`DESCENT_STEP_MULTIPLIER`] x dt steps while its
+/// yaw rate is below that rate (docs/convergence.md, "Long steps in the slow descent").
+/// Around the peak the pitch motion is at its stiffest and most of a sample's step error
+/// is made there (the paper vehicle's fastest flat spin: 0.45 deg/s in q at dt 0.08 s, damped
+/// to 5e-3 deg/s by deployment); past 50 % of the peak the long steps already cost that
+/// sample 2e-3 deg/s more.
+pub const DESCENT_QBAR_FRACTION: f64 = 0.2;
+
+/// The descent's long step, in units of `dt_s`.
+pub const DESCENT_STEP_MULTIPLIER: u64 = 2;
+
+/// The yaw rate below which the descent takes long steps (a vehicle's `[integration]`).
+pub const DESCENT_LONG_STEP_BELOW_R_DPS: Limit = Limit::new(
+    "descent_long_step_below_r_dps",
+    "deg/s",
+    None,
+    0.0,
+    10_000.0,
+    "yaw rate |r| below which the attitude run takes steps of 2 x dt_s in the descent (past the peak, once qbar is below 20 % of it); choose it by a step study (docs/convergence.md)",
+);
+
 // ---------------------------------------------------------------------------------------
 // Atmosphere and entry state
 
@@ -307,9 +330,10 @@ pub const DEPLOYMENT_DELAY_S: Limit = Limit::new(
 );
 
 /// The named settings exported to Python (`_core.limits()`).
-pub const LIMITS: [Limit; 19] = [
+pub const LIMITS: [Limit; 22] = [
     DT_S,
     TRAJECTORY_DT_S,
+    DESCENT_LONG_STEP_BELOW_R_DPS,
     HISTORY_EVERY,
     EULER_LIMIT,
     Limit::fixed("maxq_window_fraction", "-", MAXQ_WINDOW_FRACTION, "(fixed) the max-q window is where qbar >= this fraction of its peak (peak |p| there)"),
@@ -323,6 +347,13 @@ pub const LIMITS: [Limit; 19] = [
         "(fixed, scheduled scheme) the attitude step is entry_step_multiplier x dt_s until qbar first reaches this fraction of its peak",
     ),
     Limit::fixed("entry_step_multiplier", "-", ENTRY_STEP_MULTIPLIER as f64, "(fixed, scheduled scheme) the entry phase's attitude step in units of dt_s"),
+    Limit::fixed(
+        "descent_qbar_fraction",
+        "-",
+        DESCENT_QBAR_FRACTION,
+        "(fixed, scheduled scheme) the descent starts when qbar, past its peak, falls below this fraction of it",
+    ),
+    Limit::fixed("descent_step_multiplier", "-", DESCENT_STEP_MULTIPLIER as f64, "(fixed, scheduled scheme) the descent's long attitude step in units of dt_s"),
     ALTITUDE_M,
     ENTRY_ALTITUDE_M,
     ENTRY_SPEED_M_S,

@@ -217,6 +217,7 @@ pub fn key_rule(key: &str) -> Option<KeyRule> {
         "deployment.delay_s" => limit(&limits::DEPLOYMENT_DELAY_S),
         "integration.dt_s" => KeyRule { when_omitted: Some("the engine's default attitude step (0.05 s)"), ..limit(&limits::DT_S) },
         "integration.trajectory_dt_s" => KeyRule { when_omitted: Some("the engine's default node spacing (0.2 s)"), ..limit(&limits::TRAJECTORY_DT_S) },
+        "integration.descent_long_step_below_r_dps" => KeyRule { when_omitted: Some("no long steps in the descent (dt_s throughout)"), ..limit(&limits::DESCENT_LONG_STEP_BELOW_R_DPS) },
         "coefficients.file" => words(
             "-",
             "a CSV file (relative to the vehicle file's folder) with columns alpha_deg, mach, ca, cn, cm (and optionally cmq), one row per point of a rectangular grid, alpha_deg covering 0 to 180",

@@ -255,7 +255,7 @@ impl<'a> Integration<'a> {
     }
 
     /// Integrate on alone; the trajectory.
-    fn to_end(mut self) -> Trajectory {
+    fn fly_to_end(mut self) -> Trajectory {
         while let Some(k1) = self.node() {
             self = self.step_from(k1);
         }
@@ -290,7 +290,7 @@ impl Trajectory {
     /// The integration, stopped also once qbar falls below `past_peak` times its running
     /// maximum (0: never).
     fn integrate_until(v: &Vehicle, p: &TrajectoryParams, past_peak: f64) -> Self {
-        Integration::start(v, p, past_peak).to_end()
+        Integration::start(v, p, past_peak).fly_to_end()
     }
 
     /// Two samples' [`Trajectory::integrate`], their RK4 steps interleaved stage by stage
@@ -311,8 +311,8 @@ impl Trajectory {
                     b.advance(yb);
                 }
                 (None, None) => return [Ok(a.tr), Ok(b.tr)],
-                (None, Some(kb)) => return [Ok(a.tr), Ok(b.step_from(kb).to_end())],
-                (Some(ka), None) => return [Ok(a.step_from(ka).to_end()), Ok(b.tr)],
+                (None, Some(kb)) => return [Ok(a.tr), Ok(b.step_from(kb).fly_to_end())],
+                (Some(ka), None) => return [Ok(a.step_from(ka).fly_to_end()), Ok(b.tr)],
             }
         }
     }

@@ -127,6 +127,9 @@ impl Vehicle {
             if let Some(dt) = i.trajectory_dt_s {
                 limits::TRAJECTORY_DT_S.check_as("integration.trajectory_dt_s", dt)?;
             }
+            if let Some(r) = i.descent_long_step_below_r_dps {
+                limits::DESCENT_LONG_STEP_BELOW_R_DPS.check_as("integration.descent_long_step_below_r_dps", r)?;
+            }
         }
         let deployment = Deployment::from_config(&config)?;
         if let Some(t) = &config.trajectory {
@@ -150,6 +153,15 @@ impl Vehicle {
             _ => (None, None),
         };
         (own.0.unwrap_or(limits::DEFAULT_DT_S), own.1.unwrap_or(limits::DEFAULT_TRAJECTORY_DT_S))
+    }
+
+    /// The yaw rate below which this vehicle's descent takes long steps under `scheme`,
+    /// rad/s (its `[integration]` `descent_long_step_below_r_dps`; the scheduled scheme only).
+    pub fn descent_long_step_below_r_rad_s(&self, scheme: Scheme) -> Option<f64> {
+        match (scheme, &self.config.integration) {
+            (Scheme::Scheduled, Some(i)) => i.descent_long_step_below_r_dps.map(f64::to_radians),
+            _ => None,
+        }
     }
 
     /// Reference diameter d, m.

@@ -29,7 +29,7 @@ use crate::trajectory::Trajectory;
 use crate::vehicle::Vehicle;
 pub use attitude::{AttitudeSystem, State, N_STATES};
 pub use observer::{History, Summary, SummaryObserver};
-pub use schedule::{StepPlan, StepSchedule};
+pub use schedule::{DescentPlan, DescentSteps, StepPlan, StepSchedule};
 pub use timeline::{AeroTimeline, NodeSums, StageConstants, StageState, TimelineAt};
 
 /// A last step shorter than this (s) is not taken: the run is at its stop time up to
@@ -123,6 +123,8 @@ pub struct SimulationOptions {
     pub t_stop_s: Option<f64>,
     /// Where the steps fall (multiples of `dt_s`).
     pub schedule: StepSchedule,
+    /// Long steps in the slow descent (the vehicle's `[integration]`; None: none).
+    pub descent: Option<DescentSteps>,
     /// How sin and cos of the states are evaluated.
     pub trig: Trig,
     /// How the timeline sums the body stations at each trajectory node.
@@ -147,7 +149,18 @@ impl SimulationOptions {
             Scheme::Scheduled => (StepSchedule::Entry { qbar_fraction: ENTRY_PHASE_QBAR_FRACTION, multiplier: ENTRY_STEP_MULTIPLIER }, NodeSums::Tabulated),
             Scheme::Legacy => (StepSchedule::Uniform, NodeSums::PerStation),
         };
-        SimulationOptions { dt_s: limits::DEFAULT_DT_S, history_every: 0, aerodynamics: true, t_stop_s: None, schedule, trig: scheme.trig(), node_sums, lookup: scheme.lookup(), interpolation: scheme.interpolation() }
+        SimulationOptions {
+            dt_s: limits::DEFAULT_DT_S,
+            history_every: 0,
+            aerodynamics: true,
+            t_stop_s: None,
+            schedule,
+            descent: None,
+            trig: scheme.trig(),
+            node_sums,
+            lookup: scheme.lookup(),
+            interpolation: scheme.interpolation(),
+        }
     }
 }
 
@@ -285,6 +298,9 @@ struct Flight<'a> {
     dt: f64,
     t_stop: f64,
     plan: schedule::StepPlan,
+    /// The descent's long steps, and whether the current block takes them.
+    descent: Option<DescentPlan>,
+    long: bool,
     /// The step grid t0 + n dt: full steps of multiplier(n) dt up to n_full, then the last
     /// one to t_stop.
     n_full: u64,
@@ -321,6 +337,7 @@ impl<'a> Flight<'a> {
         let y = State::from(y0);
         let t = traj.t0;
         let dt = opts.dt_s;
+        let descent = opts.descent.and_then(|d| d.plan(traj, dt));
         Ok(Flight {
             sys,
             traj,
@@ -333,6 +350,8 @@ impl<'a> Flight<'a> {
             dt,
             t_stop,
             plan: opts.schedule.plan(traj, dt),
+            long: descent.is_some_and(|d| d.n_start == 0 && y[2].abs() < d.below_r_rad_s),
+            descent,
             n_full: ((t_stop - t) / dt).floor() as u64,
             n: 0,
             done: false,
@@ -346,7 +365,11 @@ impl<'a> Flight<'a> {
             return None;
         }
         let last = self.n >= self.n_full;
-        let n_next = if last { self.n_full } else { (self.n + self.plan.multiplier_at(self.n)).min(self.n_full) };
+        let m = match self.descent {
+            Some(d) if self.long && self.n >= self.plan.n_entry => d.multiplier,
+            _ => self.plan.multiplier_at(self.n),
+        };
+        let n_next = if last { self.n_full } else { (self.n + m).min(self.n_full) };
         let h = if last { self.t_stop - self.t } else { (n_next - self.n) as f64 * self.dt };
         (h > MIN_LAST_STEP_S).then_some(Step { h, last, n_next })
     }
@@ -376,6 +399,12 @@ impl<'a> Flight<'a> {
         self.observer.step(if step.last { None } else { Some(self.n) }, self.t, &self.y, t_new, &y_new, step.h);
         self.y = y_new;
         self.t = t_new;
+        if let Some(d) = self.descent {
+            // a block's steps are chosen at its start, from the yaw rate there
+            if self.n >= d.n_start && self.n % d.block == 0 {
+                self.long = self.y[2].abs() < d.below_r_rad_s;
+            }
+        }
         if self.y[4].abs() >= EULER_LIMIT_RAD {
             self.status = Status::EulerSingularity;
             self.detail = format!("|theta| reached the Euler limit {EULER_LIMIT_DEG} deg at t = {t_new:.3} s (theta = {:.3} deg)", self.y[4].to_degrees());
