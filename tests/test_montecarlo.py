@@ -324,8 +324,9 @@ def test_histories_index_list_and_histories_out(tmp_path):
 
 # --------------------------------------------------------------------------- interrupt
 def _interrupt_on_second_call(monkeypatch):
-    """Interrupt the second chunk (the first call into the core is the nominal case that
-    the metadata stores, the second the first chunk)."""
+    """Interrupt the second chunk (the first two calls into the core are the first chunk and
+    the nominal case that the metadata stores, computed while that chunk runs; the third is
+    the second chunk, and the chunk queued behind it must not start)."""
     orig = rm.engine._core.run_batch
     calls = {"n": 0}
 

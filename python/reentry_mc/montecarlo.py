@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
@@ -55,13 +55,29 @@ UNTIL_CHECK_EVERY = BLOCK_SIZE
 class _CoreWorker:
     """One worker thread for the core's batch calls, as a context manager: on leaving it,
     a chunk not yet started is cancelled and the running one is waited for (the core cannot
-    be interrupted mid-chunk; a chunk takes a fraction of a second)."""
+    be interrupted mid-chunk; a chunk takes a fraction of a second). Once a call has failed
+    (or was interrupted), the chunks queued behind it do not start."""
 
     def __enter__(self):
         from concurrent.futures import ThreadPoolExecutor
 
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="reentry-mc-core")
-        return self._pool
+        self._failed = False
+        return self
+
+    def submit(self, fn, *args, **kwargs):
+        def call():
+            if self._failed:
+                from concurrent.futures import CancelledError
+
+                raise CancelledError("an earlier chunk failed")
+            try:
+                return fn(*args, **kwargs)
+            except BaseException:
+                self._failed = True
+                raise
+
+        return self._pool.submit(call)
 
     def __exit__(self, *exc) -> bool:
         self._pool.shutdown(wait=True, cancel_futures=True)
@@ -312,9 +328,13 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         raise invalid("histories", repr(histories), "time histories are streamed to disk: give out= or histories_out=")
     inputs = [v.source, os.fspath(dispersions) if isinstance(dispersions, (str, os.PathLike)) else None,
               os.fspath(wind) if isinstance(wind, (str, os.PathLike)) and wind != "calm" else None]
+    def nominal() -> dict[str, Any]:
+        return nominal_outcome(v, dt, tdt, model=model, wind=w, scheme=scheme)
+
+    # (a local run computes the nominal case while the core runs its first chunk, below)
     meta = run_metadata(vehicle=v, spec=spec, seed=seed, n=n, block_size=BLOCK_SIZE, dt_s=dt, trajectory_dt_s=tdt,
                         history_every=history_every if want_hist else None,
-                        nominal=nominal_outcome(v, dt, tdt, model=model, wind=w, scheme=scheme), model=model, wind=w.to_dict(), scheme=scheme)
+                        nominal=nominal() if client is not None else None, model=model, wind=w.to_dict(), scheme=scheme)
     if start:
         meta["start"] = start
     if design == "sobol":
@@ -357,13 +377,6 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         tracker = StopTracker(rule)
         meta["n"] = None  # known when the rule stops the run (set_metadata below)
     with contextlib.ExitStack() as stack:
-        writer = stack.enter_context(ResultsWriter(out, meta, final_metadata=rule is not None)) if out is not None else None
-        hwriter = stack.enter_context(HistoriesWriter(hist_dir)) if hist_dir is not None else None
-        bar = None
-        if progress:
-            from tqdm import tqdm
-
-            bar = stack.enter_context(tqdm(total=n, unit="sample", desc="reentry-mc", leave=True, dynamic_ncols=True))
         # The core runs chunk k in a worker thread (the GIL released) while this thread samples
         # chunk k + 1 and builds and writes the frame of chunk k - 1: the Python work around the
         # call overlaps the core's. One chunk in flight; the rows are the same as one after the other.
@@ -381,6 +394,15 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         bounds = chunk_bounds(start, start + n, chunk_size, UNTIL_CHECK_EVERY if rule is not None else None)
         first = next(bounds, None)
         pending = submit(*first) if first is not None else None
+        # the metadata's nominal case while the core runs the first chunk, then the outputs
+        meta["nominal"] = nominal()
+        writer = stack.enter_context(ResultsWriter(out, meta, final_metadata=rule is not None)) if out is not None else None
+        hwriter = stack.enter_context(HistoriesWriter(hist_dir)) if hist_dir is not None else None
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = stack.enter_context(tqdm(total=n, unit="sample", desc="reentry-mc", leave=True, dynamic_ncols=True))
         while pending is not None:
             c0, c1, inputs_chunk, fut = pending
             following = next(bounds, None)
