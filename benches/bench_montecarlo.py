@@ -73,6 +73,10 @@ def wall(fn, *a, **k):
     return time.perf_counter() - t, out
 
 
+#: Alternating pairs of one- and two-thread runs of the thread ratio (at least; --repeat if more).
+THREAD_RATIO_PAIRS = 5
+
+
 def best_of(k: int, fn, *a, **kw):
     """The shortest wall time of k calls (other load only lengthens a run) and the last result."""
     times, out = [], None
@@ -194,10 +198,15 @@ def main(argv=None) -> int:
     print(f"    legacy scheme (0.1.0's numerics, dt {LEGACY_DT_S} s), same samples, threads=1: {1e3 * tl / a.n_one:.3f} ms/sample; by stage: "
           + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in lsplit.items()) + f"; legacy / scheduled = {tl / t1:.2f}x")
 
-    # 3. thread ratio
-    t2, _ = best_of(a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=2, progress=False)
+    # 3. thread ratio: one- and two-thread runs alternating (a slow phase of the machine then
+    # lengthens runs of both kinds, not all the runs of one), the shortest of each
+    runs: dict[int, list[float]] = {1: [t1], 2: []}
+    for _ in range(max(a.repeat, THREAD_RATIO_PAIRS)):
+        for th in (2, 1):
+            runs[th].append(wall(rm.run_dispersions, n=a.n_one, seed=1, threads=th, progress=False)[0])
+    t1, t2 = min(runs[1]), min(runs[2])
     print(f"[3] n={a.n_one}: threads=1 {t1:.2f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.2f} s "
-          f"({a.n_one / t2:.0f} samples/s): speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
+          f"({a.n_one / t2:.0f} samples/s), shortest of {len(runs[2])} alternating runs each: speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
     rows.append(("1 -> 2 threads", f"{t1 / t2:.2f}x", f">= {TARGET_THREAD_RATIO:g}x", (t1 / t2) / TARGET_THREAD_RATIO))
 
     # 6. the 6-DOF model against the 7-state model, same samples, same run
