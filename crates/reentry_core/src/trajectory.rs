@@ -142,6 +142,7 @@ struct PointMass<'a> {
 }
 
 /// Atmosphere, Mach, qbar, Re/m and C_D at altitude h and speed V; None outside the atmosphere table.
+#[inline(always)]
 fn local(v: &Vehicle, p: &TrajectoryParams, h: f64, speed: f64) -> Option<(atmosphere::AtmosphereState, f64, f64, f64, f64)> {
     let mut a = p.atmosphere.state(h)?;
     a.density_kg_m3 *= p.density_scale;
@@ -247,17 +248,18 @@ impl<'a> Integration<'a> {
         self.k += 1;
     }
 
-    /// The RK4 step from the node just recorded, its first stage `k1` given.
-    fn step_from(mut self, k1: Vector4<f64>) -> Self {
+    /// The RK4 step from the node just recorded, its first stage `k1` given (in place: the
+    /// integration holds the trajectory's columns, which a move by value would copy per step).
+    #[inline]
+    fn step_from(&mut self, k1: Vector4<f64>) {
         let y = rk4_step_from(&self.sys, 0.0, &self.y, self.sys.p.dt_s, k1);
         self.advance(y);
-        self
     }
 
     /// Integrate on alone; the trajectory.
     fn fly_to_end(mut self) -> Trajectory {
         while let Some(k1) = self.node() {
-            self = self.step_from(k1);
+            self.step_from(k1);
         }
         self.tr
     }
@@ -311,8 +313,14 @@ impl Trajectory {
                     b.advance(yb);
                 }
                 (None, None) => return [Ok(a.tr), Ok(b.tr)],
-                (None, Some(kb)) => return [Ok(a.tr), Ok(b.step_from(kb).fly_to_end())],
-                (Some(ka), None) => return [Ok(a.step_from(ka).fly_to_end()), Ok(b.tr)],
+                (None, Some(kb)) => {
+                    b.step_from(kb);
+                    return [Ok(a.tr), Ok(b.fly_to_end())];
+                }
+                (Some(ka), None) => {
+                    a.step_from(ka);
+                    return [Ok(a.fly_to_end()), Ok(b.tr)];
+                }
             }
         }
     }
