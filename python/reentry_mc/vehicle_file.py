@@ -166,6 +166,8 @@ class VehicleCheck:
     at_90_deg: list[dict[str, float]]
     warnings: list[str] = field(default_factory=list)
     steps_source: str = "the engine's defaults"
+    #: The slow descent's long steps, as the steps line shows them ("" without).
+    descent: str = ""
 
     def text(self) -> str:
         """The check as the command line prints it."""
@@ -182,7 +184,7 @@ class VehicleCheck:
             f"{d['radius_of_gyration_x_m']:.4g} m (roll), {d['radius_of_gyration_y_m']:.4g} m (pitch); against a uniform solid "
             f"cylinder of this length and diameter: Ix x{d['ix_over_solid_cylinder']:.3g}, Iy x{d['iy_over_solid_cylinder']:.3g}",
             f"crossflow: eta {d['eta_subsonic']:.4g} (subsonic, l/d {d['fineness_ratio']:.4g})",
-            f"steps (default scheme): attitude {d['dt_s']:g} s, trajectory nodes {d['trajectory_dt_s']:g} s "
+            f"steps (default scheme): attitude {d['dt_s']:g} s{self.descent}, trajectory nodes {d['trajectory_dt_s']:g} s "
             f"({self.steps_source}; docs/convergence.md says how to choose them)",
             "at alpha = 90 deg (subcritical crossflow drag; C_m about the c.g.; trim: where C_m = 0 with dC_m/dalpha < 0):",
             f"  {'Mach':>5}  {'C_N':>8}  {'C_m':>9}  {'dC_m/dalpha /deg':>17}  {'trim alpha deg':>14}",
@@ -295,4 +297,6 @@ def check_vehicle(v) -> VehicleCheck:
                  "eta is held at the table's end value")
     own = cfg.get("integration") or {}
     source = "the vehicle's [integration]" if own.get("dt_s") is not None or own.get("trajectory_dt_s") is not None else "the engine's defaults"
-    return VehicleCheck(name=v.name, derived=d, at_90_deg=rows, warnings=w, steps_source=source)
+    r = own.get("descent_long_step_below_r_dps")
+    descent = "" if r is None else f" (2 x in the slow descent while |r| < {r:g} deg/s)"
+    return VehicleCheck(name=v.name, derived=d, at_90_deg=rows, warnings=w, steps_source=source, descent=descent)
