@@ -746,7 +746,11 @@ mod tests {
         let history = [false, true, false, true, true, false, true];
         let mut opts = BatchOptions::default();
         opts.simulation.history_every = 10;
+        // and the descent's long steps (blocks of 2 dt while |r| < 0.5 rad/s)
+        opts.simulation.descent = Some(DescentSteps { below_r_rad_s: 0.5 });
         let batch = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_batch(&v, &samples, &history, &opts));
+        let plain = BatchOptions { simulation: SimulationOptions { descent: None, ..opts.simulation }, ..opts };
+        assert!(batch[0].sim.steps + 20 < run_sample(&v, None, &samples[0], &plain, false).sim.steps, "long blocks taken");
         assert_eq!(batch.len(), samples.len());
         for (i, (b, s)) in batch.iter().zip(&samples).enumerate() {
             let one = run_sample(&v, None, s, &opts, history[i]);

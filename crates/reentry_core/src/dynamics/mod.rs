@@ -504,7 +504,8 @@ mod tests {
         let mut euler = SimulationInputs::nominal(&v);
         euler.initial = [0.0, 0.5, 0.0, 0.0, 1.4, 0.0, 0.0];
         let opts = SimulationOptions::default();
-        let with_history = SimulationOptions { history_every: 7, ..opts };
+        // with the descent's long steps (blocks of 2 dt while |r| < 0.5 rad/s) in one lane
+        let with_history = SimulationOptions { history_every: 7, descent: Some(DescentSteps { below_r_rad_s: 0.5 }), ..opts };
         let bad_step = SimulationOptions { dt_s: -1.0, ..opts };
         let cases: [([&Trajectory; 2], [&SimulationInputs; 2], [&SimulationOptions; 2]); 4] = [
             ([&t1, &t2], [&nominal, &spin], [&opts, &with_history]),
@@ -524,6 +525,8 @@ mod tests {
         let first = simulate_pair(&v, [&t1, &t2], [&nominal, &spin], [&opts, &with_history]);
         assert!(first[0].steps != first[1].steps && first[1].history.t.len() > 10 && first[0].history.t.is_empty());
         assert!(first[0].t_line_stretch_s > first[0].t_end_s + 1.0);
+        let no_descent = simulate(&v, &t2, &spin, &SimulationOptions { descent: None, ..with_history });
+        assert!(first[1].steps + 20 < no_descent.steps, "long blocks taken: {} vs {} steps", first[1].steps, no_descent.steps);
         assert_eq!(simulate_pair(&v, [&t2, &t1], [&euler, &nominal], [&opts, &opts]).map(|r| r.status), [Status::EulerSingularity, Status::Ok]);
         assert_eq!(simulate_pair(&v, [&t1, &t2], [&nominal, &spin], [&bad_step, &opts]).map(|r| r.status), [Status::InvalidInput, Status::Ok]);
     }
