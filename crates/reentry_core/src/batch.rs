@@ -361,10 +361,15 @@ fn table_mach_error(v: &Vehicle, traj: &Trajectory, opts: &SimulationOptions) ->
 /// The sample's trajectory: `shared` when its inputs equal the sample's own (`params`), else
 /// the vehicle's trajectory for `params` (integrated, or resampled from its file).
 fn sample_trajectory<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, params: &TrajectoryParams) -> Result<Cow<'a, Trajectory>> {
-    match shared {
-        Some((p, t)) if p == params => Ok(Cow::Borrowed(t)),
-        _ => vehicle_trajectory(v, params).map(Cow::Owned),
+    match shared_for(shared, params) {
+        Some(t) => Ok(Cow::Borrowed(t)),
+        None => vehicle_trajectory(v, params).map(Cow::Owned),
     }
+}
+
+/// `shared`'s trajectory when its inputs are the sample's own (`params`).
+fn shared_for<'a>(shared: Option<(&TrajectoryParams, &'a Trajectory)>, params: &TrajectoryParams) -> Option<&'a Trajectory> {
+    shared.and_then(|(p, t)| (p == params).then_some(t))
 }
 
 /// Run one sample, reusing `shared` when the sample's trajectory inputs equal its own.
@@ -388,8 +393,9 @@ pub fn run_sample_pair(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajecto
 /// point-mass integration of their own inputs ([`Trajectory::integrate_pair`]; the same
 /// trajectories as one by one), else each as [`prepare`] has it.
 fn prepare_pair<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Prepared<'a>; 2] {
-    // what `sample_trajectory` integrates: no trajectory file, not the shared nominal inputs
-    let integrates = |p: &TrajectoryParams| v.config.trajectory.is_none() && !matches!(shared, Some((sp, _)) if sp == p);
+    // what `sample_trajectory` integrates: not the shared trajectory, and no trajectory file
+    // (`vehicle_trajectory` resamples the file's)
+    let integrates = |p: &TrajectoryParams| shared_for(shared, p).is_none() && v.config.trajectory.is_none();
     match [checked_params(v, s[0], opts), checked_params(v, s[1], opts)] {
         [Ok(pa), Ok(pb)] if integrates(&pa) && integrates(&pb) => {
             let [ta, tb] = Trajectory::integrate_pair(v, [&pa, &pb]);

@@ -350,7 +350,7 @@ impl<'a> Flight<'a> {
             dt,
             t_stop,
             plan: opts.schedule.plan(traj, dt),
-            long: descent.is_some_and(|d| d.n_start == 0 && y[2].abs() < d.below_r_rad_s),
+            long: descent.and_then(|d| d.long_block_at(0, y[2])).unwrap_or(false),
             descent,
             n_full: ((t_stop - t) / dt).floor() as u64,
             n: 0,
@@ -399,11 +399,9 @@ impl<'a> Flight<'a> {
         self.observer.step(if step.last { None } else { Some(self.n) }, self.t, &self.y, t_new, &y_new, step.h);
         self.y = y_new;
         self.t = t_new;
-        if let Some(d) = self.descent {
-            // a block's steps are chosen at its start, from the yaw rate there
-            if self.n >= d.n_start && self.n % d.block == 0 {
-                self.long = self.y[2].abs() < d.below_r_rad_s;
-            }
+        // a block's steps are chosen at its start, from the yaw rate there
+        if let Some(long) = self.descent.and_then(|d| d.long_block_at(self.n, self.y[2])) {
+            self.long = long;
         }
         if self.y[4].abs() >= EULER_LIMIT_RAD {
             self.status = Status::EulerSingularity;

@@ -61,6 +61,15 @@ impl DescentSteps {
     }
 }
 
+impl DescentPlan {
+    /// At grid index `n` with yaw rate `r` (rad/s): whether the block starting there is flown in
+    /// long steps, or None when no block starts at `n` (before the descent, or inside a block).
+    #[inline]
+    pub fn long_block_at(&self, n: u64, r: f64) -> Option<bool> {
+        (n >= self.n_start && n % self.block == 0).then(|| r.abs() < self.below_r_rad_s)
+    }
+}
+
 /// Where the attitude RK4 steps fall (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepSchedule {
