@@ -219,17 +219,10 @@ impl<'a> Integration<'a> {
         if !y.iter().all(|c| c.is_finite()) || y[1] <= 0.0 {
             return None;
         }
-        tr.t.push(p.entry_time_s + self.k as f64 * p.dt_s);
-        tr.altitude_m.push(y[0]);
-        tr.speed_m_s.push(y[1]);
+        let c = FlightCondition { speed_m_s: y[1], qbar_pa: qbar, mach, reynolds_per_m: re };
+        tr.push_condition(p.entry_time_s + self.k as f64 * p.dt_s, y[0], &c, a.density_kg_m3, a.dynamic_viscosity_pa_s, a.pressure_pa);
         tr.flight_path_rad.push(y[2]);
         tr.range_m.push(y[3]);
-        tr.mach.push(mach);
-        tr.qbar_pa.push(qbar);
-        tr.density_kg_m3.push(a.density_kg_m3);
-        tr.viscosity_pa_s.push(a.dynamic_viscosity_pa_s);
-        tr.pressure_pa.push(a.pressure_pa);
-        tr.reynolds_per_m.push(re);
         tr.drag_coefficient.push(cd);
         if y[0] <= p.stop_altitude_m {
             return None;
@@ -323,6 +316,21 @@ impl Trajectory {
                 }
             }
         }
+    }
+
+    /// Append a node's time, altitude, flight condition and atmosphere: every column but the
+    /// flight path angle, the range and the drag coefficient, which its integration adds (the
+    /// point-mass one) or fills in at its end (the 6-DOF record).
+    pub(crate) fn push_condition(&mut self, t: f64, altitude_m: f64, c: &FlightCondition, density_kg_m3: f64, viscosity_pa_s: f64, pressure_pa: f64) {
+        self.t.push(t);
+        self.altitude_m.push(altitude_m);
+        self.speed_m_s.push(c.speed_m_s);
+        self.mach.push(c.mach);
+        self.qbar_pa.push(c.qbar_pa);
+        self.density_kg_m3.push(density_kg_m3);
+        self.viscosity_pa_s.push(viscosity_pa_s);
+        self.pressure_pa.push(pressure_pa);
+        self.reynolds_per_m.push(c.reynolds_per_m);
     }
 
     /// Every history column, in the struct's order.

@@ -626,22 +626,13 @@ impl Record {
 
     /// [`Record::push_local`] with the state's angles also computed (`ang`, when `l` is Some).
     fn push_local_angles(&mut self, sys: &SixDofSystem, t: f64, y: &State6, l: Option<Local>, ang: Option<&AeroAngles>) -> Option<TriggerCondition> {
-        let tr = &mut self.traj;
         let (c, h, p, rho, mu) = match l {
             Some(l) => (l.cond, l.altitude_m, l.pressure_pa, l.density_kg_m3, l.viscosity_pa_s),
             None => (FlightCondition { speed_m_s: f64::NAN, qbar_pa: f64::NAN, mach: f64::NAN, reynolds_per_m: f64::NAN }, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
         };
-        tr.t.push(t);
-        tr.altitude_m.push(h);
-        tr.speed_m_s.push(c.speed_m_s);
         // flight path angle, range and drag coefficient are not recorded (nothing reads them;
         // they would cost two transcendentals a step): NaN, filled in by `Record::flight`
-        tr.mach.push(c.mach);
-        tr.qbar_pa.push(c.qbar_pa);
-        tr.density_kg_m3.push(rho);
-        tr.viscosity_pa_s.push(mu);
-        tr.pressure_pa.push(p);
-        tr.reynolds_per_m.push(c.reynolds_per_m);
+        self.traj.push_condition(t, h, &c, rho, mu, p);
         self.y7.push(match (l.as_ref(), ang) {
             (Some(l), Some(ang)) => sys.aeroballistic_state_from(l, y, ang),
             (Some(l), None) => sys.aeroballistic_state_at(l, y),
