@@ -13,7 +13,8 @@ Prints, each figure with its unit:
    pair, their RK4 stages interleaved) against the three stages one sample at a time;
    and the rest (the run's fixed costs: nominal case, metadata, chunk loop); and the legacy scheme (reentry-mc 0.1.0's numerics: one
    0.05 s step) on the same samples, for the ratio of the schemes in the same run;
-3. the 1 -> 2 thread speed ratio (the same samples on 1 and 2 threads);
+3. the 1 -> 2 thread speed ratio (the same samples on 1 and 2 threads), and the core's alone
+   on the same samples (``engine.run_core_batch``: no sampling, frames or nominal case);
 4. the per-sample time of the vectorized NumPy baseline (``benches/numpy_baseline.py``,
    the same model on the same steps, a few hundred samples: it is slow) against the
    engine on one thread on the same samples;
@@ -207,6 +208,16 @@ def main(argv=None) -> int:
     t1, t2 = min(runs[1]), min(runs[2])
     print(f"[3] n={a.n_one}: threads=1 {t1:.2f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.2f} s "
           f"({a.n_one / t2:.0f} samples/s), shortest of {len(runs[2])} alternating runs each: speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
+    # the core alone on the same samples (no sampling, frames or nominal case around it): what
+    # the machine's two cores give the compiled batch, next to what the whole run gets
+    cols = to_core_columns(sample_inputs(spec, v, 1, 0, a.n_one))
+    core: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(max(a.repeat, THREAD_RATIO_PAIRS)):
+        for th in (2, 1):
+            core[th].append(wall(engine.run_core_batch, v, cols, threads=th)[0])
+    c1, c2 = min(core[1]), min(core[2])
+    print(f"    the core alone (engine.run_core_batch, the same samples, shortest of {len(core[2])} alternating runs each): "
+          f"threads=1 {c1:.2f} s, threads=2 {c2:.2f} s, ratio {c1 / c2:.2f}x")
     rows.append(("1 -> 2 threads", f"{t1 / t2:.2f}x", f">= {TARGET_THREAD_RATIO:g}x", (t1 / t2) / TARGET_THREAD_RATIO))
 
     # 6. the 6-DOF model against the 7-state model, same samples, same run

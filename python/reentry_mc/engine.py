@@ -27,7 +27,7 @@ from . import _core
 from .errors import invalid
 from .results import OUTPUT_COLUMNS
 
-__all__ = ["run_batch", "time_stages", "outcome_frame", "check_step", "check_steps", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
+__all__ = ["run_batch", "run_core_batch", "time_stages", "outcome_frame", "check_step", "check_steps", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
            "DEFAULT_MODEL", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS",
            "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
 
@@ -177,12 +177,22 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
         The outcome of every sample in order (:func:`outcome_frame`) and the histories as
         ``(index, t_s, states (k, 7) in rad)`` tuples.
     """
+    out, hist = run_core_batch(vehicle, columns, history=history, dt_s=dt_s, trajectory_dt_s=trajectory_dt_s, history_every=history_every,
+                               threads=threads, scheme=scheme, model=model, wind=wind)
+    return outcome_frame(out), hist
+
+
+def run_core_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray | None = None, dt_s: float | None = None,
+                   trajectory_dt_s: float | None = None, history_every: int = 1, threads: int | None = None,
+                   scheme: str | None = None, model: str = DEFAULT_MODEL, wind=None) -> tuple[Mapping[str, Any], list]:
+    """:func:`run_batch` without its frame: the core's output columns (for
+    :func:`outcome_frame`) and the histories. A caller that runs the core in a worker thread
+    builds the frame in its own thread, so that the worker starts the next batch at once."""
     cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
     from .wind import as_wind
 
-    out, hist = _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_scheme(scheme),
-                                check_model(model), as_wind(wind).core_arrays())
-    return outcome_frame(out), hist
+    return _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_scheme(scheme),
+                           check_model(model), as_wind(wind).core_arrays())
 
 
 def time_stages(vehicle, columns: Mapping[str, np.ndarray], *, dt_s: float | None = None, trajectory_dt_s: float | None = None,

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
-from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, run_batch
+from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, outcome_frame, run_core_batch
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import (HistoriesWriter, Output, ResultsWriter, check_outputs, empty_frame, read_histories, read_metadata,
@@ -37,8 +37,9 @@ from .vehicle import Vehicle
 __all__ = ["run_dispersions", "resolve_dispersions", "read_results", "read_metadata", "read_histories", "DEFAULT_N", "DEFAULT_CHUNK",
            "DEFAULT_HISTORY_EVERY", "DESIGNS", "DEFAULT_MAX_N", "UNTIL_CHECK_EVERY", "chunk_bounds", "until_rule"]
 
-#: Default samples per call into the core (about half a second on two cores).
-DEFAULT_CHUNK = 512
+#: Default samples per call into the core: one sampler block (:data:`reentry_mc.dispersions.BLOCK_SIZE`),
+#: about a quarter of a second on two cores.
+DEFAULT_CHUNK = 1024
 #: Default history decimation: every 5th step of the base grid (0.4 s at the paper vehicle's
 #: step; 0.8 s where it takes long steps: the near-vacuum entry and the slow descent).
 DEFAULT_HISTORY_EVERY = 5
@@ -387,7 +388,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
                 inputs_chunk = sample_inputs(spec, v, seed, c0, c1)
             else:
                 inputs_chunk = {k: col[c0 - start:c1 - start] for k, col in design_inputs.items()}
-            fut = pool.submit(run_batch, v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
+            fut = pool.submit(run_core_batch, v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
                               trajectory_dt_s=tdt, history_every=history_every, threads=threads, scheme=scheme, model=model, wind=w)
             return c0, c1, inputs_chunk, fut
 
@@ -407,8 +408,8 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             c0, c1, inputs_chunk, fut = pending
             following = next(bounds, None)
             pending = submit(*following) if following is not None else None
-            outcome, hist = fut.result()
-            frame = results_frame(c0, inputs_chunk, parachute_outcome(v, inputs_chunk, outcome))
+            core_out, hist = fut.result()
+            frame = results_frame(c0, inputs_chunk, parachute_outcome(v, inputs_chunk, outcome_frame(core_out)))
             if hwriter is not None:
                 hwriter.write(c0, hist)
             if writer is not None:
