@@ -208,6 +208,11 @@ def main(argv=None) -> int:
     t1, t2 = min(runs[1]), min(runs[2])
     print(f"[3] n={a.n_one}: threads=1 {t1:.2f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.2f} s "
           f"({a.n_one / t2:.0f} samples/s), shortest of {len(runs[2])} alternating runs each: speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
+    # each two-thread run against the one-thread run just after it (a slow phase of the machine
+    # then lengthens both): the spread the shortest-of-each figure hides
+    adjacent = [one / two for two, one in zip(runs[2], runs[1][1:])]
+    print(f"    adjacent pairs (each two-thread run and the one-thread run after it): {min(adjacent):.2f}-{max(adjacent):.2f}x, "
+          f"median {float(np.median(adjacent)):.2f}x")
     # the core alone on the same samples (no sampling, frames or nominal case around it): what
     # the machine's two cores give the compiled batch, next to what the whole run gets
     cols = to_core_columns(sample_inputs(spec, v, 1, 0, a.n_one))
