@@ -15,7 +15,7 @@ Prints, each figure with its unit:
    0.05 s step) on the same samples, for the ratio of the schemes in the same run;
 3. the 1 -> 2 thread speed ratio (the same samples on 1 and 2 threads), and the core's alone
    on the same samples (``engine.run_core_batch``: no sampling, frames or nominal case);
-4. the per-sample time of the vectorized NumPy baseline (``benches/numpy_baseline.py``,
+4. the per-sample time of the vectorized NumPy baseline (``benches/numpy_baseline.py``, alternating with the engine,
    the same model on the same steps, a few hundred samples: it is slow) against the
    engine on one thread on the same samples;
 5. the peak RSS of ``reentry-mc run -o runs.parquet -q`` at two n (``/usr/bin/time -v``
@@ -76,6 +76,8 @@ def wall(fn, *a, **k):
 
 #: Alternating pairs of one- and two-thread runs of the thread ratio (at least; --repeat if more).
 THREAD_RATIO_PAIRS = 5
+#: Alternating pairs of NumPy-baseline and engine runs of the NumPy ratio (at most; 2 with --quick).
+NUMPY_PAIRS = 3
 
 
 def best_of(k: int, fn, *a, **kw):
@@ -237,13 +239,22 @@ def main(argv=None) -> int:
 
     # 4. NumPy baseline on the same samples, one core each
     cols = to_core_columns(sample_inputs(spec, v, 0, 0, a.n_numpy))
-    tn, out = best_of(min(a.repeat, 2), numpy_baseline.run_numpy, cols, v)
-    tr1, d1 = best_of(a.repeat, rm.run_dispersions, n=a.n_numpy, seed=0, threads=1, progress=False)
+    # the two alternating, so that a slow phase of the machine lengthens runs of both (it moves
+    # by up to 2x between runs minutes apart); each ratio of adjacent runs printed as well
+    numpy_runs, engine_runs = [], []
+    for _ in range(max(2, min(a.repeat, NUMPY_PAIRS))):
+        tn_k, out = wall(numpy_baseline.run_numpy, cols, v)
+        tr_k, d1 = wall(rm.run_dispersions, n=a.n_numpy, seed=0, threads=1, progress=False)
+        numpy_runs.append(tn_k)
+        engine_runs.append(tr_k)
+    tn, tr1 = min(numpy_runs), min(engine_runs)
     pn, p1 = tn / a.n_numpy, tr1 / a.n_numpy
+    adjacent = [x / y for x, y in zip(numpy_runs, engine_runs)]
     print(f"[4] NumPy baseline, n={a.n_numpy} (smaller n: it is slow), {out['stations']} stations, {out['steps']:.0f} RK4 steps per sample "
           f"(the default scheme's), one core: {tn:.2f} s wall, {1e3 * pn:.2f} ms/sample")
     print(f"    engine, same {a.n_numpy} samples, threads=1, all included: {1e3 * p1:.3f} ms/sample; "
-          f"per-sample time ratio NumPy / engine: {pn / p1:.1f}x")
+          f"per-sample time ratio NumPy / engine: {pn / p1:.1f}x (shortest of {len(numpy_runs)} alternating runs each; "
+          f"adjacent pairs {min(adjacent):.1f}-{max(adjacent):.1f}x)")
     r_np = np.abs(np.degrees(out["y_end"][2]))[out["status"] == "ok"]
     r_rs = np.abs(d1.r_deploy_dps[d1.status == "ok"].to_numpy())
     print(f"    plausibility (same model, shared nominal trajectory in NumPy): median |r| at deployment "
