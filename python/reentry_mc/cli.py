@@ -214,7 +214,7 @@ def _parse_histories(text):
 
 
 def _cmd_run(a) -> int:
-    from .montecarlo import run_dispersions
+    from .montecarlo import DEFAULT_CHUNK, run_dispersions
 
     v = _vehicle(a.vehicle, a)
     hist = _parse_histories(a.histories)
@@ -235,7 +235,7 @@ def _cmd_run(a) -> int:
         client, cluster = _dask_client(a.scheduler)
     try:
         run_dispersions(n=a.n, seed=a.seed, vehicle=v, dispersions=a.dispersions, out=a.output, histories=hist, threads=a.threads,
-                        progress=not a.quiet, dt_s=a.dt, trajectory_dt_s=a.trajectory_dt, chunk_size=a.chunk_size, return_frame=False,
+                        progress=not a.quiet, dt_s=a.dt, trajectory_dt_s=a.trajectory_dt, chunk_size=DEFAULT_CHUNK if a.chunk_size is None else a.chunk_size, return_frame=False,
                         force=a.force, client=client, block_size=a.block_size, resume=a.resume, design=a.design,
                         sobol_base=a.sobol_base, second_order=a.second_order, until=a.until, scheme=a.scheme, max_n=a.max_n, model=a.model, wind=a.wind,
                         announce=None if a.quiet else lambda line: print(line, file=sys.stderr, flush=True))
@@ -559,7 +559,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scheme", choices=tuple(_core.scheme_names()), default=None,
                    help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
                         "(reentry-mc 0.1.0's uniform step: with a 0.1.0 file's --dt it reproduces its rows bit for bit)")
-    s.add_argument("--chunk-size", type=int, default=512, help="samples per call into the core (default 512); results do not depend on it")
+    s.add_argument("--chunk-size", type=int, default=None,
+                   help="samples per call into the core (default: run_dispersions' DEFAULT_CHUNK, one sampler block of 1024); results do not depend on it")
     s.add_argument("--force", action="store_true", help=force_help)
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no dispersion summary")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (tcp://host:8786, or local[:N] for N local workers); "
