@@ -560,7 +560,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
                         "(reentry-mc 0.1.0's uniform step: with a 0.1.0 file's --dt it reproduces its rows bit for bit)")
     s.add_argument("--chunk-size", type=int, default=None,
-                   help="samples per call into the core (default: run_dispersions' DEFAULT_CHUNK, one sampler block of 1024); results do not depend on it")
+                   help="samples per call into the core (default: one block of the sampler); results do not depend on it")
     s.add_argument("--force", action="store_true", help=force_help)
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no dispersion summary")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (tcp://host:8786, or local[:N] for N local workers); "

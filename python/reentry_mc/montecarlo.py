@@ -39,7 +39,7 @@ __all__ = ["run_dispersions", "resolve_dispersions", "read_results", "read_metad
 
 #: Default samples per call into the core: one sampler block (:data:`reentry_mc.dispersions.BLOCK_SIZE`),
 #: about a quarter of a second on two cores.
-DEFAULT_CHUNK = 1024
+DEFAULT_CHUNK = BLOCK_SIZE
 #: Default history decimation: every 5th step of the base grid (0.4 s at the paper vehicle's
 #: step; 0.8 s where it takes long steps: the near-vacuum entry and the slow descent).
 DEFAULT_HISTORY_EVERY = 5

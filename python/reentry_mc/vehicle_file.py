@@ -298,5 +298,6 @@ def check_vehicle(v) -> VehicleCheck:
     own = cfg.get("integration") or {}
     source = "the vehicle's [integration]" if own.get("dt_s") is not None or own.get("trajectory_dt_s") is not None else "the engine's defaults"
     r = own.get("descent_long_step_below_r_dps")
-    descent = "" if r is None else f" (2 x in the slow descent while |r| < {r:g} deg/s)"
+    m = _core.limits()["descent_step_multiplier"]["default"]
+    descent = "" if r is None else f" ({m:g} x in the slow descent while |r| < {r:g} deg/s)"
     return VehicleCheck(name=v.name, derived=d, at_90_deg=rows, warnings=w, steps_source=source, descent=descent)

@@ -200,4 +200,3 @@ mod tests {
         assert!(DescentSteps { below_r_rad_s: 1.0 }.plan(&high, dt).is_none());
     }
 }
-
