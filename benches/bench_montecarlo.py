@@ -23,6 +23,9 @@ Prints, each figure with its unit:
 6. the per-sample time of the coupled 6-DOF model (``model="6dof"``, docs/six_dof.md, its
    own uniform step) next to the 7-state model's on the same samples, and their ratio
    (each model twice, interleaved; the faster of the two runs of each);
+7. a Sobol' (Saltelli) design in the core on one thread: the trajectories its rows share
+   integrated once (``reentry_core::shared_trajectories``), against the same rows with
+   every row's trajectory its own (alternating), and their ratio;
 
 then a table of the targets: measured, target, ratio (target / measured for times,
 measured / target for speed ratios: >= 1 meets it).
@@ -53,7 +56,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import reentry_mc as rm  # noqa: E402
 from reentry_mc import engine  # noqa: E402
-from reentry_mc.dispersions import DispersionSpec, sample_inputs, to_core_columns  # noqa: E402
+from reentry_mc.dispersions import DispersionSpec, sample_inputs, sobol_design, to_core_columns  # noqa: E402
 from reentry_mc.montecarlo import DEFAULT_CHUNK  # noqa: E402
 from reentry_mc.results import results_frame  # noqa: E402
 
@@ -158,6 +161,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-rss", action="store_true", help="skip the RSS measurement")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each timing, the shortest kept (default 3)")
     ap.add_argument("--quick", action="store_true", help="n 2000, one-thread runs 1000, NumPy 100, RSS 2000 and 20000, 2 repeats")
+    ap.add_argument("--sobol-base", type=int, default=64, help="base of the Sobol' design of [7] (default 64: 1088 rows)")
     ap.add_argument("--n-six-dof", type=int, default=1000, help="samples of each run of the 6-DOF / 7-state comparison (default 1000)")
     a = ap.parse_args(argv)
     if a.quick:
@@ -236,6 +240,24 @@ def main(argv=None) -> int:
     p7, p6 = min(times["7state"]) / a.n_six_dof, min(times["6dof"]) / a.n_six_dof
     print(f"[6] n={a.n_six_dof}, default threads, run_dispersions end to end: 7-state {1e3 * p7:.3f} ms/sample, "
           f"6-DOF {1e3 * p6:.3f} ms/sample (both the default scheme, dt {dt_s:g} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)")
+
+    # 7. a Sobol' design: the trajectories its rows share, integrated once
+    # (reentry_core::shared_trajectories), against the same rows each on its own trajectory:
+    # row i's mass_scale scaled by (1 + i eps), which makes every row's trajectory inputs
+    # distinct (a change of <= n eps, far below any trajectory's sensitivity)
+    design = to_core_columns(sobol_design(spec, v, 0, a.sobol_base))
+    n_design = len(design["mass_scale"])
+    own = dict(design, mass_scale=design["mass_scale"] * (1.0 + np.arange(n_design) * np.finfo(float).eps))
+    keys = np.stack([design[k] for k in ("mass_scale", "drag_scale", "density_scale", "flight_path_rad")], axis=1)
+    n_traj = len(np.unique(keys, axis=0))
+    sob: dict[str, list[float]] = {"shared": [], "own": []}
+    for _ in range(max(a.repeat, THREAD_RATIO_PAIRS)):
+        sob["shared"].append(wall(engine.run_core_batch, v, design, threads=1)[0])
+        sob["own"].append(wall(engine.run_core_batch, v, own, threads=1)[0])
+    ts_, to_ = min(sob["shared"]), min(sob["own"])
+    print(f"[7] Sobol' design, base {a.sobol_base}, {len(spec.dispersed)} parameters: {n_design} rows, {n_traj} distinct trajectories; "
+          f"the core alone, one thread: shared {1e3 * ts_ / n_design:.3f} ms/row, every row its own {1e3 * to_ / n_design:.3f} ms/row "
+          f"(shortest of {len(sob['own'])} alternating runs each): {to_ / ts_:.2f}x")
 
     # 4. NumPy baseline on the same samples, one core each
     cols = to_core_columns(sample_inputs(spec, v, 0, 0, a.n_numpy))

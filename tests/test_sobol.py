@@ -246,3 +246,25 @@ def test_cli_sobol_design(tmp_path, capsys):
     assert "--sobol-base" in capsys.readouterr().err
     assert main(["run", "--sobol-base", "4", "-o", str(tmp_path / "z.parquet"), "-q"]) == 2
     assert "--design sobol" in capsys.readouterr().err
+
+
+def test_rows_that_share_a_trajectory_equal_each_row_run_alone():
+    # a Saltelli design repeats A's trajectory inputs in the rows AB_j of the attitude
+    # parameters, and the core integrates a repeated trajectory once for the chunk
+    # (reentry_core::shared_trajectories): every row must equal the row run alone, in a
+    # batch of one (nothing to share), to the last bit
+    from reentry_mc import engine
+    from reentry_mc.dispersions import to_core_columns
+    from reentry_mc.results import OUTPUT_COLUMNS
+
+    spec = DispersionSpec.default(V)
+    df = rm.run_dispersions(design="sobol", sobol_base=2, seed=5, progress=False)
+    cols = to_core_columns(sobol_design(spec, V, 5, 2))
+    keys = np.stack([cols[k] for k in ("mass_scale", "drag_scale", "density_scale", "flight_path_rad")], axis=1)
+    assert len(np.unique(keys, axis=0)) < len(df) // 2, "the design repeats trajectory inputs"
+    numeric = [c for c in OUTPUT_COLUMNS if pd.api.types.is_float_dtype(df[c])]
+    assert "r_deploy_dps" in numeric and "t_deploy_s" in numeric
+    for i in range(len(df)):
+        alone = engine.outcome_frame(engine.run_core_batch(V, {k: c[i:i + 1] for k, c in cols.items()}, threads=1)[0])
+        assert alone["status"].iloc[0] == df["status"].iloc[i] == "ok"
+        np.testing.assert_array_equal(df[numeric].iloc[i].to_numpy(dtype=float), alone[numeric].iloc[0].to_numpy(dtype=float), err_msg=f"row {i}")

@@ -21,6 +21,7 @@ use crate::error::{CoreError, Result};
 use crate::limits;
 use crate::scheme::Scheme;
 use crate::trajectory::{Trajectory, TrajectoryParams};
+use crate::shared_trajectories::SharedTrajectories;
 use crate::trajectory_resample::vehicle_trajectory;
 use crate::vehicle::Vehicle;
 use rayon::prelude::*;
@@ -358,28 +359,28 @@ fn table_mach_error(v: &Vehicle, traj: &Trajectory, opts: &SimulationOptions) ->
     (0..=last).find_map(|k| t.mach_error(traj.mach[k], traj.t[k]))
 }
 
-/// The sample's trajectory: `shared` when its inputs equal the sample's own (`params`), else
+/// The sample's trajectory: `shared`'s of the sample's own inputs (`params`) if it holds one, else
 /// the vehicle's trajectory for `params` (integrated, or resampled from its file).
-fn sample_trajectory<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, params: &TrajectoryParams) -> Result<Cow<'a, Trajectory>> {
+fn sample_trajectory<'a>(v: &Vehicle, shared: Option<&'a SharedTrajectories>, params: &TrajectoryParams) -> Result<Cow<'a, Trajectory>> {
     match shared_for(shared, params) {
         Some(t) => Ok(Cow::Borrowed(t)),
         None => vehicle_trajectory(v, params).map(Cow::Owned),
     }
 }
 
-/// `shared`'s trajectory when its inputs are the sample's own (`params`).
-fn shared_for<'a>(shared: Option<(&TrajectoryParams, &'a Trajectory)>, params: &TrajectoryParams) -> Option<&'a Trajectory> {
-    shared.and_then(|(p, t)| (p == params).then_some(t))
+/// `shared`'s trajectory flown with the sample's own inputs (`params`).
+fn shared_for<'a>(shared: Option<&'a SharedTrajectories>, params: &TrajectoryParams) -> Option<&'a Trajectory> {
+    shared.and_then(|s| s.get(params))
 }
 
-/// Run one sample, reusing `shared` when the sample's trajectory inputs equal its own.
-pub fn run_sample(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> Outcome {
+/// Run one sample, on `shared`'s trajectory of its inputs if it holds one.
+pub fn run_sample(v: &Vehicle, shared: Option<&SharedTrajectories>, s: &Sample, opts: &BatchOptions, history: bool) -> Outcome {
     run_prepared(v, prepare(v, shared, s, opts, history))
 }
 
 /// Two samples' [`run_sample`], their point-mass trajectories and attitude runs interleaved
 /// ([`Trajectory::integrate_pair`], [`simulate_pair`]): the same outcomes, bit for bit.
-pub fn run_sample_pair(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Outcome; 2] {
+pub fn run_sample_pair(v: &Vehicle, shared: Option<&SharedTrajectories>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Outcome; 2] {
     match prepare_pair(v, shared, s, opts, history) {
         [Ok((ta, oa, ia)), Ok((tb, ob, ib))] => {
             let [sa, sb] = simulate_pair(v, [&ta, &tb], [&ia, &ib], [&oa, &ob]);
@@ -392,7 +393,7 @@ pub fn run_sample_pair(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajecto
 /// Two samples' [`prepare`]: their trajectories integrated as a pair when both are the
 /// point-mass integration of their own inputs ([`Trajectory::integrate_pair`]; the same
 /// trajectories as one by one), else each as [`prepare`] has it.
-fn prepare_pair<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Prepared<'a>; 2] {
+fn prepare_pair<'a>(v: &Vehicle, shared: Option<&'a SharedTrajectories>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Prepared<'a>; 2] {
     // what `sample_trajectory` integrates: not the shared trajectory, and no trajectory file
     // (`vehicle_trajectory` resamples the file's)
     let integrates = |p: &TrajectoryParams| shared_for(shared, p).is_none() && v.config.trajectory.is_none();
@@ -424,7 +425,7 @@ fn run_prepared(v: &Vehicle, p: Prepared) -> Outcome {
 
 /// What a sample's attitude run needs: its trajectory, options and inputs, or the outcome
 /// of a sample that cannot run (boxed: the rare case).
-fn prepare<'a>(v: &Vehicle, shared: Option<(&TrajectoryParams, &'a Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool) -> Prepared<'a> {
+fn prepare<'a>(v: &Vehicle, shared: Option<&'a SharedTrajectories>, s: &Sample, opts: &BatchOptions, history: bool) -> Prepared<'a> {
     let params = checked_params(v, s, opts)?;
     prepare_on(v, sample_trajectory(v, shared, &params), s, opts, history)
 }
@@ -484,9 +485,9 @@ fn outcome(traj: &Trajectory, sim: SimulationResult) -> Outcome {
 /// 2k + 1 run as a pair ([`run_sample_pair`]; the same outcomes as one by one, bit for bit,
 /// so the grouping by sample index is only a matter of speed).
 pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &BatchOptions) -> Vec<Outcome> {
-    let nominal = Sample::nominal(v).trajectory_params(v, opts);
-    let shared = vehicle_trajectory(v, &nominal).ok();
-    let shared_ref = shared.as_ref().map(|t| (&nominal, t));
+    let params: Vec<Option<TrajectoryParams>> = samples.iter().map(|s| checked_params(v, s, opts).ok()).collect();
+    let shared = SharedTrajectories::of_repeated(v, &params);
+    let shared_ref = (!shared.is_empty()).then_some(&shared);
     let wants = |i: usize| history.get(i).copied().unwrap_or(false);
     let pairs: Vec<Vec<Outcome>> = samples
         .par_chunks(2)
@@ -660,7 +661,7 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
 }
 
 /// Run one sample with `model` (the 7-state model ignores `wind`).
-pub fn run_sample_model(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool, model: Model, wind: &WindProfile) -> Outcome {
+pub fn run_sample_model(v: &Vehicle, shared: Option<&SharedTrajectories>, s: &Sample, opts: &BatchOptions, history: bool, model: Model, wind: &WindProfile) -> Outcome {
     match model {
         Model::SevenState => match model.check_vehicle(v) {
             Ok(()) => run_sample(v, shared, s, opts, history),
@@ -673,7 +674,7 @@ pub fn run_sample_model(v: &Vehicle, shared: Option<(&TrajectoryParams, &Traject
 
 /// Run one sample with the 6-DOF attitude equations on the sample's point-mass flight
 /// (velocity direction fixed): the verification configuration [`Model::SixDofFixed`].
-pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<(&TrajectoryParams, &Trajectory)>, s: &Sample, opts: &BatchOptions, history: bool, paper_axes: bool) -> Outcome {
+pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<&SharedTrajectories>, s: &Sample, opts: &BatchOptions, history: bool, paper_axes: bool) -> Outcome {
     let t_entry = v.config.entry.time_s;
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)).and_then(|_| Model::SixDofFixed { paper_axes }.check_vehicle(v)) {
         return failed(Status::InvalidInput, t_entry, e.to_string());
@@ -723,8 +724,8 @@ pub fn run_batch_model(v: &Vehicle, samples: &[Sample], history: &[bool], opts: 
         return run_batch(v, samples, history, opts);
     }
     let nominal = Sample::nominal(v).trajectory_params(v, opts);
-    let shared = if let Model::SixDofFixed { .. } = model { vehicle_trajectory(v, &nominal).ok() } else { None };
-    let shared_ref = shared.as_ref().map(|t| (&nominal, t));
+    let shared = if let Model::SixDofFixed { .. } = model { SharedTrajectories::of(v, &nominal).ok() } else { None };
+    let shared_ref = shared.as_ref();
     samples.par_iter().enumerate().map(|(i, s)| run_sample_model(v, shared_ref, s, opts, history.get(i).copied().unwrap_or(false), model, wind)).collect()
 }
 
@@ -807,9 +808,54 @@ mod tests {
         let opts = BatchOptions { simulation: SimulationOptions { dt_s: 0.05, ..Default::default() }, ..Default::default() };
         let p = s.trajectory_params(&v, &opts);
         let t = Trajectory::integrate(&v, &p).unwrap();
-        let a = run_sample(&v, Some((&p, &t)), &s, &opts, false);
+        let a = run_sample(&v, Some(&SharedTrajectories::one(p, t)), &s, &opts, false);
         let b = run_sample(&v, None, &s, &opts, false);
         assert_eq!(a.sim.y_end, b.sim.y_end);
+    }
+
+    #[test]
+    fn a_batch_that_shares_trajectories_equals_its_samples_alone_bit_for_bit() {
+        // the rows of a Saltelli group: A, then rows that differ from A in an attitude input
+        // only (A's trajectory, shared) or in a trajectory input (their own), then B; pairs
+        // mixing a shared and an own trajectory, and an odd last sample
+        let v = Vehicle::paper();
+        let opts = BatchOptions::new(&v, Scheme::default(), None, None, 1).unwrap();
+        let a = {
+            let mut s = Sample::nominal(&v);
+            s.mass_scale = 1.03;
+            s.flight_path_rad = (-83.0f64).to_radians();
+            s.aero.cg_dy_m = 0.002;
+            s
+        };
+        let mut rows = vec![a];
+        for k in 0..6 {
+            let mut s = a;
+            match k {
+                0 => s.aero.clp = -8.0,
+                1 => s.initial[2] = 0.3,
+                2 => s.density_scale = 1.05,
+                3 => s.aero.separation_side = -1.0,
+                4 => s.drag_scale = 0.97,
+                _ => s.initial[4] = 0.2,
+            }
+            rows.push(s);
+        }
+        let mut b = a;
+        b.mass_scale = 0.98;
+        b.initial[0] = 1.0;
+        rows.push(b);
+        rows.push(a);
+        let params: Vec<Option<TrajectoryParams>> = rows.iter().map(|s| Some(s.trajectory_params(&v, &opts))).collect();
+        assert_eq!(SharedTrajectories::of_repeated(&v, &params).len(), 1, "A's trajectory is the one repeated");
+        let batch = run_batch(&v, &rows, &[], &opts);
+        for (s, out) in rows.iter().zip(&batch) {
+            let own = run_sample(&v, None, s, &opts, false);
+            assert_eq!(out.sim.status, Status::Ok);
+            assert_eq!(out.sim.steps, own.sim.steps);
+            for (x, y) in out.sim.y_end.iter().chain(&[out.sim.t_end_s, out.altitude_deploy_m, out.qbar_max_pa]).zip(own.sim.y_end.iter().chain(&[own.sim.t_end_s, own.altitude_deploy_m, own.qbar_max_pa])) {
+                assert_eq!(x.to_bits(), y.to_bits());
+            }
+        }
     }
 
     fn detail(edit: impl Fn(&mut Sample)) -> String {

@@ -22,6 +22,7 @@
 //! - [`wind`]: wind profiles (the 6-DOF model's environment);
 //! - `dynamics::six_dof`: the coupled quaternion 6-DOF model that checks the 7-state one
 //!   (`docs/six_dof.md`);
+//! - [`shared_trajectories`]: trajectories that several samples of a batch fly, integrated once;
 //! - [`batch`]: the samples, their validation, and the rayon-parallel Monte Carlo runner;
 //! - [`schema`]: the vehicle file's schema as data (keys, units, defaults, allowed
 //!   ranges, segment kinds, tables), which `docs/vehicle_file.md` is generated from.
@@ -44,6 +45,7 @@ pub mod limits;
 pub mod rk4;
 pub mod scheme;
 pub mod schema;
+pub mod shared_trajectories;
 pub mod tables;
 pub mod trajectory;
 pub mod trajectory_file;

@@ -358,6 +358,13 @@ impl Trajectory {
         }
     }
 
+    /// Release the room reserved beyond the nodes (a trajectory kept for later, as a shared one).
+    pub fn shrink_to_fit(&mut self) {
+        for c in self.columns_mut() {
+            c.shrink_to_fit();
+        }
+    }
+
     /// The trajectory on every `k`-th node (spacing k dt, the same values at those nodes):
     /// a coarser grid of the same flight, for comparing interpolations between nodes.
     pub fn every_nth(&self, k: usize) -> Trajectory {
