@@ -90,7 +90,7 @@ _BY_NAME = {p.name: p for p in PARAMETERS}
 
 def applies(parameter: Parameter, vehicle: Vehicle) -> bool:
     """Whether ``parameter`` applies to ``vehicle`` (the parachute's need a ``[parachute]``)."""
-    return parameter.requires is None or vehicle.config.get(parameter.requires) is not None
+    return parameter.requires is None or vehicle.has_section(parameter.requires)
 
 
 def applicable_parameters(vehicle: Vehicle) -> list[str]:

@@ -27,7 +27,7 @@ from . import _core
 from .errors import invalid
 from .results import OUTPUT_COLUMNS
 
-__all__ = ["run_batch", "run_core_batch", "time_stages", "outcome_frame", "check_step", "check_steps", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
+__all__ = ["run_batch", "run_core_batch", "time_stages", "outcome_frame", "outcome_columns", "check_step", "check_steps", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
            "DEFAULT_MODEL", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS",
            "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
 
@@ -125,12 +125,17 @@ def _event_columns(out: Mapping[str, Any], event: str, t: np.ndarray, ok: np.nda
 def outcome_frame(out: Mapping[str, Any]) -> pd.DataFrame:
     """The outcome columns of a results file (:data:`reentry_mc.results.OUTPUT_COLUMNS`, in
     that order) from the core's batch output."""
+    return pd.DataFrame(outcome_columns(out))
+
+
+def outcome_columns(out: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """:func:`outcome_frame`'s columns as arrays, in its order (user units: degrees)."""
     names = np.asarray(STATUS_NAMES, dtype=object)
     d = np.degrees
     code = np.asarray(out["status_code"], dtype=np.int64)
     ok = code == 0
     t_end = np.asarray(out["t_end_s"])
-    frame = pd.DataFrame({
+    cols = {
         "status": names[code],
         "status_detail": np.asarray(out["status_detail"], dtype=object),
         **_event_columns(out, "deploy", t_end, ok),
@@ -143,8 +148,8 @@ def outcome_frame(out: Mapping[str, Any]) -> pd.DataFrame:
         "t_maxq_s": out["t_maxq_s"], "qbar_max_pa": out["qbar_max_pa"], "t_subsonic_s": out["t_subsonic_s"],
         "t_end_s": t_end,
         **_event_columns(out, "line_stretch", np.asarray(out["t_line_stretch_s"]), ok),
-    })
-    return frame[list(OUTPUT_COLUMNS)]
+    }
+    return {k: np.asarray(cols[k]) for k in OUTPUT_COLUMNS}
 
 
 def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray | None = None, dt_s: float | None = None,

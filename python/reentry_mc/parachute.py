@@ -88,7 +88,7 @@ def parachute_outcome(vehicle, inputs: Mapping[str, np.ndarray], outcome: pd.Dat
     A sample with a parachute input outside its range becomes ``invalid_input`` (its
     ``status_detail`` names the input); a sample that is not ``ok`` gets NaN columns.
     """
-    chute = vehicle.config.get("parachute")
+    chute = vehicle.parachute
     if chute is None:
         return outcome
     out = outcome.reset_index(drop=True).copy()

@@ -18,7 +18,8 @@ import numpy as np
 import pandas as pd
 
 from . import _core
-from .engine import DEFAULT_DT_S, DEFAULT_MODEL, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_model, check_scheme, check_steps, run_batch
+from .engine import (DEFAULT_DT_S, DEFAULT_MODEL, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_model, check_scheme, check_steps, outcome_columns,
+                     run_core_batch)
 from .errors import invalid
 from .vehicle import as_vehicle as _vehicle
 
@@ -77,15 +78,19 @@ class NominalResult:
                 f"r_deploy_dps={d['r_deploy_dps']:.2f}, p_deploy_dps={d['p_deploy_dps']:.2f})")
 
 
-def _history_frame(t: np.ndarray, y: np.ndarray, tr: pd.DataFrame) -> pd.DataFrame:
+def _history_columns(t: np.ndarray, y: np.ndarray, tr: pd.DataFrame) -> dict[str, np.ndarray]:
+    """The nominal history's :data:`HISTORY_COLUMNS`: the states at times ``t`` (rad) in
+    degrees, with the trajectory's flight condition interpolated to them."""
     deg = np.degrees
-    h = pd.DataFrame({"t_s": t})
+    t = np.asarray(t, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64).reshape(-1, 7)
+    h = {"t_s": t}
     for col in ("altitude_m", "mach", "qbar_pa", "speed_m_s"):
         h[col] = np.interp(t, tr.t_s.to_numpy(), tr[col].to_numpy())
     h["p_dps"], h["q_dps"], h["r_dps"] = deg(y[:, 0]), deg(y[:, 1]), deg(y[:, 2])
     h["phi_deg"], h["theta_deg"], h["psi_deg"], h["phib_deg"] = deg(y[:, 3]), deg(y[:, 4]), deg(y[:, 5]), deg(y[:, 6])
     h["alpha_deg"] = 90.0 + h["theta_deg"]
-    return h
+    return {c: h[c] for c in HISTORY_COLUMNS}
 
 
 _SUMMARY = ("t_spin_stop_s", "t_maxq_s", "qbar_max_pa", "t_subsonic_s", "p_peak_maxq_dps", "r_peak_dps", "alpha_dev_peak_deg")
@@ -142,6 +147,16 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     >>> res.deployment["status"]
     'ok'
     """
+    v, dt, tdt, scheme, model, row, history, tr = _nominal_parts(vehicle, dt_s, separation_side, history_every, trajectory_dt_s, scheme, model,
+                                                                 wind, overrides)
+    return NominalResult(history=pd.DataFrame(history), deployment=_deployment(v, row), trajectory=tr,
+                         summary=_summary(row, dt, tdt, scheme, model))
+
+
+def _nominal_parts(vehicle, dt_s, separation_side, history_every, trajectory_dt_s, scheme, model, wind, overrides):
+    """:func:`run_nominal`'s checks and run, without frames around the core's output: the
+    vehicle, steps, scheme and model, the outcome row (the first row of
+    :func:`reentry_mc.engine.outcome_columns`), the history columns and the trajectory."""
     from .wind import as_wind
 
     v = _vehicle(vehicle)
@@ -162,26 +177,27 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     if isinstance(history_every, bool) or not isinstance(history_every, (int, np.integer)) or history_every < 1:
         raise invalid("history_every", history_every, "an integer >= 1")
     arrays = {k: np.array([val], dtype=np.float64) for k, val in cols.items()}
-    out, hist = run_batch(v, arrays, history=np.array([True]), dt_s=dt, trajectory_dt_s=tdt, history_every=int(history_every), threads=1,
-                          scheme=scheme, model=model, wind=w)
-    row = out.iloc[0].to_dict()
+    out, hist = run_core_batch(v, arrays, history=np.array([True]), dt_s=dt, trajectory_dt_s=tdt, history_every=int(history_every), threads=1,
+                               scheme=scheme, model=model, wind=w)
+    row = {k: col[0] for k, col in outcome_columns(out).items()}
     tr = trajectory(v, mass_scale=cols["mass_scale"], drag_scale=cols["drag_scale"], density_scale=cols["density_scale"],
                     flight_path_deg=math.degrees(cols["flight_path_rad"]), dt_s=tdt, scheme=scheme)
-    if hist:
-        _, t, y = hist[0]
-        history = _history_frame(np.asarray(t), np.asarray(y), tr)
-    else:
-        history = _history_frame(np.zeros(0), np.zeros((0, 7)), tr)
+    t, y = (hist[0][1], hist[0][2]) if hist else (np.zeros(0), np.zeros((0, 7)))
+    return v, dt, tdt, scheme, model, row, _history_columns(t, y, tr), tr
+
+
+def _summary(row: dict[str, Any], dt: float, tdt: float, scheme: str, model: str) -> dict[str, Any]:
     summary = {k: row[k] for k in _SUMMARY}
-    summary["dt_s"] = dt
-    summary["trajectory_dt_s"] = tdt
-    summary["scheme"] = scheme
-    summary["model"] = model
-    deployment = {k: row[k] for k in out.columns if "_deploy" in k or "_line_stretch" in k}
+    summary.update(dt_s=dt, trajectory_dt_s=tdt, scheme=scheme, model=model)
+    return summary
+
+
+def _deployment(v, row: dict[str, Any]) -> dict[str, Any]:
+    deployment = {k: val for k, val in row.items() if "_deploy" in k or "_line_stretch" in k}
     deployment["trigger"] = v.deployment["trigger"]
     deployment["status"] = row["status"]
     deployment["status_detail"] = row["status_detail"]
-    return NominalResult(history=history, deployment=deployment, trajectory=tr, summary=summary)
+    return deployment
 
 
 def nominal_outcome(vehicle=None, dt_s=None, trajectory_dt_s=None, history_every: int = NOMINAL_HISTORY_EVERY, model: str = DEFAULT_MODEL,
@@ -189,12 +205,13 @@ def nominal_outcome(vehicle=None, dt_s=None, trajectory_dt_s=None, history_every
     """The nominal case in the compact form a results file's metadata stores:
     ``{"deployment": {...}, "summary": {...}, "history": {column: [values]}}`` (the
     history decimated to every ``history_every``-th step)."""
-    res = run_nominal(vehicle, dt_s, history_every=history_every, trajectory_dt_s=trajectory_dt_s, scheme=scheme, model=model, wind=wind)
+    # (run_nominal's values without its frames: this runs with every Monte Carlo run)
+    v, dt, tdt, scheme, model, row, history, _ = _nominal_parts(vehicle, dt_s, 1, history_every, trajectory_dt_s, scheme, model, wind, {})
     return {
-        "deployment": {k: (v if isinstance(v, str) else float(v)) for k, v in res.deployment.items()},
-        "summary": {k: (v if isinstance(v, str) else float(v)) for k, v in res.summary.items()},
+        "deployment": {k: (x if isinstance(x, str) else float(x)) for k, x in _deployment(v, row).items()},
+        "summary": {k: (x if isinstance(x, str) else float(x)) for k, x in _summary(row, dt, tdt, scheme, model).items()},
         "history_every": int(history_every),
-        "history": {c: res.history[c].astype(float).tolist() for c in HISTORY_COLUMNS},
+        "history": {c: history[c].astype(float).tolist() for c in HISTORY_COLUMNS},
     }
 
 

@@ -145,6 +145,10 @@ class Vehicle:
         """A copy of the configuration (nested dicts)."""
         return copy.deepcopy(self._config)
 
+    def has_section(self, name: str) -> bool:
+        """Whether the configuration has the top-level section ``name`` (no copy made)."""
+        return self._config.get(name) is not None
+
     @property
     def core(self) -> "_core.CoreVehicle":
         """The compiled core's vehicle (for the engine and aero layers)."""
