@@ -79,19 +79,20 @@ def _range_words(low: float, high: float, unit: str) -> str:
     return f"a finite number in [{low:g}, {high:g}]" + ("" if unit == "-" else f" {unit}")
 
 
-def parachute_outcome(vehicle, inputs: Mapping[str, np.ndarray], outcome: pd.DataFrame) -> pd.DataFrame:
+def parachute_outcome(vehicle, inputs: Mapping[str, np.ndarray], outcome: pd.DataFrame | Mapping[str, np.ndarray]) -> pd.DataFrame | Mapping[str, np.ndarray]:
     """``outcome`` with the parachute's columns (:data:`reentry_mc.results.PARACHUTE_COLUMNS`)
-    appended, for a vehicle with a ``[parachute]``; ``outcome`` itself for any other.
+    appended (as a frame), for a vehicle with a ``[parachute]``; ``outcome`` itself for any other.
 
     ``inputs`` are the samples' inputs in parameter units (``parachute_cds_m2``, ...,
-    ``mass_scale``), ``outcome`` their engine outcome (:func:`reentry_mc.engine.outcome_frame`).
+    ``mass_scale``), ``outcome`` their engine outcome (:func:`reentry_mc.engine.outcome_frame`,
+    or its columns, :func:`reentry_mc.engine.outcome_columns`).
     A sample with a parachute input outside its range becomes ``invalid_input`` (its
     ``status_detail`` names the input); a sample that is not ``ok`` gets NaN columns.
     """
     chute = vehicle.parachute
     if chute is None:
         return outcome
-    out = outcome.reset_index(drop=True).copy()
+    out = outcome.reset_index(drop=True).copy() if isinstance(outcome, pd.DataFrame) else pd.DataFrame(outcome)
     status = out["status"].to_numpy(dtype=object).copy()
     detail = out["status_detail"].to_numpy(dtype=object).copy()
     vals = {k: np.asarray(inputs[k], dtype=np.float64) for k in PARACHUTE_INPUT_COLUMNS}

@@ -278,19 +278,27 @@ def result_columns(parachute: bool = False) -> list[str]:
     return ["sample"] + inputs + list(OUTPUT_COLUMNS) + (list(PARACHUTE_COLUMNS) if parachute else [])
 
 
-def results_frame(start: int, inputs: Mapping[str, np.ndarray], outcome: pd.DataFrame) -> pd.DataFrame:
+def results_frame(start: int, inputs: Mapping[str, np.ndarray], outcome: pd.DataFrame | Mapping[str, np.ndarray]) -> pd.DataFrame:
     """The rows of samples ``start, start+1, ...``: index, inputs, outcome (the file's layout).
 
-    The parachute's inputs are included when ``inputs`` has them (a vehicle with a
+    ``outcome`` is a frame of the outcome columns or a mapping of them
+    (:func:`reentry_mc.engine.outcome_columns`: the frame is then built once). The
+    parachute's inputs are included when ``inputs`` has them (a vehicle with a
     ``[parachute]``); then ``outcome`` must hold the parachute's columns too.
     """
-    n = len(outcome)
     parachute = all(k in inputs for k in PARACHUTE_INPUT_COLUMNS)
+    want = list(OUTPUT_COLUMNS) + (list(PARACHUTE_COLUMNS) if parachute else [])
+    if isinstance(outcome, pd.DataFrame):
+        n = len(outcome)
+        outcome = outcome.reset_index(drop=True)
+    else:
+        n = len(outcome["status"])
     cols = {"sample": np.arange(start, start + n, dtype=np.int64)}
     cols.update({k: np.asarray(inputs[k], dtype=np.float64) for k in INPUT_COLUMNS + (PARACHUTE_INPUT_COLUMNS if parachute else [])})
-    frame = pd.DataFrame(cols)
-    want = list(OUTPUT_COLUMNS) + (list(PARACHUTE_COLUMNS) if parachute else [])
-    return pd.concat([frame, outcome.reset_index(drop=True)[want]], axis=1)
+    if isinstance(outcome, pd.DataFrame):
+        return pd.concat([pd.DataFrame(cols), outcome[want]], axis=1)
+    cols.update({k: outcome[k] for k in want})
+    return pd.DataFrame(cols)
 
 
 def empty_frame(parachute: bool = False) -> pd.DataFrame:
