@@ -14,7 +14,8 @@ Prints, each figure with its unit:
    and the rest (the run's fixed costs: nominal case, metadata, chunk loop); and the legacy scheme (reentry-mc 0.1.0's numerics: one
    0.05 s step) on the same samples, for the ratio of the schemes in the same run;
 3. the 1 -> 2 thread speed ratio (the same samples on 1 and 2 threads), and the core's alone
-   on the same samples (``engine.run_core_batch``: no sampling, frames or nominal case);
+   on the same samples (``engine.run_core_batch``: no sampling, frames or nominal case), and
+   the whole run's ratio again at [1]'s n;
 4. the per-sample time of the vectorized NumPy baseline (``benches/numpy_baseline.py``, alternating with the engine,
    the same model on the same steps, a few hundred samples: it is slow) against the
    engine on one thread on the same samples;
@@ -212,7 +213,7 @@ def main(argv=None) -> int:
         for th in (2, 1):
             runs[th].append(wall(rm.run_dispersions, n=a.n_one, seed=1, threads=th, progress=False)[0])
     t1, t2 = min(runs[1]), min(runs[2])
-    print(f"[3] n={a.n_one}: threads=1 {t1:.2f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.2f} s "
+    print(f"[3] n={a.n_one}: threads=1 {t1:.3f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.3f} s "
           f"({a.n_one / t2:.0f} samples/s), shortest of {len(runs[2])} alternating runs each: speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
     # each two-thread run against the one-thread run just after it (a slow phase of the machine
     # then lengthens both): the spread the shortest-of-each figure hides
@@ -228,7 +229,15 @@ def main(argv=None) -> int:
             core[th].append(wall(engine.run_core_batch, v, cols, threads=th)[0])
     c1, c2 = min(core[1]), min(core[2])
     print(f"    the core alone (engine.run_core_batch, the same samples, shortest of {len(core[2])} alternating runs each): "
-          f"threads=1 {c1:.2f} s, threads=2 {c2:.2f} s, ratio {c1 / c2:.2f}x")
+          f"threads=1 {c1:.3f} s, threads=2 {c2:.3f} s, ratio {c1 / c2:.2f}x")
+    # the same at [1]'s n (10000: the issue's run), where the run's fixed costs (the nominal
+    # case, the first chunk's sampling, the last one's frame) weigh a fifth as much
+    big: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(a.repeat):
+        for th in (2, 1):
+            big[th].append(wall(rm.run_dispersions, n=a.n, seed=1, threads=th, progress=False)[0])
+    b1, b2 = min(big[1]), min(big[2])
+    print(f"    n={a.n} (shortest of {len(big[2])} alternating runs each): threads=1 {b1:.3f} s, threads=2 {b2:.3f} s, ratio {b1 / b2:.2f}x")
     rows.append(("1 -> 2 threads", f"{t1 / t2:.2f}x", f">= {TARGET_THREAD_RATIO:g}x", (t1 / t2) / TARGET_THREAD_RATIO))
 
     # 6. the 6-DOF model against the 7-state model, same samples, same run
