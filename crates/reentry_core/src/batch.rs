@@ -483,7 +483,9 @@ fn outcome(traj: &Trajectory, sim: SimulationResult) -> Outcome {
 /// Run `samples` in parallel on the current rayon pool; `history[i]` asks for
 /// sample i's history. The output has one outcome per sample, in order. Samples 2k and
 /// 2k + 1 run as a pair ([`run_sample_pair`]; the same outcomes as one by one, bit for bit,
-/// so the grouping by sample index is only a matter of speed).
+/// so the grouping by sample index is only a matter of speed). A trajectory that several
+/// samples fly (equal trajectory inputs: a Sobol' design's rows of attitude parameters) is
+/// integrated once for them ([`SharedTrajectories::of_repeated`]; the same outcomes again).
 pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &BatchOptions) -> Vec<Outcome> {
     let params: Vec<Option<TrajectoryParams>> = samples.iter().map(|s| checked_params(v, s, opts).ok()).collect();
     let shared = SharedTrajectories::of_repeated(v, &params);
