@@ -93,6 +93,19 @@ def best_of(k: int, fn, *a, **kw):
     return min(times), out
 
 
+def alternating(k: int, calls: dict) -> tuple[dict, dict]:
+    """k rounds of ``calls`` (name -> function of no argument), in their order each round, so
+    that a slow phase of the machine lengthens runs of every kind, not all the runs of one:
+    each one's wall times and its last result."""
+    times: dict = {name: [] for name in calls}
+    last: dict = {}
+    for _ in range(k):
+        for name, fn in calls.items():
+            t, last[name] = wall(fn)
+            times[name].append(t)
+    return times, last
+
+
 def entry_point() -> list[str]:
     exe = Path(sys.executable).with_name("reentry-mc")
     if exe.exists():
@@ -208,34 +221,26 @@ def main(argv=None) -> int:
 
     # 3. thread ratio: one- and two-thread runs alternating (a slow phase of the machine then
     # lengthens runs of both kinds, not all the runs of one), the shortest of each
-    runs: dict[int, list[float]] = {1: [t1], 2: []}
-    for _ in range(max(a.repeat, THREAD_RATIO_PAIRS)):
-        for th in (2, 1):
-            runs[th].append(wall(rm.run_dispersions, n=a.n_one, seed=1, threads=th, progress=False)[0])
-    t1, t2 = min(runs[1]), min(runs[2])
+    runs, _ = alternating(max(a.repeat, THREAD_RATIO_PAIRS),
+                          {th: (lambda th=th: rm.run_dispersions(n=a.n_one, seed=1, threads=th, progress=False)) for th in (2, 1)})
+    t1, t2 = min(runs[1] + [t1]), min(runs[2])
     print(f"[3] n={a.n_one}: threads=1 {t1:.3f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.3f} s "
           f"({a.n_one / t2:.0f} samples/s), shortest of {len(runs[2])} alternating runs each: speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
     # each two-thread run against the one-thread run just after it (a slow phase of the machine
     # then lengthens both): the spread the shortest-of-each figure hides
-    adjacent = [one / two for two, one in zip(runs[2], runs[1][1:])]
+    adjacent = [one / two for two, one in zip(runs[2], runs[1])]
     print(f"    adjacent pairs (each two-thread run and the one-thread run after it): {min(adjacent):.2f}-{max(adjacent):.2f}x, "
           f"median {float(np.median(adjacent)):.2f}x")
     # the core alone on the same samples (no sampling, frames or nominal case around it): what
     # the machine's two cores give the compiled batch, next to what the whole run gets
     cols = to_core_columns(sample_inputs(spec, v, 1, 0, a.n_one))
-    core: dict[int, list[float]] = {1: [], 2: []}
-    for _ in range(max(a.repeat, THREAD_RATIO_PAIRS)):
-        for th in (2, 1):
-            core[th].append(wall(engine.run_core_batch, v, cols, threads=th)[0])
+    core, _ = alternating(max(a.repeat, THREAD_RATIO_PAIRS), {th: (lambda th=th: engine.run_core_batch(v, cols, threads=th)) for th in (2, 1)})
     c1, c2 = min(core[1]), min(core[2])
     print(f"    the core alone (engine.run_core_batch, the same samples, shortest of {len(core[2])} alternating runs each): "
           f"threads=1 {c1:.3f} s, threads=2 {c2:.3f} s, ratio {c1 / c2:.2f}x")
     # the same at [1]'s n (10000: the issue's run), where the run's fixed costs (the nominal
     # case, the first chunk's sampling, the last one's frame) weigh a fifth as much
-    big: dict[int, list[float]] = {1: [], 2: []}
-    for _ in range(a.repeat):
-        for th in (2, 1):
-            big[th].append(wall(rm.run_dispersions, n=a.n, seed=1, threads=th, progress=False)[0])
+    big, _ = alternating(a.repeat, {th: (lambda th=th: rm.run_dispersions(n=a.n, seed=1, threads=th, progress=False)) for th in (2, 1)})
     b1, b2 = min(big[1]), min(big[2])
     print(f"    n={a.n} (shortest of {len(big[2])} alternating runs each): threads=1 {b1:.3f} s, threads=2 {b2:.3f} s, ratio {b1 / b2:.2f}x")
     rows.append(("1 -> 2 threads", f"{t1 / t2:.2f}x", f">= {TARGET_THREAD_RATIO:g}x", (t1 / t2) / TARGET_THREAD_RATIO))
@@ -259,10 +264,8 @@ def main(argv=None) -> int:
     own = dict(design, mass_scale=design["mass_scale"] * (1.0 + np.arange(n_design) * np.finfo(float).eps))
     keys = np.stack([design[k] for k in ("mass_scale", "drag_scale", "density_scale", "flight_path_rad")], axis=1)
     n_traj = len(np.unique(keys, axis=0))
-    sob: dict[str, list[float]] = {"shared": [], "own": []}
-    for _ in range(max(a.repeat, THREAD_RATIO_PAIRS)):
-        sob["shared"].append(wall(engine.run_core_batch, v, design, threads=1)[0])
-        sob["own"].append(wall(engine.run_core_batch, v, own, threads=1)[0])
+    sob, _ = alternating(max(a.repeat, THREAD_RATIO_PAIRS), {"shared": lambda: engine.run_core_batch(v, design, threads=1),
+                                                            "own": lambda: engine.run_core_batch(v, own, threads=1)})
     ts_, to_ = min(sob["shared"]), min(sob["own"])
     print(f"[7] Sobol' design, base {a.sobol_base}, {len(spec.dispersed)} parameters: {n_design} rows, {n_traj} distinct trajectories; "
           f"the core alone, one thread: shared {1e3 * ts_ / n_design:.3f} ms/row, every row its own {1e3 * to_ / n_design:.3f} ms/row "
@@ -272,12 +275,9 @@ def main(argv=None) -> int:
     cols = to_core_columns(sample_inputs(spec, v, 0, 0, a.n_numpy))
     # the two alternating, so that a slow phase of the machine lengthens runs of both (it moves
     # by up to 2x between runs minutes apart); each ratio of adjacent runs printed as well
-    numpy_runs, engine_runs = [], []
-    for _ in range(max(2, min(a.repeat, NUMPY_PAIRS))):
-        tn_k, out = wall(numpy_baseline.run_numpy, cols, v)
-        tr_k, d1 = wall(rm.run_dispersions, n=a.n_numpy, seed=0, threads=1, progress=False)
-        numpy_runs.append(tn_k)
-        engine_runs.append(tr_k)
+    both, last = alternating(max(2, min(a.repeat, NUMPY_PAIRS)), {"numpy": lambda: numpy_baseline.run_numpy(cols, v),
+                                                                   "engine": lambda: rm.run_dispersions(n=a.n_numpy, seed=0, threads=1, progress=False)})
+    (numpy_runs, engine_runs), (out, d1) = (both["numpy"], both["engine"]), (last["numpy"], last["engine"])
     tn, tr1 = min(numpy_runs), min(engine_runs)
     pn, p1 = tn / a.n_numpy, tr1 / a.n_numpy
     adjacent = [x / y for x, y in zip(numpy_runs, engine_runs)]
