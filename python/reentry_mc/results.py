@@ -288,17 +288,13 @@ def results_frame(start: int, inputs: Mapping[str, np.ndarray], outcome: pd.Data
     """
     parachute = all(k in inputs for k in PARACHUTE_INPUT_COLUMNS)
     want = list(OUTPUT_COLUMNS) + (list(PARACHUTE_COLUMNS) if parachute else [])
-    if isinstance(outcome, pd.DataFrame):
-        n = len(outcome)
-        outcome = outcome.reset_index(drop=True)
-    else:
-        n = len(outcome["status"])
+    as_frame = isinstance(outcome, pd.DataFrame)
+    n = len(outcome) if as_frame else len(outcome["status"])
     cols = {"sample": np.arange(start, start + n, dtype=np.int64)}
     cols.update({k: np.asarray(inputs[k], dtype=np.float64) for k in INPUT_COLUMNS + (PARACHUTE_INPUT_COLUMNS if parachute else [])})
-    if isinstance(outcome, pd.DataFrame):
-        return pd.concat([pd.DataFrame(cols), outcome[want]], axis=1)
-    cols.update({k: outcome[k] for k in want})
-    return pd.DataFrame(cols)
+    if as_frame:
+        return pd.concat([pd.DataFrame(cols), outcome.reset_index(drop=True)[want]], axis=1)
+    return pd.DataFrame({**cols, **{k: outcome[k] for k in want}})
 
 
 def empty_frame(parachute: bool = False) -> pd.DataFrame:
