@@ -48,9 +48,9 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
-from scipy import special, stats
+from scipy import special
 
-from . import _core
+from . import _core, distributions
 from .errors import InvalidParameterError, ReentryError, config_error, invalid, with_path
 from .vehicle import Vehicle
 
@@ -203,7 +203,7 @@ def _check_dist(name: str, d: Any) -> dict[str, Any]:
                         raise _bad(where, f"invalid dispersions.{where}: std 0 and mean {out['mean']} outside [{lo}, {hi}] (the bounds exclude everything)")
                 else:
                     a, b = (lo - out["mean"]) / out["std"], (hi - out["mean"]) / out["std"]
-                    if stats.norm.sf(a) - stats.norm.sf(b) < 1e-12:
+                    if distributions.normal_sf(a) - distributions.normal_sf(b) < 1e-12:
                         raise _bad(where, f"invalid dispersions.{where}: bounds [{lo}, {hi}] hold no probability of N({out['mean']}, {out['std']}) (the bounds exclude everything)")
                 support = [lo, hi]
             else:
@@ -234,7 +234,7 @@ def _inverse_cdf(d: Mapping[str, Any], u: np.ndarray) -> np.ndarray:
         if d["std"] == 0:
             return np.full(u.shape, d["mean"])
         a, b = (d["low"] - d["mean"]) / d["std"], (d["high"] - d["mean"]) / d["std"]
-        return np.clip(stats.truncnorm.ppf(u, a, b, loc=d["mean"], scale=d["std"]), d["low"], d["high"])
+        return np.clip(distributions.truncnorm_ppf(u, a, b, loc=d["mean"], scale=d["std"]), d["low"], d["high"])
     if kind == "uniform":
         return d["low"] + (d["high"] - d["low"]) * u
     if kind == "lognormal":

@@ -68,7 +68,7 @@ import math
 import numbers
 
 import numpy as np
-from scipy import stats
+from .. import distributions
 
 __all__ = [
     "percentile_ci",
@@ -197,23 +197,30 @@ def _ranks(n: int, p: float, tail: float) -> tuple[int, int]:
     smallest with ``P(B >= u) <= tail``, ``B ~ Binomial(n, p)``.  ``l == 0``
     or ``u == n + 1`` mean that the bound does not exist.
     """
-    dist = stats.binom(n, p)
+    def cdf(k: int) -> float:
+        return float(distributions.binom_cdf(k, n, p))
+
+    def sf(k: int) -> float:
+        return float(distributions.binom_sf(k, n, p))
+
+    # the normal approximation's quantiles as starting points; the walks below make the
+    # ranks exact
+    z = float(distributions.normal_ppf(1.0 - tail)) if 0.0 < tail < 1.0 else 0.0
+    centre, spread = n * p, z * math.sqrt(n * p * (1.0 - p))
 
     # lower: k = l - 1 = largest k in [-1, n-1] with cdf(k) <= tail
-    guess = dist.ppf(tail)
-    k = int(min(max(guess if np.isfinite(guess) else 0.0, 0.0), n))
-    while k >= 0 and dist.cdf(k) > tail:
+    k = int(min(max(math.floor(centre - spread), 0.0), n))
+    while k >= 0 and cdf(k) > tail:
         k -= 1
-    while k + 1 <= n and dist.cdf(k + 1) <= tail:
+    while k + 1 <= n and cdf(k + 1) <= tail:
         k += 1
     lower = k + 1
 
     # upper: k = u - 1 = smallest k in [0, n] with sf(k) = P(B > k) <= tail
-    guess = dist.isf(tail)
-    k = int(min(max(guess if np.isfinite(guess) else float(n), 0.0), n))
-    while k > 0 and dist.sf(k - 1) <= tail:
+    k = int(min(max(math.ceil(centre + spread), 0.0), n))
+    while k > 0 and sf(k - 1) <= tail:
         k -= 1
-    while k < n and dist.sf(k) > tail:
+    while k < n and sf(k) > tail:
         k += 1
     upper = k + 1
     return lower, upper
@@ -392,7 +399,7 @@ def mean_ci_of(arr: np.ndarray, c: float):
     if n < 2:
         return m, math.nan, math.nan
     s = float(np.std(arr, ddof=1))
-    half = float(stats.t.ppf(0.5 + c / 2.0, n - 1)) * s / math.sqrt(n)
+    half = float(distributions.t_ppf(0.5 + c / 2.0, n - 1)) * s / math.sqrt(n)
     return m, m - half, m + half
 
 
@@ -449,12 +456,12 @@ def std_ci_of(arr: np.ndarray, conf: float):
         return math.nan, math.nan, math.nan
     var = float(np.var(arr, ddof=1))
     s = math.sqrt(var)
-    z = float(stats.norm.ppf(0.5 + conf / 2.0))
+    z = float(distributions.normal_ppf(0.5 + conf / 2.0))
     if n < 5 or n <= z:
         return s, math.nan, math.nan
     if var == 0.0:
         return 0.0, 0.0, 0.0
-    trimmed = float(stats.trim_mean(arr, 0.5 / math.sqrt(n - 4)))
+    trimmed = float(distributions.trim_mean(arr, 0.5 / math.sqrt(n - 4)))
     dev2 = float(np.sum((arr - float(np.mean(arr))) ** 2))
     kurt = n * float(np.sum((arr - trimmed) ** 4)) / dev2**2
     cadj = n / (n - z)
@@ -465,8 +472,8 @@ def std_ci_of(arr: np.ndarray, conf: float):
 
 def clopper_pearson(k: int, n: int, conf: float) -> tuple[float, float]:
     tail = (1.0 - conf) / 2.0
-    low = 0.0 if k == 0 else float(stats.beta.ppf(tail, k, n - k + 1))
-    high = 1.0 if k == n else float(stats.beta.isf(tail, k + 1, n - k))
+    low = 0.0 if k == 0 else float(distributions.beta_ppf(tail, k, n - k + 1))
+    high = 1.0 if k == n else float(distributions.beta_isf(tail, k + 1, n - k))
     return low, high
 
 

@@ -66,7 +66,7 @@ from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
-from scipy import stats
+from .. import distributions
 
 from ..errors import config_error, invalid
 
@@ -120,12 +120,16 @@ def tolerance_rank(n: int, coverage: float, confidence: float) -> int | None:
     n = _check_count("n", n, 1)
     p = _check_fraction("coverage", coverage)
     c = _check_fraction("confidence", confidence)
-    dist = stats.binom(n, p)
-    k = int(dist.ppf(c))  # smallest k with cdf(k) >= c (then checked exactly against rounding)
+    def cdf(k: int) -> float:
+        return float(distributions.binom_cdf(k, n, p))
+
+    # smallest k with cdf(k) >= c: from the normal approximation's quantile, then walked to
+    # the exact one
+    k = math.ceil(n * p + float(distributions.normal_ppf(c)) * math.sqrt(n * p * (1.0 - p)))
     k = min(max(k, 0), n)
-    while k > 0 and dist.cdf(k - 1) >= c:
+    while k > 0 and cdf(k - 1) >= c:
         k -= 1
-    while k <= n and dist.cdf(k) < c:
+    while k <= n and cdf(k) < c:
         k += 1
     r = k + 1
     return r if r <= n else None
@@ -159,7 +163,7 @@ def cp_upper(k: int, n: int, confidence: float) -> float:
     if k > n:
         raise invalid("k", k, f"0 <= k <= n = {n}")
     c = _check_fraction("confidence", confidence)
-    return 1.0 if k == n else float(stats.beta.ppf(c, k + 1, n - k))
+    return 1.0 if k == n else float(distributions.beta_ppf(c, k + 1, n - k))
 
 
 def required_n(coverage: float, confidence: float, failures: int = 0) -> int:
@@ -178,7 +182,7 @@ def required_n(coverage: float, confidence: float, failures: int = 0) -> int:
     q = 1.0 - p
 
     def ok(n: int) -> bool:
-        return n > k and float(stats.binom.cdf(k, n, q)) <= 1.0 - c
+        return n > k and float(distributions.binom_cdf(k, n, q)) <= 1.0 - c
 
     lo = max(k + 1, int(math.log(1.0 - c) / math.log(p)))  # the k = 0 count is a lower bound for any k
     hi = max(lo, 1)
