@@ -3,7 +3,9 @@
 //! other load on the machine can only lengthen):
 //! `cargo run --release --example profile_samples [repeats]`. Also a small driver for
 //! `valgrind --tool=callgrind` (PROFILE_E2E_ONLY=1: end to end only; PROFILE_STAGE=trajectory
-//! or timeline: that stage only).
+//! or timeline: that stage only). PROFILE_THREADS=K: the batch on one thread and on two,
+//! alternating, on the samples repeated K times (the core's own 1 -> 2 thread ratio, no
+//! Python around it; PROFILE_THREADS_ONLY=N runs both passes on N threads).
 use reentry_core::aero::moments::MomentModel;
 use reentry_core::batch::{run_batch, run_sample, BatchOptions, Sample};
 use reentry_core::dynamics::{simulate, AeroTimeline};
@@ -65,6 +67,21 @@ fn main() {
                 }
             }
         }
+        return;
+    }
+    if let Some(copies) = std::env::var_os("PROFILE_THREADS") {
+        // the batch on one thread and on two, alternating, on the samples repeated `copies` times
+        let copies: usize = copies.to_str().and_then(|c| c.parse().ok()).unwrap_or(32);
+        let many: Vec<Sample> = (0..copies).flat_map(|_| s.iter().cloned()).collect();
+        let only: Option<usize> = std::env::var("PROFILE_THREADS_ONLY").ok().and_then(|k| k.parse().ok());
+        let pools: Vec<_> = [1, 2].iter().map(|&k| only.unwrap_or(k)).collect::<Vec<_>>().iter().map(|&k| rayon::ThreadPoolBuilder::new().num_threads(k).build().unwrap()).collect();
+        let mut best = [f64::INFINITY; 2];
+        for _ in 0..reps {
+            for (b, pool) in best.iter_mut().zip(&pools) {
+                *b = b.min(min_ms(1, many.len(), || drop(black_box(pool.install(|| run_batch(&v, &many, &[], &opts))))));
+            }
+        }
+        println!("{} samples: one thread {:.4} ms/sample, two {:.4} ms/sample, ratio {:.3}x", many.len(), best[0], best[1], best[0] / best[1]);
         return;
     }
     if std::env::var_os("PROFILE_BATCH_ONLY").is_some() {
