@@ -68,6 +68,7 @@ import math
 import numbers
 
 import numpy as np
+
 from .. import distributions
 
 __all__ = [
@@ -197,6 +198,7 @@ def _ranks(n: int, p: float, tail: float) -> tuple[int, int]:
     smallest with ``P(B >= u) <= tail``, ``B ~ Binomial(n, p)``.  ``l == 0``
     or ``u == n + 1`` mean that the bound does not exist.
     """
+
     def cdf(k: int) -> float:
         return float(distributions.binom_cdf(k, n, p))
 

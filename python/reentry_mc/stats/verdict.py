@@ -66,8 +66,8 @@ from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
-from .. import distributions
 
+from .. import distributions
 from ..errors import config_error, invalid
 
 if sys.version_info >= (3, 11):
@@ -120,6 +120,7 @@ def tolerance_rank(n: int, coverage: float, confidence: float) -> int | None:
     n = _check_count("n", n, 1)
     p = _check_fraction("coverage", coverage)
     c = _check_fraction("confidence", confidence)
+
     def cdf(k: int) -> float:
         return float(distributions.binom_cdf(k, n, p))
 
