@@ -155,6 +155,44 @@ def test_zero_samples_is_an_error(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+SIGNAL_IN_A_FINALIZER = """
+import os, signal, sys
+from reentry_mc import cli, montecarlo
+
+class SignalInAFinalizer:
+    def __del__(self):
+        os.kill(os.getpid(), signal.{sig})
+        for _ in range(1000):  # the handler runs here, inside __del__: Python drops its exception
+            pass
+
+real, calls = montecarlo.results_frame, [0]
+
+def results_frame(*args, **kwargs):
+    calls[0] += 1
+    if calls[0] == 1:
+        SignalInAFinalizer()  # made and finalized at once, while the core runs the second chunk
+    return real(*args, **kwargs)
+
+montecarlo.results_frame = results_frame
+rc = cli.main(["run", "-n", "6000", "-o", "big.parquet", "-q"])
+print("rc", rc, "frames", calls[0])
+"""
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_whose_exception_a_finalizer_drops_still_stops_the_run(tmp_path, sig):
+    # the signal's exception is raised where the main thread is, here inside a __del__
+    # (pandas and pyarrow run finalizers at any point), and Python drops it there; the
+    # recorded request stops the run at the next chunk boundary all the same
+    p = subprocess.run([sys.executable, "-c", SIGNAL_IN_A_FINALIZER.format(sig=sig)], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300)
+    assert "Exception ignored" in p.stderr, p.stderr  # the exception was dropped: the case under test happened
+    code = 128 + int(getattr(signal, sig))
+    assert p.stdout.split() == ["rc", str(code), "frames", "1"], (p.stdout, p.stderr)  # 6 chunks: stopped at the second
+    assert p.stderr.strip().splitlines()[-1] == f"reentry-mc: stopped by {sig}; no partial output was left"
+    assert os.listdir(tmp_path) == []
+
+
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
 def test_a_signal_stops_a_run_without_a_partial_file(tmp_path, sig):
     p = subprocess.Popen(MODULE + ["run", "-n", "200000", "-o", "big.parquet", "--histories", "3"], cwd=tmp_path,

@@ -27,6 +27,8 @@ import re
 import signal
 import sys
 
+from . import interrupts
+
 EXIT_ERROR = 2
 EXIT_INTERNAL = 1
 #: ``verify``: a limit fails the requirement.
@@ -60,17 +62,13 @@ _API_WORDS = [
 ]
 
 
-class Terminated(KeyboardInterrupt):
-    """Raised in the main thread by SIGTERM or SIGHUP, so that they end a run like Ctrl-C."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
-
-
 def _on_signal(signum, frame):  # noqa: ARG001 (signal handler signature)
+    """SIGINT, SIGTERM, SIGHUP: end the run like Ctrl-C. The request is also recorded, for the
+    run's next chunk boundary, in case the exception raised here is dropped (raised inside a
+    finalizer: :mod:`reentry_mc.interrupts`)."""
     _ignore_signals()  # the clean-up that follows must not be interrupted again
-    raise Terminated(signum)
+    interrupts.request(signum)
+    raise interrupts.Stopped(signum)
 
 
 def _ignore_signals() -> None:
@@ -725,8 +723,7 @@ def main(argv=None) -> int:
     ``verify``: 3 a limit fails, 4 not enough samples; ``replay``: 5 a rerun differs from the file)."""
     handlers = {}
     try:
-        handlers[signal.SIGINT] = signal.getsignal(signal.SIGINT)
-        for s in (signal.SIGTERM, signal.SIGHUP):
+        for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             handlers[s] = signal.signal(s, _on_signal)
     except ValueError:  # not the main thread (embedded use): signals keep their handlers
         handlers = {}
@@ -758,6 +755,8 @@ def main(argv=None) -> int:
     finally:
         for s, h in handlers.items():
             signal.signal(s, h if h is not None else signal.SIG_DFL)
+        if handlers:
+            interrupts.clear()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -31,6 +31,7 @@ from typing import Any, Iterable
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from . import interrupts
 from .dispersions import DispersionSpec, sample_inputs, to_core_columns
 from .engine import run_batch
 from .errors import OutputError, invalid
@@ -133,6 +134,7 @@ def run_distributed(client, *, vehicle, spec, seed: int, n: int, out: str, dt_s:
             bar = tqdm(total=n, initial=n - sum(b - a for a, b in todo), unit="sample", desc="reentry-mc (dask)", dynamic_ncols=True)
         for fut in as_completed(futures):
             r = fut.result()
+            interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
             done.append(r)
             if bar is not None:
                 bar.update(r["stop"] - r["start"])
@@ -222,6 +224,7 @@ def run_distributed_until(client, *, vehicle, spec, seed: int, rule, max_n: int,
         submit_more()
         for fut in running:
             r = fut.result()
+            interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
             pending.pop(r["start"], None)
             pids.add(r["pid"])
             done[r["start"]] = r["values"]

@@ -27,6 +27,7 @@ import pandas as pd
 
 from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
 from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, outcome_columns, run_core_batch
+from . import interrupts
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import (HistoriesWriter, Output, ResultsWriter, check_outputs, empty_frame, read_histories, read_metadata,
@@ -409,6 +410,7 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             following = next(bounds, None)
             pending = submit(*following) if following is not None else None
             core_out, hist = fut.result()
+            interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
             frame = results_frame(c0, inputs_chunk, parachute_outcome(v, inputs_chunk, outcome_columns(core_out)))
             if hwriter is not None:
                 hwriter.write(c0, hist)
