@@ -27,6 +27,9 @@ Prints, each figure with its unit:
 7. a Sobol' (Saltelli) design in the core on one thread: the trajectories its rows share
    integrated once (``reentry_core::shared_trajectories``), against the same rows with
    every row's trajectory its own (alternating), and their ratio;
+8. the README's quick-start command, ``reentry-mc run -n 10000 -o runs.parquet`` (with
+   ``--force``), as a user runs it: its wall time with Python's start-up, the imports, the
+   file and the printed statistics (shortest of the repeats);
 
 then a table of the targets: measured, target, ratio (target / measured for times,
 measured / target for speed ratios: >= 1 meets it).
@@ -305,6 +308,13 @@ def main(argv=None) -> int:
         dn = a.rss_n[1] - a.rss_n[0]
         print(f"    peak RSS difference n={a.rss_n[1]} - n={a.rss_n[0]}: {(rss[1] - rss[0]) / 1024:+.1f} MiB "
               f"({1024 * (rss[1] - rss[0]) / dn:+.1f} bytes/sample)")
+
+    # 8. the README's quick-start command as a user runs it (its own process: Python's start-up,
+    # the imports, the run, the file and the printed statistics), --force to repeat it
+    with tempfile.TemporaryDirectory(prefix="bench-cli-") as d:
+        walls = [peak_rss(entry_point() + ["run", "-n", str(a.n), "-o", "runs.parquet", "--force"], d)[1] for _ in range(a.repeat)]
+    print(f"[8] reentry-mc run -n {a.n} -o runs.parquet --force (the quick start's command, {a.repeat} runs): "
+          f"{min(walls):.2f} s wall, the shortest ({', '.join(f'{w:.2f}' for w in walls)} s)")
 
     print(f"\ntargets (ratio >= 1 meets the target); load average {os.getloadavg()[0]:.2f} at the end")
     w = max(len(r[0]) for r in rows)
