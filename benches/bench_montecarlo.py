@@ -15,8 +15,9 @@ Prints, each figure with its unit:
    0.05 s step) on the same samples, for the ratio of the schemes in the same run;
 3. the 1 -> 2 thread speed ratio (the same samples on 1 and 2 threads), and the core's alone
    on the same samples (``engine.run_core_batch``: no sampling, frames or nominal case) with
-   the CPU time of those runs (all threads: the same on two threads as on one when a sample
-   costs no more work there), and the whole run's ratio again at [1]'s n;
+   the CPU time of those runs (all threads: the same on two threads as on one when nothing
+   is wasted and each core runs as fast with the other busy), and the whole run's ratio
+   again at [1]'s n;
 4. the per-sample time of the vectorized NumPy baseline (``benches/numpy_baseline.py``, alternating with the engine,
    the same model on the same steps, a few hundred samples: it is slow) against the
    engine on one thread on the same samples;
@@ -250,10 +251,12 @@ def main(argv=None) -> int:
     c1, c2 = min(core[1]), min(core[2])
     print(f"    the core alone (engine.run_core_batch, the same samples, shortest of {len(core[2])} alternating runs each): "
           f"threads=1 {c1:.3f} s, threads=2 {c2:.3f} s, ratio {c1 / c2:.2f}x")
-    # the work itself: CPU time on two threads against one (1.00: no extra work; then the wall
-    # ratio's shortfall from 2x is time in which the machine ran neither thread)
+    # the CPU time of the same work on two threads against one: 1.00 when the two-thread run
+    # wastes nothing and each core runs as fast with the other busy (the wall ratio's shortfall
+    # from 2x is then time in which the machine ran neither thread); above 1, the cores ran
+    # slower side by side, or the threads spun
     u1, u2 = float(np.median(cpu[1])), float(np.median(cpu[2]))
-    print(f"    the same runs' CPU time (all threads, median): threads=1 {u1:.3f} s, threads=2 {u2:.3f} s: two threads do {u2 / u1:.2f}x the work")
+    print(f"    the same runs' CPU time (all threads, median): threads=1 {u1:.3f} s, threads=2 {u2:.3f} s: {u2 / u1:.2f}x the one-thread CPU time")
     # the same at [1]'s n (10000: the issue's run), where the run's fixed costs (the nominal
     # case, the first chunk's sampling, the last one's frame) weigh a fifth as much
     big, _ = alternating(a.repeat, {th: (lambda th=th: rm.run_dispersions(n=a.n, seed=1, threads=th, progress=False)) for th in (2, 1)})
