@@ -268,7 +268,7 @@ def _default_spread(v: Vehicle) -> dict[str, dict[str, Any]]:
         "density_scale": {"dist": "normal", "mean": 1.0, "std": 0.05},
         "flight_path_deg": {"dist": "normal", "mean": n["flight_path_deg"], "std": 1.0},
     }
-    if v.config.get("trajectory") is not None:
+    if v.has_section("trajectory"):
         # a trajectory from a file does not respond to these: they stay at nominal
         for k in TRAJECTORY_PARAMETERS:
             del spread[k]
@@ -333,7 +333,7 @@ class DispersionSpec:
                     raise _bad(k, f"invalid dispersions.{k}: the vehicle has no [{_BY_NAME[k].requires}] section "
                                f"(allowed: the parameters of the vehicle's own sections)")
             missing = [k for k in missing if applies(_BY_NAME[k], v)]
-            if v.config.get("trajectory") is not None:
+            if v.has_section("trajectory"):
                 for k in TRAJECTORY_PARAMETERS:
                     if k in given and not _degenerate(given[k]):
                         raise _bad(k, f"invalid dispersions.{k}: the vehicle's trajectory comes from a file ([trajectory] file = "
