@@ -25,9 +25,9 @@ from typing import Any, Mapping
 import numpy as np
 import pandas as pd
 
+from . import interrupts
 from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
 from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, outcome_columns, run_core_batch
-from . import interrupts
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import (HistoriesWriter, Output, ResultsWriter, check_outputs, empty_frame, read_histories, read_metadata,
