@@ -8,8 +8,8 @@ Prints, each figure with its unit:
 2. the same on one thread (``threads=1``, fewer samples): ms per sample, all included,
    with its split by stage: sampling (the sampler and the unit conversion, Python),
    trajectory, timeline, integration (the core's stages of the same samples timed one
-   after the other on one thread, ``engine.time_stages``), frame (the outcome and
-   results frames, Python); the core as the batch runs it (samples 2k and 2k + 1 as a
+   after the other on one thread, ``engine.time_stages``), frame (the results frame from
+   the core's output columns, Python, as a run builds it); the core as the batch runs it (samples 2k and 2k + 1 as a
    pair, their RK4 stages interleaved) against the three stages one sample at a time;
    and the rest (the run's fixed costs: nominal case, metadata, chunk loop); and the legacy scheme (reentry-mc 0.1.0's numerics: one
    0.05 s step) on the same samples, for the ratio of the schemes in the same run;
@@ -146,8 +146,9 @@ def peak_rss(cmd: list[str], cwd: str) -> tuple[float, float, str]:
 
 def stage_split(v, spec, n: int, seed: int, scheme: str | None, dt_s: float | None) -> dict[str, float]:
     """Seconds per sample of each stage of n samples on one thread: the sampler, the core's
-    three stages (sample after sample on this thread, ``engine.time_stages``), the frames
-    (``engine.outcome_frame`` of the core's output, ``results.results_frame``); and
+    three stages (sample after sample on this thread, ``engine.time_stages``), the frame
+    (``results.results_frame`` of the core's output columns, ``engine.outcome_columns``, as a
+    run builds it); and
     "core_pairs", the core's batch runner on the same samples on one thread, which flies
     samples 2k and 2k + 1 as a pair (their RK4 stages interleaved: the same rows, faster
     than one at a time)."""
@@ -166,7 +167,7 @@ def stage_split(v, spec, n: int, seed: int, scheme: str | None, dt_s: float | No
         raw, _ = rm._core.run_batch(v.core, {k: np.ascontiguousarray(x) for k, x in cols.items()}, None, dt_s, None, 1, 1, sch)
         t["core_pairs"] += time.perf_counter() - t0
         t0 = time.perf_counter()
-        results_frame(c0, inputs, engine.outcome_frame(raw))
+        results_frame(c0, inputs, engine.outcome_columns(raw))
         t["frame"] += time.perf_counter() - t0
     return {k: x / n for k, x in t.items()}
 
