@@ -21,7 +21,8 @@ compares each with ``scipy.stats`` itself):
   ``norm.ppf`` (``ndtri``), ``t.ppf`` (``stdtrit``): the same ufuncs.
 - :func:`beta_ppf`, :func:`beta_isf`: the regularized incomplete beta function's
   inverses (``betaincinv``, ``betainccinv``: Boost's ``ibeta_inv`` and ``ibetac_inv``).
-- :func:`binom_cdf`, :func:`binom_sf`: P(B <= k) and P(B > k) of B ~ Binomial(n, p),
+- :func:`binom_cdf`, :func:`binom_sf`: P(B <= k) and P(B > k) of B ~ Binomial(n, p)
+  (and :func:`binom_normal_quantile`, where the searches for exact ranks start),
   for the ranks of order statistics, as Boost's binomial (SciPy's ``binom``) has them:
   the complemented and the regularized incomplete beta function I_p(k + 1, n - k)
   (``betaincc``, ``betainc``).
@@ -30,10 +31,12 @@ compares each with ``scipy.stats`` itself):
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy import special
 
-__all__ = ["truncnorm_ppf", "normal_sf", "normal_ppf", "t_ppf", "beta_ppf", "beta_isf", "binom_cdf", "binom_sf", "trim_mean"]
+__all__ = ["truncnorm_ppf", "normal_sf", "normal_ppf", "t_ppf", "beta_ppf", "beta_isf", "binom_cdf", "binom_sf", "binom_normal_quantile", "trim_mean"]
 
 
 def _log_sum(log_p, log_q):
@@ -134,6 +137,12 @@ def binom_sf(k, n, p):
     k = np.floor(np.asarray(k, dtype=float))
     j = np.clip(k, 0, max(n - 1, 0))
     return np.where(k < 0, 1.0, np.where(k >= n, 0.0, special.betainc(j + 1, n - j, p)))
+
+
+def binom_normal_quantile(q: float, n: int, p: float) -> float:
+    """The normal approximation's q-quantile of Binomial(n, p), n p + Phi^-1(q) sqrt(n p (1 - p)):
+    where the exact searches of the order-statistic ranks start (-inf / inf at q = 0 / 1)."""
+    return n * p + float(special.ndtri(q)) * math.sqrt(n * p * (1.0 - p))
 
 
 def trim_mean(x, proportiontocut: float) -> float:

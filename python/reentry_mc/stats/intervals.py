@@ -205,13 +205,10 @@ def _ranks(n: int, p: float, tail: float) -> tuple[int, int]:
     def sf(k: int) -> float:
         return float(distributions.binom_sf(k, n, p))
 
-    # the normal approximation's quantiles as starting points; the walks below make the
-    # ranks exact
-    z = float(distributions.normal_ppf(1.0 - tail)) if 0.0 < tail < 1.0 else 0.0
-    centre, spread = n * p, z * math.sqrt(n * p * (1.0 - p))
+    # the walks below start from the normal approximation's quantiles and make the ranks exact
 
     # lower: k = l - 1 = largest k in [-1, n-1] with cdf(k) <= tail
-    k = int(min(max(math.floor(centre - spread), 0.0), n))
+    k = math.floor(min(max(distributions.binom_normal_quantile(tail, n, p), 0.0), n))
     while k >= 0 and cdf(k) > tail:
         k -= 1
     while k + 1 <= n and cdf(k + 1) <= tail:
@@ -219,7 +216,7 @@ def _ranks(n: int, p: float, tail: float) -> tuple[int, int]:
     lower = k + 1
 
     # upper: k = u - 1 = smallest k in [0, n] with sf(k) = P(B > k) <= tail
-    k = int(min(max(math.ceil(centre + spread), 0.0), n))
+    k = math.ceil(min(max(distributions.binom_normal_quantile(1.0 - tail, n, p), 0.0), n))
     while k > 0 and sf(k - 1) <= tail:
         k -= 1
     while k < n and sf(k) > tail:

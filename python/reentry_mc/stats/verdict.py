@@ -126,8 +126,7 @@ def tolerance_rank(n: int, coverage: float, confidence: float) -> int | None:
 
     # smallest k with cdf(k) >= c: from the normal approximation's quantile, then walked to
     # the exact one
-    k = math.ceil(n * p + float(distributions.normal_ppf(c)) * math.sqrt(n * p * (1.0 - p)))
-    k = min(max(k, 0), n)
+    k = math.ceil(min(max(distributions.binom_normal_quantile(c, n, p), 0.0), n))
     while k > 0 and cdf(k - 1) >= c:
         k -= 1
     while k <= n and cdf(k) < c:
