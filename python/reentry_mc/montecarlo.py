@@ -30,7 +30,7 @@ from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol
 from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, outcome_columns, run_core_batch
 from .errors import invalid
 from .parachute import parachute_outcome
-from .results import (HistoriesWriter, Output, ResultsWriter, check_outputs, empty_frame, read_histories, read_metadata,
+from .results import (HistoriesWriter, Output, ResultsWriter, attach_metadata, check_outputs, empty_frame, read_histories, read_metadata,
                       read_results, results_frame, run_metadata)
 from .simulation import nominal_outcome
 from .vehicle import Vehicle
@@ -443,5 +443,4 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     if not return_frame:
         return None
     df = pd.concat(frames, ignore_index=True) if frames else empty_frame()
-    df.attrs.update(meta)
-    return df
+    return attach_metadata(df, meta)

@@ -38,12 +38,13 @@ import pyarrow.parquet as pq
 
 from . import _core
 from .errors import OutputError, ResultsFileError, plain_os_error
+from .frozen import freeze
 
 __all__ = [
     "METADATA_KEY", "FORMAT_VERSION", "ROW_GROUP_ROWS", "INPUT_COLUMNS", "OUTPUT_COLUMNS", "HISTORY_COLUMNS",
     "PARACHUTE_INPUT_COLUMNS", "PARACHUTE_COLUMNS", "LINE_STRETCH_COLUMNS", "has_parachute", "result_columns",
     "Output", "check_outputs", "atomic_path", "write_text", "write_figure", "write_frame",
-    "results_frame", "empty_frame", "arrow_schema", "run_metadata", "ResultsWriter", "write_partition", "write_common_metadata", "partition_name",
+    "results_frame", "empty_frame", "arrow_schema", "run_metadata", "attach_metadata", "ResultsWriter", "write_partition", "write_common_metadata", "partition_name",
     "HistoriesWriter", "histories_frame", "read_metadata", "read_results", "read_histories", "metadata_json",
     "REPLAYS_SUFFIX", "REPLAY_INDEX", "replays_path", "results_identity", "replay_file_stem", "write_replay_history", "read_replay_info",
     "replay_files", "read_replays", "write_replay_index",
@@ -347,6 +348,14 @@ def run_metadata(*, vehicle, spec, seed: int, n: int, block_size: int, dt_s: flo
     }
 
 
+def attach_metadata(df: pd.DataFrame, meta: Mapping[str, Any]) -> pd.DataFrame:
+    """Put the run's metadata in ``df.attrs``, each entry read-only (:func:`reentry_mc.frozen.freeze`:
+    pandas deep-copies ``attrs`` into every frame and Series made from ``df``, and a frozen
+    entry's copy is itself); ``df``."""
+    df.attrs.update({k: freeze(v) for k, v in meta.items()})
+    return df
+
+
 def metadata_json(meta: Mapping[str, Any]) -> str:
     """The metadata as stored (sorted keys; NaN kept as JSON ``NaN``)."""
     return json.dumps(meta, sort_keys=True)
@@ -527,8 +536,7 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
     if columns is None and len(df) != meta.get("n", len(df)):
         raise ResultsFileError(f"invalid results {path!r}: {len(df)} of {meta.get('n')} samples (an interrupted distributed run? "
                                f"resume it with --resume)", path=path, reason="incomplete")
-    df.attrs.update(meta)
-    return df
+    return attach_metadata(df, meta)
 
 
 def read_histories(path, samples: Iterable[int] | None = None) -> pd.DataFrame:
