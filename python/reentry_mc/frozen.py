@@ -22,6 +22,9 @@ READ_ONLY = ("the metadata of a results frame is read-only (the record of its ru
              "reentry_mc.frozen.thaw(value) gives a copy to change")
 
 
+_ATOMIC = frozenset({float, int, bool, str, type(None)})
+
+
 def _read_only(self: Any, *args: Any, **kwargs: Any) -> NoReturn:
     raise TypeError(READ_ONLY)
 
@@ -66,6 +69,8 @@ def freeze(value: Any) -> Any:
     if isinstance(value, dict):
         return FrozenDict({k: freeze(v) for k, v in value.items()})
     if isinstance(value, list):
+        if _ATOMIC.issuperset(map(type, value)):  # a column of numbers: copied as it is, at C speed
+            return FrozenList(value)
         return FrozenList(freeze(v) for v in value)
     if isinstance(value, tuple):
         return tuple(freeze(v) for v in value)
