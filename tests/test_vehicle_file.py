@@ -186,3 +186,11 @@ def test_cli_check_prints_the_derived_data_and_warnings(tmp_path):
     bad.write_text(path.read_text().replace("mass_kg = 915.0", "mass_kg = -1.0"))
     p = subprocess.run(MODULE + ["vehicle", "check", str(bad)], capture_output=True, text=True)
     assert p.returncode == 2 and p.stderr.strip() == f"reentry-mc: error: {bad}: invalid mass.mass_kg: -1 (allowed: a finite number > 0)"
+
+
+def test_the_mass_accessor_reads_the_files_mass_without_a_copy():
+    # the paper vehicle's file says mass_kg = 915.0; a file that says otherwise gives its own
+    assert rm.Vehicle.paper().mass_kg == 915.0
+    text = rm.Vehicle.template()
+    assert "mass_kg = 915.0" in text
+    assert rm.Vehicle.from_toml_text(text.replace("mass_kg = 915.0", "mass_kg = 12.5")).mass_kg == 12.5

@@ -108,7 +108,7 @@ def parachute_outcome(vehicle, inputs: Mapping[str, np.ndarray], outcome: pd.Dat
     nan = np.where(ok, 1.0, np.nan)  # NaN for every sample that is not ok
     q = out["qbar_line_stretch_pa"].to_numpy(dtype=np.float64)
     v = out["speed_line_stretch_m_s"].to_numpy(dtype=np.float64)
-    mass = float(vehicle.config["mass"]["mass_kg"]) * np.asarray(inputs["mass_scale"], dtype=np.float64)
+    mass = vehicle.mass_kg * np.asarray(inputs["mass_scale"], dtype=np.float64)
     with np.errstate(invalid="ignore", divide="ignore"):
         force = opening_force_n(vals["parachute_cds_m2"], q, vals["parachute_cx"], vals["parachute_x1"]) * nan
         t_fill = fill_time_s(vals["parachute_fill_constant"], chute["d0_m"], v) * nan

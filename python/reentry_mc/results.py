@@ -321,7 +321,7 @@ def run_metadata(*, vehicle, spec, seed: int, n: int, block_size: int, dt_s: flo
     model's wind profile as :meth:`reentry_mc.wind.WindProfile.to_dict`, ``scheme`` the
     numerical scheme, None: the default), and the nominal outcome
     (:func:`reentry_mc.simulation.nominal_outcome`) that the report shows."""
-    chute = getattr(vehicle, "config", {}).get("parachute") is not None
+    chute = vehicle.has_section("parachute")
     return {
         "format": FORMAT_VERSION,
         "package": "reentry-mc",

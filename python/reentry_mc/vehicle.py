@@ -159,6 +159,11 @@ class Vehicle:
         return str(self._config.get("name", ""))
 
     @property
+    def mass_kg(self) -> float:
+        """The vehicle's mass, kg (its ``[mass] mass_kg``; no copy of the configuration made)."""
+        return float(self._config["mass"]["mass_kg"])
+
+    @property
     def parachute(self) -> dict[str, float] | None:
         """The ``[parachute]`` section (a copy), or None when the vehicle has none."""
         chute = self._config.get("parachute")
