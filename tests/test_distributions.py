@@ -63,6 +63,47 @@ def test_normal_and_t_are_scipys():
     assert D.t_ppf(0.975, 1) == pytest.approx(12.706204736174698, rel=1e-14)  # tables: 12.706
 
 
+def test_t_sf_is_scipys():
+    x = np.concatenate([np.linspace(-60.0, 60.0, 1201), [0.0, np.inf, -np.inf, np.nan]])
+    for df in (1, 2, 3, 10, 99, 9999):
+        assert np.array_equal(_bits(D.t_sf(x, df)), _bits(stats.t.sf(x, df)))
+    assert D.t_sf(12.706204736174698, 1) == pytest.approx(0.025, rel=1e-12)  # tables: t_0.975(1) = 12.706
+
+
+def test_average_ranks_are_scipys_and_the_textbook_ones():
+    # ties share the mean of their ranks: 10, 20, 20, 30 -> 1, 2.5, 2.5, 4
+    assert D.rank_average([20.0, 10.0, 30.0, 20.0]).tolist() == [2.5, 1.0, 4.0, 2.5]
+    assert D.rank_average([5.0, 5.0, 5.0]).tolist() == [2.0, 2.0, 2.0]
+    assert D.rank_average(np.zeros(0)).tolist() == []
+    for k in range(300):
+        x = RNG.normal(size=int(RNG.integers(1, 300)))
+        x = np.round(x, int(k % 3))  # ties, from many to few
+        assert np.array_equal(D.rank_average(x), stats.rankdata(x))
+
+
+def test_spearman_is_scipys_bit_for_bit_and_the_closed_form():
+    from reentry_mc.stats.sensitivity import spearman
+
+    n_cases = 0
+    for k in range(600):
+        n = int(RNG.integers(3, 400))
+        x = RNG.normal(size=n)
+        y = x * RNG.uniform(-1.0, 1.0) + RNG.normal(size=n) * RNG.uniform(0.0, 2.0)
+        if k % 3 == 0:
+            x, y = np.round(x, 1), np.round(y)  # ties in both
+        if np.ptp(x) == 0 or np.ptp(y) == 0:
+            continue
+        res = stats.spearmanr(x, y)
+        assert spearman(x, y) == (float(res.statistic), float(res.pvalue))
+        n_cases += 1
+    assert n_cases > 500
+    # without ties rho = 1 - 6 sum(d^2) / (n (n^2 - 1)): ranks of x 1..5, of y 2, 1, 4, 3, 5
+    x, y = np.array([1.0, 2.0, 3.0, 4.0, 5.0]), np.array([0.2, 0.1, 0.4, 0.3, 0.5])
+    assert spearman(x, y)[0] == pytest.approx(1 - 6 * 4 / (5 * 24), rel=1e-14)
+    rho, p = spearman(x, x ** 3)  # monotone: rho 1, p 0
+    assert rho == pytest.approx(1.0, abs=1e-15) and p == pytest.approx(0.0, abs=1e-12)
+
+
 def test_beta_inverses_match_scipy():
     for n in (1, 10, 230, 1000, 100000):
         for k in sorted({0, 1, n // 3, n - 1}):
@@ -123,12 +164,13 @@ def test_tolerance_rank_and_required_n_are_the_exact_binomial_ones():
         assert stats.binom.cdf(f, n, 1 - cov) <= 1 - conf < stats.binom.cdf(f, n - 1, 1 - cov)
 
 
-def test_a_run_and_its_statistics_do_not_import_scipy_stats(tmp_path):
+def test_a_run_its_statistics_and_its_report_do_not_import_scipy_stats(tmp_path):
     # the import that cost about a second per command (module docstring)
     code = ("import sys\n"
             "from reentry_mc import cli\n"
             f"assert cli.main(['run', '-n', '8', '-o', {str(tmp_path / 'r.parquet')!r}, '-q']) == 0\n"
             "assert cli.main(['stats', " + repr(str(tmp_path / 'r.parquet')) + ", '--all']) == 0\n"
+            "assert cli.main(['report', " + repr(str(tmp_path / 'r.parquet')) + ", '-o', " + repr(str(tmp_path / 'r.html')) + "]) == 0\n"
             "print(sorted(m for m in sys.modules if m.startswith('scipy.stats')))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert out.returncode == 0, out.stderr

@@ -36,7 +36,7 @@ import math
 import numpy as np
 from scipy import special
 
-__all__ = ["truncnorm_ppf", "normal_sf", "normal_ppf", "t_ppf", "beta_ppf", "beta_isf", "binom_cdf", "binom_sf", "binom_normal_quantile", "trim_mean"]
+__all__ = ["truncnorm_ppf", "normal_sf", "normal_ppf", "t_ppf", "t_sf", "rank_average", "beta_ppf", "beta_isf", "binom_cdf", "binom_sf", "binom_normal_quantile", "trim_mean"]
 
 
 def _log_sum(log_p, log_q):
@@ -112,6 +112,26 @@ def normal_ppf(q):
 def t_ppf(q, df):
     """The inverse CDF of Student's t with ``df`` degrees of freedom (``scipy.stats.t.ppf``)."""
     return special.stdtrit(df, q)
+
+
+def t_sf(x, df):
+    """The survival function P(T > x) of Student's t with ``df`` degrees of freedom
+    (``scipy.stats.t.sf``: ``stdtr(df, -x)``)."""
+    return special.stdtr(df, -np.asarray(x, dtype=np.float64))
+
+
+def rank_average(x) -> np.ndarray:
+    """The ranks 1..n of ``x``, tied values sharing the mean of their ranks
+    (``scipy.stats.rankdata(x, method="average")``; the ranks are half-integers, exact)."""
+    x = np.asarray(x, dtype=np.float64)
+    order = np.argsort(x, kind="mergesort")
+    xs = x[order]
+    first = np.r_[True, xs[1:] != xs[:-1]]
+    group = np.cumsum(first)  # 1-based group of each sorted value
+    bounds = np.r_[np.flatnonzero(first), x.size]  # where each group starts, then n
+    ranks = np.empty(x.size)
+    ranks[order] = 0.5 * (bounds[group] + bounds[group - 1] + 1)
+    return ranks
 
 
 def beta_ppf(q, a, b):

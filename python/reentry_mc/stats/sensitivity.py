@@ -23,7 +23,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-__all__ = ["dispersed_inputs", "binned_means", "drivers_data", "rank_correlations", "sobol_indices", "importance_order", "RATE_COLUMN"]
+from .. import distributions
+
+__all__ = ["dispersed_inputs", "binned_means", "drivers_data", "rank_correlations", "spearman", "sobol_indices", "importance_order", "RATE_COLUMN"]
 
 #: The quantity whose drivers are studied.
 RATE_COLUMN = "r_deploy_dps"
@@ -109,14 +111,27 @@ def drivers_data(df, inputs=None, nbins: int = 10) -> dict[str, dict[str, Any]]:
     return out
 
 
+def spearman(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """Spearman's rank correlation rho of ``x`` and ``y`` (finite, neither constant, n >= 3)
+    and its two-sided p-value from Student's t with n - 2 degrees of freedom: the Pearson
+    correlation of their average ranks, t = rho sqrt((n - 2) / ((1 + rho)(1 - rho))),
+    p = 2 P(T > |t|) (``scipy.stats.spearmanr``'s statistic and asymptotic p-value, by the
+    same operations: the same bits)."""
+    ranked = np.column_stack((distributions.rank_average(x), distributions.rank_average(y)))
+    rs = np.corrcoef(ranked, rowvar=False)
+    dof = len(x) - 2
+    with np.errstate(divide="ignore"):
+        t = rs * np.sqrt((dof / ((rs + 1.0) * (1.0 - rs))).clip(0))
+    p = 2 * distributions.t_sf(np.abs(t), dof)
+    return float(rs[1, 0]), float(p[1, 0])
+
+
 def rank_correlations(df, inputs=None) -> pd.DataFrame:
     """Spearman rank correlation of |r_deploy| with each input, sorted by |rho| (largest first).
 
     Returns a DataFrame with columns ``input``, ``rho``, ``abs_rho``, ``p_value``, ``n``.
     Inputs default to :func:`dispersed_inputs`; constant inputs get NaN rho (sorted last).
     """
-    from scipy import stats
-
     cols, ok, y = _inputs_and_rate(df, inputs)
     rows = []
     for c in cols:
@@ -125,8 +140,7 @@ def rank_correlations(df, inputs=None) -> pd.DataFrame:
         if m.sum() < 3 or np.ptp(x[m]) == 0 or np.ptp(y[m]) == 0:
             rho, p = math.nan, math.nan
         else:
-            res = stats.spearmanr(x[m], y[m])
-            rho, p = float(res.statistic), float(res.pvalue)
+            rho, p = spearman(x[m], y[m])
         rows.append((c, rho, abs(rho), p, int(m.sum())))
     out = pd.DataFrame.from_records(rows, columns=["input", "rho", "abs_rho", "p_value", "n"])
     out = out.sort_values("abs_rho", ascending=False, na_position="last", kind="stable").reset_index(drop=True)
