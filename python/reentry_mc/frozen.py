@@ -4,8 +4,8 @@ pandas copies ``DataFrame.attrs`` with :func:`copy.deepcopy` whenever an operati
 new frame or Series from another (pandas 3: every column access, every arithmetic result,
 every ``abs()`` or ``quantile()`` on the way). A run's metadata holds the nominal case's
 history (tens of kB of lists), so each of those copies cost ~0.6 ms, against ~0.02 ms for
-the 10,000-row column itself; ``reentry-mc stats`` spent a quarter of its time and
-``reentry-mc report`` a ninth of its time in them.
+the 10,000-row column itself (in a profile, a quarter of ``reentry-mc stats`` and a ninth of
+``reentry-mc report`` were spent in them; docs/performance.md, session 9).
 
 :func:`freeze` turns the metadata's dicts and lists into :class:`FrozenDict` and
 :class:`FrozenList`: still ``dict`` and ``list`` (``isinstance``, ``==``, ``json.dumps``,
@@ -18,10 +18,10 @@ from __future__ import annotations
 
 from typing import Any, NoReturn
 
+#: The message of the TypeError a change of a frozen value raises.
 READ_ONLY = ("the metadata of a results frame is read-only (the record of its run); "
              "reentry_mc.frozen.thaw(value) gives a copy to change")
-
-
+#: The types of a list that :func:`freeze` copies whole (nothing in it to freeze).
 _ATOMIC = frozenset({float, int, bool, str, type(None)})
 
 
