@@ -301,7 +301,7 @@ def main(argv=None) -> int:
     tn, tr1 = min(numpy_runs), min(engine_runs)
     pn, p1 = tn / a.n_numpy, tr1 / a.n_numpy
     adjacent = [x / y for x, y in zip(numpy_runs, engine_runs)]
-    print(f"[4] NumPy baseline, n={a.n_numpy} (smaller n: it is slow), {out['stations']} stations, {out['steps']:.0f} RK4 steps per sample "
+    print(f"[4] NumPy baseline, n={a.n_numpy} (NumPy's time per sample depends on the batch: docs/performance.md, session 9), {out['stations']} stations, {out['steps']:.0f} RK4 steps per sample "
           f"(the default scheme's), one core: {tn:.2f} s wall, {1e3 * pn:.2f} ms/sample")
     print(f"    engine, same {a.n_numpy} samples, threads=1, all included: {1e3 * p1:.3f} ms/sample; "
           f"per-sample time ratio NumPy / engine: {pn / p1:.1f}x (shortest of {len(numpy_runs)} alternating runs each; "
