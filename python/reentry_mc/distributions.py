@@ -17,8 +17,11 @@ compares each with ``scipy.stats`` itself):
   log1p(-Phi(a) - Phi(-b)) when the interval holds the mean; then for a < 0
   x = Phi^-1(exp(log_sum(log Phi(a), log q + log mass))) (``ndtri_exp``), for a >= 0
   the mirror image from the upper bound and log1p(-q).
-- :func:`normal_sf`, :func:`normal_ppf`, :func:`t_ppf`: ``norm.sf`` (``ndtr(-x)``),
-  ``norm.ppf`` (``ndtri``), ``t.ppf`` (``stdtrit``): the same ufuncs.
+- :func:`normal_sf`, :func:`normal_ppf`, :func:`t_ppf`, :func:`t_sf`: ``norm.sf``
+  (``ndtr(-x)``), ``norm.ppf`` (``ndtri``), ``t.ppf`` (``stdtrit``), ``t.sf``
+  (``stdtr(df, -x)``): the same ufuncs.
+- :func:`rank_average`: ``scipy.stats.rankdata(x, method="average")`` (for Spearman's rho,
+  ``reentry_mc.stats.sensitivity.spearman``).
 - :func:`beta_ppf`, :func:`beta_isf`: the regularized incomplete beta function's
   inverses (``betaincinv``, ``betainccinv``: Boost's ``ibeta_inv`` and ``ibetac_inv``).
 - :func:`binom_cdf`, :func:`binom_sf`: P(B <= k) and P(B > k) of B ~ Binomial(n, p)
@@ -162,7 +165,7 @@ def binom_sf(k, n, p):
 def binom_normal_quantile(q: float, n: int, p: float) -> float:
     """The normal approximation's q-quantile of Binomial(n, p), n p + Phi^-1(q) sqrt(n p (1 - p)):
     where the exact searches of the order-statistic ranks start (-inf / inf at q = 0 / 1)."""
-    return n * p + float(special.ndtri(q)) * math.sqrt(n * p * (1.0 - p))
+    return n * p + float(normal_ppf(q)) * math.sqrt(n * p * (1.0 - p))
 
 
 def trim_mean(x, proportiontocut: float) -> float:
