@@ -25,7 +25,15 @@ def main(n: int = 20000, block: int = 2048) -> None:
         client = Client(cluster)
         client.run(lambda: __import__("reentry_mc").run_dispersions(n=8, seed=0, progress=False))  # warm the workers
         t = time.perf_counter()
-        rm.run_dispersions(n=n, seed=0, out=os.path.join(d, "dask.ds"), client=client, block_size=block, progress=False, return_frame=False)
+        rm.run_dispersions(
+            n=n,
+            seed=0,
+            out=os.path.join(d, "dask.ds"),
+            client=client,
+            block_size=block,
+            progress=False,
+            return_frame=False,
+        )
         dask_t = time.perf_counter() - t
         client.close()
         cluster.close()
@@ -33,7 +41,9 @@ def main(n: int = 20000, block: int = 2048) -> None:
     print(f"n = {n}, block = {block} samples ({blocks} tasks)")
     print(f"local rayon run      : {local:7.2f} s  {n / local:8.0f} samples/s")
     print(f"Dask LocalCluster x2 : {dask_t:7.2f} s  {n / dask_t:8.0f} samples/s")
-    print(f"ratio dask/local time: {dask_t / local:.3f}; overhead per block ~ {(dask_t - local) / blocks * 1000:.0f} ms")
+    print(
+        f"ratio dask/local time: {dask_t / local:.3f}; overhead per block ~ {(dask_t - local) / blocks * 1000:.0f} ms"
+    )
 
 
 if __name__ == "__main__":

@@ -164,7 +164,9 @@ def stage_split(v, spec, n: int, seed: int, scheme: str | None, dt_s: float | No
         for k in ("trajectory", "timeline", "integration"):
             t[k] += st[k + "_s"]
         t0 = time.perf_counter()
-        raw, _ = rm._core.run_batch(v.core, {k: np.ascontiguousarray(x) for k, x in cols.items()}, None, dt_s, None, 1, 1, sch)
+        raw, _ = rm._core.run_batch(
+            v.core, {k: np.ascontiguousarray(x) for k, x in cols.items()}, None, dt_s, None, 1, 1, sch
+        )
         t["core_pairs"] += time.perf_counter() - t0
         t0 = time.perf_counter()
         results_frame(c0, inputs, engine.outcome_columns(raw))
@@ -175,25 +177,40 @@ def stage_split(v, spec, n: int, seed: int, scheme: str | None, dt_s: float | No
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=10000, help="samples of the end-to-end run (default 10000)")
-    ap.add_argument("--n-one", type=int, default=2000, help="samples of the one-thread runs and the thread ratio (default 2000)")
+    ap.add_argument(
+        "--n-one", type=int, default=2000, help="samples of the one-thread runs and the thread ratio (default 2000)"
+    )
     ap.add_argument("--n-numpy", type=int, default=300, help="samples of the NumPy baseline (default 300)")
     ap.add_argument("--rss-n", type=int, nargs=2, default=[20000, 200000], help="the two n of the RSS measurement")
     ap.add_argument("--no-rss", action="store_true", help="skip the RSS measurement")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each timing, the shortest kept (default 3)")
-    ap.add_argument("--quick", action="store_true", help="n 2000, one-thread runs 1000, NumPy 100, RSS 2000 and 20000, 2 repeats")
-    ap.add_argument("--sobol-base", type=int, default=64, help="base of the Sobol' design of [7] (default 64: 1088 rows)")
-    ap.add_argument("--n-six-dof", type=int, default=1000, help="samples of each run of the 6-DOF / 7-state comparison (default 1000)")
+    ap.add_argument(
+        "--quick", action="store_true", help="n 2000, one-thread runs 1000, NumPy 100, RSS 2000 and 20000, 2 repeats"
+    )
+    ap.add_argument(
+        "--sobol-base", type=int, default=64, help="base of the Sobol' design of [7] (default 64: 1088 rows)"
+    )
+    ap.add_argument(
+        "--n-six-dof",
+        type=int,
+        default=1000,
+        help="samples of each run of the 6-DOF / 7-state comparison (default 1000)",
+    )
     a = ap.parse_args(argv)
     if a.quick:
         a.n, a.n_one, a.n_numpy, a.rss_n, a.repeat, a.n_six_dof = 2000, 1000, 100, [2000, 20000], 2, 300
 
-    print(f"machine: {os.cpu_count()} logical cores, {platform.machine()}, Python {platform.python_version()}, "
-          f"numpy {np.__version__}, reentry-mc {rm.__version__}; load average {os.getloadavg()[0]:.2f} at start")
+    print(
+        f"machine: {os.cpu_count()} logical cores, {platform.machine()}, Python {platform.python_version()}, "
+        f"numpy {np.__version__}, reentry-mc {rm.__version__}; load average {os.getloadavg()[0]:.2f} at start"
+    )
     v = rm.Vehicle.paper()
     dt_s, tdt_s = v.core.default_steps()
-    print(f"scheme: {engine.DEFAULT_SCHEME} on the paper vehicle's steps (its [integration]: attitude dt {dt_s:g} s, "
-          f"x{engine.LIMITS['entry_step_multiplier']['default']:g} until qbar reaches {engine.LIMITS['entry_phase_qbar_fraction']['default']:g} "
-          f"of its peak; trajectory {tdt_s:g} s); default dispersions; seed 0; shortest of {a.repeat} runs")
+    print(
+        f"scheme: {engine.DEFAULT_SCHEME} on the paper vehicle's steps (its [integration]: attitude dt {dt_s:g} s, "
+        f"x{engine.LIMITS['entry_step_multiplier']['default']:g} until qbar reaches {engine.LIMITS['entry_phase_qbar_fraction']['default']:g} "
+        f"of its peak; trajectory {tdt_s:g} s); default dispersions; seed 0; shortest of {a.repeat} runs"
+    )
     spec = DispersionSpec.default(v)
     rm.run_dispersions(n=64, seed=99, progress=False)  # warm-up (first-call costs, the station tables)
     rows = []
@@ -201,11 +218,19 @@ def main(argv=None) -> int:
     # 1. end to end, default threads
     t, df = best_of(a.repeat, rm.run_dispersions, n=a.n, seed=0, progress=False)
     ok = int((df.status == "ok").sum())
-    print(f"\n[1] run_dispersions(n={a.n}), no histories, default threads ({os.cpu_count()}): {t:.2f} s wall, "
-          f"{a.n / t:.0f} samples/s, {1e3 * t / a.n:.3f} ms/sample ({ok}/{a.n} ok)")
+    print(
+        f"\n[1] run_dispersions(n={a.n}), no histories, default threads ({os.cpu_count()}): {t:.2f} s wall, "
+        f"{a.n / t:.0f} samples/s, {1e3 * t / a.n:.3f} ms/sample ({ok}/{a.n} ok)"
+    )
     t10k = t * 10000 / a.n
-    rows.append((f"run_dispersions(n=10000) wall{'' if a.n == 10000 else f' (scaled from n={a.n})'}", f"{t10k:.2f} s",
-                 f"<= {TARGET_10K_S:g} s", TARGET_10K_S / t10k))
+    rows.append(
+        (
+            f"run_dispersions(n=10000) wall{'' if a.n == 10000 else f' (scaled from n={a.n})'}",
+            f"{t10k:.2f} s",
+            f"<= {TARGET_10K_S:g} s",
+            TARGET_10K_S / t10k,
+        )
+    )
 
     # 2. one thread, all included, and its split
     t1, _ = best_of(a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=1, progress=False)
@@ -214,29 +239,53 @@ def main(argv=None) -> int:
     pairs = split.pop("core_pairs")
     single = split["trajectory"] + split["timeline"] + split["integration"]
     rest = per - (split["sampling"] + pairs + split["frame"])
-    print(f"[2] run_dispersions(n={a.n_one}, threads=1): {t1:.2f} s wall, {1e3 * per:.3f} ms/sample, all included; by stage "
-          f"(same samples, one thread; the core's stages sample after sample): " + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in split.items())
-          + f"; the core as the batch runs it (samples in pairs) {1e3 * pairs:.3f} ms/sample against {1e3 * single:.3f} one at a time "
-          f"({single / pairs:.2f}x); rest (nominal case, metadata, chunk loop) {1e3 * rest:.3f} ms/sample")
-    rows.append(("one thread, per sample, all included", f"{1e3 * per:.3f} ms", f"<= {TARGET_ONE_THREAD_MS:g} ms", TARGET_ONE_THREAD_MS / (1e3 * per)))
-    tl, _ = best_of(a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=1, progress=False, scheme="legacy", dt_s=LEGACY_DT_S)
-    lsplit = min((stage_split(v, spec, a.n_one, 1, "legacy", LEGACY_DT_S) for _ in range(a.repeat)), key=lambda s: s["core_pairs"])
+    print(
+        f"[2] run_dispersions(n={a.n_one}, threads=1): {t1:.2f} s wall, {1e3 * per:.3f} ms/sample, all included; by stage "
+        f"(same samples, one thread; the core's stages sample after sample): "
+        + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in split.items())
+        + f"; the core as the batch runs it (samples in pairs) {1e3 * pairs:.3f} ms/sample against {1e3 * single:.3f} one at a time "
+        f"({single / pairs:.2f}x); rest (nominal case, metadata, chunk loop) {1e3 * rest:.3f} ms/sample"
+    )
+    rows.append(
+        (
+            "one thread, per sample, all included",
+            f"{1e3 * per:.3f} ms",
+            f"<= {TARGET_ONE_THREAD_MS:g} ms",
+            TARGET_ONE_THREAD_MS / (1e3 * per),
+        )
+    )
+    tl, _ = best_of(
+        a.repeat, rm.run_dispersions, n=a.n_one, seed=1, threads=1, progress=False, scheme="legacy", dt_s=LEGACY_DT_S
+    )
+    lsplit = min(
+        (stage_split(v, spec, a.n_one, 1, "legacy", LEGACY_DT_S) for _ in range(a.repeat)),
+        key=lambda s: s["core_pairs"],
+    )
     lsplit.pop("core_pairs")
-    print(f"    legacy scheme (0.1.0's numerics, dt {LEGACY_DT_S} s), same samples, threads=1: {1e3 * tl / a.n_one:.3f} ms/sample; by stage: "
-          + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in lsplit.items()) + f"; legacy / scheduled = {tl / t1:.2f}x")
+    print(
+        f"    legacy scheme (0.1.0's numerics, dt {LEGACY_DT_S} s), same samples, threads=1: {1e3 * tl / a.n_one:.3f} ms/sample; by stage: "
+        + ", ".join(f"{k} {1e3 * x:.3f}" for k, x in lsplit.items())
+        + f"; legacy / scheduled = {tl / t1:.2f}x"
+    )
 
     # 3. thread ratio: one- and two-thread runs alternating (a slow phase of the machine then
     # lengthens runs of both kinds, not all the runs of one), the shortest of each
-    runs, _ = alternating(max(a.repeat, THREAD_RATIO_PAIRS),
-                          {th: (lambda th=th: rm.run_dispersions(n=a.n_one, seed=1, threads=th, progress=False)) for th in (2, 1)})
+    runs, _ = alternating(
+        max(a.repeat, THREAD_RATIO_PAIRS),
+        {th: (lambda th=th: rm.run_dispersions(n=a.n_one, seed=1, threads=th, progress=False)) for th in (2, 1)},
+    )
     t1, t2 = min(runs[1] + [t1]), min(runs[2])
-    print(f"[3] n={a.n_one}: threads=1 {t1:.3f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.3f} s "
-          f"({a.n_one / t2:.0f} samples/s), shortest of {len(runs[2])} alternating runs each: speed ratio 1 -> 2 threads = {t1 / t2:.2f}x")
+    print(
+        f"[3] n={a.n_one}: threads=1 {t1:.3f} s ({a.n_one / t1:.0f} samples/s), threads=2 {t2:.3f} s "
+        f"({a.n_one / t2:.0f} samples/s), shortest of {len(runs[2])} alternating runs each: speed ratio 1 -> 2 threads = {t1 / t2:.2f}x"
+    )
     # each two-thread run against the one-thread run just after it (a slow phase of the machine
     # then lengthens both): the spread the shortest-of-each figure hides
     adjacent = [one / two for two, one in zip(runs[2], runs[1])]
-    print(f"    adjacent pairs (each two-thread run and the one-thread run after it): {min(adjacent):.2f}-{max(adjacent):.2f}x, "
-          f"median {float(np.median(adjacent)):.2f}x")
+    print(
+        f"    adjacent pairs (each two-thread run and the one-thread run after it): {min(adjacent):.2f}-{max(adjacent):.2f}x, "
+        f"median {float(np.median(adjacent)):.2f}x"
+    )
     # the core alone on the same samples (no sampling, frames or nominal case around it): what
     # the machine's two cores give the compiled batch, next to what the whole run gets
     cols = to_core_columns(sample_inputs(spec, v, 1, 0, a.n_one))
@@ -250,19 +299,27 @@ def main(argv=None) -> int:
 
     core, _ = alternating(max(a.repeat, THREAD_RATIO_PAIRS), {th: (lambda th=th: core_run(th)) for th in (2, 1)})
     c1, c2 = min(core[1]), min(core[2])
-    print(f"    the core alone (engine.run_core_batch, the same samples, shortest of {len(core[2])} alternating runs each): "
-          f"threads=1 {c1:.3f} s, threads=2 {c2:.3f} s, ratio {c1 / c2:.2f}x")
+    print(
+        f"    the core alone (engine.run_core_batch, the same samples, shortest of {len(core[2])} alternating runs each): "
+        f"threads=1 {c1:.3f} s, threads=2 {c2:.3f} s, ratio {c1 / c2:.2f}x"
+    )
     # the CPU time of the same work on two threads against one: 1.00 when the two-thread run
     # wastes nothing and each core runs as fast with the other busy (the wall ratio's shortfall
     # from 2x is then time in which the machine ran neither thread); above 1, the cores ran
     # slower side by side, or the threads spun
     u1, u2 = float(np.median(cpu[1])), float(np.median(cpu[2]))
-    print(f"    the same runs' CPU time (all threads, median): threads=1 {u1:.3f} s, threads=2 {u2:.3f} s: {u2 / u1:.2f}x the one-thread CPU time")
+    print(
+        f"    the same runs' CPU time (all threads, median): threads=1 {u1:.3f} s, threads=2 {u2:.3f} s: {u2 / u1:.2f}x the one-thread CPU time"
+    )
     # the same at [1]'s n (10000: the issue's run), where the run's fixed costs (the nominal
     # case, the first chunk's sampling, the last one's frame) weigh a fifth as much
-    big, _ = alternating(a.repeat, {th: (lambda th=th: rm.run_dispersions(n=a.n, seed=1, threads=th, progress=False)) for th in (2, 1)})
+    big, _ = alternating(
+        a.repeat, {th: (lambda th=th: rm.run_dispersions(n=a.n, seed=1, threads=th, progress=False)) for th in (2, 1)}
+    )
     b1, b2 = min(big[1]), min(big[2])
-    print(f"    n={a.n} (shortest of {len(big[2])} alternating runs each): threads=1 {b1:.3f} s, threads=2 {b2:.3f} s, ratio {b1 / b2:.2f}x")
+    print(
+        f"    n={a.n} (shortest of {len(big[2])} alternating runs each): threads=1 {b1:.3f} s, threads=2 {b2:.3f} s, ratio {b1 / b2:.2f}x"
+    )
     rows.append(("1 -> 2 threads", f"{t1 / t2:.2f}x", f">= {TARGET_THREAD_RATIO:g}x", (t1 / t2) / TARGET_THREAD_RATIO))
 
     # 6. the 6-DOF model against the 7-state model, same samples, same run
@@ -272,8 +329,10 @@ def main(argv=None) -> int:
             tm, _ = wall(rm.run_dispersions, n=a.n_six_dof, seed=2, progress=False, model=m)
             times[m].append(tm)
     p7, p6 = min(times["7state"]) / a.n_six_dof, min(times["6dof"]) / a.n_six_dof
-    print(f"[6] n={a.n_six_dof}, default threads, run_dispersions end to end: 7-state {1e3 * p7:.3f} ms/sample, "
-          f"6-DOF {1e3 * p6:.3f} ms/sample (both the default scheme, dt {dt_s:g} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)")
+    print(
+        f"[6] n={a.n_six_dof}, default threads, run_dispersions end to end: 7-state {1e3 * p7:.3f} ms/sample, "
+        f"6-DOF {1e3 * p6:.3f} ms/sample (both the default scheme, dt {dt_s:g} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)"
+    )
 
     # 7. a Sobol' design: the trajectories its rows share, integrated once
     # (reentry_core::shared_trajectories), against the same rows each on its own trajectory:
@@ -284,33 +343,58 @@ def main(argv=None) -> int:
     own = dict(design, mass_scale=design["mass_scale"] * (1.0 + np.arange(n_design) * np.finfo(float).eps))
     keys = np.stack([design[k] for k in ("mass_scale", "drag_scale", "density_scale", "flight_path_rad")], axis=1)
     n_traj = len(np.unique(keys, axis=0))
-    sob, _ = alternating(max(a.repeat, THREAD_RATIO_PAIRS), {"shared": lambda: engine.run_core_batch(v, design, threads=1),
-                                                            "own": lambda: engine.run_core_batch(v, own, threads=1)})
+    sob, _ = alternating(
+        max(a.repeat, THREAD_RATIO_PAIRS),
+        {
+            "shared": lambda: engine.run_core_batch(v, design, threads=1),
+            "own": lambda: engine.run_core_batch(v, own, threads=1),
+        },
+    )
     ts_, to_ = min(sob["shared"]), min(sob["own"])
-    print(f"[7] Sobol' design, base {a.sobol_base}, {len(spec.dispersed)} parameters: {n_design} rows, {n_traj} distinct trajectories; "
-          f"the core alone, one thread: shared {1e3 * ts_ / n_design:.3f} ms/row, every row its own {1e3 * to_ / n_design:.3f} ms/row "
-          f"(shortest of {len(sob['own'])} alternating runs each): {to_ / ts_:.2f}x")
+    print(
+        f"[7] Sobol' design, base {a.sobol_base}, {len(spec.dispersed)} parameters: {n_design} rows, {n_traj} distinct trajectories; "
+        f"the core alone, one thread: shared {1e3 * ts_ / n_design:.3f} ms/row, every row its own {1e3 * to_ / n_design:.3f} ms/row "
+        f"(shortest of {len(sob['own'])} alternating runs each): {to_ / ts_:.2f}x"
+    )
 
     # 4. NumPy baseline on the same samples, one core each
     cols = to_core_columns(sample_inputs(spec, v, 0, 0, a.n_numpy))
     # the two alternating, so that a slow phase of the machine lengthens runs of both (it moves
     # by up to 2x between runs minutes apart); each ratio of adjacent runs printed as well
-    both, last = alternating(max(2, min(a.repeat, NUMPY_PAIRS)), {"numpy": lambda: numpy_baseline.run_numpy(cols, v),
-                                                                   "engine": lambda: rm.run_dispersions(n=a.n_numpy, seed=0, threads=1, progress=False)})
+    both, last = alternating(
+        max(2, min(a.repeat, NUMPY_PAIRS)),
+        {
+            "numpy": lambda: numpy_baseline.run_numpy(cols, v),
+            "engine": lambda: rm.run_dispersions(n=a.n_numpy, seed=0, threads=1, progress=False),
+        },
+    )
     (numpy_runs, engine_runs), (out, d1) = (both["numpy"], both["engine"]), (last["numpy"], last["engine"])
     tn, tr1 = min(numpy_runs), min(engine_runs)
     pn, p1 = tn / a.n_numpy, tr1 / a.n_numpy
     adjacent = [x / y for x, y in zip(numpy_runs, engine_runs)]
-    print(f"[4] NumPy baseline, n={a.n_numpy} (NumPy's time per sample depends on the batch: docs/performance.md, session 9), {out['stations']} stations, {out['steps']:.0f} RK4 steps per sample "
-          f"(the default scheme's), one core: {tn:.2f} s wall, {1e3 * pn:.2f} ms/sample")
-    print(f"    engine, same {a.n_numpy} samples, threads=1, all included: {1e3 * p1:.3f} ms/sample; "
-          f"per-sample time ratio NumPy / engine: {pn / p1:.1f}x (shortest of {len(numpy_runs)} alternating runs each; "
-          f"adjacent pairs {min(adjacent):.1f}-{max(adjacent):.1f}x)")
+    print(
+        f"[4] NumPy baseline, n={a.n_numpy} (NumPy's time per sample depends on the batch: docs/performance.md, session 9), {out['stations']} stations, {out['steps']:.0f} RK4 steps per sample "
+        f"(the default scheme's), one core: {tn:.2f} s wall, {1e3 * pn:.2f} ms/sample"
+    )
+    print(
+        f"    engine, same {a.n_numpy} samples, threads=1, all included: {1e3 * p1:.3f} ms/sample; "
+        f"per-sample time ratio NumPy / engine: {pn / p1:.1f}x (shortest of {len(numpy_runs)} alternating runs each; "
+        f"adjacent pairs {min(adjacent):.1f}-{max(adjacent):.1f}x)"
+    )
     r_np = np.abs(np.degrees(out["y_end"][2]))[out["status"] == "ok"]
     r_rs = np.abs(d1.r_deploy_dps[d1.status == "ok"].to_numpy())
-    print(f"    plausibility (same model, shared nominal trajectory in NumPy): median |r| at deployment "
-          f"NumPy {np.median(r_np):.2f} deg/s vs engine {np.median(r_rs):.2f} deg/s")
-    rows.append(("NumPy / engine per sample, one core each", f"{pn / p1:.1f}x", f">= {TARGET_NUMPY_RATIO:g}x", (pn / p1) / TARGET_NUMPY_RATIO))
+    print(
+        f"    plausibility (same model, shared nominal trajectory in NumPy): median |r| at deployment "
+        f"NumPy {np.median(r_np):.2f} deg/s vs engine {np.median(r_rs):.2f} deg/s"
+    )
+    rows.append(
+        (
+            "NumPy / engine per sample, one core each",
+            f"{pn / p1:.1f}x",
+            f">= {TARGET_NUMPY_RATIO:g}x",
+            (pn / p1) / TARGET_NUMPY_RATIO,
+        )
+    )
 
     # 5. peak RSS of the CLI
     if not a.no_rss:
@@ -320,18 +404,27 @@ def main(argv=None) -> int:
                 kib, el, how = peak_rss(entry_point() + ["run", "-n", str(n), "-o", "runs.parquet", "-q", "--force"], d)
                 size = os.path.getsize(os.path.join(d, "runs.parquet"))
                 rss.append(kib)
-                print(f"[5] reentry-mc run -n {n} -o runs.parquet -q: peak RSS {kib / 1024:.1f} MiB ({kib:.0f} KiB, {how}), "
-                      f"{el:.1f} s wall ({n / el:.0f} samples/s incl. start-up), file {size / 2**20:.2f} MiB")
+                print(
+                    f"[5] reentry-mc run -n {n} -o runs.parquet -q: peak RSS {kib / 1024:.1f} MiB ({kib:.0f} KiB, {how}), "
+                    f"{el:.1f} s wall ({n / el:.0f} samples/s incl. start-up), file {size / 2**20:.2f} MiB"
+                )
         dn = a.rss_n[1] - a.rss_n[0]
-        print(f"    peak RSS difference n={a.rss_n[1]} - n={a.rss_n[0]}: {(rss[1] - rss[0]) / 1024:+.1f} MiB "
-              f"({1024 * (rss[1] - rss[0]) / dn:+.1f} bytes/sample)")
+        print(
+            f"    peak RSS difference n={a.rss_n[1]} - n={a.rss_n[0]}: {(rss[1] - rss[0]) / 1024:+.1f} MiB "
+            f"({1024 * (rss[1] - rss[0]) / dn:+.1f} bytes/sample)"
+        )
 
     # 8. the README's quick-start command as a user runs it (its own process: Python's start-up,
     # the imports, the run, the file and the printed statistics), --force to repeat it
     with tempfile.TemporaryDirectory(prefix="bench-cli-") as d:
-        walls = [peak_rss(entry_point() + ["run", "-n", str(a.n), "-o", "runs.parquet", "--force"], d)[1] for _ in range(a.repeat)]
-    print(f"[8] reentry-mc run -n {a.n} -o runs.parquet --force (the quick start's command, {a.repeat} runs): "
-          f"{min(walls):.2f} s wall, the shortest ({', '.join(f'{w:.2f}' for w in walls)} s)")
+        walls = [
+            peak_rss(entry_point() + ["run", "-n", str(a.n), "-o", "runs.parquet", "--force"], d)[1]
+            for _ in range(a.repeat)
+        ]
+    print(
+        f"[8] reentry-mc run -n {a.n} -o runs.parquet --force (the quick start's command, {a.repeat} runs): "
+        f"{min(walls):.2f} s wall, the shortest ({', '.join(f'{w:.2f}' for w in walls)} s)"
+    )
 
     print(f"\ntargets (ratio >= 1 meets the target); load average {os.getloadavg()[0]:.2f} at the end")
     w = max(len(r[0]) for r in rows)

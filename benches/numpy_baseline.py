@@ -82,7 +82,11 @@ class Model:
         self.volume = der["volume_m3"]
         self.eta_sub = der["eta_subsonic"]
         self.ix, self.iy = c["mass"]["ix_kg_m2"], c["mass"]["iy_kg_m2"]
-        self.side_fade, self.crisis_fade, self.eta_fade = a["side_force_fade_mach"], a["drag_crisis_fade_mach"], a["eta_fade_mach"]
+        self.side_fade, self.crisis_fade, self.eta_fade = (
+            a["side_force_fade_mach"],
+            a["drag_crisis_fade_mach"],
+            a["eta_fade_mach"],
+        )
         tab = lambda name: tuple(np.asarray(v, dtype=float) for v in _core.builtin_table(name))  # noqa: E731
         self.cdn_x, self.cdn_y = tab(a["crossflow_drag_table"])
         cx, cy = tab(a["cylinder_drag_table"])
@@ -159,19 +163,37 @@ class Model:
         # Eq. (3) and Eq. (2): local C_s and C_d at every station (one lookup per distinct diameter)
         l_cone = lre[:, None] + self.log10_d_cone[None, :]
         l_cyl = lre + self.log10_d_cyl
-        cs = np.concatenate([np.interp(l_cone, self.cs_x, self.cs_y),
-                             np.broadcast_to(np.interp(l_cyl, self.cs_x, self.cs_y)[:, None], (lre.size, self.stations - self.n_cone))], axis=1)
+        cs = np.concatenate(
+            [
+                np.interp(l_cone, self.cs_x, self.cs_y),
+                np.broadcast_to(
+                    np.interp(l_cyl, self.cs_x, self.cs_y)[:, None], (lre.size, self.stations - self.n_cone)
+                ),
+            ],
+            axis=1,
+        )
         sub = float(np.interp(mach, self.cdn_x, self.cdn_y))
         wcr = float(_fade_out(mach, *self.crisis_fade))
-        crisis = np.concatenate([np.interp(l_cone, self.crisis_x, self.crisis_y),
-                                 np.broadcast_to(np.interp(l_cyl, self.crisis_x, self.crisis_y)[:, None], (lre.size, self.stations - self.n_cone))], axis=1)
+        crisis = np.concatenate(
+            [
+                np.interp(l_cone, self.crisis_x, self.crisis_y),
+                np.broadcast_to(
+                    np.interp(l_cyl, self.crisis_x, self.crisis_y)[:, None], (lre.size, self.stations - self.n_cone)
+                ),
+            ],
+            axis=1,
+        )
         cd = sub * (1.0 - wcr * (1.0 - crisis))
         fade = float(_fade_out(mach, *self.side_fade))
         tt = self.arm * (r / V)[:, None]
         acc = np.sum(self.yaw_w * ((side_drive * fade)[:, None] * cs - cd * tt) / np.sqrt(1.0 + tt * tt), axis=1)
         cn = sa * acc
         cmq90 = np.sum(self.pitch_w * cd, axis=1)
-        end = np.where(alpha < 0.5 * math.pi, np.interp(mach, self.mgrid, self.cmq_end0), np.interp(mach, self.mgrid, self.cmq_end180))
+        end = np.where(
+            alpha < 0.5 * math.pi,
+            np.interp(mach, self.mgrid, self.cmq_end0),
+            np.interp(mach, self.mgrid, self.cmq_end180),
+        )
         cmq = s2 * cmq90 + (1.0 - s2) * end
         # C_N(90) (the trim drag) and Eq. (4)-(5)
         cn90 = self.eta(mach) * self.cdc(mach, lre + math.log10(self.d)) * self.planform_area / self.area
@@ -180,7 +202,10 @@ class Model:
         # static C_m about the sample's c.g. at the crossflow condition of alpha
         mc = mach * np.abs(sa)
         visc = self.eta(mc) * self.cdc(mc, lre + np.log10(np.maximum(np.abs(sa), 1e-300) * self.d)) * s2
-        cm = self.k_pot * np.sin(2.0 * alpha) * np.cos(0.5 * alpha) + visc * (self.planform_area / self.area) * (self.x_cg - self.planform_centroid) / self.d
+        cm = (
+            self.k_pot * np.sin(2.0 * alpha) * np.cos(0.5 * alpha)
+            + visc * (self.planform_area / self.area) * (self.x_cg - self.planform_centroid) / self.d
+        )
         qad = qbar * self.area * self.d
         k = self.d / (2.0 * V)
         return qad * (cl + clp * p * k), qad * (cm + cmq * q * k), qad * (cn + cnr * r * k)
@@ -215,8 +240,13 @@ def descent_blocks(v: rm.Vehicle, t_s: np.ndarray, qbar_pa: np.ndarray, dt: floa
     return -(-n // block) * block, block, m, math.radians(r_dps)
 
 
-def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, dt: float | None = None,
-              trajectory_dt: float | None = None, schedule: bool = True) -> dict[str, np.ndarray]:
+def run_numpy(
+    inputs: dict[str, np.ndarray],
+    vehicle: rm.Vehicle | None = None,
+    dt: float | None = None,
+    trajectory_dt: float | None = None,
+    schedule: bool = True,
+) -> dict[str, np.ndarray]:
     """Integrate every sample (core columns, SI/radians, as ``to_core_columns`` gives)
     to the nominal deployment time, on the default scheme's steps (``schedule``; False:
     ``dt`` throughout). Returns the final state (rad, rad/s), the status ('ok' or
@@ -233,7 +263,12 @@ def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, 
     dens = np.asarray(inputs["density_scale"], dtype=float)
     drive = np.asarray(inputs["separation_side"], dtype=float) * np.asarray(inputs["cs_scale"], dtype=float)
     dy, dz, clp, cnr = (np.asarray(inputs[k], dtype=float) for k in ("cg_dy_m", "cg_dz_m", "clp", "cnr"))
-    y = np.stack([np.asarray(inputs[k], dtype=float) for k in ("p0_rad_s", "q0_rad_s", "r0_rad_s", "phi0_rad", "theta0_rad", "psi0_rad", "phib0_rad")])
+    y = np.stack(
+        [
+            np.asarray(inputs[k], dtype=float)
+            for k in ("p0_rad_s", "q0_rad_s", "r0_rad_s", "phi0_rad", "theta0_rad", "psi0_rad", "phib0_rad")
+        ]
+    )
     ix, iy = model.ix, model.iy
     # the per-sample parameters of the derivative, and those of a group of samples
     params = (model, dens, drive, dy, dz, clp, cnr)
@@ -252,7 +287,9 @@ def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, 
         sf, cf = np.sin(phi), np.cos(phi)
         ct = np.cos(theta)
         a = q * sf + r * cf
-        return np.stack([L / ix, (M - r * p * ix) / iy, (N + q * p * ix) / iy, a * np.tan(theta), q * cf - r * sf, a / ct, p])
+        return np.stack(
+            [L / ix, (M - r * p * ix) / iy, (N + q * p * ix) / iy, a * np.tan(theta), q * cf - r * sf, a / ct, p]
+        )
 
     def rk4(t, y, h, P):
         k1 = f(t, y, P)
@@ -309,7 +346,15 @@ def run_numpy(inputs: dict[str, np.ndarray], vehicle: rm.Vehicle | None = None, 
                 break
     status = np.where(active, "ok", "euler_singularity")
     steps = float(steps.mean())
-    return {"y_end": y, "status": status, "t_end_s": t_end, "steps": steps, "stations": model.stations, "t_stop_s": t_stop, "dt_s": dt}
+    return {
+        "y_end": y,
+        "status": status,
+        "t_end_s": t_end,
+        "steps": steps,
+        "stations": model.stations,
+        "t_stop_s": t_stop,
+        "dt_s": dt,
+    }
 
 
 def _inputs(n: int, seed: int = 0, vehicle=None, spec=None):
@@ -327,8 +372,10 @@ def main(argv=None) -> int:
     t = time.perf_counter()
     out = run_numpy(cols)
     wall = time.perf_counter() - t
-    print(f"numpy baseline: {n} samples, {out['stations']} stations, {out['steps']} RK4 steps of {out['dt_s']} s: "
-          f"{wall:.2f} s wall, {1e3 * wall / n:.3f} ms/sample")
+    print(
+        f"numpy baseline: {n} samples, {out['stations']} stations, {out['steps']} RK4 steps of {out['dt_s']} s: "
+        f"{wall:.2f} s wall, {1e3 * wall / n:.3f} ms/sample"
+    )
     return 0
 
 

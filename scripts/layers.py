@@ -97,7 +97,13 @@ def rust_graph(src: Path) -> dict[str, set[str]]:
             else:
                 root = m.group(3)
                 heads = [[p.strip() for p in item.split("::")] for item in m.group(4).split(",") if item.strip()]
-            base = [] if root == "crate" else (here if is_dir_mod else here[:-1])[:-1] if root == "super" and is_dir_mod else here[:-1]
+            base = (
+                []
+                if root == "crate"
+                else (here if is_dir_mod else here[:-1])[:-1]
+                if root == "super" and is_dir_mod
+                else here[:-1]
+            )
             if root == "crate":
                 base = []
             for tail in heads:
@@ -142,7 +148,14 @@ def python_graph(pkg: Path) -> tuple[dict[str, set[str]], list[str]]:
                         continue
                     if target != name and not target.endswith("._core"):
                         graph[name].add(target)
-                    if n and n.startswith("_") and not n.startswith("__") and n != "_core" and full not in mods and target != name:
+                    if (
+                        n
+                        and n.startswith("_")
+                        and not n.startswith("__")
+                        and n != "_core"
+                        and full not in mods
+                        and target != name
+                    ):
                         private.append(f"{name} imports {n} from {target}")
     return graph, sorted(set(private))
 

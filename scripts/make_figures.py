@@ -52,7 +52,12 @@ def _summary(v, **kw):
 
 def _mark_events(fig, res) -> None:
     s, d = res.summary, res.deployment
-    events = [(s["t_spin_stop_s"], "spin stop"), (s["t_maxq_s"], "max q"), (s["t_subsonic_s"], "M = 1"), (d["t_deploy_s"], "deployment")]
+    events = [
+        (s["t_spin_stop_s"], "spin stop"),
+        (s["t_maxq_s"], "max q"),
+        (s["t_subsonic_s"], "M = 1"),
+        (d["t_deploy_s"], "deployment"),
+    ]
     for ax in fig.axes:
         for t, _ in events:
             ax.axvline(t, color="0.5", ls=":", lw=0.8)
@@ -73,7 +78,9 @@ def figures(out: str) -> None:
         ax.axvline(nom.deployment["t_deploy_s"], color="0.5", ls=":", lw=0.8)
     _save(fig, out, "fig02_trajectory.png")
     d = v.derived
-    for name, fig in plots.coefficient_figures(rm.aero.coefficient_tables(v), x_cg_trim_m=d["x_cg_trim_m"], length_m=d["length_m"]).items():
+    for name, fig in plots.coefficient_figures(
+        rm.aero.coefficient_tables(v), x_cg_trim_m=d["x_cg_trim_m"], length_m=d["length_m"]
+    ).items():
         _save(fig, out, COEFFICIENT_FILES[name])
 
     # Fig. 16
@@ -85,7 +92,10 @@ def figures(out: str) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
     models = [
         ("paper-calibrated: cylinder_cs_vs_re_paper, fade M 0.40-1.00", v),
-        ("physical: cylinder_cs_vs_re_smooth, fade M 0.40-0.50", v.replace(aero={"side_force_table": "cylinder_cs_vs_re_smooth", "side_force_fade_mach": [0.40, 0.50]})),
+        (
+            "physical: cylinder_cs_vs_re_smooth, fade M 0.40-0.50",
+            v.replace(aero={"side_force_table": "cylinder_cs_vs_re_smooth", "side_force_fade_mach": [0.40, 0.50]}),
+        ),
     ]
     for label, vv in models:
         h = rm.run_nominal(vv).history

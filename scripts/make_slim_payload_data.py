@@ -63,7 +63,11 @@ def stagnation_cp(m: float, gamma: float = 1.4) -> float:
     if m <= 1.0:
         ratio = (1.0 + 0.5 * (gamma - 1.0) * m2) ** (gamma / (gamma - 1.0))
     else:
-        ratio = ((gamma + 1.0) ** 2 * m2 / (4.0 * gamma * m2 - 2.0 * (gamma - 1.0))) ** (gamma / (gamma - 1.0)) * (1.0 - gamma + 2.0 * gamma * m2) / (gamma + 1.0)
+        ratio = (
+            ((gamma + 1.0) ** 2 * m2 / (4.0 * gamma * m2 - 2.0 * (gamma - 1.0))) ** (gamma / (gamma - 1.0))
+            * (1.0 - gamma + 2.0 * gamma * m2)
+            / (gamma + 1.0)
+        )
     return 2.0 / (gamma * m2) * (ratio - 1.0)
 
 
@@ -71,9 +75,11 @@ def wetted_area_m2(vehicle: rm.Vehicle) -> float:
     """Wetted area of the cap + frustum + cylinder of vehicle.toml, m^2 (the base excluded)."""
     cap, fr, cyl = vehicle.config["geometry"]["segments"]
     rc = math.sqrt(2 * cap["radius_m"] * cap["length_m"] - cap["length_m"] ** 2)
-    return (2 * math.pi * cap["radius_m"] * cap["length_m"]
-            + math.pi * (rc + fr["diameter_m"] / 2) * math.hypot(fr["length_m"], fr["diameter_m"] / 2 - rc)
-            + math.pi * fr["diameter_m"] * cyl["length_m"])
+    return (
+        2 * math.pi * cap["radius_m"] * cap["length_m"]
+        + math.pi * (rc + fr["diameter_m"] / 2) * math.hypot(fr["length_m"], fr["diameter_m"] / 2 - rc)
+        + math.pi * fr["diameter_m"] * cyl["length_m"]
+    )
 
 
 def ca0_table(vehicle: rm.Vehicle) -> pd.DataFrame:
@@ -89,7 +95,9 @@ def ca0_table(vehicle: rm.Vehicle) -> pd.DataFrame:
     base_first = dict(zip(*rm._core.builtin_table("axial_force_ca0_base")))
     rows = []
     for m in CA0_MACH:
-        friction = CF_INCOMPRESSIBLE / (1 + 0.144 * m * m) ** 0.65 * wetted / area  # compressibility: Sommer & Short reference temperature
+        friction = (
+            CF_INCOMPRESSIBLE / (1 + 0.144 * m * m) ** 0.65 * wetted / area
+        )  # compressibility: Sommer & Short reference temperature
         if m < 0.8:
             base = BASE_DRAG_SUBSONIC
         elif m < 1.2:
@@ -97,7 +105,13 @@ def ca0_table(vehicle: rm.Vehicle) -> pd.DataFrame:
         else:
             base = min(BASE_DRAG_TRANSONIC, BASE_DRAG_K / (m * m))
         wave = newtonian * stagnation_cp(m) * min(1.0, max(0.0, (m - 0.9) / 0.3))  # none subsonic, on by Mach 1.2
-        rows.append({"mach": m, "ca0_nose": round(friction + base + wave, 4), "ca0_base": np.interp(m, list(base_first), list(base_first.values()))})
+        rows.append(
+            {
+                "mach": m,
+                "ca0_nose": round(friction + base + wave, 4),
+                "ca0_base": np.interp(m, list(base_first), list(base_first.values())),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -111,27 +125,37 @@ def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     v = rm.Vehicle.from_toml(OUT / "vehicle.toml")
     ca0 = ca0_table(v)
-    write_csv(OUT / "ca0_vs_mach.csv", [
-        "Zero-alpha axial force coefficient of the slim payload (examples/slim_payload/vehicle.toml; reference area pi d^2/4, d = 0.438 m).",
-        f"DERIVED by scripts/make_slim_payload_data.py. ca0_nose = skin friction (Cf {CF_INCOMPRESSIBLE} turbulent on the {wetted_area_m2(v):.2f} m^2 wetted area, with",
-        "the reference-temperature compressibility factor) + base drag (flat base: Hoerner ch. 3 and 16, 0.12 subsonic, 0.25 transonic,",
-        "0.7/M^2 supersonic) + the modified-Newtonian wave drag of the spherically blunted 10 deg cone (nose radius 8 cm), faded in over",
-        "Mach 0.9-1.2. ca0_base: base first, a flat face: the paper vehicle's values (built-in axial_force_ca0_base).",
-    ], ca0)
+    write_csv(
+        OUT / "ca0_vs_mach.csv",
+        [
+            "Zero-alpha axial force coefficient of the slim payload (examples/slim_payload/vehicle.toml; reference area pi d^2/4, d = 0.438 m).",
+            f"DERIVED by scripts/make_slim_payload_data.py. ca0_nose = skin friction (Cf {CF_INCOMPRESSIBLE} turbulent on the {wetted_area_m2(v):.2f} m^2 wetted area, with",
+            "the reference-temperature compressibility factor) + base drag (flat base: Hoerner ch. 3 and 16, 0.12 subsonic, 0.25 transonic,",
+            "0.7/M^2 supersonic) + the modified-Newtonian wave drag of the spherically blunted 10 deg cone (nose radius 8 cm), faded in over",
+            "Mach 0.9-1.2. ca0_base: base first, a flat face: the paper vehicle's values (built-in axial_force_ca0_base).",
+        ],
+        ca0,
+    )
     v = rm.Vehicle.from_toml(OUT / "vehicle.toml")  # again: it reads the table just written
 
     tr = rm.trajectory(v, stop_altitude_m=TRAJ_STOP_ALTITUDE_M)
     k = int(round(TRAJ_EVERY_S / (tr.t_s.iloc[1] - tr.t_s.iloc[0])))
     cols = ["t_s", "altitude_m", "speed_m_s", "flight_path_deg", "mach", "qbar_pa", "density_kg_m3", "reynolds_per_m"]
-    write_csv(OUT / "trajectory.csv", [
-        "Nominal point-mass trajectory of the slim payload (docs/model.md section 2) from its entry state, every 1 s down to 3 km.",
-        "DERIVED by scripts/make_slim_payload_data.py (reentry_mc.trajectory, step 0.2 s). Prepared as data in the columns a trajectory",
-        "from a team's own tool would carry; the second half of issue 10 reads such a file in place of the point-mass model.",
-    ], tr[cols].iloc[::k].reset_index(drop=True))
+    write_csv(
+        OUT / "trajectory.csv",
+        [
+            "Nominal point-mass trajectory of the slim payload (docs/model.md section 2) from its entry state, every 1 s down to 3 km.",
+            "DERIVED by scripts/make_slim_payload_data.py (reentry_mc.trajectory, step 0.2 s). Prepared as data in the columns a trajectory",
+            "from a team's own tool would carry; the second half of issue 10 reads such a file in place of the point-mass model.",
+        ],
+        tr[cols].iloc[::k].reset_index(drop=True),
+    )
 
     # Reynolds number per metre at each Mach number on the way down (after the peak Mach)
-    after = tr.iloc[int(tr.mach.idxmax()):]
-    re_at = {m: float(np.interp(m, after.mach.to_numpy()[::-1], after.reynolds_per_m.to_numpy()[::-1])) for m in COEF_MACH}
+    after = tr.iloc[int(tr.mach.idxmax()) :]
+    re_at = {
+        m: float(np.interp(m, after.mach.to_numpy()[::-1], after.reynolds_per_m.to_numpy()[::-1])) for m in COEF_MACH
+    }
     frames = []
     for m in COEF_MACH:
         s = rm.aero.static(v, COEF_ALPHA_DEG, m, reynolds_per_m=re_at[m])
@@ -142,15 +166,19 @@ def main() -> None:
     for c in ("ca", "cn", "cm"):  # cos^2(90 deg) and the trimmed C_m(90 deg) are zero, not 1e-33
         coef[c] = coef[c].where(coef[c].abs() > ROUNDING_ZERO, 0.0)
     x_cg = v.derived["x_cg_m"]
-    write_csv(OUT / "coefficients.csv", [
-        "Static and pitch-damping coefficients of the slim payload, long format: one row per (alpha_deg, mach).",
-        f"Reference area pi d^2/4 and length d = 0.438 m; cm and cmq about the c.g., x = {x_cg:.4f} m from the nose; cm positive nose-up.",
-        "DERIVED by scripts/make_slim_payload_data.py: this project's estimate (docs/model.md sections 3-4: slender body + viscous",
-        "crossflow, Eq. 2 merged with slender-body/Newtonian C_mq), with one change from `reentry-mc aero`: each Mach number's",
-        "coefficients at the Reynolds number per metre of the nominal trajectory at that Mach number (column reynolds_per_m; below",
-        "the lowest Mach number the trajectory reaches, its last value),",
-        "i.e. with the drag crisis of the crossflow. Stands for a team's wind-tunnel or CFD table (read by the second half of issue 10).",
-    ], coef)
+    write_csv(
+        OUT / "coefficients.csv",
+        [
+            "Static and pitch-damping coefficients of the slim payload, long format: one row per (alpha_deg, mach).",
+            f"Reference area pi d^2/4 and length d = 0.438 m; cm and cmq about the c.g., x = {x_cg:.4f} m from the nose; cm positive nose-up.",
+            "DERIVED by scripts/make_slim_payload_data.py: this project's estimate (docs/model.md sections 3-4: slender body + viscous",
+            "crossflow, Eq. 2 merged with slender-body/Newtonian C_mq), with one change from `reentry-mc aero`: each Mach number's",
+            "coefficients at the Reynolds number per metre of the nominal trajectory at that Mach number (column reynolds_per_m; below",
+            "the lowest Mach number the trajectory reaches, its last value),",
+            "i.e. with the drag crisis of the crossflow. Stands for a team's wind-tunnel or CFD table (read by the second half of issue 10).",
+        ],
+        coef,
+    )
 
 
 if __name__ == "__main__":

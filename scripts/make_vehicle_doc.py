@@ -56,13 +56,17 @@ def render(schema: dict) -> dict[str, str]:
         lines += ["| key | type | unit | presence | allowed | meaning |", "|---|---|---|---|---|---|"]
         for k in keys:
             short = k["key"].split(".", 1)[-1] if sec["name"] else k["key"]
-            lines.append(f"| `{short}` | {k['kind']} | {_cell(k['unit'])} | {_cell(_presence(k))} | {_cell(k['allowed'])} | {_cell(k['doc'])} |")
+            lines.append(
+                f"| `{short}` | {k['kind']} | {_cell(k['unit'])} | {_cell(_presence(k))} | {_cell(k['allowed'])} | {_cell(k['doc'])} |"
+            )
         lines.append("")
     out["keys"] = "\n".join(lines)
 
     lines = ["| kind | keys | allowed | meaning |", "|---|---|---|---|"]
     for sk in schema["segment_kinds"]:
-        keys = ", ".join(f"`{k['key'].rsplit('.', 1)[-1]}` ({_cell(k['unit'])}: {_cell(k['doc'].rstrip('.'))})" for k in sk["keys"])
+        keys = ", ".join(
+            f"`{k['key'].rsplit('.', 1)[-1]}` ({_cell(k['unit'])}: {_cell(k['doc'].rstrip('.'))})" for k in sk["keys"]
+        )
         allowed = "; ".join(f"`{k['key'].rsplit('.', 1)[-1]}`: {_cell(k['allowed'])}" for k in sk["keys"])
         lines.append(f"| `{sk['kind']}` | {keys} | {allowed} | {_cell(sk['doc'])} |")
     out["segments"] = "\n".join(lines) + "\n"
@@ -70,19 +74,26 @@ def render(schema: dict) -> dict[str, str]:
     builtins: dict[str, list[str]] = {}
     for b in schema["builtin_tables"]:
         builtins.setdefault(b["key"], []).append(f"`{b['name']}`")
-    lines = ["| key | x (unit; a file column such as) | y (a file column such as) | built-in tables |", "|---|---|---|---|"]
+    lines = [
+        "| key | x (unit; a file column such as) | y (a file column such as) | built-in tables |",
+        "|---|---|---|---|",
+    ]
     for t in schema["table_keys"]:
         unit = "no unit" if t["x_unit"] == "-" else t["x_unit"]
         periodic = "; periodic over 360 deg" if t["periodic"] else ""
-        lines.append(f"| `{t['key'].split('.', 1)[1]}` | {_cell(t['x'])} ({unit}{periodic}; `{t['x_column']}`) | "
-                     f"{_cell(t['y'])} (`{t['y_column']}`) | {', '.join(builtins.get(t['key'], []))} |")
+        lines.append(
+            f"| `{t['key'].split('.', 1)[1]}` | {_cell(t['x'])} ({unit}{periodic}; `{t['x_column']}`) | "
+            f"{_cell(t['y'])} (`{t['y_column']}`) | {', '.join(builtins.get(t['key'], []))} |"
+        )
     out["table_keys"] = "\n".join(lines) + "\n"
 
     lines = ["| name | for | data file (columns) | points | x range | what it holds |", "|---|---|---|---|---|---|"]
     for b in schema["builtin_tables"]:
         lo, hi = b["x_range"]
-        lines.append(f"| `{b['name']}` | `{b['key'].split('.', 1)[1]}` | `{b['file']}` ({b['x_column']}, {b['y_column']}) | {b['points']} | "
-                     f"{lo:g} - {hi:g} | {_cell(b['holds'])} |")
+        lines.append(
+            f"| `{b['name']}` | `{b['key'].split('.', 1)[1]}` | `{b['file']}` ({b['x_column']}, {b['y_column']}) | {b['points']} | "
+            f"{lo:g} - {hi:g} | {_cell(b['holds'])} |"
+        )
     out["builtin_tables"] = "\n".join(lines) + "\n"
     return out
 
@@ -92,7 +103,9 @@ def update(text: str, blocks: dict[str, str]) -> str:
     found = {m["name"] for m in _BLOCK.finditer(text)}
     missing = [b for b in blocks if b not in found]
     if missing:
-        raise ValueError(f"docs/vehicle_file.md has no generated block {missing[0]!r} (<!-- BEGIN GENERATED {missing[0]} --> ... <!-- END GENERATED {missing[0]} -->)")
+        raise ValueError(
+            f"docs/vehicle_file.md has no generated block {missing[0]!r} (<!-- BEGIN GENERATED {missing[0]} --> ... <!-- END GENERATED {missing[0]} -->)"
+        )
     return _BLOCK.sub(lambda m: m.group(1) + blocks.get(m["name"], m["body"]) + m.group(4), text)
 
 
@@ -118,7 +131,10 @@ def main(argv: list[str] | None = None) -> int:
     if a.check:
         stale = [b for b, body in current_blocks(new).items() if current_blocks(text).get(b) != body]
         if stale:
-            print(f"docs/vehicle_file.md is out of date (blocks {', '.join(stale)}): run python scripts/make_vehicle_doc.py", file=sys.stderr)
+            print(
+                f"docs/vehicle_file.md is out of date (blocks {', '.join(stale)}): run python scripts/make_vehicle_doc.py",
+                file=sys.stderr,
+            )
             return 1
         print("docs/vehicle_file.md is up to date")
         return 0

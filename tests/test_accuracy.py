@@ -36,8 +36,14 @@ RATES = ("p_deploy_dps", "q_deploy_dps", "r_deploy_dps")
 @pytest.fixture(scope="module", params=[SEED, 2], ids=["seed12", "seed2"])
 def runs(request):
     default = rm.run_dispersions(n=N, seed=request.param, progress=False)
-    reference = rm.run_dispersions(n=N, seed=request.param, progress=False, scheme="legacy", dt_s=engine.DEFAULT_DT_S / 4,
-                                   trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4)
+    reference = rm.run_dispersions(
+        n=N,
+        seed=request.param,
+        progress=False,
+        scheme="legacy",
+        dt_s=engine.DEFAULT_DT_S / 4,
+        trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4,
+    )
     return default, reference
 
 
@@ -60,7 +66,10 @@ def test_the_descent_rate_limit_is_what_holds_the_bound(runs, request):
     all_long = rm.Vehicle.paper().replace(integration={"descent_long_step_below_r_dps": 10_000.0})
     del cfg["integration"]["descent_long_step_below_r_dps"]
     without = rm.Vehicle(cfg)
-    runs_of = {name: rm.run_dispersions(n=N, seed=2, progress=False, vehicle=v) for name, v in (("all long", all_long), ("without", without))}
+    runs_of = {
+        name: rm.run_dispersions(n=N, seed=2, progress=False, vehicle=v)
+        for name, v in (("all long", all_long), ("without", without))
+    }
     worst = {name: max(float((run[c] - reference[c]).abs().max()) for c in RATES) for name, run in runs_of.items()}
     ours = max(float((default[c] - reference[c]).abs().max()) for c in RATES)
     assert worst["all long"] > RATE_TOL_DPS, worst
@@ -74,7 +83,9 @@ def test_deployment_rates_within_0_01_dps_of_the_quarter_step_reference(runs):
     assert (reference.status == "ok").all()
     for col in RATES:
         d = (default[col] - reference[col]).abs()
-        assert d.max() < RATE_TOL_DPS, f"{col}: max |default - reference| {d.max():.3g} deg/s at sample {int(d.idxmax())}"
+        assert d.max() < RATE_TOL_DPS, (
+            f"{col}: max |default - reference| {d.max():.3g} deg/s at sample {int(d.idxmax())}"
+        )
 
 
 def test_deployment_time_within_0_01_s_of_the_quarter_step_reference(runs):
@@ -87,7 +98,13 @@ def test_the_comparison_can_fail():
     # the same bound catches a scheme that is too coarse: the default scheme at 4x the paper
     # vehicle's step (0.32 s, a 0.64 s entry step) against the same reference, on the first 100 samples
     coarse = rm.run_dispersions(n=100, seed=SEED, progress=False, dt_s=4 * rm.Vehicle.paper().core.default_steps()[0])
-    reference = rm.run_dispersions(n=100, seed=SEED, progress=False, scheme="legacy", dt_s=engine.DEFAULT_DT_S / 4,
-                                   trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4)
+    reference = rm.run_dispersions(
+        n=100,
+        seed=SEED,
+        progress=False,
+        scheme="legacy",
+        dt_s=engine.DEFAULT_DT_S / 4,
+        trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S / 4,
+    )
     worst = max(np.nanmax(np.abs(coarse[c].to_numpy() - reference[c].to_numpy())) for c in RATES)
     assert worst > RATE_TOL_DPS

@@ -23,7 +23,9 @@ def rows(path):
 def cylinder(length=4.0, d=1.0):
     # a plain cylinder (a vanishing nose cone) with the c.g. at mid-length
     return rm.Vehicle.paper().replace(
-        geometry={"segments": [{"kind": "cone", "length_m": 1e-9, "diameter_m": d}, {"kind": "cylinder", "length_m": length}]},
+        geometry={
+            "segments": [{"kind": "cone", "length_m": 1e-9, "diameter_m": d}, {"kind": "cylinder", "length_m": length}]
+        },
         cg={"x_m": length / 2, "dy_m": 0.0, "dz_m": 0.0},
     )
 
@@ -51,18 +53,21 @@ def test_toml_round_trip(tmp_path):
     assert rm.Vehicle.from_toml(p).config["mass"]["mass_kg"] == 900.0
 
 
-@pytest.mark.parametrize("section,values,field", [
-    ("mass", {"mass_kg": -1.0}, "mass.mass_kg"),
-    ("mass", {"ix_kg_m2": 0.0}, "mass.ix_kg_m2"),
-    ("mass", {"ix_kg_m2": 5000.0}, "Ix <= Iy + Iz"),
-    ("mass", {"iy_kg_m2": float("nan")}, "mass.iy_kg_m2"),
-    ("cg", {"x_m": 9.0}, "cg.x_m"),
-    ("cg", {"dz_m": 0.7}, "cg.dy_m/cg.dz_m"),
-    ("entry", {"flight_path_deg": 5.0}, "entry.flight_path_deg"),
-    ("initial", {"theta_deg": 120.0}, "initial.theta_deg"),
-    ("aero", {"side_force_table": "no_such_table"}, "aero.side_force_table"),
-    ("aero", {"side_force_fade_mach": [0.9, 0.1]}, "aero.side_force_fade_mach"),
-])
+@pytest.mark.parametrize(
+    "section,values,field",
+    [
+        ("mass", {"mass_kg": -1.0}, "mass.mass_kg"),
+        ("mass", {"ix_kg_m2": 0.0}, "mass.ix_kg_m2"),
+        ("mass", {"ix_kg_m2": 5000.0}, "Ix <= Iy + Iz"),
+        ("mass", {"iy_kg_m2": float("nan")}, "mass.iy_kg_m2"),
+        ("cg", {"x_m": 9.0}, "cg.x_m"),
+        ("cg", {"dz_m": 0.7}, "cg.dy_m/cg.dz_m"),
+        ("entry", {"flight_path_deg": 5.0}, "entry.flight_path_deg"),
+        ("initial", {"theta_deg": 120.0}, "initial.theta_deg"),
+        ("aero", {"side_force_table": "no_such_table"}, "aero.side_force_table"),
+        ("aero", {"side_force_fade_mach": [0.9, 0.1]}, "aero.side_force_fade_mach"),
+    ],
+)
 def test_bad_vehicle_values_name_the_field(section, values, field):
     with pytest.raises(ValueError, match=field.replace(".", r"\.").replace("+", r"\+")):
         rm.Vehicle.paper().replace(**{section: values})
@@ -70,7 +75,14 @@ def test_bad_vehicle_values_name_the_field(section, values, field):
 
 def test_bad_geometry_and_unknown_toml_field(tmp_path):
     with pytest.raises(ValueError, match=r"geometry\.segments\[1\]\.length_m"):
-        rm.Vehicle.paper().replace(geometry={"segments": [{"kind": "cone", "length_m": 1.0, "diameter_m": 1.0}, {"kind": "cylinder", "length_m": -2.0}]})
+        rm.Vehicle.paper().replace(
+            geometry={
+                "segments": [
+                    {"kind": "cone", "length_m": 1.0, "diameter_m": 1.0},
+                    {"kind": "cylinder", "length_m": -2.0},
+                ]
+            }
+        )
     p = tmp_path / "bad.toml"
     p.write_text(rm.Vehicle.paper().to_toml().replace("mass_kg = 915.0", "mass_kg = 915.0\nweight_lb = 2000.0"))
     with pytest.raises(ValueError, match="weight_lb"):
@@ -138,7 +150,11 @@ def test_pitch_damping_slender_body_closed_form():
     v = rm.Vehicle.paper()
     d = v.derived
     got = rm.aero.pitch_damping(v, 0.0, 0.5).cmq[0]
-    want = -4 * (d["base_area_m2"] / d["reference_area_m2"]) * ((d["length_m"] - d["x_cg_m"]) / d["reference_diameter_m"]) ** 2
+    want = (
+        -4
+        * (d["base_area_m2"] / d["reference_area_m2"])
+        * ((d["length_m"] - d["x_cg_m"]) / d["reference_diameter_m"]) ** 2
+    )
     assert got == pytest.approx(want, rel=1e-12)
 
 
@@ -150,7 +166,10 @@ def rayleigh_pitot_cp(m, g=1.4):
 
 def test_pitch_damping_newtonian_sharp_cone_closed_form():
     L, D, h = 2.0, 1.0, 0.6
-    v = rm.Vehicle.paper().replace(geometry={"segments": [{"kind": "cone", "length_m": L, "diameter_m": D}]}, cg={"x_m": h * L, "dy_m": 0.0, "dz_m": 0.0})
+    v = rm.Vehicle.paper().replace(
+        geometry={"segments": [{"kind": "cone", "length_m": L, "diameter_m": D}]},
+        cg={"x_m": h * L, "dy_m": 0.0, "dz_m": 0.0},
+    )
     t = math.atan(D / 2 / L)
     for m in (3.0, 8.0):
         cp = rayleigh_pitot_cp(m)
@@ -167,7 +186,11 @@ def test_yaw_moment_symmetries_and_fade():
     assert plus > 0 and minus == -plus
     assert rm.aero.yaw_moment(v, 90.0, 0.3, 2e6, 150.0, 0.0, 0) == 0.0
     r = np.array([-40.0, 20.0, 60.0])
-    np.testing.assert_allclose(rm.aero.yaw_moment(v, 80.0, 0.3, 2e6, 150.0, r, 1), -rm.aero.yaw_moment(v, 80.0, 0.3, 2e6, 150.0, -r, -1), atol=1e-15)
+    np.testing.assert_allclose(
+        rm.aero.yaw_moment(v, 80.0, 0.3, 2e6, 150.0, r, 1),
+        -rm.aero.yaw_moment(v, 80.0, 0.3, 2e6, 150.0, -r, -1),
+        atol=1e-15,
+    )
     hi = v.config["aero"]["side_force_fade_mach"][1]
     assert rm.aero.yaw_moment(v, 90.0, hi + 0.05, 2e6, 300.0, 0.0, 1) == 0.0
 
@@ -180,22 +203,27 @@ def test_roll_moment_periodic_and_eq5():
     cn90 = rm.aero.static(v, 90.0, 2.0).cn[0]
     xi = np.arctan2(dy, dz) - np.radians(phi)
     want = cn90 * math.hypot(dy, dz) * np.sin(xi) / 1.0 * np.sin(np.radians(70.0)) ** 2
-    np.testing.assert_allclose(rm.aero.roll_moment(v, 70.0, phi, 2.0, cg_dy_m=dy, cg_dz_m=dz), want, rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(
+        rm.aero.roll_moment(v, 70.0, phi, 2.0, cg_dy_m=dy, cg_dz_m=dz), want, rtol=1e-12, atol=1e-16
+    )
 
 
-@pytest.mark.parametrize("call,field", [
-    (lambda: rm.aero.static(None, [0, 200], 1.0), "alpha_deg"),
-    (lambda: rm.aero.static(None, 10.0, float("nan")), "mach"),
-    (lambda: rm.aero.yaw_moment(None, separation_side=2), "separation_side"),
-    (lambda: rm.aero.pitch_damping(None, 90, -1.0), "mach"),
-    (lambda: rm.aero.roll_moment(None, 90, "x"), "phib_deg"),
-    (lambda: rm.atmosphere(float("nan")), "altitude_m"),
-    (lambda: rm.atmosphere([0.0, 1e6]), "altitude_m"),
-    (lambda: rm.trajectory(None, mass_scale=0.0), "mass_scale"),
-    (lambda: rm.trajectory(None, dt_s=-1.0), "dt_s"),
-    (lambda: rm.run_nominal(None, dt_s=0.0), "dt_s"),
-    (lambda: rm.run_nominal(None, bogus=1.0), "bogus"),
-])
+@pytest.mark.parametrize(
+    "call,field",
+    [
+        (lambda: rm.aero.static(None, [0, 200], 1.0), "alpha_deg"),
+        (lambda: rm.aero.static(None, 10.0, float("nan")), "mach"),
+        (lambda: rm.aero.yaw_moment(None, separation_side=2), "separation_side"),
+        (lambda: rm.aero.pitch_damping(None, 90, -1.0), "mach"),
+        (lambda: rm.aero.roll_moment(None, 90, "x"), "phib_deg"),
+        (lambda: rm.atmosphere(float("nan")), "altitude_m"),
+        (lambda: rm.atmosphere([0.0, 1e6]), "altitude_m"),
+        (lambda: rm.trajectory(None, mass_scale=0.0), "mass_scale"),
+        (lambda: rm.trajectory(None, dt_s=-1.0), "dt_s"),
+        (lambda: rm.run_nominal(None, dt_s=0.0), "dt_s"),
+        (lambda: rm.run_nominal(None, bogus=1.0), "bogus"),
+    ],
+)
 def test_bad_input_is_a_value_error_naming_the_field(call, field):
     with pytest.raises(ValueError, match=field):
         call()

@@ -21,6 +21,7 @@ References
 The 60 test altitudes 0.37 + 2 k km (k = 0..59) are never on the 0.25 km grid
 of the upper table (always 0.12 km from a node) nor on a layer boundary.
 """
+
 from __future__ import annotations
 
 import csv
@@ -47,17 +48,38 @@ Z7_M = 86_000.0
 
 # NASA-TM-X-74335 Table 8: M/M0 at 80.0, 80.5, ..., 86.0 km (geometric).
 _RATIO_Z_M = 80_000.0 + 500.0 * np.arange(13)
-_RATIO = np.array([1.000000, 0.999996, 0.999989, 0.999971, 0.999941, 0.999909, 0.999870,
-                   0.999829, 0.999786, 0.999741, 0.999694, 0.999641, 0.999579])
+_RATIO = np.array(
+    [
+        1.000000,
+        0.999996,
+        0.999989,
+        0.999971,
+        0.999941,
+        0.999909,
+        0.999870,
+        0.999829,
+        0.999786,
+        0.999741,
+        0.999694,
+        0.999641,
+        0.999579,
+    ]
+)
 # Sutherland's law, NASA-TM-X-74335 eq. 51.
 _BETA, _S = 1.458e-6, 110.4
 
 # USSA-1976 Table I above 86 km, p/P0 (5 digits) and rho/rho0 (4 digits), as
 # transcribed in Public Domain Aeronautical Software atmos76 (R. Carmichael).
 _TABLE_I_UPPER = [
-    (86e3, 3.6850e-6, 5.680e-6), (93e3, 1.0660e-6, 1.632e-6), (100e3, 3.1593e-7, 4.575e-7),
-    (107e3, 1.0611e-7, 1.341e-7), (114e3, 4.3892e-8, 4.061e-8), (121e3, 2.3095e-8, 1.614e-8),
-    (128e3, 1.3997e-8, 7.932e-9), (135e3, 9.2345e-9, 4.461e-9), (142e3, 6.4440e-9, 2.741e-9),
+    (86e3, 3.6850e-6, 5.680e-6),
+    (93e3, 1.0660e-6, 1.632e-6),
+    (100e3, 3.1593e-7, 4.575e-7),
+    (107e3, 1.0611e-7, 1.341e-7),
+    (114e3, 4.3892e-8, 4.061e-8),
+    (121e3, 2.3095e-8, 1.614e-8),
+    (128e3, 1.3997e-8, 7.932e-9),
+    (135e3, 9.2345e-9, 4.461e-9),
+    (142e3, 6.4440e-9, 2.741e-9),
     (150e3, 4.4828e-9, 1.694e-9),
 ]
 

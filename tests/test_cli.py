@@ -86,7 +86,7 @@ def _parse_yaw_table(text: str) -> dict[str, tuple[float, float, float, str]]:
     header = lines[k + 1].split()
     assert header == ["statistic", "value", "ci_low", "ci_high", "unit"], header
     rows = {}
-    for ln in lines[k + 2:]:
+    for ln in lines[k + 2 :]:
         m = FMT.match(ln)
         if not m:
             break
@@ -102,7 +102,11 @@ def _same(a: float, b: float) -> bool:
 def test_run_then_stats(tmp_path, launcher):
     toml = failing_spec_toml(tmp_path / "d.toml")
     n, seed = 80, 13
-    p = cli(["run", "-n", n, "--seed", seed, "--dispersions", toml, "-o", "runs.parquet", "-q", "--threads", 2], tmp_path, launcher)
+    p = cli(
+        ["run", "-n", n, "--seed", seed, "--dispersions", toml, "-o", "runs.parquet", "-q", "--threads", 2],
+        tmp_path,
+        launcher,
+    )
     assert p.returncode == 0, p.stderr
     assert p.stderr == ""
     assert f"wrote runs.parquet ({n} samples)" in p.stdout
@@ -121,7 +125,7 @@ def test_run_then_stats(tmp_path, launcher):
     assert f"seed {seed}, n {n}" in out
     counts = df["status"].value_counts().to_dict()
     status_line = next(ln for ln in out.splitlines() if ln.startswith("status:"))
-    got_counts = {k: int(v) for k, v in (item.rsplit(" ", 1) for item in status_line[len("status: "):].split(", "))}
+    got_counts = {k: int(v) for k, v in (item.rsplit(" ", 1) for item in status_line[len("status: ") :].split(", "))}
     assert got_counts == counts
 
     want = rm.yaw_rate_statistics(pd.read_parquet(tmp_path / "runs.parquet")).set_index("statistic")
@@ -157,6 +161,7 @@ def test_run_with_histories(tmp_path):
 def _w(name, text):
     def setup(d: Path):
         (d / name).write_text(text, encoding="utf-8")
+
     return setup
 
 
@@ -165,6 +170,7 @@ def _vehicle_toml(name, old, new):
         t = rm.Vehicle.paper().to_toml()
         assert old in t
         (d / name).write_text(t.replace(old, new, 1), encoding="utf-8")
+
     return setup
 
 
@@ -183,26 +189,53 @@ ERROR_CASES = {
     "threads=0": (RUN + ["--threads", "0"], None, [r"threads"]),
     "dt=0": (RUN + ["--dt", "0"], None, [r"\bdt\b"]),
     "histories=abc": (RUN + ["--histories", "abc"], None, [r"histories"]),
-    "unknown parameter": (RUN + ["--dispersions", "d.toml"], _w("d.toml", '[dispersions.spin_dps]\ndist = "normal"\nmean = 0.0\nstd = 1.0\n'),
-                          [r"spin_dps"]),
-    "unknown distribution": (RUN + ["--dispersions", "d.toml"], _w("d.toml", '[dispersions.p0_dps]\ndist = "weibull"\nmean = 0.0\n'),
-                             [r"p0_dps\.dist", "weibull"]),
-    "negative std": (RUN + ["--dispersions", "d.toml"], _w("d.toml", '[dispersions.p0_dps]\ndist = "normal"\nmean = 90.0\nstd = -5.0\n'),
-                     [r"p0_dps\.std"]),
-    "probabilities": (RUN + ["--dispersions", "d.toml"],
-                      _w("d.toml", '[dispersions.cs_scale]\ndist = "choice"\nvalues = [1.0, 2.0]\nprobabilities = [0.5, 0.6]\n'),
-                      [r"cs_scale\.probabilities"]),
-    "truncnormal bounds": (RUN + ["--dispersions", "d.toml"],
-                           _w("d.toml", '[dispersions.theta0_deg]\ndist = "truncnormal"\nmean = 0.0\nstd = 1.0\nlow = 40.0\nhigh = 50.0\n'),
-                           [r"theta0_deg", "exclude"]),
-    "separation side": (RUN + ["--dispersions", "d.toml"],
-                        _w("d.toml", '[dispersions.separation_side]\ndist = "choice"\nvalues = [1.0, 2.0]\nprobabilities = [0.5, 0.5]\n'),
-                        [r"separation_side"]),
+    "unknown parameter": (
+        RUN + ["--dispersions", "d.toml"],
+        _w("d.toml", '[dispersions.spin_dps]\ndist = "normal"\nmean = 0.0\nstd = 1.0\n'),
+        [r"spin_dps"],
+    ),
+    "unknown distribution": (
+        RUN + ["--dispersions", "d.toml"],
+        _w("d.toml", '[dispersions.p0_dps]\ndist = "weibull"\nmean = 0.0\n'),
+        [r"p0_dps\.dist", "weibull"],
+    ),
+    "negative std": (
+        RUN + ["--dispersions", "d.toml"],
+        _w("d.toml", '[dispersions.p0_dps]\ndist = "normal"\nmean = 90.0\nstd = -5.0\n'),
+        [r"p0_dps\.std"],
+    ),
+    "probabilities": (
+        RUN + ["--dispersions", "d.toml"],
+        _w("d.toml", '[dispersions.cs_scale]\ndist = "choice"\nvalues = [1.0, 2.0]\nprobabilities = [0.5, 0.6]\n'),
+        [r"cs_scale\.probabilities"],
+    ),
+    "truncnormal bounds": (
+        RUN + ["--dispersions", "d.toml"],
+        _w(
+            "d.toml", '[dispersions.theta0_deg]\ndist = "truncnormal"\nmean = 0.0\nstd = 1.0\nlow = 40.0\nhigh = 50.0\n'
+        ),
+        [r"theta0_deg", "exclude"],
+    ),
+    "separation side": (
+        RUN + ["--dispersions", "d.toml"],
+        _w(
+            "d.toml",
+            '[dispersions.separation_side]\ndist = "choice"\nvalues = [1.0, 2.0]\nprobabilities = [0.5, 0.5]\n',
+        ),
+        [r"separation_side"],
+    ),
     "existing out": (RUN, _existing, [r"exists", r"--force"]),
     "missing directory": (["run", "-n", "4", "-q", "-o", "no/such/x.parquet"], None, [r"does not exist"]),
-    "vehicle unknown field": (RUN + ["--vehicle", "v.toml"], _vehicle_toml("v.toml", "mass_kg = 915.0", "mass_kg = 915.0\nbogus_field = 1.0"),
-                              [r"bogus_field"]),
-    "vehicle negative mass": (RUN + ["--vehicle", "v.toml"], _vehicle_toml("v.toml", "mass_kg = 915.0", "mass_kg = -915.0"), [r"mass_kg"]),
+    "vehicle unknown field": (
+        RUN + ["--vehicle", "v.toml"],
+        _vehicle_toml("v.toml", "mass_kg = 915.0", "mass_kg = 915.0\nbogus_field = 1.0"),
+        [r"bogus_field"],
+    ),
+    "vehicle negative mass": (
+        RUN + ["--vehicle", "v.toml"],
+        _vehicle_toml("v.toml", "mass_kg = 915.0", "mass_kg = -915.0"),
+        [r"mass_kg"],
+    ),
     "stats without metadata": (["stats", "plain.parquet"], _plain_parquet, [r"plain\.parquet", r"metadata"]),
 }
 

@@ -10,7 +10,9 @@ import reentry_mc as rm
 
 
 def cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "reentry_mc.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
 
 
 def test_aero_prints_the_tables_and_writes_plots(tmp_path):

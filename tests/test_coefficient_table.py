@@ -67,7 +67,7 @@ def test_cn_times_two_doubles_the_normal_force_exactly(tmp_path, estimate):
     v, table = estimate
     v1 = table_vehicle(tmp_path, v, table, "one.csv")
     v2 = table_vehicle(tmp_path, v, table.assign(cn=2.0 * table.cn), "two.csv")
-    a, m = np.linspace(0.3, 179.7, 41), [0.33, 0.95, 2.7, 6.5]   # between grid points
+    a, m = np.linspace(0.3, 179.7, 41), [0.33, 0.95, 2.7, 6.5]  # between grid points
     c1, c2 = rm.aero.static(v1, a, m).cn.to_numpy(), rm.aero.static(v2, a, m).cn.to_numpy()
     assert np.array_equal(c2, 2.0 * c1)
     # the drag of the trajectory is C_N(90): the deceleration doubles, the descent slows
@@ -81,34 +81,58 @@ def test_the_moment_transfers_by_the_normal_force(tmp_path, estimate):
     d = v.derived["reference_diameter_m"]
     a, m = np.linspace(1.0, 179.0, 23), [0.45, 3.3]
     x1, x2 = v.derived["x_cg_m"], v.derived["x_cg_m"] + 0.3
-    for veh in (vt, v):   # the table and the estimate obey the same transfer
+    for veh in (vt, v):  # the table and the estimate obey the same transfer
         s1, s2 = rm.aero.static(veh, a, m, x_ref_m=x1), rm.aero.static(veh, a, m, x_ref_m=x2)
         np.testing.assert_allclose(s2.cm, s1.cm + s1.cn * (x2 - x1) / d, rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("edit, want", [
-    (lambda t: t.iloc[1:], "coef.csv columns alpha_deg, mach: no row for alpha_deg = 0, mach = 0.2: the grid is not rectangular"),
-    (lambda t: t.rename(columns={"cm": "c_m"}), "coef.csv line 1, column cm: missing from the header"),
-    (lambda t: t.assign(cn=t.cn.where(t.index != 5, np.nan)), "coef.csv line 7 (data row 6), column cn: missing value"),
-    (lambda t: t.assign(ca=t.ca.astype(object).where(t.index != 2, "n/a")), "coef.csv line 4 (data row 3), column ca: 'n/a' is not a number"),
-    (lambda t: t[t.alpha_deg <= 170.0], "coef.csv column alpha_deg: the grid spans 0 to 170 deg; it must cover 0 to 180 deg"),
-    (lambda t: t.assign(alpha_deg=t.alpha_deg.where(t.index != 3, 2.0)), "coef.csv line 45 (data row 44), columns alpha_deg, mach: the point (2, 0.5) is also on line 5"),
-])
+@pytest.mark.parametrize(
+    "edit, want",
+    [
+        (
+            lambda t: t.iloc[1:],
+            "coef.csv columns alpha_deg, mach: no row for alpha_deg = 0, mach = 0.2: the grid is not rectangular",
+        ),
+        (lambda t: t.rename(columns={"cm": "c_m"}), "coef.csv line 1, column cm: missing from the header"),
+        (
+            lambda t: t.assign(cn=t.cn.where(t.index != 5, np.nan)),
+            "coef.csv line 7 (data row 6), column cn: missing value",
+        ),
+        (
+            lambda t: t.assign(ca=t.ca.astype(object).where(t.index != 2, "n/a")),
+            "coef.csv line 4 (data row 3), column ca: 'n/a' is not a number",
+        ),
+        (
+            lambda t: t[t.alpha_deg <= 170.0],
+            "coef.csv column alpha_deg: the grid spans 0 to 170 deg; it must cover 0 to 180 deg",
+        ),
+        (
+            lambda t: t.assign(alpha_deg=t.alpha_deg.where(t.index != 3, 2.0)),
+            "coef.csv line 45 (data row 44), columns alpha_deg, mach: the point (2, 0.5) is also on line 5",
+        ),
+    ],
+)
 def test_bad_tables_name_the_file_the_row_and_the_column(tmp_path, estimate, edit, want):
     v, table = estimate
     with pytest.raises(ReentryError) as e:
         table_vehicle(tmp_path, v, edit(table.copy()))
     assert want in str(e.value) and "\n" not in str(e.value), str(e.value)
-    r = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(tmp_path / "vehicle.toml")], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(tmp_path / "vehicle.toml")],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode != 0 and want in r.stderr and r.stderr.count("\n") == 1, r.stderr
 
 
 def test_a_mach_number_outside_the_grid_fails_the_sample_or_clamps(tmp_path, estimate):
     v, table = estimate
-    low = table[table.mach <= 5.0]              # the entry at Mach 7.1 lies outside
+    low = table[table.mach <= 5.0]  # the entry at Mach 7.1 lies outside
     vt = table_vehicle(tmp_path, v, low)
     df = rm.run_dispersions(n=4, seed=0, vehicle=vt, progress=False, dt_s=0.1)
     assert len(df) == 4 and (df.status == "invalid_input").all()
-    assert df.status_detail.str.contains(r"the flight reaches Mach 7\.\d+ at t = .* outside the Mach range \[0.2, 5\] of coef.csv").all()
+    assert df.status_detail.str.contains(
+        r"the flight reaches Mach 7\.\d+ at t = .* outside the Mach range \[0.2, 5\] of coef.csv"
+    ).all()
     vc = table_vehicle(tmp_path, v, low, extra='mach_outside = "clamp"\n')
     assert rm.run_nominal(vc).deployment["status"] == "ok"

@@ -68,7 +68,9 @@ def test_each_trigger_fires_where_the_trajectory_says(traj):
 def test_the_default_section_gives_todays_rows_bit_for_bit():
     v = rm.Vehicle.paper()
     a = rm.run_dispersions(n=24, seed=3, vehicle=v, progress=False, **FAST)
-    b = rm.run_dispersions(n=24, seed=3, vehicle=v.with_deployment("pressure_altitude", 4572.0, delay_s=0.0), progress=False, **FAST)
+    b = rm.run_dispersions(
+        n=24, seed=3, vehicle=v.with_deployment("pressure_altitude", 4572.0, delay_s=0.0), progress=False, **FAST
+    )
     for c in a.columns:
         x, y = a[c].to_numpy(), b[c].to_numpy()
         if x.dtype.kind == "f":
@@ -77,7 +79,11 @@ def test_the_default_section_gives_todays_rows_bit_for_bit():
             assert (x.astype(str) == y.astype(str)).all(), c
     ok = a.status == "ok"
     # without a delay the state at line stretch is the state at deployment
-    for ls, dep in [("t_line_stretch_s", "t_deploy_s"), ("r_line_stretch_dps", "r_deploy_dps"), ("qbar_line_stretch_pa", "qbar_deploy_pa")]:
+    for ls, dep in [
+        ("t_line_stretch_s", "t_deploy_s"),
+        ("r_line_stretch_dps", "r_deploy_dps"),
+        ("qbar_line_stretch_pa", "qbar_deploy_pa"),
+    ]:
         assert (a.loc[ok, ls] == a.loc[ok, dep]).all()
     assert b.attrs["deployment"] == {"trigger": "pressure_altitude", "altitude_m": 4572.0, "delay_s": 0.0}
 
@@ -114,7 +120,10 @@ def test_bad_sections_are_refused_with_the_key():
         v.with_deployment("qbar", 1000.0)
     cfg = v.config
     cfg["deployment"] = {"trigger": "mach", "mach": 0.8, "altitude_m": 3000.0}
-    with pytest.raises(InvalidParameterError, match=r"invalid deployment\.altitude_m: 3000 m \(allowed: no value with trigger = \"mach\""):
+    with pytest.raises(
+        InvalidParameterError,
+        match=r"invalid deployment\.altitude_m: 3000 m \(allowed: no value with trigger = \"mach\"",
+    ):
         rm.Vehicle(cfg)
 
 
@@ -125,7 +134,11 @@ def cli(*args):
 def test_cli_options_and_metadata(tmp_path):
     r = cli("nominal", "--trigger", "mach=0.8", "--delay", "1.5")
     assert r.returncode == 0, r.stderr
-    assert "trigger mach (mach 0.8, delay_s 1.5)" in r.stdout and "Mach 0.800" in r.stdout and "line stretch at t = " in r.stdout
+    assert (
+        "trigger mach (mach 0.8, delay_s 1.5)" in r.stdout
+        and "Mach 0.800" in r.stdout
+        and "line stretch at t = " in r.stdout
+    )
     out = tmp_path / "r.parquet"
     r = cli("run", "-n", "8", "-o", str(out), "-q", "--dt", "0.1", "--trigger", "altitude=6000")
     assert r.returncode == 0, r.stderr
@@ -133,8 +146,13 @@ def test_cli_options_and_metadata(tmp_path):
     assert df.attrs["deployment"] == {"trigger": "altitude", "altitude_m": 6000.0, "delay_s": 0.0}
     assert df.attrs["vehicle"]["deployment"]["trigger"] == "altitude"
     assert np.allclose(df.loc[df.status == "ok", "altitude_deploy_m"], 6000.0, atol=1e-6)
-    for args, want in [(("--trigger", "mach=-1"), "invalid --trigger: invalid [deployment] mach: -1 (allowed: a finite number in [0.01, 30])"),
-                       (("--trigger", "speed=3"), "invalid --trigger: 'speed=3' (allowed: NAME or NAME=VALUE"),
-                       (("--delay", "100"), "invalid --delay: invalid [deployment] delay_s: 100 s")]:
+    for args, want in [
+        (
+            ("--trigger", "mach=-1"),
+            "invalid --trigger: invalid [deployment] mach: -1 (allowed: a finite number in [0.01, 30])",
+        ),
+        (("--trigger", "speed=3"), "invalid --trigger: 'speed=3' (allowed: NAME or NAME=VALUE"),
+        (("--delay", "100"), "invalid --delay: invalid [deployment] delay_s: 100 s"),
+    ]:
         r = cli("nominal", *args)
         assert r.returncode != 0 and want in r.stderr and r.stderr.count("\n") == 1, r.stderr

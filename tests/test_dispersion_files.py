@@ -79,7 +79,12 @@ def test_a_mapping_overlays_the_default_spread_too():
 def test_run_prints_what_is_dispersed_and_from_where(tmp_path):
     f = tmp_path / "cs.toml"
     f.write_text('[dispersions.cs_scale]\ndist = "lognormal"\nmedian = 1.0\nsigma = 0.6\n')
-    p = subprocess.run(MODULE + ["run", "-n", "8", "-o", "x.parquet", "--dispersions", str(f)], cwd=tmp_path, capture_output=True, text=True)
+    p = subprocess.run(
+        MODULE + ["run", "-n", "8", "-o", "x.parquet", "--dispersions", str(f)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 0, p.stderr
     line = next(x for x in p.stderr.splitlines() if x.startswith("dispersions:"))
     assert "15 of 20 parameters dispersed" in line and f"cs_scale from {f}" in line and "14 default" in line
@@ -94,26 +99,45 @@ def test_the_printed_defaults_are_the_defaults(tmp_path):
     f.write_text(p.stdout)
     assert DispersionSpec.from_toml(f) == DispersionSpec.default()
     assert tomllib.loads(p.stdout)["base"] == "default"
-    for prm in (p for p in PARAMETERS if p.name in NAMES):  # each parameter: its unit and meaning as a comment above its table
+    for prm in (
+        p for p in PARAMETERS if p.name in NAMES
+    ):  # each parameter: its unit and meaning as a comment above its table
         head = next(x for x in p.stdout.splitlines() if x.startswith(f"# {prm.name}:"))
         assert prm.doc in head and (prm.unit == "-" or prm.unit in head)
     # and -o writes it, never over an existing file without --force
     assert subprocess.run(MODULE + ["dispersions", "-o", "d.toml"], cwd=tmp_path, capture_output=True).returncode == 2
-    assert subprocess.run(MODULE + ["dispersions", "-o", "d.toml", "--force"], cwd=tmp_path, capture_output=True).returncode == 0
+    assert (
+        subprocess.run(
+            MODULE + ["dispersions", "-o", "d.toml", "--force"], cwd=tmp_path, capture_output=True
+        ).returncode
+        == 0
+    )
     assert f.read_text() == p.stdout
 
 
-@pytest.mark.parametrize("text, error, needle", [
-    ('[dispersions.cs_scale]\ndist = "lognormal"\nmedian = 1.0\nsigma = -1.0\n', InvalidParameterError, "dispersions.cs_scale"),
-    ('[dispersions.cs_scal]\ndist = "fixed"\nvalue = 1.0\n', InvalidParameterError, "cs_scal"),
-    ('base = "everything"\n', InvalidParameterError, "dispersions.base"),
-    ('[dispersions.cs_scale\n', ConfigError, "not a valid TOML file"),
-])
+@pytest.mark.parametrize(
+    "text, error, needle",
+    [
+        (
+            '[dispersions.cs_scale]\ndist = "lognormal"\nmedian = 1.0\nsigma = -1.0\n',
+            InvalidParameterError,
+            "dispersions.cs_scale",
+        ),
+        ('[dispersions.cs_scal]\ndist = "fixed"\nvalue = 1.0\n', InvalidParameterError, "cs_scal"),
+        ('base = "everything"\n', InvalidParameterError, "dispersions.base"),
+        ("[dispersions.cs_scale\n", ConfigError, "not a valid TOML file"),
+    ],
+)
 def test_a_bad_file_names_the_file_and_the_key(tmp_path, text, error, needle):
     f = tmp_path / "bad.toml"
     f.write_text(text)
     with pytest.raises(error) as e:
         DispersionSpec.from_toml(f)
     assert str(e.value).startswith(f"{f}: ") and needle in str(e.value)
-    p = subprocess.run(MODULE + ["run", "-n", "4", "-o", "x.parquet", "--dispersions", str(f)], cwd=tmp_path, capture_output=True, text=True)
+    p = subprocess.run(
+        MODULE + ["run", "-n", "4", "-o", "x.parquet", "--dispersions", str(f)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 2 and needle in p.stderr and len(p.stderr.splitlines()) == 1

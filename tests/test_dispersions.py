@@ -36,11 +36,19 @@ LAWS = [
     ("normal", "p0_dps", {"dist": "normal", "mean": 90.0, "std": 5.0}, stats.norm(loc=90.0, scale=5.0)),
     ("uniform", "phib0_deg", {"dist": "uniform", "low": 0.0, "high": 360.0}, stats.uniform(loc=0.0, scale=360.0)),
     ("lognormal", "cs_scale", {"dist": "lognormal", "median": 1.2, "sigma": 0.3}, stats.lognorm(s=0.3, scale=1.2)),
-    ("truncnormal", "theta0_deg", {"dist": "truncnormal", "mean": -20.0, "std": 5.0, "low": -28.0, "high": -10.0},
-     stats.truncnorm(a=(-28.0 + 20.0) / 5.0, b=(-10.0 + 20.0) / 5.0, loc=-20.0, scale=5.0)),
+    (
+        "truncnormal",
+        "theta0_deg",
+        {"dist": "truncnormal", "mean": -20.0, "std": 5.0, "low": -28.0, "high": -10.0},
+        stats.truncnorm(a=(-28.0 + 20.0) / 5.0, b=(-10.0 + 20.0) / 5.0, loc=-20.0, scale=5.0),
+    ),
     # one-sided, in the far tail: the whole mass lies 2-3 sigma above the mean
-    ("truncnormal tail", "clp", {"dist": "truncnormal", "mean": -20.0, "std": 2.0, "low": -16.0, "high": -14.0},
-     stats.truncnorm(a=2.0, b=3.0, loc=-20.0, scale=2.0)),
+    (
+        "truncnormal tail",
+        "clp",
+        {"dist": "truncnormal", "mean": -20.0, "std": 2.0, "low": -16.0, "high": -14.0},
+        stats.truncnorm(a=2.0, b=3.0, loc=-20.0, scale=2.0),
+    ),
 ]
 
 
@@ -59,12 +67,15 @@ def test_samples_follow_their_law(name, dist, law):
     assert stats.kstest(draw({name: dist}, seed=1)[name], wrong.cdf).pvalue < P_MIN
 
 
-@pytest.mark.parametrize("dist", [
-    {"dist": "truncnormal", "mean": -20.0, "std": 5.0, "low": -28.0, "high": -10.0},
-    {"dist": "truncnormal", "mean": 0.0, "std": 30.0, "low": -1.0, "high": 2.0},
-    {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 3.0, "high": 60.0},
-    {"dist": "truncnormal", "mean": 10.0, "std": 0.0, "low": 0.0, "high": 20.0},
-])
+@pytest.mark.parametrize(
+    "dist",
+    [
+        {"dist": "truncnormal", "mean": -20.0, "std": 5.0, "low": -28.0, "high": -10.0},
+        {"dist": "truncnormal", "mean": 0.0, "std": 30.0, "low": -1.0, "high": 2.0},
+        {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 3.0, "high": 60.0},
+        {"dist": "truncnormal", "mean": 10.0, "std": 0.0, "low": 0.0, "high": 20.0},
+    ],
+)
 def test_truncnormal_stays_within_bounds(dist):
     x = draw({"theta0_deg": dist}, seed=5)["theta0_deg"]
     assert x.min() >= dist["low"] and x.max() <= dist["high"]
@@ -77,7 +88,9 @@ def test_truncnormal_stays_within_bounds(dist):
 def test_choice_frequencies():
     values = [1.0, -1.0, 0.0]
     probs = [0.5, 0.3, 0.2]
-    x = draw({"separation_side": {"dist": "choice", "values": values, "probabilities": probs}}, seed=3)["separation_side"]
+    x = draw({"separation_side": {"dist": "choice", "values": values, "probabilities": probs}}, seed=3)[
+        "separation_side"
+    ]
     assert set(np.unique(x)) <= set(values)
     for v, p in zip(values, probs):
         k = int(np.sum(x == v))
@@ -94,8 +107,11 @@ def test_fixed_is_constant():
 
 
 def test_parameters_are_independent_of_each_other():
-    spec = {"p0_dps": {"dist": "normal", "mean": 0.0, "std": 1.0}, "q0_dps": {"dist": "normal", "mean": 0.0, "std": 1.0},
-            "r0_dps": {"dist": "uniform", "low": -1.0, "high": 1.0}}
+    spec = {
+        "p0_dps": {"dist": "normal", "mean": 0.0, "std": 1.0},
+        "q0_dps": {"dist": "normal", "mean": 0.0, "std": 1.0},
+        "r0_dps": {"dist": "uniform", "low": -1.0, "high": 1.0},
+    }
     s = draw(spec, seed=9)
     for a, b in (("p0_dps", "q0_dps"), ("p0_dps", "r0_dps"), ("q0_dps", "r0_dps")):
         rho = np.corrcoef(s[a], s[b])[0, 1]
@@ -109,7 +125,13 @@ def test_parameters_are_independent_of_each_other():
 def test_samples_depend_only_on_seed_and_index():
     spec = DispersionSpec.default().to_dict()
     whole = draw(spec, n=3 * BLOCK_SIZE, seed=31)
-    for a, b in [(0, 5), (BLOCK_SIZE - 3, BLOCK_SIZE + 4), (1500, 1501), (2 * BLOCK_SIZE, 3 * BLOCK_SIZE), (7, 2 * BLOCK_SIZE + 9)]:
+    for a, b in [
+        (0, 5),
+        (BLOCK_SIZE - 3, BLOCK_SIZE + 4),
+        (1500, 1501),
+        (2 * BLOCK_SIZE, 3 * BLOCK_SIZE),
+        (7, 2 * BLOCK_SIZE + 9),
+    ]:
         part = draw(spec, n=b - a, seed=31, start=a)
         for k in whole:
             np.testing.assert_array_equal(part[k], whole[k][a:b], err_msg=f"{k} [{a}, {b})")
@@ -144,17 +166,35 @@ def test_changing_one_distribution_leaves_the_others_unchanged():
 
 
 def test_parameters_left_out_take_the_vehicle_nominal_values():
-    v = rm.Vehicle.paper().replace(cg={"dy_m": 0.002, "dz_m": -0.001},
-                                   initial={"p_dps": 70.0, "theta_deg": -12.0, "phib_deg": 30.0},
-                                   entry={"flight_path_deg": -70.0}, aero={"clp": -8.0, "cnr": -0.5})
+    v = rm.Vehicle.paper().replace(
+        cg={"dy_m": 0.002, "dz_m": -0.001},
+        initial={"p_dps": 70.0, "theta_deg": -12.0, "phib_deg": 30.0},
+        entry={"flight_path_deg": -70.0},
+        aero={"clp": -8.0, "cnr": -0.5},
+    )
     s = draw({}, n=5, vehicle=v)
     c = v.config
     want = {
-        "cg_offset_m": math.hypot(0.002, -0.001), "cg_offset_angle_deg": math.degrees(math.atan2(0.002, -0.001)), "cg_dx_m": 0.0,
-        "clp": -8.0, "cnr": -0.5, "separation_side": 1.0, "cs_scale": 1.0, "theta0_deg": -12.0, "psi0_deg": c["initial"]["psi_deg"],
-        "phi0_deg": c["initial"]["phi_deg"], "phib0_deg": 30.0, "p0_dps": 70.0, "q0_dps": c["initial"]["q_dps"],
-        "r0_dps": c["initial"]["r_dps"], "mass_scale": 1.0, "drag_scale": 1.0, "density_scale": 1.0, "flight_path_deg": -70.0,
-        "wind_scale": 1.0, "wind_direction_deg": 0.0,
+        "cg_offset_m": math.hypot(0.002, -0.001),
+        "cg_offset_angle_deg": math.degrees(math.atan2(0.002, -0.001)),
+        "cg_dx_m": 0.0,
+        "clp": -8.0,
+        "cnr": -0.5,
+        "separation_side": 1.0,
+        "cs_scale": 1.0,
+        "theta0_deg": -12.0,
+        "psi0_deg": c["initial"]["psi_deg"],
+        "phi0_deg": c["initial"]["phi_deg"],
+        "phib0_deg": 30.0,
+        "p0_dps": 70.0,
+        "q0_dps": c["initial"]["q_dps"],
+        "r0_dps": c["initial"]["r_dps"],
+        "mass_scale": 1.0,
+        "drag_scale": 1.0,
+        "density_scale": 1.0,
+        "flight_path_deg": -70.0,
+        "wind_scale": 1.0,
+        "wind_direction_deg": 0.0,
     }
     assert set(s) == set(want) == {p.name for p in PARAMETERS if p.requires is None}  # no [parachute]: no parachute_*
     for k, w in want.items():
@@ -217,20 +257,48 @@ BAD_SPECS = [
     ("no dist", {"p0_dps": {"mean": 1.0}}, r"p0_dps\.dist"),
     ("not a table", {"p0_dps": 90.0}, r"p0_dps"),
     ("negative std", {"p0_dps": {"dist": "normal", "mean": 0.0, "std": -2.0}}, r"p0_dps\.std"),
-    ("negative std truncnormal", {"clp": {"dist": "truncnormal", "mean": -10.0, "std": -1.0, "low": -20.0, "high": 0.0}}, r"clp\.std"),
+    (
+        "negative std truncnormal",
+        {"clp": {"dist": "truncnormal", "mean": -10.0, "std": -1.0, "low": -20.0, "high": 0.0}},
+        r"clp\.std",
+    ),
     ("string value", {"p0_dps": {"dist": "normal", "mean": "90", "std": 1.0}}, r"p0_dps\.mean"),
     ("bool value", {"p0_dps": {"dist": "fixed", "value": True}}, r"p0_dps\.value"),
     ("nan value", {"p0_dps": {"dist": "fixed", "value": float("nan")}}, r"p0_dps\.value"),
-    ("probabilities sum", {"cs_scale": {"dist": "choice", "values": [1.0, 2.0], "probabilities": [0.3, 0.3]}}, r"cs_scale\.probabilities"),
-    ("negative probability", {"cs_scale": {"dist": "choice", "values": [1.0, 2.0], "probabilities": [1.5, -0.5]}}, r"cs_scale\.probabilities"),
+    (
+        "probabilities sum",
+        {"cs_scale": {"dist": "choice", "values": [1.0, 2.0], "probabilities": [0.3, 0.3]}},
+        r"cs_scale\.probabilities",
+    ),
+    (
+        "negative probability",
+        {"cs_scale": {"dist": "choice", "values": [1.0, 2.0], "probabilities": [1.5, -0.5]}},
+        r"cs_scale\.probabilities",
+    ),
     ("lengths differ", {"cs_scale": {"dist": "choice", "values": [1.0, 2.0], "probabilities": [1.0]}}, r"cs_scale"),
-    ("truncnormal excludes all", {"p0_dps": {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 40.0, "high": 50.0}}, r"p0_dps.*exclude"),
-    ("truncnormal low > high", {"p0_dps": {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 1.0, "high": -1.0}}, r"p0_dps.*exclude"),
-    ("truncnormal std 0 outside", {"p0_dps": {"dist": "truncnormal", "mean": 0.0, "std": 0.0, "low": 1.0, "high": 2.0}}, r"p0_dps.*exclude"),
+    (
+        "truncnormal excludes all",
+        {"p0_dps": {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 40.0, "high": 50.0}},
+        r"p0_dps.*exclude",
+    ),
+    (
+        "truncnormal low > high",
+        {"p0_dps": {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 1.0, "high": -1.0}},
+        r"p0_dps.*exclude",
+    ),
+    (
+        "truncnormal std 0 outside",
+        {"p0_dps": {"dist": "truncnormal", "mean": 0.0, "std": 0.0, "low": 1.0, "high": 2.0}},
+        r"p0_dps.*exclude",
+    ),
     ("uniform low > high", {"p0_dps": {"dist": "uniform", "low": 2.0, "high": 1.0}}, r"p0_dps.*exclude"),
     ("lognormal median <= 0", {"cs_scale": {"dist": "lognormal", "median": 0.0, "sigma": 0.3}}, r"cs_scale.*median"),
     ("side 2", {"separation_side": {"dist": "fixed", "value": 2.0}}, r"separation_side"),
-    ("side 0.5 in choice", {"separation_side": {"dist": "choice", "values": [1.0, 0.5], "probabilities": [0.5, 0.5]}}, r"separation_side"),
+    (
+        "side 0.5 in choice",
+        {"separation_side": {"dist": "choice", "values": [1.0, 0.5], "probabilities": [0.5, 0.5]}},
+        r"separation_side",
+    ),
     ("side uniform", {"separation_side": {"dist": "uniform", "low": -1.0, "high": 1.0}}, r"separation_side"),
     ("out of range", {"theta0_deg": {"dist": "uniform", "low": -30.0, "high": 95.0}}, r"theta0_deg.*range"),
     ("not a mapping", [("p0_dps", {})], r"invalid dispersions"),
@@ -252,8 +320,12 @@ def test_valid_separation_sides(side):
 
 def test_every_documented_distribution_is_accepted():
     examples = {
-        "fixed": {"value": 1.0}, "normal": {"mean": 1.0, "std": 0.1}, "truncnormal": {"mean": 1.0, "std": 0.1, "low": 0.8, "high": 1.2},
-        "uniform": {"low": 0.9, "high": 1.1}, "lognormal": {"median": 1.0, "sigma": 0.1}, "choice": {"values": [0.9, 1.1], "probabilities": [0.5, 0.5]},
+        "fixed": {"value": 1.0},
+        "normal": {"mean": 1.0, "std": 0.1},
+        "truncnormal": {"mean": 1.0, "std": 0.1, "low": 0.8, "high": 1.2},
+        "uniform": {"low": 0.9, "high": 1.1},
+        "lognormal": {"median": 1.0, "sigma": 0.1},
+        "choice": {"values": [0.9, 1.1], "probabilities": [0.5, 0.5]},
     }
     assert set(examples) == set(DISTRIBUTIONS)
     for kind, fields in examples.items():

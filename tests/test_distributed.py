@@ -37,7 +37,9 @@ def test_dataset_equals_local_run_with_n_not_a_multiple_of_the_block(client, tmp
     pd.testing.assert_frame_equal(t, want, check_exact=True)
     assert rm.read_metadata(out)["seed"] == 7 and rm.read_metadata(out)["n"] == 250
     # stats on the folder
-    r = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "stats", str(out)], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "stats", str(out)], capture_output=True, text=True, timeout=120
+    )
     assert r.returncode == 0, r.stderr
     assert f"{rm.yaw_rate_statistics(want).set_index('statistic').loc['P50', 'value']:.4g}" in r.stdout
 
@@ -55,15 +57,29 @@ def test_resume_writes_only_the_missing_blocks(client, tmp_path):
     before = {p: os.stat(out / p).st_mtime_ns for p in parts if (out / p).exists()}
     time.sleep(0.05)
     from reentry_mc.distributed import run_distributed  # the summary says what ran
+
     meta = rm.read_metadata(out)
     v = rm.Vehicle.from_json(__import__("json").dumps(meta["vehicle"]))
-    summary = run_distributed(client, vehicle=v, spec=rm.DispersionSpec.from_metadata(meta, vehicle=v), seed=2, n=300, out=str(out),
-                              dt_s=meta["dt_s"], trajectory_dt_s=meta["trajectory_dt_s"],
-                              meta={k: meta[k] for k in meta if k != "block_size_tasks"}, block_size=50, resume=True, progress=False)
+    summary = run_distributed(
+        client,
+        vehicle=v,
+        spec=rm.DispersionSpec.from_metadata(meta, vehicle=v),
+        seed=2,
+        n=300,
+        out=str(out),
+        dt_s=meta["dt_s"],
+        trajectory_dt_s=meta["trajectory_dt_s"],
+        meta={k: meta[k] for k in meta if k != "block_size_tasks"},
+        block_size=50,
+        resume=True,
+        progress=False,
+    )
     assert summary["blocks_run"] == 2 and summary["blocks_skipped"] == 4
     for p, m in before.items():
         assert os.stat(out / p).st_mtime_ns == m, f"{p} was rewritten"
-    pd.testing.assert_frame_equal(rm.read_results(out), rm.run_dispersions(n=300, seed=2, progress=False), check_exact=True)
+    pd.testing.assert_frame_equal(
+        rm.read_results(out), rm.run_dispersions(n=300, seed=2, progress=False), check_exact=True
+    )
     # resuming with different settings is refused
     with pytest.raises(ValueError, match="different seed"):
         rm.run_dispersions(n=300, seed=3, client=client, out=out, block_size=50, progress=False, resume=True)
@@ -110,12 +126,35 @@ def test_a_killed_worker_is_replaced_and_every_sample_appears_once(tmp_path):
 
 def test_cli_scheduler_local_and_report_on_the_folder(tmp_path):
     out = tmp_path / "cli.ds"
-    cmd = [sys.executable, "-m", "reentry_mc.cli", "run", "-n", "120", "-o", str(out), "--scheduler", "local:2", "--block-size", "50", "-q", "--seed", "5"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "reentry_mc.cli",
+        "run",
+        "-n",
+        "120",
+        "-o",
+        str(out),
+        "--scheduler",
+        "local:2",
+        "--block-size",
+        "50",
+        "-q",
+        "--seed",
+        "5",
+    ]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    pd.testing.assert_frame_equal(rm.read_results(out), rm.run_dispersions(n=120, seed=5, progress=False), check_exact=True)
+    pd.testing.assert_frame_equal(
+        rm.read_results(out), rm.run_dispersions(n=120, seed=5, progress=False), check_exact=True
+    )
     html = tmp_path / "r.html"
-    r = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "report", str(out), "-o", str(html)], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "report", str(out), "-o", str(html)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     assert html.read_text().lstrip().lower().startswith("<!doctype html")
     r = subprocess.run(cmd[:-2] + ["--resume", "--seed", "6"], capture_output=True, text=True, timeout=300)

@@ -14,13 +14,33 @@ from reentry_mc.stats import intervals, verdict
 
 RNG = np.random.default_rng(20261215)
 # uniforms over (0, 1) and both far ends, the two ends themselves, and out of range
-U = np.concatenate([RNG.random(4000), RNG.random(200) ** 25, 1.0 - RNG.random(200) ** 25,
-                    [0.0, 1.0, 5e-324, 1e-300, 0.5, 1.0 - 2.0**-53, -0.1, 1.1, np.nan]])
+U = np.concatenate(
+    [
+        RNG.random(4000),
+        RNG.random(200) ** 25,
+        1.0 - RNG.random(200) ** 25,
+        [0.0, 1.0, 5e-324, 1e-300, 0.5, 1.0 - 2.0**-53, -0.1, 1.1, np.nan],
+    ]
+)
 
 # (a, b) in standard deviations: the default spread's c.g. offset, C_lp and theta0 bounds,
 # intervals holding the mean, left and right tails, far tails, narrow ones
-BOUNDS = [(-3.0, 5.33), (-2.0, 5.0), (-8.0, 12.0), (-2.5, 2.5), (-8.0, -5.0), (5.0, 9.0), (40.0, 50.0),
-          (-50.0, -40.0), (0.0, 1.0), (-1.0, 0.0), (-1e-3, 1e-3), (2.0, 2.5), (-30.0, 30.0), (1e-9, 3.0)]
+BOUNDS = [
+    (-3.0, 5.33),
+    (-2.0, 5.0),
+    (-8.0, 12.0),
+    (-2.5, 2.5),
+    (-8.0, -5.0),
+    (5.0, 9.0),
+    (40.0, 50.0),
+    (-50.0, -40.0),
+    (0.0, 1.0),
+    (-1.0, 0.0),
+    (-1e-3, 1e-3),
+    (2.0, 2.5),
+    (-30.0, 30.0),
+    (1e-9, 3.0),
+]
 
 
 def _bits(x):
@@ -100,7 +120,7 @@ def test_spearman_is_scipys_bit_for_bit_and_the_closed_form():
     # without ties rho = 1 - 6 sum(d^2) / (n (n^2 - 1)): ranks of x 1..5, of y 2, 1, 4, 3, 5
     x, y = np.array([1.0, 2.0, 3.0, 4.0, 5.0]), np.array([0.2, 0.1, 0.4, 0.3, 0.5])
     assert spearman(x, y)[0] == pytest.approx(1 - 6 * 4 / (5 * 24), rel=1e-14)
-    rho, p = spearman(x, x ** 3)  # monotone: rho 1, p 0
+    rho, p = spearman(x, x**3)  # monotone: rho 1, p 0
     assert rho == pytest.approx(1.0, abs=1e-15) and p == pytest.approx(0.0, abs=1e-12)
 
 
@@ -109,9 +129,13 @@ def test_beta_inverses_match_scipy():
         for k in sorted({0, 1, n // 3, n - 1}):
             for tail in (0.005, 0.025, 0.05, 0.9):
                 if k > 0:
-                    assert D.beta_ppf(tail, k, n - k + 1) == pytest.approx(stats.beta.ppf(tail, k, n - k + 1), rel=1e-13, abs=1e-300)
+                    assert D.beta_ppf(tail, k, n - k + 1) == pytest.approx(
+                        stats.beta.ppf(tail, k, n - k + 1), rel=1e-13, abs=1e-300
+                    )
                 if k < n:
-                    assert D.beta_isf(tail, k + 1, n - k) == pytest.approx(stats.beta.isf(tail, k + 1, n - k), rel=1e-13, abs=1e-300)
+                    assert D.beta_isf(tail, k + 1, n - k) == pytest.approx(
+                        stats.beta.isf(tail, k + 1, n - k), rel=1e-13, abs=1e-300
+                    )
     # closed form: Beta(1, m) has CDF 1 - (1 - x)^m
     assert D.beta_ppf(0.1, 1, 230) == pytest.approx(1.0 - 0.9 ** (1 / 230), rel=1e-13)
 
@@ -166,12 +190,18 @@ def test_tolerance_rank_and_required_n_are_the_exact_binomial_ones():
 
 def test_a_run_its_statistics_and_its_report_do_not_import_scipy_stats(tmp_path):
     # the import that cost about a second per command (module docstring)
-    code = ("import sys\n"
-            "from reentry_mc import cli\n"
-            f"assert cli.main(['run', '-n', '8', '-o', {str(tmp_path / 'r.parquet')!r}, '-q']) == 0\n"
-            "assert cli.main(['stats', " + repr(str(tmp_path / 'r.parquet')) + ", '--all']) == 0\n"
-            "assert cli.main(['report', " + repr(str(tmp_path / 'r.parquet')) + ", '-o', " + repr(str(tmp_path / 'r.html')) + "]) == 0\n"
-            "print(sorted(m for m in sys.modules if m.startswith('scipy.stats')))\n")
+    code = (
+        "import sys\n"
+        "from reentry_mc import cli\n"
+        f"assert cli.main(['run', '-n', '8', '-o', {str(tmp_path / 'r.parquet')!r}, '-q']) == 0\n"
+        "assert cli.main(['stats', " + repr(str(tmp_path / "r.parquet")) + ", '--all']) == 0\n"
+        "assert cli.main(['report', "
+        + repr(str(tmp_path / "r.parquet"))
+        + ", '-o', "
+        + repr(str(tmp_path / "r.html"))
+        + "]) == 0\n"
+        "print(sorted(m for m in sys.modules if m.startswith('scipy.stats')))\n"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "[]"

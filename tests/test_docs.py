@@ -38,7 +38,16 @@ def text_of(p: Path) -> str | None:
 
 #: A reference to the shared folder next to the repository or to the old design note (the
 #: pattern is assembled so that this file does not match it).
-OUTSIDE = re.compile("|".join([re.escape(".." + "/shared"), re.escape("MODEL" + ".md"), re.escape("shared" + "/design"), re.escape("shared" + "/seed")]))
+OUTSIDE = re.compile(
+    "|".join(
+        [
+            re.escape(".." + "/shared"),
+            re.escape("MODEL" + ".md"),
+            re.escape("shared" + "/design"),
+            re.escape("shared" + "/seed"),
+        ]
+    )
+)
 
 
 def test_nothing_refers_to_files_outside_the_repository():
@@ -152,7 +161,11 @@ def test_every_test_cited_by_the_model_exists():
     for row in sec12.splitlines():
         if row.startswith("|") and row.count("|") >= 4:
             last = row.rsplit("|", 2)[-2]
-            cited |= {n.split("::")[-1] for n in re.findall(r"`([\w:.]+)`", last) if re.match(r"(test_)?[a-z0-9_]+$", n.split("::")[-1])}
+            cited |= {
+                n.split("::")[-1]
+                for n in re.findall(r"`([\w:.]+)`", last)
+                if re.match(r"(test_)?[a-z0-9_]+$", n.split("::")[-1])
+            }
     cited = {c for c in cited if not c.endswith(".py") and not c.endswith(".rs") and "_" in c}
     assert len(cited) > 40
     missing = sorted(cited - _defined_tests())

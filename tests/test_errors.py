@@ -58,7 +58,9 @@ def test_a_vehicle_file_error_names_the_file_key_and_line(tmp_path):
     p = subprocess.run(MODULE + ["nominal", "--vehicle", str(f)], capture_output=True, text=True)
     assert p.returncode == 2
     line = p.stderr.strip()
-    assert line.startswith(f"reentry-mc: error: {f}: mass.mass_kg (line ") and "column" not in line and "JSON" not in line
+    assert (
+        line.startswith(f"reentry-mc: error: {f}: mass.mass_kg (line ") and "column" not in line and "JSON" not in line
+    )
     f.write_text(rm.Vehicle.paper().to_toml().replace("mass_kg = 915.0", "mass_kg = -915.0"))
     p = subprocess.run(MODULE + ["nominal", "--vehicle", str(f)], capture_output=True, text=True)
     assert p.returncode == 2 and f"{f}: invalid mass.mass_kg: -915" in p.stderr
@@ -75,9 +77,16 @@ def test_an_invalid_sample_says_which_input():
 
 
 def test_options_not_api_arguments_in_cli_messages(tmp_path):
-    p = subprocess.run(MODULE + ["run", "-n", "4", "-o", "x.parquet", "--dt", "5"], cwd=tmp_path, capture_output=True, text=True)
+    p = subprocess.run(
+        MODULE + ["run", "-n", "4", "-o", "x.parquet", "--dt", "5"], cwd=tmp_path, capture_output=True, text=True
+    )
     assert p.returncode == 2 and "invalid --dt: 5" in p.stderr and "dt_s" not in p.stderr
-    p = subprocess.run(MODULE + ["run", "-n", "2", "-o", "x.parquet", "--chunk-size", "0"], cwd=tmp_path, capture_output=True, text=True)
+    p = subprocess.run(
+        MODULE + ["run", "-n", "2", "-o", "x.parquet", "--chunk-size", "0"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 2 and "invalid --chunk-size: 0" in p.stderr
 
 
@@ -115,7 +124,7 @@ def test_each_subcommand_help_documents_every_option_and_ends_with_examples(name
             assert a.help, f"{name} {a.option_strings}: no help text"
     tail = text.rstrip().splitlines()
     k = max(i for i, x in enumerate(tail) if x.startswith("examples:"))
-    examples = tail[k + 1:]
+    examples = tail[k + 1 :]
     assert 1 <= len(examples) <= 3 and all(x.strip().startswith("reentry-mc " + name) for x in examples), examples
 
 

@@ -12,16 +12,25 @@ import reentry_mc as rm
 from reentry_mc.frozen import READ_ONLY, FrozenDict, FrozenList, freeze, thaw
 from reentry_mc.results import read_results
 
-META = {"seed": 3, "vehicle": {"name": "paper", "mass": {"mass_kg": 20.0}},
-        "nominal": {"history": {"t_s": [0.0, 0.5, 1.0], "r_dps": [1.0, float("nan"), 2.0]}, "summary": None},
-        "pair": (1, [2, 3]), "input_columns": ["cg_dy_m", "clp"], "rows": [{"a": [1.0]}, [2.0], 3.0]}
+META = {
+    "seed": 3,
+    "vehicle": {"name": "paper", "mass": {"mass_kg": 20.0}},
+    "nominal": {"history": {"t_s": [0.0, 0.5, 1.0], "r_dps": [1.0, float("nan"), 2.0]}, "summary": None},
+    "pair": (1, [2, 3]),
+    "input_columns": ["cg_dy_m", "clp"],
+    "rows": [{"a": [1.0]}, [2.0], 3.0],
+}
 
 
 def test_a_frozen_value_equals_the_plain_one_and_serializes_the_same():
     f = freeze(META)
     assert isinstance(f, FrozenDict) and isinstance(f["vehicle"]["mass"], FrozenDict)
     assert isinstance(f["nominal"]["history"]["t_s"], FrozenList) and isinstance(f["pair"][1], FrozenList)
-    assert isinstance(f["rows"][0], FrozenDict) and isinstance(f["rows"][0]["a"], FrozenList) and isinstance(f["rows"][1], FrozenList)
+    assert (
+        isinstance(f["rows"][0], FrozenDict)
+        and isinstance(f["rows"][0]["a"], FrozenList)
+        and isinstance(f["rows"][1], FrozenList)
+    )
     assert isinstance(f, dict) and isinstance(f["input_columns"], list)
     assert json.dumps(f, sort_keys=True) == json.dumps(META, sort_keys=True)
     assert f["vehicle"] == META["vehicle"] and f["input_columns"] == ["cg_dy_m", "clp"]
@@ -42,16 +51,33 @@ def test_copies_of_a_frozen_value_are_the_value_and_thaw_gives_a_plain_one():
     assert f["vehicle"]["mass"]["mass_kg"] == 20.0 and f["input_columns"] == ["cg_dy_m", "clp"]
 
 
-@pytest.mark.parametrize("change", [
-    lambda f: f.__setitem__("seed", 1), lambda f: f.__delitem__("seed"), lambda f: f.update(seed=1),
-    lambda f: f.pop("seed"), lambda f: f.popitem(), lambda f: f.setdefault("x", 1), lambda f: f.clear(),
-    lambda f: f["vehicle"]["mass"].__setitem__("mass_kg", 1.0), lambda f: f["input_columns"].append("cnr"),
-    lambda f: f["input_columns"].__setitem__(0, "x"), lambda f: f["input_columns"].extend(["x"]),
-    lambda f: f["input_columns"].insert(0, "x"), lambda f: f["input_columns"].sort(), lambda f: f["input_columns"].pop(),
-    lambda f: f["input_columns"].remove("clp"), lambda f: f["input_columns"].reverse(), lambda f: f["input_columns"].clear(),
-    lambda f: f["input_columns"].__delitem__(0), lambda f: f["input_columns"].__iadd__(["x"]), lambda f: f.__ior__({"x": 1}),
-    lambda f: f["rows"][0]["a"].append(2.0), lambda f: f["rows"][0].__setitem__("b", 1),
-])
+@pytest.mark.parametrize(
+    "change",
+    [
+        lambda f: f.__setitem__("seed", 1),
+        lambda f: f.__delitem__("seed"),
+        lambda f: f.update(seed=1),
+        lambda f: f.pop("seed"),
+        lambda f: f.popitem(),
+        lambda f: f.setdefault("x", 1),
+        lambda f: f.clear(),
+        lambda f: f["vehicle"]["mass"].__setitem__("mass_kg", 1.0),
+        lambda f: f["input_columns"].append("cnr"),
+        lambda f: f["input_columns"].__setitem__(0, "x"),
+        lambda f: f["input_columns"].extend(["x"]),
+        lambda f: f["input_columns"].insert(0, "x"),
+        lambda f: f["input_columns"].sort(),
+        lambda f: f["input_columns"].pop(),
+        lambda f: f["input_columns"].remove("clp"),
+        lambda f: f["input_columns"].reverse(),
+        lambda f: f["input_columns"].clear(),
+        lambda f: f["input_columns"].__delitem__(0),
+        lambda f: f["input_columns"].__iadd__(["x"]),
+        lambda f: f.__ior__({"x": 1}),
+        lambda f: f["rows"][0]["a"].append(2.0),
+        lambda f: f["rows"][0].__setitem__("b", 1),
+    ],
+)
 def test_a_frozen_value_cannot_change_and_the_error_says_how_to_get_a_copy(change):
     f = freeze(META)
     with pytest.raises(TypeError, match="read-only.*thaw"):

@@ -164,7 +164,15 @@ def test_zero_spread_other_side_and_offset_vehicle():
     degrees and back, so the last bits of dy, dz may differ); t_deploy exactly."""
     v = rm.Vehicle.paper().replace(
         cg={"dy_m": 0.0021, "dz_m": -0.0029},
-        initial={"p_dps": 60.0, "q_dps": 1.5, "r_dps": -2.0, "theta_deg": -15.0, "phi_deg": 3.0, "psi_deg": 4.0, "phib_deg": 10.0},
+        initial={
+            "p_dps": 60.0,
+            "q_dps": 1.5,
+            "r_dps": -2.0,
+            "theta_deg": -15.0,
+            "phi_deg": 3.0,
+            "psi_deg": 4.0,
+            "phib_deg": 10.0,
+        },
     )
     df = run(n=3, seed=1, vehicle=v, dispersions=fixed_nominal_spec(v, -1.0))
     nom = rm.run_nominal(v, separation_side=-1).deployment
@@ -212,7 +220,11 @@ def test_huge_pitch_rate_samples_are_flagged_not_dropped(tmp_path):
 def test_theta0_near_89_deg_hits_the_euler_singularity():
     # theta0 = 89 deg: a positive q (dtheta/dt = q at phi = 0) reaches the 89.5 deg
     # limit within 0.03 s; a negative one moves away from it
-    spec = {"base": "nominal", "theta0_deg": fx(89.0), "q0_dps": {"dist": "choice", "values": [20.0, -20.0], "probabilities": [0.5, 0.5]}}
+    spec = {
+        "base": "nominal",
+        "theta0_deg": fx(89.0),
+        "q0_dps": {"dist": "choice", "values": [20.0, -20.0], "probabilities": [0.5, 0.5]},
+    }
     n = 16
     df = run(n=n, seed=8, dispersions=spec)
     _check_failed_rows(df, (df["q0_dps"] > 0).to_numpy(), n)
@@ -300,11 +312,24 @@ def test_histories_dataset(tmp_path):
         row = df.iloc[i]
         first, last = s.iloc[0], s.iloc[-1]
         assert last["t_s"] == row["t_deploy_s"]
-        for hc, rc in [("p_dps", "p_deploy_dps"), ("q_dps", "q_deploy_dps"), ("r_dps", "r_deploy_dps"), ("phi_deg", "phi_deploy_deg"),
-                       ("theta_deg", "theta_deploy_deg"), ("psi_deg", "psi_deploy_deg"), ("phib_deg", "phib_deploy_deg"),
-                       ("alpha_deg", "alpha_deploy_deg")]:
+        for hc, rc in [
+            ("p_dps", "p_deploy_dps"),
+            ("q_dps", "q_deploy_dps"),
+            ("r_dps", "r_deploy_dps"),
+            ("phi_deg", "phi_deploy_deg"),
+            ("theta_deg", "theta_deploy_deg"),
+            ("psi_deg", "psi_deploy_deg"),
+            ("phib_deg", "phib_deploy_deg"),
+            ("alpha_deg", "alpha_deploy_deg"),
+        ]:
             assert last[hc] == row[rc], (i, hc)
-        for hc, ic in [("p_dps", "p0_dps"), ("q_dps", "q0_dps"), ("r_dps", "r0_dps"), ("theta_deg", "theta0_deg"), ("phib_deg", "phib0_deg")]:
+        for hc, ic in [
+            ("p_dps", "p0_dps"),
+            ("q_dps", "q0_dps"),
+            ("r_dps", "r0_dps"),
+            ("theta_deg", "theta0_deg"),
+            ("phib_deg", "phib0_deg"),
+        ]:
             assert first[hc] == pytest.approx(row[ic], rel=1e-12, abs=1e-12), (i, hc)
         np.testing.assert_allclose(s["alpha_deg"], 90.0 + s["theta_deg"], rtol=0, atol=1e-12)
     # one sample selected
@@ -382,19 +407,53 @@ BAD = [
     ("vehicle", dict(vehicle="paper"), r"invalid vehicle\b"),
     ("unknown parameter", dict(dispersions={"p0_dpsx": {"dist": "normal", "mean": 0.0, "std": 1.0}}), r"p0_dpsx"),
     ("unknown distribution", dict(dispersions=_spec_with("p0_dps", {"dist": "weibull", "mean": 0.0})), r"p0_dps\.dist"),
-    ("unknown field", dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 0.0, "std": 1.0, "sd": 2.0})), r"p0_dps.*'sd'"),
+    (
+        "unknown field",
+        dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 0.0, "std": 1.0, "sd": 2.0})),
+        r"p0_dps.*'sd'",
+    ),
     ("missing field", dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 0.0})), r"p0_dps\.std"),
-    ("negative std", dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 90.0, "std": -1.0})), r"p0_dps\.std"),
-    ("probabilities", dict(dispersions=_spec_with("cs_scale", {"dist": "choice", "values": [1.0, 2.0], "probabilities": [0.5, 0.6]})),
-     r"cs_scale\.probabilities"),
-    ("truncnormal far tail", dict(dispersions=_spec_with("p0_dps", {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 40.0, "high": 50.0})),
-     r"p0_dps.*exclude"),
-    ("truncnormal low>high", dict(dispersions=_spec_with("p0_dps", {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 5.0, "high": -5.0})),
-     r"p0_dps.*exclude"),
-    ("side value 2", dict(dispersions=_spec_with("separation_side", {"dist": "choice", "values": [1.0, 2.0], "probabilities": [0.5, 0.5]})),
-     r"separation_side"),
+    (
+        "negative std",
+        dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 90.0, "std": -1.0})),
+        r"p0_dps\.std",
+    ),
+    (
+        "probabilities",
+        dict(dispersions=_spec_with("cs_scale", {"dist": "choice", "values": [1.0, 2.0], "probabilities": [0.5, 0.6]})),
+        r"cs_scale\.probabilities",
+    ),
+    (
+        "truncnormal far tail",
+        dict(
+            dispersions=_spec_with(
+                "p0_dps", {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 40.0, "high": 50.0}
+            )
+        ),
+        r"p0_dps.*exclude",
+    ),
+    (
+        "truncnormal low>high",
+        dict(
+            dispersions=_spec_with("p0_dps", {"dist": "truncnormal", "mean": 0.0, "std": 1.0, "low": 5.0, "high": -5.0})
+        ),
+        r"p0_dps.*exclude",
+    ),
+    (
+        "side value 2",
+        dict(
+            dispersions=_spec_with(
+                "separation_side", {"dist": "choice", "values": [1.0, 2.0], "probabilities": [0.5, 0.5]}
+            )
+        ),
+        r"separation_side",
+    ),
     ("side value 0.5", dict(dispersions=_spec_with("separation_side", fx(0.5))), r"separation_side"),
-    ("side normal", dict(dispersions=_spec_with("separation_side", {"dist": "normal", "mean": 0.0, "std": 1.0})), r"separation_side"),
+    (
+        "side normal",
+        dict(dispersions=_spec_with("separation_side", {"dist": "normal", "mean": 0.0, "std": 1.0})),
+        r"separation_side",
+    ),
     ("fixed out of range", dict(dispersions=_spec_with("cg_offset_m", fx(0.3))), r"cg_offset_m"),
     ("histories without out", dict(histories=2), r"invalid histories\b"),
     ("histories index", dict(histories=[0, 99], histories_out="HIST"), r"invalid histories\b"),

@@ -184,8 +184,13 @@ def test_a_signal_whose_exception_a_finalizer_drops_still_stops_the_run(tmp_path
     # the signal's exception is raised where the main thread is, here inside a __del__
     # (pandas and pyarrow run finalizers at any point), and Python drops it there; the
     # recorded request stops the run at the next chunk boundary all the same
-    p = subprocess.run([sys.executable, "-c", SIGNAL_IN_A_FINALIZER.format(sig=sig)], cwd=tmp_path, capture_output=True, text=True,
-                       timeout=300)
+    p = subprocess.run(
+        [sys.executable, "-c", SIGNAL_IN_A_FINALIZER.format(sig=sig)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert "Exception ignored" in p.stderr, p.stderr  # the exception was dropped: the case under test happened
     code = 128 + int(getattr(signal, sig))
     assert p.stdout.split() == ["rc", str(code), "frames", "1"], (p.stdout, p.stderr)  # 6 chunks: stopped at the second
@@ -195,8 +200,13 @@ def test_a_signal_whose_exception_a_finalizer_drops_still_stops_the_run(tmp_path
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
 def test_a_signal_stops_a_run_without_a_partial_file(tmp_path, sig):
-    p = subprocess.Popen(MODULE + ["run", "-n", "200000", "-o", "big.parquet", "--histories", "3"], cwd=tmp_path,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        MODULE + ["run", "-n", "200000", "-o", "big.parquet", "--histories", "3"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 60
     while time.time() < deadline and not leftovers(tmp_path):  # running: its temporary output exists
         time.sleep(0.05)
@@ -209,5 +219,7 @@ def test_a_signal_stops_a_run_without_a_partial_file(tmp_path, sig):
     # at the end of the run (minutes): a liveness check with a margin for a loaded machine
     assert time.monotonic() - t_sig < 20.0, "did not stop at the next chunk"
     assert p.returncode == 128 + sig, (p.returncode, err)
-    assert err.strip().splitlines()[-1] == f"reentry-mc: stopped by {signal.Signals(sig).name}; no partial output was left"
+    assert (
+        err.strip().splitlines()[-1] == f"reentry-mc: stopped by {signal.Signals(sig).name}; no partial output was left"
+    )
     assert os.listdir(tmp_path) == []

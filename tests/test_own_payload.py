@@ -37,7 +37,9 @@ def test_the_files_the_page_writes_are_the_examples():
     written = {a["file"]: body for kind, a, body in blocks() if "file" in a}
     assert set(written) == {"vehicle.toml", "ca0_vs_mach.csv"}
     for name, body in written.items():
-        assert body == (EXAMPLE / name).read_text(encoding="utf-8"), f"docs/own_payload.md's {name} is not examples/slim_payload/{name}"
+        assert body == (EXAMPLE / name).read_text(encoding="utf-8"), (
+            f"docs/own_payload.md's {name} is not examples/slim_payload/{name}"
+        )
 
 
 def test_the_walkthrough_runs_as_written(tmp_path):
@@ -56,18 +58,33 @@ def test_the_walkthrough_runs_as_written(tmp_path):
         elif kind == "python":
             python_blocks.append(body)
     assert n >= 5 and len(python_blocks) == 1
-    env = dict(os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""), MPLBACKEND="Agg")
-    p = subprocess.run(["bash", "-c", "\n".join(script)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    env = dict(
+        os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""), MPLBACKEND="Agg"
+    )
+    p = subprocess.run(
+        ["bash", "-c", "\n".join(script)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
+    )
     assert p.returncode == 0, f"the walkthrough failed:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}"
     parts = re.split(r"^@@@ block (\d+) @@@$", p.stdout, flags=re.M)
     printed = {int(parts[i]): parts[i + 1] for i in range(1, len(parts), 2)}
     for k, text in expected:
         lines = printed[k].splitlines()
         for line in text.splitlines():
-            assert line.rstrip() in [x.rstrip() for x in lines], f"block {k}: {line!r} is not in what it printed:\n{printed[k]}"
+            assert line.rstrip() in [x.rstrip() for x in lines], (
+                f"block {k}: {line!r} is not in what it printed:\n{printed[k]}"
+            )
     folder = tmp_path / "my_payload"
-    for name in ("vehicle.toml", "ca0_vs_mach.csv", "nominal.png", "runs.parquet", "report.html", "trajectory.csv", "coefficients.csv", "own_data.toml",
-                 "runs_own.parquet"):
+    for name in (
+        "vehicle.toml",
+        "ca0_vs_mach.csv",
+        "nominal.png",
+        "runs.parquet",
+        "report.html",
+        "trajectory.csv",
+        "coefficients.csv",
+        "own_data.toml",
+        "runs_own.parquet",
+    ):
         assert (folder / name).is_file(), name
     assert "slim payload" in (folder / "report.html").read_text(encoding="utf-8")
     # the own-data run: the trigger in the metadata, the trajectory dispersions held at nominal
@@ -77,9 +94,13 @@ def test_the_walkthrough_runs_as_written(tmp_path):
     assert own.attrs["deployment"] == {"trigger": "mach", "mach": 0.8, "delay_s": 1.0}
     assert (own.mass_scale == 1.0).all() and (own.status == "ok").all()
     assert own.attrs["vehicle"]["coefficients"]["mach_outside"] == "clamp"
-    assert ((own.mach_deploy - 0.8).abs() < 1e-9).all() and (own.t_line_stretch_s - own.t_deploy_s - 1.0).abs().max() < 1e-9
+    assert ((own.mach_deploy - 0.8).abs() < 1e-9).all() and (
+        own.t_line_stretch_s - own.t_deploy_s - 1.0
+    ).abs().max() < 1e-9
     # the Python block, from the folder that holds my_payload/
-    p = subprocess.run([sys.executable, "-c", python_blocks[0]], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    p = subprocess.run(
+        [sys.executable, "-c", python_blocks[0]], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
+    )
     assert p.returncode == 0, p.stderr
     assert "vehicle 'slim payload (0.438 m class)': valid" in p.stdout
     assert (folder / "report_py.html").is_file()

@@ -44,7 +44,13 @@ def synthetic(status=("ok",), qbar=5000.0, speed=100.0, r=90.0, p=-36.0, q=18.0)
 
 
 def chute_inputs(n=1, **over):
-    d = {"parachute_cds_m2": 2.0, "parachute_cx": 1.5, "parachute_x1": 0.8, "parachute_fill_constant": 10.0, "mass_scale": 1.0}
+    d = {
+        "parachute_cds_m2": 2.0,
+        "parachute_cx": 1.5,
+        "parachute_x1": 0.8,
+        "parachute_fill_constant": 10.0,
+        "mass_scale": 1.0,
+    }
     d.update(over)
     return {k: np.full(n, float(v)) for k, v in d.items()}
 
@@ -85,8 +91,10 @@ def test_failed_and_invalid_samples():
 def chute_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("chute") / "chute.parquet"
     v = rm.Vehicle.from_toml(EXAMPLES / "paper_with_parachute.toml")
-    spec = {"parachute_cds_m2": {"dist": "uniform", "low": 2.5, "high": 2.9},
-            "parachute_cx": {"dist": "truncnormal", "mean": 1.05, "std": 0.05, "low": 0.9, "high": 1.2}}
+    spec = {
+        "parachute_cds_m2": {"dist": "uniform", "low": 2.5, "high": 2.9},
+        "parachute_cx": {"dist": "truncnormal", "mean": 1.05, "std": 0.05, "low": 0.9, "high": 1.2},
+    }
     rm.run_dispersions(n=96, seed=2, vehicle=v, dispersions=spec, out=out, progress=False, return_frame=False, **FAST)
     return v, rm.read_results(out)
 
@@ -112,8 +120,11 @@ def test_each_row_follows_the_closed_forms(chute_run):
     md = df.attrs
     assert md["format"] == 4 and md["input_columns"] == INPUT_COLUMNS + PARACHUTE_INPUT_COLUMNS
     assert md["units"]["opening_force_n"] == "N" and md["units"]["parachute_cds_m2"] == "m^2"
-    assert md["dispersion_sources"]["parachute_x1"] == "nominal" and md["dispersion_sources"]["parachute_cds_m2"] == "given"
-    assert list(df.columns)[-len(PARACHUTE_COLUMNS):] == list(PARACHUTE_COLUMNS)
+    assert (
+        md["dispersion_sources"]["parachute_x1"] == "nominal"
+        and md["dispersion_sources"]["parachute_cds_m2"] == "given"
+    )
+    assert list(df.columns)[-len(PARACHUTE_COLUMNS) :] == list(PARACHUTE_COLUMNS)
 
 
 def test_adding_a_parachute_leaves_every_other_column_unchanged(chute_run):
@@ -130,7 +141,10 @@ def test_adding_a_parachute_leaves_every_other_column_unchanged(chute_run):
 
 def test_a_verdict_on_the_opening_force(chute_run, tmp_path):
     _, df = chute_run
-    lim = {"requirement": {"coverage": 0.95, "confidence": 0.90}, "limits": {"opening_force_n": {"max": 1e6}, "turns_fill_r": {"max": 1.0}}}
+    lim = {
+        "requirement": {"coverage": 0.95, "confidence": 0.90},
+        "limits": {"opening_force_n": {"max": 1e6}, "turns_fill_r": {"max": 1.0}},
+    }
     t = rm.verify(df, lim)
     assert set(t.verdict) == {"PASS"} and list(t.unit) == ["N", "turns"]
     assert t.iloc[0].tolerance_bound == np.sort(df.opening_force_n)[rm.stats.tolerance_rank(96, 0.95, 0.90) - 1]
@@ -139,7 +153,9 @@ def test_a_verdict_on_the_opening_force(chute_run, tmp_path):
 def test_a_vehicle_without_parachute_has_no_parachute_parameters():
     spec = DispersionSpec.default()
     assert not any(k.startswith("parachute_") for k in spec.to_dict())
-    with pytest.raises(InvalidParameterError, match=r"dispersions.parachute_cx: the vehicle has no \[parachute\] section"):
+    with pytest.raises(
+        InvalidParameterError, match=r"dispersions.parachute_cx: the vehicle has no \[parachute\] section"
+    ):
         DispersionSpec({"parachute_cx": {"dist": "fixed", "value": 1.2}}, vehicle=rm.Vehicle.paper())
     v = rm.Vehicle.paper().replace(parachute=CHUTE)
     text = default_toml(v)
@@ -156,10 +172,24 @@ def test_bad_parachute_values_are_refused_with_key_and_range(tmp_path):
     text = (EXAMPLES / "paper_with_parachute.toml").read_text().replace("cx = 1.05", "cx = 5.0")
     f = tmp_path / "v.toml"
     f.write_text(text)
-    p = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(f)], capture_output=True, text=True, timeout=120)
-    assert p.returncode == 2 and p.stderr.strip() == f"reentry-mc: error: {f}: invalid parachute.cx: 5 (allowed: a finite number in [0.5, 3])"
+    p = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(f)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert (
+        p.returncode == 2
+        and p.stderr.strip()
+        == f"reentry-mc: error: {f}: invalid parachute.cx: 5 (allowed: a finite number in [0.5, 3])"
+    )
     f.write_text(text.replace("cx = 5.0", "c_x = 1.0"))
-    p = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(f)], capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(f)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     line = next(i for i, x in enumerate(text.splitlines(), 1) if x.startswith("cx = "))
     assert p.returncode == 2 and f"{f}: parachute.c_x (line {line}): unknown field `c_x`" in p.stderr, p.stderr
 

@@ -31,15 +31,25 @@ def test_rows_equal_the_pre_restructuring_file(name):
     spec = DispersionSpec.from_metadata(meta, vehicle=v)
     # a 0.1.0 file names no scheme: it was written by the legacy one
     assert "scheme" not in meta
-    new = rm.run_dispersions(n=meta["n"], seed=meta["seed"], vehicle=v, dispersions=spec, dt_s=meta["dt_s"],
-                             trajectory_dt_s=meta["trajectory_dt_s"], scheme="legacy", progress=False)
+    new = rm.run_dispersions(
+        n=meta["n"],
+        seed=meta["seed"],
+        vehicle=v,
+        dispersions=spec,
+        dt_s=meta["dt_s"],
+        trajectory_dt_s=meta["trajectory_dt_s"],
+        scheme="legacy",
+        progress=False,
+    )
     assert list(new["sample"]) == list(old["sample"])
     for c in old.columns:
         assert c in new.columns, f"column {c} of the old file is missing"
         a, b = old[c].to_numpy(), new[c].to_numpy()
         if a.dtype.kind == "f":
             same = (a.view(np.uint64) == b.astype(np.float64).view(np.uint64)) | (np.isnan(a) & np.isnan(b))
-            assert same.all(), f"{name}: column {c} differs in {int((~same).sum())} rows, e.g. sample {int(old['sample'][~same].iloc[0])}"
+            assert same.all(), (
+                f"{name}: column {c} differs in {int((~same).sum())} rows, e.g. sample {int(old['sample'][~same].iloc[0])}"
+            )
         else:
             assert (a.astype(str) == b.astype(str)).all(), f"{name}: column {c} differs"
     # the statuses cover the failure paths, and a failed sample now says why
@@ -61,13 +71,23 @@ def test_a_format_2_file_still_reads_and_reruns_to_the_same_rows():
     v = rm.Vehicle(meta["vehicle"])
     # a file that names no scheme was written by the legacy scheme's numerics (issue 12)
     assert "scheme" not in meta and rm.engine.FILE_SCHEME_BEFORE_0_2 == "legacy"
-    new = rm.run_dispersions(n=meta["n"], seed=meta["seed"], vehicle=v, dispersions=DispersionSpec.from_metadata(meta, vehicle=v),
-                             dt_s=meta["dt_s"], trajectory_dt_s=meta["trajectory_dt_s"], scheme=rm.engine.FILE_SCHEME_BEFORE_0_2,
-                             progress=False)
+    new = rm.run_dispersions(
+        n=meta["n"],
+        seed=meta["seed"],
+        vehicle=v,
+        dispersions=DispersionSpec.from_metadata(meta, vehicle=v),
+        dt_s=meta["dt_s"],
+        trajectory_dt_s=meta["trajectory_dt_s"],
+        scheme=rm.engine.FILE_SCHEME_BEFORE_0_2,
+        progress=False,
+    )
     # the same columns in the same order, plus the inputs added since (the wind's, issue 13) and the
     # state at line stretch (issue 10)
     assert [c for c in new.columns if c in old.columns] == list(old.columns)
-    assert [c for c in new.columns if c not in old.columns] == ["wind_scale", "wind_direction_deg"] + LINE_STRETCH_COLUMNS
+    assert [c for c in new.columns if c not in old.columns] == [
+        "wind_scale",
+        "wind_direction_deg",
+    ] + LINE_STRETCH_COLUMNS
     for c in old.columns:
         a, b = old[c].to_numpy(), new[c].to_numpy()
         if a.dtype.kind == "f":

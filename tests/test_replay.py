@@ -126,8 +126,11 @@ def test_cli_mismatch_exits_5_and_writes_nothing(random_run, tmp_path, capsys):
 
 
 def test_sobol_design_sample_reproduces(tmp_path):
-    spec = {"base": "nominal", "cs_scale": {"dist": "uniform", "low": 0.8, "high": 1.2},
-            "q0_dps": {"dist": "normal", "mean": 0.0, "std": 10.0}}
+    spec = {
+        "base": "nominal",
+        "cs_scale": {"dist": "uniform", "low": 0.8, "high": 1.2},
+        "q0_dps": {"dist": "normal", "mean": 0.0, "std": 10.0},
+    }
     path = tmp_path / "sobol.parquet"
     df = rm.run_dispersions(design="sobol", sobol_base=4, seed=2, dispersions=spec, out=path, progress=False)
     assert len(df) == 16
@@ -199,8 +202,13 @@ def test_worst_by_magnitude_by_value_and_lowest(random_run):
     order = np.argsort(-np.abs(df["r_deploy_dps"].to_numpy()), kind="stable")
     assert worst_samples(df, "r_deploy_dps", 4)["sample"].tolist() == df["sample"].to_numpy()[order[:4]].tolist()
     alt = df["t_deploy_s"].to_numpy()
-    assert worst_samples(df, "t_deploy_s", 3)["sample"].tolist() == df["sample"].to_numpy()[np.argsort(-alt)[:3]].tolist()
-    assert worst_samples(df, "t_deploy_s", 3, lowest=True)["sample"].tolist() == df["sample"].to_numpy()[np.argsort(alt)[:3]].tolist()
+    assert (
+        worst_samples(df, "t_deploy_s", 3)["sample"].tolist() == df["sample"].to_numpy()[np.argsort(-alt)[:3]].tolist()
+    )
+    assert (
+        worst_samples(df, "t_deploy_s", 3, lowest=True)["sample"].tolist()
+        == df["sample"].to_numpy()[np.argsort(alt)[:3]].tolist()
+    )
     # signed r: the worst by magnitude include both separation sides here
     w = worst_samples(df, "r_deploy_dps", 10)
     assert np.sign(df.set_index("sample").loc[w["sample"], "r_deploy_dps"]).nunique() == 2
@@ -262,7 +270,9 @@ def test_replays_of_another_run_are_refused_without_force(tmp_path):
 
 def test_cli_replay(random_run, tmp_path, capsys):
     df = rm.read_results(random_run)
-    rc, out, err = cli("replay", random_run, "--worst", "2", "--by", "r_deploy_dps", "-o", tmp_path / "w", capsys=capsys)
+    rc, out, err = cli(
+        "replay", random_run, "--worst", "2", "--by", "r_deploy_dps", "-o", tmp_path / "w", capsys=capsys
+    )
     assert rc == 0, err
     top = df.iloc[np.argsort(-np.abs(df["r_deploy_dps"].to_numpy()))[:2]]
     for s, r in zip(top["sample"], top["r_deploy_dps"]):
@@ -270,8 +280,11 @@ def test_cli_replay(random_run, tmp_path, capsys):
     assert "bit for bit" in out and "index.parquet" in out
     rc, out, err = cli("replay", random_run, "--sample", "3,4", "--no-plot", capsys=capsys)
     assert rc == 0 and "sample 3 " in out and "sample 4 " in out
-    assert sorted(os.listdir(str(random_run) + ".replays")) == ["index.parquet", "sample-000000000003.parquet",
-                                                               "sample-000000000004.parquet"]
+    assert sorted(os.listdir(str(random_run) + ".replays")) == [
+        "index.parquet",
+        "sample-000000000003.parquet",
+        "sample-000000000004.parquet",
+    ]
     rc, out, err = cli("replay", random_run, "--sample", "3", capsys=capsys)
     assert rc == 2 and "--force" in err and "force=True" not in err
     rc, out, err = cli("replay", random_run, "--sample", "x", capsys=capsys)
@@ -283,7 +296,11 @@ def test_cli_replay(random_run, tmp_path, capsys):
 
 
 def test_cli_replay_entry_point(random_run, tmp_path):
-    p = subprocess.run(MODULE + ["replay", str(random_run), "--sample", "0", "-o", str(tmp_path / "e")], capture_output=True, text=True,
-                       timeout=120)
+    p = subprocess.run(
+        MODULE + ["replay", str(random_run), "--sample", "0", "-o", str(tmp_path / "e")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "e" / "sample-000000000000.png").is_file()

@@ -139,8 +139,11 @@ def test_bad_input_raises_before_writing(run, tmp_path):
 
 def test_failed_samples_listed(tmp_path):
     path = tmp_path / "f.parquet"
-    disp = {"base": "nominal", "theta0_deg": {"dist": "uniform", "low": 80.0, "high": 88.9},
-            "q0_dps": {"dist": "normal", "mean": 0.0, "std": 30.0}}
+    disp = {
+        "base": "nominal",
+        "theta0_deg": {"dist": "uniform", "low": 80.0, "high": 88.9},
+        "q0_dps": {"dist": "normal", "mean": 0.0, "std": 30.0},
+    }
     df = rm.run_dispersions(n=40, seed=1, dispersions=disp, out=path, progress=False)
     bad = df[df.status != "ok"]
     assert 0 < len(bad) < len(df)
@@ -198,16 +201,16 @@ def test_the_page_opens_with_the_verdict_without_limits(run, tmp_path):
     assert ids.index("verdict") < ids.index("identity") < ids.index("dispersions") < ids.index("envelope")
     assert ids[0] == "verdict"
     text = out.read_text(encoding="utf-8")
-    head = text[text.index('<section id="verdict">'):text.index("</section>")]
+    head = text[text.index('<section id="verdict">') : text.index("</section>")]
     x = _abs_r_ok(rm.read_results(path))
     for q in (99.0, 99.73):  # the linearly interpolated percentiles of |r|, from numpy
-        row = head[head.index(f'data-statistic="P{q:g}"'):]
+        row = head[head.index(f'data-statistic="P{q:g}"') :]
         v = float(row.split('data-value="', 1)[1].split('"', 1)[0])
         assert v == float(np.percentile(x, q)), q
         lo = float(row.split('data-ci-low="', 1)[1].split('"', 1)[0])
         assert lo <= v
     for t in (30.0, 45.0, 60.0, 90.0):  # exceedance probabilities: fraction of |r| above t
-        row = head[head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s)"'):]
+        row = head[head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s)"') :]
         assert float(row.split('data-value="', 1)[1].split('"', 1)[0]) == float(np.mean(x > t)), t
     assert "n = 120 samples" in head and "120 / 0" in head
 
@@ -221,11 +224,13 @@ def test_report_with_limits_opens_with_the_pass_fail_table(run, tmp_path, capsys
     _, path = run
     x = _abs_r_ok(rm.read_results(path))
     # 95 % / 90 %: a rank exists from n = 45 (ln 0.1 / ln 0.95 = 44.9); no sample beyond max|r| + 1 -> PASS
-    ok = _limits(tmp_path / "ok.toml", 0.95, f"r_deploy_dps = {{ max = {x.max() + 1:.3f} }}\nmach_deploy = {{ max = 1.0 }}\n")
+    ok = _limits(
+        tmp_path / "ok.toml", 0.95, f"r_deploy_dps = {{ max = {x.max() + 1:.3f} }}\nmach_deploy = {{ max = 1.0 }}\n"
+    )
     info = build_report(path, tmp_path / "ok.html", limits=ok)
     assert info["verdict"] == "PASS"
     page = (tmp_path / "ok.html").read_text(encoding="utf-8")
-    head = page[page.index('<section id="verdict">'):page.index("</section>")]
+    head = page[page.index('<section id="verdict">') : page.index("</section>")]
     assert "verdict-table" in head and head.count('data-verdict="PASS"') == 2 and ">PASS</span>" in head
     # half the samples beyond the median -> FAIL
     bad = _limits(tmp_path / "bad.toml", 0.95, f"r_deploy_dps = {{ max = {np.median(x):.3f} }}\n")
@@ -235,7 +240,7 @@ def test_report_with_limits_opens_with_the_pass_fail_table(run, tmp_path, capsys
     assert main(["report", str(path), "-o", str(tmp_path / "bad.html"), "--limits", str(bad)]) == 0
     assert "verdict: FAIL" in capsys.readouterr().out
     page = (tmp_path / "bad.html").read_text(encoding="utf-8")
-    head = page[page.index('<section id="verdict">'):page.index("</section>")]
+    head = page[page.index('<section id="verdict">') : page.index("</section>")]
     assert 'data-verdict="FAIL"' in head and _order(tmp_path / "bad.html")[0] == "verdict"
     with pytest.raises(ValueError, match="limits"):
         build_report(path, tmp_path / "x.html", limits=tmp_path / "missing.toml")
@@ -264,29 +269,48 @@ def test_round_off_prints_as_zero_and_no_spread_says_so(run, tmp_path):
     text = out.read_text(encoding="utf-8")
     assert "p = 0 deg/s." in text and f"{p_nom:.4g}" not in text
     # the altitude at the fixed pressure switch has no spread: no CI, "no spread"
-    alt = text[text.index('<tr data-quantity="altitude_deploy_m"'):]
-    alt = alt[:alt.index("</tr>")]
+    alt = text[text.index('<tr data-quantity="altitude_deploy_m"') :]
+    alt = alt[: alt.index("</tr>")]
     assert 'data-no-spread="true"' in alt and "no spread" in alt and 'class="ci"' not in alt
-    yaw = text[text.index('<tr data-quantity="r_deploy_dps"'):]
+    yaw = text[text.index('<tr data-quantity="r_deploy_dps"') :]
     assert 'data-no-spread="false"' in yaw[:200]
     # a run where p stays round-off of zero: every cell prints 0
     zp = tmp_path / "zp.parquet"
-    rm.run_dispersions(n=12, seed=1, out=zp, progress=False, return_frame=False,
-                       dispersions={"base": "nominal", "cs_scale": {"dist": "uniform", "low": 0.8, "high": 1.2}})
+    rm.run_dispersions(
+        n=12,
+        seed=1,
+        out=zp,
+        progress=False,
+        return_frame=False,
+        dispersions={"base": "nominal", "cs_scale": {"dist": "uniform", "low": 0.8, "high": 1.2}},
+    )
     build_report(zp, tmp_path / "zp.html")
     row = (tmp_path / "zp.html").read_text(encoding="utf-8")
-    row = row[row.index('<tr data-quantity="p_deploy_dps"'):]
-    row = row[:row.index("</tr>")]
+    row = row[row.index('<tr data-quantity="p_deploy_dps"') :]
+    row = row[: row.index("</tr>")]
     cells = [c.split(">", 1)[1].split("<", 1)[0] for c in row.split("<td data-statistic=")[1:]]
     assert cells == ["0"] * len(ENVELOPE_STATISTICS) and 'data-no-spread="true"' in row
     raw = [float(c.split('data-value="', 1)[1].split('"', 1)[0]) for c in row.split("<td data-statistic=")[1:]]
     assert any(v != 0.0 for v in raw)  # the stored values are the round-off, not zeros
     # the rule itself: 1e-9 of the largest value of the unit
-    tab = pd.DataFrame({"quantity": ["a", "a", "b", "b"], "statistic": ["mean", "std", "mean", "std"], "unit": ["deg/s"] * 4,
-                        "value": [100.0, 5.0, 1.4e-14, 2e-15]})
+    tab = pd.DataFrame(
+        {
+            "quantity": ["a", "a", "b", "b"],
+            "statistic": ["mean", "std", "mean", "std"],
+            "unit": ["deg/s"] * 4,
+            "value": [100.0, 5.0, 1.4e-14, 2e-15],
+        }
+    )
     lv = roundoff_levels(tab)
-    assert lv["a"]["zero_below"] == pytest.approx(1e-7, rel=1e-12) and lv["b"]["zero_below"] == lv["a"]["zero_below"] and lv["b"]["no_spread"] and not lv["a"]["no_spread"]
-    assert _fmt(1.4e-14, lv["b"]["zero_below"]) == "0" and _fmt(1.4e-14) == "1.400e-14" and _fmt(61.2139, 1e-7) == "61.21"
+    assert (
+        lv["a"]["zero_below"] == pytest.approx(1e-7, rel=1e-12)
+        and lv["b"]["zero_below"] == lv["a"]["zero_below"]
+        and lv["b"]["no_spread"]
+        and not lv["a"]["no_spread"]
+    )
+    assert (
+        _fmt(1.4e-14, lv["b"]["zero_below"]) == "0" and _fmt(1.4e-14) == "1.400e-14" and _fmt(61.2139, 1e-7) == "61.21"
+    )
 
 
 def test_drivers_sorted_by_importance_in_panels_and_table(run, tmp_path, monkeypatch):
@@ -314,8 +338,8 @@ def test_drivers_sorted_by_importance_in_panels_and_table(run, tmp_path, monkeyp
     assert seen["order"] == info["drivers_order"] == expected
     assert expected[0] == "cs_scale"  # the known strong driver of |r|
     page = (tmp_path / "d.html").read_text(encoding="utf-8")
-    table = page[page.index('<table id="rank-correlations">'):]
-    table = table[:table.index("</table>")]
+    table = page[page.index('<table id="rank-correlations">') :]
+    table = table[: table.index("</table>")]
     assert [r.split("<td>", 2)[1].split("<", 1)[0] for r in table.split("<tr>")[2:]] == expected
 
 
@@ -326,7 +350,9 @@ def test_history_bands_are_magnitudes_on_the_time_to_deployment():
     for s in range(10):  # half on each separation side: r = +50 or -50; deployment at 100 + s
         t = np.linspace(0.0, 100.0 + s, 200)
         sign = 1.0 if s % 2 else -1.0
-        rows.append(pd.DataFrame({"sample": s, "t_s": t, "p_dps": -3.0 * sign, "q_dps": 2.0 * sign, "r_dps": 50.0 * sign}))
+        rows.append(
+            pd.DataFrame({"sample": s, "t_s": t, "p_dps": -3.0 * sign, "q_dps": 2.0 * sign, "r_dps": 50.0 * sign})
+        )
     h = pd.concat(rows, ignore_index=True)
     deploy = {s: 100.0 + s for s in range(10)}
     deploy[9] = float("nan")  # not deployed: left out
@@ -358,8 +384,11 @@ def test_worst_cases_without_replays_say_how_to_make_them(run, tmp_path):
     # the percentile of each input among all samples, flagged beyond P5 / P95
     import re
 
-    cells = re.findall(r'<td( class="tail-(?:high|low)")? data-input="([^"]+)" data-sample="(\d+)" data-percentile="([^"]+)" '
-                       r'data-tail="([^"]*)"', page)
+    cells = re.findall(
+        r'<td( class="tail-(?:high|low)")? data-input="([^"]+)" data-sample="(\d+)" data-percentile="([^"]+)" '
+        r'data-tail="([^"]*)"',
+        page,
+    )
     assert len(cells) == 10 * len(info["drivers_order"])
     n = len(df)
     for cls, c, s, pct, flag in cells:
@@ -386,7 +415,10 @@ def test_worst_cases_with_replays_show_their_histories(tmp_path, monkeypatch):
     info = build_report(path, tmp_path / "r.html")
     assert info["replays"] == [r.sample for r in reps] + [other]
     assert "worst_histories" in info["figures"]
-    assert info["worst"]["sample"].tolist()[:3] == [r.sample for r in reps] and info["worst"]["sample"].tolist()[-1] == other
+    assert (
+        info["worst"]["sample"].tolist()[:3] == [r.sample for r in reps]
+        and info["worst"]["sample"].tolist()[-1] == other
+    )
     page = (tmp_path / "r.html").read_text(encoding="utf-8")
     for r in reps:
         assert f"sample-{r.sample:012d}.parquet" in page

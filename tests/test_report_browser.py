@@ -24,8 +24,10 @@ WIDTH, HEIGHT = 1400, 900
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CHROMEDRIVER = shutil.which("chromedriver")
 webdriver = pytest.importorskip("selenium.webdriver", reason="selenium (the test extra) is not installed")
-pytestmark = pytest.mark.skipif(CHROMIUM is None or CHROMEDRIVER is None,
-                                reason="headless Chromium is not installed (apt-get install -y chromium chromium-driver)")
+pytestmark = pytest.mark.skipif(
+    CHROMIUM is None or CHROMEDRIVER is None,
+    reason="headless Chromium is not installed (apt-get install -y chromium chromium-driver)",
+)
 
 
 @pytest.fixture(scope="module")
@@ -33,15 +35,24 @@ def browser():
     from selenium.webdriver.chrome.service import Service
 
     opts = webdriver.ChromeOptions()
-    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--hide-scrollbars",
-              f"--window-size={WIDTH},{HEIGHT}"):
+    for a in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--hide-scrollbars",
+        f"--window-size={WIDTH},{HEIGHT}",
+    ):
         opts.add_argument(a)
     opts.binary_location = CHROMIUM
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     d = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
     try:
         # the viewport itself (the window's size includes no-longer-drawn browser chrome in headless mode)
-        d.execute_cdp_cmd("Emulation.setDeviceMetricsOverride", {"width": WIDTH, "height": HEIGHT, "deviceScaleFactor": 1, "mobile": False})
+        d.execute_cdp_cmd(
+            "Emulation.setDeviceMetricsOverride",
+            {"width": WIDTH, "height": HEIGHT, "deviceScaleFactor": 1, "mobile": False},
+        )
         yield d
     finally:
         d.quit()
@@ -54,8 +65,10 @@ def pages(tmp_path_factory):
     rm.run_dispersions(n=120, seed=1, out=path, histories=10, progress=False, return_frame=False)
     rm.replay(path, worst=3, out=rm.results.replays_path(path))
     limits = d / "limits.toml"
-    limits.write_text("[requirement]\ncoverage = 0.95\nconfidence = 0.9\n[limits]\nr_deploy_dps = { max = 150 }\n"
-                      "qbar_deploy_pa = { max = 5000 }\nmach_deploy = { max = 0.6 }\nalpha_deploy_deg = { min = 60, max = 120 }\n")
+    limits.write_text(
+        "[requirement]\ncoverage = 0.95\nconfidence = 0.9\n[limits]\nr_deploy_dps = { max = 150 }\n"
+        "qbar_deploy_pa = { max = 5000 }\nmach_deploy = { max = 0.6 }\nalpha_deploy_deg = { min = 60, max = 120 }\n"
+    )
     build_report(path, d / "plain.html")
     build_report(path, d / "limits.html", limits=limits)
     return d
@@ -69,10 +82,12 @@ def check_page(driver, path) -> dict:
     images = driver.execute_async_script(
         "const done = arguments[arguments.length - 1];"
         "Promise.all(Array.from(document.images).map(i => i.decode().then(() => null, () => null)))"
-        ".then(() => done(Array.from(document.images).map(i => [i.alt, i.complete, i.naturalWidth, i.naturalHeight])));")
+        ".then(() => done(Array.from(document.images).map(i => [i.alt, i.complete, i.naturalWidth, i.naturalHeight])));"
+    )
     box = driver.execute_script(
         "const v = document.getElementById('verdict'); if (!v) return null;"
-        "const r = v.getBoundingClientRect(); return {top: r.top, bottom: r.bottom, height: r.height, text: v.innerText};")
+        "const r = v.getBoundingClientRect(); return {top: r.top, bottom: r.bottom, height: r.height, text: v.innerText};"
+    )
     view = driver.execute_script("return [window.innerWidth, window.innerHeight, window.scrollY];")
     errors = [e for e in driver.get_log("browser") if e.get("level") == "SEVERE"]
     problems = []
@@ -84,7 +99,9 @@ def check_page(driver, path) -> dict:
     if box is None:
         problems.append("no element with id 'verdict'")
     elif not (0 <= box["top"] and box["bottom"] <= HEIGHT and box["height"] > 0):
-        problems.append(f"the verdict's box {box['top']:.0f}-{box['bottom']:.0f} px is not within the first {HEIGHT} px")
+        problems.append(
+            f"the verdict's box {box['top']:.0f}-{box['bottom']:.0f} px is not within the first {HEIGHT} px"
+        )
     return {"problems": problems, "images": images, "box": box, "view": view}
 
 
@@ -131,9 +148,17 @@ def test_each_check_can_fail(browser, pages):
     got = check_page(browser, _variant(pages, "moved", move_down))
     assert len(got["problems"]) == 1 and "not within the first 900 px" in got["problems"][0], got["problems"]
     # a broken image
-    got = check_page(browser, _variant(pages, "image", lambda t: t.replace("data:image/png;base64,iVBOR", "data:image/png;base64,AAAA", 1)))
-    assert any("images not decoded" in p for p in got["problems"]), got["problems"]  # (Chromium also logs it as an error)
+    got = check_page(
+        browser,
+        _variant(pages, "image", lambda t: t.replace("data:image/png;base64,iVBOR", "data:image/png;base64,AAAA", 1)),
+    )
+    assert any("images not decoded" in p for p in got["problems"]), got[
+        "problems"
+    ]  # (Chromium also logs it as an error)
     assert not any("verdict" in p for p in got["problems"])
     # a script error in the console
-    got = check_page(browser, _variant(pages, "console", lambda t: t.replace("</body>", "<script>undefined_function()</script></body>")))
+    got = check_page(
+        browser,
+        _variant(pages, "console", lambda t: t.replace("</body>", "<script>undefined_function()</script></body>")),
+    )
     assert len(got["problems"]) == 1 and "console errors" in got["problems"][0], got["problems"]

@@ -125,7 +125,12 @@ def test_r7_roll_device_extends_spin_past_maxq_and_less_so_for_larger_offsets():
     s0, s1 = summary(PAPER), summary(DEVICE)
     assert s0["t_spin_stop_s"] < s0["t_maxq_s"] < s1["t_spin_stop_s"]
     dz_cm = np.round(np.arange(0.2, 1.501, 0.1), 2)
-    ext = np.array([summary(DEVICE, cg_dz_m=dz / 100)["t_spin_stop_s"] - summary(PAPER, cg_dz_m=dz / 100)["t_spin_stop_s"] for dz in dz_cm])
+    ext = np.array(
+        [
+            summary(DEVICE, cg_dz_m=dz / 100)["t_spin_stop_s"] - summary(PAPER, cg_dz_m=dz / 100)["t_spin_stop_s"]
+            for dz in dz_cm
+        ]
+    )
     assert np.isfinite(ext).all() and (ext > 0).all()
     # Fig. 17: the extension shrinks as the offset grows (a staircase: one revolution
     # fewer at a time, so the trend, not every step, is monotonic)
@@ -185,12 +190,16 @@ def reference_solution(v: rm.Vehicle, side: float = 1.0, **overrides):
     cond = tr[["speed_m_s", "qbar_pa", "mach", "reynolds_per_m"]].to_numpy()
     pres, p_sw = tr.pressure_pa.to_numpy(), rm._core.deployment_pressure_pa()
     k = int(np.argmax(pres >= p_sw))
-    t_dep = t[k - 1] + (math.log(p_sw) - math.log(pres[k - 1])) / (math.log(pres[k]) - math.log(pres[k - 1])) * (t[k] - t[k - 1])
+    t_dep = t[k - 1] + (math.log(p_sw) - math.log(pres[k - 1])) / (math.log(pres[k]) - math.log(pres[k - 1])) * (
+        t[k] - t[k - 1]
+    )
     sample = {c: cols[c] for c in ("cg_dy_m", "cg_dz_m", "clp", "cnr", "separation_side", "cs_scale")}
     x_cg = v.derived["x_cg_m"] + cols["cg_dx_m"]
     m = v.config["mass"]
     ix, iy = m["ix_kg_m2"], m["iy_kg_m2"]
-    y = np.array([cols[c] for c in ("p0_rad_s", "q0_rad_s", "r0_rad_s", "phi0_rad", "theta0_rad", "psi0_rad", "phib0_rad")])
+    y = np.array(
+        [cols[c] for c in ("p0_rad_s", "q0_rad_s", "r0_rad_s", "phi0_rad", "theta0_rad", "psi0_rad", "phib0_rad")]
+    )
     buf = np.empty(9)
     t_stop = math.nan
     spin_event = lambda _t, yy: yy[0]  # noqa: E731
@@ -198,17 +207,32 @@ def reference_solution(v: rm.Vehicle, side: float = 1.0, **overrides):
         if t[i] >= t_dep:
             break
         j0 = min(max(i - 1, 0), len(t) - 4)
-        stencil, t0, h = cond[j0:j0 + 4], t[j0], t[i + 1] - t[i]
+        stencil, t0, h = cond[j0 : j0 + 4], t[j0], t[i + 1] - t[i]
 
         def rhs(tt, yy, stencil=stencil, t0=t0, h=h):
             p, q, r, phi, th, _psi, phib = yy
             x = (tt - t0) / h
-            w = np.array([-(x - 1) * (x - 2) * (x - 3) / 6, x * (x - 2) * (x - 3) / 2, -x * (x - 1) * (x - 3) / 2, x * (x - 1) * (x - 2) / 6])
+            w = np.array(
+                [
+                    -(x - 1) * (x - 2) * (x - 3) / 6,
+                    x * (x - 2) * (x - 3) / 2,
+                    -x * (x - 1) * (x - 3) / 2,
+                    x * (x - 1) * (x - 2) / 6,
+                ]
+            )
             buf[:4] = w @ stencil
             buf[4:] = (math.pi / 2 + th, p, q, r, phib)
             l_, m_, n_ = v.core.moments(buf, sample, x_cg)[0]
             a = q * math.sin(phi) + r * math.cos(phi)
-            return [l_ / ix, (m_ - r * p * ix) / iy, (n_ + q * p * ix) / iy, a * math.tan(th), q * math.cos(phi) - r * math.sin(phi), a / math.cos(th), p]
+            return [
+                l_ / ix,
+                (m_ - r * p * ix) / iy,
+                (n_ + q * p * ix) / iy,
+                a * math.tan(th),
+                q * math.cos(phi) - r * math.sin(phi),
+                a / math.cos(th),
+                p,
+            ]
 
         ev = spin_event if (y[0] != 0 and math.isnan(t_stop)) else None
         sol = solve_ivp(rhs, (t[i], min(t[i + 1], t_dep)), y, method="DOP853", rtol=1e-10, atol=1e-12, events=ev)
@@ -219,7 +243,15 @@ def reference_solution(v: rm.Vehicle, side: float = 1.0, **overrides):
     return t_dep, np.degrees(y), t_stop
 
 
-DISPERSED = dict(cg_dy_m=0.002, cg_dz_m=0.003, cnr=-1.0, cs_scale=1.2, theta0_rad=math.radians(-30.0), p0_rad_s=math.radians(70.0), cg_dx_m=0.02)
+DISPERSED = dict(
+    cg_dy_m=0.002,
+    cg_dz_m=0.003,
+    cnr=-1.0,
+    cs_scale=1.2,
+    theta0_rad=math.radians(-30.0),
+    p0_rad_s=math.radians(70.0),
+    cg_dx_m=0.02,
+)
 
 
 @pytest.mark.parametrize("case", ["nominal", "dispersed_with_device"])
@@ -250,7 +282,10 @@ def test_default_step_converged_nominal_and_fourth_order():
     order = math.log2(abs(a[1] - b[1]) / abs(b[1] - c[1]))
     assert 3.5 < order < 5.0
     # the trajectory grid whose nodes the moments are interpolated between: halving it too
-    assert np.abs(_deploy_rates(dt) - _deploy_rates(dt, trajectory_dt=rm.simulation.DEFAULT_TRAJECTORY_DT_S / 2)).max() < 0.01
+    assert (
+        np.abs(_deploy_rates(dt) - _deploy_rates(dt, trajectory_dt=rm.simulation.DEFAULT_TRAJECTORY_DT_S / 2)).max()
+        < 0.01
+    )
 
 
 def test_default_step_converged_over_200_dispersed_samples():

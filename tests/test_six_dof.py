@@ -88,12 +88,17 @@ def test_winds_are_stored_refused_by_the_7_state_model_and_turn_the_relative_win
     # after 70 s in the uniform 20 m/s layer the vehicle drifts with the air (horizontal time
     # constant about V/g = 13 s): the air-relative speed is the calm one, not hypot(V, 20) = V + 1.5,
     # and the body, which follows the relative wind, is broadside as in calm air
-    assert abs(windy["speed_deploy_m_s"] - calm["speed_deploy_m_s"]) < 0.3, (windy["speed_deploy_m_s"], calm["speed_deploy_m_s"])
+    assert abs(windy["speed_deploy_m_s"] - calm["speed_deploy_m_s"]) < 0.3, (
+        windy["speed_deploy_m_s"],
+        calm["speed_deploy_m_s"],
+    )
     assert abs(windy["alpha_deploy_deg"] - 90.0) < 1.0
     out = tmp_path / "r.parquet"
     rm.run_dispersions(n=3, progress=False, model="6dof", wind=csv, out=out, return_frame=False)
     md = rm.read_metadata(out)
-    assert md["model"] == "6dof" and md["wind"]["wind_north_m_s"] == [20.0, 20.0, 0.0] and md["wind"]["source"] == str(csv)
+    assert (
+        md["model"] == "6dof" and md["wind"]["wind_north_m_s"] == [20.0, 20.0, 0.0] and md["wind"]["source"] == str(csv)
+    )
     html = tmp_path / "r.html"
     rm.report.build_report(out, html)
     text = html.read_text()
@@ -116,7 +121,9 @@ def test_6dof_rows_do_not_depend_on_threads_or_chunks():
 
 def test_the_7_state_model_needs_iz_equal_to_iy():
     v = rm.Vehicle.paper().replace(mass={"iz_kg_m2": 900.0})
-    with pytest.raises(InvalidParameterError, match=r"invalid mass.iz_kg_m2: 900 \(allowed: equal to mass.iy_kg_m2 = 868"):
+    with pytest.raises(
+        InvalidParameterError, match=r"invalid mass.iz_kg_m2: 900 \(allowed: equal to mass.iy_kg_m2 = 868"
+    ):
         rm.run_nominal(v)
     assert rm.run_nominal(v, model="6dof").deployment["status"] == "ok"
 
@@ -131,4 +138,20 @@ def test_cli_nominal_and_run_with_the_6dof_model(tmp_path):
     assert main(["run", "-n", "4", "-o", str(out), "--model", "6dof", "--wind", str(csv), "-q"]) == 0
     assert json.loads(json.dumps(rm.read_metadata(out)["model"])) == "6dof"
     assert main(["nominal", "--wind", str(csv)]) == 2  # the 7-state model has no wind
-    assert main(["run", "-n", "2", "-o", str(tmp_path / "x.parquet"), "--model", "6dof", "--wind", str(tmp_path / "missing.csv"), "-q"]) == 2
+    assert (
+        main(
+            [
+                "run",
+                "-n",
+                "2",
+                "-o",
+                str(tmp_path / "x.parquet"),
+                "--model",
+                "6dof",
+                "--wind",
+                str(tmp_path / "missing.csv"),
+                "-q",
+            ]
+        )
+        == 2
+    )

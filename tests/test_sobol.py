@@ -28,15 +28,19 @@ LAWS = {
     "p0_dps": ({"dist": "normal", "mean": 90.0, "std": 5.0}, stats.norm(loc=90.0, scale=5.0)),
     "cs_scale": ({"dist": "lognormal", "median": 1.2, "sigma": 0.3}, stats.lognorm(s=0.3, scale=1.2)),
     "phib0_deg": ({"dist": "uniform", "low": 0.0, "high": 360.0}, stats.uniform(loc=0.0, scale=360.0)),
-    "theta0_deg": ({"dist": "truncnormal", "mean": -20.0, "std": 5.0, "low": -28.0, "high": -10.0},
-                   stats.truncnorm(a=-8.0 / 5.0, b=10.0 / 5.0, loc=-20.0, scale=5.0)),
+    "theta0_deg": (
+        {"dist": "truncnormal", "mean": -20.0, "std": 5.0, "low": -28.0, "high": -10.0},
+        stats.truncnorm(a=-8.0 / 5.0, b=10.0 / 5.0, loc=-20.0, scale=5.0),
+    ),
 }
 
 
 # --------------------------------------------------------------------------- the design
 @pytest.mark.parametrize("second_order", [False, True])
 def test_design_marginals_size_and_determinism(second_order):
-    spec = DispersionSpec({**{k: d for k, (d, _) in LAWS.items()}, "q0_dps": {"dist": "fixed", "value": 2.5}}, base="nominal")
+    spec = DispersionSpec(
+        {**{k: d for k, (d, _) in LAWS.items()}, "q0_dps": {"dist": "fixed", "value": 2.5}}, base="nominal"
+    )
     names = spec.dispersed
     D, n_base = len(names), 512
     a = sobol_design(spec, V, 11, n_base, second_order=second_order)
@@ -66,10 +70,10 @@ def test_design_marginals_size_and_determinism(second_order):
     # Saltelli structure: row block i is A_i, AB_i^(j) (column j from B), ..., B_i
     step = (2 * D + 2) if second_order else (D + 2)
     A = {k: a[k][0::step] for k in names}
-    B = {k: a[k][step - 1::step] for k in names}
+    B = {k: a[k][step - 1 :: step] for k in names}
     for j, kj in enumerate(names):
         for k in names:
-            np.testing.assert_array_equal(a[k][1 + j::step], B[k] if k == kj else A[k])
+            np.testing.assert_array_equal(a[k][1 + j :: step], B[k] if k == kj else A[k])
 
 
 def test_design_rejects_bad_n_base_and_empty_spec():
@@ -100,7 +104,7 @@ def test_ishigami_indices_through_the_design_path():
     assert names == ["psi0_deg", "phi0_deg", "phib0_deg"]
     x = sobol_design(spec, V, 2024, 4096)
     x1, x2, x3 = (np.radians(x[k]) for k in names)
-    y = np.sin(x1) + 7.0 * np.sin(x2) ** 2 + 0.1 * x3 ** 4 * np.sin(x1)
+    y = np.sin(x1) + 7.0 * np.sin(x2) ** 2 + 0.1 * x3**4 * np.sin(x1)
     res = salib.analyze(sobol_problem(names), y, calc_second_order=False, conf_level=0.95, seed=0)
     for i, xi in enumerate(("x1", "x2", "x3")):
         for key in ("S1", "ST"):
@@ -138,7 +142,9 @@ SPEC3_ONLY = {"base": "nominal", **SPEC3}
 def sobol_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("sobol")
     out = d / "s.parquet"
-    df = rm.run_dispersions(design="sobol", sobol_base=32, seed=3, dispersions=SPEC3_ONLY, out=out, progress=False, chunk_size=64)
+    df = rm.run_dispersions(
+        design="sobol", sobol_base=32, seed=3, dispersions=SPEC3_ONLY, out=out, progress=False, chunk_size=64
+    )
     return d, out, df
 
 
@@ -167,7 +173,10 @@ def test_sobol_report_has_the_table_and_cs_scale_dominates(sobol_run):
     assert list(sob["ST"]) == sorted(sob["ST"], reverse=True)
     assert sob["parameter"].iloc[0] == "cs_scale", sob
     # N = 32 keeps the test short; the bootstrap intervals are wide, so only the ranking is checked
-    assert sob.loc[0, "ST"] > 0.5 and sob.loc[0, "ST"] - sob.loc[0, "ST_conf"] > (sob["ST"] + sob["ST_conf"]).iloc[1:].max()
+    assert (
+        sob.loc[0, "ST"] > 0.5
+        and sob.loc[0, "ST"] - sob.loc[0, "ST_conf"] > (sob["ST"] + sob["ST_conf"]).iloc[1:].max()
+    )
     assert sob.set_index("parameter")["S1"].idxmax() == "cs_scale"
     assert "sobol" in info["figures"]
     text = (d / "s.html").read_text(encoding="utf-8")
@@ -196,9 +205,12 @@ def test_random_run_report_keeps_the_not_computed_sentence(tmp_path):
 
 def test_failed_samples_make_the_indices_not_computable(tmp_path):
     # theta0 = 89 deg with q0 > 0 hits the Euler singularity at once
-    spec = {"base": "nominal", "theta0_deg": {"dist": "fixed", "value": 89.0},
-            "q0_dps": {"dist": "choice", "values": [20.0, -20.0], "probabilities": [0.5, 0.5]},
-            "cs_scale": SPEC3["cs_scale"]}
+    spec = {
+        "base": "nominal",
+        "theta0_deg": {"dist": "fixed", "value": 89.0},
+        "q0_dps": {"dist": "choice", "values": [20.0, -20.0], "probabilities": [0.5, 0.5]},
+        "cs_scale": SPEC3["cs_scale"],
+    }
     out = tmp_path / "f.parquet"
     df = rm.run_dispersions(design="sobol", sobol_base=4, seed=0, dispersions=spec, out=out, progress=False)
     assert len(df) == 16 and (df["status"] != "ok").any() and (df["status"] == "ok").any()
@@ -222,7 +234,9 @@ def test_run_dispersions_sobol_argument_errors():
     with pytest.raises(ValueError, match="start"):
         rm.run_dispersions(design="sobol", sobol_base=2, start=4, dispersions=SPEC3_ONLY, progress=False)
     with pytest.raises(ValueError, match="not supported yet"):
-        rm.run_dispersions(design="sobol", sobol_base=2, dispersions=SPEC3_ONLY, progress=False, client=object(), out="x")
+        rm.run_dispersions(
+            design="sobol", sobol_base=2, dispersions=SPEC3_ONLY, progress=False, client=object(), out="x"
+        )
     # n given and equal is accepted
     df = rm.run_dispersions(n=10, design="sobol", sobol_base=2, dispersions=SPEC3_ONLY, progress=False)
     assert len(df) == 10 and df.attrs["sobol_base"] == 2
@@ -234,12 +248,31 @@ def test_cli_sobol_design(tmp_path, capsys):
     toml = tmp_path / "d.toml"
     DispersionSpec(SPEC3, base="nominal").to_toml(toml)
     out = tmp_path / "c.parquet"
-    assert main(["run", "--design", "sobol", "--sobol-base", "2", "--dispersions", str(toml), "-o", str(out), "-q"]) == 0
+    assert (
+        main(["run", "--design", "sobol", "--sobol-base", "2", "--dispersions", str(toml), "-o", str(out), "-q"]) == 0
+    )
     assert "(10 samples)" in capsys.readouterr().out
     md = rm.read_metadata(out)
     assert md["design"] == "sobol" and md["sobol_base"] == 2
-    assert main(["run", "--design", "sobol", "--sobol-base", "2", "-n", "12", "--dispersions", str(toml),
-                 "-o", str(tmp_path / "x.parquet"), "-q"]) == 2
+    assert (
+        main(
+            [
+                "run",
+                "--design",
+                "sobol",
+                "--sobol-base",
+                "2",
+                "-n",
+                "12",
+                "--dispersions",
+                str(toml),
+                "-o",
+                str(tmp_path / "x.parquet"),
+                "-q",
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "invalid -n: 12" in err and "n = 10" in err
     assert main(["run", "--design", "sobol", "-o", str(tmp_path / "y.parquet"), "-q"]) == 2
@@ -265,6 +298,8 @@ def test_rows_that_share_a_trajectory_equal_each_row_run_alone():
     numeric = [c for c in OUTPUT_COLUMNS if pd.api.types.is_float_dtype(df[c])]
     assert "r_deploy_dps" in numeric and "t_deploy_s" in numeric
     for i in range(len(df)):
-        alone = engine.outcome_frame(engine.run_core_batch(V, {k: c[i:i + 1] for k, c in cols.items()}, threads=1)[0])
+        alone = engine.outcome_frame(engine.run_core_batch(V, {k: c[i : i + 1] for k, c in cols.items()}, threads=1)[0])
         assert alone["status"].iloc[0] == df["status"].iloc[i] == "ok"
-        np.testing.assert_array_equal(df[numeric].iloc[i].to_numpy(dtype=float), alone[numeric].iloc[0].to_numpy(dtype=float), err_msg=f"row {i}")
+        np.testing.assert_array_equal(
+            df[numeric].iloc[i].to_numpy(dtype=float), alone[numeric].iloc[0].to_numpy(dtype=float), err_msg=f"row {i}"
+        )

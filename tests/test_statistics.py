@@ -51,12 +51,8 @@ def _results_table(n_ok=600, seed=0):
             "mach_deploy": rng.uniform(0.3, 0.6, n_ok),
         }
     )
-    ok["omega_deploy_dps"] = np.sqrt(
-        ok.r_deploy_dps**2 + ok.p_deploy_dps**2 + ok.q_deploy_dps**2
-    )
-    failed = pd.DataFrame(
-        {"status": ["euler_singularity"] * 3 + ["non_finite"] * 5 + ["not_deployed"] * 2}
-    )
+    ok["omega_deploy_dps"] = np.sqrt(ok.r_deploy_dps**2 + ok.p_deploy_dps**2 + ok.q_deploy_dps**2)
+    failed = pd.DataFrame({"status": ["euler_singularity"] * 3 + ["non_finite"] * 5 + ["not_deployed"] * 2})
     for c in ok.columns.drop("status"):
         failed[c] = np.nan
     df = pd.concat([ok, failed], ignore_index=True)
@@ -164,8 +160,17 @@ def test_exceedance_is_strict():
 # --------------------------------------------------------------------------
 @pytest.mark.parametrize(
     "n,q,confidence",
-    [(50, 90.0, 0.95), (50, 50.0, 0.95), (50, 99.0, 0.95), (20, 10.0, 0.9),
-     (73, 95.0, 0.99), (10, 50.0, 0.95), (5, 50.0, 0.95), (30, 99.73, 0.95), (120, 97.5, 0.8)],
+    [
+        (50, 90.0, 0.95),
+        (50, 50.0, 0.95),
+        (50, 99.0, 0.95),
+        (20, 10.0, 0.9),
+        (73, 95.0, 0.99),
+        (10, 50.0, 0.95),
+        (5, 50.0, 0.95),
+        (30, 99.73, 0.95),
+        (120, 97.5, 0.8),
+    ],
 )
 def test_percentile_ranks_match_brute_force_binomial_sums(n, q, confidence):
     lower, upper, coverage = _brute_force_ranks(n, q, confidence)
@@ -268,9 +273,7 @@ def test_coverage_std(samples, dist_name, low_limit):
 @pytest.mark.parametrize("n", [50, 400])
 def test_clopper_pearson_exact_coverage_never_below_nominal(n):
     # exact coverage sum_k pmf(k; n, p) * [p in CI(k)] over a grid of p
-    cis = np.array(
-        [exceedance_probability(np.r_[np.ones(k), np.zeros(n - k)], 0.5)[1:] for k in range(n + 1)]
-    )
+    cis = np.array([exceedance_probability(np.r_[np.ones(k), np.zeros(n - k)], 0.5)[1:] for k in range(n + 1)])
     ks = np.arange(n + 1)
     worst = 1.0
     for p in np.linspace(0.001, 0.999, 499):
@@ -419,8 +422,15 @@ def test_status_counts():
 def test_deployment_statistics_defaults():
     df = _results_table()
     tab = deployment_statistics(df)
-    present = ["r_deploy_dps", "p_deploy_dps", "q_deploy_dps", "omega_deploy_dps",
-               "alpha_deploy_deg", "mach_deploy", "altitude_deploy_m"]
+    present = [
+        "r_deploy_dps",
+        "p_deploy_dps",
+        "q_deploy_dps",
+        "omega_deploy_dps",
+        "alpha_deploy_deg",
+        "mach_deploy",
+        "altitude_deploy_m",
+    ]
     assert list(tab["quantity"].unique()) == present
     assert {"quantity", "statistic", "value", "ci_low", "ci_high", "unit"} <= set(tab.columns)
     ok = df[df.status == "ok"]

@@ -56,7 +56,9 @@ def test_a_step_outside_its_range_is_refused_naming_the_key(tmp_path):
     text = SLIM.read_text(encoding="utf-8").replace("dt_s = 0.00625", "dt_s = 2.0")
     (tmp_path / "v.toml").write_text(text, encoding="utf-8")
     (tmp_path / "ca0_vs_mach.csv").write_bytes((SLIM.parent / "ca0_vs_mach.csv").read_bytes())
-    with pytest.raises(rm.InvalidParameterError, match=r"integration\.dt_s: 2 s \(allowed: a finite number in \[0\.00001, 1\] s\)"):
+    with pytest.raises(
+        rm.InvalidParameterError, match=r"integration\.dt_s: 2 s \(allowed: a finite number in \[0\.00001, 1\] s\)"
+    ):
         rm.Vehicle.from_toml(tmp_path / "v.toml")
     p = _cli("vehicle", "check", str(tmp_path / "v.toml"))
     assert p.returncode == 2 and "integration.dt_s" in p.stderr and "[0.00001, 1] s" in p.stderr, p.stderr
@@ -74,7 +76,13 @@ def test_the_study_fails_the_engines_default_step_on_the_slim_payload(slim):
     st = rm.study_steps(slim, n=50, seed=12, dt_s=engine.DEFAULT_DT_S, trajectory_dt_s=engine.DEFAULT_TRAJECTORY_DT_S)
     assert not st.passed
     assert st.max_difference["q_deploy_dps"] > 0.1  # ~0.9 deg/s over 200 samples (docs/convergence.md)
-    assert st.text().rstrip().endswith("FAIL: halve dt_s in the vehicle's [integration] (or with --dt / --trajectory-dt) and run the study again")
+    assert (
+        st.text()
+        .rstrip()
+        .endswith(
+            "FAIL: halve dt_s in the vehicle's [integration] (or with --dt / --trajectory-dt) and run the study again"
+        )
+    )
 
 
 def _cli(*args):
@@ -84,7 +92,9 @@ def _cli(*args):
 def test_the_command_line_study_exit_codes():
     p = _cli("vehicle", "steps", str(SLIM), "-n", "1", "--tolerance", "1e9", "--time-tolerance", "1e9")
     assert p.returncode == 0, p.stderr
-    assert p.stdout.startswith(f"vehicle 'slim payload (0.438 m class)' ({SLIM}), model 7state: steps dt 0.00625 s"), p.stdout
+    assert p.stdout.startswith(f"vehicle 'slim payload (0.438 m class)' ({SLIM}), model 7state: steps dt 0.00625 s"), (
+        p.stdout
+    )
     p = _cli("vehicle", "steps", "-n", "16")
     assert p.returncode == 0, p.stderr
     assert p.stdout.splitlines()[0].startswith("vehicle 'paper', model 7state: steps dt 0.08 s, trajectory nodes 0.4 s")
@@ -100,7 +110,9 @@ def test_the_command_line_study_exit_codes():
 def test_bad_study_inputs_name_the_argument():
     with pytest.raises(rm.InvalidParameterError, match="invalid model"):
         rm.study_steps(n=2, model="5dof")
-    with pytest.raises(rm.InvalidParameterError, match=r"invalid tolerance_dps: 0 \(allowed: a positive number \(deg/s\)\)"):
+    with pytest.raises(
+        rm.InvalidParameterError, match=r"invalid tolerance_dps: 0 \(allowed: a positive number \(deg/s\)\)"
+    ):
         rm.study_steps(n=2, tolerance_dps=0)
     with pytest.raises(rm.InvalidParameterError, match="invalid dt_s"):
         rm.study_steps(n=2, dt_s=5.0)

@@ -94,7 +94,9 @@ def test_a_copy_of_each_builtin_table_as_a_file_gives_identical_results(tmp_path
     path = write_vehicle(folder, cfg)
     v = rm.Vehicle.from_toml(path)
     t = v.config["aero"][key]
-    assert set(t) == {"x", "y", "source"} and t["source"] == f"tables/copy.csv (columns {b['x_column']}, {b['y_column']})"
+    assert (
+        set(t) == {"x", "y", "source"} and t["source"] == f"tables/copy.csv (columns {b['x_column']}, {b['y_column']})"
+    )
     got = outcome(v)
     same_frame(got[0], want[0])
     same_frame(got[1], want[1])
@@ -109,7 +111,11 @@ def test_the_values_travel_inline_so_a_results_file_reruns_without_the_csv(tmp_p
     cfg = rm.Vehicle.paper().config
     cfg["aero"]["side_force_table"] = {"file": "cs.csv", "x": "re", "y": "cs"}
     v = rm.Vehicle.from_toml(write_vehicle(folder, cfg))
-    assert v.config["aero"]["side_force_table"] == {"x": [1e5, 3e5, 2e6, 3e6], "y": [0.0, 0.3, 0.3, 0.0], "source": "cs.csv (columns re, cs)"}
+    assert v.config["aero"]["side_force_table"] == {
+        "x": [1e5, 3e5, 2e6, 3e6],
+        "y": [0.0, 0.3, 0.3, 0.0],
+        "source": "cs.csv (columns re, cs)",
+    }
     out = tmp_path / "runs.parquet"
     df = rm.run_dispersions(n=8, seed=2, vehicle=v, out=out, progress=False)
     shutil.rmtree(folder)
@@ -128,8 +134,13 @@ def test_a_table_file_is_read_from_the_vehicle_files_folder_not_the_working_dire
     cfg = rm.Vehicle.paper().config
     cfg["aero"]["fairing_table"] = {"file": "fairing.csv", "x": "phi_deg", "y": "cl"}
     path = write_vehicle(folder, cfg)
-    p = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "vehicle", "check", str(path.relative_to(tmp_path))], cwd=tmp_path,
-                       capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "vehicle", "check", str(path.relative_to(tmp_path))],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 0, p.stderr
     assert "valid" in p.stdout
     # a vehicle built in memory reads a table file from the working directory; replace() from its file's folder
@@ -144,16 +155,54 @@ GOOD = "# a side-force table\nre,cs,note\n1e5,0.0,\n3e5,0.3,peak\n2e6,0.3,\n3e6,
 #: Every kind of bad table file: (name, CSV text or None for no file, columns, what the message must say).
 MALFORMED = [
     ("missing_file", None, ("re", "cs"), [r"cs\.csv: no such file \(looked for .*cs\.csv\)"]),
-    ("missing_column", "re,c_s\n1e5,0\n2e5,0.1\n", ("re", "cs"), [r"cs\.csv line 1: no column cs in the header \(its columns: re, c_s\)"]),
-    ("row_not_a_number", GOOD.replace("3e5,0.3,peak", "3e5,0.3x,peak"), ("re", "cs"),
-     [r"cs\.csv line 4 \(data row 2\), column cs: '0\.3x' is not a number"]),
-    ("missing_value", GOOD.replace("2e6,0.3,", "2e6,,"), ("re", "cs"), [r"cs\.csv line 5 \(data row 3\), column cs: no value"]),
-    ("short_row", GOOD.replace("2e6,0.3,", "2e6"), ("re", "cs"), [r"cs\.csv line 5 \(data row 3\), column cs: no value"]),
-    ("x_not_increasing", GOOD.replace("2e6,0.3,", "2e5,0.3,"), ("re", "cs"),
-     [r"cs\.csv line 5 \(data row 3\), column re: 2e5 is not greater than 3e5 on line 4 \(x must increase strictly"]),
-    ("nan", GOOD.replace("3e5,0.3,peak", "3e5,nan,peak"), ("re", "cs"), [r"cs\.csv line 4 \(data row 2\), column cs: nan is not a finite number"]),
-    ("too_few_rows", "re,cs\n1e5,0.0\n", ("re", "cs"), [r"cs\.csv: 1 data row\(s\) after the header on line 1; a table needs at least 2"]),
-    ("thousands_separator", "re,cs\n1e5,0.0\n1,000,000,0.2\n", ("re", "cs"), [r"cs\.csv line 3 \(data row 2\) has 4 fields but the header has 2"]),
+    (
+        "missing_column",
+        "re,c_s\n1e5,0\n2e5,0.1\n",
+        ("re", "cs"),
+        [r"cs\.csv line 1: no column cs in the header \(its columns: re, c_s\)"],
+    ),
+    (
+        "row_not_a_number",
+        GOOD.replace("3e5,0.3,peak", "3e5,0.3x,peak"),
+        ("re", "cs"),
+        [r"cs\.csv line 4 \(data row 2\), column cs: '0\.3x' is not a number"],
+    ),
+    (
+        "missing_value",
+        GOOD.replace("2e6,0.3,", "2e6,,"),
+        ("re", "cs"),
+        [r"cs\.csv line 5 \(data row 3\), column cs: no value"],
+    ),
+    (
+        "short_row",
+        GOOD.replace("2e6,0.3,", "2e6"),
+        ("re", "cs"),
+        [r"cs\.csv line 5 \(data row 3\), column cs: no value"],
+    ),
+    (
+        "x_not_increasing",
+        GOOD.replace("2e6,0.3,", "2e5,0.3,"),
+        ("re", "cs"),
+        [r"cs\.csv line 5 \(data row 3\), column re: 2e5 is not greater than 3e5 on line 4 \(x must increase strictly"],
+    ),
+    (
+        "nan",
+        GOOD.replace("3e5,0.3,peak", "3e5,nan,peak"),
+        ("re", "cs"),
+        [r"cs\.csv line 4 \(data row 2\), column cs: nan is not a finite number"],
+    ),
+    (
+        "too_few_rows",
+        "re,cs\n1e5,0.0\n",
+        ("re", "cs"),
+        [r"cs\.csv: 1 data row\(s\) after the header on line 1; a table needs at least 2"],
+    ),
+    (
+        "thousands_separator",
+        "re,cs\n1e5,0.0\n1,000,000,0.2\n",
+        ("re", "cs"),
+        [r"cs\.csv line 3 \(data row 2\) has 4 fields but the header has 2"],
+    ),
     ("empty", "# nothing but a comment\n", ("re", "cs"), [r"cs\.csv: no header line"]),
 ]
 
@@ -199,9 +248,16 @@ def test_each_malformed_table_file_is_one_line_from_the_command_line(tmp_path, c
         for n in needles:
             assert re.search(n, lines[0]), (kind, n, lines[0])
     path = tmp_path / "nan" / "vehicle.toml"
-    p = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(path)], capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2 and p.stdout == ""
-    assert p.stderr.splitlines() == [f"reentry-mc: error: {path}: bad table aero.side_force_table: cs.csv line 4 (data row 2), column cs: nan is not a finite number"]
+    assert p.stderr.splitlines() == [
+        f"reentry-mc: error: {path}: bad table aero.side_force_table: cs.csv line 4 (data row 2), column cs: nan is not a finite number"
+    ]
 
 
 def test_an_angle_table_file_must_say_degrees_and_a_bad_table_form_names_the_key_and_line(tmp_path):
@@ -210,7 +266,10 @@ def test_an_angle_table_file_must_say_degrees_and_a_bad_table_form_names_the_key
     (folder / "f.csv").write_text("phi_rad,cl\n0,0\n3.14,0\n")
     cfg = rm.Vehicle.paper().config
     cfg["aero"]["fairing_table"] = {"file": "f.csv", "x": "phi_rad", "y": "cl"}
-    with pytest.raises(TableError, match=r"f\.csv, column phi_rad: the x of this table is the body roll angle phi_b, 0-360 deg; name its column with that unit, ending in _deg \(e\.g\. phi_deg\)"):
+    with pytest.raises(
+        TableError,
+        match=r"f\.csv, column phi_rad: the x of this table is the body roll angle phi_b, 0-360 deg; name its column with that unit, ending in _deg \(e\.g\. phi_deg\)",
+    ):
         rm.Vehicle.from_toml(write_vehicle(folder, cfg))
     # a file table with inline numbers is refused by the parser, naming the key and its line
     text = (folder / "vehicle.toml").read_text().replace('x = "phi_rad"', "x = [0.0, 1.0]")

@@ -56,8 +56,13 @@ def test_the_file_trajectory_is_the_vehicles_trajectory(tmp_path, built_in):
     v = rm.Vehicle.from_toml(file_vehicle(tmp_path, tr.iloc[::5]))
     got = rm.trajectory(v)
     rows = got.set_index("t_s").loc[tr.t_s.iloc[::5].to_numpy()[:-1]]
-    assert np.array_equal(rows.altitude_m.to_numpy(), tr.altitude_m.iloc[::5].to_numpy()[:-1]), "exact at the file's rows"
-    with pytest.raises(InvalidParameterError, match=r"invalid mass_scale: 1\.1 \(allowed: 1 = its nominal value with a \[trajectory\] file"):
+    assert np.array_equal(rows.altitude_m.to_numpy(), tr.altitude_m.iloc[::5].to_numpy()[:-1]), (
+        "exact at the file's rows"
+    )
+    with pytest.raises(
+        InvalidParameterError,
+        match=r"invalid mass_scale: 1\.1 \(allowed: 1 = its nominal value with a \[trajectory\] file",
+    ):
         rm.trajectory(v, mass_scale=1.1)
 
 
@@ -69,35 +74,74 @@ def test_trajectory_dispersions_are_refused_or_held(tmp_path, built_in):
         assert spec.sources[k] == "nominal" and k not in spec.dispersed
     df = rm.run_dispersions(n=16, seed=1, vehicle=v, progress=False, dt_s=0.1)
     assert (df.status == "ok").all() and (df.mass_scale == 1.0).all()
-    with pytest.raises(InvalidParameterError, match=r"invalid dispersions\.drag_scale: the vehicle's trajectory comes from a file"):
+    with pytest.raises(
+        InvalidParameterError, match=r"invalid dispersions\.drag_scale: the vehicle's trajectory comes from a file"
+    ):
         rm.DispersionSpec({"drag_scale": {"dist": "normal", "mean": 1.0, "std": 0.05}}, vehicle=v)
     # the CLI, in its terms
     disp = tmp_path / "d.toml"
     disp.write_text('[dispersions]\ndensity_scale = { dist = "normal", mean = 1.0, std = 0.05 }\n')
-    r = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "run", "-n", "4", "-o", str(tmp_path / "o.parquet"), "--vehicle",
-                        str(tmp_path / "vehicle.toml"), "--dispersions", str(disp)], capture_output=True, text=True)
-    assert r.returncode != 0 and "density_scale" in r.stderr and "[trajectory] file" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "reentry_mc.cli",
+            "run",
+            "-n",
+            "4",
+            "-o",
+            str(tmp_path / "o.parquet"),
+            "--vehicle",
+            str(tmp_path / "vehicle.toml"),
+            "--dispersions",
+            str(disp),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert (
+        r.returncode != 0
+        and "density_scale" in r.stderr
+        and "[trajectory] file" in r.stderr
+        and r.stderr.count("\n") == 1
+    ), r.stderr
     # the coupled 6-DOF model integrates its own trajectory
     with pytest.raises(ReentryError, match=r"trajectory\.file"):
         rm.run_nominal(v, model="6dof")
 
 
-@pytest.mark.parametrize("edit, want", [
-    (lambda t: t.rename(columns={"speed_m_s": "v"}), "traj.csv line 1, column speed_m_s: missing from the header"),
-    (lambda t: t.assign(speed_m_s=t.speed_m_s.astype(object).where(t.index != 3, "abc")),
-     "traj.csv line 5 (data row 4), column speed_m_s: 'abc' is not a number"),
-    (lambda t: t.assign(altitude_m=t.altitude_m.where(t.index != 2, np.nan)), "traj.csv line 4 (data row 3), column altitude_m: missing value"),
-    (lambda t: t.assign(t_s=t.t_s.where(t.index != 6, 0.0)), "traj.csv line 8 (data row 7), column t_s: 0 s does not increase"),
-    (lambda t: t.assign(density_kg_m3=t.density_kg_m3.where(t.index != 4, -1.0)), "traj.csv line 6 (data row 5), column density_kg_m3: -1"),
-    (lambda t: t.iloc[:1], "traj.csv has 1 data row(s)"),
-])
+@pytest.mark.parametrize(
+    "edit, want",
+    [
+        (lambda t: t.rename(columns={"speed_m_s": "v"}), "traj.csv line 1, column speed_m_s: missing from the header"),
+        (
+            lambda t: t.assign(speed_m_s=t.speed_m_s.astype(object).where(t.index != 3, "abc")),
+            "traj.csv line 5 (data row 4), column speed_m_s: 'abc' is not a number",
+        ),
+        (
+            lambda t: t.assign(altitude_m=t.altitude_m.where(t.index != 2, np.nan)),
+            "traj.csv line 4 (data row 3), column altitude_m: missing value",
+        ),
+        (
+            lambda t: t.assign(t_s=t.t_s.where(t.index != 6, 0.0)),
+            "traj.csv line 8 (data row 7), column t_s: 0 s does not increase",
+        ),
+        (
+            lambda t: t.assign(density_kg_m3=t.density_kg_m3.where(t.index != 4, -1.0)),
+            "traj.csv line 6 (data row 5), column density_kg_m3: -1",
+        ),
+        (lambda t: t.iloc[:1], "traj.csv has 1 data row(s)"),
+    ],
+)
 def test_bad_files_name_the_file_the_column_and_the_row(tmp_path, built_in, edit, want):
     tr, _ = built_in
     path = file_vehicle(tmp_path, edit(tr.iloc[:40].copy()))
     with pytest.raises(ReentryError) as e:
         rm.Vehicle.from_toml(path)
     assert want in str(e.value) and "trajectory.file" in str(e.value) and "\n" not in str(e.value), str(e.value)
-    r = subprocess.run([sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(path)], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "nominal", "--vehicle", str(path)], capture_output=True, text=True
+    )
     assert r.returncode != 0 and want in r.stderr and r.stderr.count("\n") == 1, r.stderr
 
 

@@ -74,28 +74,45 @@ def test_the_run_stops_where_the_rule_first_holds_with_the_rows_of_a_fixed_run(f
     e2, b2, met2 = independent_check(fixed, 2048)
     assert not met1 and met2, "the test's rule must stop at the second block"
     out = tmp_path / "u.parquet"
-    got = rm.run_dispersions(until=RULE, max_n=8192, seed=SEED, vehicle=vehicle, threads=1, chunk_size=300, out=out, progress=False,
-                             **FAST)
+    got = rm.run_dispersions(
+        until=RULE, max_n=8192, seed=SEED, vehicle=vehicle, threads=1, chunk_size=300, out=out, progress=False, **FAST
+    )
     assert_same_rows(got, fixed)
     assert_same_rows(rm.read_results(out), fixed)  # the file (its metadata written at close) reads as the same frame
     u = rm.read_metadata(out)["until"]
     assert rm.read_metadata(out)["n"] == 2048 and got.attrs["n"] == 2048
     assert u["rule"] == RULE and u["stopped_at"] == 2048 and u["reason"] == "rule met" and u["max_n"] == 8192
     assert u["estimate"] == pytest.approx(e2, rel=1e-12) and u["bound"] == b2 and u["rank"] == rank_exact(2048, 99, 90)
-    assert [c[0] for c in u["checks"]] == [1024, 2048] and u["checks"][0][2] == b1 and u["checks"][0][1] == pytest.approx(e1, rel=1e-12)
+    assert (
+        [c[0] for c in u["checks"]] == [1024, 2048]
+        and u["checks"][0][2] == b1
+        and u["checks"][0][1] == pytest.approx(e1, rel=1e-12)
+    )
     assert u["check_every"] == rm.dispersions.BLOCK_SIZE == 1024
 
 
 def test_on_dask_the_same_stop_and_rows(fixed, vehicle, tmp_path):
     distributed = pytest.importorskip("distributed")
     rule = "r_deploy_dps:p99/90 rel 0.07"  # met at the first check (1024), which falls inside the second task's block
-    assert independent_check(fixed, 1024)[1] - independent_check(fixed, 1024)[0] <= 0.07 * independent_check(fixed, 1024)[0]
+    assert (
+        independent_check(fixed, 1024)[1] - independent_check(fixed, 1024)[0]
+        <= 0.07 * independent_check(fixed, 1024)[0]
+    )
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
     client = distributed.Client(cluster)
     try:
         out = tmp_path / "u.ds"
-        got = rm.run_dispersions(until=rule, max_n=8192, seed=SEED, vehicle=vehicle, client=client, out=out, block_size=640,
-                                 progress=False, **FAST)
+        got = rm.run_dispersions(
+            until=rule,
+            max_n=8192,
+            seed=SEED,
+            vehicle=vehicle,
+            client=client,
+            out=out,
+            block_size=640,
+            progress=False,
+            **FAST,
+        )
     finally:
         client.close()
         cluster.close()
@@ -108,9 +125,29 @@ def test_on_dask_the_same_stop_and_rows(fixed, vehicle, tmp_path):
 
 def test_max_n_stops_a_rule_that_never_holds_and_the_progress_bar_shows_the_bound(fixed, tmp_path):
     out = tmp_path / "m.parquet"
-    p = subprocess.run(MODULE + ["run", "--until", "r_deploy_dps:p99/90 abs 1e-9", "--max-n", "1500", "--seed", str(SEED), "--vehicle",
-                                 str(EXAMPLES / "paper_with_parachute.toml"), "--dt", "0.2", "--trajectory-dt", "1.0", "-o", str(out)],
-                       capture_output=True, text=True, timeout=300)
+    p = subprocess.run(
+        MODULE
+        + [
+            "run",
+            "--until",
+            "r_deploy_dps:p99/90 abs 1e-9",
+            "--max-n",
+            "1500",
+            "--seed",
+            str(SEED),
+            "--vehicle",
+            str(EXAMPLES / "paper_with_parachute.toml"),
+            "--dt",
+            "0.2",
+            "--trajectory-dt",
+            "1.0",
+            "-o",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert p.returncode == 0, p.stderr
     assert "stopped at n = 1500: max_n reached (r_deploy_dps:p99/90 abs 1e-09: bound" in p.stdout, p.stdout
     assert "P99/90 of |r_deploy_dps| bound" in p.stderr and "abs width" in p.stderr, p.stderr
@@ -132,16 +169,19 @@ def test_failed_samples_count_as_infinite_in_the_rule():
     assert c.estimate == pytest.approx(np.percentile(np.arange(1.0, 1001.0).tolist() + [1e300], 99), rel=1e-12)
 
 
-@pytest.mark.parametrize("text, what", [
-    ("r_deploy_dps p99/90 rel 0.02", "no ':'"),
-    ("r_dps:p99/90 rel 0.02", "unknown quantity 'r_dps'"),
-    ("r_deploy_dps:99/90 rel 0.02", "'99/90' is not pCOVERAGE/CONFIDENCE"),
-    ("r_deploy_dps:p100/90 rel 0.02", "coverage 100 % outside"),
-    ("r_deploy_dps:p99/0 rel 0.02", "confidence 0 % outside"),
-    ("r_deploy_dps:p99/90 relative 0.02", "'relative' is neither"),
-    ("r_deploy_dps:p99/90 rel -1", "width -1 is not a finite number > 0"),
-    ("r_deploy_dps:p99/90 rel", "expected 'pCOVERAGE/CONFIDENCE'"),
-])
+@pytest.mark.parametrize(
+    "text, what",
+    [
+        ("r_deploy_dps p99/90 rel 0.02", "no ':'"),
+        ("r_dps:p99/90 rel 0.02", "unknown quantity 'r_dps'"),
+        ("r_deploy_dps:99/90 rel 0.02", "'99/90' is not pCOVERAGE/CONFIDENCE"),
+        ("r_deploy_dps:p100/90 rel 0.02", "coverage 100 % outside"),
+        ("r_deploy_dps:p99/0 rel 0.02", "confidence 0 % outside"),
+        ("r_deploy_dps:p99/90 relative 0.02", "'relative' is neither"),
+        ("r_deploy_dps:p99/90 rel -1", "width -1 is not a finite number > 0"),
+        ("r_deploy_dps:p99/90 rel", "expected 'pCOVERAGE/CONFIDENCE'"),
+    ],
+)
 def test_rule_errors_name_the_rule_and_what_is_wrong(text, what):
     with pytest.raises(InvalidParameterError) as e:
         parse_until(text)
@@ -155,15 +195,20 @@ def test_rule_parses_percent_numbers():
 
 
 def test_api_and_cli_refuse_what_does_not_go_with_a_rule(tmp_path, capsys, monkeypatch):
-    for kw, needle in [({"n": 10}, "leave n out"), ({"design": "sobol", "sobol_base": 4}, "independent random samples"),
-                       ({"start": 5}, "starts at sample 0")]:
+    for kw, needle in [
+        ({"n": 10}, "leave n out"),
+        ({"design": "sobol", "sobol_base": 4}, "independent random samples"),
+        ({"start": 5}, "starts at sample 0"),
+    ]:
         with pytest.raises(InvalidParameterError, match=needle):
             rm.run_dispersions(until=RULE, progress=False, **kw)
     with pytest.raises(InvalidParameterError, match="max_n applies"):
         rm.run_dispersions(n=10, max_n=20, progress=False)
-    for args, needle in [(["--until", "r_dps:p99/90 rel 0.1"], "invalid --until: 'r_dps:p99/90 rel 0.1' \\(allowed: unknown quantity"),
-                         (["--until", RULE, "-n", "100"], "invalid -n: with --until"),
-                         (["--max-n", "100"], "invalid --max-n: it caps a run with a stop rule")]:
+    for args, needle in [
+        (["--until", "r_dps:p99/90 rel 0.1"], "invalid --until: 'r_dps:p99/90 rel 0.1' \\(allowed: unknown quantity"),
+        (["--until", RULE, "-n", "100"], "invalid -n: with --until"),
+        (["--max-n", "100"], "invalid --max-n: it caps a run with a stop rule"),
+    ]:
         from reentry_mc.cli import main
 
         monkeypatch.chdir(tmp_path)

@@ -42,7 +42,9 @@ def schema_keys() -> set[str]:
 def test_the_committed_page_is_the_generated_one():
     mod = _doc_script()
     text = (ROOT / "docs" / "vehicle_file.md").read_text(encoding="utf-8")
-    assert text == mod.expected_page(text), "docs/vehicle_file.md is out of date: run python scripts/make_vehicle_doc.py"
+    assert text == mod.expected_page(text), (
+        "docs/vehicle_file.md is out of date: run python scripts/make_vehicle_doc.py"
+    )
 
 
 def test_the_pages_tables_name_exactly_the_keys_of_the_code():
@@ -112,10 +114,14 @@ def test_cli_template_to_stdout_and_to_a_file_with_the_output_rules(tmp_path):
     p = subprocess.run(MODULE + ["vehicle", "--template"], capture_output=True, text=True, cwd=tmp_path)
     assert p.returncode == 0 and p.stdout == rm.Vehicle.template(), p.stderr
     (tmp_path / "my.toml").write_text("keep me")
-    p = subprocess.run(MODULE + ["vehicle", "--template", "-o", "my.toml"], capture_output=True, text=True, cwd=tmp_path)
+    p = subprocess.run(
+        MODULE + ["vehicle", "--template", "-o", "my.toml"], capture_output=True, text=True, cwd=tmp_path
+    )
     assert p.returncode == 2 and "my.toml exists; use --force to replace it" in p.stderr
     assert (tmp_path / "my.toml").read_text() == "keep me"
-    p = subprocess.run(MODULE + ["vehicle", "--template", "-o", "my.toml", "--force"], capture_output=True, text=True, cwd=tmp_path)
+    p = subprocess.run(
+        MODULE + ["vehicle", "--template", "-o", "my.toml", "--force"], capture_output=True, text=True, cwd=tmp_path
+    )
     assert p.returncode == 0 and p.stdout == "wrote my.toml\n"
     assert rm.Vehicle.from_toml(tmp_path / "my.toml").name == "my payload"
     p = subprocess.run(MODULE + ["vehicle"], capture_output=True, text=True, cwd=tmp_path)
@@ -168,8 +174,12 @@ def test_check_warns_of_what_a_designer_must_fix():
     assert any("the most any mass distribution inside this body can have" in x for x in w), w
     assert not any("the most any" in x for x in _warnings(mass={"iy_kg_m2": 0.95 * limit}))
     # a fineness outside the eta table
-    w = _warnings(geometry={"segments": [{"kind": "cone", "length_m": 0.3, "diameter_m": 1.0}, {"kind": "cylinder", "length_m": 0.9}]},
-                  mass={"iy_kg_m2": 150.0})
+    w = _warnings(
+        geometry={
+            "segments": [{"kind": "cone", "length_m": 0.3, "diameter_m": 1.0}, {"kind": "cylinder", "length_m": 0.9}]
+        },
+        mass={"iy_kg_m2": 150.0},
+    )
     assert any("outside the eta table's 1.46-39.24" in x for x in w), w
 
 
@@ -185,7 +195,10 @@ def test_cli_check_prints_the_derived_data_and_warnings(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(path.read_text().replace("mass_kg = 915.0", "mass_kg = -1.0"))
     p = subprocess.run(MODULE + ["vehicle", "check", str(bad)], capture_output=True, text=True)
-    assert p.returncode == 2 and p.stderr.strip() == f"reentry-mc: error: {bad}: invalid mass.mass_kg: -1 (allowed: a finite number > 0)"
+    assert (
+        p.returncode == 2
+        and p.stderr.strip() == f"reentry-mc: error: {bad}: invalid mass.mass_kg: -1 (allowed: a finite number > 0)"
+    )
 
 
 def test_the_mass_accessor_reads_the_files_mass_without_a_copy():

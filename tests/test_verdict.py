@@ -69,8 +69,17 @@ def cp_upper_bisect(k: int, n: int, c: float) -> float:
     return 0.5 * (lo + hi)
 
 
-CASES = [(230, "99/100", "9/10"), (229, "99/100", "9/10"), (300, "99/100", "9/10"), (59, "95/100", "95/100"),
-         (58, "95/100", "95/100"), (100, "9/10", "9/10"), (500, "99/100", "95/100"), (45, "95/100", "9/10"), (1000, "99/100", "9/10")]
+CASES = [
+    (230, "99/100", "9/10"),
+    (229, "99/100", "9/10"),
+    (300, "99/100", "9/10"),
+    (59, "95/100", "95/100"),
+    (58, "95/100", "95/100"),
+    (100, "9/10", "9/10"),
+    (500, "99/100", "95/100"),
+    (45, "95/100", "9/10"),
+    (1000, "99/100", "9/10"),
+]
 
 
 @pytest.mark.parametrize("n, p, c", CASES)
@@ -86,8 +95,18 @@ def test_the_rank_exists_exactly_from_the_zero_failure_count():
     assert V.tolerance_rank(230, 0.99, 0.90) == 230  # the largest sample is the bound at the threshold
 
 
-@pytest.mark.parametrize("p, c, k", [("99/100", "9/10", 0), ("99/100", "9/10", 1), ("99/100", "9/10", 3), ("95/100", "95/100", 0),
-                                     ("95/100", "95/100", 2), ("999/1000", "9/10", 0), ("9/10", "99/100", 5)])
+@pytest.mark.parametrize(
+    "p, c, k",
+    [
+        ("99/100", "9/10", 0),
+        ("99/100", "9/10", 1),
+        ("99/100", "9/10", 3),
+        ("95/100", "95/100", 0),
+        ("95/100", "95/100", 2),
+        ("999/1000", "9/10", 0),
+        ("9/10", "99/100", 5),
+    ],
+)
 def test_required_n_equals_a_brute_force_search_and_the_closed_form(p, c, k):
     pf, cf = Fraction(p), Fraction(c)
     got = V.required_n(float(pf), float(cf), k)
@@ -118,7 +137,9 @@ def test_pass_by_the_tolerance_bound_is_pass_by_clopper_pearson():
 
 def frame(values, statuses=None, column="r_deploy_dps"):
     n = len(values)
-    return pd.DataFrame({"status": statuses if statuses is not None else ["ok"] * n, column: np.asarray(values, dtype=float)})
+    return pd.DataFrame(
+        {"status": statuses if statuses is not None else ["ok"] * n, column: np.asarray(values, dtype=float)}
+    )
 
 
 def test_rates_are_bounded_in_magnitude():
@@ -143,7 +164,10 @@ def test_failed_samples_count_outside_every_limit_and_in_the_tolerance_bound():
             assert t.loc[side, "n_outside"] == failed  # a failed sample is outside once, on either side
         ok_sorted = np.sort(x[: n - failed])
         if failed == n - r:  # the bounds are still ok samples: x_(r) of [ok..., +inf...], x_(n+1-r) of [-inf..., ok...]
-            assert t.loc["max", "tolerance_bound"] == ok_sorted[r - 1] and t.loc["min", "tolerance_bound"] == ok_sorted[n - r - failed]
+            assert (
+                t.loc["max", "tolerance_bound"] == ok_sorted[r - 1]
+                and t.loc["min", "tolerance_bound"] == ok_sorted[n - r - failed]
+            )
             assert set(t.verdict) == {"PASS"} and t.attrs["verdict"] == "PASS"
         else:  # one failure too many: the bounds reach the failed samples
             assert t.loc["max", "tolerance_bound"] == math.inf and t.loc["min", "tolerance_bound"] == -math.inf
@@ -158,29 +182,46 @@ def test_a_two_sided_limit_is_judged_on_the_fraction_outside_either_side():
     r = rank_brute(n, Fraction(99, 100), Fraction(9, 10))
     m = n - r  # each side alone passes with m samples outside it ...
     x = np.r_[np.full(m, 10.0), np.full(n - 2 * m, 90.0), np.full(m, 170.0)]
-    t = V.verify(frame(x, column="alpha_deploy_deg"), {"requirement": REQ, "limits": {"alpha_deploy_deg": {"min": 60, "max": 120}}})
+    t = V.verify(
+        frame(x, column="alpha_deploy_deg"),
+        {"requirement": REQ, "limits": {"alpha_deploy_deg": {"min": 60, "max": 120}}},
+    )
     t = t.set_index("side")
     assert t.loc["min", "verdict"] == t.loc["max", "verdict"] == "PASS"
     assert t.loc["either", "n_outside"] == 2 * m and t.loc["either", "verdict"] == "FAIL"  # ... but not both together
     assert cp_upper_bisect(2 * m, n, 0.9) > 0.01 >= cp_upper_bisect(m, n, 0.9)
     assert t.attrs["verdict"] == "FAIL"
-    assert math.isnan(t.loc["either", "tolerance_bound"]) and t.loc["either", "min"] == 60 and t.loc["either", "max"] == 120
+    assert (
+        math.isnan(t.loc["either", "tolerance_bound"])
+        and t.loc["either", "min"] == 60
+        and t.loc["either", "max"] == 120
+    )
 
 
 def test_too_few_samples_is_not_enough_whatever_the_data():
     lim = {"requirement": REQ, "limits": {"r_deploy_dps": {"max": 90}}}
     t = V.verify(frame(np.zeros(229)), lim)
-    assert t.iloc[0].verdict == "NOT ENOUGH SAMPLES" and t.attrs["verdict"] == "NOT ENOUGH SAMPLES" and t.attrs["required_n"] == 230
+    assert (
+        t.iloc[0].verdict == "NOT ENOUGH SAMPLES"
+        and t.attrs["verdict"] == "NOT ENOUGH SAMPLES"
+        and t.attrs["required_n"] == 230
+    )
     assert pd.isna(t.iloc[0]["rank"]) and math.isnan(t.iloc[0].tolerance_bound)
     assert V.verify(frame(np.zeros(230)), lim).attrs["verdict"] == "PASS"
 
 
 def test_limits_file_errors_name_the_file_key_and_line(tmp_path):
     f = tmp_path / "limits.toml"
-    f.write_text("[requirement]\ncoverage = 0.99\nconfidence = 0.9\n\n[limits]\nr_deploy_dps = { max = 90 }\nr_deploy = { max = 3 }\n")
+    f.write_text(
+        "[requirement]\ncoverage = 0.99\nconfidence = 0.9\n\n[limits]\nr_deploy_dps = { max = 90 }\nr_deploy = { max = 3 }\n"
+    )
     with pytest.raises(ConfigError) as e:
         rm.read_limits(f)
-    assert e.value.key == "limits.r_deploy" and e.value.line == 7 and str(e.value).startswith(f"{f}: limits.r_deploy (line 7): unknown")
+    assert (
+        e.value.key == "limits.r_deploy"
+        and e.value.line == 7
+        and str(e.value).startswith(f"{f}: limits.r_deploy (line 7): unknown")
+    )
     f.write_text("[requirement]\ncoverage = 1.5\nconfidence = 0.9\n[limits]\nr_deploy_dps = { max = 90 }\n")
     with pytest.raises(ConfigError) as e:
         rm.read_limits(f)
@@ -246,15 +287,24 @@ def cli(*args, capsys=None):
 def test_cli_verify_prints_each_limit_and_exits_by_the_verdict(small_run, tmp_path, capsys):
     df = rm.read_results(small_run)
     r_max = float(np.abs(df.r_deploy_dps).max())
-    ok = limits_file(tmp_path / "ok.toml", f"r_deploy_dps = {{ max = {r_max + 1:.1f} }}\nalpha_deploy_deg = {{ min = 60, max = 120 }}\n")
+    ok = limits_file(
+        tmp_path / "ok.toml",
+        f"r_deploy_dps = {{ max = {r_max + 1:.1f} }}\nalpha_deploy_deg = {{ min = 60, max = 120 }}\n",
+    )
     p = cli("verify", small_run, "--limits", ok)  # through the entry point, in a subprocess
     assert p.returncode == 0, p.stderr
     assert "|r_deploy_dps|" in p.stdout and "verdict: PASS" in p.stdout and "0 failed" in p.stdout
     want = rm.verify(df, ok)
     line = next(x for x in p.stdout.splitlines() if x.strip().startswith("|r_deploy_dps|"))
     row = want.iloc[0]
-    assert f"{row.tolerance_bound:.4g} deg/s" in line and f"x({int(row['rank'])})" in line and f"{row.cp_upper:.4g}" in line
-    assert row.tolerance_bound == np.sort(np.abs(df.r_deploy_dps))[rank_brute(300, Fraction(99, 100), Fraction(9, 10)) - 1]
+    assert (
+        f"{row.tolerance_bound:.4g} deg/s" in line
+        and f"x({int(row['rank'])})" in line
+        and f"{row.cp_upper:.4g}" in line
+    )
+    assert (
+        row.tolerance_bound == np.sort(np.abs(df.r_deploy_dps))[rank_brute(300, Fraction(99, 100), Fraction(9, 10)) - 1]
+    )
     # a limit below the largest |r|: three samples outside is more than 300 samples allow
     k = 3
     lim = float(np.sort(np.abs(df.r_deploy_dps))[-k]) - 1e-9
@@ -284,8 +334,15 @@ def test_cli_verify_errors_are_one_line_in_cli_terms(small_run, tmp_path, capsys
         (("verify", small_run), "give RESULTS --limits LIMITS"),
         (("verify", "--required-n", "--coverage", "1.2", "--confidence", "0.9"), "invalid --coverage: 1.2"),
         (("verify", "--required-n", "--coverage", "0.99"), "give --coverage and --confidence"),
-        (("verify", tmp_path / "none.parquet", "--limits", limits_file(tmp_path / "g.toml", "r_deploy_dps = { max = 90 }\n")),
-         "none.parquet': no such file"),
+        (
+            (
+                "verify",
+                tmp_path / "none.parquet",
+                "--limits",
+                limits_file(tmp_path / "g.toml", "r_deploy_dps = { max = 90 }\n"),
+            ),
+            "none.parquet': no such file",
+        ),
     ]:
         p = cli(*args, capsys=capsys)
         assert p.returncode == 2, (args, p.stdout)

@@ -13,9 +13,32 @@ import numpy.typing as npt
 from typing_extensions import TypeAlias
 
 __version__: str
-__all__ = ['ReentryError', 'InvalidParameterError', 'ConfigError', 'TableError', 'CoreVehicle', 'limits', 'parameters', 'paper_vehicle_json',
-           'vehicle_toml_to_json', 'resolve_table_files', 'vehicle_schema', 'builtin_tables', 'builtin_table', 'atmosphere_arrays', 'deployment_pressure_pa', 'trajectory', 'sample_columns',
-           'output_columns', 'status_names', 'scheme_names', 'nominal_sample', 'run_batch', 'time_stages', '__version__']
+__all__ = [
+    "ReentryError",
+    "InvalidParameterError",
+    "ConfigError",
+    "TableError",
+    "CoreVehicle",
+    "limits",
+    "parameters",
+    "paper_vehicle_json",
+    "vehicle_toml_to_json",
+    "resolve_table_files",
+    "vehicle_schema",
+    "builtin_tables",
+    "builtin_table",
+    "atmosphere_arrays",
+    "deployment_pressure_pa",
+    "trajectory",
+    "sample_columns",
+    "output_columns",
+    "status_names",
+    "scheme_names",
+    "nominal_sample",
+    "run_batch",
+    "time_stages",
+    "__version__",
+]
 
 _F64: TypeAlias = npt.NDArray[np.float64]
 
@@ -43,12 +66,27 @@ class CoreVehicle:
     def default_steps(self, scheme: Optional[str] = None) -> tuple[float, float]: ...
     def deployment(self) -> str: ...
     def local_diameter(self, x_m: _F64) -> _F64: ...
-    def static_coefficients(self, alpha_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64] = None, x_ref_m: Optional[float] = None) -> dict[str, _F64]: ...
+    def static_coefficients(
+        self, alpha_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64] = None, x_ref_m: Optional[float] = None
+    ) -> dict[str, _F64]: ...
     def crossflow_drag(self, mach_c: _F64, re_c: Optional[_F64] = None) -> _F64: ...
-    def pitch_damping(self, alpha_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64] = None, x_cg_m: Optional[float] = None) -> _F64: ...
-    def yaw_moment(self, alpha_rad: _F64, mach: _F64, reynolds_per_m: _F64, speed_m_s: _F64, r_rad_s: _F64, separation_side: _F64, cs_scale: _F64,
-                   x_cg_m: Optional[float] = None) -> _F64: ...
-    def roll_moment(self, alpha_rad: _F64, phib_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64], cg_dy_m: _F64, cg_dz_m: _F64) -> _F64: ...
+    def pitch_damping(
+        self, alpha_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64] = None, x_cg_m: Optional[float] = None
+    ) -> _F64: ...
+    def yaw_moment(
+        self,
+        alpha_rad: _F64,
+        mach: _F64,
+        reynolds_per_m: _F64,
+        speed_m_s: _F64,
+        r_rad_s: _F64,
+        separation_side: _F64,
+        cs_scale: _F64,
+        x_cg_m: Optional[float] = None,
+    ) -> _F64: ...
+    def roll_moment(
+        self, alpha_rad: _F64, phib_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64], cg_dy_m: _F64, cg_dz_m: _F64
+    ) -> _F64: ...
     def moments(self, states: _F64, sample: dict[str, float], x_cg_m: float) -> _F64: ...
 
 def limits() -> dict[str, dict[str, Union[float, str, None]]]: ...
@@ -61,17 +99,37 @@ def builtin_tables() -> list[str]: ...
 def builtin_table(name: str) -> tuple[_F64, _F64]: ...
 def atmosphere_arrays(altitude_m: _F64) -> tuple[_F64, _F64, _F64, _F64, _F64]: ...
 def deployment_pressure_pa() -> float: ...
-def trajectory(vehicle: CoreVehicle, mass_scale: float = 1.0, drag_scale: float = 1.0, density_scale: float = 1.0,
-               flight_path_deg: Optional[float] = None, dt_s: Optional[float] = None, stop_altitude_m: float = 0.0,
-               scheme: Optional[str] = None) -> dict[str, _F64]: ...
+def trajectory(
+    vehicle: CoreVehicle,
+    mass_scale: float = 1.0,
+    drag_scale: float = 1.0,
+    density_scale: float = 1.0,
+    flight_path_deg: Optional[float] = None,
+    dt_s: Optional[float] = None,
+    stop_altitude_m: float = 0.0,
+    scheme: Optional[str] = None,
+) -> dict[str, _F64]: ...
 def sample_columns() -> list[str]: ...
 def output_columns() -> list[str]: ...
 def status_names() -> list[str]: ...
 def scheme_names() -> list[str]: ...
 def nominal_sample(vehicle: CoreVehicle) -> dict[str, float]: ...
-def run_batch(vehicle: CoreVehicle, columns: dict[str, _F64], history: Optional[npt.NDArray[np.bool_]] = None, dt_s: Optional[float] = None,
-              trajectory_dt_s: Optional[float] = None, history_every: int = 1,
-              threads: Optional[int] = None, scheme: Optional[str] = None, model: str = "7state",
-              wind: Optional[tuple[_F64, _F64, _F64]] = None) -> tuple[dict[str, Union[np.ndarray, list[str]]], list[tuple[int, _F64, _F64]]]: ...
-def time_stages(vehicle: CoreVehicle, columns: dict[str, _F64], dt_s: Optional[float] = None, trajectory_dt_s: Optional[float] = None,
-                scheme: Optional[str] = None) -> dict[str, float]: ...
+def run_batch(
+    vehicle: CoreVehicle,
+    columns: dict[str, _F64],
+    history: Optional[npt.NDArray[np.bool_]] = None,
+    dt_s: Optional[float] = None,
+    trajectory_dt_s: Optional[float] = None,
+    history_every: int = 1,
+    threads: Optional[int] = None,
+    scheme: Optional[str] = None,
+    model: str = "7state",
+    wind: Optional[tuple[_F64, _F64, _F64]] = None,
+) -> tuple[dict[str, Union[np.ndarray, list[str]]], list[tuple[int, _F64, _F64]]]: ...
+def time_stages(
+    vehicle: CoreVehicle,
+    columns: dict[str, _F64],
+    dt_s: Optional[float] = None,
+    trajectory_dt_s: Optional[float] = None,
+    scheme: Optional[str] = None,
+) -> dict[str, float]: ...

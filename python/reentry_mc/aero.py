@@ -29,7 +29,6 @@ DEFAULT_ALPHA_DEG = np.arange(0.0, 180.0 + 1e-9, 5.0)
 DEFAULT_MACH = np.array([0.1, 0.5, 0.8, 1.2, 2.0, 3.0, 5.0, 10.0])
 
 
-
 def _f64(name: str, x, lo: float = -np.inf, hi: float = np.inf) -> np.ndarray:
     try:
         a = np.asarray(x, dtype=np.float64)
@@ -48,7 +47,9 @@ def _grid(alpha_deg, mach):
     return aa.ravel(), mm.ravel()
 
 
-def static(vehicle=None, alpha_deg=DEFAULT_ALPHA_DEG, mach=DEFAULT_MACH, reynolds_per_m=None, x_ref_m=None) -> pd.DataFrame:
+def static(
+    vehicle=None, alpha_deg=DEFAULT_ALPHA_DEG, mach=DEFAULT_MACH, reynolds_per_m=None, x_ref_m=None
+) -> pd.DataFrame:
     """Static coefficients C_A, C_N, C_m and x_cp (Figs. 3-6) on the grid alpha x Mach.
 
     Slender-body potential + viscous crossflow (Jorgensen's 0-180 deg form).
@@ -85,7 +86,9 @@ def static(vehicle=None, alpha_deg=DEFAULT_ALPHA_DEG, mach=DEFAULT_MACH, reynold
     return pd.DataFrame({"alpha_deg": a, "mach": m, **{k: out[k] for k in ("ca", "cn", "cm", "xcp_m")}})
 
 
-def pitch_damping(vehicle=None, alpha_deg=DEFAULT_ALPHA_DEG, mach=DEFAULT_MACH, reynolds_per_m=None, x_cg_m=None) -> pd.DataFrame:
+def pitch_damping(
+    vehicle=None, alpha_deg=DEFAULT_ALPHA_DEG, mach=DEFAULT_MACH, reynolds_per_m=None, x_cg_m=None
+) -> pd.DataFrame:
     """Pitch damping C_mq (Fig. 8) on the grid alpha x Mach, about the c.g.
 
     Eq. (2) strip quadrature at 90 deg with the local 2-D crossflow drag, merged
@@ -110,8 +113,17 @@ def pitch_damping(vehicle=None, alpha_deg=DEFAULT_ALPHA_DEG, mach=DEFAULT_MACH, 
     return pd.DataFrame({"alpha_deg": a, "mach": m, "cmq": v.core.pitch_damping(np.radians(a), m, re, x)})
 
 
-def yaw_moment(vehicle=None, alpha_deg=90.0, mach=0.3, reynolds_per_m=2.0e6, speed_m_s=150.0, r_dps=0.0, separation_side=1, cs_scale=1.0,
-               x_cg_m=None):
+def yaw_moment(
+    vehicle=None,
+    alpha_deg=90.0,
+    mach=0.3,
+    reynolds_per_m=2.0e6,
+    speed_m_s=150.0,
+    r_dps=0.0,
+    separation_side=1,
+    cs_scale=1.0,
+    x_cg_m=None,
+):
     """Worst-case flat-spin yawing moment coefficient C_n of Eq. (3).
 
     All arguments broadcast against each other (numpy rules).
@@ -172,8 +184,13 @@ def roll_moment(vehicle=None, alpha_deg=90.0, phib_deg=0.0, mach=2.0, reynolds_p
     cg = v.config["cg"]
     dy = cg["dy_m"] if cg_dy_m is None else cg_dy_m
     dz = cg["dz_m"] if cg_dz_m is None else cg_dz_m
-    arrs = [_f64("alpha_deg", alpha_deg, 0.0, 180.0), _f64("phib_deg", phib_deg), _f64("mach", mach, 0.0, 50.0), _f64("cg_dy_m", dy),
-            _f64("cg_dz_m", dz)]
+    arrs = [
+        _f64("alpha_deg", alpha_deg, 0.0, 180.0),
+        _f64("phib_deg", phib_deg),
+        _f64("mach", mach, 0.0, 50.0),
+        _f64("cg_dy_m", dy),
+        _f64("cg_dz_m", dz),
+    ]
     if reynolds_per_m is not None:
         arrs.append(_f64("reynolds_per_m", reynolds_per_m, 0.0))
     b = np.broadcast_arrays(*arrs)
@@ -192,7 +209,9 @@ def crossflow_drag(vehicle=None, mach_c=0.3, reynolds_c=None):
         out = v.core.crossflow_drag(np.ascontiguousarray(m.ravel()), None).reshape(m.shape)
     else:
         m, r = np.broadcast_arrays(m, _f64("reynolds_c", reynolds_c, 0.0))
-        out = v.core.crossflow_drag(np.ascontiguousarray(m.ravel()), np.ascontiguousarray(r.ravel(), dtype=np.float64)).reshape(m.shape)
+        out = v.core.crossflow_drag(
+            np.ascontiguousarray(m.ravel()), np.ascontiguousarray(r.ravel(), dtype=np.float64)
+        ).reshape(m.shape)
     return float(out) if out.ndim == 0 else out
 
 
@@ -203,7 +222,13 @@ def coefficient_tables(vehicle=None, alpha_deg=DEFAULT_ALPHA_DEG, mach=DEFAULT_M
     s = static(v, alpha_deg, mach)
     d = pitch_damping(v, alpha_deg, mach)
     out = {}
-    for name, frame, col in [("C_A", s, "ca"), ("C_N", s, "cn"), ("C_m", s, "cm"), ("x_cp_m", s, "xcp_m"), ("C_mq", d, "cmq")]:
+    for name, frame, col in [
+        ("C_A", s, "ca"),
+        ("C_N", s, "cn"),
+        ("C_m", s, "cm"),
+        ("x_cp_m", s, "xcp_m"),
+        ("C_mq", d, "cmq"),
+    ]:
         t = frame.pivot(index="alpha_deg", columns="mach", values=col)
         t.columns = [f"M={m:g}" for m in t.columns]
         out[name] = t

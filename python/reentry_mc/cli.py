@@ -43,22 +43,57 @@ EXIT_INTERRUPTED = EXIT_SIGNAL_BASE + signal.SIGINT
 
 #: The command-line option of each API argument that an error may name.
 OPTIONS = {
-    "n": "-n", "seed": "--seed", "dt_s": "--dt", "trajectory_dt_s": "--trajectory-dt", "chunk_size": "--chunk-size",
-    "threads": "--threads", "histories": "--histories", "histories_out": "--histories", "block_size": "--block-size",
-    "sobol_base": "--sobol-base", "second_order": "--second-order", "design": "--design", "resume": "--resume",
-    "client": "--scheduler", "out": "-o/--output", "out_html": "-o/--output", "table_csv": "--table",
-    "table_parquet": "--table-parquet", "separation_side": "--side", "plot": "--plot", "csv": "--csv", "scheme": "--scheme",
-    "until": "--until", "max_n": "--max-n", "coverage": "--coverage", "confidence": "--confidence", "failures": "--failures",
-    "tolerance_dps": "--tolerance", "tolerance_s": "--time-tolerance",
-    "model": "--model", "wind": "--wind", "sample": "--sample", "worst": "--worst", "by": "--by", "limits": "--limits",
+    "n": "-n",
+    "seed": "--seed",
+    "dt_s": "--dt",
+    "trajectory_dt_s": "--trajectory-dt",
+    "chunk_size": "--chunk-size",
+    "threads": "--threads",
+    "histories": "--histories",
+    "histories_out": "--histories",
+    "block_size": "--block-size",
+    "sobol_base": "--sobol-base",
+    "second_order": "--second-order",
+    "design": "--design",
+    "resume": "--resume",
+    "client": "--scheduler",
+    "out": "-o/--output",
+    "out_html": "-o/--output",
+    "table_csv": "--table",
+    "table_parquet": "--table-parquet",
+    "separation_side": "--side",
+    "plot": "--plot",
+    "csv": "--csv",
+    "scheme": "--scheme",
+    "until": "--until",
+    "max_n": "--max-n",
+    "coverage": "--coverage",
+    "confidence": "--confidence",
+    "failures": "--failures",
+    "tolerance_dps": "--tolerance",
+    "tolerance_s": "--time-tolerance",
+    "model": "--model",
+    "wind": "--wind",
+    "sample": "--sample",
+    "worst": "--worst",
+    "by": "--by",
+    "limits": "--limits",
 }
 #: API words in messages, and what the command line calls them (a word that is part of a
 #: dotted vehicle-file key, such as ``integration.dt_s``, stays the key).
 _API_WORDS = [
-    (r"force=True", "--force"), (r"resume=True", "--resume"), (r"design='sobol'", "--design sobol"),
-    (r"client=", "--scheduler"), (r"\bout=", "-o"), (r"histories_out=", "--histories"), (r"(?<![.\w])sobol_base\b", "--sobol-base"),
-    (r"(?<![.\w])second_order\b", "--second-order"), (r"(?<![.\w])dt_s\b", "--dt"), (r"(?<![.\w])trajectory_dt_s\b", "--trajectory-dt"),
-    (r"model='6dof'", "--model 6dof"), (r"model='7state'", "--model 7state"),
+    (r"force=True", "--force"),
+    (r"resume=True", "--resume"),
+    (r"design='sobol'", "--design sobol"),
+    (r"client=", "--scheduler"),
+    (r"\bout=", "-o"),
+    (r"histories_out=", "--histories"),
+    (r"(?<![.\w])sobol_base\b", "--sobol-base"),
+    (r"(?<![.\w])second_order\b", "--second-order"),
+    (r"(?<![.\w])dt_s\b", "--dt"),
+    (r"(?<![.\w])trajectory_dt_s\b", "--trajectory-dt"),
+    (r"model='6dof'", "--model 6dof"),
+    (r"model='7state'", "--model 7state"),
 ]
 
 
@@ -126,11 +161,15 @@ def _with_deployment(v, trigger, delay):
     if trigger is not None:
         name, _, text = trigger.partition("=")
         if name not in TRIGGER_KEYS:
-            raise ValueError(f"invalid --trigger: {trigger!r} (allowed: NAME or NAME=VALUE, NAME one of {', '.join(TRIGGER_KEYS)})")
+            raise ValueError(
+                f"invalid --trigger: {trigger!r} (allowed: NAME or NAME=VALUE, NAME one of {', '.join(TRIGGER_KEYS)})"
+            )
         try:
             value = float(text) if text else None
         except ValueError:
-            raise ValueError(f"invalid --trigger: {trigger!r} (the value after '=' must be a number: m, s after entry, Mach or Pa)") from None
+            raise ValueError(
+                f"invalid --trigger: {trigger!r} (the value after '=' must be a number: m, s after entry, Mach or Pa)"
+            ) from None
     try:
         return v.with_deployment(name, value, delay_s=d["delay_s"] if delay is None else delay)
     except ReentryError as e:
@@ -155,9 +194,20 @@ def _cmd_aero(a) -> int:
         if os.path.isdir(a.plot):
             check_outputs([Output(t, "plot") for t in targets], force=a.force, inputs=[a.vehicle])
     d = v.derived
-    print(f"vehicle {v.name!r}: length {d['length_m']:.3f} m, d {d['reference_diameter_m']:.3f} m, "
-          f"planform centroid {d['planform_centroid_m']:.4f} m, c.g. for trim at 90 deg {d['x_cg_trim_m']:.4f} m from the nose")
-    with pd.option_context("display.width", 200, "display.max_columns", 20, "display.max_rows", 100, "display.float_format", "{:.4f}".format):
+    print(
+        f"vehicle {v.name!r}: length {d['length_m']:.3f} m, d {d['reference_diameter_m']:.3f} m, "
+        f"planform centroid {d['planform_centroid_m']:.4f} m, c.g. for trim at 90 deg {d['x_cg_trim_m']:.4f} m from the nose"
+    )
+    with pd.option_context(
+        "display.width",
+        200,
+        "display.max_columns",
+        20,
+        "display.max_rows",
+        100,
+        "display.float_format",
+        "{:.4f}".format,
+    ):
         for name, t in tables.items():
             print(f"\n{name} (rows: alpha deg, columns: Mach)")
             print(t.to_string())
@@ -174,8 +224,11 @@ def _cmd_nominal(a) -> int:
     from .results import Output, check_outputs, write_figure, write_frame
     from .simulation import run_nominal
 
-    check_outputs([Output(a.plot, "plot") if a.plot else None, Output(a.csv, "csv") if a.csv else None], force=a.force,
-                  inputs=[a.vehicle, a.wind])
+    check_outputs(
+        [Output(a.plot, "plot") if a.plot else None, Output(a.csv, "csv") if a.csv else None],
+        force=a.force,
+        inputs=[a.vehicle, a.wind],
+    )
     v = _vehicle(a.vehicle, a)
     res = run_nominal(v, dt_s=a.dt, separation_side=a.side, model=a.model, wind=a.wind)
     d, s = res.deployment, res.summary
@@ -183,16 +236,24 @@ def _cmd_nominal(a) -> int:
     print(f"model {a.model}; status {d['status']}" + (f" ({d['status_detail']})" if d.get("status_detail") else ""))
     params = ", ".join(f"{k} {val:g}" for k, val in trig.items() if k != "trigger")
     print(f"trigger {trig['trigger']} ({params})")
-    print(f"deployment at t = {d['t_deploy_s']:.2f} s, altitude {d['altitude_deploy_m']:.0f} m, speed {d['speed_deploy_m_s']:.1f} m/s, "
-          f"Mach {d['mach_deploy']:.3f}, qbar {d['qbar_deploy_pa']:.0f} Pa")
-    print(f"rates at deployment: p {d['p_deploy_dps']:.2f}, q {d['q_deploy_dps']:.2f}, r {d['r_deploy_dps']:.2f} deg/s "
-          f"(total {d['omega_deploy_dps']:.2f}); alpha {d['alpha_deploy_deg']:.2f} deg")
+    print(
+        f"deployment at t = {d['t_deploy_s']:.2f} s, altitude {d['altitude_deploy_m']:.0f} m, speed {d['speed_deploy_m_s']:.1f} m/s, "
+        f"Mach {d['mach_deploy']:.3f}, qbar {d['qbar_deploy_pa']:.0f} Pa"
+    )
+    print(
+        f"rates at deployment: p {d['p_deploy_dps']:.2f}, q {d['q_deploy_dps']:.2f}, r {d['r_deploy_dps']:.2f} deg/s "
+        f"(total {d['omega_deploy_dps']:.2f}); alpha {d['alpha_deploy_deg']:.2f} deg"
+    )
     if trig["delay_s"] > 0:
-        print(f"line stretch at t = {d['t_line_stretch_s']:.2f} s, altitude {d['altitude_line_stretch_m']:.0f} m, speed "
-              f"{d['speed_line_stretch_m_s']:.1f} m/s, qbar {d['qbar_line_stretch_pa']:.0f} Pa; rates p {d['p_line_stretch_dps']:.2f}, "
-              f"q {d['q_line_stretch_dps']:.2f}, r {d['r_line_stretch_dps']:.2f} deg/s; alpha {d['alpha_line_stretch_deg']:.2f} deg")
-    print(f"spin stop {s['t_spin_stop_s']:.1f} s; max qbar {s['qbar_max_pa']:.0f} Pa at {s['t_maxq_s']:.1f} s; subsonic from {s['t_subsonic_s']:.1f} s; "
-          f"peak |r| {s['r_peak_dps']:.1f} deg/s")
+        print(
+            f"line stretch at t = {d['t_line_stretch_s']:.2f} s, altitude {d['altitude_line_stretch_m']:.0f} m, speed "
+            f"{d['speed_line_stretch_m_s']:.1f} m/s, qbar {d['qbar_line_stretch_pa']:.0f} Pa; rates p {d['p_line_stretch_dps']:.2f}, "
+            f"q {d['q_line_stretch_dps']:.2f}, r {d['r_line_stretch_dps']:.2f} deg/s; alpha {d['alpha_line_stretch_deg']:.2f} deg"
+        )
+    print(
+        f"spin stop {s['t_spin_stop_s']:.1f} s; max qbar {s['qbar_max_pa']:.0f} Pa at {s['t_maxq_s']:.1f} s; subsonic from {s['t_subsonic_s']:.1f} s; "
+        f"peak |r| {s['r_peak_dps']:.1f} deg/s"
+    )
     if a.plot:
         from .plots.paper import rate_histories
 
@@ -206,9 +267,13 @@ def _parse_histories(text):
     if text is None:
         return None
     try:
-        return "all" if text == "all" else int(text) if text.isdigit() else [int(x) for x in text.split(",") if x.strip()]
+        return (
+            "all" if text == "all" else int(text) if text.isdigit() else [int(x) for x in text.split(",") if x.strip()]
+        )
     except ValueError:
-        raise ValueError(f"invalid --histories: {text!r} (allowed: 'all', k for the first k samples, or indices i,j,k)") from None
+        raise ValueError(
+            f"invalid --histories: {text!r} (allowed: 'all', k for the first k samples, or indices i,j,k)"
+        ) from None
 
 
 def _cmd_run(a) -> int:
@@ -219,7 +284,9 @@ def _cmd_run(a) -> int:
     if a.design == "random" and (a.sobol_base is not None or a.second_order):
         raise ValueError("invalid --sobol-base/--second-order: they apply to --design sobol")
     if a.design == "sobol" and a.sobol_base is None:
-        raise ValueError("invalid --design sobol: give --sobol-base N (a power of 2, e.g. 256); n then follows from the design")
+        raise ValueError(
+            "invalid --design sobol: give --sobol-base N (a power of 2, e.g. 256); n then follows from the design"
+        )
     if a.design == "sobol" and a.scheduler:
         raise ValueError("invalid --scheduler: --design sobol is not supported yet in a distributed run")
     if a.resume and not a.scheduler:
@@ -232,11 +299,33 @@ def _cmd_run(a) -> int:
     if a.scheduler:
         client, cluster = _dask_client(a.scheduler)
     try:
-        run_dispersions(n=a.n, seed=a.seed, vehicle=v, dispersions=a.dispersions, out=a.output, histories=hist, threads=a.threads,
-                        progress=not a.quiet, dt_s=a.dt, trajectory_dt_s=a.trajectory_dt, chunk_size=DEFAULT_CHUNK if a.chunk_size is None else a.chunk_size, return_frame=False,
-                        force=a.force, client=client, block_size=a.block_size, resume=a.resume, design=a.design,
-                        sobol_base=a.sobol_base, second_order=a.second_order, until=a.until, scheme=a.scheme, max_n=a.max_n, model=a.model, wind=a.wind,
-                        announce=None if a.quiet else lambda line: print(line, file=sys.stderr, flush=True))
+        run_dispersions(
+            n=a.n,
+            seed=a.seed,
+            vehicle=v,
+            dispersions=a.dispersions,
+            out=a.output,
+            histories=hist,
+            threads=a.threads,
+            progress=not a.quiet,
+            dt_s=a.dt,
+            trajectory_dt_s=a.trajectory_dt,
+            chunk_size=DEFAULT_CHUNK if a.chunk_size is None else a.chunk_size,
+            return_frame=False,
+            force=a.force,
+            client=client,
+            block_size=a.block_size,
+            resume=a.resume,
+            design=a.design,
+            sobol_base=a.sobol_base,
+            second_order=a.second_order,
+            until=a.until,
+            scheme=a.scheme,
+            max_n=a.max_n,
+            model=a.model,
+            wind=a.wind,
+            announce=None if a.quiet else lambda line: print(line, file=sys.stderr, flush=True),
+        )
     finally:
         if client is not None:
             client.close()
@@ -258,25 +347,40 @@ def _print_until(path) -> None:
 
     u = read_metadata(path).get("until") or {}
     r = u.get("rule", "")
-    width = (f"{u['width_at_stop']:.2%}" if u.get("mode") == "rel" else f"{u['width_at_stop']:.4g}") if u.get("rank") else "-"
-    print(f"stopped at n = {u.get('stopped_at')}: {u.get('reason')} ({r}: bound {u.get('bound', float('nan')):.4g}, "
-          f"estimate {u.get('estimate', float('nan')):.4g}, {u.get('mode')} width {width}; checked every {u.get('check_every')} samples, "
-          f"max n {u.get('max_n')})")
+    width = (
+        (f"{u['width_at_stop']:.2%}" if u.get("mode") == "rel" else f"{u['width_at_stop']:.4g}")
+        if u.get("rank")
+        else "-"
+    )
+    print(
+        f"stopped at n = {u.get('stopped_at')}: {u.get('reason')} ({r}: bound {u.get('bound', float('nan')):.4g}, "
+        f"estimate {u.get('estimate', float('nan')):.4g}, {u.get('mode')} width {width}; checked every {u.get('check_every')} samples, "
+        f"max n {u.get('max_n')})"
+    )
 
 
 def _dask_client(address: str):
     try:
         from distributed import Client, LocalCluster
     except ImportError:
-        raise ValueError("invalid --scheduler: dask.distributed is not installed (pip install 'reentry-mc[dask]')") from None
+        raise ValueError(
+            "invalid --scheduler: dask.distributed is not installed (pip install 'reentry-mc[dask]')"
+        ) from None
     if address.startswith("local"):
         k = address.partition(":")[2]
         if k and not k.isdigit():
-            raise ValueError(f"invalid --scheduler: {address!r} (allowed: an address such as tcp://host:8786, or local[:N])")
+            raise ValueError(
+                f"invalid --scheduler: {address!r} (allowed: an address such as tcp://host:8786, or local[:N])"
+            )
         import logging
 
-        cluster = LocalCluster(n_workers=int(k or os.cpu_count() or 1), threads_per_worker=1, processes=True, dashboard_address=":0",
-                               silence_logs=logging.ERROR)
+        cluster = LocalCluster(
+            n_workers=int(k or os.cpu_count() or 1),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        )
         return Client(cluster), cluster
     return Client(address, timeout="20s"), None
 
@@ -330,17 +434,23 @@ def _cmd_verify(a) -> int:
 
     if a.required_n:
         if a.results is not None:
-            raise ValueError("invalid --required-n: it takes no results file (give --coverage, --confidence, or --limits)")
+            raise ValueError(
+                "invalid --required-n: it takes no results file (give --coverage, --confidence, or --limits)"
+            )
         req = read_limits(a.limits).requirement if a.limits else None
         cov = a.coverage if a.coverage is not None else (req.coverage if req else None)
         conf = a.confidence if a.confidence is not None else (req.confidence if req else None)
         if cov is None or conf is None:
-            raise ValueError("invalid --required-n: give --coverage and --confidence (e.g. --coverage 0.99 --confidence 0.90), or --limits")
+            raise ValueError(
+                "invalid --required-n: give --coverage and --confidence (e.g. --coverage 0.99 --confidence 0.90), or --limits"
+            )
         k = 0 if a.failures is None else a.failures
         n = required_n(cov, conf, k)
         print(f"required n: {n}")
-        print(f"  smallest n with P(Binomial(n, 1 - {cov:g}) <= {k}) <= 1 - {conf:g}: with at most {k} of n samples outside a limit "
-              f"(failed samples included), n = {n} samples demonstrate coverage {cov:g} at confidence {conf:g}")
+        print(
+            f"  smallest n with P(Binomial(n, 1 - {cov:g}) <= {k}) <= 1 - {conf:g}: with at most {k} of n samples outside a limit "
+            f"(failed samples included), n = {n} samples demonstrate coverage {cov:g} at confidence {conf:g}"
+        )
         return 0
     if a.results is None or a.limits is None:
         raise ValueError("invalid verify: give RESULTS --limits LIMITS (or --required-n --coverage C --confidence C)")
@@ -355,11 +465,15 @@ def _cmd_verify(a) -> int:
     t = verify(a.results, lim, coverage=a.coverage, confidence=a.confidence)  # reads only the columns it needs
     at = t.attrs
     cov, conf = at["coverage"], at["confidence"]
-    print(f"{a.results}: {at['n']} samples (reentry-mc {md.get('version')}, seed {md.get('seed')}), {at['n_failed']} failed "
-          f"(a failed sample counts as outside every limit)")
+    print(
+        f"{a.results}: {at['n']} samples (reentry-mc {md.get('version')}, seed {md.get('seed')}), {at['n_failed']} failed "
+        f"(a failed sample counts as outside every limit)"
+    )
     src = "options" if (a.coverage is not None or a.confidence is not None) else a.limits
-    print(f"requirement ({src}): each limit holds for at least {cov:.4g} of the cases, at confidence {conf:.4g}; "
-          f"rates (*_dps) are bounded in magnitude |x|")
+    print(
+        f"requirement ({src}): each limit holds for at least {cov:.4g} of the cases, at confidence {conf:.4g}; "
+        f"rates (*_dps) are bounded in magnitude |x|"
+    )
     rows = []
     for _, r in t.iterrows():
         if r.side == "max":
@@ -370,18 +484,31 @@ def _cmd_verify(a) -> int:
             limit = f"in [{r['min']:g}, {r['max']:g}]"
         tol = "-" if r.side == "either" else _fmt(r.tolerance_bound, r.unit)
         rank = "-" if pd.isna(r["rank"]) else f"x({int(r['rank'])})"
-        rows.append({"quantity": r.statistic, "limit": limit + ("" if r.unit in ("", "-") else f" {r.unit}"),
-                     "side": r.side, "outside": int(r.n_outside), "fraction": f"{r.fraction_outside:.4g}",
-                     f"CP upper {conf:.4g}": f"{r.cp_upper:.4g}", f"tolerance bound {cov:.4g}/{conf:.4g}": tol, "rank": rank,
-                     "verdict": r.verdict})
+        rows.append(
+            {
+                "quantity": r.statistic,
+                "limit": limit + ("" if r.unit in ("", "-") else f" {r.unit}"),
+                "side": r.side,
+                "outside": int(r.n_outside),
+                "fraction": f"{r.fraction_outside:.4g}",
+                f"CP upper {conf:.4g}": f"{r.cp_upper:.4g}",
+                f"tolerance bound {cov:.4g}/{conf:.4g}": tol,
+                "rank": rank,
+                "verdict": r.verdict,
+            }
+        )
     with pd.option_context("display.width", 220, "display.max_columns", 20, "display.max_colwidth", 40):
         print(pd.DataFrame(rows).to_string(index=False))
-    print(f"allowed fraction outside: {1 - cov:.4g} (PASS when the CP upper bound is at most it, i.e. the tolerance bound is "
-          f"inside the limit); a two-sided limit is judged on the fraction outside either side (its 'either' row)")
+    print(
+        f"allowed fraction outside: {1 - cov:.4g} (PASS when the CP upper bound is at most it, i.e. the tolerance bound is "
+        f"inside the limit); a two-sided limit is judged on the fraction outside either side (its 'either' row)"
+    )
     verdict = at["verdict"]
     if verdict == NOT_ENOUGH:
-        print(f"verdict: {verdict}: {at['n']} samples; at least {at['required_n']} are needed to demonstrate coverage {cov:.4g} at "
-              f"confidence {conf:.4g} (reentry-mc verify --required-n --coverage {cov:g} --confidence {conf:g})")
+        print(
+            f"verdict: {verdict}: {at['n']} samples; at least {at['required_n']} are needed to demonstrate coverage {cov:.4g} at "
+            f"confidence {conf:.4g} (reentry-mc verify --required-n --coverage {cov:g} --confidence {conf:g})"
+        )
         return EXIT_NOT_ENOUGH
     failed = [r.statistic + (f" ({r.side})" if r.side != "max" else "") for _, r in t.iterrows() if r.verdict != PASS]
     print(f"verdict: {verdict}" + (f" ({', '.join(failed)})" if failed else f" (all {len(t)} checks)"))
@@ -414,22 +541,31 @@ def _cmd_replay(a) -> int:
         reps = replay(a.results, _parse_samples(a.sample), **kw)
     for r in reps:
         row = r.row.iloc[0]
-        state = (f"|r| at deployment {abs(float(row['r_deploy_dps'])):.4g} deg/s at t = {float(row['t_deploy_s']):.2f} s"
-                 if row["status"] == "ok" else f"status {row['status']} ({row['status_detail']})")
+        state = (
+            f"|r| at deployment {abs(float(row['r_deploy_dps'])):.4g} deg/s at t = {float(row['t_deploy_s']):.2f} s"
+            if row["status"] == "ok"
+            else f"status {row['status']} ({row['status_detail']})"
+        )
         by = a.by or "r_deploy_dps"
         extra = "" if a.worst is None or by in ("r_deploy_dps",) else f", {by} {float(row[by]):.6g}"
-        print(f"sample {r.sample} ({r.selected_by}): rerun identical to the file's row ({len(r.columns)} columns bit for bit); "
-              f"{state}{extra}; {len(r.history)} history points")
+        print(
+            f"sample {r.sample} ({r.selected_by}): rerun identical to the file's row ({len(r.columns)} columns bit for bit); "
+            f"{state}{extra}; {len(r.history)} history points"
+        )
     files = [f for r in reps for f in (r.files.get("history"), r.files.get("plot")) if f]
-    print(f"wrote {len(files)} files in {out}/ (a history parquet{' and a rate plot' if not a.no_plot else ''} per sample) and "
-          f"{os.path.join(out, 'index.parquet')}")
+    print(
+        f"wrote {len(files)} files in {out}/ (a history parquet{' and a rate plot' if not a.no_plot else ''} per sample) and "
+        f"{os.path.join(out, 'index.parquet')}"
+    )
     return 0
 
 
 def _cmd_report(a) -> int:
     from .report import build_report
 
-    out = build_report(a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force, limits=a.limits)
+    out = build_report(
+        a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force, limits=a.limits
+    )
     verdict = "" if out["verdict"] is None else f"; verdict: {out['verdict']}"
     print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok{verdict})")
     for k in ("table_csv", "table_parquet"):
@@ -460,8 +596,17 @@ def _cmd_vehicle(a) -> int:
         from .step_study import study_steps
 
         v = Vehicle.from_toml(a.file) if a.file else Vehicle.paper()
-        st = study_steps(v, n=a.n, seed=a.seed, dt_s=a.dt, trajectory_dt_s=a.trajectory_dt, tolerance_dps=a.tolerance,
-                         tolerance_s=a.time_tolerance, threads=a.threads, model=a.model)
+        st = study_steps(
+            v,
+            n=a.n,
+            seed=a.seed,
+            dt_s=a.dt,
+            trajectory_dt_s=a.trajectory_dt,
+            tolerance_dps=a.tolerance,
+            tolerance_s=a.time_tolerance,
+            threads=a.threads,
+            model=a.model,
+        )
         text = st.text()
         if a.file:
             text = text.replace(f"vehicle {v.name!r}, model", f"vehicle {v.name!r} ({a.file}), model", 1)
@@ -469,7 +614,9 @@ def _cmd_vehicle(a) -> int:
         return 0 if st.passed else EXIT_FAIL
     if a.vehicle_command == "check":
         if a.template or a.output:
-            raise ValueError("invalid --template/-o: they apply to 'reentry-mc vehicle --template', not to 'vehicle check'")
+            raise ValueError(
+                "invalid --template/-o: they apply to 'reentry-mc vehicle --template', not to 'vehicle check'"
+            )
         v = Vehicle.from_toml(a.file)
         text = v.check().text()
         sys.stdout.write(text.replace(f"vehicle {v.name!r}: valid", f"vehicle {v.name!r} ({a.file}): valid", 1))
@@ -477,7 +624,9 @@ def _cmd_vehicle(a) -> int:
     if not a.template:
         if a.output:
             raise ValueError("invalid -o/--output: it applies to 'reentry-mc vehicle --template'")
-        raise ValueError("invalid reentry-mc vehicle: give --template (a commented vehicle file), 'check FILE' or 'steps [FILE]'")
+        raise ValueError(
+            "invalid reentry-mc vehicle: give --template (a commented vehicle file), 'check FILE' or 'steps [FILE]'"
+        )
     if a.output:
         check_outputs([Output(a.output, "out")], force=a.force)
     text = Vehicle.template()
@@ -498,159 +647,314 @@ class _Parser(argparse.ArgumentParser):
 
 def _sub(sub, name: str, help_: str, description: str, examples: list[str]):
     epilog = "examples:\n" + "\n".join(f"  {e}" for e in examples)
-    return sub.add_parser(name, help=help_, description=description, epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter)
+    return sub.add_parser(
+        name, help=help_, description=description, epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
 
 
 def _model_options(s) -> None:
-    s.add_argument("--model", choices=("7state", "6dof"), default="7state",
-                   help="equations of motion: 7state, the paper's aeroballistic model (default), or 6dof, the coupled quaternion model "
-                        "(docs/six_dof.md)")
-    s.add_argument("--wind", metavar="CSV", default=None,
-                   help="wind profile for --model 6dof: a CSV file with altitude_m, wind_east_m_s, wind_north_m_s (the air's velocity), "
-                        "or 'calm' (default); the 7-state model has no wind")
+    s.add_argument(
+        "--model",
+        choices=("7state", "6dof"),
+        default="7state",
+        help="equations of motion: 7state, the paper's aeroballistic model (default), or 6dof, the coupled quaternion model "
+        "(docs/six_dof.md)",
+    )
+    s.add_argument(
+        "--wind",
+        metavar="CSV",
+        default=None,
+        help="wind profile for --model 6dof: a CSV file with altitude_m, wind_east_m_s, wind_north_m_s (the air's velocity), "
+        "or 'calm' (default); the 7-state model has no wind",
+    )
 
 
 def _deployment_options(s) -> None:
-    s.add_argument("--trigger", metavar="NAME[=VALUE]", default=None,
-                   help="deployment trigger, replacing the vehicle's [deployment]: pressure_altitude[=ALTITUDE_M] (the paper's switch, "
-                        "4572 m), altitude=M, time=S (after the entry interface), mach=M or dynamic_pressure=PA (below the value on the "
-                        "descent after the maximum); docs/model.md section 2a")
-    s.add_argument("--delay", type=float, default=None, metavar="S",
-                   help="delay from the trigger to line stretch, s (default: the vehicle's, 0 without [deployment]); the results gain "
-                        "the state at line stretch")
+    s.add_argument(
+        "--trigger",
+        metavar="NAME[=VALUE]",
+        default=None,
+        help="deployment trigger, replacing the vehicle's [deployment]: pressure_altitude[=ALTITUDE_M] (the paper's switch, "
+        "4572 m), altitude=M, time=S (after the entry interface), mach=M or dynamic_pressure=PA (below the value on the "
+        "descent after the maximum); docs/model.md section 2a",
+    )
+    s.add_argument(
+        "--delay",
+        type=float,
+        default=None,
+        metavar="S",
+        help="delay from the trigger to line stretch, s (default: the vehicle's, 0 without [deployment]); the results gain "
+        "the state at line stretch",
+    )
 
 
 #: The --dt help of `run` and `nominal` (the paper vehicle's step is its [integration] dt_s).
-DT_HELP = ("attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; "
-           "twice it in the near-vacuum entry and, for the paper vehicle, in the slow descent while |r| < 100 deg/s)")
+DT_HELP = (
+    "attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; "
+    "twice it in the near-vacuum entry and, for the paper vehicle, in the slow descent while |r| < 100 deg/s)"
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
     from . import _core
 
-    p = _Parser(prog="reentry-mc", description="Monte Carlo re-entry attitude dynamics of a sounding-rocket payload to parachute deployment.",
-                epilog="examples:\n  reentry-mc run -n 10000 -o runs.parquet\n  reentry-mc report runs.parquet -o report.html\n"
-                       "run 'reentry-mc COMMAND --help' for the options of a command.",
-                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = _Parser(
+        prog="reentry-mc",
+        description="Monte Carlo re-entry attitude dynamics of a sounding-rocket payload to parachute deployment.",
+        epilog="examples:\n  reentry-mc run -n 10000 -o runs.parquet\n  reentry-mc report runs.parquet -o report.html\n"
+        "run 'reentry-mc COMMAND --help' for the options of a command.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--version", action="version", version=f"reentry-mc {_core.__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     vehicle_help = "vehicle TOML file (default: the built-in paper vehicle)"
     force_help = "replace existing outputs (never the command's own inputs)"
 
-    s = _sub(sub, "run", "run a Monte Carlo dispersion study to a parquet file",
-             "Sample the dispersions, run every sample from the entry interface to parachute deployment in parallel, and "
-             "stream one row per sample to a parquet file (written under a temporary name, renamed when complete). Prints "
-             "what is dispersed and where each spread came from, then the yaw-rate statistics at deployment.",
-             ["reentry-mc run -n 10000 -o runs.parquet",
-              "reentry-mc run -n 2000 -o mine.parquet --vehicle my.toml --dispersions my_dispersions.toml --histories 100",
-              "reentry-mc run --until 'r_deploy_dps:p99/90 rel 0.02' --max-n 50000 -o runs.parquet"])
-    s.add_argument("-n", type=int, default=None, help="number of samples, >= 1 (default 10000; with --design sobol it follows from the design)")
+    s = _sub(
+        sub,
+        "run",
+        "run a Monte Carlo dispersion study to a parquet file",
+        "Sample the dispersions, run every sample from the entry interface to parachute deployment in parallel, and "
+        "stream one row per sample to a parquet file (written under a temporary name, renamed when complete). Prints "
+        "what is dispersed and where each spread came from, then the yaw-rate statistics at deployment.",
+        [
+            "reentry-mc run -n 10000 -o runs.parquet",
+            "reentry-mc run -n 2000 -o mine.parquet --vehicle my.toml --dispersions my_dispersions.toml --histories 100",
+            "reentry-mc run --until 'r_deploy_dps:p99/90 rel 0.02' --max-n 50000 -o runs.parquet",
+        ],
+    )
+    s.add_argument(
+        "-n",
+        type=int,
+        default=None,
+        help="number of samples, >= 1 (default 10000; with --design sobol it follows from the design)",
+    )
     s.add_argument("-o", "--output", required=True, help="output parquet file (a dataset folder with --scheduler)")
     s.add_argument("--seed", type=int, default=0, help="random seed (default 0); sample i depends only on (seed, i)")
     s.add_argument("--vehicle", help=vehicle_help)
-    s.add_argument("--dispersions", help="dispersions TOML file: the parameters it names get its spreads, the others keep their "
-                   "default spread unless it sets base = \"nominal\" (see 'reentry-mc dispersions')")
-    s.add_argument("--histories", help="keep decimated time histories (in OUTPUT.histories/): 'all', k (the first k samples) or indices i,j,k")
-    s.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it")
+    s.add_argument(
+        "--dispersions",
+        help="dispersions TOML file: the parameters it names get its spreads, the others keep their "
+        "default spread unless it sets base = \"nominal\" (see 'reentry-mc dispersions')",
+    )
+    s.add_argument(
+        "--histories",
+        help="keep decimated time histories (in OUTPUT.histories/): 'all', k (the first k samples) or indices i,j,k",
+    )
+    s.add_argument(
+        "--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it"
+    )
     s.add_argument("--dt", type=float, default=None, help=DT_HELP)
-    s.add_argument("--trajectory-dt", type=float, default=None, help="trajectory RK4 step, s (default: the vehicle's [integration] trajectory_dt_s, else 0.2)")
-    s.add_argument("--scheme", choices=tuple(_core.scheme_names()), default=None,
-                   help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
-                        "(reentry-mc 0.1.0's uniform step: with a 0.1.0 file's --dt it reproduces its rows bit for bit)")
-    s.add_argument("--chunk-size", type=int, default=None,
-                   help="samples per call into the core (default: one block of the sampler); results do not depend on it")
+    s.add_argument(
+        "--trajectory-dt",
+        type=float,
+        default=None,
+        help="trajectory RK4 step, s (default: the vehicle's [integration] trajectory_dt_s, else 0.2)",
+    )
+    s.add_argument(
+        "--scheme",
+        choices=tuple(_core.scheme_names()),
+        default=None,
+        help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
+        "(reentry-mc 0.1.0's uniform step: with a 0.1.0 file's --dt it reproduces its rows bit for bit)",
+    )
+    s.add_argument(
+        "--chunk-size",
+        type=int,
+        default=None,
+        help="samples per call into the core (default: one block of the sampler); results do not depend on it",
+    )
     s.add_argument("--force", action="store_true", help=force_help)
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no dispersion summary")
-    s.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster (tcp://host:8786, or local[:N] for N local workers); "
-                   "the output is then a dataset folder")
+    s.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask cluster (tcp://host:8786, or local[:N] for N local workers); "
+        "the output is then a dataset folder",
+    )
     s.add_argument("--block-size", type=int, default=None, help="samples per Dask task (default 2048)")
-    s.add_argument("--resume", action="store_true", help="with --scheduler: run only the blocks missing from the output folder")
-    s.add_argument("--design", choices=("random", "sobol"), default="random",
-                   help="random: independent samples (default); sobol: a Saltelli design for Sobol sensitivity indices")
-    s.add_argument("--sobol-base", type=int, default=None, metavar="N",
-                   help="with --design sobol: base sample count, a power of 2; n = N (D + 2) for D dispersed parameters")
-    s.add_argument("--second-order", action="store_true", help="with --design sobol: also the rows for second-order indices, n = N (2D + 2)")
-    s.add_argument("--until", metavar="RULE", help="stop when the answer is tight enough: QUANTITY:pCOVERAGE/CONFIDENCE rel|abs WIDTH, "
-                   "e.g. 'r_deploy_dps:p99/90 rel 0.02' (the 90%%-confidence upper tolerance bound of |r| for 99%% coverage within "
-                   "2%% of the P99 estimate); checked every 1024 samples; no -n")
-    s.add_argument("--max-n", type=int, default=None, metavar="N", help="with --until: the most samples to run (default 100000)")
+    s.add_argument(
+        "--resume", action="store_true", help="with --scheduler: run only the blocks missing from the output folder"
+    )
+    s.add_argument(
+        "--design",
+        choices=("random", "sobol"),
+        default="random",
+        help="random: independent samples (default); sobol: a Saltelli design for Sobol sensitivity indices",
+    )
+    s.add_argument(
+        "--sobol-base",
+        type=int,
+        default=None,
+        metavar="N",
+        help="with --design sobol: base sample count, a power of 2; n = N (D + 2) for D dispersed parameters",
+    )
+    s.add_argument(
+        "--second-order",
+        action="store_true",
+        help="with --design sobol: also the rows for second-order indices, n = N (2D + 2)",
+    )
+    s.add_argument(
+        "--until",
+        metavar="RULE",
+        help="stop when the answer is tight enough: QUANTITY:pCOVERAGE/CONFIDENCE rel|abs WIDTH, "
+        "e.g. 'r_deploy_dps:p99/90 rel 0.02' (the 90%%-confidence upper tolerance bound of |r| for 99%% coverage within "
+        "2%% of the P99 estimate); checked every 1024 samples; no -n",
+    )
+    s.add_argument(
+        "--max-n", type=int, default=None, metavar="N", help="with --until: the most samples to run (default 100000)"
+    )
     _model_options(s)
     _deployment_options(s)
     s.set_defaults(func=_cmd_run)
 
-    s = _sub(sub, "stats", "statistics at deployment of a results file",
-             "Print the yaw-rate statistics at deployment (mean, std, percentiles with 95% confidence intervals, exceedance "
-             "probabilities) of a results file or dataset folder.",
-             ["reentry-mc stats runs.parquet", "reentry-mc stats runs.parquet --all"])
+    s = _sub(
+        sub,
+        "stats",
+        "statistics at deployment of a results file",
+        "Print the yaw-rate statistics at deployment (mean, std, percentiles with 95% confidence intervals, exceedance "
+        "probabilities) of a results file or dataset folder.",
+        ["reentry-mc stats runs.parquet", "reentry-mc stats runs.parquet --all"],
+    )
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("--all", action="store_true", help="also every other deployment quantity")
     s.set_defaults(func=_cmd_stats)
 
-    s = _sub(sub, "verify", "verify a results file against a limits file: PASS / FAIL / NOT ENOUGH SAMPLES",
-             "For each limit of the limits file (TOML: [requirement] coverage and confidence, [limits] QUANTITY = { min = .., "
-             "max = .. }) print the observed fraction of samples outside it, its one-sided Clopper-Pearson upper bound at the "
-             "confidence, the one-sided order-statistic tolerance bound of the quantity for the coverage at the confidence (with "
-             "its rank), and the verdict. Rates (*_dps) are bounded in magnitude; a failed sample counts as outside every limit; "
-             "a two-sided limit is judged on the fraction outside either side. Exit code: 0 all pass, 3 a limit fails, 4 not "
-             "enough samples (2 bad input). With --required-n: the sample count a requirement needs.",
-             ["reentry-mc verify runs.parquet --limits limits.toml",
-              "reentry-mc verify --required-n --coverage 0.99 --confidence 0.90 --failures 1"])
+    s = _sub(
+        sub,
+        "verify",
+        "verify a results file against a limits file: PASS / FAIL / NOT ENOUGH SAMPLES",
+        "For each limit of the limits file (TOML: [requirement] coverage and confidence, [limits] QUANTITY = { min = .., "
+        "max = .. }) print the observed fraction of samples outside it, its one-sided Clopper-Pearson upper bound at the "
+        "confidence, the one-sided order-statistic tolerance bound of the quantity for the coverage at the confidence (with "
+        "its rank), and the verdict. Rates (*_dps) are bounded in magnitude; a failed sample counts as outside every limit; "
+        "a two-sided limit is judged on the fraction outside either side. Exit code: 0 all pass, 3 a limit fails, 4 not "
+        "enough samples (2 bad input). With --required-n: the sample count a requirement needs.",
+        [
+            "reentry-mc verify runs.parquet --limits limits.toml",
+            "reentry-mc verify --required-n --coverage 0.99 --confidence 0.90 --failures 1",
+        ],
+    )
     s.add_argument("results", nargs="?", default=None, help="results parquet file (or dataset folder)")
-    s.add_argument("--limits", metavar="TOML", help="limits file: [requirement] coverage, confidence; [limits] quantity = { min, max }")
-    s.add_argument("--coverage", type=float, default=None, help="fraction of cases a limit must hold for, in (0, 1), e.g. 0.99 "
-                   "(overrides the limits file's)")
-    s.add_argument("--confidence", type=float, default=None, help="confidence of the demonstration, in (0, 1), e.g. 0.90 "
-                   "(overrides the limits file's)")
-    s.add_argument("--required-n", action="store_true", help="print the smallest sample count that can demonstrate the requirement "
-                   "(ln(1 - confidence) / ln(coverage) for no failure)")
-    s.add_argument("--failures", type=int, default=None, metavar="K", help="with --required-n: samples allowed outside the limit (default 0)")
+    s.add_argument(
+        "--limits",
+        metavar="TOML",
+        help="limits file: [requirement] coverage, confidence; [limits] quantity = { min, max }",
+    )
+    s.add_argument(
+        "--coverage",
+        type=float,
+        default=None,
+        help="fraction of cases a limit must hold for, in (0, 1), e.g. 0.99 (overrides the limits file's)",
+    )
+    s.add_argument(
+        "--confidence",
+        type=float,
+        default=None,
+        help="confidence of the demonstration, in (0, 1), e.g. 0.90 (overrides the limits file's)",
+    )
+    s.add_argument(
+        "--required-n",
+        action="store_true",
+        help="print the smallest sample count that can demonstrate the requirement "
+        "(ln(1 - confidence) / ln(coverage) for no failure)",
+    )
+    s.add_argument(
+        "--failures",
+        type=int,
+        default=None,
+        metavar="K",
+        help="with --required-n: samples allowed outside the limit (default 0)",
+    )
     s.set_defaults(func=_cmd_verify)
 
-    s = _sub(sub, "replay", "rerun samples of a results file with their full time histories",
-             "Rerun samples from the results file's metadata alone (vehicle, dispersions, seed, design, steps, model, wind), "
-             "recording every step, and check that each rerun reproduces the sample's row bit for bit (exit code 5 if not, and "
-             "nothing is written). Writes, per sample, its history (parquet) and a rate plot (PNG) into RESULTS.replays/ (the "
-             "folder the report reads) with an index.parquet. --worst K --by COLUMN picks the K worst ok samples: rates (*_dps) "
-             "by magnitude, any other column by value (largest first, --lowest for the smallest); failed samples are not "
-             "ranked (replay one by its index with --sample).",
-             ["reentry-mc replay runs.parquet --worst 10 --by r_deploy_dps", "reentry-mc replay runs.parquet --sample 1234",
-              "reentry-mc replay runs.parquet --worst 5 --by altitude_deploy_m --lowest -o low_deployments/"])
+    s = _sub(
+        sub,
+        "replay",
+        "rerun samples of a results file with their full time histories",
+        "Rerun samples from the results file's metadata alone (vehicle, dispersions, seed, design, steps, model, wind), "
+        "recording every step, and check that each rerun reproduces the sample's row bit for bit (exit code 5 if not, and "
+        "nothing is written). Writes, per sample, its history (parquet) and a rate plot (PNG) into RESULTS.replays/ (the "
+        "folder the report reads) with an index.parquet. --worst K --by COLUMN picks the K worst ok samples: rates (*_dps) "
+        "by magnitude, any other column by value (largest first, --lowest for the smallest); failed samples are not "
+        "ranked (replay one by its index with --sample).",
+        [
+            "reentry-mc replay runs.parquet --worst 10 --by r_deploy_dps",
+            "reentry-mc replay runs.parquet --sample 1234",
+            "reentry-mc replay runs.parquet --worst 5 --by altitude_deploy_m --lowest -o low_deployments/",
+        ],
+    )
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("--sample", metavar="I[,J,...]", help="the sample index (or indices) to replay")
     s.add_argument("--worst", type=int, default=None, metavar="K", help="replay the K worst ok samples by --by")
-    s.add_argument("--by", metavar="COLUMN", default=None, help="with --worst: the column to rank by (default r_deploy_dps; rates by magnitude)")
+    s.add_argument(
+        "--by",
+        metavar="COLUMN",
+        default=None,
+        help="with --worst: the column to rank by (default r_deploy_dps; rates by magnitude)",
+    )
     s.add_argument("--lowest", action="store_true", help="with --worst: the smallest values instead of the largest")
-    s.add_argument("-o", "--output", metavar="DIR", default=None, help="folder to write into (default RESULTS.replays, which the report reads)")
+    s.add_argument(
+        "-o",
+        "--output",
+        metavar="DIR",
+        default=None,
+        help="folder to write into (default RESULTS.replays, which the report reads)",
+    )
     s.add_argument("--no-plot", action="store_true", help="no rate plot, only the history files")
-    s.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it")
+    s.add_argument(
+        "--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it"
+    )
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_replay)
 
-    s = _sub(sub, "report", "self-contained HTML report of a results file for the recovery designer",
-             "Write one HTML file (images embedded) that opens with the verdict: with --limits, the PASS / FAIL table of "
-             "'reentry-mc verify'; without, P99 and P99.73 of |r| at deployment with their confidence intervals, the "
-             "exceedance probabilities, n and ok / not ok. Then the run's identity, the dispersions, the deployment envelope, "
-             "the yaw-rate distribution, its drivers, the worst cases (with their histories when 'reentry-mc replay' wrote "
-             "RESULTS.replays/), convergence and rate histories. Reads only files: the nominal case comes from the results "
-             "file's metadata.",
-             ["reentry-mc report runs.parquet -o report.html", "reentry-mc report runs.parquet -o report.html --limits limits.toml",
-              "reentry-mc report runs.parquet -o report.html --table envelope.csv --force"])
+    s = _sub(
+        sub,
+        "report",
+        "self-contained HTML report of a results file for the recovery designer",
+        "Write one HTML file (images embedded) that opens with the verdict: with --limits, the PASS / FAIL table of "
+        "'reentry-mc verify'; without, P99 and P99.73 of |r| at deployment with their confidence intervals, the "
+        "exceedance probabilities, n and ok / not ok. Then the run's identity, the dispersions, the deployment envelope, "
+        "the yaw-rate distribution, its drivers, the worst cases (with their histories when 'reentry-mc replay' wrote "
+        "RESULTS.replays/), convergence and rate histories. Reads only files: the nominal case comes from the results "
+        "file's metadata.",
+        [
+            "reentry-mc report runs.parquet -o report.html",
+            "reentry-mc report runs.parquet -o report.html --limits limits.toml",
+            "reentry-mc report runs.parquet -o report.html --table envelope.csv --force",
+        ],
+    )
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("-o", "--output", required=True, help="output HTML file")
-    s.add_argument("--limits", metavar="TOML", default=None, help="limits file: the report opens with its PASS / FAIL table")
+    s.add_argument(
+        "--limits", metavar="TOML", default=None, help="limits file: the report opens with its PASS / FAIL table"
+    )
     s.add_argument("--table", metavar="CSV", help="also write the deployment envelope table as CSV")
     s.add_argument("--table-parquet", metavar="PARQUET", help="also write the envelope table as parquet")
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_report)
 
-    s = _sub(sub, "nominal", "run the nominal case and print the deployment state",
-             "Run the vehicle's nominal case (the paper's, for the built-in vehicle) to parachute deployment and print the "
-             "state there and the timeline (spin stop, maximum dynamic pressure, subsonic).",
-             ["reentry-mc nominal", "reentry-mc nominal --vehicle my.toml --plot nominal.png --csv nominal.csv",
-              "reentry-mc nominal --model 6dof --wind winds.csv"])
+    s = _sub(
+        sub,
+        "nominal",
+        "run the nominal case and print the deployment state",
+        "Run the vehicle's nominal case (the paper's, for the built-in vehicle) to parachute deployment and print the "
+        "state there and the timeline (spin stop, maximum dynamic pressure, subsonic).",
+        [
+            "reentry-mc nominal",
+            "reentry-mc nominal --vehicle my.toml --plot nominal.png --csv nominal.csv",
+            "reentry-mc nominal --model 6dof --wind winds.csv",
+        ],
+    )
     s.add_argument("--vehicle", help=vehicle_help)
     s.add_argument("--dt", type=float, default=None, help=DT_HELP)
-    s.add_argument("--side", type=int, choices=(-1, 0, 1), default=1, help="separation side of the flat-spin model (default +1; 0: symmetric flow)")
+    s.add_argument(
+        "--side",
+        type=int,
+        choices=(-1, 0, 1),
+        default=1,
+        help="separation side of the flat-spin model (default +1; 0: symmetric flow)",
+    )
     _model_options(s)
     _deployment_options(s)
     s.add_argument("--plot", metavar="PNG", help="write the Fig. 16-style rate plot")
@@ -658,62 +962,100 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_nominal)
 
-    s = _sub(sub, "aero", "print the coefficient tables (Figs. 3-6, 8)",
-             "Print C_A, C_N, C_m, x_cp and C_mq over angle of attack and Mach number for a vehicle.",
-             ["reentry-mc aero", "reentry-mc aero --vehicle my.toml --plot figures/"])
+    s = _sub(
+        sub,
+        "aero",
+        "print the coefficient tables (Figs. 3-6, 8)",
+        "Print C_A, C_N, C_m, x_cp and C_mq over angle of attack and Mach number for a vehicle.",
+        ["reentry-mc aero", "reentry-mc aero --vehicle my.toml --plot figures/"],
+    )
     s.add_argument("--vehicle", help=vehicle_help)
     s.add_argument("--plot", metavar="DIR", help="also write the figures as PNG into DIR (created if missing)")
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_aero)
 
-    s = _sub(sub, "dispersions", "print the default dispersions as an editable TOML file",
-             "Print (or write) the default dispersions around the vehicle's nominal case: every parameter with its "
-             "distribution, unit, meaning and allowed range. Edit it and give it to 'reentry-mc run --dispersions'.",
-             ["reentry-mc dispersions > my_dispersions.toml", "reentry-mc dispersions --vehicle my.toml -o my_dispersions.toml"])
+    s = _sub(
+        sub,
+        "dispersions",
+        "print the default dispersions as an editable TOML file",
+        "Print (or write) the default dispersions around the vehicle's nominal case: every parameter with its "
+        "distribution, unit, meaning and allowed range. Edit it and give it to 'reentry-mc run --dispersions'.",
+        [
+            "reentry-mc dispersions > my_dispersions.toml",
+            "reentry-mc dispersions --vehicle my.toml -o my_dispersions.toml",
+        ],
+    )
     s.add_argument("--vehicle", help=vehicle_help)
     s.add_argument("-o", "--output", help="write to this file instead of standard output")
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_dispersions)
 
-    s = _sub(sub, "vehicle", "write a commented vehicle file to start from, or check one",
-             "With --template, print (or write with -o) a commented vehicle file: every key with its meaning, unit, allowed "
-             "range and default, the segment kinds and the table forms, holding the paper vehicle's values to replace with "
-             "yours (docs/vehicle_file.md is its reference). 'reentry-mc vehicle check FILE' validates a vehicle file and "
-             "prints its derived data and warnings.",
-             ["reentry-mc vehicle --template > my.toml", "reentry-mc vehicle --template -o my.toml", "reentry-mc vehicle check my.toml"])
-    s.add_argument("--template", action="store_true", help="print the commented template (to standard output, or to -o FILE)")
+    s = _sub(
+        sub,
+        "vehicle",
+        "write a commented vehicle file to start from, or check one",
+        "With --template, print (or write with -o) a commented vehicle file: every key with its meaning, unit, allowed "
+        "range and default, the segment kinds and the table forms, holding the paper vehicle's values to replace with "
+        "yours (docs/vehicle_file.md is its reference). 'reentry-mc vehicle check FILE' validates a vehicle file and "
+        "prints its derived data and warnings.",
+        [
+            "reentry-mc vehicle --template > my.toml",
+            "reentry-mc vehicle --template -o my.toml",
+            "reentry-mc vehicle check my.toml",
+        ],
+    )
+    s.add_argument(
+        "--template", action="store_true", help="print the commented template (to standard output, or to -o FILE)"
+    )
     s.add_argument("-o", "--output", help="with --template: write to this file instead of standard output")
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_vehicle, vehicle_command=None)
     actions = s.add_subparsers(dest="vehicle_command", parser_class=_Parser, metavar="ACTION")
-    c = _sub(actions, "check", "validate a vehicle file and print its derived data and warnings",
-             "Validate a vehicle file (every key, value and table file) and print its derived data: geometry (length, "
-             "diameter, areas, planform and its centroid, volume, fineness), the c.g. against the trim point at 90 deg, the "
-             "inertia ratios and radii of gyration, and at alpha = 90 deg over Mach 0.3-5 the normal force, the pitching "
-             "moment about the c.g., its slope and the trim angle; then any warning (statically unstable at 90 deg, c.g. "
-             "away from the trim point, Ix > Iy, inertias implausible for the shape, fineness outside the eta table). "
-             "Exit code 0 for a valid file (warnings included), 2 for an invalid one.",
-             ["reentry-mc vehicle check my.toml", "reentry-mc vehicle check examples/slim_payload/vehicle.toml"])
+    c = _sub(
+        actions,
+        "check",
+        "validate a vehicle file and print its derived data and warnings",
+        "Validate a vehicle file (every key, value and table file) and print its derived data: geometry (length, "
+        "diameter, areas, planform and its centroid, volume, fineness), the c.g. against the trim point at 90 deg, the "
+        "inertia ratios and radii of gyration, and at alpha = 90 deg over Mach 0.3-5 the normal force, the pitching "
+        "moment about the c.g., its slope and the trim angle; then any warning (statically unstable at 90 deg, c.g. "
+        "away from the trim point, Ix > Iy, inertias implausible for the shape, fineness outside the eta table). "
+        "Exit code 0 for a valid file (warnings included), 2 for an invalid one.",
+        ["reentry-mc vehicle check my.toml", "reentry-mc vehicle check examples/slim_payload/vehicle.toml"],
+    )
     c.add_argument("file", help="the vehicle TOML file")
     c.set_defaults(func=_cmd_vehicle)
-    c = _sub(actions, "steps", "check that a vehicle's integration steps are converged (the step study)",
-             "Run N samples of the vehicle's default dispersions on its steps (its [integration] section, or --dt / "
-             "--trajectory-dt) with the default scheme, and again with both steps divided by 4 on the legacy scheme; print the "
-             "largest difference of the deployment rates p, q, r and of the deployment time, and PASS when every one is within "
-             "its tolerance and no sample's status differs (docs/convergence.md, \"A vehicle's steps\"). Exit code 0 PASS, "
-             "3 FAIL, 2 bad input. The reference costs about 16x a run: use a few hundred samples.",
-             ["reentry-mc vehicle steps my.toml", "reentry-mc vehicle steps my.toml --dt 0.025 -n 300",
-              "reentry-mc vehicle steps   # the built-in paper vehicle"])
+    c = _sub(
+        actions,
+        "steps",
+        "check that a vehicle's integration steps are converged (the step study)",
+        "Run N samples of the vehicle's default dispersions on its steps (its [integration] section, or --dt / "
+        "--trajectory-dt) with the default scheme, and again with both steps divided by 4 on the legacy scheme; print the "
+        "largest difference of the deployment rates p, q, r and of the deployment time, and PASS when every one is within "
+        "its tolerance and no sample's status differs (docs/convergence.md, \"A vehicle's steps\"). Exit code 0 PASS, "
+        "3 FAIL, 2 bad input. The reference costs about 16x a run: use a few hundred samples.",
+        [
+            "reentry-mc vehicle steps my.toml",
+            "reentry-mc vehicle steps my.toml --dt 0.025 -n 300",
+            "reentry-mc vehicle steps   # the built-in paper vehicle",
+        ],
+    )
     c.add_argument("file", nargs="?", help="the vehicle TOML file (default: the built-in paper vehicle)")
     c.add_argument("-n", type=int, default=200, help="samples (default 200)")
     c.add_argument("--seed", type=int, default=0, help="seed of the dispersions (default 0)")
     c.add_argument("--dt", type=float, default=None, help="attitude step to check, s (default: the vehicle's)")
-    c.add_argument("--trajectory-dt", type=float, default=None, help="trajectory node spacing to check, s (default: the vehicle's)")
+    c.add_argument(
+        "--trajectory-dt", type=float, default=None, help="trajectory node spacing to check, s (default: the vehicle's)"
+    )
     c.add_argument("--tolerance", type=float, default=0.01, help="bound on each deployment rate, deg/s (default 0.01)")
     c.add_argument("--time-tolerance", type=float, default=0.01, help="bound on the deployment time, s (default 0.01)")
     c.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
-    c.add_argument("--model", choices=("7state", "6dof"), default="7state",
-                   help="equations of motion of both runs: 7state (default) or 6dof (docs/six_dof.md)")
+    c.add_argument(
+        "--model",
+        choices=("7state", "6dof"),
+        default="7state",
+        help="equations of motion of both runs: 7state (default) or 6dof (docs/six_dof.md)",
+    )
     c.set_defaults(func=_cmd_vehicle)
     return p
 

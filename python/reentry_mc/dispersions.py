@@ -59,8 +59,22 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["DispersionSpec", "PARAMETERS", "applies", "applicable_parameters", "BLOCK_SIZE", "DISTRIBUTIONS", "BASES", "sample_inputs", "sobol_design", "sobol_problem",
-           "sobol_size", "to_core_columns", "nominal_values", "default_toml"]
+__all__ = [
+    "DispersionSpec",
+    "PARAMETERS",
+    "applies",
+    "applicable_parameters",
+    "BLOCK_SIZE",
+    "DISTRIBUTIONS",
+    "BASES",
+    "sample_inputs",
+    "sobol_design",
+    "sobol_problem",
+    "sobol_size",
+    "to_core_columns",
+    "nominal_values",
+    "default_toml",
+]
 
 #: Samples per random-number block (part of the reproducibility contract; never change
 #: it without changing the file format version).
@@ -83,8 +97,9 @@ class Parameter:
 
 
 #: The dispersible parameters, in sampling order (defined in the core, ``limits.rs``).
-PARAMETERS: tuple[Parameter, ...] = tuple(Parameter(**{k: p.get(k) for k in ("name", "unit", "low", "high", "doc", "requires")})
-                                         for p in _core.parameters())
+PARAMETERS: tuple[Parameter, ...] = tuple(
+    Parameter(**{k: p.get(k) for k in ("name", "unit", "low", "high", "doc", "requires")}) for p in _core.parameters()
+)
 _BY_NAME = {p.name: p for p in PARAMETERS}
 
 
@@ -96,6 +111,7 @@ def applies(parameter: Parameter, vehicle: Vehicle) -> bool:
 def applicable_parameters(vehicle: Vehicle) -> list[str]:
     """The names of the parameters that apply to ``vehicle``, in sampling order."""
     return [p.name for p in PARAMETERS if applies(p, vehicle)]
+
 
 #: Distribution names and their required fields.
 DISTRIBUTIONS: dict[str, tuple[str, ...]] = {
@@ -142,8 +158,12 @@ def _parachute_nominal(chute: Mapping[str, Any] | None) -> dict[str, float]:
     """The nominal values of the parachute's parameters (none without a ``[parachute]``)."""
     if chute is None:
         return {}
-    return {"parachute_cds_m2": chute["cds_m2"], "parachute_cx": chute["cx"], "parachute_x1": chute["x1"],
-            "parachute_fill_constant": chute["fill_constant"]}
+    return {
+        "parachute_cds_m2": chute["cds_m2"],
+        "parachute_cx": chute["cx"],
+        "parachute_x1": chute["x1"],
+        "parachute_fill_constant": chute["fill_constant"],
+    }
 
 
 def _bad(field: str, message: str) -> InvalidParameterError:
@@ -170,19 +190,35 @@ def _check_dist(name: str, d: Any) -> dict[str, Any]:
     need = DISTRIBUTIONS[kind]
     extra = set(d) - set(need) - {"dist"}
     if extra:
-        raise _bad(where, f"invalid dispersions.{where}: unknown field(s) {sorted(extra)} for dist {kind!r} (allowed: {list(need)})")
+        raise _bad(
+            where,
+            f"invalid dispersions.{where}: unknown field(s) {sorted(extra)} for dist {kind!r} (allowed: {list(need)})",
+        )
     p = _BY_NAME[name]
     out: dict[str, Any] = {"dist": kind}
     if kind == "choice":
         vals, probs = d.get("values"), d.get("probabilities")
-        if not isinstance(vals, (list, tuple)) or not vals or not isinstance(probs, (list, tuple)) or len(probs) != len(vals):
-            raise _bad(where, f"invalid dispersions.{where}: 'values' and 'probabilities' must be non-empty lists of equal length")
+        if (
+            not isinstance(vals, (list, tuple))
+            or not vals
+            or not isinstance(probs, (list, tuple))
+            or len(probs) != len(vals)
+        ):
+            raise _bad(
+                where,
+                f"invalid dispersions.{where}: 'values' and 'probabilities' must be non-empty lists of equal length",
+            )
         vals = [_num(where, {"v": v}, "v") for v in vals]
         probs = [_num(where, {"p": q}, "p") for q in probs]
         if any(q < 0 for q in probs):
-            raise _bad(f"{where}.probabilities", f"invalid dispersions.{where}.probabilities: {probs} (allowed: each >= 0)")
+            raise _bad(
+                f"{where}.probabilities", f"invalid dispersions.{where}.probabilities: {probs} (allowed: each >= 0)"
+            )
         if abs(sum(probs) - 1.0) > 1e-9:
-            raise _bad(f"{where}.probabilities", f"invalid dispersions.{where}.probabilities: they sum to {sum(probs)} (allowed: sum = 1)")
+            raise _bad(
+                f"{where}.probabilities",
+                f"invalid dispersions.{where}.probabilities: they sum to {sum(probs)} (allowed: sum = 1)",
+            )
         out.update(values=vals, probabilities=probs)
         support = vals
     else:
@@ -197,30 +233,49 @@ def _check_dist(name: str, d: Any) -> dict[str, Any]:
             if kind == "truncnormal":
                 lo, hi = out["low"], out["high"]
                 if not lo <= hi:
-                    raise _bad(where, f"invalid dispersions.{where}: low {lo} > high {hi} (the bounds exclude everything)")
+                    raise _bad(
+                        where, f"invalid dispersions.{where}: low {lo} > high {hi} (the bounds exclude everything)"
+                    )
                 if out["std"] == 0:
                     if not lo <= out["mean"] <= hi:
-                        raise _bad(where, f"invalid dispersions.{where}: std 0 and mean {out['mean']} outside [{lo}, {hi}] (the bounds exclude everything)")
+                        raise _bad(
+                            where,
+                            f"invalid dispersions.{where}: std 0 and mean {out['mean']} outside [{lo}, {hi}] (the bounds exclude everything)",
+                        )
                 else:
                     a, b = (lo - out["mean"]) / out["std"], (hi - out["mean"]) / out["std"]
                     if distributions.normal_sf(a) - distributions.normal_sf(b) < 1e-12:
-                        raise _bad(where, f"invalid dispersions.{where}: bounds [{lo}, {hi}] hold no probability of N({out['mean']}, {out['std']}) (the bounds exclude everything)")
+                        raise _bad(
+                            where,
+                            f"invalid dispersions.{where}: bounds [{lo}, {hi}] hold no probability of N({out['mean']}, {out['std']}) (the bounds exclude everything)",
+                        )
                 support = [lo, hi]
             else:
                 support = [out["mean"] - 6 * out["std"], out["mean"] + 6 * out["std"]]
         elif kind == "uniform":
             if not out["low"] <= out["high"]:
-                raise _bad(where, f"invalid dispersions.{where}: low {out['low']} > high {out['high']} (the bounds exclude everything)")
+                raise _bad(
+                    where,
+                    f"invalid dispersions.{where}: low {out['low']} > high {out['high']} (the bounds exclude everything)",
+                )
             support = [out["low"], out["high"]]
         elif kind == "lognormal":
             if out["median"] <= 0 or out["sigma"] < 0:
-                raise _bad(where, f"invalid dispersions.{where}: median {out['median']} and sigma {out['sigma']} (allowed: median > 0, sigma >= 0)")
+                raise _bad(
+                    where,
+                    f"invalid dispersions.{where}: median {out['median']} and sigma {out['sigma']} (allowed: median > 0, sigma >= 0)",
+                )
             support = [out["median"] * math.exp(-6 * out["sigma"]), out["median"] * math.exp(6 * out["sigma"])]
     if name == "separation_side":
         if kind not in ("fixed", "choice") or any(v not in (-1.0, 0.0, 1.0) for v in support):
-            raise _bad(where, f"invalid dispersions.{where}: allowed values are +1, -1 and 0 (dist 'fixed' or 'choice')")
+            raise _bad(
+                where, f"invalid dispersions.{where}: allowed values are +1, -1 and 0 (dist 'fixed' or 'choice')"
+            )
     elif kind not in ("normal", "lognormal") and any(not (p.low <= v <= p.high) for v in support):
-        raise _bad(where, f"invalid dispersions.{where}: support {support} outside the allowed range [{p.low}, {p.high}] {p.unit}")
+        raise _bad(
+            where,
+            f"invalid dispersions.{where}: support {support} outside the allowed range [{p.low}, {p.high}] {p.unit}",
+        )
     return out
 
 
@@ -252,10 +307,22 @@ def _default_spread(v: Vehicle) -> dict[str, dict[str, Any]]:
     n = nominal_values(v)
     spread = {
         # c.g. offset: balancing tolerance, 0.36 cm nominal, 1.2 mm (1 sigma), within 1 cm
-        "cg_offset_m": {"dist": "truncnormal", "mean": n["cg_offset_m"], "std": 0.0012, "low": 0.0, "high": max(0.01, 2 * n["cg_offset_m"])},
+        "cg_offset_m": {
+            "dist": "truncnormal",
+            "mean": n["cg_offset_m"],
+            "std": 0.0012,
+            "low": 0.0,
+            "high": max(0.01, 2 * n["cg_offset_m"]),
+        },
         "cg_offset_angle_deg": {"dist": "uniform", "low": -180.0, "high": 180.0},
         "cg_dx_m": {"dist": "normal", "mean": 0.0, "std": 0.01},
-        "clp": {"dist": "truncnormal", "mean": n["clp"], "std": 0.2 * abs(n["clp"]), "low": 3.0 * n["clp"] if n["clp"] < 0 else -30.0, "high": 0.0},
+        "clp": {
+            "dist": "truncnormal",
+            "mean": n["clp"],
+            "std": 0.2 * abs(n["clp"]),
+            "low": 3.0 * n["clp"] if n["clp"] < 0 else -30.0,
+            "high": 0.0,
+        },
         "separation_side": {"dist": "choice", "values": [1.0, -1.0], "probabilities": [0.5, 0.5]},
         "cs_scale": {"dist": "lognormal", "median": 1.0, "sigma": 0.3},
         "theta0_deg": {"dist": "truncnormal", "mean": n["theta0_deg"], "std": 5.0, "low": -60.0, "high": 60.0},
@@ -282,8 +349,13 @@ TRAJECTORY_PARAMETERS = ("mass_scale", "drag_scale", "density_scale", "flight_pa
 
 def _degenerate(d: Mapping[str, Any]) -> bool:
     kind = d["dist"]
-    return (kind == "fixed" or (kind in ("normal", "truncnormal") and d["std"] == 0) or (kind == "uniform" and d["low"] == d["high"])
-            or (kind == "lognormal" and d["sigma"] == 0) or (kind == "choice" and sum(p > 0 for p in d["probabilities"]) <= 1))
+    return (
+        kind == "fixed"
+        or (kind in ("normal", "truncnormal") and d["std"] == 0)
+        or (kind == "uniform" and d["low"] == d["high"])
+        or (kind == "lognormal" and d["sigma"] == 0)
+        or (kind == "choice" and sum(p > 0 for p in d["probabilities"]) <= 1)
+    )
 
 
 class DispersionSpec:
@@ -312,8 +384,14 @@ class DispersionSpec:
     ['p0_dps']
     """
 
-    def __init__(self, spec: Mapping[str, Any] | None = None, *, base: str = "default", vehicle: Vehicle | None = None,
-                 source: str = "given"):
+    def __init__(
+        self,
+        spec: Mapping[str, Any] | None = None,
+        *,
+        base: str = "default",
+        vehicle: Vehicle | None = None,
+        source: str = "given",
+    ):
         spec = {} if spec is None else spec
         if not isinstance(spec, Mapping):
             raise invalid("dispersions", type(spec).__name__, "a mapping of parameter -> distribution")
@@ -326,19 +404,29 @@ class DispersionSpec:
         missing = [k for k in _BY_NAME if k not in given]
         # a parameter that needs a vehicle section (the parachute's) is left out when it is
         # neither given nor applicable; without a vehicle, the paper vehicle has none
-        v = vehicle if vehicle is not None else (Vehicle.paper() if any(_BY_NAME[k].requires is None for k in missing) else None)
+        v = (
+            vehicle
+            if vehicle is not None
+            else (Vehicle.paper() if any(_BY_NAME[k].requires is None for k in missing) else None)
+        )
         if v is not None:
             for k in given:
                 if not applies(_BY_NAME[k], v):
-                    raise _bad(k, f"invalid dispersions.{k}: the vehicle has no [{_BY_NAME[k].requires}] section "
-                               f"(allowed: the parameters of the vehicle's own sections)")
+                    raise _bad(
+                        k,
+                        f"invalid dispersions.{k}: the vehicle has no [{_BY_NAME[k].requires}] section "
+                        f"(allowed: the parameters of the vehicle's own sections)",
+                    )
             missing = [k for k in missing if applies(_BY_NAME[k], v)]
             if v.has_section("trajectory"):
                 for k in TRAJECTORY_PARAMETERS:
                     if k in given and not _degenerate(given[k]):
-                        raise _bad(k, f"invalid dispersions.{k}: the vehicle's trajectory comes from a file ([trajectory] file = "
-                                   f"{v.config['trajectory']['file']!r}), which {k} cannot change (allowed: fixed at its nominal "
-                                   f"value, or a vehicle without [trajectory])")
+                        raise _bad(
+                            k,
+                            f"invalid dispersions.{k}: the vehicle's trajectory comes from a file ([trajectory] file = "
+                            f"{v.config['trajectory']['file']!r}), which {k} cannot change (allowed: fixed at its nominal "
+                            f"value, or a vehicle without [trajectory])",
+                        )
         else:
             missing = [k for k in missing if _BY_NAME[k].requires is None]
         defaults = _default_spread(v) if missing and base == "default" else {}
@@ -384,7 +472,9 @@ class DispersionSpec:
         tables = data.get("dispersions", data)
         if "dispersions" in data and len(data) > 1:
             extra = sorted(set(data) - {"dispersions"})
-            raise config_error("dispersions", f"unknown top-level key(s) {extra} (allowed: base, [dispersions.<name>])", path=path)
+            raise config_error(
+                "dispersions", f"unknown top-level key(s) {extra} (allowed: base, [dispersions.<name>])", path=path
+            )
         try:
             return cls(tables, base=base, vehicle=vehicle, source=path)
         except ReentryError as e:
@@ -438,14 +528,18 @@ class DispersionSpec:
         fixed = [k for k in self._spec if k not in disp]
         line = f"dispersions: {len(disp)} of {len(self._spec)} parameters dispersed ({'; '.join(parts) or 'none'})"
         if fixed:
-            line += "; fixed: " + ", ".join(f"{k}" + ("" if self._sources[k] == "nominal" else f" ({self._sources[k]})") for k in fixed)
+            line += "; fixed: " + ", ".join(
+                f"{k}" + ("" if self._sources[k] == "nominal" else f" ({self._sources[k]})") for k in fixed
+            )
         return line
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, DispersionSpec) and self._spec == other._spec
 
     def __repr__(self) -> str:
-        return "DispersionSpec(" + ", ".join(f"{k}={d['dist']}" for k, d in self._spec.items() if not _degenerate(d)) + ")"
+        return (
+            "DispersionSpec(" + ", ".join(f"{k}={d['dist']}" for k, d in self._spec.items() if not _degenerate(d)) + ")"
+        )
 
 
 def default_toml(vehicle: Vehicle | None = None) -> str:
@@ -458,8 +552,8 @@ def default_toml(vehicle: Vehicle | None = None) -> str:
     lines = [
         f"# reentry-mc dispersions: the default spread around the nominal case of {v.name or 'the vehicle'!r}",
         "# (docs/dispersions.md gives the reason for each). Edit a table to change a spread.",
-        "# base = \"default\": a parameter this file does not name keeps its default spread;",
-        "# base = \"nominal\": it is fixed at the vehicle's nominal value instead.",
+        '# base = "default": a parameter this file does not name keeps its default spread;',
+        '# base = "nominal": it is fixed at the vehicle\'s nominal value instead.',
         "# Distributions: fixed (value), normal (mean, std), truncnormal (mean, std, low, high),",
         "# uniform (low, high), lognormal (median, sigma of ln x), choice (values, probabilities).",
         'base = "default"',
@@ -502,7 +596,7 @@ def sample_inputs(spec: DispersionSpec, vehicle: Vehicle, seed: int, start: int,
                 continue
             dist = d.get(p.name)
             vals = np.full(hi - lo, nominal[p.name]) if dist is None else _inverse_cdf(dist, u[k, sl])
-            out[p.name][lo - start:hi - start] = vals
+            out[p.name][lo - start : hi - start] = vals
     return out
 
 
@@ -514,7 +608,12 @@ def sobol_problem(names) -> dict[str, Any]:
 
 
 def _check_sobol_base(n_base) -> int:
-    if isinstance(n_base, bool) or not isinstance(n_base, (int, np.integer)) or n_base < 1 or (int(n_base) & (int(n_base) - 1)):
+    if (
+        isinstance(n_base, bool)
+        or not isinstance(n_base, (int, np.integer))
+        or n_base < 1
+        or (int(n_base) & (int(n_base) - 1))
+    ):
         raise invalid("n_base", repr(n_base), "a power of 2 >= 1, e.g. 256")
     return int(n_base)
 
@@ -525,7 +624,9 @@ def sobol_size(n_dispersed: int, n_base: int, second_order: bool = False) -> int
     return n_base * ((2 * n_dispersed + 2) if second_order else (n_dispersed + 2))
 
 
-def sobol_design(spec: DispersionSpec, vehicle: Vehicle, seed: int, n_base: int, *, second_order: bool = False) -> dict[str, np.ndarray]:
+def sobol_design(
+    spec: DispersionSpec, vehicle: Vehicle, seed: int, n_base: int, *, second_order: bool = False
+) -> dict[str, np.ndarray]:
     """A Sobol' (Saltelli) design for variance-based sensitivity, in parameter units.
 
     The design over the D = ``len(spec.dispersed)`` dispersed parameters (in the order of

@@ -36,8 +36,17 @@ from .dispersions import DispersionSpec, sample_inputs, to_core_columns
 from .engine import run_batch
 from .errors import OutputError, invalid
 from .parachute import parachute_outcome
-from .results import (METADATA_KEY, PARTIAL_PREFIX, Output, check_outputs, metadata_json, partition_name, results_frame,
-                      write_common_metadata, write_partition)
+from .results import (
+    METADATA_KEY,
+    PARTIAL_PREFIX,
+    Output,
+    check_outputs,
+    metadata_json,
+    partition_name,
+    results_frame,
+    write_common_metadata,
+    write_partition,
+)
 from .vehicle import Vehicle
 
 __all__ = ["run_distributed", "run_distributed_until", "DEFAULT_BLOCK", "partition_name", "dataset_status", "run_block"]
@@ -45,11 +54,32 @@ __all__ = ["run_distributed", "run_distributed_until", "DEFAULT_BLOCK", "partiti
 #: Samples per Dask task (a few seconds of one core; overhead per task is milliseconds).
 DEFAULT_BLOCK = 2048
 #: Metadata that must agree for a resume.
-_RESUME_KEYS = ("seed", "n", "vehicle", "dispersions", "dt_s", "trajectory_dt_s", "scheme", "block_size_tasks", "model", "wind")
+_RESUME_KEYS = (
+    "seed",
+    "n",
+    "vehicle",
+    "dispersions",
+    "dt_s",
+    "trajectory_dt_s",
+    "scheme",
+    "block_size_tasks",
+    "model",
+    "wind",
+)
 
 
-def run_block(vehicle_json: str, spec: dict, seed: int, start: int, stop: int, dt_s: float, trajectory_dt_s: float, out_dir: str,
-              meta_json: str, until=None) -> dict:
+def run_block(
+    vehicle_json: str,
+    spec: dict,
+    seed: int,
+    start: int,
+    stop: int,
+    dt_s: float,
+    trajectory_dt_s: float,
+    out_dir: str,
+    meta_json: str,
+    until=None,
+) -> dict:
     """One Dask task: sample, run and write samples [start, stop). Runs on a worker.
 
     With ``until`` (a stop rule), the result also holds the block's ``values`` of the
@@ -57,8 +87,16 @@ def run_block(vehicle_json: str, spec: dict, seed: int, start: int, stop: int, d
     v = Vehicle.from_json(vehicle_json)
     inputs = sample_inputs(DispersionSpec(spec, base="nominal", vehicle=v), v, seed, start, stop)
     run = json.loads(meta_json)  # the scheme, the model and the wind of the run travel in its metadata
-    outcome, _ = run_batch(v, to_core_columns(inputs), dt_s=dt_s, trajectory_dt_s=trajectory_dt_s, threads=1, scheme=run.get("scheme"),
-                           model=run.get("model", "7state"), wind=run.get("wind"))
+    outcome, _ = run_batch(
+        v,
+        to_core_columns(inputs),
+        dt_s=dt_s,
+        trajectory_dt_s=trajectory_dt_s,
+        threads=1,
+        scheme=run.get("scheme"),
+        model=run.get("model", "7state"),
+        wind=run.get("wind"),
+    )
     frame = results_frame(start, inputs, parachute_outcome(v, inputs, outcome))
     final = write_partition(out_dir, start, frame, meta_json)
     r = {"start": start, "stop": stop, "ok": int((frame["status"] == "ok").sum()), "path": final, "pid": os.getpid()}
@@ -79,16 +117,37 @@ def _check_resume(out: str, meta: dict[str, Any]) -> None:
     try:
         old = json.loads(pq.read_schema(common).metadata[METADATA_KEY])
     except (OSError, KeyError, TypeError, pa.ArrowInvalid):
-        raise invalid("resume", True, f"a reentry-mc dataset folder with _common_metadata; {out!r} is not one") from None
+        raise invalid(
+            "resume", True, f"a reentry-mc dataset folder with _common_metadata; {out!r} is not one"
+        ) from None
     for k in _RESUME_KEYS:
         if old.get(k) != meta.get(k):
-            raise invalid("resume", True, f"the same settings as the run that wrote {out!r}; it had a different {k} "
-                          f"({old.get(k)!r} vs {meta.get(k)!r})")
+            raise invalid(
+                "resume",
+                True,
+                f"the same settings as the run that wrote {out!r}; it had a different {k} "
+                f"({old.get(k)!r} vs {meta.get(k)!r})",
+            )
 
 
-def run_distributed(client, *, vehicle, spec, seed: int, n: int, out: str, dt_s: float, trajectory_dt_s: float, meta: dict[str, Any],
-                    block_size: int = DEFAULT_BLOCK, resume: bool = False, force: bool = False, progress: bool = True,
-                    inputs: Iterable[str | None] = (), announce=None) -> dict[str, Any]:
+def run_distributed(
+    client,
+    *,
+    vehicle,
+    spec,
+    seed: int,
+    n: int,
+    out: str,
+    dt_s: float,
+    trajectory_dt_s: float,
+    meta: dict[str, Any],
+    block_size: int = DEFAULT_BLOCK,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool = True,
+    inputs: Iterable[str | None] = (),
+    announce=None,
+) -> dict[str, Any]:
     """Run samples 0..n-1 as Dask tasks of ``block_size`` samples into the dataset folder ``out``
     (``announce``: called with the dispersions' one-line summary once the checks passed).
 
@@ -98,7 +157,9 @@ def run_distributed(client, *, vehicle, spec, seed: int, n: int, out: str, dt_s:
         raise invalid("out", None, "a dataset folder path: a distributed run writes one partition per block")
     out = os.fspath(out)
     if os.path.isfile(out):
-        raise OutputError(f"invalid out: {out!r} is a file; a distributed run writes a dataset folder", path=out, reason="is_file")
+        raise OutputError(
+            f"invalid out: {out!r} is a file; a distributed run writes a dataset folder", path=out, reason="is_file"
+        )
     check_outputs([Output(out, "out", folder=True)], force=force or resume, inputs=inputs)
     meta = dict(meta, block_size_tasks=int(block_size))
     meta_str = metadata_json(meta)
@@ -121,8 +182,24 @@ def run_distributed(client, *, vehicle, spec, seed: int, n: int, out: str, dt_s:
         write_common_metadata(out, meta_str)  # first, so that a resume can check the settings
     vjson = vehicle.to_json()
     sd = spec.to_dict()
-    futures = [client.submit(run_block, vjson, sd, seed, a, b, dt_s, trajectory_dt_s, out, meta_str, key=f"reentry-mc-{seed}-{n}-{a}",
-                             pure=False, retries=3) for a, b in todo]
+    futures = [
+        client.submit(
+            run_block,
+            vjson,
+            sd,
+            seed,
+            a,
+            b,
+            dt_s,
+            trajectory_dt_s,
+            out,
+            meta_str,
+            key=f"reentry-mc-{seed}-{n}-{a}",
+            pure=False,
+            retries=3,
+        )
+        for a, b in todo
+    ]
     bar = None
     done = []
     try:
@@ -131,7 +208,13 @@ def run_distributed(client, *, vehicle, spec, seed: int, n: int, out: str, dt_s:
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=n, initial=n - sum(b - a for a, b in todo), unit="sample", desc="reentry-mc (dask)", dynamic_ncols=True)
+            bar = tqdm(
+                total=n,
+                initial=n - sum(b - a for a, b in todo),
+                unit="sample",
+                desc="reentry-mc (dask)",
+                dynamic_ncols=True,
+            )
         for fut in as_completed(futures):
             r = fut.result()
             interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
@@ -150,8 +233,13 @@ def run_distributed(client, *, vehicle, spec, seed: int, n: int, out: str, dt_s:
     missing = dataset_status(out, blocks)
     if missing:
         raise RuntimeError(f"distributed run incomplete: {len(missing)} blocks missing (resume with resume=True)")
-    return {"blocks_run": len(done), "blocks_skipped": len(blocks) - len(todo), "ok": sum(r["ok"] for r in done),
-            "worker_pids": sorted({r["pid"] for r in done}), "out": out}
+    return {
+        "blocks_run": len(done),
+        "blocks_skipped": len(blocks) - len(todo),
+        "ok": sum(r["ok"] for r in done),
+        "worker_pids": sorted({r["pid"] for r in done}),
+        "out": out,
+    }
 
 
 def _truncate_partition(out_dir: str, start: int, stop: int, meta_json: str) -> None:
@@ -161,10 +249,26 @@ def _truncate_partition(out_dir: str, start: int, stop: int, meta_json: str) -> 
     write_partition(out_dir, start, frame[frame["sample"] < stop].reset_index(drop=True), meta_json)
 
 
-def run_distributed_until(client, *, vehicle, spec, seed: int, rule, max_n: int, out: str, dt_s: float, trajectory_dt_s: float,
-                          meta: dict[str, Any], block_size: int = DEFAULT_BLOCK, force: bool = False, progress: bool = True,
-                          inputs: Iterable[str | None] = (), announce=None, check_every: int = 1024,
-                          in_flight: int | None = None) -> dict[str, Any]:
+def run_distributed_until(
+    client,
+    *,
+    vehicle,
+    spec,
+    seed: int,
+    rule,
+    max_n: int,
+    out: str,
+    dt_s: float,
+    trajectory_dt_s: float,
+    meta: dict[str, Any],
+    block_size: int = DEFAULT_BLOCK,
+    force: bool = False,
+    progress: bool = True,
+    inputs: Iterable[str | None] = (),
+    announce=None,
+    check_every: int = 1024,
+    in_flight: int | None = None,
+) -> dict[str, Any]:
     """Run samples 0, 1, ... as Dask tasks of ``block_size`` samples into the dataset folder
     ``out`` until the stop ``rule`` (:class:`reentry_mc.stats.stopping.StopRule`) holds at a
     multiple of ``check_every`` samples, or ``max_n`` samples ran.
@@ -181,7 +285,9 @@ def run_distributed_until(client, *, vehicle, spec, seed: int, rule, max_n: int,
         raise invalid("out", None, "a dataset folder path: a distributed run writes one partition per block")
     out = os.fspath(out)
     if os.path.isfile(out):
-        raise OutputError(f"invalid out: {out!r} is a file; a distributed run writes a dataset folder", path=out, reason="is_file")
+        raise OutputError(
+            f"invalid out: {out!r} is a file; a distributed run writes a dataset folder", path=out, reason="is_file"
+        )
     check_outputs([Output(out, "out", folder=True)], force=force, inputs=inputs)
     meta = dict(meta, block_size_tasks=int(block_size), n=None)
     meta_str = metadata_json(meta)
@@ -209,8 +315,22 @@ def run_distributed_until(client, *, vehicle, spec, seed: int, rule, max_n: int,
         nonlocal submitted
         while submitted < len(blocks) and len(pending) < in_flight:
             a, b = blocks[submitted]
-            f = client.submit(run_block, vjson, sd, seed, a, b, dt_s, trajectory_dt_s, out, meta_str, rule.text,
-                              key=f"reentry-mc-until-{seed}-{a}", pure=False, retries=3)
+            f = client.submit(
+                run_block,
+                vjson,
+                sd,
+                seed,
+                a,
+                b,
+                dt_s,
+                trajectory_dt_s,
+                out,
+                meta_str,
+                rule.text,
+                key=f"reentry-mc-until-{seed}-{a}",
+                pure=False,
+                retries=3,
+            )
             pending[a] = f
             running.add(f)
             submitted += 1
@@ -236,7 +356,7 @@ def run_distributed_until(client, *, vehicle, spec, seed: int, rule, max_n: int,
                 i = prefix
                 while i < end:
                     j = min(end, (i // check_every + 1) * check_every)
-                    tracker.add(vals[i - prefix:j - prefix])
+                    tracker.add(vals[i - prefix : j - prefix])
                     i = j
                     if j % check_every == 0 or j == max_n:
                         check = tracker.check()
@@ -266,11 +386,20 @@ def run_distributed_until(client, *, vehicle, spec, seed: int, rule, max_n: int,
         if name.startswith(PARTIAL_PREFIX):
             os.remove(path)
         elif name.startswith("part-") and name.endswith(".parquet"):
-            a = int(name[len("part-"):-len(".parquet")])
+            a = int(name[len("part-") : -len(".parquet")])
             if a >= stop:
                 os.remove(path)
             elif a < stop < min(max_n, a + block_size):
                 _truncate_partition(out, a, stop, meta_str)
-    final = dict(meta, n=int(stop), until=tracker.metadata(max_n=max_n, stopped_at=stop, reason=reason, check_every=check_every))
+    final = dict(
+        meta, n=int(stop), until=tracker.metadata(max_n=max_n, stopped_at=stop, reason=reason, check_every=check_every)
+    )
     write_common_metadata(out, metadata_json(final))
-    return {"stopped_at": stop, "reason": reason, "blocks_run": submitted, "worker_pids": sorted(pids), "until": final["until"], "out": out}
+    return {
+        "stopped_at": stop,
+        "reason": reason,
+        "blocks_run": submitted,
+        "worker_pids": sorted(pids),
+        "until": final["until"],
+        "out": out,
+    }

@@ -39,7 +39,20 @@ import math
 import numpy as np
 from scipy import special
 
-__all__ = ["truncnorm_ppf", "normal_sf", "normal_ppf", "t_ppf", "t_sf", "rank_average", "beta_ppf", "beta_isf", "binom_cdf", "binom_sf", "binom_normal_quantile", "trim_mean"]
+__all__ = [
+    "truncnorm_ppf",
+    "normal_sf",
+    "normal_ppf",
+    "t_ppf",
+    "t_sf",
+    "rank_average",
+    "beta_ppf",
+    "beta_isf",
+    "binom_cdf",
+    "binom_sf",
+    "binom_normal_quantile",
+    "trim_mean",
+]
 
 
 def _log_sum(log_p, log_q):

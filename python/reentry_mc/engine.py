@@ -27,9 +27,29 @@ from . import _core
 from .errors import invalid
 from .results import OUTPUT_COLUMNS
 
-__all__ = ["run_batch", "run_core_batch", "time_stages", "outcome_frame", "outcome_columns", "check_step", "check_steps", "check_scheme", "check_model", "MODELS", "VERIFICATION_MODELS",
-           "DEFAULT_MODEL", "LIMITS", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES", "STATUS_NAMES", "SAMPLE_COLUMNS",
-           "SCHEMES", "DEFAULT_SCHEME", "FILE_SCHEME_BEFORE_0_2"]
+__all__ = [
+    "run_batch",
+    "run_core_batch",
+    "time_stages",
+    "outcome_frame",
+    "outcome_columns",
+    "check_step",
+    "check_steps",
+    "check_scheme",
+    "check_model",
+    "MODELS",
+    "VERIFICATION_MODELS",
+    "DEFAULT_MODEL",
+    "LIMITS",
+    "DEFAULT_DT_S",
+    "DEFAULT_TRAJECTORY_DT_S",
+    "STATE_NAMES",
+    "STATUS_NAMES",
+    "SAMPLE_COLUMNS",
+    "SCHEMES",
+    "DEFAULT_SCHEME",
+    "FILE_SCHEME_BEFORE_0_2",
+]
 
 #: Named defaults and limits of the core: ``{name: {default, low, high, unit, doc}}``.
 LIMITS: dict[str, dict[str, Any]] = dict(_core.limits())
@@ -76,7 +96,11 @@ DEFAULT_MODEL = "7state"
 def check_model(model) -> str:
     """``model`` if it is one of :data:`MODELS` (else an :class:`~reentry_mc.errors.InvalidParameterError`)."""
     if model not in MODELS + VERIFICATION_MODELS:
-        raise invalid("model", repr(model), "'7state' (the paper's 7-state model, the default) or '6dof' (the coupled 6-DOF model)")
+        raise invalid(
+            "model",
+            repr(model),
+            "'7state' (the paper's 7-state model, the default) or '6dof' (the coupled 6-DOF model)",
+        )
     return str(model)
 
 
@@ -114,8 +138,13 @@ def _event_columns(out: Mapping[str, Any], event: str, t: np.ndarray, ok: np.nda
     p, q, r = (np.asarray(out[f"{c}_{event}_rad_s"]) for c in "pqr")
     return {
         f"t_{event}_s": np.where(ok, t, np.nan),
-        **{f"{k}_{event}{unit}": out[f"{k}_{event}{unit}"] for k, unit in (("altitude", "_m"), ("speed", "_m_s"), ("mach", ""), ("qbar", "_pa"))},
-        f"p_{event}_dps": d(p), f"q_{event}_dps": d(q), f"r_{event}_dps": d(r),
+        **{
+            f"{k}_{event}{unit}": out[f"{k}_{event}{unit}"]
+            for k, unit in (("altitude", "_m"), ("speed", "_m_s"), ("mach", ""), ("qbar", "_pa"))
+        },
+        f"p_{event}_dps": d(p),
+        f"q_{event}_dps": d(q),
+        f"r_{event}_dps": d(r),
         f"omega_{event}_dps": d(np.sqrt(p * p + q * q + r * r)),
         f"alpha_{event}_deg": 90.0 + d(np.asarray(out[f"theta_{event}_rad"])),
         f"phib_{event}_deg": d(out[f"phib_{event}_rad"]),
@@ -139,22 +168,35 @@ def outcome_columns(out: Mapping[str, Any]) -> dict[str, np.ndarray]:
         "status": names[code],
         "status_detail": np.asarray(out["status_detail"], dtype=object),
         **_event_columns(out, "deploy", t_end, ok),
-        "phi_deploy_deg": d(out["phi_deploy_rad"]), "theta_deploy_deg": d(out["theta_deploy_rad"]),
+        "phi_deploy_deg": d(out["phi_deploy_rad"]),
+        "theta_deploy_deg": d(out["theta_deploy_rad"]),
         "psi_deploy_deg": d(out["psi_deploy_rad"]),
         "t_spin_stop_s": out["t_spin_stop_s"],
         "p_peak_maxq_dps": d(out["p_peak_maxq_rad_s"]),
         "r_peak_dps": d(out["r_peak_rad_s"]),
         "alpha_dev_peak_deg": d(out["alpha_dev_peak_rad"]),
-        "t_maxq_s": out["t_maxq_s"], "qbar_max_pa": out["qbar_max_pa"], "t_subsonic_s": out["t_subsonic_s"],
+        "t_maxq_s": out["t_maxq_s"],
+        "qbar_max_pa": out["qbar_max_pa"],
+        "t_subsonic_s": out["t_subsonic_s"],
         "t_end_s": t_end,
         **_event_columns(out, "line_stretch", np.asarray(out["t_line_stretch_s"]), ok),
     }
     return {k: np.asarray(cols[k]) for k in OUTPUT_COLUMNS}
 
 
-def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray | None = None, dt_s: float | None = None,
-              trajectory_dt_s: float | None = None, history_every: int = 1, threads: int | None = None,
-              scheme: str | None = None, model: str = DEFAULT_MODEL, wind=None) -> tuple[pd.DataFrame, list]:
+def run_batch(
+    vehicle,
+    columns: Mapping[str, np.ndarray],
+    *,
+    history: np.ndarray | None = None,
+    dt_s: float | None = None,
+    trajectory_dt_s: float | None = None,
+    history_every: int = 1,
+    threads: int | None = None,
+    scheme: str | None = None,
+    model: str = DEFAULT_MODEL,
+    wind=None,
+) -> tuple[pd.DataFrame, list]:
     """Run samples through the core.
 
     Parameters
@@ -182,30 +224,65 @@ def run_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray
         The outcome of every sample in order (:func:`outcome_frame`) and the histories as
         ``(index, t_s, states (k, 7) in rad)`` tuples.
     """
-    out, hist = run_core_batch(vehicle, columns, history=history, dt_s=dt_s, trajectory_dt_s=trajectory_dt_s, history_every=history_every,
-                               threads=threads, scheme=scheme, model=model, wind=wind)
+    out, hist = run_core_batch(
+        vehicle,
+        columns,
+        history=history,
+        dt_s=dt_s,
+        trajectory_dt_s=trajectory_dt_s,
+        history_every=history_every,
+        threads=threads,
+        scheme=scheme,
+        model=model,
+        wind=wind,
+    )
     return outcome_frame(out), hist
 
 
-def run_core_batch(vehicle, columns: Mapping[str, np.ndarray], *, history: np.ndarray | None = None, dt_s: float | None = None,
-                   trajectory_dt_s: float | None = None, history_every: int = 1, threads: int | None = None,
-                   scheme: str | None = None, model: str = DEFAULT_MODEL, wind=None) -> tuple[Mapping[str, Any], list]:
+def run_core_batch(
+    vehicle,
+    columns: Mapping[str, np.ndarray],
+    *,
+    history: np.ndarray | None = None,
+    dt_s: float | None = None,
+    trajectory_dt_s: float | None = None,
+    history_every: int = 1,
+    threads: int | None = None,
+    scheme: str | None = None,
+    model: str = DEFAULT_MODEL,
+    wind=None,
+) -> tuple[Mapping[str, Any], list]:
     """:func:`run_batch` without its frame: the core's output columns (for
     :func:`outcome_frame`) and the histories. A caller that runs the core in a worker thread
     builds the frame in its own thread, so that the worker starts the next batch at once."""
     cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
     from .wind import as_wind
 
-    return _core.run_batch(vehicle.core, cols, history, dt_s, trajectory_dt_s, int(history_every), threads, check_scheme(scheme),
-                           check_model(model), as_wind(wind).core_arrays())
+    return _core.run_batch(
+        vehicle.core,
+        cols,
+        history,
+        dt_s,
+        trajectory_dt_s,
+        int(history_every),
+        threads,
+        check_scheme(scheme),
+        check_model(model),
+        as_wind(wind).core_arrays(),
+    )
 
 
-def time_stages(vehicle, columns: Mapping[str, np.ndarray], *, dt_s: float | None = None, trajectory_dt_s: float | None = None,
-                scheme: str | None = None) -> dict[str, float]:
+def time_stages(
+    vehicle,
+    columns: Mapping[str, np.ndarray],
+    *,
+    dt_s: float | None = None,
+    trajectory_dt_s: float | None = None,
+    scheme: str | None = None,
+) -> dict[str, float]:
     """For benchmarks: run the samples one after the other on the calling thread in the
     core and return the wall time of each stage, s: ``trajectory_s`` (validation and the
     trajectory), ``timeline_s`` (stations and the per-node coefficients), ``integration_s``
     (the attitude RK4 and the outcome), and ``samples`` (the valid ones, which ran)."""
     cols = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in columns.items()}
     return dict(_core.time_stages(vehicle.core, cols, dt_s, trajectory_dt_s, check_scheme(scheme)))
-

@@ -32,11 +32,33 @@ import os
 
 from ._core import ConfigError, InvalidParameterError, ReentryError, TableError
 
-__all__ = ["ReentryError", "InvalidParameterError", "ConfigError", "TableError", "OutputError", "ResultsFileError",
-           "ReplayMismatchError", "invalid", "config_error", "with_path", "plain_os_error", "OUTPUT_REASONS"]
+__all__ = [
+    "ReentryError",
+    "InvalidParameterError",
+    "ConfigError",
+    "TableError",
+    "OutputError",
+    "ResultsFileError",
+    "ReplayMismatchError",
+    "invalid",
+    "config_error",
+    "with_path",
+    "plain_os_error",
+    "OUTPUT_REASONS",
+]
 
 #: Why an output may not be written (``OutputError.reason``).
-OUTPUT_REASONS = ("exists", "is_input", "duplicate", "inside_input", "no_folder", "is_folder", "is_file", "write_failed", "other_run")
+OUTPUT_REASONS = (
+    "exists",
+    "is_input",
+    "duplicate",
+    "inside_input",
+    "no_folder",
+    "is_folder",
+    "is_file",
+    "write_failed",
+    "other_run",
+)
 
 
 class OutputError(ReentryError):
@@ -75,7 +97,9 @@ def invalid(field: str, value, allowed: str) -> InvalidParameterError:
     return e
 
 
-def config_error(what: str, reason: str, *, key: str | None = None, line: int | None = None, path: str | None = None) -> ConfigError:
+def config_error(
+    what: str, reason: str, *, key: str | None = None, line: int | None = None, path: str | None = None
+) -> ConfigError:
     """A :class:`ConfigError` naming the file, the key and the line where known."""
     where = ": ".join(x for x in (path, key if line is None or key is None else f"{key} (line {line})") if x)
     if key is None and line is not None:

@@ -19,8 +19,10 @@ from __future__ import annotations
 from typing import Any, NoReturn
 
 #: The message of the TypeError a change of a frozen value raises.
-READ_ONLY = ("the metadata of a results frame is read-only (the record of its run); "
-             "reentry_mc.frozen.thaw(value) gives a copy to change")
+READ_ONLY = (
+    "the metadata of a results frame is read-only (the record of its run); "
+    "reentry_mc.frozen.thaw(value) gives a copy to change"
+)
 #: The types of a list that :func:`freeze` copies whole (nothing in it to freeze).
 _ATOMIC = frozenset({float, int, bool, str, type(None)})
 
@@ -49,7 +51,9 @@ class FrozenList(list):
     """A ``list`` that cannot change: its copies and deep copies are itself."""
 
     __slots__ = ()
-    __setitem__ = __delitem__ = __iadd__ = __imul__ = append = extend = insert = pop = remove = clear = sort = reverse = _read_only
+    __setitem__ = __delitem__ = __iadd__ = __imul__ = append = extend = insert = pop = remove = clear = sort = (
+        reverse
+    ) = _read_only
 
     def __copy__(self) -> "FrozenList":
         return self

@@ -30,13 +30,37 @@ from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol
 from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, outcome_columns, run_core_batch
 from .errors import invalid
 from .parachute import parachute_outcome
-from .results import (HistoriesWriter, Output, ResultsWriter, attach_metadata, check_outputs, empty_frame, read_histories, read_metadata,
-                      read_results, results_frame, run_metadata)
+from .results import (
+    HistoriesWriter,
+    Output,
+    ResultsWriter,
+    attach_metadata,
+    check_outputs,
+    empty_frame,
+    read_histories,
+    read_metadata,
+    read_results,
+    results_frame,
+    run_metadata,
+)
 from .simulation import nominal_outcome
 from .vehicle import Vehicle
 
-__all__ = ["run_dispersions", "resolve_dispersions", "read_results", "read_metadata", "read_histories", "DEFAULT_N", "DEFAULT_CHUNK",
-           "DEFAULT_HISTORY_EVERY", "DESIGNS", "DEFAULT_MAX_N", "UNTIL_CHECK_EVERY", "chunk_bounds", "until_rule"]
+__all__ = [
+    "run_dispersions",
+    "resolve_dispersions",
+    "read_results",
+    "read_metadata",
+    "read_histories",
+    "DEFAULT_N",
+    "DEFAULT_CHUNK",
+    "DEFAULT_HISTORY_EVERY",
+    "DESIGNS",
+    "DEFAULT_MAX_N",
+    "UNTIL_CHECK_EVERY",
+    "chunk_bounds",
+    "until_rule",
+]
 
 #: Default samples per call into the core: one sampler block (:data:`reentry_mc.dispersions.BLOCK_SIZE`),
 #: about a quarter of a second on two cores.
@@ -105,7 +129,9 @@ def until_rule(until, vehicle: Vehicle):
 
     rule = parse_until(until)
     if rule.quantity in PARACHUTE_COLUMNS and vehicle.parachute is None:
-        raise invalid("until", repr(rule.text), f"a quantity of this run: {rule.quantity} needs a vehicle with a [parachute]")
+        raise invalid(
+            "until", repr(rule.text), f"a quantity of this run: {rule.quantity} needs a vehicle with a [parachute]"
+        )
     return rule
 
 
@@ -117,7 +143,9 @@ def _history_mask(histories, start: int, stop: int, n: int) -> np.ndarray | None
         return np.ones(stop - start, dtype=bool)
     if isinstance(histories, (int, np.integer)) and not isinstance(histories, bool):
         if histories < 0:
-            raise invalid("histories", histories, "None, 'all', k >= 0 for the first k samples, or a list of sample indices")
+            raise invalid(
+                "histories", histories, "None, 'all', k >= 0 for the first k samples, or a list of sample indices"
+            )
         return idx < int(histories)
     try:
         sel = np.asarray(sorted(set(int(i) for i in histories)))
@@ -153,13 +181,37 @@ def resolve_dispersions(dispersions, vehicle: Vehicle) -> DispersionSpec:
     raise invalid("dispersions", type(dispersions).__name__, "None, a DispersionSpec, a mapping or a TOML file path")
 
 
-def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None = None, dispersions=None, out=None, histories=None,
-                    threads: int | None = None, progress: bool = True, *, dt_s: float | None = None, trajectory_dt_s: float | None = None,
-                    chunk_size: int = DEFAULT_CHUNK, history_every: int = DEFAULT_HISTORY_EVERY, histories_out=None,
-                    return_frame: bool = True, force: bool = False, start: int = 0, client=None, block_size: int | None = None,
-                    resume: bool = False, design: str = "random", sobol_base: int | None = None,
-                    second_order: bool = False, announce=None, until=None, scheme: str | None = None, max_n: int | None = None, model: str = DEFAULT_MODEL,
-                    wind=None) -> pd.DataFrame | None:
+def run_dispersions(
+    n: int | None = None,
+    seed: int = 0,
+    vehicle: Vehicle | None = None,
+    dispersions=None,
+    out=None,
+    histories=None,
+    threads: int | None = None,
+    progress: bool = True,
+    *,
+    dt_s: float | None = None,
+    trajectory_dt_s: float | None = None,
+    chunk_size: int = DEFAULT_CHUNK,
+    history_every: int = DEFAULT_HISTORY_EVERY,
+    histories_out=None,
+    return_frame: bool = True,
+    force: bool = False,
+    start: int = 0,
+    client=None,
+    block_size: int | None = None,
+    resume: bool = False,
+    design: str = "random",
+    sobol_base: int | None = None,
+    second_order: bool = False,
+    announce=None,
+    until=None,
+    scheme: str | None = None,
+    max_n: int | None = None,
+    model: str = DEFAULT_MODEL,
+    wind=None,
+) -> pd.DataFrame | None:
     """Run a Monte Carlo dispersion study of the re-entry to parachute deployment.
 
     Parameters
@@ -299,10 +351,16 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     w = as_wind(wind)
     if model != "6dof":
         if not w.is_calm:
-            raise invalid("wind", w.source, f"calm air with model={model!r} (only the 6-DOF model has wind); use model='6dof'")
+            raise invalid(
+                "wind", w.source, f"calm air with model={model!r} (only the 6-DOF model has wind); use model='6dof'"
+            )
         windy = [k for k in ("wind_scale", "wind_direction_deg") if k in spec.dispersed]
         if windy:
-            raise invalid(windy[0], "dispersed", f"not dispersed with model={model!r} (only the 6-DOF model has wind); use model='6dof'")
+            raise invalid(
+                windy[0],
+                "dispersed",
+                f"not dispersed with model={model!r} (only the 6-DOF model has wind); use model='6dof'",
+            )
     design_inputs = None
     base_n = 0
     if design == "sobol":
@@ -312,14 +370,23 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             raise invalid("client", "a Dask client", "design='sobol' is not supported yet in a distributed run")
         if start:
             raise invalid("start", start, "0: design='sobol' runs the whole design from sample 0")
-        if isinstance(sobol_base, bool) or not isinstance(sobol_base, (int, np.integer)) or sobol_base < 1 or (int(sobol_base) & (int(sobol_base) - 1)):
+        if (
+            isinstance(sobol_base, bool)
+            or not isinstance(sobol_base, (int, np.integer))
+            or sobol_base < 1
+            or (int(sobol_base) & (int(sobol_base) - 1))
+        ):
             raise invalid("sobol_base", repr(sobol_base), "a power of 2 >= 1, e.g. 256")
         base_n = int(sobol_base)
         design_inputs = sobol_design(spec, v, seed, base_n, second_order=bool(second_order))
         n_design = sobol_size(len(spec.dispersed), base_n, bool(second_order))
         if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or int(n) != n_design):
-            raise invalid("n", repr(n), f"leave n out: a Sobol design with sobol_base {sobol_base} and {len(spec.dispersed)} "
-                          f"dispersed parameter(s) has n = {n_design}")
+            raise invalid(
+                "n",
+                repr(n),
+                f"leave n out: a Sobol design with sobol_base {sobol_base} and {len(spec.dispersed)} "
+                f"dispersed parameter(s) has n = {n_design}",
+            )
         n = n_design
     assert n is not None  # set by the branch of its design above
     scheme = check_scheme(scheme)
@@ -328,19 +395,36 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     want_hist = histories is not None and histories is not False
     if want_hist and out is None and histories_out is None:
         raise invalid("histories", repr(histories), "time histories are streamed to disk: give out= or histories_out=")
-    inputs = [v.source, os.fspath(dispersions) if isinstance(dispersions, (str, os.PathLike)) else None,
-              os.fspath(wind) if isinstance(wind, (str, os.PathLike)) and wind != "calm" else None]
+    inputs = [
+        v.source,
+        os.fspath(dispersions) if isinstance(dispersions, (str, os.PathLike)) else None,
+        os.fspath(wind) if isinstance(wind, (str, os.PathLike)) and wind != "calm" else None,
+    ]
+
     def nominal() -> dict[str, Any]:
         return nominal_outcome(v, dt, tdt, model=model, wind=w, scheme=scheme)
 
     # (a local run computes the nominal case while the core runs its first chunk, below)
-    meta = run_metadata(vehicle=v, spec=spec, seed=seed, n=n, block_size=BLOCK_SIZE, dt_s=dt, trajectory_dt_s=tdt,
-                        history_every=history_every if want_hist else None,
-                        nominal=nominal() if client is not None else None, model=model, wind=w.to_dict(), scheme=scheme)
+    meta = run_metadata(
+        vehicle=v,
+        spec=spec,
+        seed=seed,
+        n=n,
+        block_size=BLOCK_SIZE,
+        dt_s=dt,
+        trajectory_dt_s=tdt,
+        history_every=history_every if want_hist else None,
+        nominal=nominal() if client is not None else None,
+        model=model,
+        wind=w.to_dict(),
+        scheme=scheme,
+    )
     if start:
         meta["start"] = start
     if design == "sobol":
-        meta.update(design="sobol", sobol_base=base_n, second_order=bool(second_order), sobol_parameters=list(spec.dispersed))
+        meta.update(
+            design="sobol", sobol_base=base_n, second_order=bool(second_order), sobol_parameters=list(spec.dispersed)
+        )
     if client is not None:
         from .distributed import DEFAULT_BLOCK, run_distributed, run_distributed_until
 
@@ -348,12 +432,42 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             raise invalid("client", "a Dask client", "histories and start are not supported in a distributed run")
         bs = DEFAULT_BLOCK if block_size is None else _check_int("block_size", block_size, 1)
         if rule is not None:
-            run_distributed_until(client, vehicle=v, spec=spec, seed=seed, rule=rule, max_n=n, out=out, dt_s=dt, trajectory_dt_s=tdt,
-                                  meta=meta, block_size=bs, force=force, progress=progress, inputs=inputs, announce=announce,
-                                  check_every=UNTIL_CHECK_EVERY)
+            run_distributed_until(
+                client,
+                vehicle=v,
+                spec=spec,
+                seed=seed,
+                rule=rule,
+                max_n=n,
+                out=out,
+                dt_s=dt,
+                trajectory_dt_s=tdt,
+                meta=meta,
+                block_size=bs,
+                force=force,
+                progress=progress,
+                inputs=inputs,
+                announce=announce,
+                check_every=UNTIL_CHECK_EVERY,
+            )
         else:
-            run_distributed(client, vehicle=v, spec=spec, seed=seed, n=n, out=out, dt_s=dt, trajectory_dt_s=tdt, meta=meta,
-                            block_size=bs, resume=resume, force=force, progress=progress, inputs=inputs, announce=announce)
+            run_distributed(
+                client,
+                vehicle=v,
+                spec=spec,
+                seed=seed,
+                n=n,
+                out=out,
+                dt_s=dt,
+                trajectory_dt_s=tdt,
+                meta=meta,
+                block_size=bs,
+                resume=resume,
+                force=force,
+                progress=progress,
+                inputs=inputs,
+                announce=announce,
+            )
         return read_results(out) if return_frame else None
     if resume:
         raise invalid("resume", True, "resuming applies to a distributed run (client=) writing a dataset folder")
@@ -362,13 +476,24 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
     hist_dir = None
     if want_hist:
         hist_dir = os.fspath(histories_out) if histories_out is not None else out + ".histories"
-    check_outputs([None if out is None else Output(out, "out"), None if hist_dir is None else Output(hist_dir, "histories_out", folder=True)],
-                  force=force, inputs=inputs)
+    check_outputs(
+        [
+            None if out is None else Output(out, "out"),
+            None if hist_dir is None else Output(hist_dir, "histories_out", folder=True),
+        ],
+        force=force,
+        inputs=inputs,
+    )
     if announce is not None:
         announce(spec.summary())
     stale = None
-    if out is not None and force and not want_hist and os.path.isdir(out + ".histories") \
-            and all(x.startswith("part-") for x in os.listdir(out + ".histories")):
+    if (
+        out is not None
+        and force
+        and not want_hist
+        and os.path.isdir(out + ".histories")
+        and all(x.startswith("part-") for x in os.listdir(out + ".histories"))
+    ):
         stale = out + ".histories"  # the histories of the run this one replaces
 
     frames: list[pd.DataFrame] = []
@@ -388,9 +513,20 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
             if design_inputs is None:
                 inputs_chunk = sample_inputs(spec, v, seed, c0, c1)
             else:
-                inputs_chunk = {k: col[c0 - start:c1 - start] for k, col in design_inputs.items()}
-            fut = pool.submit(run_core_batch, v, to_core_columns(inputs_chunk), history=_history_mask(histories, c0, c1, start + n), dt_s=dt,
-                              trajectory_dt_s=tdt, history_every=history_every, threads=threads, scheme=scheme, model=model, wind=w)
+                inputs_chunk = {k: col[c0 - start : c1 - start] for k, col in design_inputs.items()}
+            fut = pool.submit(
+                run_core_batch,
+                v,
+                to_core_columns(inputs_chunk),
+                history=_history_mask(histories, c0, c1, start + n),
+                dt_s=dt,
+                trajectory_dt_s=tdt,
+                history_every=history_every,
+                threads=threads,
+                scheme=scheme,
+                model=model,
+                wind=w,
+            )
             return c0, c1, inputs_chunk, fut
 
         bounds = chunk_bounds(start, start + n, chunk_size, UNTIL_CHECK_EVERY if rule is not None else None)
@@ -398,7 +534,9 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
         pending = submit(*first) if first is not None else None
         # the metadata's nominal case while the core runs the first chunk, then the outputs
         meta["nominal"] = nominal()
-        writer = stack.enter_context(ResultsWriter(out, meta, final_metadata=rule is not None)) if out is not None else None
+        writer = (
+            stack.enter_context(ResultsWriter(out, meta, final_metadata=rule is not None)) if out is not None else None
+        )
         hwriter = stack.enter_context(HistoriesWriter(hist_dir)) if hist_dir is not None else None
         bar = None
         if progress:
@@ -428,8 +566,9 @@ def run_dispersions(n: int | None = None, seed: int = 0, vehicle: Vehicle | None
                         bar.set_postfix_str(rule.describe(check), refresh=True)
                     if check.met or c1 == start + n:
                         meta["n"] = c1
-                        meta["until"] = tracker.metadata(max_n=n, stopped_at=c1, reason=REASONS[0 if check.met else 1],
-                                                         check_every=UNTIL_CHECK_EVERY)
+                        meta["until"] = tracker.metadata(
+                            max_n=n, stopped_at=c1, reason=REASONS[0 if check.met else 1], check_every=UNTIL_CHECK_EVERY
+                        )
                         if writer is not None:
                             writer.set_metadata(meta)
                         if bar is not None:

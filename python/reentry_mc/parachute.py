@@ -43,15 +43,26 @@ import pandas as pd
 from . import _core
 from .results import PARACHUTE_COLUMNS, PARACHUTE_INPUT_COLUMNS
 
-__all__ = ["parachute_outcome", "opening_force_n", "fill_time_s", "turns_during_fill", "mass_ratio", "STANDARD_GRAVITY_M_S2",
-           "DEGREES_PER_TURN"]
+__all__ = [
+    "parachute_outcome",
+    "opening_force_n",
+    "fill_time_s",
+    "turns_during_fill",
+    "mass_ratio",
+    "STANDARD_GRAVITY_M_S2",
+    "DEGREES_PER_TURN",
+]
 
 #: Standard gravity g0, m/s^2 (CGPM 1901; the unit of ``deceleration_g``).
 STANDARD_GRAVITY_M_S2 = 9.80665
 #: Degrees in one turn (the turns during the fill are |rate| t_f / this).
 DEGREES_PER_TURN = 360.0
 #: Allowed ranges of the parachute's inputs, from the core (``limits.rs``): name -> (low, high, unit).
-_RANGES = {p["name"]: (float(p["low"]), float(p["high"]), str(p["unit"])) for p in _core.parameters() if p["name"] in PARACHUTE_INPUT_COLUMNS}
+_RANGES = {
+    p["name"]: (float(p["low"]), float(p["high"]), str(p["unit"]))
+    for p in _core.parameters()
+    if p["name"] in PARACHUTE_INPUT_COLUMNS
+}
 
 
 def opening_force_n(cds_m2, qbar_pa, cx, x1):
@@ -79,7 +90,9 @@ def _range_words(low: float, high: float, unit: str) -> str:
     return f"a finite number in [{low:g}, {high:g}]" + ("" if unit == "-" else f" {unit}")
 
 
-def parachute_outcome(vehicle, inputs: Mapping[str, np.ndarray], outcome: pd.DataFrame | Mapping[str, np.ndarray]) -> pd.DataFrame | Mapping[str, np.ndarray]:
+def parachute_outcome(
+    vehicle, inputs: Mapping[str, np.ndarray], outcome: pd.DataFrame | Mapping[str, np.ndarray]
+) -> pd.DataFrame | Mapping[str, np.ndarray]:
     """``outcome`` with the parachute's columns (:data:`reentry_mc.results.PARACHUTE_COLUMNS`)
     appended (as a frame), for a vehicle with a ``[parachute]``; ``outcome`` itself for any other.
 

@@ -40,9 +40,22 @@ from .dispersions import DispersionSpec, sample_inputs, sobol_design, to_core_co
 from .engine import FILE_SCHEME_BEFORE_0_2, run_batch
 from .errors import OutputError, ReplayMismatchError, ResultsFileError, invalid
 from .parachute import parachute_outcome
-from .results import (HISTORY_COLUMNS, Output, check_outputs, histories_frame, read_replay_info, read_results, replay_file_stem,
-                      replay_files, replays_path, results_frame, results_identity, write_figure, write_replay_history,
-                      write_replay_index)
+from .results import (
+    HISTORY_COLUMNS,
+    Output,
+    check_outputs,
+    histories_frame,
+    read_replay_info,
+    read_results,
+    replay_file_stem,
+    replay_files,
+    replays_path,
+    results_frame,
+    results_identity,
+    write_figure,
+    write_replay_history,
+    write_replay_index,
+)
 from .vehicle import Vehicle
 
 __all__ = ["replay", "Replay", "replay_inputs", "engine_options", "compare_rows", "REPLAY_HISTORY_EVERY"]
@@ -71,8 +84,10 @@ class Replay:
 
     def __repr__(self) -> str:
         r = self.row.iloc[0]
-        return (f"Replay(sample={self.sample}, status={r['status']!r}, r_deploy_dps={float(r['r_deploy_dps']):.6g}, "
-                f"steps={len(self.history)}, identical over {len(self.columns)} columns)")
+        return (
+            f"Replay(sample={self.sample}, status={r['status']!r}, r_deploy_dps={float(r['r_deploy_dps']):.6g}, "
+            f"steps={len(self.history)}, identical over {len(self.columns)} columns)"
+        )
 
 
 def engine_options(meta: Mapping[str, Any]) -> dict[str, Any]:
@@ -100,9 +115,15 @@ def replay_inputs(meta: Mapping[str, Any], vehicle: Vehicle, samples: Sequence[i
     if meta.get("design", "random") == "sobol":
         names = list(meta.get("sobol_parameters") or [])
         if spec.dispersed != names:
-            raise ResultsFileError(f"the Sobol design's parameters {names} are not the dispersed parameters {spec.dispersed} of its "
-                                   "specification", path="", reason="metadata")
-        full = sobol_design(spec, vehicle, seed, int(meta["sobol_base"]), second_order=bool(meta.get("second_order", False)))
+            raise ResultsFileError(
+                f"the Sobol design's parameters {names} are not the dispersed parameters {spec.dispersed} of its "
+                "specification",
+                path="",
+                reason="metadata",
+            )
+        full = sobol_design(
+            spec, vehicle, seed, int(meta["sobol_base"]), second_order=bool(meta.get("second_order", False))
+        )
         idx = np.asarray(samples, dtype=np.int64)
         return {k: np.ascontiguousarray(col[idx]) for k, col in full.items()}
     parts = [sample_inputs(spec, vehicle, seed, int(i), int(i) + 1) for i in samples]
@@ -136,20 +157,36 @@ def _json_value(v):
 
 def _check_folder(folder: str, identity: str, *, force: bool, inputs: list[str]) -> list[str]:
     """Rules 1-2 for the replays folder; returns the files of another run's replays to remove."""
-    check_outputs([Output(folder, "out", folder=True)], force=True, inputs=inputs)  # a file there, inside an input, no parent
+    check_outputs(
+        [Output(folder, "out", folder=True)], force=True, inputs=inputs
+    )  # a file there, inside an input, no parent
     stale = []
     for s, p in replay_files(folder).items():
         if (read_replay_info(p) or {}).get("results_identity") != identity:
             stale.append(s)
     if stale and not force:
-        raise OutputError(f"invalid out: {folder!r} holds replays of another run (sample(s) {', '.join(map(str, stale[:5]))}"
-                          f"{', ...' if len(stale) > 5 else ''}: its results file was replaced since); use force=True to replace them",
-                          path=folder, reason="other_run", option="out")
+        raise OutputError(
+            f"invalid out: {folder!r} holds replays of another run (sample(s) {', '.join(map(str, stale[:5]))}"
+            f"{', ...' if len(stale) > 5 else ''}: its results file was replaced since); use force=True to replace them",
+            path=folder,
+            reason="other_run",
+            option="out",
+        )
     return [os.path.join(folder, replay_file_stem(s) + ext) for s in stale for ext in (".parquet", ".png")]
 
 
-def replay(path, sample: int | Sequence[int] | None = None, *, worst: int | None = None, by: str = "r_deploy_dps", lowest: bool = False,
-           out=None, force: bool = False, plot: bool = True, threads: int | None = None):
+def replay(
+    path,
+    sample: int | Sequence[int] | None = None,
+    *,
+    worst: int | None = None,
+    by: str = "r_deploy_dps",
+    lowest: bool = False,
+    out=None,
+    force: bool = False,
+    plot: bool = True,
+    threads: int | None = None,
+):
     """Rerun samples of a results file from its metadata alone and check them bit for bit.
 
     Parameters
@@ -198,12 +235,17 @@ def replay(path, sample: int | Sequence[int] | None = None, *, worst: int | None
 
     path = os.fspath(path)
     if (sample is None) == (worst is None):
-        raise invalid("sample", "both or neither of sample and worst", "a sample index (or list), or worst=K with by=COLUMN")
+        raise invalid(
+            "sample", "both or neither of sample and worst", "a sample index (or list), or worst=K with by=COLUMN"
+        )
     df = read_results(path)
     meta = dict(df.attrs)
     if not isinstance(meta.get("vehicle"), dict) or "seed" not in meta or "dt_s" not in meta:
-        raise ResultsFileError(f"invalid results file {path!r}: its metadata does not describe a run (vehicle, seed, steps)", path=path,
-                               reason="metadata")
+        raise ResultsFileError(
+            f"invalid results file {path!r}: its metadata does not describe a run (vehicle, seed, steps)",
+            path=path,
+            reason="metadata",
+        )
     single = False
     labels: list[tuple[str, int | None]]
     if worst is not None:
@@ -236,8 +278,11 @@ def replay(path, sample: int | Sequence[int] | None = None, *, worst: int | None
         inputs = [path]
         if os.path.isdir(folder):
             remove = _check_folder(folder, identity, force=force, inputs=inputs)
-            targets = [Output(os.path.join(folder, replay_file_stem(s) + ext), "out") for s in samples
-                       for ext in ((".parquet", ".png") if plot else (".parquet",))]
+            targets = [
+                Output(os.path.join(folder, replay_file_stem(s) + ext), "out")
+                for s in samples
+                for ext in ((".parquet", ".png") if plot else (".parquet",))
+            ]
             check_outputs([t for t in targets if t.path not in remove], force=force, inputs=inputs)
         else:
             check_outputs([Output(folder, "out", folder=True)], force=force, inputs=inputs)
@@ -245,17 +290,28 @@ def replay(path, sample: int | Sequence[int] | None = None, *, worst: int | None
     v = Vehicle(meta["vehicle"])
     opts = engine_options(meta)
     inputs_k = replay_inputs(meta, v, samples)
-    outcome, hist = run_batch(v, to_core_columns(inputs_k), history=np.ones(len(samples), dtype=bool),
-                              history_every=REPLAY_HISTORY_EVERY, threads=threads, **opts)
+    outcome, hist = run_batch(
+        v,
+        to_core_columns(inputs_k),
+        history=np.ones(len(samples), dtype=bool),
+        history_every=REPLAY_HISTORY_EVERY,
+        threads=threads,
+        **opts,
+    )
     rerun = results_frame(0, inputs_k, parachute_outcome(v, inputs_k, outcome))
     rerun["sample"] = np.asarray(samples, dtype=np.int64)
 
     file_rows = df.set_index("sample", drop=False).loc[samples]
-    columns = [c for c in df.columns if c in rerun.columns and not (c == "status_detail" and int(meta.get("format", 1)) < 2)]
+    columns = [
+        c for c in df.columns if c in rerun.columns and not (c == "status_detail" and int(meta.get("format", 1)) < 2)
+    ]
     missing = [c for c in df.columns if c not in rerun.columns]
     if missing:
-        raise ResultsFileError(f"invalid results file {path!r}: columns {missing} are not produced by this version", path=path,
-                               reason="columns")
+        raise ResultsFileError(
+            f"invalid results file {path!r}: columns {missing} are not produced by this version",
+            path=path,
+            reason="columns",
+        )
     by_index = {int(i): (t, y) for i, t, y in hist}
     replays = []
     for k, s in enumerate(samples):
@@ -266,15 +322,29 @@ def replay(path, sample: int | Sequence[int] | None = None, *, worst: int | None
             raise ReplayMismatchError(
                 f"replay of sample {s} of {path!r} differs from the file in {len(diff)} column(s) ({shown}"
                 f"{'; ...' if len(diff) > 3 else ''}); the file was written by reentry-mc {meta.get('version', '?')}, this is "
-                f"{_version()}: the run does not reproduce with this version", path=path, sample=s, columns=diff)
+                f"{_version()}: the run does not reproduce with this version",
+                path=path,
+                sample=s,
+                columns=diff,
+            )
         t, y = by_index.get(k, (np.zeros(0), np.zeros((0, 7))))
         t = np.asarray(t, dtype=np.float64)
         if t.size:
             h = histories_frame(s, [(0, t, np.asarray(y, dtype=np.float64).reshape(-1, 7))])
         else:
-            h = pd.DataFrame({c: pd.Series([], dtype=np.int64 if c == "sample" else np.float64) for c in HISTORY_COLUMNS})
-        replays.append(Replay(sample=s, row=rerun.iloc[[k]][columns].reset_index(drop=True), history=h, columns=columns,
-                              selected_by=labels[k][0], rank=labels[k][1]))
+            h = pd.DataFrame(
+                {c: pd.Series([], dtype=np.int64 if c == "sample" else np.float64) for c in HISTORY_COLUMNS}
+            )
+        replays.append(
+            Replay(
+                sample=s,
+                row=rerun.iloc[[k]][columns].reset_index(drop=True),
+                history=h,
+                columns=columns,
+                selected_by=labels[k][0],
+                rank=labels[k][1],
+            )
+        )
 
     if folder is not None:
         _write(folder, replays, meta, identity, path=path, remove=remove, plot=plot)
@@ -287,7 +357,16 @@ def _version() -> str:
     return f"reentry-mc {__version__}"
 
 
-def _write(folder: str, replays: list[Replay], meta: Mapping[str, Any], identity: str, *, path: str, remove: list[str], plot: bool) -> None:
+def _write(
+    folder: str,
+    replays: list[Replay],
+    meta: Mapping[str, Any],
+    identity: str,
+    *,
+    path: str,
+    remove: list[str],
+    plot: bool,
+) -> None:
     from .plots.montecarlo import replay_rates
     from .simulation import nominal_history_frame
 
@@ -302,13 +381,25 @@ def _write(folder: str, replays: list[Replay], meta: Mapping[str, Any], identity
         stem = os.path.join(folder, replay_file_stem(r.sample))
         png = None
         if plot:
-            png = write_figure(replay_rates(r.history, r.row.iloc[0].to_dict(), nominal, title=f"sample {r.sample} ({r.selected_by})"),
-                               stem + ".png", option="out")
-        info = {"sample": r.sample, "results_identity": identity, "results_file": os.path.basename(path.rstrip("/\\")),
-                "written_by": _version(), "selected_by": r.selected_by, "rank": r.rank, "order": order0 + k,
-                "columns_compared": len(r.columns), "steps": int(len(r.history)), "history_every": REPLAY_HISTORY_EVERY,
-                "plot_file": None if png is None else os.path.basename(png),
-                "row": {c: _json_value(r.row.iloc[0][c]) for c in r.columns}}
+            png = write_figure(
+                replay_rates(r.history, r.row.iloc[0].to_dict(), nominal, title=f"sample {r.sample} ({r.selected_by})"),
+                stem + ".png",
+                option="out",
+            )
+        info = {
+            "sample": r.sample,
+            "results_identity": identity,
+            "results_file": os.path.basename(path.rstrip("/\\")),
+            "written_by": _version(),
+            "selected_by": r.selected_by,
+            "rank": r.rank,
+            "order": order0 + k,
+            "columns_compared": len(r.columns),
+            "steps": int(len(r.history)),
+            "history_every": REPLAY_HISTORY_EVERY,
+            "plot_file": None if png is None else os.path.basename(png),
+            "row": {c: _json_value(r.row.iloc[0][c]) for c in r.columns},
+        }
         r.files["history"] = write_replay_history(stem + ".parquet", r.history, info, option="out")
         if png is not None:
             r.files["plot"] = png
@@ -319,12 +410,14 @@ def _write(folder: str, replays: list[Replay], meta: Mapping[str, Any], identity
 
 def _next_order(folder: str, identity: str) -> int:
     """Replays are listed in the order they were selected, earlier replays first."""
-    orders = [int((read_replay_info(p) or {}).get("order", -1)) for p in replay_files(folder).values()
-              if (read_replay_info(p) or {}).get("results_identity") == identity]
+    orders = [
+        int((read_replay_info(p) or {}).get("order", -1))
+        for p in replay_files(folder).values()
+        if (read_replay_info(p) or {}).get("results_identity") == identity
+    ]
     return max(orders, default=-1) + 1
 
 
 def default_out(path) -> str:
     """The folder the report reads: :func:`reentry_mc.results.replays_path`."""
     return replays_path(path)
-

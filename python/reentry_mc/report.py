@@ -23,14 +23,22 @@ import numpy as np
 import pandas as pd
 
 from .errors import ResultsFileError
-from .stats.tables import ENVELOPE_QUANTITIES, ENVELOPE_STATISTICS, NO_SPREAD_RELATIVE, ROUNDOFF_RELATIVE, envelope_table
+from .stats.tables import (
+    ENVELOPE_QUANTITIES,
+    ENVELOPE_STATISTICS,
+    NO_SPREAD_RELATIVE,
+    ROUNDOFF_RELATIVE,
+    envelope_table,
+)
 
 __all__ = ["build_report", "envelope_table", "ENVELOPE_QUANTITIES", "ENVELOPE_STATISTICS"]
 
-_SOBOL = ("Sobol sensitivity indices were not computed: this run was sampled for the deployment "
-          "statistics (independent random samples), not designed for a variance decomposition "
-          "(it would need a Saltelli/Sobol' sampling design); the rank correlations above are a "
-          "screening measure only.")
+_SOBOL = (
+    "Sobol sensitivity indices were not computed: this run was sampled for the deployment "
+    "statistics (independent random samples), not designed for a variance decomposition "
+    "(it would need a Saltelli/Sobol' sampling design); the rank correlations above are a "
+    "screening measure only."
+)
 
 
 #: The no-spread level in words.
@@ -96,14 +104,23 @@ def _envelope_html(tab: pd.DataFrame) -> str:
                 txt = _fmt(v, z)
                 if s != "max" and not flat:
                     txt += f'<br/><span class="ci">[{_fmt(lo, z)}, {_fmt(hi, z)}]</span>'
-            cells.append(f'<td data-statistic="{_esc(s)}" data-value="{v!r}" data-ci-low="{lo!r}" data-ci-high="{hi!r}">{txt}</td>')
+            cells.append(
+                f'<td data-statistic="{_esc(s)}" data-value="{v!r}" data-ci-low="{lo!r}" data-ci-high="{hi!r}">{txt}</td>'
+            )
         label = g["label"].iloc[0]
-        note = (f'<br/><span class="nospread">no spread: std below {NO_SPREAD_TEXT} of its value (numerical resolution)</span>'
-                if flat else "")
-        rows.append(f'<tr data-quantity="{_esc(q)}" data-no-spread="{str(flat).lower()}"><th scope="row">{_esc(label)}<br/>'
-                    f"<code>{_esc(q)}</code>{note}</th><td>{_esc(unit)}</td>{''.join(cells)}</tr>")
-    return (f'<table id="envelope"><thead><tr><th>quantity</th><th>unit</th>{head}</tr></thead>'
-            f"<tbody>{''.join(rows)}</tbody></table>")
+        note = (
+            f'<br/><span class="nospread">no spread: std below {NO_SPREAD_TEXT} of its value (numerical resolution)</span>'
+            if flat
+            else ""
+        )
+        rows.append(
+            f'<tr data-quantity="{_esc(q)}" data-no-spread="{str(flat).lower()}"><th scope="row">{_esc(label)}<br/>'
+            f"<code>{_esc(q)}</code>{note}</th><td>{_esc(unit)}</td>{''.join(cells)}</tr>"
+        )
+    return (
+        f'<table id="envelope"><thead><tr><th>quantity</th><th>unit</th>{head}</tr></thead>'
+        f"<tbody>{''.join(rows)}</tbody></table>"
+    )
 
 
 def _frame_html(df: pd.DataFrame, table_id: str, floatfmt=_fmt) -> str:  # noqa: D103
@@ -123,33 +140,46 @@ def _frame_html(df: pd.DataFrame, table_id: str, floatfmt=_fmt) -> str:  # noqa:
 def _design_text(meta: dict) -> str:
     if meta.get("design") != "sobol":
         return "independent random samples"
-    return (f"Sobol (Saltelli), base N = {meta.get('sobol_base')}, "
-            f"{'first, second' if meta.get('second_order') else 'first'}-order and total indices, "
-            f"{len(meta.get('sobol_parameters') or [])} parameters")
+    return (
+        f"Sobol (Saltelli), base N = {meta.get('sobol_base')}, "
+        f"{'first, second' if meta.get('second_order') else 'first'}-order and total indices, "
+        f"{len(meta.get('sobol_parameters') or [])} parameters"
+    )
 
 
 def _sobol_html(sob: pd.DataFrame, meta: dict) -> str:
     conf = int(round(100 * sob.attrs.get("conf_level", 0.95)))
     rows = "".join(
         f'<tr data-parameter="{_esc(r.parameter)}"><th scope="row"><code>{_esc(r.parameter)}</code></th>'
-        + "".join(f'<td data-index="{k}" data-value="{float(getattr(r, k))!r}">{_fmt(float(getattr(r, k)))}</td>'
-                  for k in ("S1", "S1_conf", "ST", "ST_conf")) + "</tr>"
-        for r in sob.itertuples())
+        + "".join(
+            f'<td data-index="{k}" data-value="{float(getattr(r, k))!r}">{_fmt(float(getattr(r, k)))}</td>'
+            for k in ("S1", "S1_conf", "ST", "ST_conf")
+        )
+        + "</tr>"
+        for r in sob.itertuples()
+    )
     s2 = ""
     if sob.attrs.get("S2"):
         names = list(meta.get("sobol_parameters") or [])
-        pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1:]]
-        s2_rows = "".join(f"<tr><th scope='row'><code>{_esc(a)}</code> x <code>{_esc(b)}</code></th><td>{_fmt(sob.attrs['S2'][a][b])}</td>"
-                          f"<td>{_fmt(sob.attrs['S2_conf'][a][b])}</td></tr>" for a, b in pairs)
-        s2 = ("<h4>Second-order indices</h4><table id='sobol-second-order'><thead><tr><th>pair</th><th>S2</th><th>S2_conf</th></tr></thead>"
-              f"<tbody>{s2_rows}</tbody></table>")
-    return (f'<div id="sobol"><h3>Sobol sensitivity indices of |r| at deployment</h3>'
-            f"<p>Variance-based indices from the Saltelli design of this run (base N = {_esc(sob.attrs.get('sobol_base'))}, "
-            f"{_esc(sob.attrs.get('n'))} samples, SALib): S1 is the share of the variance of |r| due to the parameter alone, ST "
-            f"including all its interactions; *_conf the half-width of the {conf} % bootstrap confidence interval. "
-            f"Sorted by ST.</p>"
-            f"<table id='sobol-indices'><thead><tr><th>parameter</th><th>S1</th><th>S1_conf</th><th>ST</th><th>ST_conf</th></tr></thead>"
-            f"<tbody>{rows}</tbody></table>{s2}</div>")
+        pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
+        s2_rows = "".join(
+            f"<tr><th scope='row'><code>{_esc(a)}</code> x <code>{_esc(b)}</code></th><td>{_fmt(sob.attrs['S2'][a][b])}</td>"
+            f"<td>{_fmt(sob.attrs['S2_conf'][a][b])}</td></tr>"
+            for a, b in pairs
+        )
+        s2 = (
+            "<h4>Second-order indices</h4><table id='sobol-second-order'><thead><tr><th>pair</th><th>S2</th><th>S2_conf</th></tr></thead>"
+            f"<tbody>{s2_rows}</tbody></table>"
+        )
+    return (
+        f'<div id="sobol"><h3>Sobol sensitivity indices of |r| at deployment</h3>'
+        f"<p>Variance-based indices from the Saltelli design of this run (base N = {_esc(sob.attrs.get('sobol_base'))}, "
+        f"{_esc(sob.attrs.get('n'))} samples, SALib): S1 is the share of the variance of |r| due to the parameter alone, ST "
+        f"including all its interactions; *_conf the half-width of the {conf} % bootstrap confidence interval. "
+        f"Sorted by ST.</p>"
+        f"<table id='sobol-indices'><thead><tr><th>parameter</th><th>S1</th><th>S1_conf</th><th>ST</th><th>ST_conf</th></tr></thead>"
+        f"<tbody>{rows}</tbody></table>{s2}</div>"
+    )
 
 
 _CSS = """
@@ -202,25 +232,33 @@ def _limits_verdict_html(t: pd.DataFrame, source: str) -> str:
         elif np.isinf(r.tolerance_bound):
             tol = "&infin; (failed samples reach its rank)"
         else:
-            tol = _fmt(r.tolerance_bound) + unit + ("" if pd.isna(r.rank) else f' <span class="ci">x<sub>({int(r.rank)})</sub></span>')
-        rows.append(f'<tr data-quantity="{_esc(r.quantity)}" data-side="{_esc(r.side)}" data-verdict="{_esc(r.verdict)}">'
-                    f'<th scope="row"><code>{_esc(r.statistic)}</code></th><td>{limit}{unit}</td><td>{_esc(r.side)}</td>'
-                    f"<td>{int(r.n_outside)}</td><td>{r.fraction_outside:.4g}</td><td>{r.cp_upper:.4g}</td><td>{tol}</td>"
-                    f'<td><span class="badge {_verdict_class(r.verdict)}">{_esc(r.verdict)}</span></td></tr>')
+            tol = (
+                _fmt(r.tolerance_bound)
+                + unit
+                + ("" if pd.isna(r.rank) else f' <span class="ci">x<sub>({int(r.rank)})</sub></span>')
+            )
+        rows.append(
+            f'<tr data-quantity="{_esc(r.quantity)}" data-side="{_esc(r.side)}" data-verdict="{_esc(r.verdict)}">'
+            f'<th scope="row"><code>{_esc(r.statistic)}</code></th><td>{limit}{unit}</td><td>{_esc(r.side)}</td>'
+            f"<td>{int(r.n_outside)}</td><td>{r.fraction_outside:.4g}</td><td>{r.cp_upper:.4g}</td><td>{tol}</td>"
+            f'<td><span class="badge {_verdict_class(r.verdict)}">{_esc(r.verdict)}</span></td></tr>'
+        )
     overall = at["verdict"]
     why = ""
     if overall == "NOT ENOUGH SAMPLES":
         why = f" &mdash; {at['n']} samples; at least {at['required_n']} are needed to demonstrate the requirement"
-    return (f'<p class="headline"><span class="badge big {_verdict_class(overall)}" id="verdict-value">{_esc(overall)}</span> '
-            f"each limit must hold for at least {100 * cov:.4g} % of the cases, shown with {100 * conf:.4g} % confidence "
-            f"(limits file <code>{_esc(os.path.basename(source))}</code>){why}</p>"
-            f"<table id='verdict-table'><thead><tr><th>quantity at deployment</th><th>limit</th><th>side</th><th>samples outside</th>"
-            f"<th>fraction outside</th><th>its upper bound ({100 * conf:.4g} %)</th><th>tolerance bound {100 * cov:.4g} / {100 * conf:.4g}</th>"
-            f"<th>verdict</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
-            f"<p class='ci'>n = {at['n']} samples, {at['n_failed']} failed (a failed sample counts as outside every limit); "
-            f"rates are bounded in magnitude. PASS when the one-sided Clopper-Pearson upper bound of the fraction outside is at most "
-            f"{1 - cov:.4g}, i.e. the one-sided order-statistic tolerance bound x<sub>(r)</sub> lies inside the limit "
-            f"(docs/verification.md).</p>")
+    return (
+        f'<p class="headline"><span class="badge big {_verdict_class(overall)}" id="verdict-value">{_esc(overall)}</span> '
+        f"each limit must hold for at least {100 * cov:.4g} % of the cases, shown with {100 * conf:.4g} % confidence "
+        f"(limits file <code>{_esc(os.path.basename(source))}</code>){why}</p>"
+        f"<table id='verdict-table'><thead><tr><th>quantity at deployment</th><th>limit</th><th>side</th><th>samples outside</th>"
+        f"<th>fraction outside</th><th>its upper bound ({100 * conf:.4g} %)</th><th>tolerance bound {100 * cov:.4g} / {100 * conf:.4g}</th>"
+        f"<th>verdict</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+        f"<p class='ci'>n = {at['n']} samples, {at['n_failed']} failed (a failed sample counts as outside every limit); "
+        f"rates are bounded in magnitude. PASS when the one-sided Clopper-Pearson upper bound of the fraction outside is at most "
+        f"{1 - cov:.4g}, i.e. the one-sided order-statistic tolerance bound x<sub>(r)</sub> lies inside the limit "
+        f"(docs/verification.md).</p>"
+    )
 
 
 def _ci_text(lo: float, hi: float) -> str:
@@ -242,29 +280,37 @@ def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
     cells = []
     for s in HEADLINE_PERCENTILES:
         r = t.loc[s]
-        cells.append(f'<tr data-statistic="{_esc(s)}" data-value="{float(r.value)!r}" data-ci-low="{float(r.ci_low)!r}" '
-                     f'data-ci-high="{float(r.ci_high)!r}"><th scope="row">{_esc(s)} of |r|</th><td><b>{_fmt(r.value)}</b> deg/s</td>'
-                     f'<td>{_ci_text(r.ci_low, r.ci_high)}</td></tr>')
+        cells.append(
+            f'<tr data-statistic="{_esc(s)}" data-value="{float(r.value)!r}" data-ci-low="{float(r.ci_low)!r}" '
+            f'data-ci-high="{float(r.ci_high)!r}"><th scope="row">{_esc(s)} of |r|</th><td><b>{_fmt(r.value)}</b> deg/s</td>'
+            f"<td>{_ci_text(r.ci_low, r.ci_high)}</td></tr>"
+        )
     exc = []
     for s in [x for x in t.index if str(x).startswith("P(")]:
         r = t.loc[s]
-        exc.append(f'<tr data-statistic="{_esc(s)}" data-value="{float(r.value)!r}" data-ci-low="{float(r.ci_low)!r}" '
-                   f'data-ci-high="{float(r.ci_high)!r}"><th scope="row">{_esc(s)}</th><td><b>{_fmt(r.value)}</b></td>'
-                   f"<td>[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]</td></tr>")
+        exc.append(
+            f'<tr data-statistic="{_esc(s)}" data-value="{float(r.value)!r}" data-ci-low="{float(r.ci_low)!r}" '
+            f'data-ci-high="{float(r.ci_high)!r}"><th scope="row">{_esc(s)}</th><td><b>{_fmt(r.value)}</b></td>'
+            f"<td>[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]</td></tr>"
+        )
     p99 = t.loc["P99"]
-    return (f'<p class="headline" id="verdict-value">99 % of the deployments have a yaw rate |r| below <b>{_fmt(p99.value)} deg/s</b> '
-            f"({conf} % CI {_ci_words(p99.ci_low, p99.ci_high)}); n = {n_total} samples, ok / not ok = "
-            f"<b>{n_ok} / {n_total - n_ok}</b>.</p>"
-            f"<div style='display:flex;gap:2em;flex-wrap:wrap;align-items:flex-start'><table id='headline-percentiles'><thead><tr><th>|r| at deployment</th>"
-            f"<th>value</th><th>{conf} % CI</th></tr></thead><tbody>{''.join(cells)}</tbody></table>"
-            f"<table id='headline-exceedance'><thead><tr><th>exceedance probability</th><th>value</th><th>{conf} % CI "
-            f"(Clopper-Pearson)</th></tr></thead><tbody>{''.join(exc)}</tbody></table></div>"
-            f"<p class='ci'>Statistics over the ok samples (the numbers of <code>reentry-mc stats</code>). No limits file was given: "
-            f"<code>reentry-mc report RESULTS -o report.html --limits limits.toml</code> opens with the PASS / FAIL table of "
-            f"<code>reentry-mc verify</code>.</p>")
+    return (
+        f'<p class="headline" id="verdict-value">99 % of the deployments have a yaw rate |r| below <b>{_fmt(p99.value)} deg/s</b> '
+        f"({conf} % CI {_ci_words(p99.ci_low, p99.ci_high)}); n = {n_total} samples, ok / not ok = "
+        f"<b>{n_ok} / {n_total - n_ok}</b>.</p>"
+        f"<div style='display:flex;gap:2em;flex-wrap:wrap;align-items:flex-start'><table id='headline-percentiles'><thead><tr><th>|r| at deployment</th>"
+        f"<th>value</th><th>{conf} % CI</th></tr></thead><tbody>{''.join(cells)}</tbody></table>"
+        f"<table id='headline-exceedance'><thead><tr><th>exceedance probability</th><th>value</th><th>{conf} % CI "
+        f"(Clopper-Pearson)</th></tr></thead><tbody>{''.join(exc)}</tbody></table></div>"
+        f"<p class='ci'>Statistics over the ok samples (the numbers of <code>reentry-mc stats</code>). No limits file was given: "
+        f"<code>reentry-mc report RESULTS -o report.html --limits limits.toml</code> opens with the PASS / FAIL table of "
+        f"<code>reentry-mc verify</code>.</p>"
+    )
 
 
-def _worst_html(wt: pd.DataFrame, tails: pd.DataFrame, order: list[str], labels: dict[int, str], by: str, units: dict) -> str:
+def _worst_html(
+    wt: pd.DataFrame, tails: pd.DataFrame, order: list[str], labels: dict[int, str], by: str, units: dict
+) -> str:
     samples = list(wt["sample"])
     head = "".join(f"<th>sample {int(s)}</th>" for s in samples)
     what = f"|{by}|" if by.endswith("_dps") else by
@@ -278,20 +324,28 @@ def _worst_html(wt: pd.DataFrame, tails: pd.DataFrame, order: list[str], labels:
             r = t.loc[(c, int(s))]
             flag, pct = str(r["tail"]), float(r["percentile"])
             cls = f' class="tail-{flag}"' if flag else ""
-            cells.append(f'<td{cls} data-input="{_esc(c)}" data-sample="{int(s)}" data-percentile="{pct!r}" data-tail="{_esc(flag)}">'
-                         f'{_fmt(float(r["value"]))}<br/><span class="ci">P{pct:.3g}</span></td>')
+            cells.append(
+                f'<td{cls} data-input="{_esc(c)}" data-sample="{int(s)}" data-percentile="{pct!r}" data-tail="{_esc(flag)}">'
+                f'{_fmt(float(r["value"]))}<br/><span class="ci">P{pct:.3g}</span></td>'
+            )
         u = units.get(c, "")
-        body.append(f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}</th>{''.join(cells)}</tr>")
+        body.append(
+            f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}</th>{''.join(cells)}</tr>"
+        )
     n_tail = tails[tails["tail"] != ""].groupby("sample").size()
     tail_row = "".join(f"<td>{int(n_tail.get(int(s), 0))}</td>" for s in samples)
-    return (f"<table id='worst-cases'><thead><tr><th>input (percentile among all samples)</th>{head}</tr></thead><tbody>"
-            f"<tr><th scope='row'>selected</th>{sel}</tr><tr><th scope='row'>{_esc(what)} at deployment</th>{vals}</tr>"
-            f"{''.join(body)}<tr><th scope='row'>inputs beyond P{tails.attrs['tail']:g} / P{100 - tails.attrs['tail']:g}</th>{tail_row}</tr>"
-            f"</tbody></table>")
+    return (
+        f"<table id='worst-cases'><thead><tr><th>input (percentile among all samples)</th>{head}</tr></thead><tbody>"
+        f"<tr><th scope='row'>selected</th>{sel}</tr><tr><th scope='row'>{_esc(what)} at deployment</th>{vals}</tr>"
+        f"{''.join(body)}<tr><th scope='row'>inputs beyond P{tails.attrs['tail']:g} / P{100 - tails.attrs['tail']:g}</th>{tail_row}</tr>"
+        f"</tbody></table>"
+    )
 
 
 # ------------------------------------------------------------------ main entry point
-def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, force: bool = False, limits=None) -> dict:
+def build_report(
+    results_path, out_html, table_csv=None, table_parquet=None, *, force: bool = False, limits=None
+) -> dict:
     """Write one self-contained HTML report of a Monte Carlo results file.
 
     The page opens with the verdict (its first screen, 1400 x 900 px): with ``limits``,
@@ -348,8 +402,18 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
     from .errors import invalid
     from .plots import montecarlo as mcp
     from .plots.paper import rate_histories
-    from .results import (INPUT_COLUMNS, Output, check_outputs, read_histories, read_replays, read_results, replays_path, results_identity,
-                          write_frame, write_text)
+    from .results import (
+        INPUT_COLUMNS,
+        Output,
+        check_outputs,
+        read_histories,
+        read_replays,
+        read_results,
+        replays_path,
+        results_identity,
+        write_frame,
+        write_text,
+    )
     from .simulation import nominal_history_frame
     from .stats import sensitivity
     from .stats.histories import aligned_magnitudes, history_bands
@@ -362,26 +426,42 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
     hist_path = results_path.rstrip("/\\") + ".histories"
     rep_path = replays_path(results_path)
     lim = None if limits is None else as_limits(limits)  # ConfigError for a bad limits file, before anything
-    check_outputs([Output(out_html, "out_html"), None if table_csv is None else Output(table_csv, "table_csv"),
-                   None if table_parquet is None else Output(table_parquet, "table_parquet")],
-                  force=force, inputs=[results_path, hist_path, rep_path, None if lim is None else lim.source])
+    check_outputs(
+        [
+            Output(out_html, "out_html"),
+            None if table_csv is None else Output(table_csv, "table_csv"),
+            None if table_parquet is None else Output(table_parquet, "table_parquet"),
+        ],
+        force=force,
+        inputs=[results_path, hist_path, rep_path, None if lim is None else lim.source],
+    )
     df = read_results(results_path)  # ResultsFileError: missing file, no metadata, missing output columns
     meta = dict(df.attrs)
     missing = [c for c in meta.get("input_columns", INPUT_COLUMNS) if c not in df.columns]
     if missing:
-        raise ResultsFileError(f"invalid results file {results_path!r}: missing columns {missing}", path=results_path, reason="columns")
+        raise ResultsFileError(
+            f"invalid results file {results_path!r}: missing columns {missing}", path=results_path, reason="columns"
+        )
     if not isinstance(meta.get("vehicle"), dict):
-        raise ResultsFileError(f"invalid results file {results_path!r}: no vehicle in the metadata", path=results_path, reason="metadata")
+        raise ResultsFileError(
+            f"invalid results file {results_path!r}: no vehicle in the metadata", path=results_path, reason="metadata"
+        )
     if lim is not None and meta.get("design") == "sobol":
-        raise invalid("limits", lim.source or "limits", "a results file of independent random samples: this run is a Sobol (Saltelli) "
-                      "design, whose rows are not independent, so order statistics cannot verify it")
+        raise invalid(
+            "limits",
+            lim.source or "limits",
+            "a results file of independent random samples: this run is a Sobol (Saltelli) "
+            "design, whose rows are not independent, so order statistics cannot verify it",
+        )
     vehicle_name = str(meta["vehicle"].get("name", ""))
     units = meta.get("units", {}) or {}
 
     try:
         tab = envelope_table(df)  # ValueError if no ok sample
     except ValueError as e:
-        raise ResultsFileError(f"invalid results file {results_path!r}: {e}", path=results_path, reason="no_ok") from None
+        raise ResultsFileError(
+            f"invalid results file {results_path!r}: {e}", path=results_path, reason="no_ok"
+        ) from None
     counts = status_counts(df)
     n_total, n_ok = int(len(df)), int(tab.attrs["n_ok"])
     verification = None if lim is None else verify(df, lim)
@@ -396,12 +476,16 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
         try:
             sobol = sensitivity.sobol_indices(df)
         except ValueError as e:
-            sobol_html = (f'<p class="note" id="sobol">Sobol sensitivity indices could not be computed for this Sobol (Saltelli) '
-                          f'design: {_esc(e)}. The estimators combine the rows of the design, so a failed sample cannot simply be '
-                          f'dropped; see "Samples not ok" below.</p>')
+            sobol_html = (
+                f'<p class="note" id="sobol">Sobol sensitivity indices could not be computed for this Sobol (Saltelli) '
+                f"design: {_esc(e)}. The estimators combine the rows of the design, so a failed sample cannot simply be "
+                f'dropped; see "Samples not ok" below.</p>'
+            )
         else:
             figures["sobol"] = _png(mcp.sobol_bars(sobol))
-            sobol_html = _sobol_html(sobol, meta) + _img(figures["sobol"], "First-order and total Sobol indices of |r| at deployment")
+            sobol_html = _sobol_html(sobol, meta) + _img(
+                figures["sobol"], "First-order and total Sobol indices of |r| at deployment"
+            )
     order = sensitivity.importance_order(ranks, sobol)
     importance = "total Sobol index ST" if sobol is not None else "|Spearman rho|"
     figures["drivers"] = _png(mcp.drivers(sensitivity.drivers_data(df, inputs=order), units=units))
@@ -409,20 +493,37 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
 
     # ------------------------------------------------------------ worst cases (and their replays, if written)
     identity = results_identity(meta)
-    rep_index, rep_hist, rep_stale = read_replays(rep_path, identity) if os.path.isdir(rep_path) else (pd.DataFrame(), {}, [])
+    rep_index, rep_hist, rep_stale = (
+        read_replays(rep_path, identity) if os.path.isdir(rep_path) else (pd.DataFrame(), {}, [])
+    )
     wt = worst_samples(df, HEADLINE_COLUMN, DEFAULT_WORST)
     labels = {int(s): f"worst {int(r)} by |{HEADLINE_COLUMN}|" for s, r in zip(wt["sample"], wt["rank"])}
-    if len(rep_index):  # replayed samples that are not among the worst by |r| (e.g. --sample I, --worst K --by OTHER) follow
+    if len(
+        rep_index
+    ):  # replayed samples that are not among the worst by |r| (e.g. --sample I, --worst K --by OTHER) follow
         extra = [int(s) for s in rep_index["sample"] if int(s) not in labels]
         if extra:
             r_abs = df.set_index("sample").loc[extra, HEADLINE_COLUMN].abs().to_numpy(dtype=np.float64, na_value=np.nan)
-            wt = pd.concat([wt, pd.DataFrame({"rank": pd.array([None] * len(extra), dtype="Int64"), "sample": np.asarray(extra, dtype=np.int64),
-                                              "value": r_abs})], ignore_index=True)
+            wt = pd.concat(
+                [
+                    wt,
+                    pd.DataFrame(
+                        {
+                            "rank": pd.array([None] * len(extra), dtype="Int64"),
+                            "sample": np.asarray(extra, dtype=np.int64),
+                            "value": r_abs,
+                        }
+                    ),
+                ],
+                ignore_index=True,
+            )
         for s, why in zip(rep_index["sample"].astype(int), rep_index["selected_by"].astype(str)):
             if s not in labels:
                 labels[s] = f"replayed ({why})" if why != "sample" else "replayed (--sample)"
     tails = input_percentiles(df, list(wt["sample"]), order)
-    worst_html = _worst_html(wt, tails, order, labels, HEADLINE_COLUMN, units) if len(order) else "<p>No dispersed input.</p>"
+    worst_html = (
+        _worst_html(wt, tails, order, labels, HEADLINE_COLUMN, units) if len(order) else "<p>No dispersed input.</p>"
+    )
     stored = meta.get("nominal")
     nominal_hist = nominal_history_frame(stored) if isinstance(stored, dict) else None
     nom_dep = stored.get("deployment", {}) if isinstance(stored, dict) else {}
@@ -432,27 +533,44 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
         nominal_aligned = aligned_magnitudes(nominal_hist, nom_td)
     rep_name = os.path.basename(rep_path)
     cmd = f"reentry-mc replay {_esc(os.path.basename(results_path))} --worst {DEFAULT_WORST} --by {HEADLINE_COLUMN}"
-    stale_html = (f"<p class='note'>{len(rep_stale)} replay(s) in <code>{_esc(rep_name)}/</code> belong to another run (the results "
-                  f"file was replaced since) and are not shown; <code>{cmd} --force</code> replaces them.</p>") if rep_stale else ""
+    stale_html = (
+        (
+            f"<p class='note'>{len(rep_stale)} replay(s) in <code>{_esc(rep_name)}/</code> belong to another run (the results "
+            f"file was replaced since) and are not shown; <code>{cmd} --force</code> replaces them.</p>"
+        )
+        if rep_stale
+        else ""
+    )
     if rep_hist:
-        aligned = {s: aligned_magnitudes(rep_hist[s], float(rep_index.set_index("sample").loc[s, "t_deploy_s"]))
-                   if rep_index.set_index("sample").loc[s, "status"] == "ok" else aligned_magnitudes(rep_hist[s])
-                   for s in rep_index["sample"].astype(int)}
-        figures["worst_histories"] = _png(mcp.worst_histories({s: h for s, h in aligned.items() if "t_to_deploy_s" in h}, nominal_aligned))
+        aligned = {
+            s: aligned_magnitudes(rep_hist[s], float(rep_index.set_index("sample").loc[s, "t_deploy_s"]))
+            if rep_index.set_index("sample").loc[s, "status"] == "ok"
+            else aligned_magnitudes(rep_hist[s])
+            for s in rep_index["sample"].astype(int)
+        }
+        figures["worst_histories"] = _png(
+            mcp.worst_histories({s: h for s, h in aligned.items() if "t_to_deploy_s" in h}, nominal_aligned)
+        )
         files = ", ".join(f"<code>{_esc(f)}</code>" for f in rep_index["history_file"])
-        worst_hist_html = (f"<p>Full histories (every step) of the {len(rep_index)} replayed sample(s), rerun by "
-                           f"<code>reentry-mc replay</code> from the results file's metadata and identical to their rows bit for bit "
-                           f"(<code>{_esc(rep_name)}/</code>: {files}; a rate plot per sample next to each).</p>"
-                           + _img(figures["worst_histories"], "Replayed worst cases: |p|, |q|, |r| against the time to deployment"))
+        worst_hist_html = (
+            f"<p>Full histories (every step) of the {len(rep_index)} replayed sample(s), rerun by "
+            f"<code>reentry-mc replay</code> from the results file's metadata and identical to their rows bit for bit "
+            f"(<code>{_esc(rep_name)}/</code>: {files}; a rate plot per sample next to each).</p>"
+            + _img(figures["worst_histories"], "Replayed worst cases: |p|, |q|, |r| against the time to deployment")
+        )
     else:
-        worst_hist_html = (f"<p class='note'>Their rate histories are not in the results file. <code>{cmd}</code> reruns them from "
-                           f"its metadata (bit for bit) and writes their full histories into <code>{_esc(rep_name)}/</code>, which "
-                           f"this report then shows.</p>")
+        worst_hist_html = (
+            f"<p class='note'>Their rate histories are not in the results file. <code>{cmd}</code> reruns them from "
+            f"its metadata (bit for bit) and writes their full histories into <code>{_esc(rep_name)}/</code>, which "
+            f"this report then shows.</p>"
+        )
 
     n_worst = int((wt["rank"].notna()).sum())
     n_extra = len(wt) - n_worst
-    worst_intro = (f"The {n_worst} ok samples with the largest |r| at deployment (failed samples are not ranked: see "
-                   f"&ldquo;Samples not ok&rdquo;)" + (f", then {n_extra} other replayed sample(s)" if n_extra else ""))
+    worst_intro = (
+        f"The {n_worst} ok samples with the largest |r| at deployment (failed samples are not ranked: see "
+        f"&ldquo;Samples not ok&rdquo;)" + (f", then {n_extra} other replayed sample(s)" if n_extra else "")
+    )
     have_hist = os.path.isdir(hist_path)
     hist_samples = 0
     bands = None
@@ -470,15 +588,24 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
     if have_hist and bands is not None:
         figures["envelope"] = _png(mcp.envelope(bands, nominal_aligned))
     elif nominal_hist is not None and len(nominal_hist):
-        figures["nominal_rates"] = _png(rate_histories(nominal_hist, title="Nominal case: roll, pitch and yaw rates (Fig. 16)"))
+        figures["nominal_rates"] = _png(
+            rate_histories(nominal_hist, title="Nominal case: roll, pitch and yaw rates (Fig. 16)")
+        )
 
     # ------------------------------------------------------------ HTML
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     spec = meta.get("dispersions", {}) or {}
-    spec_rows = "".join(f"<tr><th scope='row'>{_esc(k)}</th><td>{_esc(d.get('dist'))}</td><td style='text-align:left'>{_esc(_dist_text(d))}</td>"
-                        f"<td>{_esc(units.get(k, ''))}</td></tr>" for k, d in spec.items())
-    spec_html = (f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>parameters</th><th>unit</th></tr></thead>"
-                 f"<tbody>{spec_rows}</tbody></table>" if spec else "<p>No parameter dispersed (every input at its nominal value).</p>")
+    spec_rows = "".join(
+        f"<tr><th scope='row'>{_esc(k)}</th><td>{_esc(d.get('dist'))}</td><td style='text-align:left'>{_esc(_dist_text(d))}</td>"
+        f"<td>{_esc(units.get(k, ''))}</td></tr>"
+        for k, d in spec.items()
+    )
+    spec_html = (
+        f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>parameters</th><th>unit</th></tr></thead>"
+        f"<tbody>{spec_rows}</tbody></table>"
+        if spec
+        else "<p>No parameter dispersed (every input at its nominal value).</p>"
+    )
     ident = [
         ("results file", os.path.abspath(results_path)),
         ("written by", f"reentry-mc {meta.get('version', '?')} (file format {meta.get('format', '?')})"),
@@ -501,43 +628,69 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
         ident.append(("stop rule", f"{u.get('rule')}: {u.get('reason')} at n = {u.get('stopped_at')}"))
     if meta.get("scheme") is not None:
         ident.append(("numerical scheme", meta.get("scheme")))
-    ident_html = "<table id='identity'><tbody>" + "".join(
-        f"<tr><th scope='row'>{_esc(k)}</th><td style='text-align:left'>{_esc(v)}</td></tr>" for k, v in ident) + "</tbody></table>"
+    ident_html = (
+        "<table id='identity'><tbody>"
+        + "".join(
+            f"<tr><th scope='row'>{_esc(k)}</th><td style='text-align:left'>{_esc(v)}</td></tr>" for k, v in ident
+        )
+        + "</tbody></table>"
+    )
     vehicle_json = json.dumps(meta["vehicle"], indent=2, sort_keys=True)
 
     failed = df[~df["status"].eq("ok").fillna(False).astype(bool)]
     if len(failed):
-        counts_html = "<table id='status-counts'><thead><tr><th>status</th><th>count</th></tr></thead><tbody>" + "".join(
-            f"<tr><td style='text-align:left'>{_esc(k)}</td><td>{int(v)}</td></tr>" for k, v in counts.items()) + "</tbody></table>"
+        counts_html = (
+            "<table id='status-counts'><thead><tr><th>status</th><th>count</th></tr></thead><tbody>"
+            + "".join(
+                f"<tr><td style='text-align:left'>{_esc(k)}</td><td>{int(v)}</td></tr>" for k, v in counts.items()
+            )
+            + "</tbody></table>"
+        )
         dcols = [c for c in sensitivity.dispersed_inputs(df) if c in failed.columns]
         listed = failed[["sample", "status", "status_detail"] + dcols].head(MAX_FAILED_LISTED)
         more = "" if len(failed) <= MAX_FAILED_LISTED else f"<p>First {MAX_FAILED_LISTED} of {len(failed)} listed.</p>"
-        failed_html = (counts_html + f"<p>{len(failed)} of {n_total} samples did not reach a valid deployment and are excluded from "
-                       f"every statistic and figure (dispersed inputs shown; <code>reentry-mc replay RESULTS --sample I</code> reruns "
-                       f"one with its history):</p>" + _frame_html(listed, "failed-samples") + more)
+        failed_html = (
+            counts_html
+            + f"<p>{len(failed)} of {n_total} samples did not reach a valid deployment and are excluded from "
+            f"every statistic and figure (dispersed inputs shown; <code>reentry-mc replay RESULTS --sample I</code> reruns "
+            f"one with its history):</p>" + _frame_html(listed, "failed-samples") + more
+        )
     else:
         failed_html = f"<p id='no-failures'>None: all {n_total} samples are ok.</p>"
 
     ranks_show = ranks[["input", "rho", "p_value", "n"]]
-    rate_scale = max((abs(float(nom_dep.get(k, 0.0) or 0.0)) for k in ("p_deploy_dps", "q_deploy_dps", "r_deploy_dps")), default=0.0)
+    rate_scale = max(
+        (abs(float(nom_dep.get(k, 0.0) or 0.0)) for k in ("p_deploy_dps", "q_deploy_dps", "r_deploy_dps")), default=0.0
+    )
     zr = ROUNDOFF_RELATIVE * rate_scale
-    nom_txt = (f"Nominal case ({_esc(vehicle_name)}): status {_esc(nom_dep.get('status'))}, deployment at t = {_fmt(nom_dep.get('t_deploy_s', math.nan))} s, "
-               f"r = {_fmt(nom_dep.get('r_deploy_dps', math.nan), zr)} deg/s, p = {_fmt(nom_dep.get('p_deploy_dps', math.nan), zr)} deg/s.")
+    nom_txt = (
+        f"Nominal case ({_esc(vehicle_name)}): status {_esc(nom_dep.get('status'))}, deployment at t = {_fmt(nom_dep.get('t_deploy_s', math.nan))} s, "
+        f"r = {_fmt(nom_dep.get('r_deploy_dps', math.nan), zr)} deg/s, p = {_fmt(nom_dep.get('p_deploy_dps', math.nan), zr)} deg/s."
+    )
     if have_hist and bands is not None:
         ex = bands.attrs.get("excluded", 0)
-        hist_html = (f"<p>{nom_txt} Envelope of the magnitudes |p|, |q|, |r| of the {bands.attrs['samples']} deployed sample(s) whose "
-                     f"histories were kept (<code>{_esc(os.path.basename(hist_path))}/</code>"
-                     f"{f'; {ex} not deployed, left out' if ex else ''}), against the time to deployment: each sample is aligned at "
-                     f"its own deployment (0), so the band at 0 is the distribution of the rates at deployment. Bands are P1-P99 and "
-                     f"the median, drawn where at least {100 * bands.attrs['min_fraction']:g} % of these samples are flying.</p>"
-                     + _img(figures["envelope"], "Dispersed P1-P99 envelope of |p|, |q|, |r| against the time to deployment, with the nominal case"))
+        hist_html = (
+            f"<p>{nom_txt} Envelope of the magnitudes |p|, |q|, |r| of the {bands.attrs['samples']} deployed sample(s) whose "
+            f"histories were kept (<code>{_esc(os.path.basename(hist_path))}/</code>"
+            f"{f'; {ex} not deployed, left out' if ex else ''}), against the time to deployment: each sample is aligned at "
+            f"its own deployment (0), so the band at 0 is the distribution of the rates at deployment. Bands are P1-P99 and "
+            f"the median, drawn where at least {100 * bands.attrs['min_fraction']:g} % of these samples are flying.</p>"
+            + _img(
+                figures["envelope"],
+                "Dispersed P1-P99 envelope of |p|, |q|, |r| against the time to deployment, with the nominal case",
+            )
+        )
     elif "nominal_rates" in figures:
-        hist_html = (f"<p class='note'>Time histories were not kept for this run (no <code>{_esc(os.path.basename(hist_path))}/</code>); "
-                     f"only the nominal case is shown.</p><p>{nom_txt}</p>"
-                     + _img(figures["nominal_rates"], "Nominal case rate histories"))
+        hist_html = (
+            f"<p class='note'>Time histories were not kept for this run (no <code>{_esc(os.path.basename(hist_path))}/</code>); "
+            f"only the nominal case is shown.</p><p>{nom_txt}</p>"
+            + _img(figures["nominal_rates"], "Nominal case rate histories")
+        )
     else:
-        hist_html = ("<p class='note'>This results file holds neither time histories nor the nominal outcome (it was written "
-                     "before reentry-mc stored the nominal case in the metadata); no rate history is shown.</p>")
+        hist_html = (
+            "<p class='note'>This results file holds neither time histories nor the nominal outcome (it was written "
+            "before reentry-mc stored the nominal case in the metadata); no rate history is shown.</p>"
+        )
     ci_methods = tab.attrs.get("ci_methods", {})
     ci_html = "".join(f"<li>{_esc(k)}: {_esc(v)}</li>" for k, v in ci_methods.items())
     if verification is not None:
@@ -547,9 +700,9 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
     model = meta.get("model", "7state")
 
     doc = f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"/><title>reentry-mc report: {_esc(vehicle_name)}, seed {_esc(meta.get('seed'))}, n {n_total}</title>
+<html lang="en"><head><meta charset="utf-8"/><title>reentry-mc report: {_esc(vehicle_name)}, seed {_esc(meta.get("seed"))}, n {n_total}</title>
 <style>{_CSS}</style></head><body>
-<h1>Re-entry Monte Carlo report: {_esc(vehicle_name or 'vehicle')} &middot; seed {_esc(meta.get('seed'))} &middot; n {n_total} &middot; model {_esc(model)}</h1>
+<h1>Re-entry Monte Carlo report: {_esc(vehicle_name or "vehicle")} &middot; seed {_esc(meta.get("seed"))} &middot; n {n_total} &middot; model {_esc(model)}</h1>
 <section id="verdict">
 <h2>Verdict at parachute deployment</h2>
 {verdict_html}
@@ -561,7 +714,7 @@ def build_report(results_path, out_html, table_csv=None, table_parquet=None, *, 
 {spec_html}
 <h2 id="envelope-section">Deployment envelope</h2>
 <p>Statistics over the {n_ok} ok samples (rates as magnitudes); each cell: value and its
-{int(round(100 * tab.attrs.get('confidence', 0.95)))} % confidence interval in brackets (none for max; &ndash; where
+{int(round(100 * tab.attrs.get("confidence", 0.95)))} % confidence interval in brackets (none for max; &ndash; where
 the sample is too small for the bound to exist). A value below {ROUNDOFF_RELATIVE:g} of the largest value of its unit is round-off
 of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its value has no spread.</p>
 {_envelope_html(tab)}
@@ -576,7 +729,7 @@ of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its va
 {sobol_html}
 <h2 id="worst">Worst cases</h2>
 <p>{worst_intro}: each dispersed input's value and its percentile among all {n_total} samples; highlighted beyond
-P{tails.attrs['tail']:g} / P{100 - tails.attrs['tail']:g} (in the tails of its distribution). Inputs by importance.</p>
+P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its distribution). Inputs by importance.</p>
 {stale_html}
 {worst_html}
 {worst_hist_html}

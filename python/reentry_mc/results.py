@@ -41,13 +41,48 @@ from .errors import OutputError, ResultsFileError, plain_os_error
 from .frozen import freeze
 
 __all__ = [
-    "METADATA_KEY", "FORMAT_VERSION", "ROW_GROUP_ROWS", "INPUT_COLUMNS", "OUTPUT_COLUMNS", "HISTORY_COLUMNS",
-    "PARACHUTE_INPUT_COLUMNS", "PARACHUTE_COLUMNS", "LINE_STRETCH_COLUMNS", "has_parachute", "result_columns",
-    "Output", "check_outputs", "atomic_path", "write_text", "write_figure", "write_frame",
-    "results_frame", "empty_frame", "arrow_schema", "run_metadata", "attach_metadata", "ResultsWriter", "write_partition", "write_common_metadata", "partition_name",
-    "HistoriesWriter", "histories_frame", "read_metadata", "read_results", "read_histories", "metadata_json",
-    "REPLAYS_SUFFIX", "REPLAY_INDEX", "replays_path", "results_identity", "replay_file_stem", "write_replay_history", "read_replay_info",
-    "replay_files", "read_replays", "write_replay_index",
+    "METADATA_KEY",
+    "FORMAT_VERSION",
+    "ROW_GROUP_ROWS",
+    "INPUT_COLUMNS",
+    "OUTPUT_COLUMNS",
+    "HISTORY_COLUMNS",
+    "PARACHUTE_INPUT_COLUMNS",
+    "PARACHUTE_COLUMNS",
+    "LINE_STRETCH_COLUMNS",
+    "has_parachute",
+    "result_columns",
+    "Output",
+    "check_outputs",
+    "atomic_path",
+    "write_text",
+    "write_figure",
+    "write_frame",
+    "results_frame",
+    "empty_frame",
+    "arrow_schema",
+    "run_metadata",
+    "attach_metadata",
+    "ResultsWriter",
+    "write_partition",
+    "write_common_metadata",
+    "partition_name",
+    "HistoriesWriter",
+    "histories_frame",
+    "read_metadata",
+    "read_results",
+    "read_histories",
+    "metadata_json",
+    "REPLAYS_SUFFIX",
+    "REPLAY_INDEX",
+    "replays_path",
+    "results_identity",
+    "replay_file_stem",
+    "write_replay_history",
+    "read_replay_info",
+    "replay_files",
+    "read_replays",
+    "write_replay_index",
 ]
 
 #: Key of the package's JSON metadata in the parquet schema.
@@ -73,15 +108,40 @@ PARACHUTE_INPUT_COLUMNS: list[str] = [p["name"] for p in _core.parameters() if p
 OUTPUT_COLUMNS: dict[str, str] = {
     "status": "ok or the reason the sample failed",
     "status_detail": "what failed and where (empty when ok)",
-    "t_deploy_s": "s", "altitude_deploy_m": "m", "speed_deploy_m_s": "m/s", "mach_deploy": "-", "qbar_deploy_pa": "Pa",
-    "p_deploy_dps": "deg/s", "q_deploy_dps": "deg/s", "r_deploy_dps": "deg/s", "omega_deploy_dps": "deg/s",
-    "alpha_deploy_deg": "deg", "phi_deploy_deg": "deg", "theta_deploy_deg": "deg", "psi_deploy_deg": "deg", "phib_deploy_deg": "deg",
-    "t_spin_stop_s": "s", "p_peak_maxq_dps": "deg/s", "r_peak_dps": "deg/s", "alpha_dev_peak_deg": "deg",
-    "t_maxq_s": "s", "qbar_max_pa": "Pa", "t_subsonic_s": "s", "t_end_s": "s",
+    "t_deploy_s": "s",
+    "altitude_deploy_m": "m",
+    "speed_deploy_m_s": "m/s",
+    "mach_deploy": "-",
+    "qbar_deploy_pa": "Pa",
+    "p_deploy_dps": "deg/s",
+    "q_deploy_dps": "deg/s",
+    "r_deploy_dps": "deg/s",
+    "omega_deploy_dps": "deg/s",
+    "alpha_deploy_deg": "deg",
+    "phi_deploy_deg": "deg",
+    "theta_deploy_deg": "deg",
+    "psi_deploy_deg": "deg",
+    "phib_deploy_deg": "deg",
+    "t_spin_stop_s": "s",
+    "p_peak_maxq_dps": "deg/s",
+    "r_peak_dps": "deg/s",
+    "alpha_dev_peak_deg": "deg",
+    "t_maxq_s": "s",
+    "qbar_max_pa": "Pa",
+    "t_subsonic_s": "s",
+    "t_end_s": "s",
     # the state at line stretch, delay_s after the deployment trigger ([deployment]; the deployment's without a delay)
-    "t_line_stretch_s": "s", "altitude_line_stretch_m": "m", "speed_line_stretch_m_s": "m/s", "mach_line_stretch": "-",
-    "qbar_line_stretch_pa": "Pa", "p_line_stretch_dps": "deg/s", "q_line_stretch_dps": "deg/s", "r_line_stretch_dps": "deg/s",
-    "omega_line_stretch_dps": "deg/s", "alpha_line_stretch_deg": "deg", "phib_line_stretch_deg": "deg",
+    "t_line_stretch_s": "s",
+    "altitude_line_stretch_m": "m",
+    "speed_line_stretch_m_s": "m/s",
+    "mach_line_stretch": "-",
+    "qbar_line_stretch_pa": "Pa",
+    "p_line_stretch_dps": "deg/s",
+    "q_line_stretch_dps": "deg/s",
+    "r_line_stretch_dps": "deg/s",
+    "omega_line_stretch_dps": "deg/s",
+    "alpha_line_stretch_deg": "deg",
+    "phib_line_stretch_deg": "deg",
 }
 #: The output columns a file of format 4 added (the state at line stretch): not required of older files.
 LINE_STRETCH_COLUMNS: list[str] = [c for c in OUTPUT_COLUMNS if "_line_stretch" in c]
@@ -89,19 +149,29 @@ LINE_STRETCH_COLUMNS: list[str] = [c for c in OUTPUT_COLUMNS if "_line_stretch" 
 #: when the run's vehicle has a ``[parachute]``: handbook estimates from the state at
 #: deployment (:mod:`reentry_mc.parachute`, docs/parachute.md). NaN for a failed sample.
 PARACHUTE_COLUMNS: dict[str, str] = {
-    "opening_force_n": "N",             # peak opening force F = C_D S q C_x X_1 (Knacke)
-    "deceleration_g": "g",              # the payload's deceleration F / (m g0), in standard gravities
-    "fill_time_s": "s",                 # canopy fill time t_f = n D_0 / V (Knacke)
-    "turns_fill_p": "turns",            # turns about body x (roll) during the fill, |p| t_f / 360 deg
-    "turns_fill_q": "turns",            # turns about body y (pitch) during the fill, |q| t_f / 360 deg
-    "turns_fill_r": "turns",            # turns about body z (yaw) during the fill, |r| t_f / 360 deg
-    "parachute_mass_ratio": "-",        # R_m = rho (C_D S)^1.5 / m, the abscissa of Knacke's X_1 curve
+    "opening_force_n": "N",  # peak opening force F = C_D S q C_x X_1 (Knacke)
+    "deceleration_g": "g",  # the payload's deceleration F / (m g0), in standard gravities
+    "fill_time_s": "s",  # canopy fill time t_f = n D_0 / V (Knacke)
+    "turns_fill_p": "turns",  # turns about body x (roll) during the fill, |p| t_f / 360 deg
+    "turns_fill_q": "turns",  # turns about body y (pitch) during the fill, |q| t_f / 360 deg
+    "turns_fill_r": "turns",  # turns about body z (yaw) during the fill, |r| t_f / 360 deg
+    "parachute_mass_ratio": "-",  # R_m = rho (C_D S)^1.5 / m, the abscissa of Knacke's X_1 curve
 }
 #: Output columns holding text.
 TEXT_COLUMNS = ("status", "status_detail")
 #: Columns of a histories dataset with their units.
-HISTORY_COLUMNS = {"sample": "-", "t_s": "s", "p_dps": "deg/s", "q_dps": "deg/s", "r_dps": "deg/s", "phi_deg": "deg",
-                   "theta_deg": "deg", "psi_deg": "deg", "phib_deg": "deg", "alpha_deg": "deg"}
+HISTORY_COLUMNS = {
+    "sample": "-",
+    "t_s": "s",
+    "p_dps": "deg/s",
+    "q_dps": "deg/s",
+    "r_dps": "deg/s",
+    "phi_deg": "deg",
+    "theta_deg": "deg",
+    "psi_deg": "deg",
+    "phib_deg": "deg",
+    "alpha_deg": "deg",
+}
 
 
 # ====================================================================== output rules
@@ -135,7 +205,9 @@ def _out_error(path: str, option: str, reason: str, detail: str) -> OutputError:
     return OutputError(f"invalid {option}: {path!r} {detail}", path=path, reason=reason, option=option)
 
 
-def check_outputs(outputs: Iterable[Output | None], *, force: bool = False, inputs: Iterable[str | os.PathLike[str] | None] = ()) -> None:
+def check_outputs(
+    outputs: Iterable[Output | None], *, force: bool = False, inputs: Iterable[str | os.PathLike[str] | None] = ()
+) -> None:
     """Apply rules 1-2 to every output of a command before anything is computed.
 
     Raises :class:`OutputError` for an output that exists without ``force``, is (or lies
@@ -153,12 +225,21 @@ def check_outputs(outputs: Iterable[Output | None], *, force: bool = False, inpu
             raise _out_error(path, o.option, "no_folder", f"cannot be written: the folder {parent!r} does not exist")
         for i in ins:
             if os.path.lexists(i) and (_same_file(path, i) or (os.path.lexists(path) and _same_file(i, path))):
-                raise _out_error(path, o.option, "is_input", "is one of this command's inputs; it is never replaced, not even with force")
+                raise _out_error(
+                    path,
+                    o.option,
+                    "is_input",
+                    "is one of this command's inputs; it is never replaced, not even with force",
+                )
             if _inside(path, i):
-                raise _out_error(path, o.option, "inside_input", f"lies inside the input folder {i!r}; choose a path outside it")
+                raise _out_error(
+                    path, o.option, "inside_input", f"lies inside the input folder {i!r}; choose a path outside it"
+                )
         for s in seen:
             if _same_file(path, s.path) or os.path.abspath(path) == os.path.abspath(s.path):
-                raise _out_error(path, o.option, "duplicate", f"is also the output of {s.option}; give each output its own path")
+                raise _out_error(
+                    path, o.option, "duplicate", f"is also the output of {s.option}; give each output its own path"
+                )
         if os.path.lexists(path):
             if o.folder and not os.path.isdir(path):
                 raise _out_error(path, o.option, "is_file", "is a file; this output is a folder")
@@ -224,7 +305,9 @@ def atomic_path(path: str | os.PathLike[str], *, folder: bool = False, option: s
         _publish(tmp, final, folder)
         tmp = None
     except OSError as e:
-        raise OutputError(f"could not write {plain_os_error(e, final)}", path=final, reason="write_failed", option=option) from None
+        raise OutputError(
+            f"could not write {plain_os_error(e, final)}", path=final, reason="write_failed", option=option
+        ) from None
     finally:
         if tmp is not None:
             _remove(tmp)
@@ -279,7 +362,9 @@ def result_columns(parachute: bool = False) -> list[str]:
     return ["sample"] + inputs + list(OUTPUT_COLUMNS) + (list(PARACHUTE_COLUMNS) if parachute else [])
 
 
-def results_frame(start: int, inputs: Mapping[str, np.ndarray], outcome: pd.DataFrame | Mapping[str, np.ndarray]) -> pd.DataFrame:
+def results_frame(
+    start: int, inputs: Mapping[str, np.ndarray], outcome: pd.DataFrame | Mapping[str, np.ndarray]
+) -> pd.DataFrame:
     """The rows of samples ``start, start+1, ...``: index, inputs, outcome (the file's layout).
 
     ``outcome`` is a frame of the outcome columns or a mapping of them
@@ -292,7 +377,12 @@ def results_frame(start: int, inputs: Mapping[str, np.ndarray], outcome: pd.Data
     as_frame = isinstance(outcome, pd.DataFrame)
     n = len(outcome) if as_frame else len(outcome["status"])
     cols = {"sample": np.arange(start, start + n, dtype=np.int64)}
-    cols.update({k: np.asarray(inputs[k], dtype=np.float64) for k in INPUT_COLUMNS + (PARACHUTE_INPUT_COLUMNS if parachute else [])})
+    cols.update(
+        {
+            k: np.asarray(inputs[k], dtype=np.float64)
+            for k in INPUT_COLUMNS + (PARACHUTE_INPUT_COLUMNS if parachute else [])
+        }
+    )
     if as_frame:
         return pd.concat([pd.DataFrame(cols), outcome.reset_index(drop=True)[want]], axis=1)
     return pd.DataFrame({**cols, **{k: outcome[k] for k in want}})
@@ -302,7 +392,9 @@ def empty_frame(parachute: bool = False) -> pd.DataFrame:
     """A results frame with no row and the full schema (with the parachute's columns when ``parachute``)."""
     names = list(OUTPUT_COLUMNS) + (list(PARACHUTE_COLUMNS) if parachute else [])
     outcome = pd.DataFrame({k: pd.Series([], dtype=str if k in TEXT_COLUMNS else np.float64) for k in names})
-    return results_frame(0, {k: np.zeros(0) for k in INPUT_COLUMNS + (PARACHUTE_INPUT_COLUMNS if parachute else [])}, outcome)
+    return results_frame(
+        0, {k: np.zeros(0) for k in INPUT_COLUMNS + (PARACHUTE_INPUT_COLUMNS if parachute else [])}, outcome
+    )
 
 
 def arrow_schema(meta: Mapping[str, Any] | None = None, *, parachute: bool | None = None) -> pa.Schema:
@@ -313,9 +405,21 @@ def arrow_schema(meta: Mapping[str, Any] | None = None, *, parachute: bool | Non
     return schema if meta is None else schema.with_metadata({METADATA_KEY: metadata_json(meta).encode()})
 
 
-def run_metadata(*, vehicle, spec, seed: int, n: int, block_size: int, dt_s: float, trajectory_dt_s: float, history_every: int | None,
-                 nominal: Mapping[str, Any] | None = None, model: str = "7state", wind: Mapping[str, Any] | None = None,
-                 scheme: str | None = None) -> dict[str, Any]:
+def run_metadata(
+    *,
+    vehicle,
+    spec,
+    seed: int,
+    n: int,
+    block_size: int,
+    dt_s: float,
+    trajectory_dt_s: float,
+    history_every: int | None,
+    nominal: Mapping[str, Any] | None = None,
+    model: str = "7state",
+    wind: Mapping[str, Any] | None = None,
+    scheme: str | None = None,
+) -> dict[str, Any]:
     """The metadata of a run: everything needed to reproduce it (``block_size`` is the
     sampler's random-number block; ``model`` the equations of motion, ``wind`` the 6-DOF
     model's wind profile as :meth:`reentry_mc.wind.WindProfile.to_dict`, ``scheme`` the
@@ -338,8 +442,11 @@ def run_metadata(*, vehicle, spec, seed: int, n: int, block_size: int, dt_s: flo
         "dispersion_base": spec.base,
         "input_columns": INPUT_COLUMNS + (PARACHUTE_INPUT_COLUMNS if chute else []),
         "design": "random",
-        "units": {**{p["name"]: p["unit"] for p in _core.parameters() if chute or p.get("requires") is None}, **OUTPUT_COLUMNS,
-                  **(PARACHUTE_COLUMNS if chute else {})},
+        "units": {
+            **{p["name"]: p["unit"] for p in _core.parameters() if chute or p.get("requires") is None},
+            **OUTPUT_COLUMNS,
+            **(PARACHUTE_COLUMNS if chute else {}),
+        },
         "nominal": None if nominal is None else dict(nominal),
         "model": model,
         "wind": None if wind is None else dict(wind),
@@ -432,7 +539,9 @@ def partition_name(start: int) -> str:
 
 def write_partition(out_dir: str, start: int, frame: pd.DataFrame, meta_json: str) -> str:
     """Write one partition of a dataset folder atomically (a Dask task's output)."""
-    schema = arrow_schema(parachute=all(c in frame.columns for c in PARACHUTE_COLUMNS)).with_metadata({METADATA_KEY: meta_json.encode()})
+    schema = arrow_schema(parachute=all(c in frame.columns for c in PARACHUTE_COLUMNS)).with_metadata(
+        {METADATA_KEY: meta_json.encode()}
+    )
     final = os.path.join(out_dir, partition_name(start))
     with atomic_path(final) as tmp:
         pq.write_table(_table(frame, schema), tmp, compression="zstd", row_group_size=max(1, len(frame)))
@@ -452,11 +561,22 @@ def histories_frame(chunk_start: int, hist: Sequence) -> pd.DataFrame:
     for i, t, y in hist:
         t = np.asarray(t)
         y = np.degrees(np.asarray(y))
-        parts.append(pd.DataFrame({
-            "sample": np.full(t.size, chunk_start + int(i), dtype=np.int64), "t_s": t,
-            "p_dps": y[:, 0], "q_dps": y[:, 1], "r_dps": y[:, 2], "phi_deg": y[:, 3], "theta_deg": y[:, 4],
-            "psi_deg": y[:, 5], "phib_deg": y[:, 6], "alpha_deg": 90.0 + y[:, 4],
-        }))
+        parts.append(
+            pd.DataFrame(
+                {
+                    "sample": np.full(t.size, chunk_start + int(i), dtype=np.int64),
+                    "t_s": t,
+                    "p_dps": y[:, 0],
+                    "q_dps": y[:, 1],
+                    "r_dps": y[:, 2],
+                    "phi_deg": y[:, 3],
+                    "theta_deg": y[:, 4],
+                    "psi_deg": y[:, 5],
+                    "phib_deg": y[:, 6],
+                    "alpha_deg": 90.0 + y[:, 4],
+                }
+            )
+        )
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame({k: [] for k in HISTORY_COLUMNS})
 
 
@@ -477,8 +597,11 @@ class HistoriesWriter:
         if not hist:
             return
         assert self._tmp is not None
-        pq.write_table(pa.Table.from_pandas(histories_frame(chunk_start, hist), preserve_index=False),
-                       os.path.join(self._tmp, f"part-{chunk_start:012d}.parquet"), compression="zstd")
+        pq.write_table(
+            pa.Table.from_pandas(histories_frame(chunk_start, hist), preserve_index=False),
+            os.path.join(self._tmp, f"part-{chunk_start:012d}.parquet"),
+            compression="zstd",
+        )
 
     def __exit__(self, exc_type, exc, tb) -> bool:
         return bool(self._ctx.__exit__(exc_type, exc, tb))
@@ -494,19 +617,25 @@ def read_metadata(path) -> dict[str, Any]:
         if os.path.isdir(path):
             import pyarrow.dataset as ds
 
-            schema = ds.dataset(path, format="parquet", exclude_invalid_files=False,
-                                ignore_prefixes=[PARTIAL_PREFIX, "_", "."]).schema
+            schema = ds.dataset(
+                path, format="parquet", exclude_invalid_files=False, ignore_prefixes=[PARTIAL_PREFIX, "_", "."]
+            ).schema
             common = os.path.join(path, "_common_metadata")
             if os.path.exists(common):
                 schema = pq.read_schema(common)
         else:
             schema = pq.read_schema(path)
     except (pa.ArrowInvalid, OSError) as e:
-        raise ResultsFileError(f"invalid results file {path!r}: not a parquet file or dataset ({e})", path=path, reason="not_parquet") from None
+        raise ResultsFileError(
+            f"invalid results file {path!r}: not a parquet file or dataset ({e})", path=path, reason="not_parquet"
+        ) from None
     md = schema.metadata or {}
     if METADATA_KEY not in md:
-        raise ResultsFileError(f"invalid results file {path!r}: no reentry-mc metadata (not written by reentry-mc run)", path=path,
-                               reason="no_metadata")
+        raise ResultsFileError(
+            f"invalid results file {path!r}: no reentry-mc metadata (not written by reentry-mc run)",
+            path=path,
+            reason="no_metadata",
+        )
     return json.loads(md[METADATA_KEY])
 
 
@@ -519,7 +648,10 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
     path = os.fspath(path)
     want = None if columns is None else list(columns)
     try:
-        table = pq.read_table(path, columns=None if want is None else [c for c in want if c != "status_detail" or meta.get("format", 1) >= 2])
+        table = pq.read_table(
+            path,
+            columns=None if want is None else [c for c in want if c != "status_detail" or meta.get("format", 1) >= 2],
+        )
     except (pa.ArrowInvalid, KeyError, OSError) as e:
         raise ResultsFileError(f"invalid results file {path!r}: {e}", path=path, reason="columns") from None
     df = table.to_pandas()
@@ -527,15 +659,21 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
         df["status_detail"] = ""
     chute = PARACHUTE_INPUT_COLUMNS + list(PARACHUTE_COLUMNS) if has_parachute(meta) else []
     ins = list(meta.get("input_columns", INPUT_COLUMNS))  # the inputs of the file's own format
-    outs = [c for c in OUTPUT_COLUMNS if c != "status" and (meta.get("format", 1) >= 4 or c not in LINE_STRETCH_COLUMNS)]
+    outs = [
+        c for c in OUTPUT_COLUMNS if c != "status" and (meta.get("format", 1) >= 4 or c not in LINE_STRETCH_COLUMNS)
+    ]
     need = ["sample", "status"] + (ins + outs + chute if columns is None else [])
     missing = [c for c in need if c not in df.columns]
     if missing:
         raise ResultsFileError(f"invalid results file {path!r}: missing columns {missing}", path=path, reason="columns")
     df = df.sort_values("sample", kind="stable").reset_index(drop=True)
     if columns is None and len(df) != meta.get("n", len(df)):
-        raise ResultsFileError(f"invalid results {path!r}: {len(df)} of {meta.get('n')} samples (an interrupted distributed run? "
-                               f"resume it with --resume)", path=path, reason="incomplete")
+        raise ResultsFileError(
+            f"invalid results {path!r}: {len(df)} of {meta.get('n')} samples (an interrupted distributed run? "
+            f"resume it with --resume)",
+            path=path,
+            reason="incomplete",
+        )
     return attach_metadata(df, meta)
 
 
@@ -554,7 +692,6 @@ def read_histories(path, samples: Iterable[int] | None = None) -> pd.DataFrame:
 def column_units(meta: Mapping[str, Any]) -> dict[str, str]:
     """Units of every column, as stored in the metadata (``units``)."""
     return dict(meta.get("units", {}))
-
 
 
 # ====================================================================== replays of single samples
@@ -635,9 +772,17 @@ def read_replays(folder, identity: str | None = None) -> tuple[pd.DataFrame, dic
         if identity is not None and info.get("results_identity") != identity:
             stale.append(s)
             continue
-        rows.append({"sample": s, "selected_by": info.get("selected_by", ""), "rank": info.get("rank"), "order": info.get("order", s),
-                     **{k: v for k, v in (info.get("row") or {}).items() if k != "sample"},
-                     "history_file": os.path.basename(path), "plot_file": info.get("plot_file")})
+        rows.append(
+            {
+                "sample": s,
+                "selected_by": info.get("selected_by", ""),
+                "rank": info.get("rank"),
+                "order": info.get("order", s),
+                **{k: v for k, v in (info.get("row") or {}).items() if k != "sample"},
+                "history_file": os.path.basename(path),
+                "plot_file": info.get("plot_file"),
+            }
+        )
         hist[s] = pq.read_table(path).to_pandas()
     index = pd.DataFrame(rows)
     if len(index):
@@ -651,5 +796,7 @@ def write_replay_index(folder, identity: str) -> str:
     path = os.path.join(os.fspath(folder), REPLAY_INDEX)
     with atomic_path(path) as tmp:
         t = pa.Table.from_pandas(index, preserve_index=False)
-        pq.write_table(t.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps({"results_identity": identity}).encode()}), tmp)
+        pq.write_table(
+            t.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps({"results_identity": identity}).encode()}), tmp
+        )
     return path

@@ -18,24 +18,63 @@ import numpy as np
 import pandas as pd
 
 from . import _core
-from .engine import (DEFAULT_DT_S, DEFAULT_MODEL, DEFAULT_TRAJECTORY_DT_S, STATE_NAMES, check_model, check_scheme, check_steps, outcome_columns,
-                     run_core_batch)
+from .engine import (
+    DEFAULT_DT_S,
+    DEFAULT_MODEL,
+    DEFAULT_TRAJECTORY_DT_S,
+    STATE_NAMES,
+    check_model,
+    check_scheme,
+    check_steps,
+    outcome_columns,
+    run_core_batch,
+)
 from .errors import invalid
 from .vehicle import as_vehicle as _vehicle
 
-__all__ = ["trajectory", "run_nominal", "nominal_outcome", "NominalResult", "DEFAULT_DT_S", "DEFAULT_TRAJECTORY_DT_S", "STATE_NAMES",
-           "NOMINAL_HISTORY_EVERY"]
+__all__ = [
+    "trajectory",
+    "run_nominal",
+    "nominal_outcome",
+    "NominalResult",
+    "DEFAULT_DT_S",
+    "DEFAULT_TRAJECTORY_DT_S",
+    "STATE_NAMES",
+    "NOMINAL_HISTORY_EVERY",
+]
 
 #: Decimation of the nominal history stored in a results file's metadata (every 5th
 #: step: 0.5 s at the default step, 1 s in the entry phase, ~230 rows).
 NOMINAL_HISTORY_EVERY = 5
 #: Columns of a nominal history.
-HISTORY_COLUMNS = ("t_s", "altitude_m", "mach", "qbar_pa", "speed_m_s", "p_dps", "q_dps", "r_dps", "phi_deg", "theta_deg", "psi_deg",
-                   "phib_deg", "alpha_deg")
+HISTORY_COLUMNS = (
+    "t_s",
+    "altitude_m",
+    "mach",
+    "qbar_pa",
+    "speed_m_s",
+    "p_dps",
+    "q_dps",
+    "r_dps",
+    "phi_deg",
+    "theta_deg",
+    "psi_deg",
+    "phib_deg",
+    "alpha_deg",
+)
 
 
-def trajectory(vehicle=None, *, mass_scale=1.0, drag_scale=1.0, density_scale=1.0, flight_path_deg=None, dt_s=None,
-               stop_altitude_m=0.0, scheme=None) -> pd.DataFrame:
+def trajectory(
+    vehicle=None,
+    *,
+    mass_scale=1.0,
+    drag_scale=1.0,
+    density_scale=1.0,
+    flight_path_deg=None,
+    dt_s=None,
+    stop_altitude_m=0.0,
+    scheme=None,
+) -> pd.DataFrame:
     """Point-mass re-entry trajectory from the entry interface (paper Fig. 2).
 
     Drag from the trim (alpha = 90 deg) normal force; gravity varying with altitude;
@@ -57,9 +96,16 @@ def trajectory(vehicle=None, *, mass_scale=1.0, drag_scale=1.0, density_scale=1.
     91000
     """
     v = _vehicle(vehicle)
-    d = _core.trajectory(v.core, float(mass_scale), float(drag_scale), float(density_scale),
-                         None if flight_path_deg is None else float(flight_path_deg), None if dt_s is None else float(dt_s),
-                         float(stop_altitude_m), check_scheme(scheme))
+    d = _core.trajectory(
+        v.core,
+        float(mass_scale),
+        float(drag_scale),
+        float(density_scale),
+        None if flight_path_deg is None else float(flight_path_deg),
+        None if dt_s is None else float(dt_s),
+        float(stop_altitude_m),
+        check_scheme(scheme),
+    )
     return pd.DataFrame(d)
 
 
@@ -74,8 +120,10 @@ class NominalResult:
 
     def __repr__(self) -> str:
         d = self.deployment
-        return (f"NominalResult(status={d['status']!r}, t_deploy_s={d['t_deploy_s']:.2f}, "
-                f"r_deploy_dps={d['r_deploy_dps']:.2f}, p_deploy_dps={d['p_deploy_dps']:.2f})")
+        return (
+            f"NominalResult(status={d['status']!r}, t_deploy_s={d['t_deploy_s']:.2f}, "
+            f"r_deploy_dps={d['r_deploy_dps']:.2f}, p_deploy_dps={d['p_deploy_dps']:.2f})"
+        )
 
 
 def _history_columns(t: np.ndarray, y: np.ndarray, tr: pd.DataFrame) -> dict[str, np.ndarray]:
@@ -93,12 +141,29 @@ def _history_columns(t: np.ndarray, y: np.ndarray, tr: pd.DataFrame) -> dict[str
     return {c: h[c] for c in HISTORY_COLUMNS}
 
 
-_SUMMARY = ("t_spin_stop_s", "t_maxq_s", "qbar_max_pa", "t_subsonic_s", "p_peak_maxq_dps", "r_peak_dps", "alpha_dev_peak_deg")
+_SUMMARY = (
+    "t_spin_stop_s",
+    "t_maxq_s",
+    "qbar_max_pa",
+    "t_subsonic_s",
+    "p_peak_maxq_dps",
+    "r_peak_dps",
+    "alpha_dev_peak_deg",
+)
 
 
-def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, trajectory_dt_s=None, scheme=None, model: str = DEFAULT_MODEL,
-                wind=None,
-                **overrides) -> NominalResult:
+def run_nominal(
+    vehicle=None,
+    dt_s=None,
+    *,
+    separation_side=1,
+    history_every=1,
+    trajectory_dt_s=None,
+    scheme=None,
+    model: str = DEFAULT_MODEL,
+    wind=None,
+    **overrides,
+) -> NominalResult:
     """Simulate the vehicle's nominal case from the entry interface to parachute deployment.
 
     Parameters
@@ -147,10 +212,15 @@ def run_nominal(vehicle=None, dt_s=None, *, separation_side=1, history_every=1, 
     >>> res.deployment["status"]
     'ok'
     """
-    v, dt, tdt, scheme, model, row, history, tr = _nominal_parts(vehicle, dt_s, separation_side, history_every, trajectory_dt_s, scheme, model,
-                                                                 wind, overrides)
-    return NominalResult(history=pd.DataFrame(history), deployment=_deployment(v, row), trajectory=tr,
-                         summary=_summary(row, dt, tdt, scheme, model))
+    v, dt, tdt, scheme, model, row, history, tr = _nominal_parts(
+        vehicle, dt_s, separation_side, history_every, trajectory_dt_s, scheme, model, wind, overrides
+    )
+    return NominalResult(
+        history=pd.DataFrame(history),
+        deployment=_deployment(v, row),
+        trajectory=tr,
+        summary=_summary(row, dt, tdt, scheme, model),
+    )
 
 
 def _nominal_parts(vehicle, dt_s, separation_side, history_every, trajectory_dt_s, scheme, model, wind, overrides):
@@ -163,7 +233,9 @@ def _nominal_parts(vehicle, dt_s, separation_side, history_every, trajectory_dt_
     model = check_model(model)
     w = as_wind(wind)
     if model != "6dof" and not w.is_calm:
-        raise invalid("wind", w.source, f"calm air with model={model!r} (only the 6-DOF model has wind); use model='6dof'")
+        raise invalid(
+            "wind", w.source, f"calm air with model={model!r} (only the 6-DOF model has wind); use model='6dof'"
+        )
     scheme = check_scheme(scheme)
     dt, tdt = check_steps(v, dt_s, trajectory_dt_s, scheme)
     cols = dict(_core.nominal_sample(v.core))
@@ -177,11 +249,28 @@ def _nominal_parts(vehicle, dt_s, separation_side, history_every, trajectory_dt_
     if isinstance(history_every, bool) or not isinstance(history_every, (int, np.integer)) or history_every < 1:
         raise invalid("history_every", history_every, "an integer >= 1")
     arrays = {k: np.array([val], dtype=np.float64) for k, val in cols.items()}
-    out, hist = run_core_batch(v, arrays, history=np.array([True]), dt_s=dt, trajectory_dt_s=tdt, history_every=int(history_every), threads=1,
-                               scheme=scheme, model=model, wind=w)
+    out, hist = run_core_batch(
+        v,
+        arrays,
+        history=np.array([True]),
+        dt_s=dt,
+        trajectory_dt_s=tdt,
+        history_every=int(history_every),
+        threads=1,
+        scheme=scheme,
+        model=model,
+        wind=w,
+    )
     row = {k: col[0] for k, col in outcome_columns(out).items()}
-    tr = trajectory(v, mass_scale=cols["mass_scale"], drag_scale=cols["drag_scale"], density_scale=cols["density_scale"],
-                    flight_path_deg=math.degrees(cols["flight_path_rad"]), dt_s=tdt, scheme=scheme)
+    tr = trajectory(
+        v,
+        mass_scale=cols["mass_scale"],
+        drag_scale=cols["drag_scale"],
+        density_scale=cols["density_scale"],
+        flight_path_deg=math.degrees(cols["flight_path_rad"]),
+        dt_s=tdt,
+        scheme=scheme,
+    )
     t, y = (hist[0][1], hist[0][2]) if hist else (np.zeros(0), np.zeros((0, 7)))
     return v, dt, tdt, scheme, model, row, _history_columns(t, y, tr), tr
 
@@ -200,16 +289,27 @@ def _deployment(v, row: dict[str, Any]) -> dict[str, Any]:
     return deployment
 
 
-def nominal_outcome(vehicle=None, dt_s=None, trajectory_dt_s=None, history_every: int = NOMINAL_HISTORY_EVERY, model: str = DEFAULT_MODEL,
-                    wind=None, scheme=None) -> dict[str, Any]:
+def nominal_outcome(
+    vehicle=None,
+    dt_s=None,
+    trajectory_dt_s=None,
+    history_every: int = NOMINAL_HISTORY_EVERY,
+    model: str = DEFAULT_MODEL,
+    wind=None,
+    scheme=None,
+) -> dict[str, Any]:
     """The nominal case in the compact form a results file's metadata stores:
     ``{"deployment": {...}, "summary": {...}, "history": {column: [values]}}`` (the
     history decimated to every ``history_every``-th step)."""
     # (run_nominal's values without its frames: this runs with every Monte Carlo run)
-    v, dt, tdt, scheme, model, row, history, _ = _nominal_parts(vehicle, dt_s, 1, history_every, trajectory_dt_s, scheme, model, wind, {})
+    v, dt, tdt, scheme, model, row, history, _ = _nominal_parts(
+        vehicle, dt_s, 1, history_every, trajectory_dt_s, scheme, model, wind, {}
+    )
     return {
         "deployment": {k: (x if isinstance(x, str) else float(x)) for k, x in _deployment(v, row).items()},
-        "summary": {k: (x if isinstance(x, str) else float(x)) for k, x in _summary(row, dt, tdt, scheme, model).items()},
+        "summary": {
+            k: (x if isinstance(x, str) else float(x)) for k, x in _summary(row, dt, tdt, scheme, model).items()
+        },
         "history_every": int(history_every),
         "history": {c: history[c].astype(float).tolist() for c in HISTORY_COLUMNS},
     }

@@ -72,11 +72,16 @@ class StepStudy:
             f"vehicle {self.vehicle!r}, model {self.model}: steps dt {self.dt_s:g} s, trajectory nodes {self.trajectory_dt_s:g} s (default scheme) "
             f"against a reference with both divided by {REFERENCE_DIVISOR} (legacy scheme: dt {self.reference_dt_s:g} s, "
             f"nodes {self.reference_trajectory_dt_s:g} s); {self.n} dispersed samples, seed {self.seed}",
-            "max |difference| over the samples: " + ", ".join(f"{c[0]} {m[c]:.2g}" for c in RATES)
+            "max |difference| over the samples: "
+            + ", ".join(f"{c[0]} {m[c]:.2g}" for c in RATES)
             + f" deg/s (tolerance {self.tolerance_dps:g}; worst sample {self.worst_sample[max(RATES, key=lambda c: m[c])]}), "
             f"t_deploy {m[TIME]:.2g} s (tolerance {self.tolerance_s:g})",
             f"samples outside a tolerance: {self.outside}; samples whose status differs: {len(self.status_differs)}"
-            + (f" ({', '.join(map(str, self.status_differs[:10]))}{', ...' if len(self.status_differs) > 10 else ''})" if self.status_differs else "")
+            + (
+                f" ({', '.join(map(str, self.status_differs[:10]))}{', ...' if len(self.status_differs) > 10 else ''})"
+                if self.status_differs
+                else ""
+            )
             + (f"; not ok in both runs (not compared): {self.not_ok_in_both}" if self.not_ok_in_both else ""),
         ]
         if self.passed:
@@ -86,7 +91,9 @@ class StepStudy:
             # the 7-state model's deployment time is the point-mass trajectory's (its node
             # spacing); the 6-DOF model integrates its own trajectory on the attitude step
             hint = "halve dt_s" if rates_off or self.model != "7state" else "halve trajectory_dt_s"
-            lines.append(f"FAIL: {hint} in the vehicle's [integration] (or with --dt / --trajectory-dt) and run the study again")
+            lines.append(
+                f"FAIL: {hint} in the vehicle's [integration] (or with --dt / --trajectory-dt) and run the study again"
+            )
         return "\n".join(lines) + "\n"
 
 
@@ -100,9 +107,18 @@ def _tolerance(name: str, value, unit: str) -> float:
     return v
 
 
-def study_steps(vehicle=None, *, n: int = DEFAULT_N, seed: int = 0, dt_s: float | None = None, trajectory_dt_s: float | None = None,
-                tolerance_dps: float = RATE_TOLERANCE_DPS, tolerance_s: float = TIME_TOLERANCE_S, threads: int | None = None,
-                model: str = DEFAULT_MODEL) -> StepStudy:
+def study_steps(
+    vehicle=None,
+    *,
+    n: int = DEFAULT_N,
+    seed: int = 0,
+    dt_s: float | None = None,
+    trajectory_dt_s: float | None = None,
+    tolerance_dps: float = RATE_TOLERANCE_DPS,
+    tolerance_s: float = TIME_TOLERANCE_S,
+    threads: int | None = None,
+    model: str = DEFAULT_MODEL,
+) -> StepStudy:
     """Check a vehicle's integration steps against a reference with both steps divided by
     :data:`REFERENCE_DIVISOR` (see the module documentation).
 
@@ -148,7 +164,20 @@ def study_steps(vehicle=None, *, n: int = DEFAULT_N, seed: int = 0, dt_s: float 
     for c in RATES:
         out |= diffs[c] > tol_r
     out |= diffs[TIME] > tol_t
-    return StepStudy(vehicle=v.name, model=model, n=len(d), seed=int(seed), dt_s=dt, trajectory_dt_s=tdt, reference_dt_s=ref_dt,
-                     reference_trajectory_dt_s=ref_tdt, tolerance_dps=tol_r, tolerance_s=tol_t, max_difference=max_diff,
-                     worst_sample=worst, outside=int(out.sum()), status_differs=differs,
-                     not_ok_in_both=int((~ok_d & ~ok_r).sum()))
+    return StepStudy(
+        vehicle=v.name,
+        model=model,
+        n=len(d),
+        seed=int(seed),
+        dt_s=dt,
+        trajectory_dt_s=tdt,
+        reference_dt_s=ref_dt,
+        reference_trajectory_dt_s=ref_tdt,
+        tolerance_dps=tol_r,
+        tolerance_s=tol_t,
+        max_difference=max_diff,
+        worst_sample=worst,
+        outside=int(out.sum()),
+        status_differs=differs,
+        not_ok_in_both=int((~ok_d & ~ok_r).sum()),
+    )

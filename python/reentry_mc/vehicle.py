@@ -39,8 +39,13 @@ __all__ = ["Vehicle", "as_vehicle", "OPTIONAL_SECTIONS", "TRIGGER_KEYS"]
 OPTIONAL_SECTIONS = ("parachute", "coefficients", "trajectory", "deployment")
 #: The deployment triggers (``[deployment] trigger``) and the one threshold key each reads
 #: (docs/model.md section 2a).
-TRIGGER_KEYS = {"pressure_altitude": "altitude_m", "altitude": "altitude_m", "time": "time_after_entry_s", "mach": "mach",
-                "dynamic_pressure": "qbar_pa"}
+TRIGGER_KEYS = {
+    "pressure_altitude": "altitude_m",
+    "altitude": "altitude_m",
+    "time": "time_after_entry_s",
+    "mach": "mach",
+    "dynamic_pressure": "qbar_pa",
+}
 
 
 class Vehicle:
@@ -188,7 +193,9 @@ class Vehicle:
         key = TRIGGER_KEYS[d["trigger"]]
         return {"trigger": d["trigger"], key: float(d[key]), "delay_s": float(d["delay_s"])}
 
-    def with_deployment(self, trigger: str = "pressure_altitude", value: float | None = None, *, delay_s: float = 0.0) -> "Vehicle":
+    def with_deployment(
+        self, trigger: str = "pressure_altitude", value: float | None = None, *, delay_s: float = 0.0
+    ) -> "Vehicle":
         """A new vehicle whose ``[deployment]`` is replaced: ``trigger`` (one of
         :data:`TRIGGER_KEYS`), its threshold ``value`` (m, s after the entry interface, Mach
         or Pa; None: the default, 4572 m for ``pressure_altitude``) and ``delay_s`` to line stretch.
@@ -286,7 +293,11 @@ def _has_table_file(config: Mapping[str, Any]) -> bool:
     unread_trajectory = isinstance(traj, Mapping) and "file" in traj and "columns" not in traj
     coeffs = config.get("coefficients")
     unread_coefficients = isinstance(coeffs, Mapping) and "file" in coeffs and "data" not in coeffs
-    return unread_trajectory or unread_coefficients or (isinstance(aero, Mapping) and any(isinstance(t, Mapping) and "file" in t for t in aero.values()))
+    return (
+        unread_trajectory
+        or unread_coefficients
+        or (isinstance(aero, Mapping) and any(isinstance(t, Mapping) and "file" in t for t in aero.values()))
+    )
 
 
 def _check_finite(x: Any, path: str) -> None:

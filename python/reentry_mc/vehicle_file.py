@@ -125,18 +125,24 @@ def template_text(config: dict[str, Any]) -> str:
             out.append(f"# [{name}]" if absent else f"[{name}]")
             out += _comment(sec["doc"][0].upper() + sec["doc"][1:])
             if absent:
-                out += _comment(f"Optional: uncomment the [{name}] line and its keys to use it (the required ones, and any optional one you set).")
+                out += _comment(
+                    f"Optional: uncomment the [{name}] line and its keys to use it (the required ones, and any optional one you set)."
+                )
         if name == "aero":
-            out += _comment(f"A table is {s['table_forms']}. A file path is relative to the folder of this file; a file's "
-                            "column names carry their units (an angle column ends in _deg). See docs/vehicle_file.md.")
+            out += _comment(
+                f"A table is {s['table_forms']}. A file path is relative to the folder of this file; a file's "
+                "column names carry their units (an angle column ends in _deg). See docs/vehicle_file.md."
+            )
         for k in keys:
             short = k["key"].rsplit(".", 1)[-1] if name else k["key"]
             out += _comment(_key_comment(k))
             t = table_forms.get(k["key"])
             if t is not None:
                 names = ", ".join(builtins.get(k["key"], [])) or "none"
-                out += _comment(f"x: {t['x']} ({t['x_unit'] if t['x_unit'] != '-' else 'no unit'}; a file column such as "
-                                f"{t['x_column']}); y: {t['y']}. Built-in: {names}.")
+                out += _comment(
+                    f"x: {t['x']} ({t['x_unit'] if t['x_unit'] != '-' else 'no unit'}; a file column such as "
+                    f"{t['x_column']}); y: {t['y']}. Built-in: {names}."
+                )
             if k["kind"] == "segments":
                 out += _comment("Segment kinds (one table each, nose first):")
                 for sk in s["segment_kinds"]:
@@ -191,7 +197,9 @@ class VehicleCheck:
         ]
         for r in self.at_90_deg:
             trim = "none" if math.isnan(r["alpha_trim_deg"]) else f"{r['alpha_trim_deg']:.2f}"
-            lines.append(f"  {r['mach']:>5.2f}  {r['cn_90']:>8.4f}  {r['cm_90']:>+9.5f}  {r['dcm_dalpha_per_deg']:>+17.6f}  {trim:>14}")
+            lines.append(
+                f"  {r['mach']:>5.2f}  {r['cn_90']:>8.4f}  {r['cm_90']:>+9.5f}  {r['dcm_dalpha_per_deg']:>+17.6f}  {trim:>14}"
+            )
         lines += [f"warning: {w}" for w in self.warnings] or ["no warnings"]
         return "\n".join(lines) + "\n"
 
@@ -235,13 +243,22 @@ def check_vehicle(v) -> VehicleCheck:
     ix_max = mass * r**2
     iy_max = mass * (x_cg * (length - x_cg) + r**2)
     offset = math.hypot(cfg["cg"]["dy_m"], cfg["cg"]["dz_m"])
-    d.update({
-        "mass_kg": mass, "ix_kg_m2": ix, "iy_kg_m2": iy, "ix_over_iy": ix / iy,
-        "radius_of_gyration_x_m": math.sqrt(ix / mass), "radius_of_gyration_y_m": math.sqrt(iy / mass),
-        "ix_over_solid_cylinder": ix / ix_solid, "iy_over_solid_cylinder": iy / iy_solid,
-        "ix_max_kg_m2": ix_max, "iy_max_kg_m2": iy_max,
-        "x_cg_from_trim_m": x_cg - d["x_cg_trim_m"], "cg_offset_m": offset,
-    })
+    d.update(
+        {
+            "mass_kg": mass,
+            "ix_kg_m2": ix,
+            "iy_kg_m2": iy,
+            "ix_over_iy": ix / iy,
+            "radius_of_gyration_x_m": math.sqrt(ix / mass),
+            "radius_of_gyration_y_m": math.sqrt(iy / mass),
+            "ix_over_solid_cylinder": ix / ix_solid,
+            "iy_over_solid_cylinder": iy / iy_solid,
+            "ix_max_kg_m2": ix_max,
+            "iy_max_kg_m2": iy_max,
+            "x_cg_from_trim_m": x_cg - d["x_cg_trim_m"],
+            "cg_offset_m": offset,
+        }
+    )
     d["dt_s"], d["trajectory_dt_s"] = core.default_steps()
     alpha = np.arange(TRIM_SEARCH_STEP_DEG, 180.0, TRIM_SEARCH_STEP_DEG)
     rows = []
@@ -249,54 +266,97 @@ def check_vehicle(v) -> VehicleCheck:
         probe = np.radians([90.0 - DCM_STEP_DEG, 90.0, 90.0 + DCM_STEP_DEG])
         c = core.static_coefficients(probe, np.full(3, mach), None, x_cg)
         sweep = core.static_coefficients(np.radians(alpha), np.full(alpha.size, mach), None, x_cg)
-        rows.append({"mach": mach, "cn_90": float(c["cn"][1]), "cm_90": float(c["cm"][1]),
-                     "dcm_dalpha_per_deg": float((c["cm"][2] - c["cm"][0]) / (2.0 * DCM_STEP_DEG)),
-                     "alpha_trim_deg": _trim_alpha_deg(alpha, sweep["cm"])})
+        rows.append(
+            {
+                "mach": mach,
+                "cn_90": float(c["cn"][1]),
+                "cm_90": float(c["cm"][1]),
+                "dcm_dalpha_per_deg": float((c["cm"][2] - c["cm"][0]) / (2.0 * DCM_STEP_DEG)),
+                "alpha_trim_deg": _trim_alpha_deg(alpha, sweep["cm"]),
+            }
+        )
     w: list[str] = []
     unstable = [r_ for r_ in rows if r_["dcm_dalpha_per_deg"] > 0.0]
     if unstable:
         at = ", ".join(f"{r_['mach']:g}" for r_ in unstable)
         worst = max(r_["dcm_dalpha_per_deg"] for r_ in unstable)
-        w.append(f"statically unstable at alpha = 90 deg at Mach {at}: dC_m/dalpha up to {worst:+.4g} per deg about the c.g. "
-                 "(a restoring moment needs dC_m/dalpha < 0; the potential term of C_m changes sign when the volume is less "
-                 "than A_b (l - x_cg): check the c.g. and the geometry)")
+        w.append(
+            f"statically unstable at alpha = 90 deg at Mach {at}: dC_m/dalpha up to {worst:+.4g} per deg about the c.g. "
+            "(a restoring moment needs dC_m/dalpha < 0; the potential term of C_m changes sign when the volume is less "
+            "than A_b (l - x_cg): check the c.g. and the geometry)"
+        )
     if abs(d["x_cg_from_trim_m"]) > CG_TRIM_TOLERANCE_D * dia:
         side = "aft of" if d["x_cg_from_trim_m"] > 0 else "forward of"
         trims = [r_["alpha_trim_deg"] for r_ in rows]
         finite = [a for a in trims if not math.isnan(a)]
-        span = f"{min(finite):.1f}" if finite and min(finite) == max(finite) else f"{min(finite, default=0):.1f}-{max(finite, default=0):.1f}"
-        how = " (base first)" if finite and min(finite) == 180.0 else " (nose first)" if finite and max(finite) == 0.0 else ""
-        where = (f"the vehicle trims at alpha = {span} deg{how} over Mach {CHECK_MACH[0]:g}-{CHECK_MACH[-1]:g}"
-                 if finite else "the vehicle has no stable trim angle")
-        w.append(f"the c.g. (x = {x_cg:.4g} m) is {abs(d['x_cg_from_trim_m']):.4g} m {side} the trim point at 90 deg "
-                 f"({d['x_cg_trim_m']:.4g} m, the planform centroid): {where} (the paper puts the c.g. at the trim point for a "
-                 "flat re-entry; omit cg.x_m to do so)")
-    far = [r_ for r_ in rows if not math.isnan(r_["alpha_trim_deg"]) and abs(r_["alpha_trim_deg"] - 90.0) > TRIM_ALPHA_TOLERANCE_DEG]
+        span = (
+            f"{min(finite):.1f}"
+            if finite and min(finite) == max(finite)
+            else f"{min(finite, default=0):.1f}-{max(finite, default=0):.1f}"
+        )
+        how = (
+            " (base first)"
+            if finite and min(finite) == 180.0
+            else " (nose first)"
+            if finite and max(finite) == 0.0
+            else ""
+        )
+        where = (
+            f"the vehicle trims at alpha = {span} deg{how} over Mach {CHECK_MACH[0]:g}-{CHECK_MACH[-1]:g}"
+            if finite
+            else "the vehicle has no stable trim angle"
+        )
+        w.append(
+            f"the c.g. (x = {x_cg:.4g} m) is {abs(d['x_cg_from_trim_m']):.4g} m {side} the trim point at 90 deg "
+            f"({d['x_cg_trim_m']:.4g} m, the planform centroid): {where} (the paper puts the c.g. at the trim point for a "
+            "flat re-entry; omit cg.x_m to do so)"
+        )
+    far = [
+        r_
+        for r_ in rows
+        if not math.isnan(r_["alpha_trim_deg"]) and abs(r_["alpha_trim_deg"] - 90.0) > TRIM_ALPHA_TOLERANCE_DEG
+    ]
     if far and not any("trim point" in x for x in w):
         at = ", ".join(f"{r_['mach']:g}" for r_ in far)
         w.append(f"the trim angle departs from 90 deg by more than {TRIM_ALPHA_TOLERANCE_DEG:g} deg at Mach {at}")
     if ix > iy:
-        w.append(f"Ix = {ix:.4g} kg m^2 exceeds Iy = {iy:.4g} kg m^2: unusual for a body of fineness {d['fineness_ratio']:.3g} "
-                 "(the long axis becomes the axis of largest inertia, the stable spin axis, which changes the flat-spin "
-                 "question); check the inertias")
+        w.append(
+            f"Ix = {ix:.4g} kg m^2 exceeds Iy = {iy:.4g} kg m^2: unusual for a body of fineness {d['fineness_ratio']:.3g} "
+            "(the long axis becomes the axis of largest inertia, the stable spin axis, which changes the flat-spin "
+            "question); check the inertias"
+        )
     if ix > ix_max:
-        w.append(f"Ix = {ix:.4g} kg m^2 exceeds m (d/2)^2 = {ix_max:.4g} kg m^2, the inertia of the whole mass on the outer "
-                 "skin: impossible for a body of this diameter")
+        w.append(
+            f"Ix = {ix:.4g} kg m^2 exceeds m (d/2)^2 = {ix_max:.4g} kg m^2, the inertia of the whole mass on the outer "
+            "skin: impossible for a body of this diameter"
+        )
     elif ix < INERTIA_LOW_FRACTION * ix_solid:
-        w.append(f"Ix = {ix:.4g} kg m^2 is {ix / ix_solid:.2g} times a uniform solid cylinder's m d^2/8 = {ix_solid:.4g} kg m^2: "
-                 "most of the mass near the axis; check the inertias")
+        w.append(
+            f"Ix = {ix:.4g} kg m^2 is {ix / ix_solid:.2g} times a uniform solid cylinder's m d^2/8 = {ix_solid:.4g} kg m^2: "
+            "most of the mass near the axis; check the inertias"
+        )
     if iy > iy_max:
-        w.append(f"Iy = {iy:.4g} kg m^2 exceeds m (x_cg (l - x_cg) + (d/2)^2) = {iy_max:.4g} kg m^2, the most any mass "
-                 "distribution inside this body can have about its c.g.: impossible for this length")
+        w.append(
+            f"Iy = {iy:.4g} kg m^2 exceeds m (x_cg (l - x_cg) + (d/2)^2) = {iy_max:.4g} kg m^2, the most any mass "
+            "distribution inside this body can have about its c.g.: impossible for this length"
+        )
     elif iy < INERTIA_LOW_FRACTION * iy_solid:
-        w.append(f"Iy = {iy:.4g} kg m^2 is {iy / iy_solid:.2g} times a uniform solid cylinder's m (3 r^2 + l^2)/12 = "
-                 f"{iy_solid:.4g} kg m^2: most of the mass near the c.g.; check the inertias")
+        w.append(
+            f"Iy = {iy:.4g} kg m^2 is {iy / iy_solid:.2g} times a uniform solid cylinder's m (3 r^2 + l^2)/12 = "
+            f"{iy_solid:.4g} kg m^2: most of the mass near the c.g.; check the inertias"
+        )
     eta_range = _table_x_range(cfg["aero"].get("eta_table", "eta_vs_fineness"))
     if eta_range and not (eta_range[0] <= d["fineness_ratio"] <= eta_range[1]):
-        w.append(f"the fineness l/d = {d['fineness_ratio']:.3g} lies outside the eta table's {eta_range[0]:g}-{eta_range[1]:g}: "
-                 "eta is held at the table's end value")
+        w.append(
+            f"the fineness l/d = {d['fineness_ratio']:.3g} lies outside the eta table's {eta_range[0]:g}-{eta_range[1]:g}: "
+            "eta is held at the table's end value"
+        )
     own = cfg.get("integration") or {}
-    source = "the vehicle's [integration]" if own.get("dt_s") is not None or own.get("trajectory_dt_s") is not None else "the engine's defaults"
+    source = (
+        "the vehicle's [integration]"
+        if own.get("dt_s") is not None or own.get("trajectory_dt_s") is not None
+        else "the engine's defaults"
+    )
     r = own.get("descent_long_step_below_r_dps")
     m = _core.limits()["descent_step_multiplier"]["default"]
     descent = "" if r is None else f" ({m:g} x in the slow descent while |r| < {r:g} deg/s)"

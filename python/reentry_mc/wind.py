@@ -47,7 +47,9 @@ class WindProfile:
     def __post_init__(self) -> None:
         cols = (self.altitude_m, self.wind_east_m_s, self.wind_north_m_s)
         if len({len(c) for c in cols}) != 1:
-            raise invalid("wind", f"columns of lengths {', '.join(str(len(c)) for c in cols)}", "three columns of equal length")
+            raise invalid(
+                "wind", f"columns of lengths {', '.join(str(len(c)) for c in cols)}", "three columns of equal length"
+            )
         for name, c in zip(COLUMNS, cols):
             for k, x in enumerate(c):
                 if not math.isfinite(x):
@@ -55,7 +57,9 @@ class WindProfile:
         a = self.altitude_m
         for k in range(1, len(a)):
             if a[k] <= a[k - 1]:
-                raise invalid("wind.altitude_m", f"{a[k]} after {a[k - 1]} in row {k + 1}", "strictly increasing altitudes")
+                raise invalid(
+                    "wind.altitude_m", f"{a[k]} after {a[k - 1]} in row {k + 1}", "strictly increasing altitudes"
+                )
 
     @classmethod
     def calm(cls) -> "WindProfile":
@@ -81,7 +85,11 @@ class WindProfile:
         header = [h.strip() for h in rows[0]]
         missing = [c for c in COLUMNS if c not in header]
         if missing:
-            raise invalid("wind", f"{p!r} without the column(s) {', '.join(missing)}", f"a CSV file with the columns {', '.join(COLUMNS)}")
+            raise invalid(
+                "wind",
+                f"{p!r} without the column(s) {', '.join(missing)}",
+                f"a CSV file with the columns {', '.join(COLUMNS)}",
+            )
         idx = [header.index(c) for c in COLUMNS]
         cols: list[list[float]] = [[], [], []]
         for n, r in enumerate(rows[1:], start=2):
@@ -89,8 +97,11 @@ class WindProfile:
                 try:
                     cols[j].append(float(r[k]))
                 except (ValueError, IndexError):
-                    raise invalid(f"wind.{COLUMNS[j]}", f"{r[k] if k < len(r) else 'nothing'!r} in data row {n - 1} of {p!r}",
-                                  "a number") from None
+                    raise invalid(
+                        f"wind.{COLUMNS[j]}",
+                        f"{r[k] if k < len(r) else 'nothing'!r} in data row {n - 1} of {p!r}",
+                        "a number",
+                    ) from None
         if not cols[0]:
             raise invalid("wind", f"{p!r} with no data row", "at least one row")
         return cls(tuple(cols[0]), tuple(cols[1]), tuple(cols[2]), source=p)
@@ -102,20 +113,27 @@ class WindProfile:
 
     def to_dict(self) -> dict[str, Any]:
         """The profile as plain data: its columns and its source."""
-        return {"source": self.source, **{c: list(v) for c, v in zip(COLUMNS, (self.altitude_m, self.wind_east_m_s, self.wind_north_m_s))}}
+        return {
+            "source": self.source,
+            **{c: list(v) for c, v in zip(COLUMNS, (self.altitude_m, self.wind_east_m_s, self.wind_north_m_s))},
+        }
 
     def core_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """The core's form: three float64 arrays, or None for calm air."""
         if not self.altitude_m:
             return None
-        return tuple(np.asarray(c, dtype=np.float64) for c in (self.altitude_m, self.wind_east_m_s, self.wind_north_m_s))  # type: ignore[return-value]
+        return tuple(
+            np.asarray(c, dtype=np.float64) for c in (self.altitude_m, self.wind_east_m_s, self.wind_north_m_s)
+        )  # type: ignore[return-value]
 
     def at(self, altitude_m: float) -> tuple[float, float]:
         """(east, north) at ``altitude_m`` (linear, ends held), m/s."""
         if not self.altitude_m:
             return 0.0, 0.0
-        return (float(np.interp(altitude_m, self.altitude_m, self.wind_east_m_s)),
-                float(np.interp(altitude_m, self.altitude_m, self.wind_north_m_s)))
+        return (
+            float(np.interp(altitude_m, self.altitude_m, self.wind_east_m_s)),
+            float(np.interp(altitude_m, self.altitude_m, self.wind_north_m_s)),
+        )
 
 
 def as_wind(wind) -> WindProfile:
@@ -132,4 +150,6 @@ def as_wind(wind) -> WindProfile:
         if missing:
             raise invalid("wind", f"a mapping without {', '.join(missing)}", f"the columns {', '.join(COLUMNS)}")
         return WindProfile.from_dict(wind)
-    raise invalid("wind", type(wind).__name__, "None or 'calm', a CSV file path, a mapping of the columns, or a WindProfile")
+    raise invalid(
+        "wind", type(wind).__name__, "None or 'calm', a CSV file path, a mapping of the columns, or a WindProfile"
+    )

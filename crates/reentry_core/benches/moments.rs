@@ -14,12 +14,12 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use reentry_core::aero::moments::MomentModel;
 use reentry_core::aero::FlightCondition;
-use reentry_core::dynamics::timeline::AeroTimeline;
 use reentry_core::batch::{run_sample, run_sample_model, run_sample_pair, BatchOptions, Model, Sample};
-use reentry_core::scheme::Scheme;
-use reentry_core::wind::WindProfile;
+use reentry_core::dynamics::timeline::AeroTimeline;
 use reentry_core::dynamics::SimulationInputs;
+use reentry_core::scheme::Scheme;
 use reentry_core::trajectory::{Trajectory, TrajectoryParams};
+use reentry_core::wind::WindProfile;
 use reentry_core::Vehicle;
 use std::hint::black_box;
 
@@ -33,8 +33,12 @@ fn moments(c: &mut Criterion) {
     let cond: FlightCondition = traj.condition(t);
     assert!(cond.mach < 1.0);
     let mut g = c.benchmark_group("moments");
-    g.bench_function("direct_subsonic", |b| b.iter(|| m.moments(black_box(&cond), black_box(1.55), 0.01, 0.02, black_box(1.0), 0.3)));
-    g.bench_function("timeline_subsonic", |b| b.iter(|| m.moments_at(&tl, black_box(t), black_box(1.55), 0.01, 0.02, black_box(1.0), 0.3)));
+    g.bench_function("direct_subsonic", |b| {
+        b.iter(|| m.moments(black_box(&cond), black_box(1.55), 0.01, 0.02, black_box(1.0), 0.3))
+    });
+    g.bench_function("timeline_subsonic", |b| {
+        b.iter(|| m.moments_at(&tl, black_box(t), black_box(1.55), 0.01, 0.02, black_box(1.0), 0.3))
+    });
     g.finish();
     println!("stations per evaluation: {}", m.stations.len());
 }
@@ -45,14 +49,20 @@ fn nominal_run(c: &mut Criterion) {
     let opts = BatchOptions::default();
     let mut g = c.benchmark_group("run");
     g.sample_size(20);
-    g.bench_function("nominal_run_default_step", |b| b.iter(|| run_sample(&v, None, black_box(&s), &opts, false)));
+    g.bench_function("nominal_run_default_step", |b| {
+        b.iter(|| run_sample(&v, None, black_box(&s), &opts, false))
+    });
     // its parts: the trajectory, and the per-node precomputation of the moments
     let tp = TrajectoryParams::nominal(&v);
-    g.bench_function("trajectory_only", |b| b.iter(|| Trajectory::integrate(&v, black_box(&tp)).unwrap()));
+    g.bench_function("trajectory_only", |b| {
+        b.iter(|| Trajectory::integrate(&v, black_box(&tp)).unwrap())
+    });
     let traj = Trajectory::integrate(&v, &tp).unwrap();
     let inp = SimulationInputs::nominal(&v);
     let m = MomentModel::new(&v.aero, inp.x_cg_m, inp.aero);
-    g.bench_function("timeline_only", |b| b.iter(|| AeroTimeline::new(&v.aero, black_box(&m.stations), &traj)));
+    g.bench_function("timeline_only", |b| {
+        b.iter(|| AeroTimeline::new(&v.aero, black_box(&m.stations), &traj))
+    });
     g.finish();
 }
 
@@ -66,8 +76,12 @@ fn six_dof_sample(c: &mut Criterion) {
     let calm = WindProfile::calm();
     let mut g = c.benchmark_group("sample");
     g.sample_size(20);
-    g.bench_function("7state", |b| b.iter(|| run_sample_model(&v, None, black_box(&s), &opts, false, Model::SevenState, &calm)));
-    g.bench_function("6dof", |b| b.iter(|| run_sample_model(&v, None, black_box(&s), &opts, false, Model::SixDof, &calm)));
+    g.bench_function("7state", |b| {
+        b.iter(|| run_sample_model(&v, None, black_box(&s), &opts, false, Model::SevenState, &calm))
+    });
+    g.bench_function("6dof", |b| {
+        b.iter(|| run_sample_model(&v, None, black_box(&s), &opts, false, Model::SixDof, &calm))
+    });
     g.finish();
 }
 
@@ -95,20 +109,31 @@ fn dispersed_sample(c: &mut Criterion) {
     let legacy = BatchOptions::new(&v, Scheme::Legacy, None, None, 1).unwrap();
     for o in [&scheduled, &legacy] {
         let out = run_sample(&v, None, &s, o, false);
-        assert_eq!(out.sim.status, reentry_core::dynamics::Status::Ok, "{}", out.sim.status_detail);
+        assert_eq!(
+            out.sim.status,
+            reentry_core::dynamics::Status::Ok,
+            "{}",
+            out.sim.status_detail
+        );
     }
     let mut g = c.benchmark_group("dispersed_sample");
     g.sample_size(30);
     g.throughput(Throughput::Elements(1));
-    g.bench_function("scheduled", |b| b.iter(|| run_sample(&v, None, black_box(&s), &scheduled, false)));
-    g.bench_function("legacy_0.05", |b| b.iter(|| run_sample(&v, None, black_box(&s), &legacy, false)));
+    g.bench_function("scheduled", |b| {
+        b.iter(|| run_sample(&v, None, black_box(&s), &scheduled, false))
+    });
+    g.bench_function("legacy_0.05", |b| {
+        b.iter(|| run_sample(&v, None, black_box(&s), &legacy, false))
+    });
     // two samples as the batch runner flies them (run_batch: samples 2k, 2k + 1 as a pair);
     // the throughput line gives samples/s to compare with "scheduled" above
     let mut s2 = s;
     s2.aero.separation_side = 1.0;
     s2.density_scale = 0.97;
     g.throughput(Throughput::Elements(2));
-    g.bench_function("scheduled_pair", |b| b.iter(|| run_sample_pair(&v, None, [black_box(&s), black_box(&s2)], &scheduled, [false, false])));
+    g.bench_function("scheduled_pair", |b| {
+        b.iter(|| run_sample_pair(&v, None, [black_box(&s), black_box(&s2)], &scheduled, [false, false]))
+    });
     g.finish();
 }
 

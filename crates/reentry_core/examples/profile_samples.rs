@@ -19,7 +19,9 @@ fn samples() -> Vec<Sample> {
     let text = include_str!("../benches/data/dispersed_samples.csv");
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
     let cols: Vec<Vec<f64>> = (0..header.len()).map(|j| rows.iter().map(|r| r[j]).collect()).collect();
     let mut refs: Vec<(&str, &[f64])> = header.iter().zip(&cols).map(|(h, c)| (*h, c.as_slice())).collect();
     // the file predates the wind's parameters (calm: the 7-state model has no wind)
@@ -51,11 +53,15 @@ fn main() {
     // the vehicle's own steps under the default scheme, 0.1.0's under legacy (as a run without --dt)
     let opts = BatchOptions::new(&v, scheme, None, None, 1).unwrap();
     let n = s.len();
-    let trajs: Vec<Trajectory> = s.iter().map(|x| Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap()).collect();
+    let trajs: Vec<Trajectory> = s
+        .iter()
+        .map(|x| Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap())
+        .collect();
     let timeline = |x: &Sample, tr: &Trajectory| {
         let inp = x.simulation_inputs(&v);
         let m = MomentModel::new(&v.aero, inp.x_cg_m, inp.aero);
-        AeroTimeline::with_sums(&v.aero, &m.stations, tr, opts.simulation.node_sums).interpolated(opts.simulation.interpolation)
+        AeroTimeline::with_sums(&v.aero, &m.stations, tr, opts.simulation.node_sums)
+            .interpolated(opts.simulation.interpolation)
     };
     if let Some(stage) = std::env::var_os("PROFILE_STAGE") {
         for _ in 0..reps {
@@ -74,19 +80,35 @@ fn main() {
         let copies: usize = copies.to_str().and_then(|c| c.parse().ok()).unwrap_or(32);
         let many: Vec<Sample> = (0..copies).flat_map(|_| s.iter().cloned()).collect();
         let only: Option<usize> = std::env::var("PROFILE_THREADS_ONLY").ok().and_then(|k| k.parse().ok());
-        let pools: Vec<_> = [1, 2].iter().map(|&k| only.unwrap_or(k)).collect::<Vec<_>>().iter().map(|&k| rayon::ThreadPoolBuilder::new().num_threads(k).build().unwrap()).collect();
+        let pools: Vec<_> = [1, 2]
+            .iter()
+            .map(|&k| only.unwrap_or(k))
+            .collect::<Vec<_>>()
+            .iter()
+            .map(|&k| rayon::ThreadPoolBuilder::new().num_threads(k).build().unwrap())
+            .collect();
         let mut best = [f64::INFINITY; 2];
         for _ in 0..reps {
             for (b, pool) in best.iter_mut().zip(&pools) {
-                *b = b.min(min_ms(1, many.len(), || drop(black_box(pool.install(|| run_batch(&v, &many, &[], &opts))))));
+                *b = b.min(min_ms(1, many.len(), || {
+                    drop(black_box(pool.install(|| run_batch(&v, &many, &[], &opts))))
+                }));
             }
         }
-        println!("{} samples: one thread {:.4} ms/sample, two {:.4} ms/sample, ratio {:.3}x", many.len(), best[0], best[1], best[0] / best[1]);
+        println!(
+            "{} samples: one thread {:.4} ms/sample, two {:.4} ms/sample, ratio {:.3}x",
+            many.len(),
+            best[0],
+            best[1],
+            best[0] / best[1]
+        );
         return;
     }
     if std::env::var_os("PROFILE_BATCH_ONLY").is_some() {
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let batch = min_ms(reps, n, || drop(black_box(one.install(|| run_batch(&v, &s, &[], &opts)))));
+        let batch = min_ms(reps, n, || {
+            drop(black_box(one.install(|| run_batch(&v, &s, &[], &opts))))
+        });
         println!("by pairs {batch:.4} ms/sample");
         return;
     }
@@ -103,10 +125,26 @@ fn main() {
     }
     // the batch runner on one thread: samples 2k and 2k + 1 as a pair (`run_sample_pair`)
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let batch = min_ms(reps, n, || drop(black_box(one.install(|| run_batch(&v, &s, &[], &opts)))));
-    let traj = min_ms(reps, n, || s.iter().for_each(|x| drop(black_box(Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap()))));
-    let tl = min_ms(reps, n, || s.iter().zip(&trajs).for_each(|(x, tr)| drop(black_box(timeline(x, tr)))));
-    let sim = min_ms(reps, n, || s.iter().zip(&trajs).for_each(|(x, tr)| drop(black_box(simulate(&v, tr, &x.simulation_inputs(&v), &opts.simulation)))));
+    let batch = min_ms(reps, n, || {
+        drop(black_box(one.install(|| run_batch(&v, &s, &[], &opts))))
+    });
+    let traj = min_ms(reps, n, || {
+        s.iter().for_each(|x| {
+            drop(black_box(
+                Trajectory::integrate(&v, &x.trajectory_params(&v, &opts)).unwrap(),
+            ))
+        })
+    });
+    let tl = min_ms(reps, n, || {
+        s.iter()
+            .zip(&trajs)
+            .for_each(|(x, tr)| drop(black_box(timeline(x, tr))))
+    });
+    let sim = min_ms(reps, n, || {
+        s.iter()
+            .zip(&trajs)
+            .for_each(|(x, tr)| drop(black_box(simulate(&v, tr, &x.simulation_inputs(&v), &opts.simulation))))
+    });
     println!(
         "{} scheme: end to end {e2e:.4} ms/sample ({} RK4 steps/sample), by pairs (run_batch, one thread) {batch:.4} ms ({:.2}x); trajectory {traj:.4} ms, timeline {tl:.4} ms, RK4 (simulate - timeline) {:.4} ms",
         scheme.name(),

@@ -45,5 +45,9 @@ fn main() {
         a = a.min(pass(Model::SevenState));
         b = b.min(pass(Model::SixDof));
     }
-    println!("scheme {}: 7state {a:.3} ms/sample, 6dof {b:.3} ms/sample, ratio {:.2}", scheme.name(), b / a);
+    println!(
+        "scheme {}: 7state {a:.3} ms/sample, 6dof {b:.3} ms/sample, ratio {:.2}",
+        scheme.name(),
+        b / a
+    );
 }

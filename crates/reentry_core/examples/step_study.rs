@@ -11,7 +11,9 @@ fn samples(path: &str) -> Vec<Sample> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
     let cols: Vec<Vec<f64>> = (0..header.len()).map(|j| rows.iter().map(|r| r[j]).collect()).collect();
     let refs: Vec<(&str, &[f64])> = header.iter().zip(&cols).map(|(h, c)| (*h, c.as_slice())).collect();
     Sample::from_columns(&refs).unwrap()
@@ -33,13 +35,18 @@ fn options(cfg: &str) -> BatchOptions {
             "tdt" => o.trajectory_dt_s = v.parse().unwrap(),
             "entry" => {
                 let (f, m) = v.split_once('x').unwrap();
-                o.simulation.schedule = StepSchedule::Entry { qbar_fraction: f.parse().unwrap(), multiplier: m.parse().unwrap() };
+                o.simulation.schedule = StepSchedule::Entry {
+                    qbar_fraction: f.parse().unwrap(),
+                    multiplier: m.parse().unwrap(),
+                };
             }
             "uniform" => o.simulation.schedule = StepSchedule::Uniform,
             // descent=R: long steps in the descent below |r| = R deg/s (0: none)
             "descent" => {
                 let r: f64 = v.parse().unwrap();
-                o.simulation.descent = (r > 0.0).then(|| DescentSteps { below_r_rad_s: r.to_radians() });
+                o.simulation.descent = (r > 0.0).then(|| DescentSteps {
+                    below_r_rad_s: r.to_radians(),
+                });
             }
             "sums" => {
                 o.simulation.node_sums = match v {
@@ -48,13 +55,25 @@ fn options(cfg: &str) -> BatchOptions {
                     _ => NodeSums::Tabulated,
                 }
             }
-            "atm" => o.atmosphere = if v == "closed" { reentry_core::atmosphere::Evaluation::ClosedForm } else { reentry_core::atmosphere::Evaluation::Tabulated },
+            "atm" => {
+                o.atmosphere = if v == "closed" {
+                    reentry_core::atmosphere::Evaluation::ClosedForm
+                } else {
+                    reentry_core::atmosphere::Evaluation::Tabulated
+                }
+            }
             "trig" => o.simulation.trig = if v == "platform" { Trig::Platform } else { Trig::Kernel },
             "lookup" => {
                 let l = if v == "source" { Lookup::Source } else { Lookup::Uniform };
                 (o.simulation.lookup, o.trajectory_lookup) = (l, l);
             }
-            "interp" => o.simulation.interpolation = if v == "linear" { Interpolation::Linear } else { Interpolation::Cubic },
+            "interp" => {
+                o.simulation.interpolation = if v == "linear" {
+                    Interpolation::Linear
+                } else {
+                    Interpolation::Cubic
+                }
+            }
             _ => panic!("{k}"),
         }
     }
@@ -72,7 +91,11 @@ fn main() {
         (out, t.elapsed().as_secs_f64())
     };
     let (reference, tr) = run(&args[2]);
-    println!("reference {} ({tr:.2} s, {} ok)", args[2], reference.iter().filter(|o| o.sim.status == Status::Ok).count());
+    println!(
+        "reference {} ({tr:.2} s, {} ok)",
+        args[2],
+        reference.iter().filter(|o| o.sim.status == Status::Ok).count()
+    );
     let mut dump = std::env::var_os("STEP_STUDY_DUMP").map(|p| std::fs::File::create(p).unwrap());
     if let Some(f) = dump.as_mut() {
         use std::io::Write;
@@ -103,7 +126,20 @@ fn main() {
             if let Some(f) = dump.as_mut() {
                 use std::io::Write;
                 let d = |x: f64| x.to_degrees();
-                writeln!(f, "{c},{i},{},{},{},{},{},{},{},{},{}", a.sim.steps, e[0], e[1], e[2], e[3], d(b.sim.y_end[0]), d(b.sim.y_end[1]), d(b.sim.y_end[2]), d(b.sim.r_peak_rad_s)).unwrap();
+                writeln!(
+                    f,
+                    "{c},{i},{},{},{},{},{},{},{},{},{}",
+                    a.sim.steps,
+                    e[0],
+                    e[1],
+                    e[2],
+                    e[3],
+                    d(b.sim.y_end[0]),
+                    d(b.sim.y_end[1]),
+                    d(b.sim.y_end[2]),
+                    d(b.sim.r_peak_rad_s)
+                )
+                .unwrap();
             }
             if e[..3].iter().any(|&x| x > 0.01) {
                 over += 1;

@@ -111,9 +111,7 @@ pub const SEA_LEVEL_PRESSURE_PA: f64 = 101_325.0;
 /// Geopotential altitudes H_b of the bases of the seven lower layers, m'
 /// (geopotential metres; NASA-TM-X-74335, Table 4). The seventh layer ends
 /// at H = 84 852 m', i.e. Z = 86 km.
-pub const LAYER_BASE_GEOPOTENTIAL_M: [f64; 7] = [
-    0.0, 11_000.0, 20_000.0, 32_000.0, 47_000.0, 51_000.0, 71_000.0,
-];
+pub const LAYER_BASE_GEOPOTENTIAL_M: [f64; 7] = [0.0, 11_000.0, 20_000.0, 32_000.0, 47_000.0, 51_000.0, 71_000.0];
 /// Molecular-temperature gradients L_b of the seven lower layers, K/m'
 /// (NASA-TM-X-74335, Table 4: -6.5, 0, 1.0, 2.8, 0, -2.8, -2.0 K/km').
 pub const LAYER_LAPSE_RATE_K_M: [f64; 7] = [-0.0065, 0.0, 0.0010, 0.0028, 0.0, -0.0028, -0.0020];
@@ -127,8 +125,8 @@ pub const MOLAR_MASS_RATIO_STEP_M: f64 = 500.0;
 /// Molar-mass ratio M/M0 at Z = 80.0, 80.5, ..., 86.0 km (NASA-TM-X-74335,
 /// Table 8), linearly interpolated; 1 below 80 km.
 pub const MOLAR_MASS_RATIO: [f64; 13] = [
-    1.000000, 0.999996, 0.999989, 0.999971, 0.999941, 0.999909, 0.999870, 0.999829, 0.999786,
-    0.999741, 0.999694, 0.999641, 0.999579,
+    1.000000, 0.999996, 0.999989, 0.999971, 0.999941, 0.999909, 0.999870, 0.999829, 0.999786, 0.999741, 0.999694,
+    0.999641, 0.999579,
 ];
 /// Kinetic temperature of the isothermal segment 86-91 km, T7, K
 /// (NASA-TM-X-74335, eq. 25).
@@ -338,11 +336,7 @@ fn build_layers() -> [Layer; 7] {
     let mut p_b = SEA_LEVEL_PRESSURE_PA;
     for i in 0..7 {
         let lapse = LAYER_LAPSE_RATE_K_M[i];
-        let c = if lapse == 0.0 {
-            GMR_K_M / t_b
-        } else {
-            GMR_K_M / lapse
-        };
+        let c = if lapse == 0.0 { GMR_K_M / t_b } else { GMR_K_M / lapse };
         layers[i] = Layer {
             h_b: LAYER_BASE_GEOPOTENTIAL_M[i],
             t_b,
@@ -401,12 +395,7 @@ fn hermite_cubics(f: &[f64], kink: Option<usize>) -> Vec<Cubic> {
     (0..n - 1)
         .map(|i| {
             let (f0, f1, m0, m1) = (f[i], f[i + 1], right(i), left(i + 1));
-            [
-                f0,
-                m0,
-                3.0 * (f1 - f0) - 2.0 * m0 - m1,
-                2.0 * (f0 - f1) + m0 + m1,
-            ]
+            [f0, m0, 3.0 * (f1 - f0) - 2.0 * m0 - m1, 2.0 * (f0 - f1) + m0 + m1]
         })
         .collect()
 }
@@ -425,9 +414,7 @@ fn build_upper(layers: &[Layer; 7]) -> Result<UpperTable, String> {
     }
     for (i, &(z, p, r)) in rows.iter().enumerate() {
         if (z - (z0 + i as f64 * dz)).abs() > 1e-3 {
-            return Err(format!(
-                "upper table row {i}: z = {z} m is off the uniform grid"
-            ));
+            return Err(format!("upper table row {i}: z = {z} m is off the uniform grid"));
         }
         if !(p > 0.0 && r > 0.0 && p.is_finite() && r.is_finite()) {
             return Err(format!("upper table row {i}: p and rho must be positive"));
@@ -449,10 +436,7 @@ fn build_upper(layers: &[Layer; 7]) -> Result<UpperTable, String> {
         .enumerate()
         .map(|(i, r)| (r.2 * R_STAR_J_KMOL_K * upper_temperature(z_node(i)) / r.1).ln())
         .collect();
-    let raw_step_86 = (
-        rows[0].1 / low.pressure_pa - 1.0,
-        rows[0].2 / low.density_kg_m3 - 1.0,
-    );
+    let raw_step_86 = (rows[0].1 / low.pressure_pa - 1.0, rows[0].2 / low.density_kg_m3 - 1.0);
     // Smoothstep correction: the full step at 86 km, zero (with zero slope)
     // at 91 km.
     let d_ln_p = low.pressure_pa.ln() - ln_p[0];
@@ -488,7 +472,11 @@ fn model() -> &'static Model {
         let layers = build_layers();
         let upper = build_upper(&layers);
         let lower_table = LowerTable::new(&layers);
-        Model { lower: Lower { layers }, upper, lower_table }
+        Model {
+            lower: Lower { layers },
+            upper,
+            lower_table,
+        }
     })
 }
 
@@ -534,7 +522,10 @@ fn lower_state_and_slopes(layer: &Layer, j: Option<usize>, z: f64) -> ([f64; TAB
         None => (1.0, 0.0),
         Some(j) => {
             let slope = (MOLAR_MASS_RATIO[j + 1] - MOLAR_MASS_RATIO[j]) / MOLAR_MASS_RATIO_STEP_M;
-            (MOLAR_MASS_RATIO[j] + slope * (z - (MOLAR_MASS_RATIO_BASE_M + j as f64 * MOLAR_MASS_RATIO_STEP_M)), slope)
+            (
+                MOLAR_MASS_RATIO[j] + slope * (z - (MOLAR_MASS_RATIO_BASE_M + j as f64 * MOLAR_MASS_RATIO_STEP_M)),
+                slope,
+            )
         }
     };
     let t = t_m * mmr;
@@ -553,24 +544,37 @@ impl LowerTable {
     fn new(layers: &[Layer; 7]) -> Self {
         let z_of_h = |h: f64| EARTH_RADIUS_M * h / (EARTH_RADIUS_M - h);
         let n = ((Z7_M - MIN_ALTITUDE_M) / LOWER_TABLE_STEP_M).round() as usize;
-        let mut edges: Vec<f64> = (0..=n).map(|k| MIN_ALTITUDE_M + k as f64 * LOWER_TABLE_STEP_M).collect();
+        let mut edges: Vec<f64> = (0..=n)
+            .map(|k| MIN_ALTITUDE_M + k as f64 * LOWER_TABLE_STEP_M)
+            .collect();
         edges.extend(LAYER_BASE_GEOPOTENTIAL_M[1..].iter().map(|&h| z_of_h(h)));
         edges.sort_by(|a, b| a.total_cmp(b));
         edges.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
-        let mut t = LowerTable { index: CellIndex::new(&edges), inv_width: Vec::new(), cubics: Vec::new(), edges: Vec::new() };
+        let mut t = LowerTable {
+            index: CellIndex::new(&edges),
+            inv_width: Vec::new(),
+            cubics: Vec::new(),
+            edges: Vec::new(),
+        };
         for w in edges.windows(2) {
             let (z0, z1) = (w[0], w[1]);
             let mid = 0.5 * (z0 + z1);
             let h_mid = EARTH_RADIUS_M * mid / (EARTH_RADIUS_M + mid);
             let layer = &layers[layers.iter().rposition(|l| h_mid >= l.h_b).unwrap_or(0)];
-            let j = (mid > MOLAR_MASS_RATIO_BASE_M)
-                .then(|| (((mid - MOLAR_MASS_RATIO_BASE_M) / MOLAR_MASS_RATIO_STEP_M) as usize).min(MOLAR_MASS_RATIO.len() - 2));
+            let j = (mid > MOLAR_MASS_RATIO_BASE_M).then(|| {
+                (((mid - MOLAR_MASS_RATIO_BASE_M) / MOLAR_MASS_RATIO_STEP_M) as usize).min(MOLAR_MASS_RATIO.len() - 2)
+            });
             let width = z1 - z0;
             let (f0, d0) = lower_state_and_slopes(layer, j, z0);
             let (f1, d1) = lower_state_and_slopes(layer, j, z1);
             t.cubics.push(std::array::from_fn(|q| {
                 let (m0, m1) = (d0[q] * width, d1[q] * width);
-                [f0[q], m0, 3.0 * (f1[q] - f0[q]) - 2.0 * m0 - m1, 2.0 * (f0[q] - f1[q]) + m0 + m1]
+                [
+                    f0[q],
+                    m0,
+                    3.0 * (f1[q] - f0[q]) - 2.0 * m0 - m1,
+                    2.0 * (f0[q] - f1[q]) + m0 + m1,
+                ]
             }));
             t.inv_width.push(1.0 / width);
         }
@@ -582,7 +586,11 @@ impl LowerTable {
     #[inline]
     fn state(&self, z: f64) -> AtmosphereState {
         let last = self.cubics.len() - 1;
-        let i = if z >= self.edges[last + 1] { last } else { self.index.cell(&self.edges, z.max(self.edges[0])) };
+        let i = if z >= self.edges[last + 1] {
+            last
+        } else {
+            self.index.cell(&self.edges, z.max(self.edges[0]))
+        };
         let u = (z - self.edges[i]) * self.inv_width[i];
         let c = &self.cubics[i];
         AtmosphereState {
@@ -630,7 +638,11 @@ pub struct FlowProperties {
 impl From<AtmosphereState> for FlowProperties {
     #[inline(always)]
     fn from(a: AtmosphereState) -> Self {
-        FlowProperties { density_kg_m3: a.density_kg_m3, speed_of_sound_m_s: a.speed_of_sound_m_s, dynamic_viscosity_pa_s: a.dynamic_viscosity_pa_s }
+        FlowProperties {
+            density_kg_m3: a.density_kg_m3,
+            speed_of_sound_m_s: a.speed_of_sound_m_s,
+            dynamic_viscosity_pa_s: a.dynamic_viscosity_pa_s,
+        }
     }
 }
 
@@ -658,7 +670,11 @@ impl TabulatedCursor {
             return us76(z).map(FlowProperties::from);
         }
         let (c, u) = self.lower_cell(z);
-        Some(FlowProperties { density_kg_m3: horner(&c[2], u), speed_of_sound_m_s: horner(&c[3], u), dynamic_viscosity_pa_s: horner(&c[4], u) })
+        Some(FlowProperties {
+            density_kg_m3: horner(&c[2], u),
+            speed_of_sound_m_s: horner(&c[3], u),
+            dynamic_viscosity_pa_s: horner(&c[4], u),
+        })
     }
 
     /// [`us76_tabulated`] at geometric altitude z, bit for bit.
@@ -751,7 +767,13 @@ pub fn us76(geometric_altitude_m: f64) -> Option<AtmosphereState> {
 /// [`us76`] with an error naming `altitude_m` and the valid range instead of `None`.
 pub fn us76_checked(geometric_altitude_m: f64) -> crate::Result<AtmosphereState> {
     ALTITUDE_M.check(geometric_altitude_m)?;
-    us76(geometric_altitude_m).ok_or_else(|| crate::CoreError::invalid("altitude_m", geometric_altitude_m, "an altitude the model covers (its upper table failed to load)"))
+    us76(geometric_altitude_m).ok_or_else(|| {
+        crate::CoreError::invalid(
+            "altitude_m",
+            geometric_altitude_m,
+            "an altitude the model covers (its upper table failed to load)",
+        )
+    })
 }
 
 /// Static pressure of [`us76`] only, Pa, same validity (`None` for NaN or
@@ -793,27 +815,58 @@ mod tests {
         let cursor = TabulatedCursor::default();
         let mut zs: Vec<f64> = (0..20_000).map(|k| 91_000.0 - k as f64 * 4.7).collect();
         zs.extend(LAYER_BASE_GEOPOTENTIAL_M.iter().map(|&h| z_from_h(h)));
-        zs.extend([MIN_ALTITUDE_M, MIN_ALTITUDE_M - 1.0, Z7_M, Z7_M + 1e-9, 30_000.0, 100.0, 100.0 + 1e-12, 99.99999, MAX_ALTITUDE_M, f64::NAN, 11_019.0, 50.0]);
+        zs.extend([
+            MIN_ALTITUDE_M,
+            MIN_ALTITUDE_M - 1.0,
+            Z7_M,
+            Z7_M + 1e-9,
+            30_000.0,
+            100.0,
+            100.0 + 1e-12,
+            99.99999,
+            MAX_ALTITUDE_M,
+            f64::NAN,
+            11_019.0,
+            50.0,
+        ]);
         let mut state = 12345u64;
         for _ in 0..5000 {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             zs.push(MIN_ALTITUDE_M + (state >> 11) as f64 / (1u64 << 53) as f64 * (Z7_M - MIN_ALTITUDE_M + 2000.0));
         }
         for &z in &zs {
             let a = us76_tabulated(z);
-            let bits = |f: Option<FlowProperties>| f.map(|f| [f.density_kg_m3.to_bits(), f.speed_of_sound_m_s.to_bits(), f.dynamic_viscosity_pa_s.to_bits()]);
+            let bits = |f: Option<FlowProperties>| {
+                f.map(|f| {
+                    [
+                        f.density_kg_m3.to_bits(),
+                        f.speed_of_sound_m_s.to_bits(),
+                        f.dynamic_viscosity_pa_s.to_bits(),
+                    ]
+                })
+            };
             assert_eq!(bits(a.map(FlowProperties::from)), bits(cursor.flow(z)), "altitude {z}");
-            let all = |s: Option<AtmosphereState>| s.map(|s| [s.temperature_k, s.pressure_pa, s.density_kg_m3, s.speed_of_sound_m_s, s.dynamic_viscosity_pa_s].map(f64::to_bits));
+            let all = |s: Option<AtmosphereState>| {
+                s.map(|s| {
+                    [
+                        s.temperature_k,
+                        s.pressure_pa,
+                        s.density_kg_m3,
+                        s.speed_of_sound_m_s,
+                        s.dynamic_viscosity_pa_s,
+                    ]
+                    .map(f64::to_bits)
+                })
+            };
             assert_eq!(all(a), all(cursor.state(z)), "altitude {z}");
         }
     }
 
     #[test]
     fn embedded_upper_table_is_valid() {
-        let upper = model()
-            .upper
-            .as_ref()
-            .expect("embedded upper table must parse");
+        let upper = model().upper.as_ref().expect("embedded upper table must parse");
         assert_eq!(upper.ln_p.len(), 256);
         let (dp, drho) = upper.raw_step_86;
         println!("raw 86 km step of the standard: p {dp:+.3e}, rho {drho:+.3e}");
@@ -838,11 +891,7 @@ mod tests {
             let f: Vec<&str> = line.split(',').collect();
             let z_km: f64 = f[0].parse().unwrap();
             let h_km: f64 = f[1].parse().unwrap();
-            let (t, p, rho): (f64, f64, f64) = (
-                f[2].parse().unwrap(),
-                f[3].parse().unwrap(),
-                f[4].parse().unwrap(),
-            );
+            let (t, p, rho): (f64, f64, f64) = (f[2].parse().unwrap(), f[3].parse().unwrap(), f[4].parse().unwrap());
             let z = if z_km < 86.0 && (h_km - h_km.round()).abs() < 1e-12 {
                 z_from_h(h_km * 1000.0)
             } else {
@@ -854,10 +903,7 @@ mod tests {
                 rel(s.pressure_pa, p),
                 rel(s.density_kg_m3, rho),
             ];
-            println!(
-                "z = {z:9.1} m  dT {:.1e}  dp {:.1e}  drho {:.1e}",
-                e[0], e[1], e[2]
-            );
+            println!("z = {z:9.1} m  dT {:.1e}  dp {:.1e}  drho {:.1e}", e[0], e[1], e[2]);
             assert!(e[0] < 1e-4, "T at {z} m: {} vs {t}", s.temperature_k);
             assert!(e[1] < 1e-4, "p at {z} m: {} vs {p}", s.pressure_pa);
             assert!(e[2] < 1e-3, "rho at {z} m: {} vs {rho}", s.density_kg_m3);
@@ -867,10 +913,7 @@ mod tests {
             count += 1;
         }
         assert_eq!(count, 11);
-        println!(
-            "worst: T {:.2e} p {:.2e} rho {:.2e}",
-            worst[0], worst[1], worst[2]
-        );
+        println!("worst: T {:.2e} p {:.2e} rho {:.2e}", worst[0], worst[1], worst[2]);
     }
 
     /// USSA-1976 Table I above 86 km as transcribed (p/P0 to 5 digits, rho/rho0
@@ -907,9 +950,7 @@ mod tests {
     #[test]
     fn layer_base_pressures_match_table_4() {
         // NASA-TM-X-74335 Table 4, P_b (Pa), printed to 5-6 digits.
-        let pb = [
-            101_325.0, 22_632.06, 5_474.889, 868.0187, 110.9063, 66.93887, 3.956420,
-        ];
+        let pb = [101_325.0, 22_632.06, 5_474.889, 868.0187, 110.9063, 66.93887, 3.956420];
         let layers = build_layers();
         for (l, &p) in layers.iter().zip(pb.iter()) {
             assert!(rel(l.p_b, p) < 2e-6, "{} vs {}", l.p_b, p);
@@ -944,12 +985,7 @@ mod tests {
             let s = us76(z).unwrap();
             assert!(rel(s.temperature_k, t_m * ratio) < 1e-12);
             // density and speed of sound use T_M, not T
-            assert!(
-                rel(
-                    s.density_kg_m3,
-                    s.pressure_pa * M0_KG_KMOL / (R_STAR_J_KMOL_K * t_m)
-                ) < 1e-12
-            );
+            assert!(rel(s.density_kg_m3, s.pressure_pa * M0_KG_KMOL / (R_STAR_J_KMOL_K * t_m)) < 1e-12);
         }
         assert!(rel(us76(86_000.0).unwrap().temperature_k, T7_K) < 1e-6);
     }
@@ -1000,16 +1036,8 @@ mod tests {
         for (z, p, rho) in cases {
             let s = us76(z).unwrap();
             let tol = if z < STEP_TAPER_TOP_M { 5e-5 } else { 1e-5 };
-            assert!(
-                rel(s.pressure_pa, p) < tol,
-                "p({z}) {} vs {p}",
-                s.pressure_pa
-            );
-            assert!(
-                rel(s.density_kg_m3, rho) < tol,
-                "rho({z}) {} vs {rho}",
-                s.density_kg_m3
-            );
+            assert!(rel(s.pressure_pa, p) < tol, "p({z}) {} vs {p}", s.pressure_pa);
+            assert!(rel(s.density_kg_m3, rho) < tol, "rho({z}) {} vs {rho}", s.density_kg_m3);
         }
     }
 
@@ -1043,21 +1071,14 @@ mod tests {
             z = (z + 1.0).min(MAX_ALTITUDE_M);
             let s = us76(z).unwrap();
             assert!(s.pressure_pa < prev.pressure_pa, "p not decreasing at {z}");
-            assert!(
-                s.density_kg_m3 < prev.density_kg_m3,
-                "rho not decreasing at {z}"
-            );
+            assert!(s.density_kg_m3 < prev.density_kg_m3, "rho not decreasing at {z}");
             prev = s;
         }
         // and finely across the 86 km join
         let mut prev = pressure_pa(Z7_M - 0.5).unwrap();
         for k in 1..=1000 {
             let p = pressure_pa(Z7_M - 0.5 + k as f64 * 1e-3).unwrap();
-            assert!(
-                p < prev,
-                "p not decreasing at {}",
-                Z7_M - 0.5 + k as f64 * 1e-3
-            );
+            assert!(p < prev, "p not decreasing at {}", Z7_M - 0.5 + k as f64 * 1e-3);
             prev = p;
         }
     }
@@ -1113,7 +1134,10 @@ mod tests {
     fn tabulated_lower_region_is_the_closed_form() {
         // every 7.3 m from -5 km to 150 km, and either side of each layer base
         let z_of_h = |h: f64| EARTH_RADIUS_M * h / (EARTH_RADIUS_M - h);
-        let mut zs: Vec<f64> = (0..).map(|k| MIN_ALTITUDE_M + 7.3 * k as f64).take_while(|&z| z <= MAX_ALTITUDE_M).collect();
+        let mut zs: Vec<f64> = (0..)
+            .map(|k| MIN_ALTITUDE_M + 7.3 * k as f64)
+            .take_while(|&z| z <= MAX_ALTITUDE_M)
+            .collect();
         for &h in &LAYER_BASE_GEOPOTENTIAL_M[1..] {
             zs.extend([z_of_h(h) - 1e-3, z_of_h(h), z_of_h(h) + 1e-3]);
         }

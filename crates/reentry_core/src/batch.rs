@@ -11,19 +11,22 @@
 
 use crate::aero::moments::SampleAero;
 use crate::atmosphere::Evaluation;
-use crate::tables::Lookup;
-use crate::trig::Trig;
 use crate::columns::{rows_from_columns, Column, OutputColumn};
-use crate::dynamics::{simulate, DescentSteps, simulate_marked, simulate_pair, History, SimulationInputs, SimulationOptions, SimulationResult, Status};
 use crate::dynamics::six_dof::{simulate_six_dof, MomentAxes, SixDofInputs, SixDofOptions};
-use crate::wind::{SampleWind, WindProfile};
+use crate::dynamics::{
+    simulate, simulate_marked, simulate_pair, DescentSteps, History, SimulationInputs, SimulationOptions,
+    SimulationResult, Status,
+};
 use crate::error::{CoreError, Result};
 use crate::limits;
 use crate::scheme::Scheme;
-use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::shared_trajectories::SharedTrajectories;
+use crate::tables::Lookup;
+use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::trajectory_resample::vehicle_trajectory;
+use crate::trig::Trig;
 use crate::vehicle::Vehicle;
+use crate::wind::{SampleWind, WindProfile};
 use rayon::prelude::*;
 use std::borrow::Cow;
 
@@ -58,7 +61,11 @@ fn aero_set<const K: usize>(s: &mut Sample, x: f64) {
 }
 /// The sample column of the K-th [`SampleAero`] column.
 const fn aero_column<const K: usize>() -> Column<Sample> {
-    Column { name: SampleAero::COLUMNS[K].name, get: aero_get::<K>, set: aero_set::<K> }
+    Column {
+        name: SampleAero::COLUMNS[K].name,
+        get: aero_get::<K>,
+        set: aero_set::<K>,
+    }
 }
 fn initial_get<const K: usize>(s: &Sample) -> f64 {
     s.initial[K]
@@ -68,13 +75,21 @@ fn initial_set<const K: usize>(s: &mut Sample, x: f64) {
 }
 /// The sample column `name` of the K-th initial state.
 const fn initial_column<const K: usize>(name: &'static str) -> Column<Sample> {
-    Column { name, get: initial_get::<K>, set: initial_set::<K> }
+    Column {
+        name,
+        get: initial_get::<K>,
+        set: initial_set::<K>,
+    }
 }
 
 impl Sample {
     /// The per-sample input columns (SI, radians), by name, in this order.
     pub const COLUMNS: [Column<Sample>; 20] = [
-        Column { name: "cg_dx_m", get: |s| s.cg_dx_m, set: |s, x| s.cg_dx_m = x },
+        Column {
+            name: "cg_dx_m",
+            get: |s| s.cg_dx_m,
+            set: |s, x| s.cg_dx_m = x,
+        },
         aero_column::<0>(),
         aero_column::<1>(),
         aero_column::<2>(),
@@ -88,12 +103,36 @@ impl Sample {
         initial_column::<4>("theta0_rad"),
         initial_column::<5>("psi0_rad"),
         initial_column::<6>("phib0_rad"),
-        Column { name: "mass_scale", get: |s| s.mass_scale, set: |s, x| s.mass_scale = x },
-        Column { name: "drag_scale", get: |s| s.drag_scale, set: |s, x| s.drag_scale = x },
-        Column { name: "density_scale", get: |s| s.density_scale, set: |s, x| s.density_scale = x },
-        Column { name: "flight_path_rad", get: |s| s.flight_path_rad, set: |s, x| s.flight_path_rad = x },
-        Column { name: "wind_scale", get: |s| s.wind_scale, set: |s, x| s.wind_scale = x },
-        Column { name: "wind_direction_rad", get: |s| s.wind_direction_rad, set: |s, x| s.wind_direction_rad = x },
+        Column {
+            name: "mass_scale",
+            get: |s| s.mass_scale,
+            set: |s, x| s.mass_scale = x,
+        },
+        Column {
+            name: "drag_scale",
+            get: |s| s.drag_scale,
+            set: |s, x| s.drag_scale = x,
+        },
+        Column {
+            name: "density_scale",
+            get: |s| s.density_scale,
+            set: |s, x| s.density_scale = x,
+        },
+        Column {
+            name: "flight_path_rad",
+            get: |s| s.flight_path_rad,
+            set: |s, x| s.flight_path_rad = x,
+        },
+        Column {
+            name: "wind_scale",
+            get: |s| s.wind_scale,
+            set: |s, x| s.wind_scale = x,
+        },
+        Column {
+            name: "wind_direction_rad",
+            get: |s| s.wind_direction_rad,
+            set: |s, x| s.wind_direction_rad = x,
+        },
     ];
 
     /// The vehicle's nominal case as a sample.
@@ -117,7 +156,14 @@ impl Sample {
     pub fn from_columns(columns: &[(&str, &[f64])]) -> Result<Vec<Sample>> {
         let nan = Sample {
             cg_dx_m: f64::NAN,
-            aero: SampleAero { cg_dy_m: f64::NAN, cg_dz_m: f64::NAN, clp: f64::NAN, cnr: f64::NAN, separation_side: f64::NAN, cs_scale: f64::NAN },
+            aero: SampleAero {
+                cg_dy_m: f64::NAN,
+                cg_dz_m: f64::NAN,
+                clp: f64::NAN,
+                cnr: f64::NAN,
+                separation_side: f64::NAN,
+                cs_scale: f64::NAN,
+            },
             initial: [f64::NAN; 7],
             mass_scale: f64::NAN,
             drag_scale: f64::NAN,
@@ -145,7 +191,11 @@ impl Sample {
         CLP.check(a.clp)?;
         CNR.check(a.cnr)?;
         if !SEPARATION_SIDES.contains(&a.separation_side) {
-            return Err(CoreError::invalid(SEPARATION_SIDE.name, a.separation_side, "one of -1, 0, +1"));
+            return Err(CoreError::invalid(
+                SEPARATION_SIDE.name,
+                a.separation_side,
+                "one of -1, 0, +1",
+            ));
         }
         CS_SCALE.check(a.cs_scale)?;
         let [p, q, r, phi, theta, psi, phib] = self.initial;
@@ -173,10 +223,18 @@ impl Sample {
         }
         let r_local = v.body.local_diameter(x_cg) / 2.0;
         if offset >= r_local {
-            return Err(CoreError::invalid(CG_OFFSET_M.name, format!("{offset} m"), format!("less than the local body radius {r_local} m at x_cg = {x_cg} m")));
+            return Err(CoreError::invalid(
+                CG_OFFSET_M.name,
+                format!("{offset} m"),
+                format!("less than the local body radius {r_local} m at x_cg = {x_cg} m"),
+            ));
         }
         if theta.abs() >= EULER_LIMIT_RAD {
-            return Err(CoreError::invalid(THETA0_DEG.name, format!("{} deg", theta.to_degrees()), format!("|theta0| below the Euler limit {EULER_LIMIT_DEG} deg")));
+            return Err(CoreError::invalid(
+                THETA0_DEG.name,
+                format!("{} deg", theta.to_degrees()),
+                format!("|theta0| below the Euler limit {EULER_LIMIT_DEG} deg"),
+            ));
         }
         Ok(())
     }
@@ -200,7 +258,11 @@ impl Sample {
 
     /// The attitude run's inputs of the sample.
     pub fn simulation_inputs(&self, v: &Vehicle) -> SimulationInputs {
-        SimulationInputs { aero: self.aero, x_cg_m: v.x_cg_m + self.cg_dx_m, initial: self.initial }
+        SimulationInputs {
+            aero: self.aero,
+            x_cg_m: v.x_cg_m + self.cg_dx_m,
+            initial: self.initial,
+        }
     }
 }
 
@@ -239,14 +301,26 @@ impl BatchOptions {
 
     /// Options of `scheme` for vehicle `v` from the optional steps (None: the vehicle's,
     /// [`Vehicle::default_steps`]) and the history decimation (>= 1), all checked.
-    pub fn new(v: &Vehicle, scheme: Scheme, dt_s: Option<f64>, trajectory_dt_s: Option<f64>, history_every: usize) -> Result<Self> {
+    pub fn new(
+        v: &Vehicle,
+        scheme: Scheme,
+        dt_s: Option<f64>,
+        trajectory_dt_s: Option<f64>,
+        history_every: usize,
+    ) -> Result<Self> {
         let mut o = BatchOptions::for_scheme(scheme);
         let (dt, tdt) = v.default_steps(scheme);
         o.simulation.dt_s = limits::DT_S.check(dt_s.unwrap_or(dt))?;
         o.trajectory_dt_s = limits::TRAJECTORY_DT_S.check(trajectory_dt_s.unwrap_or(tdt))?;
-        o.simulation.descent = v.descent_long_step_below_r_rad_s(scheme).map(|below_r_rad_s| DescentSteps { below_r_rad_s });
+        o.simulation.descent = v
+            .descent_long_step_below_r_rad_s(scheme)
+            .map(|below_r_rad_s| DescentSteps { below_r_rad_s });
         if (history_every as f64) < limits::HISTORY_EVERY.low {
-            return Err(CoreError::invalid(limits::HISTORY_EVERY.name, history_every, "an integer >= 1"));
+            return Err(CoreError::invalid(
+                limits::HISTORY_EVERY.name,
+                history_every,
+                "an integer >= 1",
+            ));
         }
         o.simulation.history_every = history_every;
         Ok(o)
@@ -287,38 +361,134 @@ pub struct Outcome {
 /// The float output columns of a batch, by name (the state at the end is NaN for a
 /// failed sample; `steps` as a float).
 pub const OUTPUT_COLUMNS: [OutputColumn<Outcome>; 32] = [
-    OutputColumn { name: "t_end_s", get: |o| o.sim.t_end_s },
-    OutputColumn { name: "p_deploy_rad_s", get: |o| o.sim.y_end[0] },
-    OutputColumn { name: "q_deploy_rad_s", get: |o| o.sim.y_end[1] },
-    OutputColumn { name: "r_deploy_rad_s", get: |o| o.sim.y_end[2] },
-    OutputColumn { name: "phi_deploy_rad", get: |o| o.sim.y_end[3] },
-    OutputColumn { name: "theta_deploy_rad", get: |o| o.sim.y_end[4] },
-    OutputColumn { name: "psi_deploy_rad", get: |o| o.sim.y_end[5] },
-    OutputColumn { name: "phib_deploy_rad", get: |o| o.sim.y_end[6] },
-    OutputColumn { name: "altitude_deploy_m", get: |o| o.altitude_deploy_m },
-    OutputColumn { name: "speed_deploy_m_s", get: |o| o.speed_deploy_m_s },
-    OutputColumn { name: "mach_deploy", get: |o| o.mach_deploy },
-    OutputColumn { name: "qbar_deploy_pa", get: |o| o.qbar_deploy_pa },
-    OutputColumn { name: "t_spin_stop_s", get: |o| o.sim.t_spin_stop_s },
-    OutputColumn { name: "p_peak_maxq_rad_s", get: |o| o.sim.p_peak_maxq_rad_s },
-    OutputColumn { name: "r_peak_rad_s", get: |o| o.sim.r_peak_rad_s },
-    OutputColumn { name: "alpha_dev_peak_rad", get: |o| o.sim.alpha_dev_peak_rad },
-    OutputColumn { name: "t_maxq_s", get: |o| o.t_maxq_s },
-    OutputColumn { name: "qbar_max_pa", get: |o| o.qbar_max_pa },
-    OutputColumn { name: "t_subsonic_s", get: |o| o.t_subsonic_s },
-    OutputColumn { name: "steps", get: |o| o.sim.steps as f64 },
-    OutputColumn { name: "t_line_stretch_s", get: |o| o.sim.t_line_stretch_s },
-    OutputColumn { name: "p_line_stretch_rad_s", get: |o| o.sim.y_line_stretch[0] },
-    OutputColumn { name: "q_line_stretch_rad_s", get: |o| o.sim.y_line_stretch[1] },
-    OutputColumn { name: "r_line_stretch_rad_s", get: |o| o.sim.y_line_stretch[2] },
-    OutputColumn { name: "phi_line_stretch_rad", get: |o| o.sim.y_line_stretch[3] },
-    OutputColumn { name: "theta_line_stretch_rad", get: |o| o.sim.y_line_stretch[4] },
-    OutputColumn { name: "psi_line_stretch_rad", get: |o| o.sim.y_line_stretch[5] },
-    OutputColumn { name: "phib_line_stretch_rad", get: |o| o.sim.y_line_stretch[6] },
-    OutputColumn { name: "altitude_line_stretch_m", get: |o| o.line_stretch[0] },
-    OutputColumn { name: "speed_line_stretch_m_s", get: |o| o.line_stretch[1] },
-    OutputColumn { name: "mach_line_stretch", get: |o| o.line_stretch[2] },
-    OutputColumn { name: "qbar_line_stretch_pa", get: |o| o.line_stretch[3] },
+    OutputColumn {
+        name: "t_end_s",
+        get: |o| o.sim.t_end_s,
+    },
+    OutputColumn {
+        name: "p_deploy_rad_s",
+        get: |o| o.sim.y_end[0],
+    },
+    OutputColumn {
+        name: "q_deploy_rad_s",
+        get: |o| o.sim.y_end[1],
+    },
+    OutputColumn {
+        name: "r_deploy_rad_s",
+        get: |o| o.sim.y_end[2],
+    },
+    OutputColumn {
+        name: "phi_deploy_rad",
+        get: |o| o.sim.y_end[3],
+    },
+    OutputColumn {
+        name: "theta_deploy_rad",
+        get: |o| o.sim.y_end[4],
+    },
+    OutputColumn {
+        name: "psi_deploy_rad",
+        get: |o| o.sim.y_end[5],
+    },
+    OutputColumn {
+        name: "phib_deploy_rad",
+        get: |o| o.sim.y_end[6],
+    },
+    OutputColumn {
+        name: "altitude_deploy_m",
+        get: |o| o.altitude_deploy_m,
+    },
+    OutputColumn {
+        name: "speed_deploy_m_s",
+        get: |o| o.speed_deploy_m_s,
+    },
+    OutputColumn {
+        name: "mach_deploy",
+        get: |o| o.mach_deploy,
+    },
+    OutputColumn {
+        name: "qbar_deploy_pa",
+        get: |o| o.qbar_deploy_pa,
+    },
+    OutputColumn {
+        name: "t_spin_stop_s",
+        get: |o| o.sim.t_spin_stop_s,
+    },
+    OutputColumn {
+        name: "p_peak_maxq_rad_s",
+        get: |o| o.sim.p_peak_maxq_rad_s,
+    },
+    OutputColumn {
+        name: "r_peak_rad_s",
+        get: |o| o.sim.r_peak_rad_s,
+    },
+    OutputColumn {
+        name: "alpha_dev_peak_rad",
+        get: |o| o.sim.alpha_dev_peak_rad,
+    },
+    OutputColumn {
+        name: "t_maxq_s",
+        get: |o| o.t_maxq_s,
+    },
+    OutputColumn {
+        name: "qbar_max_pa",
+        get: |o| o.qbar_max_pa,
+    },
+    OutputColumn {
+        name: "t_subsonic_s",
+        get: |o| o.t_subsonic_s,
+    },
+    OutputColumn {
+        name: "steps",
+        get: |o| o.sim.steps as f64,
+    },
+    OutputColumn {
+        name: "t_line_stretch_s",
+        get: |o| o.sim.t_line_stretch_s,
+    },
+    OutputColumn {
+        name: "p_line_stretch_rad_s",
+        get: |o| o.sim.y_line_stretch[0],
+    },
+    OutputColumn {
+        name: "q_line_stretch_rad_s",
+        get: |o| o.sim.y_line_stretch[1],
+    },
+    OutputColumn {
+        name: "r_line_stretch_rad_s",
+        get: |o| o.sim.y_line_stretch[2],
+    },
+    OutputColumn {
+        name: "phi_line_stretch_rad",
+        get: |o| o.sim.y_line_stretch[3],
+    },
+    OutputColumn {
+        name: "theta_line_stretch_rad",
+        get: |o| o.sim.y_line_stretch[4],
+    },
+    OutputColumn {
+        name: "psi_line_stretch_rad",
+        get: |o| o.sim.y_line_stretch[5],
+    },
+    OutputColumn {
+        name: "phib_line_stretch_rad",
+        get: |o| o.sim.y_line_stretch[6],
+    },
+    OutputColumn {
+        name: "altitude_line_stretch_m",
+        get: |o| o.line_stretch[0],
+    },
+    OutputColumn {
+        name: "speed_line_stretch_m_s",
+        get: |o| o.line_stretch[1],
+    },
+    OutputColumn {
+        name: "mach_line_stretch",
+        get: |o| o.line_stretch[2],
+    },
+    OutputColumn {
+        name: "qbar_line_stretch_pa",
+        get: |o| o.line_stretch[3],
+    },
 ];
 
 fn failed(status: Status, t: f64, detail: String) -> Outcome {
@@ -353,15 +523,28 @@ fn failed(status: Status, t: f64, detail: String) -> Outcome {
 /// stretch; or `opts.t_stop_s`), or None (docs/model.md section 3a).
 fn table_mach_error(v: &Vehicle, traj: &Trajectory, opts: &SimulationOptions) -> Option<String> {
     let t = v.aero.table.as_ref()?;
-    let t_end = opts.t_stop_s.or_else(|| crate::dynamics::trigger::deployment_time(&v.deployment.trigger, traj).map(|t| t + v.deployment.delay_s)).unwrap_or(traj.t_end());
+    let t_end = opts
+        .t_stop_s
+        .or_else(|| {
+            crate::dynamics::trigger::deployment_time(&v.deployment.trigger, traj).map(|t| t + v.deployment.delay_s)
+        })
+        .unwrap_or(traj.t_end());
     // the nodes that bracket the flight up to t_end
-    let last = traj.t.iter().position(|&tk| tk >= t_end).unwrap_or(traj.len().saturating_sub(1));
+    let last = traj
+        .t
+        .iter()
+        .position(|&tk| tk >= t_end)
+        .unwrap_or(traj.len().saturating_sub(1));
     (0..=last).find_map(|k| t.mach_error(traj.mach[k], traj.t[k]))
 }
 
 /// The sample's trajectory: `shared`'s of the sample's own inputs (`params`) if it holds one, else
 /// the vehicle's trajectory for `params` (integrated, or resampled from its file).
-fn sample_trajectory<'a>(v: &Vehicle, shared: Option<&'a SharedTrajectories>, params: &TrajectoryParams) -> Result<Cow<'a, Trajectory>> {
+fn sample_trajectory<'a>(
+    v: &Vehicle,
+    shared: Option<&'a SharedTrajectories>,
+    params: &TrajectoryParams,
+) -> Result<Cow<'a, Trajectory>> {
     match shared_for(shared, params) {
         Some(t) => Ok(Cow::Borrowed(t)),
         None => vehicle_trajectory(v, params).map(Cow::Owned),
@@ -374,13 +557,25 @@ fn shared_for<'a>(shared: Option<&'a SharedTrajectories>, params: &TrajectoryPar
 }
 
 /// Run one sample, on `shared`'s trajectory of its inputs if it holds one.
-pub fn run_sample(v: &Vehicle, shared: Option<&SharedTrajectories>, s: &Sample, opts: &BatchOptions, history: bool) -> Outcome {
+pub fn run_sample(
+    v: &Vehicle,
+    shared: Option<&SharedTrajectories>,
+    s: &Sample,
+    opts: &BatchOptions,
+    history: bool,
+) -> Outcome {
     run_prepared(v, prepare(v, shared, s, opts, history))
 }
 
 /// Two samples' [`run_sample`], their point-mass trajectories and attitude runs interleaved
 /// ([`Trajectory::integrate_pair`], [`simulate_pair`]): the same outcomes, bit for bit.
-pub fn run_sample_pair(v: &Vehicle, shared: Option<&SharedTrajectories>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Outcome; 2] {
+pub fn run_sample_pair(
+    v: &Vehicle,
+    shared: Option<&SharedTrajectories>,
+    s: [&Sample; 2],
+    opts: &BatchOptions,
+    history: [bool; 2],
+) -> [Outcome; 2] {
     match prepare_pair(v, shared, s, opts, history) {
         [Ok((ta, oa, ia)), Ok((tb, ob, ib))] => {
             let [sa, sb] = simulate_pair(v, [&ta, &tb], [&ia, &ib], [&oa, &ob]);
@@ -393,17 +588,28 @@ pub fn run_sample_pair(v: &Vehicle, shared: Option<&SharedTrajectories>, s: [&Sa
 /// Two samples' [`prepare`]: their trajectories integrated as a pair when both are the
 /// point-mass integration of their own inputs ([`Trajectory::integrate_pair`]; the same
 /// trajectories as one by one), else each as [`prepare`] has it.
-fn prepare_pair<'a>(v: &Vehicle, shared: Option<&'a SharedTrajectories>, s: [&Sample; 2], opts: &BatchOptions, history: [bool; 2]) -> [Prepared<'a>; 2] {
+fn prepare_pair<'a>(
+    v: &Vehicle,
+    shared: Option<&'a SharedTrajectories>,
+    s: [&Sample; 2],
+    opts: &BatchOptions,
+    history: [bool; 2],
+) -> [Prepared<'a>; 2] {
     // what `sample_trajectory` integrates: not the shared trajectory, and no trajectory file
     // (`vehicle_trajectory` resamples the file's)
     let integrates = |p: &TrajectoryParams| shared_for(shared, p).is_none() && v.config.trajectory.is_none();
     match [checked_params(v, s[0], opts), checked_params(v, s[1], opts)] {
         [Ok(pa), Ok(pb)] if integrates(&pa) && integrates(&pb) => {
             let [ta, tb] = Trajectory::integrate_pair(v, [&pa, &pb]);
-            [prepare_on(v, ta.map(Cow::Owned), s[0], opts, history[0]), prepare_on(v, tb.map(Cow::Owned), s[1], opts, history[1])]
+            [
+                prepare_on(v, ta.map(Cow::Owned), s[0], opts, history[0]),
+                prepare_on(v, tb.map(Cow::Owned), s[1], opts, history[1]),
+            ]
         }
         [a, b] => {
-            let on = |p: std::result::Result<TrajectoryParams, Box<Outcome>>, k: usize| p.and_then(|p| prepare_on(v, sample_trajectory(v, shared, &p), s[k], opts, history[k]));
+            let on = |p: std::result::Result<TrajectoryParams, Box<Outcome>>, k: usize| {
+                p.and_then(|p| prepare_on(v, sample_trajectory(v, shared, &p), s[k], opts, history[k]))
+            };
             [on(a, 0), on(b, 1)]
         }
     }
@@ -425,7 +631,13 @@ fn run_prepared(v: &Vehicle, p: Prepared) -> Outcome {
 
 /// What a sample's attitude run needs: its trajectory, options and inputs, or the outcome
 /// of a sample that cannot run (boxed: the rare case).
-fn prepare<'a>(v: &Vehicle, shared: Option<&'a SharedTrajectories>, s: &Sample, opts: &BatchOptions, history: bool) -> Prepared<'a> {
+fn prepare<'a>(
+    v: &Vehicle,
+    shared: Option<&'a SharedTrajectories>,
+    s: &Sample,
+    opts: &BatchOptions,
+    history: bool,
+) -> Prepared<'a> {
     let params = checked_params(v, s, opts)?;
     prepare_on(v, sample_trajectory(v, shared, &params), s, opts, history)
 }
@@ -433,13 +645,23 @@ fn prepare<'a>(v: &Vehicle, shared: Option<&'a SharedTrajectories>, s: &Sample, 
 /// The parameters of a valid sample's trajectory, or the outcome of an invalid sample.
 fn checked_params(v: &Vehicle, s: &Sample, opts: &BatchOptions) -> std::result::Result<TrajectoryParams, Box<Outcome>> {
     if let Err(e) = opts.validate().and_then(|_| s.validate(v)) {
-        return Err(Box::new(failed(Status::InvalidInput, v.config.entry.time_s, e.to_string())));
+        return Err(Box::new(failed(
+            Status::InvalidInput,
+            v.config.entry.time_s,
+            e.to_string(),
+        )));
     }
     Ok(s.trajectory_params(v, opts))
 }
 
 /// [`prepare`] of a valid sample once its trajectory is there (or why it is not).
-fn prepare_on<'a>(v: &Vehicle, traj: Result<Cow<'a, Trajectory>>, s: &Sample, opts: &BatchOptions, history: bool) -> Prepared<'a> {
+fn prepare_on<'a>(
+    v: &Vehicle,
+    traj: Result<Cow<'a, Trajectory>>,
+    s: &Sample,
+    opts: &BatchOptions,
+    history: bool,
+) -> Prepared<'a> {
     let t_entry = v.config.entry.time_s;
     let traj = match traj {
         Ok(t) => t,
@@ -459,8 +681,20 @@ fn prepare_on<'a>(v: &Vehicle, traj: Result<Cow<'a, Trajectory>>, s: &Sample, op
 /// at line stretch, the trajectory's landmarks; a failed run's states NaN.
 fn outcome(traj: &Trajectory, sim: SimulationResult) -> Outcome {
     let ok = sim.status == Status::Ok;
-    let at = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_end_s) } else { f64::NAN };
-    let at_ls = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_line_stretch_s) } else { f64::NAN };
+    let at = |c: &[f64]| {
+        if ok && !traj.is_empty() {
+            traj.interpolate(c, sim.t_end_s)
+        } else {
+            f64::NAN
+        }
+    };
+    let at_ls = |c: &[f64]| {
+        if ok && !traj.is_empty() {
+            traj.interpolate(c, sim.t_line_stretch_s)
+        } else {
+            f64::NAN
+        }
+    };
     let imax = traj.max_qbar_index();
     let mut out = Outcome {
         altitude_deploy_m: at(&traj.altitude_m),
@@ -470,7 +704,12 @@ fn outcome(traj: &Trajectory, sim: SimulationResult) -> Outcome {
         t_maxq_s: traj.t.get(imax).copied().unwrap_or(f64::NAN),
         qbar_max_pa: traj.qbar_pa.get(imax).copied().unwrap_or(f64::NAN),
         t_subsonic_s: traj.time_subsonic().unwrap_or(f64::NAN),
-        line_stretch: [at_ls(&traj.altitude_m), at_ls(&traj.speed_m_s), at_ls(&traj.mach), at_ls(&traj.qbar_pa)],
+        line_stretch: [
+            at_ls(&traj.altitude_m),
+            at_ls(&traj.speed_m_s),
+            at_ls(&traj.mach),
+            at_ls(&traj.qbar_pa),
+        ],
         sim,
     };
     if !ok {
@@ -496,7 +735,10 @@ pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &Batch
         .enumerate()
         .map(|(k, c)| match c {
             [a, b] => run_sample_pair(v, shared_ref, [a, b], opts, [wants(2 * k), wants(2 * k + 1)]).into(),
-            _ => c.iter().map(|s| run_sample(v, shared_ref, s, opts, wants(2 * k))).collect(),
+            _ => c
+                .iter()
+                .map(|s| run_sample(v, shared_ref, s, opts, wants(2 * k)))
+                .collect(),
         })
         .collect();
     pairs.into_iter().flatten().collect()
@@ -528,7 +770,9 @@ pub fn time_stages(v: &Vehicle, samples: &[Sample], opts: &BatchOptions) -> Stag
         if opts.validate().and_then(|_| s.validate(v)).is_err() {
             continue;
         }
-        let Ok(traj) = vehicle_trajectory(v, &s.trajectory_params(v, opts)) else { continue };
+        let Ok(traj) = vehicle_trajectory(v, &s.trajectory_params(v, opts)) else {
+            continue;
+        };
         let t1 = Instant::now();
         let mut t2 = t1;
         let sim = simulate_marked(v, &traj, &s.simulation_inputs(v), &sopts, &mut || t2 = Instant::now());
@@ -596,18 +840,40 @@ impl Model {
         if *self == Model::SevenState && !m.is_axisymmetric() {
             let t = m.tensor();
             let (key, value, allowed) = if t[2][2] != t[1][1] {
-                ("mass.iz_kg_m2", t[2][2], format!("equal to mass.iy_kg_m2 = {} for the 7-state model (use the 6-DOF model)", t[1][1]))
+                (
+                    "mass.iz_kg_m2",
+                    t[2][2],
+                    format!(
+                        "equal to mass.iy_kg_m2 = {} for the 7-state model (use the 6-DOF model)",
+                        t[1][1]
+                    ),
+                )
             } else {
-                let (k, x) = [("mass.ixy_kg_m2", t[0][1]), ("mass.ixz_kg_m2", t[0][2]), ("mass.iyz_kg_m2", t[1][2])].into_iter().find(|(_, x)| *x != 0.0).unwrap_or(("mass.ixy_kg_m2", t[0][1]));
+                let (k, x) = [
+                    ("mass.ixy_kg_m2", t[0][1]),
+                    ("mass.ixz_kg_m2", t[0][2]),
+                    ("mass.iyz_kg_m2", t[1][2]),
+                ]
+                .into_iter()
+                .find(|(_, x)| *x != 0.0)
+                .unwrap_or(("mass.ixy_kg_m2", t[0][1]));
                 (k, x, "0 for the 7-state model (use the 6-DOF model)".to_string())
             };
             return Err(CoreError::invalid(key, value, allowed));
         }
         if *self == Model::SixDof && v.config.trajectory.is_some() {
-            return Err(CoreError::invalid("trajectory.file", format!("{:?}", v.config.trajectory.as_ref().map_or("", |t| t.file.as_str())), "no file with the coupled 6-DOF model (it integrates its own trajectory; use the 7-state model)"));
+            return Err(CoreError::invalid(
+                "trajectory.file",
+                format!("{:?}", v.config.trajectory.as_ref().map_or("", |t| t.file.as_str())),
+                "no file with the coupled 6-DOF model (it integrates its own trajectory; use the 7-state model)",
+            ));
         }
         if *self != Model::SevenState && v.deployment.delay_s > 0.0 {
-            return Err(CoreError::invalid("deployment.delay_s", format!("{} s", v.deployment.delay_s), "0 with the 6-DOF model (the line-stretch delay is flown by the 7-state model only)"));
+            return Err(CoreError::invalid(
+                "deployment.delay_s",
+                format!("{} s", v.deployment.delay_s),
+                "0 with the 6-DOF model (the line-stretch delay is flown by the 7-state model only)",
+            ));
         }
         Ok(())
     }
@@ -616,7 +882,11 @@ impl Model {
 /// Run one sample with the 6-DOF model through `wind`.
 pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history: bool, wind: &WindProfile) -> Outcome {
     let t_entry = v.config.entry.time_s;
-    if let Err(e) = opts.validate().and_then(|_| s.validate(v)).and_then(|_| Model::SixDof.check_vehicle(v)) {
+    if let Err(e) = opts
+        .validate()
+        .and_then(|_| s.validate(v))
+        .and_then(|_| Model::SixDof.check_vehicle(v))
+    {
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
     let mut tp = s.trajectory_params(v, opts);
@@ -628,7 +898,11 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
     if !history {
         sopts.history_every = 0;
     }
-    let inputs = SixDofInputs { attitude: s.simulation_inputs(v), trajectory: tp, wind: SampleWind::new(wind, s.wind_scale, s.wind_direction_rad) };
+    let inputs = SixDofInputs {
+        attitude: s.simulation_inputs(v),
+        trajectory: tp,
+        wind: SampleWind::new(wind, s.wind_scale, s.wind_direction_rad),
+    };
     let mut six_opts = SixDofOptions::coupled(sopts);
     six_opts.trigger = v.deployment.trigger;
     six_opts.atmosphere = opts.atmosphere;
@@ -663,7 +937,15 @@ pub fn run_sample_six_dof(v: &Vehicle, s: &Sample, opts: &BatchOptions, history:
 }
 
 /// Run one sample with `model` (the 7-state model ignores `wind`).
-pub fn run_sample_model(v: &Vehicle, shared: Option<&SharedTrajectories>, s: &Sample, opts: &BatchOptions, history: bool, model: Model, wind: &WindProfile) -> Outcome {
+pub fn run_sample_model(
+    v: &Vehicle,
+    shared: Option<&SharedTrajectories>,
+    s: &Sample,
+    opts: &BatchOptions,
+    history: bool,
+    model: Model,
+    wind: &WindProfile,
+) -> Outcome {
     match model {
         Model::SevenState => match model.check_vehicle(v) {
             Ok(()) => run_sample(v, shared, s, opts, history),
@@ -676,9 +958,20 @@ pub fn run_sample_model(v: &Vehicle, shared: Option<&SharedTrajectories>, s: &Sa
 
 /// Run one sample with the 6-DOF attitude equations on the sample's point-mass flight
 /// (velocity direction fixed): the verification configuration [`Model::SixDofFixed`].
-pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<&SharedTrajectories>, s: &Sample, opts: &BatchOptions, history: bool, paper_axes: bool) -> Outcome {
+pub fn run_sample_six_dof_fixed(
+    v: &Vehicle,
+    shared: Option<&SharedTrajectories>,
+    s: &Sample,
+    opts: &BatchOptions,
+    history: bool,
+    paper_axes: bool,
+) -> Outcome {
     let t_entry = v.config.entry.time_s;
-    if let Err(e) = opts.validate().and_then(|_| s.validate(v)).and_then(|_| Model::SixDofFixed { paper_axes }.check_vehicle(v)) {
+    if let Err(e) = opts
+        .validate()
+        .and_then(|_| s.validate(v))
+        .and_then(|_| Model::SixDofFixed { paper_axes }.check_vehicle(v))
+    {
         return failed(Status::InvalidInput, t_entry, e.to_string());
     }
     let params = s.trajectory_params(v, opts);
@@ -692,14 +985,28 @@ pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<&SharedTrajectories>
         sopts.history_every = 0;
     }
     let calm = WindProfile::calm();
-    let inputs = SixDofInputs { attitude: s.simulation_inputs(v), trajectory: params, wind: SampleWind::new(&calm, 0.0, 0.0) };
-    let axes = if paper_axes { MomentAxes::Paper } else { MomentAxes::AlphaPlane };
+    let inputs = SixDofInputs {
+        attitude: s.simulation_inputs(v),
+        trajectory: params,
+        wind: SampleWind::new(&calm, 0.0, 0.0),
+    };
+    let axes = if paper_axes {
+        MomentAxes::Paper
+    } else {
+        MomentAxes::AlphaPlane
+    };
     let mut six_opts = SixDofOptions::prescribed(sopts, axes);
     six_opts.trigger = v.deployment.trigger;
     six_opts.atmosphere = opts.atmosphere;
     let sim = simulate_six_dof(v, traj, &inputs, &six_opts).sim;
     let ok = sim.status == Status::Ok;
-    let at = |c: &[f64]| if ok && !traj.is_empty() { traj.interpolate(c, sim.t_end_s) } else { f64::NAN };
+    let at = |c: &[f64]| {
+        if ok && !traj.is_empty() {
+            traj.interpolate(c, sim.t_end_s)
+        } else {
+            f64::NAN
+        }
+    };
     let imax = traj.max_qbar_index();
     let mut out = Outcome {
         altitude_deploy_m: at(&traj.altitude_m),
@@ -712,7 +1019,12 @@ pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<&SharedTrajectories>
         line_stretch: [f64::NAN; 4],
         sim,
     };
-    out.line_stretch = [out.altitude_deploy_m, out.speed_deploy_m_s, out.mach_deploy, out.qbar_deploy_pa];
+    out.line_stretch = [
+        out.altitude_deploy_m,
+        out.speed_deploy_m_s,
+        out.mach_deploy,
+        out.qbar_deploy_pa,
+    ];
     if !ok {
         out.sim.y_end = [f64::NAN; 7];
         out.sim.y_line_stretch = [f64::NAN; 7];
@@ -721,14 +1033,39 @@ pub fn run_sample_six_dof_fixed(v: &Vehicle, shared: Option<&SharedTrajectories>
 }
 
 /// [`run_batch`] with `model` (and the 6-DOF model's `wind`).
-pub fn run_batch_model(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &BatchOptions, model: Model, wind: &WindProfile) -> Vec<Outcome> {
+pub fn run_batch_model(
+    v: &Vehicle,
+    samples: &[Sample],
+    history: &[bool],
+    opts: &BatchOptions,
+    model: Model,
+    wind: &WindProfile,
+) -> Vec<Outcome> {
     if model == Model::SevenState {
         return run_batch(v, samples, history, opts);
     }
     let nominal = Sample::nominal(v).trajectory_params(v, opts);
-    let shared = if let Model::SixDofFixed { .. } = model { SharedTrajectories::of(v, &nominal).ok() } else { None };
+    let shared = if let Model::SixDofFixed { .. } = model {
+        SharedTrajectories::of(v, &nominal).ok()
+    } else {
+        None
+    };
     let shared_ref = shared.as_ref();
-    samples.par_iter().enumerate().map(|(i, s)| run_sample_model(v, shared_ref, s, opts, history.get(i).copied().unwrap_or(false), model, wind)).collect()
+    samples
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            run_sample_model(
+                v,
+                shared_ref,
+                s,
+                opts,
+                history.get(i).copied().unwrap_or(false),
+                model,
+                wind,
+            )
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -757,22 +1094,47 @@ mod tests {
         opts.simulation.history_every = 10;
         // and the descent's long steps (blocks of 2 dt while |r| < 0.5 rad/s)
         opts.simulation.descent = Some(DescentSteps { below_r_rad_s: 0.5 });
-        let batch = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_batch(&v, &samples, &history, &opts));
-        let plain = BatchOptions { simulation: SimulationOptions { descent: None, ..opts.simulation }, ..opts };
-        assert!(batch[0].sim.steps + 20 < run_sample(&v, None, &samples[0], &plain, false).sim.steps, "long blocks taken");
+        let batch = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(|| run_batch(&v, &samples, &history, &opts));
+        let plain = BatchOptions {
+            simulation: SimulationOptions {
+                descent: None,
+                ..opts.simulation
+            },
+            ..opts
+        };
+        assert!(
+            batch[0].sim.steps + 20 < run_sample(&v, None, &samples[0], &plain, false).sim.steps,
+            "long blocks taken"
+        );
         assert_eq!(batch.len(), samples.len());
         for (i, (b, s)) in batch.iter().zip(&samples).enumerate() {
             let one = run_sample(&v, None, s, &opts, history[i]);
-            assert_eq!((b.sim.status, &b.sim.status_detail), (one.sim.status, &one.sim.status_detail), "sample {i}");
+            assert_eq!(
+                (b.sim.status, &b.sim.status_detail),
+                (one.sim.status, &one.sim.status_detail),
+                "sample {i}"
+            );
             for c in &OUTPUT_COLUMNS {
                 assert_eq!((c.get)(b).to_bits(), (c.get)(&one).to_bits(), "sample {i}, {}", c.name);
             }
-            let bits = |h: &History| (h.t.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), h.y.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>());
+            let bits = |h: &History| {
+                (
+                    h.t.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    h.y.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                )
+            };
             assert_eq!(bits(&b.sim.history), bits(&one.sim.history), "sample {i}");
             assert_eq!(b.sim.history.t.is_empty(), !history[i] || i == 2, "sample {i}");
         }
         assert_eq!(batch[2].sim.status, Status::InvalidInput);
-        assert!(batch.iter().enumerate().all(|(i, o)| i == 2 || o.sim.status == Status::Ok));
+        assert!(batch
+            .iter()
+            .enumerate()
+            .all(|(i, o)| i == 2 || o.sim.status == Status::Ok));
     }
 
     #[test]
@@ -787,9 +1149,23 @@ mod tests {
             samples.push(s);
         }
         samples[3].mass_scale = -1.0; // invalid
-        let opts = BatchOptions { simulation: SimulationOptions { dt_s: 0.05, ..Default::default() }, ..Default::default() };
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run_batch(&v, &samples, &[], &opts));
-        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| run_batch(&v, &samples, &[], &opts));
+        let opts = BatchOptions {
+            simulation: SimulationOptions {
+                dt_s: 0.05,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| run_batch(&v, &samples, &[], &opts));
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(|| run_batch(&v, &samples, &[], &opts));
         assert_eq!(one.len(), samples.len());
         for (a, b) in one.iter().zip(&two) {
             assert_eq!(a.sim.status, b.sim.status);
@@ -798,7 +1174,10 @@ mod tests {
             }
         }
         assert_eq!(one[3].sim.status, Status::InvalidInput);
-        assert_eq!(one[3].sim.status_detail, "invalid mass_scale: -1 (allowed: a finite number in [0.5, 2])");
+        assert_eq!(
+            one[3].sim.status_detail,
+            "invalid mass_scale: -1 (allowed: a finite number in [0.5, 2])"
+        );
         assert_eq!(one[0].sim.status_detail, "");
         assert!(one[0].sim.status == Status::Ok);
     }
@@ -807,7 +1186,13 @@ mod tests {
     fn shared_trajectory_equals_own_trajectory() {
         let v = Vehicle::paper();
         let s = Sample::nominal(&v);
-        let opts = BatchOptions { simulation: SimulationOptions { dt_s: 0.05, ..Default::default() }, ..Default::default() };
+        let opts = BatchOptions {
+            simulation: SimulationOptions {
+                dt_s: 0.05,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
         let p = s.trajectory_params(&v, &opts);
         let t = Trajectory::integrate(&v, &p).unwrap();
         let a = run_sample(&v, Some(&SharedTrajectories::one(p, t)), &s, &opts, false);
@@ -848,13 +1233,28 @@ mod tests {
         rows.push(b);
         rows.push(a);
         let params: Vec<Option<TrajectoryParams>> = rows.iter().map(|s| Some(s.trajectory_params(&v, &opts))).collect();
-        assert_eq!(SharedTrajectories::of_repeated(&v, &params).len(), 1, "A's trajectory is the one repeated");
+        assert_eq!(
+            SharedTrajectories::of_repeated(&v, &params).len(),
+            1,
+            "A's trajectory is the one repeated"
+        );
         let batch = run_batch(&v, &rows, &[], &opts);
         for (s, out) in rows.iter().zip(&batch) {
             let own = run_sample(&v, None, s, &opts, false);
             assert_eq!(out.sim.status, Status::Ok);
             assert_eq!(out.sim.steps, own.sim.steps);
-            for (x, y) in out.sim.y_end.iter().chain(&[out.sim.t_end_s, out.altitude_deploy_m, out.qbar_max_pa]).zip(own.sim.y_end.iter().chain(&[own.sim.t_end_s, own.altitude_deploy_m, own.qbar_max_pa])) {
+            for (x, y) in out
+                .sim
+                .y_end
+                .iter()
+                .chain(&[out.sim.t_end_s, out.altitude_deploy_m, out.qbar_max_pa])
+                .zip(
+                    own.sim
+                        .y_end
+                        .iter()
+                        .chain(&[own.sim.t_end_s, own.altitude_deploy_m, own.qbar_max_pa]),
+                )
+            {
                 assert_eq!(x.to_bits(), y.to_bits());
             }
         }
@@ -870,12 +1270,30 @@ mod tests {
     #[test]
     fn validation_names_the_parameter_and_range_first_failure_wins() {
         assert_eq!(detail(|_| {}), "");
-        assert_eq!(detail(|s| s.aero.cs_scale = -0.31), "invalid cs_scale: -0.31 (allowed: a finite number in [0, 10])");
-        assert_eq!(detail(|s| s.aero.cg_dz_m = 0.6), "invalid cg_offset_m: 0.6 m (allowed: a finite number in [0, 0.25] m)");
-        assert_eq!(detail(|s| s.aero.separation_side = 0.5), "invalid separation_side: 0.5 (allowed: one of -1, 0, +1)");
-        assert_eq!(detail(|s| s.initial[4] = 89.5f64.to_radians()), "invalid theta0_deg: 89.5 deg (allowed: a finite number in [-89, 89] deg)");
-        assert_eq!(detail(|s| s.initial[0] = 4000f64.to_radians()), "invalid p0_dps: 4000 deg/s (allowed: a finite number in [-3600, 3600] deg/s)");
-        assert_eq!(detail(|s| s.flight_path_rad = 5f64.to_radians()), "invalid flight_path_deg: 5 deg (allowed: a finite number in [-90, -0.1] deg)");
+        assert_eq!(
+            detail(|s| s.aero.cs_scale = -0.31),
+            "invalid cs_scale: -0.31 (allowed: a finite number in [0, 10])"
+        );
+        assert_eq!(
+            detail(|s| s.aero.cg_dz_m = 0.6),
+            "invalid cg_offset_m: 0.6 m (allowed: a finite number in [0, 0.25] m)"
+        );
+        assert_eq!(
+            detail(|s| s.aero.separation_side = 0.5),
+            "invalid separation_side: 0.5 (allowed: one of -1, 0, +1)"
+        );
+        assert_eq!(
+            detail(|s| s.initial[4] = 89.5f64.to_radians()),
+            "invalid theta0_deg: 89.5 deg (allowed: a finite number in [-89, 89] deg)"
+        );
+        assert_eq!(
+            detail(|s| s.initial[0] = 4000f64.to_radians()),
+            "invalid p0_dps: 4000 deg/s (allowed: a finite number in [-3600, 3600] deg/s)"
+        );
+        assert_eq!(
+            detail(|s| s.flight_path_rad = 5f64.to_radians()),
+            "invalid flight_path_deg: 5 deg (allowed: a finite number in [-90, -0.1] deg)"
+        );
         // the first failing check in sampling order wins
         assert!(detail(|s| {
             s.aero.clp = 1.0;
@@ -884,26 +1302,39 @@ mod tests {
         .starts_with("invalid clp: 1 "));
         // on the bounds: valid, also after the unit round trip
         assert_eq!(detail(|s| s.initial[4] = (-89f64).to_radians()), "");
-        assert_eq!(detail(|s| {
-            s.aero.cg_dy_m = 0.25 * 0.3f64.sin();
-            s.aero.cg_dz_m = 0.25 * 0.3f64.cos();
-        }), "");
+        assert_eq!(
+            detail(|s| {
+                s.aero.cg_dy_m = 0.25 * 0.3f64.sin();
+                s.aero.cg_dz_m = 0.25 * 0.3f64.cos();
+            }),
+            ""
+        );
         assert_eq!(detail(|s| s.initial[6] = 720f64.to_radians()), "");
     }
 
     #[test]
     fn the_c_g_must_lie_inside_the_body() {
         let mut cfg = crate::config::VehicleConfig::paper();
-        cfg.geometry.segments = vec![crate::geometry::SegmentConfig::Cone { length_m: 0.6, diameter_m: 0.2 }];
+        cfg.geometry.segments = vec![crate::geometry::SegmentConfig::Cone {
+            length_m: 0.6,
+            diameter_m: 0.2,
+        }];
         cfg.cg.dz_m = 0.0;
         let v = Vehicle::new(cfg).unwrap();
         let mut s = Sample::nominal(&v);
         s.aero.cg_dz_m = 0.2;
         let e = s.validate(&v).unwrap_err().to_string();
-        assert!(e.starts_with("invalid cg_offset_m: 0.2 m (allowed: less than the local body radius "), "{e}");
+        assert!(
+            e.starts_with("invalid cg_offset_m: 0.2 m (allowed: less than the local body radius "),
+            "{e}"
+        );
         s.aero.cg_dz_m = 0.0;
         s.cg_dx_m = 0.5;
-        assert!(s.validate(&v).unwrap_err().to_string().starts_with("invalid cg_dx_m: 0.5 m (allowed: a c.g. inside the body"));
+        assert!(s
+            .validate(&v)
+            .unwrap_err()
+            .to_string()
+            .starts_with("invalid cg_dx_m: 0.5 m (allowed: a c.g. inside the body"));
     }
 
     #[test]
@@ -912,8 +1343,26 @@ mod tests {
         assert_eq!(
             names,
             [
-                "cg_dx_m", "cg_dy_m", "cg_dz_m", "clp", "cnr", "separation_side", "cs_scale", "p0_rad_s", "q0_rad_s", "r0_rad_s", "phi0_rad", "theta0_rad", "psi0_rad",
-                "phib0_rad", "mass_scale", "drag_scale", "density_scale", "flight_path_rad", "wind_scale", "wind_direction_rad"
+                "cg_dx_m",
+                "cg_dy_m",
+                "cg_dz_m",
+                "clp",
+                "cnr",
+                "separation_side",
+                "cs_scale",
+                "p0_rad_s",
+                "q0_rad_s",
+                "r0_rad_s",
+                "phi0_rad",
+                "theta0_rad",
+                "psi0_rad",
+                "phib0_rad",
+                "mass_scale",
+                "drag_scale",
+                "density_scale",
+                "flight_path_rad",
+                "wind_scale",
+                "wind_direction_rad"
             ]
         );
         let v = Vehicle::paper();
@@ -945,7 +1394,15 @@ mod tests {
         // without a delay, line stretch is the deployment
         assert_eq!(a[0].sim.y_line_stretch, a[0].sim.y_end);
         assert_eq!(a[0].sim.t_line_stretch_s, a[0].sim.t_end_s);
-        assert_eq!(a[0].line_stretch, [a[0].altitude_deploy_m, a[0].speed_deploy_m_s, a[0].mach_deploy, a[0].qbar_deploy_pa]);
+        assert_eq!(
+            a[0].line_stretch,
+            [
+                a[0].altitude_deploy_m,
+                a[0].speed_deploy_m_s,
+                a[0].mach_deploy,
+                a[0].qbar_deploy_pa
+            ]
+        );
     }
 
     #[test]
@@ -963,39 +1420,90 @@ mod tests {
         assert!((b.sim.t_line_stretch_s - (b.sim.t_end_s + delay)).abs() < 1e-12);
         // the state at line stretch: a run stopped at t_deploy + delay on the common step grid
         let traj = Trajectory::integrate(&v, &Sample::nominal(&v).trajectory_params(&v, &opts)).unwrap();
-        let stop = SimulationOptions { t_stop_s: Some(b.sim.t_line_stretch_s), ..opts.simulation };
+        let stop = SimulationOptions {
+            t_stop_s: Some(b.sim.t_line_stretch_s),
+            ..opts.simulation
+        };
         let direct = simulate(&v, &traj, &Sample::nominal(&v).simulation_inputs(&v), &stop);
         for k in 0..7 {
-            assert!((direct.y_end[k] - b.sim.y_line_stretch[k]).abs() < 1e-6, "state {k}: {} vs {}", direct.y_end[k], b.sim.y_line_stretch[k]);
+            assert!(
+                (direct.y_end[k] - b.sim.y_line_stretch[k]).abs() < 1e-6,
+                "state {k}: {} vs {}",
+                direct.y_end[k],
+                b.sim.y_line_stretch[k]
+            );
         }
         assert!((b.line_stretch[0] - traj.interpolate(&traj.altitude_m, b.sim.t_line_stretch_s)).abs() < 1e-9);
-        assert!(b.line_stretch[0] < b.altitude_deploy_m - 50.0, "it fell on: {} vs {}", b.line_stretch[0], b.altitude_deploy_m);
+        assert!(
+            b.line_stretch[0] < b.altitude_deploy_m - 50.0,
+            "it fell on: {} vs {}",
+            b.line_stretch[0],
+            b.altitude_deploy_m
+        );
         // the 6-DOF model refuses a delay, naming the key
-        let six = run_batch_model(&v, &[Sample::nominal(&v)], &[], &opts, Model::SixDof, &WindProfile::calm());
+        let six = run_batch_model(
+            &v,
+            &[Sample::nominal(&v)],
+            &[],
+            &opts,
+            Model::SixDof,
+            &WindProfile::calm(),
+        );
         assert_eq!(six[0].sim.status, Status::InvalidInput);
-        assert!(six[0].sim.status_detail.starts_with("invalid deployment.delay_s: 1.37 s"), "{}", six[0].sim.status_detail);
+        assert!(
+            six[0]
+                .sim
+                .status_detail
+                .starts_with("invalid deployment.delay_s: 1.37 s"),
+            "{}",
+            six[0].sim.status_detail
+        );
         // a delay past the ground: not deployed, and why
         let v = with_deployment("trigger = \"altitude\"\naltitude_m = 200.0\ndelay_s = 30.0");
         let c = &run_batch(&v, &[Sample::nominal(&v)], &[], &opts)[0];
         assert_eq!(c.sim.status, Status::NotDeployed);
-        assert!(c.sim.status_detail.contains("line stretch at t = ") && c.sim.status_detail.contains("after the trajectory's end"), "{}", c.sim.status_detail);
+        assert!(
+            c.sim.status_detail.contains("line stretch at t = ")
+                && c.sim.status_detail.contains("after the trajectory's end"),
+            "{}",
+            c.sim.status_detail
+        );
     }
 
     #[test]
     fn the_6dof_model_reads_the_same_trigger() {
         let opts = BatchOptions::default();
         let v = with_deployment("trigger = \"altitude\"\naltitude_m = 8000.0");
-        let o = &run_batch_model(&v, &[Sample::nominal(&v)], &[], &opts, Model::SixDof, &WindProfile::calm())[0];
+        let o = &run_batch_model(
+            &v,
+            &[Sample::nominal(&v)],
+            &[],
+            &opts,
+            Model::SixDof,
+            &WindProfile::calm(),
+        )[0];
         assert_eq!(o.sim.status, Status::Ok, "{}", o.sim.status_detail);
         assert!((o.altitude_deploy_m - 8000.0).abs() < 0.01, "{}", o.altitude_deploy_m);
         let v = with_deployment("trigger = \"dynamic_pressure\"\nqbar_pa = 8000.0");
-        let o = &run_batch_model(&v, &[Sample::nominal(&v)], &[], &opts, Model::SixDof, &WindProfile::calm())[0];
+        let o = &run_batch_model(
+            &v,
+            &[Sample::nominal(&v)],
+            &[],
+            &opts,
+            Model::SixDof,
+            &WindProfile::calm(),
+        )[0];
         assert_eq!(o.sim.status, Status::Ok, "{}", o.sim.status_detail);
         assert!((o.qbar_deploy_pa - 8000.0).abs() < 1.0, "{}", o.qbar_deploy_pa);
         assert!(o.sim.t_end_s > o.t_maxq_s, "after the maximum");
         let s = &run_batch(&v, &[Sample::nominal(&v)], &[], &opts)[0];
         assert!((s.qbar_deploy_pa - 8000.0).abs() < 1e-6, "{}", s.qbar_deploy_pa);
-        assert!((s.sim.t_end_s - o.sim.t_end_s).abs() < 1.0, "7-state {} vs 6-DOF {}", s.sim.t_end_s, o.sim.t_end_s);
+        assert!(
+            (s.sim.t_end_s - o.sim.t_end_s).abs() < 1.0,
+            "7-state {} vs 6-DOF {}",
+            s.sim.t_end_s,
+            o.sim.t_end_s
+        );
     }
 
     #[test]
@@ -1003,19 +1511,56 @@ mod tests {
         let s = Scheme::default();
         let mut v = Vehicle::paper();
         v.config.integration = None;
-        assert_eq!(BatchOptions::new(&v, s, None, None, 1).unwrap(), BatchOptions { simulation: SimulationOptions { history_every: 1, ..Default::default() }, ..Default::default() });
-        assert_eq!(BatchOptions::new(&v, s, Some(2.0), None, 1).unwrap_err().to_string(), "invalid dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
-        assert!(BatchOptions::new(&v, s, None, Some(10.0), 1).unwrap_err().to_string().starts_with("invalid trajectory_dt_s: 10 s"));
-        assert!(BatchOptions::new(&v, s, None, None, 0).unwrap_err().to_string().starts_with("invalid history_every: 0"));
+        assert_eq!(
+            BatchOptions::new(&v, s, None, None, 1).unwrap(),
+            BatchOptions {
+                simulation: SimulationOptions {
+                    history_every: 1,
+                    ..Default::default()
+                },
+                ..Default::default()
+            }
+        );
+        assert_eq!(
+            BatchOptions::new(&v, s, Some(2.0), None, 1).unwrap_err().to_string(),
+            "invalid dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)"
+        );
+        assert!(BatchOptions::new(&v, s, None, Some(10.0), 1)
+            .unwrap_err()
+            .to_string()
+            .starts_with("invalid trajectory_dt_s: 10 s"));
+        assert!(BatchOptions::new(&v, s, None, None, 0)
+            .unwrap_err()
+            .to_string()
+            .starts_with("invalid history_every: 0"));
         let legacy = BatchOptions::new(&v, Scheme::Legacy, Some(0.05), None, 1).unwrap();
-        assert_eq!((legacy.simulation.schedule, legacy.simulation.trig), (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Platform));
-        assert_eq!((legacy.simulation.node_sums, legacy.atmosphere, legacy.trajectory_trig), (crate::dynamics::NodeSums::PerStation, Evaluation::ClosedForm, Trig::Platform));
-        assert_eq!((legacy.simulation.lookup, legacy.trajectory_lookup), (Lookup::Source, Lookup::Source));
+        assert_eq!(
+            (legacy.simulation.schedule, legacy.simulation.trig),
+            (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Platform)
+        );
+        assert_eq!(
+            (legacy.simulation.node_sums, legacy.atmosphere, legacy.trajectory_trig),
+            (
+                crate::dynamics::NodeSums::PerStation,
+                Evaluation::ClosedForm,
+                Trig::Platform
+            )
+        );
+        assert_eq!(
+            (legacy.simulation.lookup, legacy.trajectory_lookup),
+            (Lookup::Source, Lookup::Source)
+        );
     }
 
     #[test]
     fn a_vehicles_integration_section_sets_the_default_steps_of_the_scheduled_scheme() {
-        let text = format!("{}\n[integration]\ndt_s = 0.025\ntrajectory_dt_s = 0.1\n", crate::config::PAPER_VEHICLE_TOML.split("\n[integration]").next().unwrap());
+        let text = format!(
+            "{}\n[integration]\ndt_s = 0.025\ntrajectory_dt_s = 0.1\n",
+            crate::config::PAPER_VEHICLE_TOML
+                .split("\n[integration]")
+                .next()
+                .unwrap()
+        );
         let v = Vehicle::new(crate::config::VehicleConfig::from_toml(&text).unwrap()).unwrap();
         let o = BatchOptions::new(&v, Scheme::Scheduled, None, None, 1).unwrap();
         assert_eq!((o.simulation.dt_s, o.trajectory_dt_s), (0.025, 0.1));
@@ -1023,10 +1568,24 @@ mod tests {
         let o = BatchOptions::new(&v, Scheme::Scheduled, Some(0.05), None, 1).unwrap();
         assert_eq!((o.simulation.dt_s, o.trajectory_dt_s), (0.05, 0.1));
         let o = BatchOptions::new(&v, Scheme::Legacy, None, None, 1).unwrap();
-        assert_eq!((o.simulation.dt_s, o.trajectory_dt_s), (limits::DEFAULT_DT_S, limits::DEFAULT_TRAJECTORY_DT_S));
+        assert_eq!(
+            (o.simulation.dt_s, o.trajectory_dt_s),
+            (limits::DEFAULT_DT_S, limits::DEFAULT_TRAJECTORY_DT_S)
+        );
         // a step outside its range is refused naming the key
-        let bad = format!("{}\n[integration]\ndt_s = 2.0\n", crate::config::PAPER_VEHICLE_TOML.split("\n[integration]").next().unwrap());
-        let e = Vehicle::new(crate::config::VehicleConfig::from_toml(&bad).unwrap()).unwrap_err().to_string();
-        assert_eq!(e, "invalid integration.dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)");
+        let bad = format!(
+            "{}\n[integration]\ndt_s = 2.0\n",
+            crate::config::PAPER_VEHICLE_TOML
+                .split("\n[integration]")
+                .next()
+                .unwrap()
+        );
+        let e = Vehicle::new(crate::config::VehicleConfig::from_toml(&bad).unwrap())
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "invalid integration.dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)"
+        );
     }
 }

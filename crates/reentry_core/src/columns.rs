@@ -39,7 +39,11 @@ fn list<T>(table: &[Column<T>]) -> String {
 fn positions<T>(table: &[Column<T>], given: &[&str]) -> Result<Vec<usize>> {
     for (k, name) in given.iter().enumerate() {
         if !table.iter().any(|c| c.name == *name) {
-            return Err(CoreError::invalid(*name, "an unknown column", format!("only the columns {}", list(table))));
+            return Err(CoreError::invalid(
+                *name,
+                "an unknown column",
+                format!("only the columns {}", list(table)),
+            ));
         }
         if given[..k].contains(name) {
             return Err(CoreError::invalid(*name, "a repeated column", "each column once"));
@@ -47,7 +51,11 @@ fn positions<T>(table: &[Column<T>], given: &[&str]) -> Result<Vec<usize>> {
     }
     table
         .iter()
-        .map(|c| given.iter().position(|g| *g == c.name).ok_or_else(|| CoreError::invalid(c.name, "missing", format!("every one of the columns {}", list(table)))))
+        .map(|c| {
+            given.iter().position(|g| *g == c.name).ok_or_else(|| {
+                CoreError::invalid(c.name, "missing", format!("every one of the columns {}", list(table)))
+            })
+        })
         .collect()
 }
 
@@ -95,13 +103,27 @@ mod tests {
         a: f64,
         b: f64,
     }
-    const T: [Column<P>; 2] = [Column { name: "a_m", get: |p| p.a, set: |p, x| p.a = x }, Column { name: "b_s", get: |p| p.b, set: |p, x| p.b = x }];
+    const T: [Column<P>; 2] = [
+        Column {
+            name: "a_m",
+            get: |p| p.a,
+            set: |p, x| p.a = x,
+        },
+        Column {
+            name: "b_s",
+            get: |p| p.b,
+            set: |p, x| p.b = x,
+        },
+    ];
 
     #[test]
     fn rows_by_name_in_any_order() {
         let rows = rows_from_columns(&T, P::default(), &[("b_s", &[1.0, 2.0]), ("a_m", &[3.0, 4.0])]).unwrap();
         assert_eq!(rows, vec![P { a: 3.0, b: 1.0 }, P { a: 4.0, b: 2.0 }]);
-        assert_eq!(record_from_pairs(&T, P::default(), &[("a_m", 1.0), ("b_s", 2.0)]).unwrap(), P { a: 1.0, b: 2.0 });
+        assert_eq!(
+            record_from_pairs(&T, P::default(), &[("a_m", 1.0), ("b_s", 2.0)]).unwrap(),
+            P { a: 1.0, b: 2.0 }
+        );
         assert_eq!(to_pairs(&T, &P { a: 1.0, b: 2.0 }), vec![("a_m", 1.0), ("b_s", 2.0)]);
     }
 
@@ -109,8 +131,23 @@ mod tests {
     fn missing_unknown_repeated_and_ragged_columns_are_named() {
         let e = |r: Result<Vec<P>>| r.unwrap_err().to_string();
         assert!(e(rows_from_columns(&T, P::default(), &[("a_m", &[1.0])])).starts_with("invalid b_s: missing"));
-        assert!(e(rows_from_columns(&T, P::default(), &[("a_m", &[1.0]), ("b_s", &[1.0]), ("c", &[1.0])])).starts_with("invalid c: an unknown column"));
-        assert!(e(rows_from_columns(&T, P::default(), &[("a_m", &[1.0]), ("a_m", &[1.0])])).starts_with("invalid a_m: a repeated column"));
-        assert_eq!(e(rows_from_columns(&T, P::default(), &[("a_m", &[1.0, 2.0]), ("b_s", &[1.0])])), "invalid b_s: length 1 (allowed: the length 2 of a_m)");
+        assert!(e(rows_from_columns(
+            &T,
+            P::default(),
+            &[("a_m", &[1.0]), ("b_s", &[1.0]), ("c", &[1.0])]
+        ))
+        .starts_with("invalid c: an unknown column"));
+        assert!(
+            e(rows_from_columns(&T, P::default(), &[("a_m", &[1.0]), ("a_m", &[1.0])]))
+                .starts_with("invalid a_m: a repeated column")
+        );
+        assert_eq!(
+            e(rows_from_columns(
+                &T,
+                P::default(),
+                &[("a_m", &[1.0, 2.0]), ("b_s", &[1.0])]
+            )),
+            "invalid b_s: length 1 (allowed: the length 2 of a_m)"
+        );
     }
 }

@@ -68,7 +68,10 @@ const TABLE_MAP_KEYS: [&str; 4] = ["x", "y", "file", "source"];
 
 /// An axis of a table written as a mapping: values (inline) or a column name (file).
 #[derive(Deserialize)]
-#[serde(untagged, expecting = "an array of numbers (inline table) or a column name (with file = ...)")]
+#[serde(
+    untagged,
+    expecting = "an array of numbers (inline table) or a column name (with file = ...)"
+)]
 enum TableAxis {
     Values(Vec<f64>),
     Column(String),
@@ -257,7 +260,11 @@ impl MassConfig {
     /// The inertia tensor in body axes, kg m^2, rows [Ix, Ixy, Ixz], [Ixy, Iy, Iyz],
     /// [Ixz, Iyz, Iz] (the products as the tensor's off-diagonal entries).
     pub fn tensor(&self) -> [[f64; 3]; 3] {
-        let (xy, xz, yz) = (self.ixy_kg_m2.unwrap_or(0.0), self.ixz_kg_m2.unwrap_or(0.0), self.iyz_kg_m2.unwrap_or(0.0));
+        let (xy, xz, yz) = (
+            self.ixy_kg_m2.unwrap_or(0.0),
+            self.ixz_kg_m2.unwrap_or(0.0),
+            self.iyz_kg_m2.unwrap_or(0.0),
+        );
         [[self.ix_kg_m2, xy, xz], [xy, self.iy_kg_m2, yz], [xz, yz, self.iz()]]
     }
 
@@ -679,7 +686,12 @@ impl VehicleConfig {
         serde_path_to_error::deserialize(de).map_err(|e| {
             let key = key_of(e.path());
             let inner = e.inner();
-            CoreError::Parse { what: what.into(), key, line: inner.span().map(|s| line_of(text, s.start)), reason: one_line(inner.message()) }
+            CoreError::Parse {
+                what: what.into(),
+                key,
+                line: inner.span().map(|s| line_of(text, s.start)),
+                reason: one_line(inner.message()),
+            }
         })
     }
 
@@ -693,9 +705,19 @@ impl VehicleConfig {
             let full = inner.to_string();
             let at = format!(" at line {} column {}", inner.line(), inner.column());
             let reason = full.strip_suffix(&at).unwrap_or(&full).to_string();
-            CoreError::Parse { what: "vehicle JSON".into(), key, line: None, reason }
+            CoreError::Parse {
+                what: "vehicle JSON".into(),
+                key,
+                line: None,
+                reason,
+            }
         })?;
-        de.end().map_err(|e| CoreError::Parse { what: "vehicle JSON".into(), key: None, line: None, reason: e.to_string() })?;
+        de.end().map_err(|e| CoreError::Parse {
+            what: "vehicle JSON".into(),
+            key: None,
+            line: None,
+            reason: e.to_string(),
+        })?;
         Ok(cfg)
     }
 
@@ -736,12 +758,19 @@ mod tests {
     fn the_parachute_section_is_optional_and_round_trips() {
         assert!(VehicleConfig::paper().parachute.is_none());
         assert!(!VehicleConfig::paper().to_json().contains("parachute"));
-        let t = format!("{PAPER_VEHICLE_TOML}\n[parachute]\ncds_m2 = 3.0\nd0_m = 2.5\ncx = 1.05\nx1 = 1.0\nfill_constant = 14.0\n");
+        let t = format!(
+            "{PAPER_VEHICLE_TOML}\n[parachute]\ncds_m2 = 3.0\nd0_m = 2.5\ncx = 1.05\nx1 = 1.0\nfill_constant = 14.0\n"
+        );
         let c = VehicleConfig::from_toml(&t).unwrap();
         let p = c.parachute.as_ref().unwrap();
-        assert_eq!((p.cds_m2, p.d0_m, p.cx, p.x1, p.fill_constant), (3.0, 2.5, 1.05, 1.0, 14.0));
+        assert_eq!(
+            (p.cds_m2, p.d0_m, p.cx, p.x1, p.fill_constant),
+            (3.0, 2.5, 1.05, 1.0, 14.0)
+        );
         assert_eq!(VehicleConfig::from_json(&c.to_json()).unwrap(), c);
-        let (key, line, _, _) = parse_error(VehicleConfig::from_toml(&t.replace("cx = 1.05", "cx = 1.05\nc_x = 1.0")));
+        let (key, line, _, _) = parse_error(VehicleConfig::from_toml(
+            &t.replace("cx = 1.05", "cx = 1.05\nc_x = 1.0"),
+        ));
         assert!(key.as_deref().unwrap_or("").starts_with("parachute"), "{key:?}");
         assert_eq!(line, Some(t.lines().position(|l| l.starts_with("cx =")).unwrap() + 2));
     }
@@ -763,8 +792,14 @@ mod tests {
         let (key, line, reason, s) = parse_error(VehicleConfig::from_toml(&t));
         assert_eq!(key.as_deref(), Some("mass.mass_kg"));
         assert_eq!(line, Some(want_line));
-        assert!(reason.starts_with("invalid type: string \"abc\", expected f64"), "{reason}");
-        assert!(s.starts_with("could not read vehicle TOML: mass.mass_kg: invalid type: string \"abc\", expected f64"), "{s}");
+        assert!(
+            reason.starts_with("invalid type: string \"abc\", expected f64"),
+            "{reason}"
+        );
+        assert!(
+            s.starts_with("could not read vehicle TOML: mass.mass_kg: invalid type: string \"abc\", expected f64"),
+            "{s}"
+        );
 
         let mut v: serde_json::Value = serde_json::from_str(&VehicleConfig::paper().to_json()).unwrap();
         v["geometry"]["segments"][1]["length_m"] = serde_json::json!("x");
@@ -781,24 +816,59 @@ mod tests {
 
     #[test]
     fn a_table_is_a_name_inline_values_or_a_file() {
-        let with = |table: &str| PAPER_VEHICLE_TOML.replace("side_force_table = \"cylinder_cs_vs_re_paper\"", &format!("side_force_table = {table}"));
+        let with = |table: &str| {
+            PAPER_VEHICLE_TOML.replace(
+                "side_force_table = \"cylinder_cs_vs_re_paper\"",
+                &format!("side_force_table = {table}"),
+            )
+        };
         let c = VehicleConfig::from_toml(&with("{ file = \"cs.csv\", x = \"re\", y = \"cs\" }")).unwrap();
-        assert_eq!(c.aero.side_force_table, TableSource::File { file: "cs.csv".into(), x: "re".into(), y: "cs".into() });
+        assert_eq!(
+            c.aero.side_force_table,
+            TableSource::File {
+                file: "cs.csv".into(),
+                x: "re".into(),
+                y: "cs".into()
+            }
+        );
         let c = VehicleConfig::from_toml(&with("{ x = [1.0, 2.0], y = [0.0, 0.5] }")).unwrap();
-        assert_eq!(c.aero.side_force_table, TableSource::inline(vec![1.0, 2.0], vec![0.0, 0.5]));
+        assert_eq!(
+            c.aero.side_force_table,
+            TableSource::inline(vec![1.0, 2.0], vec![0.0, 0.5])
+        );
         // an inline table keeps the source of a resolved file through JSON and TOML
         let mut c = VehicleConfig::paper();
-        c.aero.side_force_table = TableSource::Inline { x: vec![1.0, 2.0], y: vec![0.0, 0.1], source: Some("cs.csv (columns re, cs)".into()) };
+        c.aero.side_force_table = TableSource::Inline {
+            x: vec![1.0, 2.0],
+            y: vec![0.0, 0.1],
+            source: Some("cs.csv (columns re, cs)".into()),
+        };
         assert_eq!(VehicleConfig::from_json(&c.to_json()).unwrap(), c);
         assert_eq!(VehicleConfig::from_toml(&toml::to_string(&c).unwrap()).unwrap(), c);
-        let line = with("").lines().position(|l| l.starts_with("side_force_table")).unwrap() + 1;
+        let line = with("")
+            .lines()
+            .position(|l| l.starts_with("side_force_table"))
+            .unwrap()
+            + 1;
         for (table, want) in [
-            ("{ file = \"cs.csv\", x = [1.0], y = \"cs\" }", "with file = \"...\", x and y name the file's columns"),
-            ("{ x = \"re\", y = \"cs\" }", "x and y name columns only in a table file"),
+            (
+                "{ file = \"cs.csv\", x = [1.0], y = \"cs\" }",
+                "with file = \"...\", x and y name the file's columns",
+            ),
+            (
+                "{ x = \"re\", y = \"cs\" }",
+                "x and y name columns only in a table file",
+            ),
             ("{ x = [1.0, 2.0] }", "a table needs both x and y"),
-            ("{ x = [1.0, 2.0], y = [1.0, 2.0], z = 3 }", "unknown field `z`, expected one of `x`, `y`, `file`, `source`"),
+            (
+                "{ x = [1.0, 2.0], y = [1.0, 2.0], z = 3 }",
+                "unknown field `z`, expected one of `x`, `y`, `file`, `source`",
+            ),
             ("3.0", "expected a built-in table name (a string), inline values"),
-            ("{ file = \"cs.csv\", x = \"re\", y = \"cs\", source = \"s\" }", "source belongs to an inline table"),
+            (
+                "{ file = \"cs.csv\", x = \"re\", y = \"cs\", source = \"s\" }",
+                "source belongs to an inline table",
+            ),
         ] {
             let (key, l, reason, s) = parse_error(VehicleConfig::from_toml(&with(table)));
             assert_eq!(key.as_deref(), Some("aero.side_force_table"), "{s}");

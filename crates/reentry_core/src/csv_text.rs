@@ -7,7 +7,10 @@
 /// A CSV field without surrounding whitespace and double quotes.
 pub fn field_text(f: &str) -> &str {
     let f = f.trim();
-    f.strip_prefix('"').and_then(|g| g.strip_suffix('"')).unwrap_or(f).trim()
+    f.strip_prefix('"')
+        .and_then(|g| g.strip_suffix('"'))
+        .unwrap_or(f)
+        .trim()
 }
 
 /// The content lines of a CSV text with their line numbers as an editor counts them (from
@@ -15,7 +18,10 @@ pub fn field_text(f: &str) -> &str {
 /// blank lines and the `#` comment lines.
 pub fn content_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    text.lines().enumerate().map(|(i, l)| (i + 1, l)).filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
 }
 
 /// The fields of one line, each through [`field_text`].
@@ -52,7 +58,12 @@ pub fn read_data_file(base_dir: &std::path::Path, file: &str) -> Result<String, 
         std::io::ErrorKind::PermissionDenied => "cannot be read: permission denied".into(),
         _ => format!("cannot be read ({e})"),
     })?;
-    String::from_utf8(bytes).map_err(|e| format!("is not a UTF-8 text file (invalid byte at offset {})", e.utf8_error().valid_up_to()))
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "is not a UTF-8 text file (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )
+    })
 }
 
 #[cfg(test)]

@@ -80,13 +80,16 @@ pub enum DeploymentTrigger {
 
 /// The standard pressure at `altitude_m`, Pa (inside the atmosphere model: checked by the caller).
 fn standard_pressure_pa(altitude_m: f64) -> f64 {
-    atmosphere::pressure_pa(altitude_m).expect("a trigger altitude lies inside the atmosphere model (limits::TRIGGER_ALTITUDE_M)")
+    atmosphere::pressure_pa(altitude_m)
+        .expect("a trigger altitude lies inside the atmosphere model (limits::TRIGGER_ALTITUDE_M)")
 }
 
 impl DeploymentTrigger {
     /// The paper's pressure switch at the standard pressure of 4572 m.
     pub fn paper() -> Self {
-        DeploymentTrigger::PressureSwitch { pressure_pa: standard_pressure_pa(DEPLOYMENT_ALTITUDE_M) }
+        DeploymentTrigger::PressureSwitch {
+            pressure_pa: standard_pressure_pa(DEPLOYMENT_ALTITUDE_M),
+        }
     }
 
     /// The residual at `c`: negative before the event, >= 0 from it on (for a "below"
@@ -104,7 +107,10 @@ impl DeploymentTrigger {
 
     /// Whether the trigger needs arming (a "below a threshold" trigger).
     pub fn needs_arming(&self) -> bool {
-        matches!(self, DeploymentTrigger::MachBelow { .. } | DeploymentTrigger::QbarBelow { .. })
+        matches!(
+            self,
+            DeploymentTrigger::MachBelow { .. } | DeploymentTrigger::QbarBelow { .. }
+        )
     }
 
     /// Whether `c` arms the trigger: the quantity is above the threshold.
@@ -119,8 +125,12 @@ impl DeploymentTrigger {
             DeploymentTrigger::PressureSwitch { pressure_pa } => format!("the deployment pressure {pressure_pa:.0} Pa"),
             DeploymentTrigger::Altitude { altitude_m } => format!("the deployment altitude {altitude_m} m"),
             DeploymentTrigger::Time { t_s } => format!("the deployment time t = {t_s} s"),
-            DeploymentTrigger::MachBelow { mach } => format!("the deployment Mach number {mach} on the descent (after being above it)"),
-            DeploymentTrigger::QbarBelow { qbar_pa } => format!("the deployment dynamic pressure {qbar_pa} Pa on the descent (after being above it)"),
+            DeploymentTrigger::MachBelow { mach } => {
+                format!("the deployment Mach number {mach} on the descent (after being above it)")
+            }
+            DeploymentTrigger::QbarBelow { qbar_pa } => {
+                format!("the deployment dynamic pressure {qbar_pa} Pa on the descent (after being above it)")
+            }
         }
     }
 }
@@ -137,7 +147,10 @@ pub struct TriggerWatch {
 impl TriggerWatch {
     /// A watch at the start of a flight (armed from the start unless a "below" trigger).
     pub fn new(trigger: DeploymentTrigger) -> Self {
-        TriggerWatch { trigger, armed: Cell::new(!trigger.needs_arming()) }
+        TriggerWatch {
+            trigger,
+            armed: Cell::new(!trigger.needs_arming()),
+        }
     }
 
     /// Observe a node of the flight (arms the trigger if `c` does) and return its residual.
@@ -176,18 +189,30 @@ pub struct Deployment {
 impl Deployment {
     /// The paper's: the pressure switch at 15 kft, no delay.
     pub fn paper() -> Self {
-        Deployment { kind: TriggerKind::PressureAltitude, value: DEPLOYMENT_ALTITUDE_M, trigger: DeploymentTrigger::paper(), delay_s: 0.0 }
+        Deployment {
+            kind: TriggerKind::PressureAltitude,
+            value: DEPLOYMENT_ALTITUDE_M,
+            trigger: DeploymentTrigger::paper(),
+            delay_s: 0.0,
+        }
     }
 
     /// The deployment of `config` (its `[deployment]`, or the paper's when omitted); errors
     /// name the key (`deployment.mach`) and the allowed range.
     pub fn from_config(config: &VehicleConfig) -> Result<Self> {
-        let Some(d) = &config.deployment else { return Ok(Self::paper()) };
+        let Some(d) = &config.deployment else {
+            return Ok(Self::paper());
+        };
         Self::from_section(d, config.entry.time_s)
     }
 
     fn from_section(d: &DeploymentConfig, entry_time_s: f64) -> Result<Self> {
-        let given = [("altitude_m", d.altitude_m), ("time_after_entry_s", d.time_after_entry_s), ("mach", d.mach), ("qbar_pa", d.qbar_pa)];
+        let given = [
+            ("altitude_m", d.altitude_m),
+            ("time_after_entry_s", d.time_after_entry_s),
+            ("mach", d.mach),
+            ("qbar_pa", d.qbar_pa),
+        ];
         let units = [" m", " s", "", " Pa"];
         let own = d.kind_key();
         if let Some(i) = given.iter().position(|(k, x)| *k != own && x.is_some()) {
@@ -195,7 +220,10 @@ impl Deployment {
             return Err(CoreError::invalid(
                 format!("deployment.{k}"),
                 format!("{}{}", limits::display_value(x.unwrap_or(f64::NAN)), units[i]),
-                format!("no value with trigger = {:?} (it reads deployment.{own} only)", d.trigger.as_str()),
+                format!(
+                    "no value with trigger = {:?} (it reads deployment.{own} only)",
+                    d.trigger.as_str()
+                ),
             ));
         }
         let value = given.iter().find(|(k, _)| *k == own).and_then(|(_, x)| *x);
@@ -203,19 +231,37 @@ impl Deployment {
             match value {
                 Some(x) => limit.check_as(&format!("deployment.{own}"), x),
                 None => limit.default.ok_or_else(|| {
-                    CoreError::invalid(format!("deployment.{own}"), "missing", format!("{} (required with trigger = {:?})", limit.allowed(), d.trigger.as_str()))
+                    CoreError::invalid(
+                        format!("deployment.{own}"),
+                        "missing",
+                        format!("{} (required with trigger = {:?})", limit.allowed(), d.trigger.as_str()),
+                    )
                 }),
             }
         };
         let (value, trigger) = match d.trigger {
             TriggerKind::PressureAltitude => {
                 let h = need(&limits::TRIGGER_ALTITUDE_M)?;
-                (h, DeploymentTrigger::PressureSwitch { pressure_pa: standard_pressure_pa(h) })
+                (
+                    h,
+                    DeploymentTrigger::PressureSwitch {
+                        pressure_pa: standard_pressure_pa(h),
+                    },
+                )
             }
             TriggerKind::Altitude => {
                 let h = match value {
                     Some(_) => need(&limits::TRIGGER_ALTITUDE_M)?,
-                    None => return Err(CoreError::invalid("deployment.altitude_m", "missing", format!("{} (required with trigger = \"altitude\")", limits::TRIGGER_ALTITUDE_M.allowed()))),
+                    None => {
+                        return Err(CoreError::invalid(
+                            "deployment.altitude_m",
+                            "missing",
+                            format!(
+                                "{} (required with trigger = \"altitude\")",
+                                limits::TRIGGER_ALTITUDE_M.allowed()
+                            ),
+                        ))
+                    }
                 };
                 (h, DeploymentTrigger::Altitude { altitude_m: h })
             }
@@ -233,7 +279,12 @@ impl Deployment {
             }
         };
         let delay_s = limits::DEPLOYMENT_DELAY_S.check_as("deployment.delay_s", d.delay_s)?;
-        Ok(Deployment { kind: d.trigger, value, trigger, delay_s })
+        Ok(Deployment {
+            kind: d.trigger,
+            value,
+            trigger,
+            delay_s,
+        })
     }
 
     /// Where a sample's point-mass trajectory may stop: [`TRAJECTORY_STOP_MARGIN_M`] below
@@ -242,14 +293,20 @@ impl Deployment {
     pub fn trajectory_stop_altitude_m(&self) -> f64 {
         match self.trigger {
             _ if self.delay_s > 0.0 => 0.0,
-            DeploymentTrigger::PressureSwitch { .. } | DeploymentTrigger::Altitude { .. } => (self.value - TRAJECTORY_STOP_MARGIN_M).max(0.0),
+            DeploymentTrigger::PressureSwitch { .. } | DeploymentTrigger::Altitude { .. } => {
+                (self.value - TRAJECTORY_STOP_MARGIN_M).max(0.0)
+            }
             _ => 0.0,
         }
     }
 
     /// The trigger's name, parameter and delay, as the metadata records them (JSON).
     pub fn to_json(&self) -> String {
-        let key = DeploymentConfig { trigger: self.kind, ..Default::default() }.kind_key();
+        let key = DeploymentConfig {
+            trigger: self.kind,
+            ..Default::default()
+        }
+        .kind_key();
         serde_json::json!({ "trigger": self.kind.as_str(), key: self.value, "delay_s": self.delay_s }).to_string()
     }
 }
@@ -271,14 +328,26 @@ mod tests {
     use super::*;
 
     fn cond(t_s: f64, altitude_m: f64, mach: f64, qbar_pa: f64) -> TriggerCondition {
-        TriggerCondition { t_s, altitude_m, pressure_pa: atmosphere::pressure_pa(altitude_m).unwrap(), mach, qbar_pa }
+        TriggerCondition {
+            t_s,
+            altitude_m,
+            pressure_pa: atmosphere::pressure_pa(altitude_m).unwrap(),
+            mach,
+            qbar_pa,
+        }
     }
 
     #[test]
     fn pressure_switch_fires_at_the_switch_pressure() {
         let t = DeploymentTrigger::paper();
         let p = atmosphere::pressure_pa(DEPLOYMENT_ALTITUDE_M).unwrap();
-        let c = |pressure_pa| TriggerCondition { t_s: 0.0, altitude_m: 0.0, pressure_pa, mach: 0.4, qbar_pa: 1e4 };
+        let c = |pressure_pa| TriggerCondition {
+            t_s: 0.0,
+            altitude_m: 0.0,
+            pressure_pa,
+            mach: 0.4,
+            qbar_pa: 1e4,
+        };
         assert!(t.residual(&c(0.99 * p)) < 0.0);
         assert_eq!(t.residual(&c(p)), 0.0);
         assert!(t.residual(&c(1.01 * p)) > 0.0);
@@ -308,10 +377,21 @@ mod tests {
     #[test]
     fn the_section_is_checked_and_names_the_key() {
         assert_eq!(section("").unwrap(), Deployment::paper());
-        assert_eq!(Deployment::from_config(&VehicleConfig::paper()).unwrap(), Deployment::paper());
-        assert_eq!(section("trigger = \"pressure_altitude\"\naltitude_m = 4572.0").unwrap(), Deployment::paper());
+        assert_eq!(
+            Deployment::from_config(&VehicleConfig::paper()).unwrap(),
+            Deployment::paper()
+        );
+        assert_eq!(
+            section("trigger = \"pressure_altitude\"\naltitude_m = 4572.0").unwrap(),
+            Deployment::paper()
+        );
         let d = section("trigger = \"time\"\ntime_after_entry_s = 100.0\ndelay_s = 1.5").unwrap();
-        assert_eq!(d.trigger, DeploymentTrigger::Time { t_s: VehicleConfig::paper().entry.time_s + 100.0 });
+        assert_eq!(
+            d.trigger,
+            DeploymentTrigger::Time {
+                t_s: VehicleConfig::paper().entry.time_s + 100.0
+            }
+        );
         assert_eq!(d.delay_s, 1.5);
         for (body, want) in [
             ("trigger = \"mach\"", "invalid deployment.mach: missing (allowed: a finite number in [0.01, 30] (required with trigger = \"mach\"))"),
@@ -325,16 +405,37 @@ mod tests {
             assert!(e.starts_with(want), "{body}: {e}");
         }
         let e = section("trigger = \"qbar\"").unwrap_err().to_string();
-        assert!(e.contains("deployment.trigger") && e.contains("dynamic_pressure"), "{e}");
+        assert!(
+            e.contains("deployment.trigger") && e.contains("dynamic_pressure"),
+            "{e}"
+        );
     }
 
     #[test]
     fn the_trajectory_stops_below_the_trigger_or_at_the_ground() {
-        assert_eq!(Deployment::paper().trajectory_stop_altitude_m(), DEPLOYMENT_ALTITUDE_M - TRAJECTORY_STOP_MARGIN_M);
-        assert_eq!(section("trigger = \"altitude\"\naltitude_m = 8000.0").unwrap().trajectory_stop_altitude_m(), 8000.0 - TRAJECTORY_STOP_MARGIN_M);
+        assert_eq!(
+            Deployment::paper().trajectory_stop_altitude_m(),
+            DEPLOYMENT_ALTITUDE_M - TRAJECTORY_STOP_MARGIN_M
+        );
+        assert_eq!(
+            section("trigger = \"altitude\"\naltitude_m = 8000.0")
+                .unwrap()
+                .trajectory_stop_altitude_m(),
+            8000.0 - TRAJECTORY_STOP_MARGIN_M
+        );
         assert_eq!(section("delay_s = 1.0").unwrap().trajectory_stop_altitude_m(), 0.0);
-        assert_eq!(section("trigger = \"mach\"\nmach = 0.5").unwrap().trajectory_stop_altitude_m(), 0.0);
-        let j: serde_json::Value = serde_json::from_str(&section("trigger = \"mach\"\nmach = 0.5\ndelay_s = 2.0").unwrap().to_json()).unwrap();
+        assert_eq!(
+            section("trigger = \"mach\"\nmach = 0.5")
+                .unwrap()
+                .trajectory_stop_altitude_m(),
+            0.0
+        );
+        let j: serde_json::Value = serde_json::from_str(
+            &section("trigger = \"mach\"\nmach = 0.5\ndelay_s = 2.0")
+                .unwrap()
+                .to_json(),
+        )
+        .unwrap();
         assert_eq!(j, serde_json::json!({"trigger": "mach", "mach": 0.5, "delay_s": 2.0}));
     }
 }

@@ -49,7 +49,11 @@ pub enum CoreError {
 impl CoreError {
     /// Shorthand for [`CoreError::InvalidParameter`].
     pub fn invalid(field: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        CoreError::InvalidParameter { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+        CoreError::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }
 
@@ -74,7 +78,11 @@ pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<f64> {
     if value.is_finite() && value >= lo && value <= hi {
         Ok(value)
     } else {
-        Err(CoreError::invalid(field, value, format!("a finite number in [{lo}, {hi}]")))
+        Err(CoreError::invalid(
+            field,
+            value,
+            format!("a finite number in [{lo}, {hi}]"),
+        ))
     }
 }
 
@@ -91,10 +99,16 @@ pub fn check_positive(field: &str, value: f64) -> Result<f64> {
 /// [`CoreError::InvalidParameter`] naming the first column whose length differs from
 /// the first one's.
 pub fn check_same_length(columns: &[(&str, usize)]) -> Result<usize> {
-    let Some(&(first, n)) = columns.first() else { return Ok(0) };
+    let Some(&(first, n)) = columns.first() else {
+        return Ok(0);
+    };
     match columns.iter().find(|(_, len)| *len != n) {
         None => Ok(n),
-        Some((name, len)) => Err(CoreError::invalid(*name, format!("length {len}"), format!("the length {n} of {first}"))),
+        Some((name, len)) => Err(CoreError::invalid(
+            *name,
+            format!("length {len}"),
+            format!("the length {n} of {first}"),
+        )),
     }
 }
 

@@ -119,42 +119,81 @@ impl Body {
             let seg = match *s {
                 SegmentConfig::SphericalCap { radius_m, length_m } => {
                     if i != 0 {
-                        return Err(CoreError::invalid(f("kind"), "spherical_cap", "a spherical cap only as the first segment"));
+                        return Err(CoreError::invalid(
+                            f("kind"),
+                            "spherical_cap",
+                            "a spherical cap only as the first segment",
+                        ));
                     }
                     check_positive(&f("radius_m"), radius_m)?;
                     check_positive(&f("length_m"), length_m)?;
                     if length_m > radius_m {
-                        return Err(CoreError::invalid(f("length_m"), length_m, format!("0 < length_m <= radius_m = {radius_m}")));
+                        return Err(CoreError::invalid(
+                            f("length_m"),
+                            length_m,
+                            format!("0 < length_m <= radius_m = {radius_m}"),
+                        ));
                     }
-                    let seg = Segment { x0: x, x1: x + length_m, shape: Shape::Cap { radius: radius_m } };
+                    let seg = Segment {
+                        x0: x,
+                        x1: x + length_m,
+                        shape: Shape::Cap { radius: radius_m },
+                    };
                     r = (2.0 * radius_m * length_m - length_m * length_m).sqrt();
                     seg
                 }
                 SegmentConfig::Cone { length_m, diameter_m } => {
                     if i != 0 {
-                        return Err(CoreError::invalid(f("kind"), "cone", "a sharp cone only as the first segment (use frustum)"));
+                        return Err(CoreError::invalid(
+                            f("kind"),
+                            "cone",
+                            "a sharp cone only as the first segment (use frustum)",
+                        ));
                     }
                     check_positive(&f("length_m"), length_m)?;
                     check_positive(&f("diameter_m"), diameter_m)?;
                     r = diameter_m / 2.0;
-                    Segment { x0: x, x1: x + length_m, shape: Shape::Linear { r0: 0.0, r1: r } }
+                    Segment {
+                        x0: x,
+                        x1: x + length_m,
+                        shape: Shape::Linear { r0: 0.0, r1: r },
+                    }
                 }
                 SegmentConfig::Frustum { length_m, diameter_m } => {
                     if i == 0 {
-                        return Err(CoreError::invalid(f("kind"), "frustum", "the first segment must be a cone or a spherical cap"));
+                        return Err(CoreError::invalid(
+                            f("kind"),
+                            "frustum",
+                            "the first segment must be a cone or a spherical cap",
+                        ));
                     }
                     check_positive(&f("length_m"), length_m)?;
                     check_positive(&f("diameter_m"), diameter_m)?;
-                    let seg = Segment { x0: x, x1: x + length_m, shape: Shape::Linear { r0: r, r1: diameter_m / 2.0 } };
+                    let seg = Segment {
+                        x0: x,
+                        x1: x + length_m,
+                        shape: Shape::Linear {
+                            r0: r,
+                            r1: diameter_m / 2.0,
+                        },
+                    };
                     r = diameter_m / 2.0;
                     seg
                 }
                 SegmentConfig::Cylinder { length_m } => {
                     if i == 0 {
-                        return Err(CoreError::invalid(f("kind"), "cylinder", "the first segment must be a cone or a spherical cap"));
+                        return Err(CoreError::invalid(
+                            f("kind"),
+                            "cylinder",
+                            "the first segment must be a cone or a spherical cap",
+                        ));
                     }
                     check_positive(&f("length_m"), length_m)?;
-                    Segment { x0: x, x1: x + length_m, shape: Shape::Linear { r0: r, r1: r } }
+                    Segment {
+                        x0: x,
+                        x1: x + length_m,
+                        shape: Shape::Linear { r0: r, r1: r },
+                    }
                 }
             };
             x = seg.x1;
@@ -253,7 +292,12 @@ impl Body {
                         for &(t, wt) in &GL4 {
                             let u = 0.5 * (a + b) + 0.5 * (b - a) * t;
                             let r = u.exp();
-                            out.push(Node { x: x_of(r), r, delta, w: (0.5 * (b - a) * wt * r / k).abs() });
+                            out.push(Node {
+                                x: x_of(r),
+                                r,
+                                delta,
+                                w: (0.5 * (b - a) * wt * r / k).abs(),
+                            });
                         }
                     }
                     if r0 == 0.0 {
@@ -261,7 +305,12 @@ impl Body {
                         let (a, b) = (s.x0, x_of(r_lo));
                         for &(t, wt) in &GL4 {
                             let x = 0.5 * (a + b) + 0.5 * (b - a) * t;
-                            out.push(Node { x, r: s.radius(x), delta, w: 0.5 * (b - a) * wt });
+                            out.push(Node {
+                                x,
+                                r: s.radius(x),
+                                delta,
+                                w: 0.5 * (b - a) * wt,
+                            });
                         }
                     }
                 }
@@ -286,7 +335,9 @@ impl Segment {
     /// 4-point Gauss-Legendre each; a cap in the variable phi, x = R (1 - cos phi).
     fn push_nodes(&self, n_sub: usize, split_at: Option<f64>, out: &mut Vec<Node>) {
         let s = self;
-        let mut cuts: Vec<f64> = (0..=n_sub).map(|k| s.x0 + (s.x1 - s.x0) * k as f64 / n_sub as f64).collect();
+        let mut cuts: Vec<f64> = (0..=n_sub)
+            .map(|k| s.x0 + (s.x1 - s.x0) * k as f64 / n_sub as f64)
+            .collect();
         if let Some(c) = split_at {
             if c > s.x0 && c < s.x1 {
                 cuts.push(c);
@@ -304,7 +355,12 @@ impl Segment {
                     let delta = slope.atan();
                     for &(t, wt) in &GL4 {
                         let x = 0.5 * (a + b) + 0.5 * (b - a) * t;
-                        out.push(Node { x, r: s.radius(x), delta, w: 0.5 * (b - a) * wt });
+                        out.push(Node {
+                            x,
+                            r: s.radius(x),
+                            delta,
+                            w: 0.5 * (b - a) * wt,
+                        });
                     }
                 }
                 Shape::Cap { radius } => {
@@ -344,7 +400,14 @@ mod tests {
     use super::*;
 
     fn cone_cylinder(ln: f64, lc: f64, d: f64) -> Body {
-        Body::new(&[SegmentConfig::Cone { length_m: ln, diameter_m: d }, SegmentConfig::Cylinder { length_m: lc }]).unwrap()
+        Body::new(&[
+            SegmentConfig::Cone {
+                length_m: ln,
+                diameter_m: d,
+            },
+            SegmentConfig::Cylinder { length_m: lc },
+        ])
+        .unwrap()
     }
 
     #[test]
@@ -372,7 +435,14 @@ mod tests {
     fn spherical_cap_volume_and_planform() {
         // Hemisphere of radius R followed by a cylinder: V = 2/3 pi R^3 + pi R^2 L.
         let (r, l) = (0.5, 2.0);
-        let b = Body::new(&[SegmentConfig::SphericalCap { radius_m: r, length_m: r }, SegmentConfig::Cylinder { length_m: l }]).unwrap();
+        let b = Body::new(&[
+            SegmentConfig::SphericalCap {
+                radius_m: r,
+                length_m: r,
+            },
+            SegmentConfig::Cylinder { length_m: l },
+        ])
+        .unwrap();
         let v = 2.0 / 3.0 * PI * r.powi(3) + PI * r * r * l;
         assert!((b.volume_m3 - v).abs() / v < 1e-10, "{} vs {}", b.volume_m3, v);
         let ap = PI * r * r / 2.0 + 2.0 * r * l;
@@ -383,8 +453,14 @@ mod tests {
     #[test]
     fn frustum_volume() {
         let b = Body::new(&[
-            SegmentConfig::Cone { length_m: 1.0, diameter_m: 0.5 },
-            SegmentConfig::Frustum { length_m: 1.0, diameter_m: 1.0 },
+            SegmentConfig::Cone {
+                length_m: 1.0,
+                diameter_m: 0.5,
+            },
+            SegmentConfig::Frustum {
+                length_m: 1.0,
+                diameter_m: 1.0,
+            },
         ])
         .unwrap();
         let (r0, r1) = (0.25, 0.5);
@@ -394,11 +470,19 @@ mod tests {
 
     #[test]
     fn bad_geometry_is_refused_with_the_field_named() {
-        let e = Body::new(&[SegmentConfig::Cone { length_m: -1.0, diameter_m: 1.0 }]).unwrap_err();
+        let e = Body::new(&[SegmentConfig::Cone {
+            length_m: -1.0,
+            diameter_m: 1.0,
+        }])
+        .unwrap_err();
         assert!(e.to_string().contains("geometry.segments[0].length_m"), "{e}");
         let e = Body::new(&[SegmentConfig::Cylinder { length_m: 1.0 }]).unwrap_err();
         assert!(e.to_string().contains("segments[0].kind"), "{e}");
-        let e = Body::new(&[SegmentConfig::Cone { length_m: 1.0, diameter_m: f64::NAN }]).unwrap_err();
+        let e = Body::new(&[SegmentConfig::Cone {
+            length_m: 1.0,
+            diameter_m: f64::NAN,
+        }])
+        .unwrap_err();
         assert!(e.to_string().contains("diameter_m"), "{e}");
         assert!(Body::new(&[]).is_err());
     }

@@ -61,7 +61,9 @@ pub fn display_value(value: f64) -> String {
     if !value.is_finite() {
         return format!("{value}");
     }
-    let rounded: f64 = format!("{value:.prec$e}", prec = MESSAGE_SIGNIFICANT_DIGITS - 1).parse().unwrap_or(value);
+    let rounded: f64 = format!("{value:.prec$e}", prec = MESSAGE_SIGNIFICANT_DIGITS - 1)
+        .parse()
+        .unwrap_or(value);
     format!("{rounded}")
 }
 
@@ -86,13 +88,34 @@ fn range_words(low: f64, high: f64, unit: &str) -> String {
 
 impl Limit {
     /// A setting with a default and a range.
-    pub const fn new(name: &'static str, unit: &'static str, default: Option<f64>, low: f64, high: f64, doc: &'static str) -> Self {
-        Limit { name, unit, default, low, high, doc }
+    pub const fn new(
+        name: &'static str,
+        unit: &'static str,
+        default: Option<f64>,
+        low: f64,
+        high: f64,
+        doc: &'static str,
+    ) -> Self {
+        Limit {
+            name,
+            unit,
+            default,
+            low,
+            high,
+            doc,
+        }
     }
 
     /// A fixed setting (not user-settable): default = low = high = `value`.
     pub const fn fixed(name: &'static str, unit: &'static str, value: f64, doc: &'static str) -> Self {
-        Limit { name, unit, default: Some(value), low: value, high: value, doc }
+        Limit {
+            name,
+            unit,
+            default: Some(value),
+            low: value,
+            high: value,
+            doc,
+        }
     }
 
     /// Whether `value` is finite and inside the range.
@@ -110,7 +133,11 @@ impl Limit {
         if self.contains(value) {
             Ok(value)
         } else {
-            Err(CoreError::invalid(field, with_unit(value, self.unit), range_words(self.low, self.high, self.unit)))
+            Err(CoreError::invalid(
+                field,
+                with_unit(value, self.unit),
+                range_words(self.low, self.high, self.unit),
+            ))
         }
     }
 
@@ -123,7 +150,11 @@ impl Limit {
     pub fn or_default(&self, value: Option<f64>) -> Result<f64> {
         match value.or(self.default) {
             Some(v) => self.check(v),
-            None => Err(CoreError::invalid(self.name, "none", "a value (this setting has no default)")),
+            None => Err(CoreError::invalid(
+                self.name,
+                "none",
+                "a value (this setting has no default)",
+            )),
         }
     }
 }
@@ -152,7 +183,11 @@ impl Parameter {
         if self.contains(value) {
             Ok(value)
         } else {
-            Err(CoreError::invalid(field, with_unit(value, self.unit), range_words(self.low, self.high, self.unit)))
+            Err(CoreError::invalid(
+                field,
+                with_unit(value, self.unit),
+                range_words(self.low, self.high, self.unit),
+            ))
         }
     }
 }
@@ -286,13 +321,32 @@ pub const MIN_ALTITUDE_M: f64 = -5_000.0;
 /// entry interface of a re-entry (400 kft = 121.92 km) is well inside.
 pub const MAX_ALTITUDE_M: f64 = 150_000.0;
 /// Geometric altitude range of the atmosphere model.
-pub const ALTITUDE_M: Limit =
-    Limit::new("altitude_m", "m", None, MIN_ALTITUDE_M, MAX_ALTITUDE_M, "geometric altitude range of the USSA-1976 model (NASA-TM-X-74335 tables start at -5 km)");
+pub const ALTITUDE_M: Limit = Limit::new(
+    "altitude_m",
+    "m",
+    None,
+    MIN_ALTITUDE_M,
+    MAX_ALTITUDE_M,
+    "geometric altitude range of the USSA-1976 model (NASA-TM-X-74335 tables start at -5 km)",
+);
 /// Altitude of the entry interface (vehicle file `entry.altitude_m`).
-pub const ENTRY_ALTITUDE_M: Limit =
-    Limit::new("entry_altitude_m", "m", None, 10_000.0, MAX_ALTITUDE_M, "geometric altitude of the entry interface, up to the top of the atmosphere model");
+pub const ENTRY_ALTITUDE_M: Limit = Limit::new(
+    "entry_altitude_m",
+    "m",
+    None,
+    10_000.0,
+    MAX_ALTITUDE_M,
+    "geometric altitude of the entry interface, up to the top of the atmosphere model",
+);
 /// Speed at the entry interface (vehicle file `entry.speed_m_s`).
-pub const ENTRY_SPEED_M_S: Limit = Limit::new("entry_speed_m_s", "m/s", None, 1.0, 12_000.0, "speed at the entry interface (below escape speed with margin)");
+pub const ENTRY_SPEED_M_S: Limit = Limit::new(
+    "entry_speed_m_s",
+    "m/s",
+    None,
+    1.0,
+    12_000.0,
+    "speed at the entry interface (below escape speed with margin)",
+);
 
 // ---------------------------------------------------------------------------------------
 // Deployment (vehicle file `[deployment]`; docs/model.md section 2a)
@@ -309,13 +363,32 @@ pub const TRIGGER_ALTITUDE_M: Limit = Limit::new(
     "deployment trigger altitude (pressure_altitude: the switch fires at the standard pressure there; altitude: the geometric altitude)",
 );
 /// Time after the entry interface of the trigger "time": within the longest simulated flight.
-pub const TRIGGER_TIME_AFTER_ENTRY_S: Limit =
-    Limit::new("deployment_time_after_entry_s", "s", None, 0.0, MAX_FLIGHT_TIME_S, "deployment trigger time after the entry interface (entry.time_s)");
+pub const TRIGGER_TIME_AFTER_ENTRY_S: Limit = Limit::new(
+    "deployment_time_after_entry_s",
+    "s",
+    None,
+    0.0,
+    MAX_FLIGHT_TIME_S,
+    "deployment trigger time after the entry interface (entry.time_s)",
+);
 /// Mach number of the trigger "mach" (fires below it on the descent after the maximum).
-pub const TRIGGER_MACH: Limit = Limit::new("deployment_mach", "-", None, 0.01, 30.0, "deployment trigger Mach number (fires when the Mach number falls below it after having been above it)");
+pub const TRIGGER_MACH: Limit = Limit::new(
+    "deployment_mach",
+    "-",
+    None,
+    0.01,
+    30.0,
+    "deployment trigger Mach number (fires when the Mach number falls below it after having been above it)",
+);
 /// Dynamic pressure of the trigger "dynamic_pressure" (fires below it on the descent after the maximum).
-pub const TRIGGER_QBAR_PA: Limit =
-    Limit::new("deployment_qbar_pa", "Pa", None, 1.0, 1.0e6, "deployment trigger dynamic pressure (fires when qbar falls below it after having been above it)");
+pub const TRIGGER_QBAR_PA: Limit = Limit::new(
+    "deployment_qbar_pa",
+    "Pa",
+    None,
+    1.0,
+    1.0e6,
+    "deployment trigger dynamic pressure (fires when qbar falls below it after having been above it)",
+);
 /// Longest delay from the trigger to line stretch, s (a mortar or a pilot chute takes
 /// about 0.1-2 s; a minute leaves room for a drogue phase flown under the same equations).
 pub const MAX_DEPLOYMENT_DELAY_S: f64 = 60.0;
@@ -370,7 +443,13 @@ pub const LIMITS: [Limit; 22] = [
 // draws them in this order, which its reproducibility contract fixes).
 
 /// Radial c.g. offset magnitude.
-pub const CG_OFFSET_M: Parameter = Parameter { name: "cg_offset_m", unit: "m", low: 0.0, high: 0.25, doc: "radial c.g. offset magnitude" };
+pub const CG_OFFSET_M: Parameter = Parameter {
+    name: "cg_offset_m",
+    unit: "m",
+    low: 0.0,
+    high: 0.25,
+    doc: "radial c.g. offset magnitude",
+};
 /// Direction of the c.g. offset.
 pub const CG_OFFSET_ANGLE_DEG: Parameter = Parameter {
     name: "cg_offset_angle_deg",
@@ -380,40 +459,133 @@ pub const CG_OFFSET_ANGLE_DEG: Parameter = Parameter {
     doc: "direction of the c.g. offset, from body z toward y (xi + phi_b of Eq. 5)",
 };
 /// Axial c.g. shift.
-pub const CG_DX_M: Parameter = Parameter { name: "cg_dx_m", unit: "m", low: -0.5, high: 0.5, doc: "axial c.g. shift from the trim position (positive aft)" };
+pub const CG_DX_M: Parameter = Parameter {
+    name: "cg_dx_m",
+    unit: "m",
+    low: -0.5,
+    high: 0.5,
+    doc: "axial c.g. shift from the trim position (positive aft)",
+};
 /// Roll damping.
-pub const CLP: Parameter = Parameter { name: "clp", unit: "-", low: -100.0, high: 0.0, doc: "roll damping C_lp" };
+pub const CLP: Parameter = Parameter {
+    name: "clp",
+    unit: "-",
+    low: -100.0,
+    high: 0.0,
+    doc: "roll damping C_lp",
+};
 /// Yaw damping.
-pub const CNR: Parameter = Parameter { name: "cnr", unit: "-", low: -100.0, high: 0.0, doc: "yaw damping C_nr" };
+pub const CNR: Parameter = Parameter {
+    name: "cnr",
+    unit: "-",
+    low: -100.0,
+    high: 0.0,
+    doc: "yaw damping C_nr",
+};
 /// Separation side (the sample also requires one of -1, 0, +1).
-pub const SEPARATION_SIDE: Parameter =
-    Parameter { name: "separation_side", unit: "-", low: -1.0, high: 1.0, doc: "side of the one-sided separation: +1, -1 or 0" };
+pub const SEPARATION_SIDE: Parameter = Parameter {
+    name: "separation_side",
+    unit: "-",
+    low: -1.0,
+    high: 1.0,
+    doc: "side of the one-sided separation: +1, -1 or 0",
+};
 /// Scale on C_s.
-pub const CS_SCALE: Parameter = Parameter { name: "cs_scale", unit: "-", low: 0.0, high: 10.0, doc: "scale on the side-force coefficient C_s(Re)" };
+pub const CS_SCALE: Parameter = Parameter {
+    name: "cs_scale",
+    unit: "-",
+    low: 0.0,
+    high: 10.0,
+    doc: "scale on the side-force coefficient C_s(Re)",
+};
 /// Initial pitch Euler angle.
-pub const THETA0_DEG: Parameter = Parameter { name: "theta0_deg", unit: "deg", low: -89.0, high: 89.0, doc: "initial pitch Euler angle (alpha - 90 deg)" };
+pub const THETA0_DEG: Parameter = Parameter {
+    name: "theta0_deg",
+    unit: "deg",
+    low: -89.0,
+    high: 89.0,
+    doc: "initial pitch Euler angle (alpha - 90 deg)",
+};
 /// Initial yaw Euler angle.
-pub const PSI0_DEG: Parameter = Parameter { name: "psi0_deg", unit: "deg", low: -360.0, high: 360.0, doc: "initial yaw Euler angle" };
+pub const PSI0_DEG: Parameter = Parameter {
+    name: "psi0_deg",
+    unit: "deg",
+    low: -360.0,
+    high: 360.0,
+    doc: "initial yaw Euler angle",
+};
 /// Initial roll Euler angle.
-pub const PHI0_DEG: Parameter =
-    Parameter { name: "phi0_deg", unit: "deg", low: -360.0, high: 360.0, doc: "initial roll Euler angle of the aeroballistic axes" };
+pub const PHI0_DEG: Parameter = Parameter {
+    name: "phi0_deg",
+    unit: "deg",
+    low: -360.0,
+    high: 360.0,
+    doc: "initial roll Euler angle of the aeroballistic axes",
+};
 /// Initial body roll angle.
-pub const PHIB0_DEG: Parameter = Parameter { name: "phib0_deg", unit: "deg", low: -720.0, high: 720.0, doc: "initial body roll angle" };
+pub const PHIB0_DEG: Parameter = Parameter {
+    name: "phib0_deg",
+    unit: "deg",
+    low: -720.0,
+    high: 720.0,
+    doc: "initial body roll angle",
+};
 /// Initial spin rate.
-pub const P0_DPS: Parameter = Parameter { name: "p0_dps", unit: "deg/s", low: -3600.0, high: 3600.0, doc: "initial spin rate p" };
+pub const P0_DPS: Parameter = Parameter {
+    name: "p0_dps",
+    unit: "deg/s",
+    low: -3600.0,
+    high: 3600.0,
+    doc: "initial spin rate p",
+};
 /// Initial pitch rate.
-pub const Q0_DPS: Parameter = Parameter { name: "q0_dps", unit: "deg/s", low: -3600.0, high: 3600.0, doc: "initial pitch rate q" };
+pub const Q0_DPS: Parameter = Parameter {
+    name: "q0_dps",
+    unit: "deg/s",
+    low: -3600.0,
+    high: 3600.0,
+    doc: "initial pitch rate q",
+};
 /// Initial yaw rate.
-pub const R0_DPS: Parameter = Parameter { name: "r0_dps", unit: "deg/s", low: -3600.0, high: 3600.0, doc: "initial yaw rate r" };
+pub const R0_DPS: Parameter = Parameter {
+    name: "r0_dps",
+    unit: "deg/s",
+    low: -3600.0,
+    high: 3600.0,
+    doc: "initial yaw rate r",
+};
 /// Scale on the mass.
-pub const MASS_SCALE: Parameter = Parameter { name: "mass_scale", unit: "-", low: 0.5, high: 2.0, doc: "scale on the mass (trajectory)" };
+pub const MASS_SCALE: Parameter = Parameter {
+    name: "mass_scale",
+    unit: "-",
+    low: 0.5,
+    high: 2.0,
+    doc: "scale on the mass (trajectory)",
+};
 /// Scale on the drag coefficient.
-pub const DRAG_SCALE: Parameter = Parameter { name: "drag_scale", unit: "-", low: 0.2, high: 5.0, doc: "scale on the drag coefficient (trajectory)" };
+pub const DRAG_SCALE: Parameter = Parameter {
+    name: "drag_scale",
+    unit: "-",
+    low: 0.2,
+    high: 5.0,
+    doc: "scale on the drag coefficient (trajectory)",
+};
 /// Scale on the atmospheric density.
-pub const DENSITY_SCALE: Parameter = Parameter { name: "density_scale", unit: "-", low: 0.2, high: 5.0, doc: "scale on the atmospheric density" };
+pub const DENSITY_SCALE: Parameter = Parameter {
+    name: "density_scale",
+    unit: "-",
+    low: 0.2,
+    high: 5.0,
+    doc: "scale on the atmospheric density",
+};
 /// Entry flight-path angle.
-pub const FLIGHT_PATH_DEG: Parameter =
-    Parameter { name: "flight_path_deg", unit: "deg", low: -90.0, high: -0.1, doc: "entry flight-path angle at the entry interface" };
+pub const FLIGHT_PATH_DEG: Parameter = Parameter {
+    name: "flight_path_deg",
+    unit: "deg",
+    low: -90.0,
+    high: -0.1,
+    doc: "entry flight-path angle at the entry interface",
+};
 
 // The parachute's parameters (vehicle file `[parachute]`), appended after the 18 above
 // so that every earlier parameter keeps its random draws. They apply only to a vehicle
@@ -442,7 +614,8 @@ pub const PARACHUTE_X1: Parameter = Parameter {
     unit: "-",
     low: 0.01,
     high: 1.0,
-    doc: "opening-force reduction factor X_1 of the finite payload mass (Knacke: from the mass ratio; 1 = infinite mass)",
+    doc:
+        "opening-force reduction factor X_1 of the finite payload mass (Knacke: from the mass ratio; 1 = infinite mass)",
 };
 /// Canopy fill constant.
 pub const PARACHUTE_FILL_CONSTANT: Parameter = Parameter {
@@ -454,16 +627,28 @@ pub const PARACHUTE_FILL_CONSTANT: Parameter = Parameter {
 };
 /// The parachute's dispersion parameters, in sampling order (the last entries of
 /// [`PARAMETERS`]).
-pub const PARACHUTE_PARAMETERS: [Parameter; 4] = [PARACHUTE_CDS_M2, PARACHUTE_CX, PARACHUTE_X1, PARACHUTE_FILL_CONSTANT];
+pub const PARACHUTE_PARAMETERS: [Parameter; 4] =
+    [PARACHUTE_CDS_M2, PARACHUTE_CX, PARACHUTE_X1, PARACHUTE_FILL_CONSTANT];
 
 /// Nominal diameter D_0 of the parachute (vehicle file `parachute.d0_m`): the length of
 /// the fill time t_f = n D_0 / V. Not dispersed (a geometry, not a handbook factor).
-pub const PARACHUTE_D0_M: Limit =
-    Limit::new("parachute_d0_m", "m", None, 0.01, 200.0, "nominal diameter D_0 of the parachute canopy (fill time t_f = n D_0 / V)");
+pub const PARACHUTE_D0_M: Limit = Limit::new(
+    "parachute_d0_m",
+    "m",
+    None,
+    0.01,
+    200.0,
+    "nominal diameter D_0 of the parachute canopy (fill time t_f = n D_0 / V)",
+);
 
 /// Scale on the wind profile (6-DOF model only; issue 13).
-pub const WIND_SCALE: Parameter =
-    Parameter { name: "wind_scale", unit: "-", low: 0.0, high: 10.0, doc: "scale on the wind profile's speeds (6-DOF model only; the 7-state model has no wind)" };
+pub const WIND_SCALE: Parameter = Parameter {
+    name: "wind_scale",
+    unit: "-",
+    low: 0.0,
+    high: 10.0,
+    doc: "scale on the wind profile's speeds (6-DOF model only; the 7-state model has no wind)",
+};
 /// Rotation of the wind profile (6-DOF model only; issue 13).
 pub const WIND_DIRECTION_DEG: Parameter = Parameter {
     name: "wind_direction_deg",
@@ -534,8 +719,14 @@ mod tests {
 
     #[test]
     fn messages_name_the_field_and_the_range() {
-        assert_eq!(CS_SCALE.check(-0.31).unwrap_err().to_string(), "invalid cs_scale: -0.31 (allowed: a finite number in [0, 10])");
-        assert_eq!(DT_S.check(0.0).unwrap_err().to_string(), "invalid dt_s: 0 s (allowed: a finite number in [0.00001, 1] s)");
+        assert_eq!(
+            CS_SCALE.check(-0.31).unwrap_err().to_string(),
+            "invalid cs_scale: -0.31 (allowed: a finite number in [0, 10])"
+        );
+        assert_eq!(
+            DT_S.check(0.0).unwrap_err().to_string(),
+            "invalid dt_s: 0 s (allowed: a finite number in [0.00001, 1] s)"
+        );
         assert!(THETA0_DEG.check(89.0).is_ok() && THETA0_DEG.check(89.001).is_err());
         assert!(DT_S.check(f64::NAN).is_err());
         assert_eq!(DT_S.or_default(None).unwrap(), DEFAULT_DT_S);

@@ -24,7 +24,13 @@ pub fn rk4_step<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVector<f6
 /// steps from the same (t, y)): the same arithmetic, so the same bits as [`rk4_step`] (test
 /// `step_with_k1_is_rk4_step_bit_for_bit`).
 #[inline]
-pub fn rk4_step_from<S: OdeSystem<N>, const N: usize>(sys: &S, t: f64, y: &SVector<f64, N>, h: f64, k1: SVector<f64, N>) -> SVector<f64, N> {
+pub fn rk4_step_from<S: OdeSystem<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &SVector<f64, N>,
+    h: f64,
+    k1: SVector<f64, N>,
+) -> SVector<f64, N> {
     let k2 = sys.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)));
     let k3 = sys.derivative(t + 0.5 * h, &(y + k2 * (0.5 * h)));
     let k4 = sys.derivative(t + h, &(y + k3 * h));
@@ -62,7 +68,10 @@ pub fn rk4_step_from_pair<S: OdeSystem<N>, const N: usize>(
     let k3b = sb.derivative(tb + 0.5 * hb, &(yb + k2b * (0.5 * hb)));
     let k4a = sa.derivative(ta + ha, &(ya + k3a * ha));
     let k4b = sb.derivative(tb + hb, &(yb + k3b * hb));
-    (ya + (k1a + k2a * 2.0 + k3a * 2.0 + k4a) * (ha / 6.0), yb + (k1b + k2b * 2.0 + k3b * 2.0 + k4b) * (hb / 6.0))
+    (
+        ya + (k1a + k2a * 2.0 + k3a * 2.0 + k4a) * (ha / 6.0),
+        yb + (k1b + k2b * 2.0 + k3b * 2.0 + k4b) * (hb / 6.0),
+    )
 }
 
 #[cfg(test)]
@@ -109,7 +118,11 @@ mod tests {
             let (t, h) = (k as f64 * 0.037, 0.037 + 1e-3 * (k % 7) as f64);
             let a = rk4_step(&Pendulum, t, &y, h);
             let b = rk4_step_from(&Pendulum, t, &y, h, Pendulum.derivative(t, &y));
-            assert_eq!((a[0].to_bits(), a[1].to_bits()), (b[0].to_bits(), b[1].to_bits()), "step {k}");
+            assert_eq!(
+                (a[0].to_bits(), a[1].to_bits()),
+                (b[0].to_bits(), b[1].to_bits()),
+                "step {k}"
+            );
             y = a;
         }
     }
@@ -121,7 +134,10 @@ mod tests {
         struct Damped(f64);
         impl OdeSystem<2> for Damped {
             fn derivative(&self, t: f64, y: &Vector2<f64>) -> Vector2<f64> {
-                Vector2::new(y[1], -y[0].sin() * self.0 * (1.0 + 0.1 * t).sqrt() - 0.3 * y[1] * y[1].abs())
+                Vector2::new(
+                    y[1],
+                    -y[0].sin() * self.0 * (1.0 + 0.1 * t).sqrt() - 0.3 * y[1] * y[1].abs(),
+                )
             }
         }
         let (sa, sb) = (Damped(1.0), Damped(2.7));
@@ -131,7 +147,11 @@ mod tests {
             let (tb, hb) = (5.0 + k as f64 * 0.05, 0.05);
             let (pa, pb) = rk4_step_pair((&sa, ta, &ya, ha), (&sb, tb, &yb, hb));
             let (a, b) = (rk4_step(&sa, ta, &ya, ha), rk4_step(&sb, tb, &yb, hb));
-            assert_eq!([pa[0].to_bits(), pa[1].to_bits(), pb[0].to_bits(), pb[1].to_bits()], [a[0].to_bits(), a[1].to_bits(), b[0].to_bits(), b[1].to_bits()], "step {k}");
+            assert_eq!(
+                [pa[0].to_bits(), pa[1].to_bits(), pb[0].to_bits(), pb[1].to_bits()],
+                [a[0].to_bits(), a[1].to_bits(), b[0].to_bits(), b[1].to_bits()],
+                "step {k}"
+            );
             // and the two lanes are not the same computation
             assert_ne!(a, b);
             (ya, yb) = (a, b);

@@ -141,16 +141,31 @@ pub struct KeyRule {
 const POSITIVE: &str = "a finite number > 0";
 
 fn words(unit: &'static str, allowed: impl Into<String>) -> KeyRule {
-    KeyRule { unit, allowed: allowed.into(), when_omitted: None, range: None, positive: false }
+    KeyRule {
+        unit,
+        allowed: allowed.into(),
+        when_omitted: None,
+        range: None,
+        positive: false,
+    }
 }
 fn positive(unit: &'static str, extra: &str) -> KeyRule {
-    KeyRule { positive: true, ..words(unit, format!("{POSITIVE}{extra}")) }
+    KeyRule {
+        positive: true,
+        ..words(unit, format!("{POSITIVE}{extra}"))
+    }
 }
 fn limit(l: &Limit) -> KeyRule {
-    KeyRule { range: Some((l.low, l.high)), ..words(l.unit, l.allowed()) }
+    KeyRule {
+        range: Some((l.low, l.high)),
+        ..words(l.unit, l.allowed())
+    }
 }
 fn parameter(p: &Parameter) -> KeyRule {
-    KeyRule { range: Some((p.low, p.high)), ..words(p.unit, p.allowed()) }
+    KeyRule {
+        range: Some((p.low, p.high)),
+        ..words(p.unit, p.allowed())
+    }
 }
 
 /// The allowed values of a [start, end] Mach band (as `check_band` in module `aero` says).
@@ -249,7 +264,11 @@ fn deref<'a>(defs: &'a Value, v: &'a Value) -> (&'a Value, Option<&'a str>) {
         Some(alts) => alts.iter().find(|a| a.get("$ref").is_some()).unwrap_or(v),
         None => v,
     };
-    match target.get("$ref").and_then(Value::as_str).and_then(|r| r.rsplit('/').next()) {
+    match target
+        .get("$ref")
+        .and_then(Value::as_str)
+        .and_then(|r| r.rsplit('/').next())
+    {
         Some(name) => (&defs[name], Some(name)),
         None => (v, None),
     }
@@ -257,7 +276,12 @@ fn deref<'a>(defs: &'a Value, v: &'a Value) -> (&'a Value, Option<&'a str>) {
 
 /// The description of a schema node (joined onto one line).
 fn describe(v: &Value) -> String {
-    v.get("description").and_then(Value::as_str).unwrap_or("").split_whitespace().collect::<Vec<_>>().join(" ")
+    v.get("description")
+        .and_then(Value::as_str)
+        .unwrap_or("")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The kind of a property's schema.
@@ -267,8 +291,16 @@ fn kind_of(defs: &Value, prop: &Value) -> &'static str {
         return "table";
     }
     // a unit enum (a choice of names, each documented): a string
-    let is_name = |x: &Value| x.get("const").is_some_and(Value::is_string) || x.get("enum").and_then(Value::as_array).is_some_and(|e| e.iter().all(Value::is_string));
-    if t.get("oneOf").and_then(Value::as_array).is_some_and(|alts| alts.iter().all(is_name)) {
+    let is_name = |x: &Value| {
+        x.get("const").is_some_and(Value::is_string)
+            || x.get("enum")
+                .and_then(Value::as_array)
+                .is_some_and(|e| e.iter().all(Value::is_string))
+    };
+    if t.get("oneOf")
+        .and_then(Value::as_array)
+        .is_some_and(|alts| alts.iter().all(is_name))
+    {
         return "string";
     }
     let ty = match t.get("type") {
@@ -296,13 +328,23 @@ fn kind_of(defs: &Value, prop: &Value) -> &'static str {
 
 /// The keys of one object schema, dotted with `prefix`.
 fn object_keys(defs: &Value, obj: &Value, section: &str, prefix: &str, skip: &[&str]) -> Vec<KeyDoc> {
-    let required: Vec<&str> = obj.get("required").and_then(Value::as_array).map(|a| a.iter().filter_map(Value::as_str).collect()).unwrap_or_default();
-    let Some(props) = obj.get("properties").and_then(Value::as_object) else { return Vec::new() };
+    let required: Vec<&str> = obj
+        .get("required")
+        .and_then(Value::as_array)
+        .map(|a| a.iter().filter_map(Value::as_str).collect())
+        .unwrap_or_default();
+    let Some(props) = obj.get("properties").and_then(Value::as_object) else {
+        return Vec::new();
+    };
     props
         .iter()
         .filter(|(k, _)| !skip.contains(&k.as_str()))
         .map(|(k, p)| {
-            let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
             let rule = key_rule(&key);
             KeyDoc {
                 section: section.to_string(),
@@ -323,7 +365,10 @@ fn object_keys(defs: &Value, obj: &Value, section: &str, prefix: &str, skip: &[&
 pub fn vehicle_schema() -> VehicleSchema {
     let root = raw_schema();
     let defs = &root["$defs"];
-    let mut sections = vec![SectionDoc { name: String::new(), doc: "top-level keys, before the first section".into() }];
+    let mut sections = vec![SectionDoc {
+        name: String::new(),
+        doc: "top-level keys, before the first section".into(),
+    }];
     let mut keys = Vec::new();
     let top: Vec<KeyDoc> = object_keys(defs, &root, "", "", &[]);
     for k in top {
@@ -333,7 +378,10 @@ pub fn vehicle_schema() -> VehicleSchema {
                 d if d.is_empty() => k.doc.clone(),
                 d => d,
             };
-            sections.push(SectionDoc { name: k.key.clone(), doc });
+            sections.push(SectionDoc {
+                name: k.key.clone(),
+                doc,
+            });
             keys.extend(object_keys(defs, obj, &k.key, &k.key, &[]));
         } else {
             keys.push(k);
@@ -347,7 +395,11 @@ pub fn vehicle_schema() -> VehicleSchema {
                 .map(|v| {
                     let kind = v["properties"]["kind"]["const"].as_str().unwrap_or("").to_string();
                     let prefix = format!("segments.{kind}");
-                    SegmentKindDoc { keys: object_keys(defs, v, "geometry", &prefix, &["kind"]), doc: describe(v), kind }
+                    SegmentKindDoc {
+                        keys: object_keys(defs, v, "geometry", &prefix, &["kind"]),
+                        doc: describe(v),
+                        kind,
+                    }
                 })
                 .collect()
         })
@@ -367,7 +419,8 @@ pub fn vehicle_schema() -> VehicleSchema {
     let builtin_tables = BUILTIN
         .iter()
         .map(|b| {
-            let t = crate::tables::builtin_table(b.name).expect("every built-in table reads (test every_builtin_table_reads_and_is_made_for_a_table_key)");
+            let t = crate::tables::builtin_table(b.name)
+                .expect("every built-in table reads (test every_builtin_table_reads_and_is_made_for_a_table_key)");
             BuiltinDoc {
                 name: b.name.into(),
                 key: b.key.into(),
@@ -380,7 +433,14 @@ pub fn vehicle_schema() -> VehicleSchema {
             }
         })
         .collect();
-    VehicleSchema { sections, keys, segment_kinds, table_keys, builtin_tables, table_forms: TABLE_FORMS.into() }
+    VehicleSchema {
+        sections,
+        keys,
+        segment_kinds,
+        table_keys,
+        builtin_tables,
+        table_forms: TABLE_FORMS.into(),
+    }
 }
 
 /// [`vehicle_schema`] as a JSON document.
@@ -394,7 +454,11 @@ mod tests {
     use crate::vehicle::Vehicle;
 
     fn all_keys(s: &VehicleSchema) -> Vec<KeyDoc> {
-        s.keys.iter().cloned().chain(s.segment_kinds.iter().flat_map(|k| k.keys.clone())).collect()
+        s.keys
+            .iter()
+            .cloned()
+            .chain(s.segment_kinds.iter().flat_map(|k| k.keys.clone()))
+            .collect()
     }
 
     #[test]
@@ -403,22 +467,53 @@ mod tests {
         let keys = all_keys(&s);
         assert!(keys.len() > 30, "{}", keys.len());
         for k in &keys {
-            assert!(key_rule(&k.key).is_some(), "key {} has no rule in schema::key_rule: add its unit and allowed range there", k.key);
+            assert!(
+                key_rule(&k.key).is_some(),
+                "key {} has no rule in schema::key_rule: add its unit and allowed range there",
+                k.key
+            );
             assert!(!k.doc.is_empty(), "key {} has no doc comment in its serde type", k.key);
-            assert!(!["object", "array"].contains(&k.kind.as_str()), "key {}: kind {}", k.key, k.kind);
+            assert!(
+                !["object", "array"].contains(&k.kind.as_str()),
+                "key {}: kind {}",
+                k.key,
+                k.kind
+            );
         }
-        assert_eq!(s.segment_kinds.iter().map(|k| k.kind.as_str()).collect::<Vec<_>>(), vec!["spherical_cap", "cone", "frustum", "cylinder"]);
+        assert_eq!(
+            s.segment_kinds.iter().map(|k| k.kind.as_str()).collect::<Vec<_>>(),
+            vec!["spherical_cap", "cone", "frustum", "cylinder"]
+        );
         let sections: Vec<&str> = s.sections.iter().map(|k| k.name.as_str()).collect();
-        assert_eq!(sections[..7], ["", "mass", "geometry", "cg", "aero", "entry", "initial"], "the sections in file order");
+        assert_eq!(
+            sections[..7],
+            ["", "mass", "geometry", "cg", "aero", "entry", "initial"],
+            "the sections in file order"
+        );
         // optional keys: the defaulted tables and cg.x_m (a later section may add its own)
         let optional: Vec<&str> = keys.iter().filter(|k| !k.required).map(|k| k.key.as_str()).collect();
-        for k in ["cg.x_m", "aero.crossflow_drag_table", "aero.cylinder_drag_table", "aero.eta_table", "aero.axial_force_nose_table", "aero.axial_force_base_table"] {
+        for k in [
+            "cg.x_m",
+            "aero.crossflow_drag_table",
+            "aero.cylinder_drag_table",
+            "aero.eta_table",
+            "aero.axial_force_nose_table",
+            "aero.axial_force_base_table",
+        ] {
             assert!(optional.contains(&k), "{k} is optional");
         }
-        for k in ["mass.mass_kg", "aero.side_force_table", "entry.time_s", "initial.theta_deg"] {
+        for k in [
+            "mass.mass_kg",
+            "aero.side_force_table",
+            "entry.time_s",
+            "initial.theta_deg",
+        ] {
             assert!(!optional.contains(&k), "{k} is required");
         }
-        assert_eq!(keys.iter().find(|k| k.key == "aero.eta_table").unwrap().default, Some(Value::from("eta_vs_fineness")));
+        assert_eq!(
+            keys.iter().find(|k| k.key == "aero.eta_table").unwrap().default,
+            Some(Value::from("eta_vs_fineness"))
+        );
     }
 
     #[test]
@@ -429,9 +524,13 @@ mod tests {
         let body = &text[start..text[start..].find("_ => return None").unwrap() + start];
         let keys: Vec<String> = all_keys(&vehicle_schema()).into_iter().map(|k| k.key).collect();
         for piece in body.split('"').skip(1).step_by(2) {
-            let is_key = piece.chars().all(|c| c.is_ascii_lowercase() || c == '_' || c == '.') && (piece.contains('.') || piece == "name");
+            let is_key = piece.chars().all(|c| c.is_ascii_lowercase() || c == '_' || c == '.')
+                && (piece.contains('.') || piece == "name");
             if is_key && !piece.starts_with('.') {
-                assert!(keys.iter().any(|k| k == piece), "key_rule has a rule for {piece}, which the vehicle file does not have");
+                assert!(
+                    keys.iter().any(|k| k == piece),
+                    "key_rule has a rule for {piece}, which the vehicle file does not have"
+                );
             }
         }
     }
@@ -440,10 +539,20 @@ mod tests {
     fn units_follow_the_key_names() {
         for k in all_keys(&vehicle_schema()) {
             let name = k.key.rsplit('.').next().unwrap();
-            let want = [("_kg_m2", "kg m^2"), ("_m2", "m^2"), ("_pa", "Pa"), ("_kg", "kg"), ("_m_s", "m/s"), ("_dps", "deg/s"), ("_deg", "deg"), ("_m", "m"), ("_s", "s")]
-                .iter()
-                .find(|(suffix, _)| name.ends_with(suffix))
-                .map_or("-", |(_, u)| *u);
+            let want = [
+                ("_kg_m2", "kg m^2"),
+                ("_m2", "m^2"),
+                ("_pa", "Pa"),
+                ("_kg", "kg"),
+                ("_m_s", "m/s"),
+                ("_dps", "deg/s"),
+                ("_deg", "deg"),
+                ("_m", "m"),
+                ("_s", "s"),
+            ]
+            .iter()
+            .find(|(suffix, _)| name.ends_with(suffix))
+            .map_or("-", |(_, u)| *u);
             assert_eq!(k.unit, want, "{}: unit {} but its name says {}", k.key, k.unit, want);
         }
     }
@@ -455,7 +564,8 @@ mod tests {
         let mut v = serde_json::to_value(VehicleConfig::paper()).unwrap();
         let (section, name) = key.split_once('.').unwrap();
         if section == "parachute" && v.get("parachute").is_none() {
-            v["parachute"] = serde_json::json!({"cds_m2": 5.0, "d0_m": 3.0, "cx": 1.05, "x1": 0.9, "fill_constant": 14.0});
+            v["parachute"] =
+                serde_json::json!({"cds_m2": 5.0, "d0_m": 3.0, "cx": 1.05, "x1": 0.9, "fill_constant": 14.0});
         }
         if section == "deployment" {
             // the trigger that reads the key
@@ -480,15 +590,33 @@ mod tests {
             let refused = |value: f64| match Vehicle::new(with(&k.key, value)) {
                 Ok(_) => false,
                 Err(e) => {
-                    assert!(e.to_string().contains(&k.key), "{} = {value}: the error does not name the key: {e}", k.key);
+                    assert!(
+                        e.to_string().contains(&k.key),
+                        "{} = {value}: the error does not name the key: {e}",
+                        k.key
+                    );
                     true
                 }
             };
             if let Some((lo, hi)) = rule.range {
                 let step = |b: f64| 1e-6 * b.abs().max(1.0);
-                assert!(refused(lo - step(lo)), "{} = {} (below the documented {lo}) is accepted", k.key, lo - step(lo));
-                assert!(refused(hi + step(hi)), "{} = {} (above the documented {hi}) is accepted", k.key, hi + step(hi));
-                assert!(!refused(lo) && !refused(hi), "{}: a documented bound ({lo} or {hi}) is refused", k.key);
+                assert!(
+                    refused(lo - step(lo)),
+                    "{} = {} (below the documented {lo}) is accepted",
+                    k.key,
+                    lo - step(lo)
+                );
+                assert!(
+                    refused(hi + step(hi)),
+                    "{} = {} (above the documented {hi}) is accepted",
+                    k.key,
+                    hi + step(hi)
+                );
+                assert!(
+                    !refused(lo) && !refused(hi),
+                    "{}: a documented bound ({lo} or {hi}) is refused",
+                    k.key
+                );
                 probed += 1;
             }
             if rule.positive {
@@ -496,19 +624,33 @@ mod tests {
                 probed += 1;
             }
         }
-        assert!(probed >= 15, "every range and positivity rule of a section key is probed ({probed})");
+        assert!(
+            probed >= 15,
+            "every range and positivity rule of a section key is probed ({probed})"
+        );
         // the rules that involve two keys
         let mut c = VehicleConfig::paper();
         c.mass.ix_kg_m2 = 2.0 * c.mass.iy_kg_m2 * (1.0 + 1e-9);
         assert!(Vehicle::new(c).unwrap_err().to_string().contains("mass.ix_kg_m2"));
         let hi = limits::CG_OFFSET_M.high;
-        for (dy, dz, ok) in [(hi, 0.0, true), (0.0, -hi, true), (hi * (1.0 + 1e-9), 0.0, false), (0.6 * hi, 0.9 * hi, false)] {
+        for (dy, dz, ok) in [
+            (hi, 0.0, true),
+            (0.0, -hi, true),
+            (hi * (1.0 + 1e-9), 0.0, false),
+            (0.6 * hi, 0.9 * hi, false),
+        ] {
             let mut c = VehicleConfig::paper();
             (c.cg.dy_m, c.cg.dz_m) = (dy, dz);
             assert_eq!(Vehicle::new(c).is_ok(), ok, "offset ({dy}, {dz})");
         }
         let len = Vehicle::paper().body.length_m;
-        for (x, ok) in [(0.0, false), (1.5, true), (len, true), (len * 1.01, false), (-0.1, false)] {
+        for (x, ok) in [
+            (0.0, false),
+            (1.5, true),
+            (len, true),
+            (len * 1.01, false),
+            (-0.1, false),
+        ] {
             // at the tip the local radius is 0: the 0.36 cm offset lies outside the body
             let mut c = VehicleConfig::paper();
             c.cg.x_m = Some(x);
@@ -519,7 +661,11 @@ mod tests {
     #[test]
     fn the_schema_is_json() {
         let v: Value = serde_json::from_str(&vehicle_schema_json()).unwrap();
-        assert!(v["keys"].as_array().unwrap().iter().any(|k| k["key"] == "entry.flight_path_deg" && k["unit"] == "deg"));
+        assert!(v["keys"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|k| k["key"] == "entry.flight_path_deg" && k["unit"] == "deg"));
         assert_eq!(v["builtin_tables"].as_array().unwrap().len(), BUILTIN.len());
     }
 }

@@ -83,7 +83,15 @@ impl Scheme {
     /// The scheme called `name`, or an error listing the names.
     pub fn from_name(name: &str) -> Result<Scheme> {
         Scheme::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| {
-            CoreError::invalid("scheme", format!("{name:?}"), Scheme::ALL.iter().map(|s| format!("{:?}", s.name())).collect::<Vec<_>>().join(" or "))
+            CoreError::invalid(
+                "scheme",
+                format!("{name:?}"),
+                Scheme::ALL
+                    .iter()
+                    .map(|s| format!("{:?}", s.name()))
+                    .collect::<Vec<_>>()
+                    .join(" or "),
+            )
         })
     }
 }
@@ -100,6 +108,9 @@ mod tests {
             assert_eq!(Scheme::from_name(s.name()).unwrap(), s);
         }
         assert_eq!(Scheme::default(), Scheme::Scheduled);
-        assert_eq!(Scheme::from_name("fast").unwrap_err().to_string(), "invalid scheme: \"fast\" (allowed: \"scheduled\" or \"legacy\")");
+        assert_eq!(
+            Scheme::from_name("fast").unwrap_err().to_string(),
+            "invalid scheme: \"fast\" (allowed: \"scheduled\" or \"legacy\")"
+        );
     }
 }

@@ -25,7 +25,12 @@ use std::collections::HashMap;
 type Key = [u64; 4];
 
 fn key(p: &TrajectoryParams) -> Key {
-    [p.mass_scale.to_bits(), p.drag_scale.to_bits(), p.density_scale.to_bits(), p.entry_flight_path_rad.to_bits()]
+    [
+        p.mass_scale.to_bits(),
+        p.drag_scale.to_bits(),
+        p.density_scale.to_bits(),
+        p.entry_flight_path_rad.to_bits(),
+    ]
 }
 
 /// The trajectories of the parameter sets that occur more than once among a batch's
@@ -63,10 +68,12 @@ impl SharedTrajectories {
         let items: Vec<(TrajectoryParams, Trajectory)> = repeated
             .par_chunks(2)
             .flat_map_iter(|c| c.iter().copied().zip(integrate(c)))
-            .filter_map(|(p, t)| t.ok().map(|mut t| {
-                t.shrink_to_fit();
-                (p, t)
-            }))
+            .filter_map(|(p, t)| {
+                t.ok().map(|mut t| {
+                    t.shrink_to_fit();
+                    (p, t)
+                })
+            })
             .collect();
         Self::from_items(items)
     }
@@ -127,7 +134,12 @@ mod tests {
             let shared = s.get(&p).expect("a repeated set is shared");
             let own = Trajectory::integrate(&v, &p).unwrap();
             assert_eq!(shared.len(), own.len());
-            for (x, y) in shared.qbar_pa.iter().chain(&shared.altitude_m).zip(own.qbar_pa.iter().chain(&own.altitude_m)) {
+            for (x, y) in shared
+                .qbar_pa
+                .iter()
+                .chain(&shared.altitude_m)
+                .zip(own.qbar_pa.iter().chain(&own.altitude_m))
+            {
                 assert_eq!(x.to_bits(), y.to_bits());
             }
         }

@@ -10,8 +10,8 @@
 //! the same strict parser ([`Table1D::from_csv`]): its errors name the file, the line
 //! (and data row) and the column.
 
-use crate::csv_text;
 use crate::config::{TableKey, TableSource, VehicleConfig, TABLE_KEYS};
+use crate::csv_text;
 use crate::error::{CoreError, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -141,7 +141,11 @@ impl TableSource {
     pub fn resolve(&self, field: &str) -> Result<Table1D> {
         match self {
             TableSource::Builtin(n) => builtin_table(n).map_err(|e| match e {
-                CoreError::InvalidParameter { value, allowed, .. } => CoreError::InvalidParameter { field: field.into(), value, allowed },
+                CoreError::InvalidParameter { value, allowed, .. } => CoreError::InvalidParameter {
+                    field: field.into(),
+                    value,
+                    allowed,
+                },
                 other => other,
             }),
             TableSource::Inline { x, y, .. } => Table1D::new(field, x.clone(), y.clone()),
@@ -165,7 +169,11 @@ impl VehicleConfig {
             if let TableSource::File { file, x, y } = t {
                 let table = Table1D::from_csv_file(key, base_dir, file, x, y)?;
                 let source = Some(format!("{file} (columns {x}, {y})"));
-                *t = TableSource::Inline { x: table.x, y: table.y, source };
+                *t = TableSource::Inline {
+                    x: table.x,
+                    y: table.y,
+                    source,
+                };
             }
         }
         // the coefficient file of [coefficients] (module aero::coefficient_table) and the
@@ -176,7 +184,6 @@ impl VehicleConfig {
         self.resolve_trajectory_file(base_dir)
     }
 }
-
 
 /// A tabulated function y(x), linear between points, held constant beyond
 /// the ends. Exact at its data points.
@@ -198,7 +205,12 @@ impl Table1D {
 
     /// Check: at least two points, equal lengths, finite, strictly increasing x.
     pub fn validate(&self, name: &str) -> Result<()> {
-        let bad = |m: String| Err(CoreError::Table { table: name.to_string(), reason: m });
+        let bad = |m: String| {
+            Err(CoreError::Table {
+                table: name.to_string(),
+                reason: m,
+            })
+        };
         if self.x.len() != self.y.len() {
             return bad(format!("x has {} values but y has {}", self.x.len(), self.y.len()));
         }
@@ -222,7 +234,10 @@ impl Table1D {
     /// header (other columns may hold notes). At least 2 rows. Errors name the line (and
     /// data row) and the column: `line 9 (data row 7), column cs: 'abc' is not a number`.
     pub fn from_csv(name: &str, text: &str, xcol: &str, ycol: &str) -> Result<Self> {
-        Self::parse_csv(text, xcol, ycol).map_err(|reason| CoreError::Table { table: name.into(), reason })
+        Self::parse_csv(text, xcol, ycol).map_err(|reason| CoreError::Table {
+            table: name.into(),
+            reason,
+        })
     }
 
     /// Read columns `xcol`, `ycol` of the CSV file `file` (a path relative to `base_dir`,
@@ -234,8 +249,18 @@ impl Table1D {
         Self::read_csv_file(key.key, Some(key), base_dir, file, xcol, ycol)
     }
 
-    fn read_csv_file(table: &str, key: Option<&TableKey>, base_dir: &Path, file: &str, xcol: &str, ycol: &str) -> Result<Self> {
-        let bad = |reason: String| CoreError::Table { table: table.into(), reason };
+    fn read_csv_file(
+        table: &str,
+        key: Option<&TableKey>,
+        base_dir: &Path,
+        file: &str,
+        xcol: &str,
+        ycol: &str,
+    ) -> Result<Self> {
+        let bad = |reason: String| CoreError::Table {
+            table: table.into(),
+            reason,
+        };
         if let Some(k) = key {
             if k.x_unit == "deg" && !xcol.ends_with("_deg") {
                 return Err(bad(format!(
@@ -256,8 +281,19 @@ impl Table1D {
         if path.is_dir() {
             return Err(bad(format!("{file}: is a folder, not a CSV file")));
         }
-        let text = String::from_utf8(bytes).map_err(|e| bad(format!("{file}: not a UTF-8 text file (invalid byte at offset {})", e.utf8_error().valid_up_to())))?;
-        Self::parse_csv(&text, xcol, ycol).map_err(|reason| bad(if reason.starts_with(':') { format!("{file}{reason}") } else { format!("{file} {reason}") }))
+        let text = String::from_utf8(bytes).map_err(|e| {
+            bad(format!(
+                "{file}: not a UTF-8 text file (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ))
+        })?;
+        Self::parse_csv(&text, xcol, ycol).map_err(|reason| {
+            bad(if reason.starts_with(':') {
+                format!("{file}{reason}")
+            } else {
+                format!("{file} {reason}")
+            })
+        })
     }
 
     /// The strict CSV reader of [`Table1D::from_csv`]; the error is the reason, starting
@@ -272,9 +308,14 @@ impl Table1D {
         }
         let col = |c: &str| -> std::result::Result<usize, String> {
             match names.iter().filter(|h| **h == c).count() {
-                0 => Err(format!("line {header_line}: no column {c} in the header (its columns: {})", names.join(", "))),
+                0 => Err(format!(
+                    "line {header_line}: no column {c} in the header (its columns: {})",
+                    names.join(", ")
+                )),
                 1 => Ok(names.iter().position(|h| *h == c).expect("counted once")),
-                _ => Err(format!("line {header_line}: column {c} appears more than once in the header")),
+                _ => Err(format!(
+                    "line {header_line}: column {c} appears more than once in the header"
+                )),
             }
         };
         let (ix, iy) = (col(xcol)?, col(ycol)?);
@@ -308,7 +349,10 @@ impl Table1D {
             y.push(b);
         }
         if x.len() < 2 {
-            return Err(format!(": {} data row(s) after the header on line {header_line}; a table needs at least 2", x.len()));
+            return Err(format!(
+                ": {} data row(s) after the header on line {header_line}; a table needs at least 2",
+                x.len()
+            ));
         }
         Ok(Table1D { x, y })
     }
@@ -372,7 +416,11 @@ impl CellIndex {
                 (x.partition_point(|&xi| xi <= lo).clamp(1, n - 1) - 1) as u32
             })
             .collect();
-        CellIndex { x0: x[0], inv_w: 1.0 / w, start }
+        CellIndex {
+            x0: x[0],
+            inv_w: 1.0 / w,
+            start,
+        }
     }
 
     /// The cell j of `v` in `x` (the list this index was built from): the largest j with
@@ -477,7 +525,10 @@ impl PeriodicTable {
         let mut y = t.y.clone();
         let tau = std::f64::consts::TAU;
         if x[0] < 0.0 || *x.last().unwrap() > tau + 1e-12 {
-            return Err(CoreError::Table { table: name.into(), reason: "angles must lie in [0, 360] deg".into() });
+            return Err(CoreError::Table {
+                table: name.into(),
+                reason: "angles must lie in [0, 360] deg".into(),
+            });
         }
         if (*x.last().unwrap() - tau).abs() < 1e-9 {
             if x[0] != 0.0 || (y[0] - *y.last().unwrap()).abs() > 1e-12 {
@@ -505,7 +556,9 @@ impl PeriodicTable {
         } else if a >= self.x[n - 1] {
             n
         } else {
-            self.index.as_ref().map_or_else(|| self.x.partition_point(|&xi| xi <= a), |ix| ix.cell(&self.x, a) + 1)
+            self.index
+                .as_ref()
+                .map_or_else(|| self.x.partition_point(|&xi| xi <= a), |ix| ix.cell(&self.x, a) + 1)
         };
         let (x0, y0, x1, y1) = if i == 0 {
             (self.x[n - 1] - tau, self.y[n - 1], self.x[0], self.y[0])
@@ -545,7 +598,12 @@ pub const ON_GRID_TOLERANCE: f64 = 1e-9;
 /// The fewest cells n >= `min_cells` (at most [`UNIFORM_GRID_MAX_CELLS`]) of a uniform grid
 /// over [x0, x0 + span] that has every abscissa of `xs` among its points (within
 /// [`ON_GRID_TOLERANCE`] of a step), or None when no such grid is that fine.
-fn commensurate_cells<'a>(xs: impl Iterator<Item = &'a f64> + Clone, x0: f64, span: f64, min_cells: usize) -> Option<usize> {
+fn commensurate_cells<'a>(
+    xs: impl Iterator<Item = &'a f64> + Clone,
+    x0: f64,
+    span: f64,
+    min_cells: usize,
+) -> Option<usize> {
     (min_cells.max(1)..=UNIFORM_GRID_MAX_CELLS).find(|&n| {
         let cells_per_x = n as f64 / span;
         xs.clone().all(|&x| {
@@ -585,8 +643,17 @@ impl UniformTable {
         let n = n.max(2);
         let h = (x1 - x0) / (n - 1) as f64;
         let y = (0..n).map(|i| t.eval(x0 + h * i as f64)).collect();
-        let mut u = UniformTable { x0, inv_h: 1.0 / h, y, max_departure: 0.0 };
-        u.max_departure = t.x.iter().filter(|&&x| x >= x0 && x <= x1).map(|&x| (u.eval(x) - t.eval(x)).abs()).fold(0.0, f64::max);
+        let mut u = UniformTable {
+            x0,
+            inv_h: 1.0 / h,
+            y,
+            max_departure: 0.0,
+        };
+        u.max_departure =
+            t.x.iter()
+                .filter(|&&x| x >= x0 && x <= x1)
+                .map(|&x| (u.eval(x) - t.eval(x)).abs())
+                .fold(0.0, f64::max);
         u
     }
 
@@ -599,7 +666,12 @@ impl UniformTable {
         let n = t.x.len();
         let (x0, x1) = (t.x[0], t.x[n - 1]);
         if n < 2 || x1 <= x0 {
-            return UniformTable { x0, inv_h: 1.0, y: vec![t.y[0]; 2], max_departure: 0.0 };
+            return UniformTable {
+                x0,
+                inv_h: 1.0,
+                y: vec![t.y[0]; 2],
+                max_departure: 0.0,
+            };
         }
         let span = x1 - x0;
         let min_cells = (span / closest_spacing(&t.x)).round() as usize;
@@ -656,7 +728,12 @@ pub enum Interpolation {
 pub fn cubic_weights(x: f64) -> [f64; 4] {
     let (a, b, c, d) = (x, x - 1.0, x - 2.0, x - 3.0);
     let (ab, cd) = (a * b, c * d);
-    [-(b * cd) * (1.0 / 6.0), a * cd * 0.5, -(ab * d) * 0.5, ab * c * (1.0 / 6.0)]
+    [
+        -(b * cd) * (1.0 / 6.0),
+        a * cd * 0.5,
+        -(ab * d) * 0.5,
+        ab * c * (1.0 / 6.0),
+    ]
 }
 
 /// sum_j w_j y(j) over a four-node stencil.
@@ -689,13 +766,24 @@ impl UniformPeriodicTable {
     pub fn of_sum(tables: &[&PeriodicTable]) -> Self {
         let tau = std::f64::consts::TAU;
         let xs = tables.iter().flat_map(|t| t.x.iter());
-        let closest = tables.iter().map(|t| closest_periodic_spacing(&t.x)).fold(tau, f64::min);
+        let closest = tables
+            .iter()
+            .map(|t| closest_periodic_spacing(&t.x))
+            .fold(tau, f64::min);
         let min_cells = (tau / closest).round() as usize;
         let n = commensurate_cells(xs, 0.0, tau, min_cells).unwrap_or(UNIFORM_GRID_MAX_CELLS);
         let sum = |a: f64| tables.iter().map(|t| t.eval(a)).sum::<f64>();
         let y: Vec<f64> = (0..=n).map(|j| sum(tau * (j % n) as f64 / n as f64)).collect();
-        let mut u = UniformPeriodicTable { inv_h: n as f64 * INV_TAU, y, max_departure: 0.0 };
-        u.max_departure = tables.iter().flat_map(|t| t.x.iter()).map(|&x| (u.eval(x) - sum(x)).abs()).fold(0.0, f64::max);
+        let mut u = UniformPeriodicTable {
+            inv_h: n as f64 * INV_TAU,
+            y,
+            max_departure: 0.0,
+        };
+        u.max_departure = tables
+            .iter()
+            .flat_map(|t| t.x.iter())
+            .map(|&x| (u.eval(x) - sum(x)).abs())
+            .fold(0.0, f64::max);
         u
     }
 
@@ -856,17 +944,35 @@ mod tests {
         assert!(e.contains("no header line"), "{e}");
         let e = csv_error("re,c_s\n1,2\n3,4\n");
         assert_eq!(e, "line 1: no column cs in the header (its columns: re, c_s)");
-        assert_eq!(csv_error("re,cs,re\n1,2,3\n"), "line 1: column re appears more than once in the header");
-        assert_eq!(csv_error("# c\nre,cs\n1,2\n3,abc\n"), "line 4 (data row 2), column cs: 'abc' is not a number");
-        assert_eq!(csv_error("re,cs\n1,2\n3,\n"), "line 3 (data row 2), column cs: no value");
+        assert_eq!(
+            csv_error("re,cs,re\n1,2,3\n"),
+            "line 1: column re appears more than once in the header"
+        );
+        assert_eq!(
+            csv_error("# c\nre,cs\n1,2\n3,abc\n"),
+            "line 4 (data row 2), column cs: 'abc' is not a number"
+        );
+        assert_eq!(
+            csv_error("re,cs\n1,2\n3,\n"),
+            "line 3 (data row 2), column cs: no value"
+        );
         assert_eq!(csv_error("re,cs\n1,2\n3\n"), "line 3 (data row 2), column cs: no value");
-        assert_eq!(csv_error("re,cs\n1,2\n3,nan\n"), "line 3 (data row 2), column cs: nan is not a finite number");
-        assert_eq!(csv_error("re,cs\ninf,2\n3,1\n"), "line 2 (data row 1), column re: inf is not a finite number");
+        assert_eq!(
+            csv_error("re,cs\n1,2\n3,nan\n"),
+            "line 3 (data row 2), column cs: nan is not a finite number"
+        );
+        assert_eq!(
+            csv_error("re,cs\ninf,2\n3,1\n"),
+            "line 2 (data row 1), column re: inf is not a finite number"
+        );
         assert_eq!(
             csv_error("re,cs\n1,2\n5,3\n5,4\n"),
             "line 4 (data row 3), column re: 5 is not greater than 5 on line 3 (x must increase strictly from row to row)"
         );
-        assert_eq!(csv_error("re,cs\n1,2\n"), ": 1 data row(s) after the header on line 1; a table needs at least 2");
+        assert_eq!(
+            csv_error("re,cs\n1,2\n"),
+            ": 1 data row(s) after the header on line 1; a table needs at least 2"
+        );
         assert!(csv_error("re,cs\n1,000,2\n2,3\n").starts_with("line 2 (data row 1) has 3 fields but the header has 2"));
         // quotes, a byte-order mark and CRLF line ends are read
         let t = Table1D::from_csv("t", "\u{feff}\"re\",\"cs\"\r\n1,2\r\n3,4\r\n", "re", "cs").unwrap();
@@ -882,15 +988,32 @@ mod tests {
         let side = &TABLE_KEYS[0];
         let t = Table1D::from_csv_file(side, &dir, "cs.csv", "re", "cs").unwrap();
         assert_eq!((t.x, t.y), (vec![1e5, 2e5], vec![0.0, 0.5]));
-        let e = Table1D::from_csv_file(side, &dir, "nope.csv", "re", "cs").unwrap_err().to_string();
-        assert!(e.starts_with("bad table aero.side_force_table: nope.csv: no such file (looked for "), "{e}");
-        let e = Table1D::from_csv_file(side, &dir, "cs.csv", "re", "c").unwrap_err().to_string();
-        assert_eq!(e, "bad table aero.side_force_table: cs.csv line 1: no column c in the header (its columns: re, cs)");
-        let e = Table1D::from_csv_file(side, &dir, ".", "re", "cs").unwrap_err().to_string();
+        let e = Table1D::from_csv_file(side, &dir, "nope.csv", "re", "cs")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("bad table aero.side_force_table: nope.csv: no such file (looked for "),
+            "{e}"
+        );
+        let e = Table1D::from_csv_file(side, &dir, "cs.csv", "re", "c")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "bad table aero.side_force_table: cs.csv line 1: no column c in the header (its columns: re, cs)"
+        );
+        let e = Table1D::from_csv_file(side, &dir, ".", "re", "cs")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("is a folder"), "{e}");
         // a roll-angle table's x column must say degrees
-        let e = Table1D::from_csv_file(&TABLE_KEYS[1], &dir, "cs.csv", "re", "cs").unwrap_err().to_string();
-        assert!(e.contains("cs.csv, column re: the x of this table is the body roll angle") && e.contains("_deg"), "{e}");
+        let e = Table1D::from_csv_file(&TABLE_KEYS[1], &dir, "cs.csv", "re", "cs")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("cs.csv, column re: the x of this table is the body roll angle") && e.contains("_deg"),
+            "{e}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -901,13 +1024,22 @@ mod tests {
             let t = builtin_table(b.name).unwrap();
             assert!(t.x.len() >= 2, "{}", b.name);
             assert!(TABLE_KEYS.iter().any(|k| k.key == b.key), "{}: {}", b.name, b.key);
-            assert!(b.text.lines().next().unwrap().starts_with('#'), "{}: the file starts with its source", b.name);
+            assert!(
+                b.text.lines().next().unwrap().starts_with('#'),
+                "{}: the file starts with its source",
+                b.name
+            );
         }
     }
 
     #[test]
     fn periodic_table_wraps() {
-        let t = Table1D::new("p", vec![0.0, 90.0, 180.0, 270.0, 360.0], vec![0.0, 1.0, 0.0, -1.0, 0.0]).unwrap();
+        let t = Table1D::new(
+            "p",
+            vec![0.0, 90.0, 180.0, 270.0, 360.0],
+            vec![0.0, 1.0, 0.0, -1.0, 0.0],
+        )
+        .unwrap();
         let p = PeriodicTable::from_degrees("p", &t).unwrap();
         for a in [0.1, 1.0, 2.5, 4.0, 6.0] {
             let tau = std::f64::consts::TAU;
@@ -924,7 +1056,9 @@ mod tests {
         let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
         (0..n)
             .map(|_| {
-                s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                s = s
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
                 (s >> 11) as f64 / (1u64 << 53) as f64
             })
             .collect()
@@ -970,7 +1104,12 @@ mod tests {
     #[test]
     fn periodic_table_lookup_gives_the_binary_search_bits() {
         // the reference: the former evaluation (rem_euclid and a binary search)
-        let t = Table1D::new("p", vec![0.0, 15.0, 40.0, 41.0, 180.0, 300.0, 360.0], vec![0.0, 0.3, -0.2, 0.1, 0.5, -1.0, 0.0]).unwrap();
+        let t = Table1D::new(
+            "p",
+            vec![0.0, 15.0, 40.0, 41.0, 180.0, 300.0, 360.0],
+            vec![0.0, 0.3, -0.2, 0.1, 0.5, -1.0, 0.0],
+        )
+        .unwrap();
         let p = PeriodicTable::from_degrees("p", &t).unwrap();
         let reference = |a: f64| {
             let tau = std::f64::consts::TAU;
@@ -1020,7 +1159,11 @@ mod tests {
         assert_eq!(u.len(), 701);
         assert!(u.max_departure() <= 1e-15, "{}", u.max_departure());
         for (&x, &y) in t.x.iter().zip(&t.y) {
-            assert!((u.eval(x) - y).abs() <= 4e-16 * y.abs(), "at M_c {x}: {} vs {y}", u.eval(x));
+            assert!(
+                (u.eval(x) - y).abs() <= 4e-16 * y.abs(),
+                "at M_c {x}: {} vs {y}",
+                u.eval(x)
+            );
         }
         let span = t.x[t.x.len() - 1] - t.x[0];
         for f in sweep(20_000) {
@@ -1035,7 +1178,12 @@ mod tests {
     #[test]
     fn uniform_table_off_the_source_grid_stays_within_its_stated_bound() {
         // irrational abscissae: no grid of at most UNIFORM_GRID_MAX_CELLS holds them
-        let x = vec![0.0, std::f64::consts::SQRT_2, std::f64::consts::PI, 5.0_f64.sqrt() + 3.0];
+        let x = vec![
+            0.0,
+            std::f64::consts::SQRT_2,
+            std::f64::consts::PI,
+            5.0_f64.sqrt() + 3.0,
+        ];
         let y = vec![1.0, 3.0, -2.0, 0.5];
         let t = Table1D::new("kinks", x.clone(), y.clone()).unwrap();
         let u = UniformTable::on_grid(&t);
@@ -1043,7 +1191,11 @@ mod tests {
         let h = (x[3] - x[0]) / UNIFORM_GRID_MAX_CELLS as f64;
         let slope = |j: usize| (y[j + 1] - y[j]) / (x[j + 1] - x[j]);
         let bound = (1..3).map(|j| (slope(j) - slope(j - 1)).abs()).fold(0.0, f64::max) * h / 4.0;
-        assert!(u.max_departure() > 0.0 && u.max_departure() <= bound * (1.0 + 1e-9), "{} vs bound {bound}", u.max_departure());
+        assert!(
+            u.max_departure() > 0.0 && u.max_departure() <= bound * (1.0 + 1e-9),
+            "{} vs bound {bound}",
+            u.max_departure()
+        );
         for f in sweep(50_000) {
             let v = f * x[3];
             assert!((u.eval(v) - t.eval(v)).abs() <= u.max_departure() + 1e-15, "at {v}");
@@ -1067,7 +1219,12 @@ mod tests {
                 // tables' slope (at most 0.02 per rad)
                 let tol = 1e-17 + 4.0 * f64::EPSILON * a.abs() * 0.02;
                 assert!((both.eval(a) - want).abs() <= tol, "at {a}: {} vs {want}", both.eval(a));
-                assert!((one.eval(a) - fairing.eval(a)).abs() <= tol, "at {a}: {} vs {}", one.eval(a), fairing.eval(a));
+                assert!(
+                    (one.eval(a) - fairing.eval(a)).abs() <= tol,
+                    "at {a}: {} vs {}",
+                    one.eval(a),
+                    fairing.eval(a)
+                );
             }
         }
     }
@@ -1081,9 +1238,21 @@ mod tests {
         let h = std::f64::consts::TAU / UNIFORM_GRID_MAX_CELLS as f64;
         // the largest slope change of the three kinks (per radian), times h / 4
         let xr: Vec<f64> = deg.x.iter().map(|d| d.to_radians()).collect();
-        let s = [1.0 / xr[1], -2.0 / (xr[2] - xr[1]), 1.0 / (std::f64::consts::TAU - xr[2])];
-        let bound = [(s[0] - s[2]).abs(), (s[1] - s[0]).abs(), (s[2] - s[1]).abs()].into_iter().fold(0.0, f64::max) * h / 4.0;
-        assert!(u.max_departure() > 0.0 && u.max_departure() <= bound * (1.0 + 1e-9), "{} vs {bound}", u.max_departure());
+        let s = [
+            1.0 / xr[1],
+            -2.0 / (xr[2] - xr[1]),
+            1.0 / (std::f64::consts::TAU - xr[2]),
+        ];
+        let bound = [(s[0] - s[2]).abs(), (s[1] - s[0]).abs(), (s[2] - s[1]).abs()]
+            .into_iter()
+            .fold(0.0, f64::max)
+            * h
+            / 4.0;
+        assert!(
+            u.max_departure() > 0.0 && u.max_departure() <= bound * (1.0 + 1e-9),
+            "{} vs {bound}",
+            u.max_departure()
+        );
         for f in sweep(50_000) {
             let a = 20.0 * (f - 0.5);
             assert!((u.eval(a) - t.eval(a)).abs() <= u.max_departure() + 1e-14, "at {a}");
@@ -1096,7 +1265,10 @@ mod tests {
             let inv = 1.0 / (hi - lo);
             for i in 0..=2000 {
                 let x = 0.2 + 1.2 * i as f64 / 2000.0;
-                assert!((fade_out_scaled(x, lo, hi, inv) - fade_out(x, lo, hi)).abs() <= 4e-16, "{x} in [{lo}, {hi}]");
+                assert!(
+                    (fade_out_scaled(x, lo, hi, inv) - fade_out(x, lo, hi)).abs() <= 4e-16,
+                    "{x} in [{lo}, {hi}]"
+                );
             }
         }
     }

@@ -20,8 +20,8 @@ use crate::error::{check_finite, check_range, Result};
 use crate::limits::{self, DEFAULT_TRAJECTORY_DT_S, MAX_FLIGHT_TIME_S};
 use crate::rk4::{rk4_step_from, rk4_step_from_pair, OdeSystem};
 use crate::scheme::Scheme;
-use crate::trig::Trig;
 use crate::tables::{grid_cell, Lookup};
+use crate::trig::Trig;
 use crate::vehicle::Vehicle;
 use nalgebra::Vector4;
 
@@ -94,7 +94,12 @@ impl TrajectoryParams {
         limits::FLIGHT_PATH_DEG.check_as("entry_flight_path_deg", self.entry_flight_path_rad.to_degrees())?;
         check_finite("entry_time_s", self.entry_time_s)?;
         limits::TRAJECTORY_DT_S.check_as("dt_s", self.dt_s)?;
-        check_range("stop_altitude_m", self.stop_altitude_m, limits::MIN_ALTITUDE_M, self.entry_altitude_m)?;
+        check_range(
+            "stop_altitude_m",
+            self.stop_altitude_m,
+            limits::MIN_ALTITUDE_M,
+            self.entry_altitude_m,
+        )?;
         Ok(())
     }
 }
@@ -143,7 +148,12 @@ struct PointMass<'a> {
 
 /// Atmosphere, Mach, qbar, Re/m and C_D at altitude h and speed V; None outside the atmosphere table.
 #[inline(always)]
-fn local(v: &Vehicle, p: &TrajectoryParams, h: f64, speed: f64) -> Option<(atmosphere::AtmosphereState, f64, f64, f64, f64)> {
+fn local(
+    v: &Vehicle,
+    p: &TrajectoryParams,
+    h: f64,
+    speed: f64,
+) -> Option<(atmosphere::AtmosphereState, f64, f64, f64, f64)> {
     let mut a = p.atmosphere.state(h)?;
     a.density_kg_m3 *= p.density_scale;
     let mach = speed / a.speed_of_sound_m_s;
@@ -166,7 +176,12 @@ impl PointMass<'_> {
         };
         let drag = qbar * self.area_m2 * cd;
         let (sg, cg) = self.p.trig.sin_cos(gam);
-        Vector4::new(speed * sg, -drag / self.mass_kg - g * sg, -(g / speed - speed / rr) * cg, speed * cg * EARTH_RADIUS_M / rr)
+        Vector4::new(
+            speed * sg,
+            -drag / self.mass_kg - g * sg,
+            -(g / speed - speed / rr) * cg,
+            speed * cg * EARTH_RADIUS_M / rr,
+        )
     }
 }
 
@@ -194,10 +209,19 @@ struct Integration<'a> {
 
 impl<'a> Integration<'a> {
     fn start(v: &'a Vehicle, p: &'a TrajectoryParams, past_peak: f64) -> Self {
-        let mut tr = Trajectory { t0: p.entry_time_s, dt: p.dt_s, ..Default::default() };
+        let mut tr = Trajectory {
+            t0: p.entry_time_s,
+            dt: p.dt_s,
+            ..Default::default()
+        };
         tr.reserve(NODES_RESERVED);
         Integration {
-            sys: PointMass { v, p, mass_kg: v.config.mass.mass_kg * p.mass_scale, area_m2: v.area() },
+            sys: PointMass {
+                v,
+                p,
+                mass_kg: v.config.mass.mass_kg * p.mass_scale,
+                area_m2: v.area(),
+            },
             tr,
             y: Vector4::new(p.entry_altitude_m, p.entry_speed_m_s, p.entry_flight_path_rad, 0.0),
             k: 0,
@@ -219,8 +243,20 @@ impl<'a> Integration<'a> {
         if !y.iter().all(|c| c.is_finite()) || y[1] <= 0.0 {
             return None;
         }
-        let c = FlightCondition { speed_m_s: y[1], qbar_pa: qbar, mach, reynolds_per_m: re };
-        tr.push_condition(p.entry_time_s + self.k as f64 * p.dt_s, y[0], &c, a.density_kg_m3, a.dynamic_viscosity_pa_s, a.pressure_pa);
+        let c = FlightCondition {
+            speed_m_s: y[1],
+            qbar_pa: qbar,
+            mach,
+            reynolds_per_m: re,
+        };
+        tr.push_condition(
+            p.entry_time_s + self.k as f64 * p.dt_s,
+            y[0],
+            &c,
+            a.density_kg_m3,
+            a.dynamic_viscosity_pa_s,
+            a.pressure_pa,
+        );
         tr.flight_path_rad.push(y[2]);
         tr.range_m.push(y[3]);
         tr.drag_coefficient.push(cd);
@@ -301,7 +337,8 @@ impl Trajectory {
         loop {
             match (a.node(), b.node()) {
                 (Some(ka), Some(kb)) => {
-                    let (ya, yb) = rk4_step_from_pair((&a.sys, 0.0, &a.y, p[0].dt_s, ka), (&b.sys, 0.0, &b.y, p[1].dt_s, kb));
+                    let (ya, yb) =
+                        rk4_step_from_pair((&a.sys, 0.0, &a.y, p[0].dt_s, ka), (&b.sys, 0.0, &b.y, p[1].dt_s, kb));
                     a.advance(ya);
                     b.advance(yb);
                 }
@@ -321,7 +358,15 @@ impl Trajectory {
     /// Append a node's time, altitude, flight condition and atmosphere: every column but the
     /// flight path angle, the range and the drag coefficient, which its integration adds (the
     /// point-mass one) or fills in at its end (the 6-DOF record).
-    pub(crate) fn push_condition(&mut self, t: f64, altitude_m: f64, c: &FlightCondition, density_kg_m3: f64, viscosity_pa_s: f64, pressure_pa: f64) {
+    pub(crate) fn push_condition(
+        &mut self,
+        t: f64,
+        altitude_m: f64,
+        c: &FlightCondition,
+        density_kg_m3: f64,
+        viscosity_pa_s: f64,
+        pressure_pa: f64,
+    ) {
         self.t.push(t);
         self.altitude_m.push(altitude_m);
         self.speed_m_s.push(c.speed_m_s);
@@ -402,7 +447,12 @@ impl Trajectory {
     pub fn condition(&self, t: f64) -> FlightCondition {
         let (i, f) = self.locate(t);
         let lerp = |c: &[f64]| c[i] + (c[i + 1] - c[i]) * f;
-        FlightCondition { speed_m_s: lerp(&self.speed_m_s), qbar_pa: lerp(&self.qbar_pa), mach: lerp(&self.mach), reynolds_per_m: lerp(&self.reynolds_per_m) }
+        FlightCondition {
+            speed_m_s: lerp(&self.speed_m_s),
+            qbar_pa: lerp(&self.qbar_pa),
+            mach: lerp(&self.mach),
+            reynolds_per_m: lerp(&self.reynolds_per_m),
+        }
     }
 
     /// Linear interpolation of any history column at time `t`.
@@ -430,7 +480,10 @@ impl Trajectory {
 
     /// Index of the node of maximum dynamic pressure.
     pub fn max_qbar_index(&self) -> usize {
-        self.qbar_pa.iter().enumerate().fold(0, |best, (i, &q)| if q > self.qbar_pa[best] { i } else { best })
+        self.qbar_pa
+            .iter()
+            .enumerate()
+            .fold(0, |best, (i, &q)| if q > self.qbar_pa[best] { i } else { best })
     }
 
     /// First time the Mach number falls below 1, s.
@@ -455,15 +508,23 @@ mod tests {
         let v = Vehicle::paper();
         let params = |density: f64, gamma_deg: f64, dt: f64, stop: f64| {
             let mut p = TrajectoryParams::nominal(&v);
-            (p.density_scale, p.entry_flight_path_rad, p.dt_s, p.stop_altitude_m) = (density, gamma_deg.to_radians(), dt, stop);
+            (p.density_scale, p.entry_flight_path_rad, p.dt_s, p.stop_altitude_m) =
+                (density, gamma_deg.to_radians(), dt, stop);
             p
         };
-        let (a, b, c) = (params(1.0, -80.0, 0.4, 4000.0), params(1.2, -55.0, 0.4, 0.0), params(0.9, -70.0, 0.25, 20_000.0));
+        let (a, b, c) = (
+            params(1.0, -80.0, 0.4, 4000.0),
+            params(1.2, -55.0, 0.4, 0.0),
+            params(0.9, -70.0, 0.25, 20_000.0),
+        );
         let mut bad = a;
         bad.mass_scale = -1.0;
         let bits = |t: &Trajectory| {
             let mut t = t.clone();
-            t.columns_mut().iter().map(|c| c.iter().map(|x| x.to_bits()).collect::<Vec<u64>>()).collect::<Vec<_>>()
+            t.columns_mut()
+                .iter()
+                .map(|c| c.iter().map(|x| x.to_bits()).collect::<Vec<u64>>())
+                .collect::<Vec<_>>()
         };
         for (pa, pb) in [(&a, &b), (&b, &a), (&c, &a), (&b, &c), (&a, &a)] {
             let pair = Trajectory::integrate_pair(&v, [pa, pb]);
@@ -474,10 +535,16 @@ mod tests {
         }
         let [x, y] = Trajectory::integrate_pair(&v, [&b, &bad]);
         assert_eq!(bits(&x.unwrap()), bits(&Trajectory::integrate(&v, &b).unwrap()));
-        assert_eq!(y.unwrap_err().to_string(), Trajectory::integrate(&v, &bad).unwrap_err().to_string());
+        assert_eq!(
+            y.unwrap_err().to_string(),
+            Trajectory::integrate(&v, &bad).unwrap_err().to_string()
+        );
         // the cases hold what they say: different lengths
         let [x, y] = Trajectory::integrate_pair(&v, [&a, &b]).map(|t| t.unwrap().len());
-        assert!(x + 20 < y && Trajectory::integrate(&v, &c).unwrap().len() < x, "{x} {y}");
+        assert!(
+            x + 20 < y && Trajectory::integrate(&v, &c).unwrap().len() < x,
+            "{x} {y}"
+        );
     }
 
     #[test]
@@ -507,7 +574,9 @@ mod tests {
         let tr = Trajectory::integrate(&v, &p).unwrap();
         let i = tr.altitude_m.iter().position(|&h| h < 3000.0).unwrap();
         let g = G0_M_S2 * (EARTH_RADIUS_M / (EARTH_RADIUS_M + tr.altitude_m[i])).powi(2);
-        let vt = (2.0 * v.config.mass.mass_kg * p.mass_scale * g / (tr.density_kg_m3[i] * v.area() * tr.drag_coefficient[i])).sqrt();
+        let vt = (2.0 * v.config.mass.mass_kg * p.mass_scale * g
+            / (tr.density_kg_m3[i] * v.area() * tr.drag_coefficient[i]))
+            .sqrt();
         let h = tr.altitude_m[i];
         let rho = |z: f64| atmosphere::us76(z).unwrap().density_kg_m3;
         let scale_height = rho(h) * 100.0 / (rho(h - 50.0) - rho(h + 50.0));
@@ -537,12 +606,21 @@ mod tests {
         assert!(Trajectory::integrate(&v, &p).unwrap_err().to_string().contains("dt_s"));
         let mut p = TrajectoryParams::nominal(&v);
         p.mass_scale = f64::NAN;
-        assert!(Trajectory::integrate(&v, &p).unwrap_err().to_string().contains("mass_scale"));
+        assert!(Trajectory::integrate(&v, &p)
+            .unwrap_err()
+            .to_string()
+            .contains("mass_scale"));
         let mut p = TrajectoryParams::nominal(&v);
         p.dt_s = 6.0;
-        assert_eq!(Trajectory::integrate(&v, &p).unwrap_err().to_string(), "invalid dt_s: 6 s (allowed: a finite number in [0.0001, 5] s)");
+        assert_eq!(
+            Trajectory::integrate(&v, &p).unwrap_err().to_string(),
+            "invalid dt_s: 6 s (allowed: a finite number in [0.0001, 5] s)"
+        );
         let mut p = TrajectoryParams::nominal(&v);
         p.density_scale = 1e-3;
-        assert!(Trajectory::integrate(&v, &p).unwrap_err().to_string().contains("density_scale"));
+        assert!(Trajectory::integrate(&v, &p)
+            .unwrap_err()
+            .to_string()
+            .contains("density_scale"));
     }
 }

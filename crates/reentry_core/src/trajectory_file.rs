@@ -12,8 +12,8 @@
 //! line (and data row) and the column, on one line:
 //! `traj.csv line 9 (data row 7), column speed_m_s: 'abc' is not a number`.
 
-use crate::csv_text;
 use crate::config::{TrajectoryColumns, TrajectoryConfig, VehicleConfig};
+use crate::csv_text;
 use crate::error::{CoreError, Result};
 use crate::limits::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
 use std::path::Path;
@@ -26,7 +26,10 @@ pub const OPTIONAL_COLUMNS: [&str; 4] = ["density_kg_m3", "pressure_pa", "temper
 pub const MIN_ROWS: usize = 2;
 
 fn bad(file: &str, reason: String) -> CoreError {
-    CoreError::Table { table: "trajectory.file".into(), reason: format!("{file} {reason}") }
+    CoreError::Table {
+        table: "trajectory.file".into(),
+        reason: format!("{file} {reason}"),
+    }
 }
 
 /// Parse the text of trajectory file `file` (the name for messages); the rows are then
@@ -34,18 +37,33 @@ fn bad(file: &str, reason: String) -> CoreError {
 pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
     let mut lines = csv_text::content_lines(text);
     let Some((header_line, names)) = csv_text::header(&mut lines) else {
-        return Err(bad(file, "has no header line (the first line that is not a # comment must name the columns)".into()));
+        return Err(bad(
+            file,
+            "has no header line (the first line that is not a # comment must name the columns)".into(),
+        ));
     };
     let col = |c: &str| -> Result<Option<usize>> {
         match names.iter().filter(|h| **h == c).count() {
             0 => Ok(None),
             1 => Ok(names.iter().position(|h| *h == c)),
-            _ => Err(bad(file, format!("line {header_line}, column {c}: appears more than once in the header"))),
+            _ => Err(bad(
+                file,
+                format!("line {header_line}, column {c}: appears more than once in the header"),
+            )),
         }
     };
     let mut req = [0usize; 4];
     for (k, c) in REQUIRED_COLUMNS.iter().enumerate() {
-        req[k] = col(c)?.ok_or_else(|| bad(file, format!("line {header_line}, column {c}: missing from the header (its columns: {}; required: {})", names.join(", "), REQUIRED_COLUMNS.join(", "))))?;
+        req[k] = col(c)?.ok_or_else(|| {
+            bad(
+                file,
+                format!(
+                    "line {header_line}, column {c}: missing from the header (its columns: {}; required: {})",
+                    names.join(", "),
+                    REQUIRED_COLUMNS.join(", ")
+                ),
+            )
+        })?;
     }
     let mut opt = [None; 4];
     for (k, c) in OPTIONAL_COLUMNS.iter().enumerate() {
@@ -65,7 +83,9 @@ pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
             if s.is_empty() {
                 return Err(bad(file, format!("{at}, column {c}: missing value")));
             }
-            let x: f64 = s.parse().map_err(|_| bad(file, format!("{at}, column {c}: '{s}' is not a number")))?;
+            let x: f64 = s
+                .parse()
+                .map_err(|_| bad(file, format!("{at}, column {c}: '{s}' is not a number")))?;
             if !x.is_finite() {
                 return Err(bad(file, format!("{at}, column {c}: {s} is not a finite number")));
             }
@@ -105,11 +125,21 @@ pub fn check_columns(c: &TrajectoryColumns, at: &dyn Fn(usize) -> String) -> std
     if n < MIN_ROWS {
         return Err(format!("has {n} data row(s): a trajectory needs at least {MIN_ROWS}"));
     }
-    let all: Vec<(&str, &Vec<f64>)> = [("t_s", Some(&c.t_s)), ("altitude_m", Some(&c.altitude_m)), ("speed_m_s", Some(&c.speed_m_s)), ("flight_path_deg", Some(&c.flight_path_deg))]
-        .into_iter()
-        .chain([("density_kg_m3", c.density_kg_m3.as_ref()), ("pressure_pa", c.pressure_pa.as_ref()), ("temperature_k", c.temperature_k.as_ref()), ("viscosity_pa_s", c.viscosity_pa_s.as_ref())])
-        .filter_map(|(k, v)| v.map(|v| (k, v)))
-        .collect();
+    let all: Vec<(&str, &Vec<f64>)> = [
+        ("t_s", Some(&c.t_s)),
+        ("altitude_m", Some(&c.altitude_m)),
+        ("speed_m_s", Some(&c.speed_m_s)),
+        ("flight_path_deg", Some(&c.flight_path_deg)),
+    ]
+    .into_iter()
+    .chain([
+        ("density_kg_m3", c.density_kg_m3.as_ref()),
+        ("pressure_pa", c.pressure_pa.as_ref()),
+        ("temperature_k", c.temperature_k.as_ref()),
+        ("viscosity_pa_s", c.viscosity_pa_s.as_ref()),
+    ])
+    .filter_map(|(k, v)| v.map(|v| (k, v)))
+    .collect();
     for (k, v) in &all {
         if v.len() != n {
             return Err(format!("column {k}: {} values for {n} rows of t_s", v.len()));
@@ -119,16 +149,37 @@ pub fn check_columns(c: &TrajectoryColumns, at: &dyn Fn(usize) -> String) -> std
         }
     }
     if let Some(i) = c.t_s.windows(2).position(|w| w[1] <= w[0]) {
-        return Err(format!("{}, column t_s: {} s does not increase from the row before ({} s); the time must increase strictly", at(i + 1), c.t_s[i + 1], c.t_s[i]));
+        return Err(format!(
+            "{}, column t_s: {} s does not increase from the row before ({} s); the time must increase strictly",
+            at(i + 1),
+            c.t_s[i + 1],
+            c.t_s[i]
+        ));
     }
-    if let Some(i) = c.altitude_m.iter().position(|h| !(MIN_ALTITUDE_M..=MAX_ALTITUDE_M).contains(h)) {
-        return Err(format!("{}, column altitude_m: {} m is outside the atmosphere model [{MIN_ALTITUDE_M}, {MAX_ALTITUDE_M}] m", at(i), c.altitude_m[i]));
+    if let Some(i) = c
+        .altitude_m
+        .iter()
+        .position(|h| !(MIN_ALTITUDE_M..=MAX_ALTITUDE_M).contains(h))
+    {
+        return Err(format!(
+            "{}, column altitude_m: {} m is outside the atmosphere model [{MIN_ALTITUDE_M}, {MAX_ALTITUDE_M}] m",
+            at(i),
+            c.altitude_m[i]
+        ));
     }
     if let Some(i) = c.speed_m_s.iter().position(|v| *v <= 0.0) {
-        return Err(format!("{}, column speed_m_s: {} m/s (allowed: > 0)", at(i), c.speed_m_s[i]));
+        return Err(format!(
+            "{}, column speed_m_s: {} m/s (allowed: > 0)",
+            at(i),
+            c.speed_m_s[i]
+        ));
     }
     if let Some(i) = c.flight_path_deg.iter().position(|g| !(-90.0..=90.0).contains(g)) {
-        return Err(format!("{}, column flight_path_deg: {} deg (allowed: [-90, 90] deg)", at(i), c.flight_path_deg[i]));
+        return Err(format!(
+            "{}, column flight_path_deg: {} deg (allowed: [-90, 90] deg)",
+            at(i),
+            c.flight_path_deg[i]
+        ));
     }
     for (k, v) in all.iter().skip(4) {
         if let Some(i) = v.iter().position(|x| *x <= 0.0) {
@@ -152,7 +203,13 @@ impl TrajectoryConfig {
 
     /// Check the section of a loaded vehicle: its rows read and valid (errors name the file and the data row).
     pub fn check(&self) -> Result<&TrajectoryColumns> {
-        let c = self.columns.as_ref().ok_or_else(|| bad(&self.file, "was not read: load the vehicle from its file (Vehicle.from_toml, --vehicle) so that the path resolves".into()))?;
+        let c = self.columns.as_ref().ok_or_else(|| {
+            bad(
+                &self.file,
+                "was not read: load the vehicle from its file (Vehicle.from_toml, --vehicle) so that the path resolves"
+                    .into(),
+            )
+        })?;
         check_columns(c, &|row| format!("data row {}", row + 1)).map_err(|e| bad(&self.file, e))?;
         Ok(c)
     }
@@ -189,18 +246,53 @@ mod tests {
     #[test]
     fn every_bad_file_names_the_file_the_line_and_the_column() {
         let cases = [
-            (GOOD.replace("speed_m_s,", "v,"), "traj.csv line 2, column speed_m_s: missing from the header"),
-            (GOOD.replace("1,9700,299,", "1,9700,abc,"), "traj.csv line 4 (data row 2), column speed_m_s: 'abc' is not a number"),
-            (GOOD.replace("1,9700,299,", "1,9700,,"), "traj.csv line 4 (data row 2), column speed_m_s: missing value"),
-            (GOOD.replace("2,9400", "0.5,9400"), "traj.csv line 5 (data row 3), column t_s: 0.5 s does not increase"),
-            (GOOD.replace("2,9400", "2,200000"), "traj.csv line 5 (data row 3), column altitude_m: 200000 m is outside the atmosphere model"),
-            (GOOD.replace("1,9700,299,", "1,9700,-5,"), "traj.csv line 4 (data row 2), column speed_m_s: -5 m/s (allowed: > 0)"),
-            (GOOD.replace("-81,", "-181,"), "traj.csv line 5 (data row 3), column flight_path_deg: -181 deg"),
-            (GOOD.replace(",mach\n", ",mach,density_kg_m3\n").replace(",0.9\n", ",0.9,0.4\n").replace("2,9400,298,-81,0.9,0.4", "2,9400,298,-81,0.9,0"), "traj.csv line 5 (data row 3), column density_kg_m3: 0 (allowed: > 0)"),
-            (GOOD.replace("-80,0.9", "-80,0.9,7"), "traj.csv line 3 (data row 1) has 6 fields but the header has 5"),
-            ("# only\nt_s,altitude_m,speed_m_s,flight_path_deg\n0,1,2,-3\n".to_string(), "traj.csv has 1 data row(s)"),
+            (
+                GOOD.replace("speed_m_s,", "v,"),
+                "traj.csv line 2, column speed_m_s: missing from the header",
+            ),
+            (
+                GOOD.replace("1,9700,299,", "1,9700,abc,"),
+                "traj.csv line 4 (data row 2), column speed_m_s: 'abc' is not a number",
+            ),
+            (
+                GOOD.replace("1,9700,299,", "1,9700,,"),
+                "traj.csv line 4 (data row 2), column speed_m_s: missing value",
+            ),
+            (
+                GOOD.replace("2,9400", "0.5,9400"),
+                "traj.csv line 5 (data row 3), column t_s: 0.5 s does not increase",
+            ),
+            (
+                GOOD.replace("2,9400", "2,200000"),
+                "traj.csv line 5 (data row 3), column altitude_m: 200000 m is outside the atmosphere model",
+            ),
+            (
+                GOOD.replace("1,9700,299,", "1,9700,-5,"),
+                "traj.csv line 4 (data row 2), column speed_m_s: -5 m/s (allowed: > 0)",
+            ),
+            (
+                GOOD.replace("-81,", "-181,"),
+                "traj.csv line 5 (data row 3), column flight_path_deg: -181 deg",
+            ),
+            (
+                GOOD.replace(",mach\n", ",mach,density_kg_m3\n")
+                    .replace(",0.9\n", ",0.9,0.4\n")
+                    .replace("2,9400,298,-81,0.9,0.4", "2,9400,298,-81,0.9,0"),
+                "traj.csv line 5 (data row 3), column density_kg_m3: 0 (allowed: > 0)",
+            ),
+            (
+                GOOD.replace("-80,0.9", "-80,0.9,7"),
+                "traj.csv line 3 (data row 1) has 6 fields but the header has 5",
+            ),
+            (
+                "# only\nt_s,altitude_m,speed_m_s,flight_path_deg\n0,1,2,-3\n".to_string(),
+                "traj.csv has 1 data row(s)",
+            ),
             ("".to_string(), "traj.csv has no header line"),
-            (GOOD.replace(",mach", ",t_s"), "traj.csv line 2, column t_s: appears more than once"),
+            (
+                GOOD.replace(",mach", ",t_s"),
+                "traj.csv line 2, column t_s: appears more than once",
+            ),
         ];
         for (text, want) in cases {
             let e = err(&text);

@@ -32,10 +32,20 @@ pub fn resample(c: &TrajectoryColumns, dt_s: f64, atmosphere: atmosphere::Evalua
     let t0 = ts[0];
     // the last node at or before the last row (a hair of slack for the rounding of t0 + k dt)
     let n = ((ts[n_rows - 1] - t0) / dt_s + 1e-9).floor() as usize;
-    let mut tr = Trajectory { t0, dt: dt_s, ..Default::default() };
+    let mut tr = Trajectory {
+        t0,
+        dt: dt_s,
+        ..Default::default()
+    };
     let mut j = 0;
     let lin = |v: &[f64], j: usize, f: f64| if f == 0.0 { v[j] } else { v[j] + (v[j + 1] - v[j]) * f };
-    let log_lin = |v: &[f64], j: usize, f: f64| if f == 0.0 { v[j] } else { (v[j].ln() + (v[j + 1].ln() - v[j].ln()) * f).exp() };
+    let log_lin = |v: &[f64], j: usize, f: f64| {
+        if f == 0.0 {
+            v[j]
+        } else {
+            (v[j].ln() + (v[j + 1].ln() - v[j].ln()) * f).exp()
+        }
+    };
     let slope = |i: usize| c.speed_m_s[i] * c.flight_path_deg[i].to_radians().sin();
     for k in 0..=n {
         let t = t0 + k as f64 * dt_s;
@@ -50,17 +60,25 @@ pub fn resample(c: &TrajectoryColumns, dt_s: f64, atmosphere: atmosphere::Evalua
             c.altitude_m[j + 1]
         } else {
             let (s2, s3) = (f * f, f * f * f);
-            c.altitude_m[j] * (2.0 * s3 - 3.0 * s2 + 1.0) + span * slope(j) * (s3 - 2.0 * s2 + f) + c.altitude_m[j + 1] * (3.0 * s2 - 2.0 * s3) + span * slope(j + 1) * (s3 - s2)
+            c.altitude_m[j] * (2.0 * s3 - 3.0 * s2 + 1.0)
+                + span * slope(j) * (s3 - 2.0 * s2 + f)
+                + c.altitude_m[j + 1] * (3.0 * s2 - 2.0 * s3)
+                + span * slope(j + 1) * (s3 - s2)
         };
         let h = h.clamp(MIN_ALTITUDE_M, MAX_ALTITUDE_M);
         let (jj, ff) = if f == 1.0 { (j + 1, 0.0) } else { (j, f) };
         let speed = lin(&c.speed_m_s, jj, ff);
         let gamma = lin(&c.flight_path_deg, jj, ff).to_radians();
         let std = atmosphere.state(h).expect("clamped inside the atmosphere model");
-        let rho = c.density_kg_m3.as_ref().map_or(std.density_kg_m3, |v| log_lin(v, jj, ff));
+        let rho = c
+            .density_kg_m3
+            .as_ref()
+            .map_or(std.density_kg_m3, |v| log_lin(v, jj, ff));
         let p = c.pressure_pa.as_ref().map_or(std.pressure_pa, |v| log_lin(v, jj, ff));
         let temp = c.temperature_k.as_ref().map(|v| lin(v, jj, ff));
-        let a = temp.map_or(std.speed_of_sound_m_s, |t| (GAMMA_AIR * R_STAR_J_KMOL_K * t / M0_KG_KMOL).sqrt());
+        let a = temp.map_or(std.speed_of_sound_m_s, |t| {
+            (GAMMA_AIR * R_STAR_J_KMOL_K * t / M0_KG_KMOL).sqrt()
+        });
         let mu = match (&c.viscosity_pa_s, temp) {
             (Some(v), _) => lin(v, jj, ff),
             (None, Some(t)) => SUTHERLAND_BETA * t * t.sqrt() / (t + SUTHERLAND_S_K),
@@ -71,7 +89,9 @@ pub fn resample(c: &TrajectoryColumns, dt_s: f64, atmosphere: atmosphere::Evalua
             Some(&r) => {
                 let ground = |v: f64, g: f64, h: f64| v * g.cos() * EARTH_RADIUS_M / (EARTH_RADIUS_M + h);
                 let k1 = tr.len() - 1;
-                r + 0.5 * dt_s * (ground(tr.speed_m_s[k1], tr.flight_path_rad[k1], tr.altitude_m[k1]) + ground(speed, gamma, h))
+                r + 0.5
+                    * dt_s
+                    * (ground(tr.speed_m_s[k1], tr.flight_path_rad[k1], tr.altitude_m[k1]) + ground(speed, gamma, h))
             }
         };
         tr.t.push(t);
@@ -95,7 +115,9 @@ pub fn resample(c: &TrajectoryColumns, dt_s: f64, atmosphere: atmosphere::Evalua
 /// not respond to the mass, drag, density scales or the entry flight-path angle), or
 /// the point-mass integration ([`Trajectory::integrate`]).
 pub fn vehicle_trajectory(v: &Vehicle, p: &TrajectoryParams) -> Result<Trajectory> {
-    let Some(t) = &v.config.trajectory else { return Trajectory::integrate(v, p) };
+    let Some(t) = &v.config.trajectory else {
+        return Trajectory::integrate(v, p);
+    };
     let c = t.check()?;
     let nominal = TrajectoryParams::nominal(v);
     let why = "its nominal value with a [trajectory] file (the file's trajectory does not change with the sample)";
@@ -103,11 +125,19 @@ pub fn vehicle_trajectory(v: &Vehicle, p: &TrajectoryParams) -> Result<Trajector
         ("mass_scale", p.mass_scale, nominal.mass_scale),
         ("drag_scale", p.drag_scale, nominal.drag_scale),
         ("density_scale", p.density_scale, nominal.density_scale),
-        ("flight_path_deg", p.entry_flight_path_rad.to_degrees(), nominal.entry_flight_path_rad.to_degrees()),
+        (
+            "flight_path_deg",
+            p.entry_flight_path_rad.to_degrees(),
+            nominal.entry_flight_path_rad.to_degrees(),
+        ),
     ] {
         // (a round trip through degrees may move the angle by an ulp)
         if (x - x0).abs() > 1e-9 * x0.abs().max(1.0) {
-            return Err(CoreError::invalid(name, crate::limits::display_value(x), format!("{} = {why}", crate::limits::display_value(x0))));
+            return Err(CoreError::invalid(
+                name,
+                crate::limits::display_value(x),
+                format!("{} = {why}", crate::limits::display_value(x0)),
+            ));
         }
     }
     crate::limits::TRAJECTORY_DT_S.check_as("dt_s", p.dt_s)?;
@@ -143,7 +173,13 @@ mod tests {
         let r = resample(&columns_of(&tr, 1, true), tr.dt, p.atmosphere);
         assert_eq!(r.len(), tr.len());
         for k in 0..tr.len() {
-            for (a, b) in [(&r.altitude_m, &tr.altitude_m), (&r.mach, &tr.mach), (&r.qbar_pa, &tr.qbar_pa), (&r.reynolds_per_m, &tr.reynolds_per_m), (&r.pressure_pa, &tr.pressure_pa)] {
+            for (a, b) in [
+                (&r.altitude_m, &tr.altitude_m),
+                (&r.mach, &tr.mach),
+                (&r.qbar_pa, &tr.qbar_pa),
+                (&r.reynolds_per_m, &tr.reynolds_per_m),
+                (&r.pressure_pa, &tr.pressure_pa),
+            ] {
                 assert_eq!(a[k].to_bits(), b[k].to_bits(), "node {k}");
             }
         }
@@ -151,10 +187,20 @@ mod tests {
         let r = resample(&columns_of(&tr, 5, false), tr.dt, p.atmosphere);
         let qmax = tr.qbar_pa.iter().fold(0.0f64, |m, &q| m.max(q));
         for k in 0..r.len() {
-            assert!((r.altitude_m[k] - tr.altitude_m[k]).abs() < 0.5, "node {k}: {} vs {}", r.altitude_m[k], tr.altitude_m[k]);
+            assert!(
+                (r.altitude_m[k] - tr.altitude_m[k]).abs() < 0.5,
+                "node {k}: {} vs {}",
+                r.altitude_m[k],
+                tr.altitude_m[k]
+            );
             assert!((r.qbar_pa[k] - tr.qbar_pa[k]).abs() < 5e-3 * qmax, "node {k}");
         }
         let k = r.len() - 1;
-        assert!((r.range_m[k] - tr.range_m[k]).abs() < 1e-3 * tr.range_m[k] + 1.0, "{} vs {}", r.range_m[k], tr.range_m[k]);
+        assert!(
+            (r.range_m[k] - tr.range_m[k]).abs() < 1e-3 * tr.range_m[k] + 1.0,
+            "{} vs {}",
+            r.range_m[k],
+            tr.range_m[k]
+        );
     }
 }

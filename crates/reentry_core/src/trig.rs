@@ -185,10 +185,20 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 
 /// atan of the breakpoints 0.5, 1, 1.5 and of infinity, high parts (`atanhi`, s_atan.c).
 #[allow(clippy::excessive_precision, clippy::approx_constant)]
-const ATAN_HI: [f64; 4] = [4.63647609000806093515e-01, 7.85398163397448278999e-01, 9.82793723247329054082e-01, 1.57079632679489655800e+00];
+const ATAN_HI: [f64; 4] = [
+    4.63647609000806093515e-01,
+    7.85398163397448278999e-01,
+    9.82793723247329054082e-01,
+    1.57079632679489655800e+00,
+];
 /// The low parts (`atanlo`): ATAN_HI + ATAN_LO is atan to about 2^-107.
 #[allow(clippy::excessive_precision)]
-const ATAN_LO: [f64; 4] = [2.26987774529616870924e-17, 3.06161699786838301793e-17, 1.39033110312309984516e-17, 6.12323399573676603587e-17];
+const ATAN_LO: [f64; 4] = [
+    2.26987774529616870924e-17,
+    3.06161699786838301793e-17,
+    1.39033110312309984516e-17,
+    6.12323399573676603587e-17,
+];
 /// The odd minimax polynomial of atan on [-7/16, 7/16] (`aT`): atan x = x - x (z aT0 + z^2 aT1 + ...), z = x^2.
 #[allow(clippy::excessive_precision)]
 const ATAN_T: [f64; 11] = [
@@ -217,7 +227,11 @@ const ATAN_TINY: f64 = TINY;
 pub fn atan(x: f64) -> f64 {
     let a = x.abs();
     if a.is_nan() || a >= ATAN_HUGE {
-        return if a.is_nan() { x } else { ATAN_HI[3].copysign(x) + ATAN_LO[3].copysign(x) };
+        return if a.is_nan() {
+            x
+        } else {
+            ATAN_HI[3].copysign(x) + ATAN_LO[3].copysign(x)
+        };
     }
     let (id, r) = if a < 0.4375 {
         if a < ATAN_TINY {
@@ -256,7 +270,11 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     }
     if y == 0.0 {
         // atan2(+-0, x >= +0) = +-0, atan2(+-0, x <= -0) = +-pi
-        return if x.is_sign_negative() { std::f64::consts::PI.copysign(y) } else { y };
+        return if x.is_sign_negative() {
+            std::f64::consts::PI.copysign(y)
+        } else {
+            y
+        };
     }
     if x == 0.0 {
         return std::f64::consts::FRAC_PI_2.copysign(y);
@@ -347,9 +365,17 @@ mod tests {
             let (s, c) = sin_cos(x);
             let (ps, pc) = x.sin_cos();
             // compare where both are well away from zero in ulps of the value
-            worst = worst.max(ulps(s, ps).min(((s - ps).abs() / f64::EPSILON) as u64)).max(ulps(c, pc).min(((c - pc).abs() / f64::EPSILON) as u64));
-            assert!((s - ps).abs() <= 1.1 * f64::EPSILON * ps.abs().max(f64::MIN_POSITIVE) || ulps(s, ps) <= 1, "sin({x:e}): {s:e} vs {ps:e}");
-            assert!((c - pc).abs() <= 1.1 * f64::EPSILON * pc.abs().max(f64::MIN_POSITIVE) || ulps(c, pc) <= 1, "cos({x:e}): {c:e} vs {pc:e}");
+            worst = worst
+                .max(ulps(s, ps).min(((s - ps).abs() / f64::EPSILON) as u64))
+                .max(ulps(c, pc).min(((c - pc).abs() / f64::EPSILON) as u64));
+            assert!(
+                (s - ps).abs() <= 1.1 * f64::EPSILON * ps.abs().max(f64::MIN_POSITIVE) || ulps(s, ps) <= 1,
+                "sin({x:e}): {s:e} vs {ps:e}"
+            );
+            assert!(
+                (c - pc).abs() <= 1.1 * f64::EPSILON * pc.abs().max(f64::MIN_POSITIVE) || ulps(c, pc) <= 1,
+                "cos({x:e}): {c:e} vs {pc:e}"
+            );
         }
         println!("kernel vs platform sin/cos: worst {worst} ulp");
     }
@@ -401,9 +427,25 @@ mod tests {
             }
         }
         println!("atan2 kernel: worst {worst} ulp over {n} points");
-        for (y, x) in [(0.0, 1.0), (-0.0, 1.0), (0.0, -1.0), (-0.0, -1.0), (1.0, 0.0), (-1.0, 0.0), (3.0, 1.0), (1e-300, -1.0), (1e300, 1e-300), (f64::NAN, 1.0), (1.0, f64::INFINITY), (f64::INFINITY, -f64::INFINITY)] {
+        for (y, x) in [
+            (0.0, 1.0),
+            (-0.0, 1.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (3.0, 1.0),
+            (1e-300, -1.0),
+            (1e300, 1e-300),
+            (f64::NAN, 1.0),
+            (1.0, f64::INFINITY),
+            (f64::INFINITY, -f64::INFINITY),
+        ] {
             let (k, p) = (atan2(y, x), y.atan2(x));
-            assert!(k.to_bits() == p.to_bits() || ulps(k, p) <= 1 || (k.is_nan() && p.is_nan()), "atan2({y:e}, {x:e}): {k:e} vs {p:e}");
+            assert!(
+                k.to_bits() == p.to_bits() || ulps(k, p) <= 1 || (k.is_nan() && p.is_nan()),
+                "atan2({y:e}, {x:e}): {k:e} vs {p:e}"
+            );
         }
         assert_eq!(atan2(1.0, 1.0), std::f64::consts::FRAC_PI_4);
         assert_eq!(atan2(0.0, -1.0), PI);

@@ -45,7 +45,11 @@ impl Vehicle {
         if let Some(iz) = m.iz_kg_m2 {
             check_positive("mass.iz_kg_m2", iz)?;
         }
-        for (k, x) in [("mass.ixy_kg_m2", m.ixy_kg_m2), ("mass.ixz_kg_m2", m.ixz_kg_m2), ("mass.iyz_kg_m2", m.iyz_kg_m2)] {
+        for (k, x) in [
+            ("mass.ixy_kg_m2", m.ixy_kg_m2),
+            ("mass.ixz_kg_m2", m.ixz_kg_m2),
+            ("mass.iyz_kg_m2", m.iyz_kg_m2),
+        ] {
             if let Some(x) = x {
                 check_finite(k, x)?;
             }
@@ -53,13 +57,25 @@ impl Vehicle {
         // Triangle inequality of the diagonal inertias: Ix <= Iy + Iz (with Iy = Iz: Ix <= 2 Iy).
         let iz = m.iz();
         if m.ix_kg_m2 > m.iy_kg_m2 + iz {
-            return Err(CoreError::invalid("mass.ix_kg_m2", m.ix_kg_m2, format!("Ix <= Iy + Iz = {} for a physical body", m.iy_kg_m2 + iz)));
+            return Err(CoreError::invalid(
+                "mass.ix_kg_m2",
+                m.ix_kg_m2,
+                format!("Ix <= Iy + Iz = {} for a physical body", m.iy_kg_m2 + iz),
+            ));
         }
         if m.iy_kg_m2 > m.ix_kg_m2 + iz {
-            return Err(CoreError::invalid("mass.iy_kg_m2", m.iy_kg_m2, format!("Iy <= Ix + Iz = {} for a physical body", m.ix_kg_m2 + iz)));
+            return Err(CoreError::invalid(
+                "mass.iy_kg_m2",
+                m.iy_kg_m2,
+                format!("Iy <= Ix + Iz = {} for a physical body", m.ix_kg_m2 + iz),
+            ));
         }
         if iz > m.ix_kg_m2 + m.iy_kg_m2 {
-            return Err(CoreError::invalid("mass.iz_kg_m2", iz, format!("Iz <= Ix + Iy = {} for a physical body", m.ix_kg_m2 + m.iy_kg_m2)));
+            return Err(CoreError::invalid(
+                "mass.iz_kg_m2",
+                iz,
+                format!("Iz <= Ix + Iy = {} for a physical body", m.ix_kg_m2 + m.iy_kg_m2),
+            ));
         }
         // With products of inertia: the principal moments must be positive and obey the
         // same triangle inequalities (a physical mass distribution).
@@ -78,7 +94,9 @@ impl Vehicle {
         let body = Body::new(&config.geometry.segments)?;
         let mut aero = Aerodynamics::new(&body, &config.aero)?;
         if let Some(c) = &config.coefficients {
-            aero.table = Some(std::sync::Arc::new(crate::aero::coefficient_table::CoefficientTable::new(c)?));
+            aero.table = Some(std::sync::Arc::new(
+                crate::aero::coefficient_table::CoefficientTable::new(c)?,
+            ));
         }
         let x_cg_trim_m = aero.trim_cg_90();
         let x_cg_m = match config.cg.x_m {
@@ -135,7 +153,14 @@ impl Vehicle {
         if let Some(t) = &config.trajectory {
             t.check()?;
         }
-        Ok(Vehicle { config, body, aero, x_cg_m, x_cg_trim_m, deployment })
+        Ok(Vehicle {
+            config,
+            body,
+            aero,
+            x_cg_m,
+            x_cg_trim_m,
+            deployment,
+        })
     }
 
     /// The reconstructed paper vehicle.
@@ -152,7 +177,10 @@ impl Vehicle {
             (Scheme::Scheduled, Some(i)) => (i.dt_s, i.trajectory_dt_s),
             _ => (None, None),
         };
-        (own.0.unwrap_or(limits::DEFAULT_DT_S), own.1.unwrap_or(limits::DEFAULT_TRAJECTORY_DT_S))
+        (
+            own.0.unwrap_or(limits::DEFAULT_DT_S),
+            own.1.unwrap_or(limits::DEFAULT_TRAJECTORY_DT_S),
+        )
     }
 
     /// The yaw rate below which this vehicle's descent takes long steps under `scheme`,
@@ -202,28 +230,74 @@ mod tests {
         refused(|c| c.mass.iy_kg_m2 = f64::NAN, "mass.iy_kg_m2");
         refused(|c| c.mass.ix_kg_m2 = 2000.0, "Ix <= Iy + Iz");
         refused(|c| c.mass.iz_kg_m2 = Some(-1.0), "mass.iz_kg_m2");
-        refused(|c| c.mass.iz_kg_m2 = Some(2000.0), "invalid mass.iz_kg_m2: 2000 (allowed: Iz <= Ix + Iy = 983 for a physical body)");
+        refused(
+            |c| c.mass.iz_kg_m2 = Some(2000.0),
+            "invalid mass.iz_kg_m2: 2000 (allowed: Iz <= Ix + Iy = 983 for a physical body)",
+        );
         refused(|c| c.mass.ixy_kg_m2 = Some(f64::NAN), "mass.ixy_kg_m2");
         // Ix = 115, Iy = Iz = 868 with Iyz = 800: principal 68, 115, 1668 -> 68 + 115 < 1668
         refused(|c| c.mass.iyz_kg_m2 = Some(800.0), "principal moments");
         refused(|c| c.cg.x_m = Some(10.0), "cg.x_m");
         refused(|c| c.cg.dz_m = 0.6, "cg.dy_m/cg.dz_m");
-        refused(|c| c.cg.dz_m = 0.3, "invalid cg.dy_m/cg.dz_m: 0.3 m (allowed: a finite number in [0, 0.25] m)");
+        refused(
+            |c| c.cg.dz_m = 0.3,
+            "invalid cg.dy_m/cg.dz_m: 0.3 m (allowed: a finite number in [0, 0.25] m)",
+        );
         refused(|c| c.cg.dy_m = f64::NAN, "cg.dy_m");
-        refused(|c| c.geometry.segments[1] = SegmentConfig::Cylinder { length_m: 0.0 }, "geometry.segments[1].length_m");
+        refused(
+            |c| c.geometry.segments[1] = SegmentConfig::Cylinder { length_m: 0.0 },
+            "geometry.segments[1].length_m",
+        );
         refused(|c| c.entry.flight_path_deg = 10.0, "entry.flight_path_deg");
         refused(|c| c.entry.altitude_m = 5000.0, "entry.altitude_m");
         refused(|c| c.initial.theta_deg = 95.0, "initial.theta_deg");
-        refused(|c| c.initial.p_dps = 4000.0, "invalid initial.p_dps: 4000 deg/s (allowed: a finite number in [-3600, 3600] deg/s)");
+        refused(
+            |c| c.initial.p_dps = 4000.0,
+            "invalid initial.p_dps: 4000 deg/s (allowed: a finite number in [-3600, 3600] deg/s)",
+        );
         refused(|c| c.aero.clp = f64::INFINITY, "aero.clp");
         refused(|c| c.aero.cnr = 1.0, "aero.cnr");
-        refused(|c| c.aero.side_force_table = TableSource::Builtin("nope".into()), "nope");
-        let chute = || ParachuteConfig { cds_m2: 3.0, d0_m: 2.5, cx: 1.05, x1: 1.0, fill_constant: 14.0 };
-        refused(|c| c.parachute = Some(ParachuteConfig { cds_m2: 0.0, ..chute() }), "invalid parachute.cds_m2: 0 m^2 (allowed: a finite number in [0.001, 10000] m^2)");
-        refused(|c| c.parachute = Some(ParachuteConfig { d0_m: -1.0, ..chute() }), "parachute.d0_m");
-        refused(|c| c.parachute = Some(ParachuteConfig { cx: f64::NAN, ..chute() }), "parachute.cx");
-        refused(|c| c.parachute = Some(ParachuteConfig { x1: 1.5, ..chute() }), "invalid parachute.x1: 1.5 (allowed: a finite number in [0.01, 1])");
-        refused(|c| c.parachute = Some(ParachuteConfig { fill_constant: 0.0, ..chute() }), "parachute.fill_constant");
+        refused(
+            |c| c.aero.side_force_table = TableSource::Builtin("nope".into()),
+            "nope",
+        );
+        let chute = || ParachuteConfig {
+            cds_m2: 3.0,
+            d0_m: 2.5,
+            cx: 1.05,
+            x1: 1.0,
+            fill_constant: 14.0,
+        };
+        refused(
+            |c| c.parachute = Some(ParachuteConfig { cds_m2: 0.0, ..chute() }),
+            "invalid parachute.cds_m2: 0 m^2 (allowed: a finite number in [0.001, 10000] m^2)",
+        );
+        refused(
+            |c| c.parachute = Some(ParachuteConfig { d0_m: -1.0, ..chute() }),
+            "parachute.d0_m",
+        );
+        refused(
+            |c| {
+                c.parachute = Some(ParachuteConfig {
+                    cx: f64::NAN,
+                    ..chute()
+                })
+            },
+            "parachute.cx",
+        );
+        refused(
+            |c| c.parachute = Some(ParachuteConfig { x1: 1.5, ..chute() }),
+            "invalid parachute.x1: 1.5 (allowed: a finite number in [0.01, 1])",
+        );
+        refused(
+            |c| {
+                c.parachute = Some(ParachuteConfig {
+                    fill_constant: 0.0,
+                    ..chute()
+                })
+            },
+            "parachute.fill_constant",
+        );
         let mut c = VehicleConfig::paper();
         c.parachute = Some(chute());
         assert!(Vehicle::new(c).is_ok());

@@ -36,20 +36,44 @@ impl WindProfile {
     pub fn new(altitude_m: Vec<f64>, east_m_s: Vec<f64>, north_m_s: Vec<f64>) -> Result<Self> {
         let n = altitude_m.len();
         if east_m_s.len() != n || north_m_s.len() != n {
-            return Err(CoreError::invalid("wind", format!("columns of lengths {n}, {}, {}", east_m_s.len(), north_m_s.len()), "three columns of equal length"));
+            return Err(CoreError::invalid(
+                "wind",
+                format!("columns of lengths {n}, {}, {}", east_m_s.len(), north_m_s.len()),
+                "three columns of equal length",
+            ));
         }
         if n == 0 {
-            return Err(CoreError::invalid("wind", "no rows", "at least one row (or the built-in calm profile)"));
+            return Err(CoreError::invalid(
+                "wind",
+                "no rows",
+                "at least one row (or the built-in calm profile)",
+            ));
         }
-        for (name, col) in [("wind.altitude_m", &altitude_m), ("wind.wind_east_m_s", &east_m_s), ("wind.wind_north_m_s", &north_m_s)] {
+        for (name, col) in [
+            ("wind.altitude_m", &altitude_m),
+            ("wind.wind_east_m_s", &east_m_s),
+            ("wind.wind_north_m_s", &north_m_s),
+        ] {
             if let Some((k, x)) = col.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(CoreError::invalid(name, format!("{x} in row {}", k + 1), "finite numbers"));
+                return Err(CoreError::invalid(
+                    name,
+                    format!("{x} in row {}", k + 1),
+                    "finite numbers",
+                ));
             }
         }
         if let Some(k) = altitude_m.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(CoreError::invalid("wind.altitude_m", format!("{} after {} in row {}", altitude_m[k + 1], altitude_m[k], k + 2), "strictly increasing altitudes"));
+            return Err(CoreError::invalid(
+                "wind.altitude_m",
+                format!("{} after {} in row {}", altitude_m[k + 1], altitude_m[k], k + 2),
+                "strictly increasing altitudes",
+            ));
         }
-        Ok(WindProfile { altitude_m, east_m_s, north_m_s })
+        Ok(WindProfile {
+            altitude_m,
+            east_m_s,
+            north_m_s,
+        })
     }
 
     /// True for still air (no rows, or every component zero).
@@ -73,7 +97,10 @@ impl WindProfile {
         }
         let k = a.partition_point(|&x| x <= h_m) - 1;
         let f = (h_m - a[k]) / (a[k + 1] - a[k]);
-        (self.east_m_s[k] + f * (self.east_m_s[k + 1] - self.east_m_s[k]), self.north_m_s[k] + f * (self.north_m_s[k + 1] - self.north_m_s[k]))
+        (
+            self.east_m_s[k] + f * (self.east_m_s[k + 1] - self.east_m_s[k]),
+            self.north_m_s[k] + f * (self.north_m_s[k + 1] - self.north_m_s[k]),
+        )
     }
 }
 
@@ -92,7 +119,11 @@ impl<'a> SampleWind<'a> {
     /// `profile` scaled by `scale` and rotated by `direction_rad` (clockwise from north).
     pub fn new(profile: &'a WindProfile, scale: f64, direction_rad: f64) -> Self {
         let (s, c) = direction_rad.sin_cos();
-        SampleWind { profile, cos_k: scale * c, sin_k: scale * s }
+        SampleWind {
+            profile,
+            cos_k: scale * c,
+            sin_k: scale * s,
+        }
     }
 
     /// (east, north) of the sample's wind at altitude `h_m`, m/s.
@@ -128,9 +159,16 @@ mod tests {
 
     #[test]
     fn bad_profiles_name_the_column() {
-        let e = WindProfile::new(vec![0.0, 0.0], vec![1.0, 1.0], vec![0.0, 0.0]).unwrap_err().to_string();
-        assert_eq!(e, "invalid wind.altitude_m: 0 after 0 in row 2 (allowed: strictly increasing altitudes)");
-        let e = WindProfile::new(vec![0.0], vec![f64::NAN], vec![0.0]).unwrap_err().to_string();
+        let e = WindProfile::new(vec![0.0, 0.0], vec![1.0, 1.0], vec![0.0, 0.0])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "invalid wind.altitude_m: 0 after 0 in row 2 (allowed: strictly increasing altitudes)"
+        );
+        let e = WindProfile::new(vec![0.0], vec![f64::NAN], vec![0.0])
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("invalid wind.wind_east_m_s: NaN in row 1"), "{e}");
         assert!(WindProfile::new(vec![0.0], vec![1.0, 2.0], vec![0.0]).is_err());
     }

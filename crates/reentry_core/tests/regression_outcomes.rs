@@ -32,7 +32,10 @@ use reentry_core::scheme::Scheme;
 use reentry_core::Vehicle;
 use std::fmt::Write as _;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/outcomes_before_restructure.txt");
+const DATA: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/outcomes_before_restructure.txt"
+);
 /// The default attitude step of reentry-mc 0.1.0 (the code that wrote the file), s.
 const LEGACY_DT_S: f64 = 0.05;
 /// History decimation of the nominal run that is compared.
@@ -52,73 +55,112 @@ fn samples(v: &Vehicle) -> Vec<(&'static str, Sample)> {
     };
     vec![
         ("nominal", n),
-        ("cg offset y/z", with(&|s| {
-            s.aero.cg_dy_m = 0.002;
-            s.aero.cg_dz_m = -0.003;
-        })),
+        (
+            "cg offset y/z",
+            with(&|s| {
+                s.aero.cg_dy_m = 0.002;
+                s.aero.cg_dz_m = -0.003;
+            }),
+        ),
         ("cg offset 1 cm", with(&|s| s.aero.cg_dz_m = 0.01)),
-        ("cg offset 0.2 m at 45 deg", with(&|s| {
-            s.aero.cg_dy_m = 0.1414;
-            s.aero.cg_dz_m = 0.1414;
-        })),
+        (
+            "cg offset 0.2 m at 45 deg",
+            with(&|s| {
+                s.aero.cg_dy_m = 0.1414;
+                s.aero.cg_dz_m = 0.1414;
+            }),
+        ),
         ("cg aft 5 cm", with(&|s| s.cg_dx_m = 0.05)),
         ("cg fore 10 cm", with(&|s| s.cg_dx_m = -0.1)),
         ("clp -5", with(&|s| s.aero.clp = -5.0)),
-        ("clp -30 cnr -1", with(&|s| {
-            s.aero.clp = -30.0;
-            s.aero.cnr = -1.0;
-        })),
+        (
+            "clp -30 cnr -1",
+            with(&|s| {
+                s.aero.clp = -30.0;
+                s.aero.cnr = -1.0;
+            }),
+        ),
         ("cnr -5", with(&|s| s.aero.cnr = -5.0)),
         ("side -1", with(&|s| s.aero.separation_side = -1.0)),
         ("side 0", with(&|s| s.aero.separation_side = 0.0)),
         ("cs_scale 0.5", with(&|s| s.aero.cs_scale = 0.5)),
         ("cs_scale 2.5", with(&|s| s.aero.cs_scale = 2.5)),
-        ("cs_scale 0 side -1", with(&|s| {
-            s.aero.cs_scale = 0.0;
-            s.aero.separation_side = -1.0;
-        })),
-        ("cs_scale 8 (flat spin: exact Eq. 3 station loop, tan(gamma) > 0.1)", with(&|s| s.aero.cs_scale = 8.0)),
-        ("cs_scale 6 side -1 cnr -0.5 r0 -3000 dps (exact station loop)", with(&|s| {
-            s.aero.cs_scale = 6.0;
-            s.aero.separation_side = -1.0;
-            s.aero.cnr = -0.5;
-            s.initial[2] = rad(-3000.0);
-        })),
+        (
+            "cs_scale 0 side -1",
+            with(&|s| {
+                s.aero.cs_scale = 0.0;
+                s.aero.separation_side = -1.0;
+            }),
+        ),
+        (
+            "cs_scale 8 (flat spin: exact Eq. 3 station loop, tan(gamma) > 0.1)",
+            with(&|s| s.aero.cs_scale = 8.0),
+        ),
+        (
+            "cs_scale 6 side -1 cnr -0.5 r0 -3000 dps (exact station loop)",
+            with(&|s| {
+                s.aero.cs_scale = 6.0;
+                s.aero.separation_side = -1.0;
+                s.aero.cnr = -0.5;
+                s.initial[2] = rad(-3000.0);
+            }),
+        ),
         ("p0 0", with(&|s| s.initial[0] = 0.0)),
         ("p0 -120 dps", with(&|s| s.initial[0] = rad(-120.0))),
         ("p0 400 dps", with(&|s| s.initial[0] = rad(400.0))),
-        ("q0 10 r0 -5 dps", with(&|s| {
-            s.initial[1] = rad(10.0);
-            s.initial[2] = rad(-5.0);
-        })),
+        (
+            "q0 10 r0 -5 dps",
+            with(&|s| {
+                s.initial[1] = rad(10.0);
+                s.initial[2] = rad(-5.0);
+            }),
+        ),
         ("r0 2500 dps", with(&|s| s.initial[2] = rad(2500.0))),
-        ("r0 -1500 dps side 0", with(&|s| {
-            s.initial[2] = rad(-1500.0);
-            s.aero.separation_side = 0.0;
-        })),
+        (
+            "r0 -1500 dps side 0",
+            with(&|s| {
+                s.initial[2] = rad(-1500.0);
+                s.aero.separation_side = 0.0;
+            }),
+        ),
         ("theta0 +30", with(&|s| s.initial[4] = rad(30.0))),
-        ("theta0 -60 phi0 45 psi0 -30", with(&|s| {
-            s.initial[4] = rad(-60.0);
-            s.initial[3] = rad(45.0);
-            s.initial[5] = rad(-30.0);
-        })),
-        ("phib0 200 phi0 -300", with(&|s| {
-            s.initial[6] = rad(200.0);
-            s.initial[3] = rad(-300.0);
-        })),
-        ("Euler: theta0 85 q0 200 dps", with(&|s| {
-            s.initial[4] = rad(85.0);
-            s.initial[1] = rad(200.0);
-        })),
-        ("Euler: theta0 -80 q0 -300 dps", with(&|s| {
-            s.initial[4] = rad(-80.0);
-            s.initial[1] = rad(-300.0);
-        })),
-        ("Euler: theta0 88.9 p0 0", with(&|s| {
-            s.initial[4] = rad(88.9);
-            s.initial[0] = 0.0;
-            s.initial[1] = rad(30.0);
-        })),
+        (
+            "theta0 -60 phi0 45 psi0 -30",
+            with(&|s| {
+                s.initial[4] = rad(-60.0);
+                s.initial[3] = rad(45.0);
+                s.initial[5] = rad(-30.0);
+            }),
+        ),
+        (
+            "phib0 200 phi0 -300",
+            with(&|s| {
+                s.initial[6] = rad(200.0);
+                s.initial[3] = rad(-300.0);
+            }),
+        ),
+        (
+            "Euler: theta0 85 q0 200 dps",
+            with(&|s| {
+                s.initial[4] = rad(85.0);
+                s.initial[1] = rad(200.0);
+            }),
+        ),
+        (
+            "Euler: theta0 -80 q0 -300 dps",
+            with(&|s| {
+                s.initial[4] = rad(-80.0);
+                s.initial[1] = rad(-300.0);
+            }),
+        ),
+        (
+            "Euler: theta0 88.9 p0 0",
+            with(&|s| {
+                s.initial[4] = rad(88.9);
+                s.initial[0] = 0.0;
+                s.initial[1] = rad(30.0);
+            }),
+        ),
         ("mass_scale 0.6", with(&|s| s.mass_scale = 0.6)),
         ("mass_scale 1.8", with(&|s| s.mass_scale = 1.8)),
         ("drag_scale 0.3", with(&|s| s.drag_scale = 0.3)),
@@ -128,29 +170,43 @@ fn samples(v: &Vehicle) -> Vec<(&'static str, Sample)> {
         ("flight path -30", with(&|s| s.flight_path_rad = rad(-30.0))),
         ("flight path -89", with(&|s| s.flight_path_rad = rad(-89.0))),
         ("flight path -5", with(&|s| s.flight_path_rad = rad(-5.0))),
-        ("combination A", with(&|s| {
-            s.cg_dx_m = 0.02;
-            s.aero.cg_dy_m = 0.002;
-            s.aero.cg_dz_m = 0.003;
-            s.aero.cnr = -1.0;
-            s.aero.cs_scale = 1.2;
-            s.initial[4] = rad(-30.0);
-            s.initial[0] = rad(70.0);
-            s.density_scale = 1.1;
-        })),
-        ("combination B", with(&|s| {
-            s.cg_dx_m = -0.03;
-            s.aero.cg_dy_m = -0.004;
-            s.aero.cg_dz_m = 0.001;
-            s.aero.clp = -12.0;
-            s.aero.separation_side = -1.0;
-            s.aero.cs_scale = 0.8;
-            s.initial = [rad(110.0), rad(-3.0), rad(4.0), rad(10.0), rad(-15.0), rad(5.0), rad(33.0)];
-            s.mass_scale = 1.05;
-            s.drag_scale = 0.95;
-            s.density_scale = 0.9;
-            s.flight_path_rad = rad(-70.0);
-        })),
+        (
+            "combination A",
+            with(&|s| {
+                s.cg_dx_m = 0.02;
+                s.aero.cg_dy_m = 0.002;
+                s.aero.cg_dz_m = 0.003;
+                s.aero.cnr = -1.0;
+                s.aero.cs_scale = 1.2;
+                s.initial[4] = rad(-30.0);
+                s.initial[0] = rad(70.0);
+                s.density_scale = 1.1;
+            }),
+        ),
+        (
+            "combination B",
+            with(&|s| {
+                s.cg_dx_m = -0.03;
+                s.aero.cg_dy_m = -0.004;
+                s.aero.cg_dz_m = 0.001;
+                s.aero.clp = -12.0;
+                s.aero.separation_side = -1.0;
+                s.aero.cs_scale = 0.8;
+                s.initial = [
+                    rad(110.0),
+                    rad(-3.0),
+                    rad(4.0),
+                    rad(10.0),
+                    rad(-15.0),
+                    rad(5.0),
+                    rad(33.0),
+                ];
+                s.mass_scale = 1.05;
+                s.drag_scale = 0.95;
+                s.density_scale = 0.9;
+                s.flight_path_rad = rad(-70.0);
+            }),
+        ),
         // invalid (see the module comment)
         ("invalid: cs_scale -0.31", with(&|s| s.aero.cs_scale = -0.31)),
         ("invalid: side 0.5", with(&|s| s.aero.separation_side = 0.5)),
@@ -235,14 +291,22 @@ fn outcomes_are_bit_for_bit_those_before_the_restructure() {
     if g.len() != w.len() {
         bad.push(format!("{} lines, want {}", g.len(), w.len()));
     }
-    assert!(bad.is_empty(), "{} differences:\n{}", bad.len(), bad.iter().take(10).cloned().collect::<Vec<_>>().join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{} differences:\n{}",
+        bad.len(),
+        bad.iter().take(10).cloned().collect::<Vec<_>>().join("\n")
+    );
 }
 
 #[test]
 fn baseline_covers_every_path() {
     let want = std::fs::read_to_string(DATA).expect("the committed baseline data file");
     for status in ["ok", "euler_singularity", "invalid_input"] {
-        assert!(want.lines().any(|l| l.split(' ').nth(1) == Some(status)), "no sample ends with {status}");
+        assert!(
+            want.lines().any(|l| l.split(' ').nth(1) == Some(status)),
+            "no sample ends with {status}"
+        );
     }
     assert!(want.lines().filter(|l| l.starts_with('h')).count() > 10);
 }

@@ -9,11 +9,13 @@ use crate::vehicle::PyVehicle;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use reentry_core::batch::{run_batch_model as core_run_batch, time_stages as core_time_stages, BatchOptions, Model, Sample, OUTPUT_COLUMNS};
-use reentry_core::wind::WindProfile;
+use reentry_core::batch::{
+    run_batch_model as core_run_batch, time_stages as core_time_stages, BatchOptions, Model, Sample, OUTPUT_COLUMNS,
+};
 use reentry_core::dynamics::{Status, N_STATES};
 use reentry_core::limits::DEFAULT_HISTORY_EVERY;
 use reentry_core::scheme::Scheme;
+use reentry_core::wind::WindProfile;
 
 /// One recorded history: (sample index, t_s, states (k, 7)).
 type HistoryTuple<'py> = (usize, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
@@ -83,7 +85,12 @@ pub fn run_batch<'py>(
     model.check_vehicle(&vehicle.inner).map_err(to_py)?;
     let wind = match wind {
         None => WindProfile::calm(),
-        Some((h, e, n)) => WindProfile::new(f64_vec("wind.altitude_m", &h)?, f64_vec("wind.wind_east_m_s", &e)?, f64_vec("wind.wind_north_m_s", &n)?).map_err(to_py)?,
+        Some((h, e, n)) => WindProfile::new(
+            f64_vec("wind.altitude_m", &h)?,
+            f64_vec("wind.wind_east_m_s", &e)?,
+            f64_vec("wind.wind_north_m_s", &n)?,
+        )
+        .map_err(to_py)?,
     };
     let cols = f64_columns("columns", columns)?;
     let refs: Vec<(&str, &[f64])> = cols.iter().map(|(k, v)| (k.as_str(), v.as_slice())).collect();
@@ -97,12 +104,24 @@ pub fn run_batch<'py>(
     let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
     let v = vehicle.inner.clone();
     let opts = BatchOptions::new(&v, scheme, dt_s, trajectory_dt_s, history_every).map_err(to_py)?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build().map_err(|e| internal(format!("could not start the thread pool: {e}")))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| internal(format!("could not start the thread pool: {e}")))?;
     let out = py.detach(|| guarded(|| pool.install(|| core_run_batch(&v, &samples, &mask, &opts, model, &wind))))?;
 
     let d = PyDict::new(py);
-    d.set_item("status_code", out.iter().map(|o| o.sim.status.code()).collect::<Vec<i8>>().into_pyarray(py))?;
-    d.set_item("status_detail", out.iter().map(|o| o.sim.status_detail.as_str()).collect::<Vec<&str>>())?;
+    d.set_item(
+        "status_code",
+        out.iter()
+            .map(|o| o.sim.status.code())
+            .collect::<Vec<i8>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "status_detail",
+        out.iter().map(|o| o.sim.status_detail.as_str()).collect::<Vec<&str>>(),
+    )?;
     for c in &OUTPUT_COLUMNS {
         d.set_item(c.name, out.iter().map(c.get).collect::<Vec<f64>>().into_pyarray(py))?;
     }
@@ -113,7 +132,12 @@ pub fn run_batch<'py>(
             continue;
         }
         let k = h.t.len();
-        let y = h.y.into_iter().flatten().collect::<Vec<f64>>().into_pyarray(py).reshape([k, N_STATES])?;
+        let y =
+            h.y.into_iter()
+                .flatten()
+                .collect::<Vec<f64>>()
+                .into_pyarray(py)
+                .reshape([k, N_STATES])?;
         hist.push((i, h.t.into_pyarray(py), y));
     }
     Ok((d, hist))

@@ -15,7 +15,12 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use reentry_core::CoreError;
 
-create_exception!(reentry_mc._core, ReentryError, PyValueError, "Base of the errors of reentry_mc's core (a ValueError).");
+create_exception!(
+    reentry_mc._core,
+    ReentryError,
+    PyValueError,
+    "Base of the errors of reentry_mc's core (a ValueError)."
+);
 create_exception!(
     reentry_mc._core,
     InvalidParameterError,
@@ -28,7 +33,12 @@ create_exception!(
     ReentryError,
     "A configuration document could not be read (attributes: what, key, line, reason)."
 );
-create_exception!(reentry_mc._core, TableError, ReentryError, "A data table is malformed (attributes: table, reason).");
+create_exception!(
+    reentry_mc._core,
+    TableError,
+    ReentryError,
+    "A data table is malformed (attributes: table, reason)."
+);
 
 /// `err` with the attributes `attrs` set on its exception instance.
 fn with_attributes<'py>(py: Python<'py>, err: PyErr, attrs: &[(&str, Bound<'py, PyAny>)]) -> PyErr {
@@ -47,15 +57,30 @@ pub fn to_py(e: CoreError) -> PyErr {
     Python::attach(|py| {
         let s = |x: String| -> Bound<'_, PyAny> { x.into_pyobject(py).expect("a str converts").into_any() };
         match e {
-            CoreError::InvalidParameter { field, value, allowed } => {
-                with_attributes(py, InvalidParameterError::new_err(message), &[("field", s(field)), ("value", s(value)), ("allowed", s(allowed))])
-            }
-            CoreError::Parse { what, key, line, reason } => {
+            CoreError::InvalidParameter { field, value, allowed } => with_attributes(
+                py,
+                InvalidParameterError::new_err(message),
+                &[("field", s(field)), ("value", s(value)), ("allowed", s(allowed))],
+            ),
+            CoreError::Parse {
+                what,
+                key,
+                line,
+                reason,
+            } => {
                 let key = key.into_pyobject(py).expect("an optional str converts").into_any();
                 let line = line.into_pyobject(py).expect("an optional int converts").into_any();
-                with_attributes(py, ConfigError::new_err(message), &[("what", s(what)), ("key", key), ("line", line), ("reason", s(reason))])
+                with_attributes(
+                    py,
+                    ConfigError::new_err(message),
+                    &[("what", s(what)), ("key", key), ("line", line), ("reason", s(reason))],
+                )
             }
-            CoreError::Table { table, reason } => with_attributes(py, TableError::new_err(message), &[("table", s(table)), ("reason", s(reason))]),
+            CoreError::Table { table, reason } => with_attributes(
+                py,
+                TableError::new_err(message),
+                &[("table", s(table)), ("reason", s(reason))],
+            ),
         }
     })
 }
@@ -81,7 +106,11 @@ pub fn internal(what: impl std::fmt::Display) -> PyErr {
 /// input, so such a panic is a bug, reported as one.
 pub fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|p| {
-        let what = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "a panic in the core".into());
+        let what = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic in the core".into());
         internal(what)
     })
 }
@@ -104,8 +133,18 @@ mod tests {
     #[test]
     fn a_panic_in_a_rayon_worker_becomes_an_error_not_an_abort() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        let r = guarded(|| pool.install(|| (0..64).into_par_iter().map(|i| if i == 37 { panic!("boom at {i}") } else { i }).sum::<i32>()));
+        let r = guarded(|| {
+            pool.install(|| {
+                (0..64)
+                    .into_par_iter()
+                    .map(|i| if i == 37 { panic!("boom at {i}") } else { i })
+                    .sum::<i32>()
+            })
+        });
         assert!(r.is_err());
-        assert_eq!(guarded(|| pool.install(|| (0..4).into_par_iter().sum::<i32>())).ok(), Some(6));
+        assert_eq!(
+            guarded(|| pool.install(|| (0..4).into_par_iter().sum::<i32>())).ok(),
+            Some(6)
+        );
     }
 }

@@ -39,7 +39,14 @@ pub fn parameters<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
             d.set_item("low", p.low)?;
             d.set_item("high", p.high)?;
             d.set_item("doc", p.doc)?;
-            d.set_item("requires", if PARACHUTE_PARAMETERS.contains(p) { Some("parachute") } else { None })?;
+            d.set_item(
+                "requires",
+                if PARACHUTE_PARAMETERS.contains(p) {
+                    Some("parachute")
+                } else {
+                    None
+                },
+            )?;
             Ok(d)
         })
         .collect()
@@ -65,5 +72,6 @@ pub fn builtin_table<'py>(py: Python<'py>, name: &str) -> PyResult<ArrayPair<'py
 /// default, allowed range and meaning, segment kinds, table keys, built-in tables.
 #[pyfunction]
 pub fn vehicle_schema(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    py.import("json")?.call_method1("loads", (reentry_core::schema::vehicle_schema_json(),))
+    py.import("json")?
+        .call_method1("loads", (reentry_core::schema::vehicle_schema_json(),))
 }

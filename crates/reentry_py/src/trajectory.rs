@@ -46,12 +46,21 @@ pub fn trajectory<'py>(
     }
     p.dt_s = dt_s.unwrap_or(v.default_steps(scheme).1);
     p.stop_altitude_m = stop_altitude_m;
-    let tr = py.detach(|| guarded(|| reentry_core::trajectory_resample::vehicle_trajectory(&v, &p)))?.map_err(to_py)?;
+    let tr = py
+        .detach(|| guarded(|| reentry_core::trajectory_resample::vehicle_trajectory(&v, &p)))?
+        .map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("t_s", tr.t.into_pyarray(py))?;
     d.set_item("altitude_m", tr.altitude_m.into_pyarray(py))?;
     d.set_item("speed_m_s", tr.speed_m_s.into_pyarray(py))?;
-    d.set_item("flight_path_deg", tr.flight_path_rad.iter().map(|g| g.to_degrees()).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item(
+        "flight_path_deg",
+        tr.flight_path_rad
+            .iter()
+            .map(|g| g.to_degrees())
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
     d.set_item("range_m", tr.range_m.into_pyarray(py))?;
     d.set_item("mach", tr.mach.into_pyarray(py))?;
     d.set_item("qbar_pa", tr.qbar_pa.into_pyarray(py))?;
@@ -64,7 +73,13 @@ pub fn trajectory<'py>(
 }
 
 /// Five float64 arrays.
-type Arrays5<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+type Arrays5<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
 
 /// USSA-1976 at geometric altitudes (m): (T, p, rho, a, mu) arrays.
 #[pyfunction]
@@ -83,5 +98,11 @@ pub fn atmosphere_arrays<'py>(py: Python<'py>, altitude_m: &Bound<'py, PyAny>) -
         cols[4].push(s.dynamic_viscosity_pa_s);
     }
     let [t, p, r, a, m] = cols;
-    Ok((t.into_pyarray(py), p.into_pyarray(py), r.into_pyarray(py), a.into_pyarray(py), m.into_pyarray(py)))
+    Ok((
+        t.into_pyarray(py),
+        p.into_pyarray(py),
+        r.into_pyarray(py),
+        a.into_pyarray(py),
+        m.into_pyarray(py),
+    ))
 }

@@ -26,10 +26,20 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-__all__ = ["yaw_rate_distribution", "drivers", "sobol_bars", "convergence", "envelope", "replay_rates", "worst_histories"]
+__all__ = [
+    "yaw_rate_distribution",
+    "drivers",
+    "sobol_bars",
+    "convergence",
+    "envelope",
+    "replay_rates",
+    "worst_histories",
+]
 
 
-def yaw_rate_distribution(abs_r: np.ndarray, percentile: tuple[float, float, float, float], bins: int | str = "auto") -> plt.Figure:
+def yaw_rate_distribution(
+    abs_r: np.ndarray, percentile: tuple[float, float, float, float], bins: int | str = "auto"
+) -> plt.Figure:
     """Histogram, empirical CDF and exceedance probability (log scale) of |r| at deployment.
 
     ``percentile`` = ``(q, estimate, ci_low, ci_high)``: the percentile P<q> to mark, from
@@ -87,14 +97,16 @@ def drivers(data: Mapping[str, Mapping[str, Any]], units: Mapping[str, str] | No
         bins = d.get("bins")
         if bins is not None:
             ax.plot(d["x"], d["y"], ".", color="0.75", ms=2, zorder=1)
-            ax.errorbar(bins["centre"], bins["mean"], yerr=bins["sem"], fmt="o-", color="C0", ms=3, lw=1.2, capsize=2, zorder=2)
+            ax.errorbar(
+                bins["centre"], bins["mean"], yerr=bins["sem"], fmt="o-", color="C0", ms=3, lw=1.2, capsize=2, zorder=2
+            )
         u = units.get(c, "")
         ax.set_xlabel(f"{c}" + (f", {u}" if u and u != "-" else ""), fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(True, alpha=0.3)
     for ax in axes[:, 0]:
         ax.set_ylabel("|r| deploy, deg/s", fontsize=8)
-    for ax in list(axes.flat)[len(cols):]:
+    for ax in list(axes.flat)[len(cols) :]:
         ax.axis("off")
     fig.suptitle("Drivers of |r| at deployment (binned means +- 1 s.e.; grey: samples)", fontsize=10)
     fig.tight_layout()
@@ -133,7 +145,14 @@ def convergence(running: pd.DataFrame, q: float = 99.0) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(ns, est, "o-", ms=3, color="C0", label=f"P{q:g} estimate")
     both = np.isfinite(low) & np.isfinite(high)
-    ax.fill_between(ns, np.where(both, low, np.nan), np.where(both, high, np.nan), color="C0", alpha=0.2, label="95 % CI (order statistics)")
+    ax.fill_between(
+        ns,
+        np.where(both, low, np.nan),
+        np.where(both, high, np.nan),
+        color="C0",
+        alpha=0.2,
+        label="95 % CI (order statistics)",
+    )
     only_low = np.isfinite(low) & ~np.isfinite(high)
     if only_low.any():
         ax.plot(ns[only_low], low[only_low], "v", color="C0", ms=4, label="lower bound only (upper needs more n)")
@@ -157,26 +176,45 @@ def envelope(bands: pd.DataFrame, nominal: pd.DataFrame | None = None) -> plt.Fi
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5))
     t = bands[axis]
     for ax, col, lab in zip(axes, ("abs_p_dps", "abs_q_dps", "abs_r_dps"), ("|p| (roll)", "|q| (pitch)", "|r| (yaw)")):
-        ax.fill_between(t, bands[f"{col}_lo"], bands[f"{col}_hi"], color="C0", alpha=0.3, label=f"dispersed P{lo:g}-P{hi:g} ({k} samples)")
+        ax.fill_between(
+            t,
+            bands[f"{col}_lo"],
+            bands[f"{col}_hi"],
+            color="C0",
+            alpha=0.3,
+            label=f"dispersed P{lo:g}-P{hi:g} ({k} samples)",
+        )
         ax.plot(t, bands[f"{col}_median"], color="C0", lw=0.9, label="dispersed median")
         if nominal is not None and len(nominal) and axis in nominal.columns:
             ax.plot(nominal[axis], nominal[col], color="k", lw=0.9, label="nominal")
         ax.set_ylabel(f"{lab}, deg/s")
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper left")
-    axes[-1].set_xlabel("time to parachute deployment, s (each sample at its own deployment at 0)" if axis == "t_to_deploy_s" else "time, s")
-    axes[0].set_title(f"Rate magnitudes: dispersed envelope and nominal case (band where >= {100 * frac:g} % of the samples fly)",
-                      fontsize=10)
+    axes[-1].set_xlabel(
+        "time to parachute deployment, s (each sample at its own deployment at 0)"
+        if axis == "t_to_deploy_s"
+        else "time, s"
+    )
+    axes[0].set_title(
+        f"Rate magnitudes: dispersed envelope and nominal case (band where >= {100 * frac:g} % of the samples fly)",
+        fontsize=10,
+    )
     fig.tight_layout()
     return fig
 
 
 #: Events of a sample's timeline marked on its rate plot: (row column, label).
-_EVENTS = (("t_spin_stop_s", "spin stop"), ("t_maxq_s", "max q"), ("t_subsonic_s", "subsonic"), ("t_deploy_s", "deployment"))
+_EVENTS = (
+    ("t_spin_stop_s", "spin stop"),
+    ("t_maxq_s", "max q"),
+    ("t_subsonic_s", "subsonic"),
+    ("t_deploy_s", "deployment"),
+)
 
 
-def replay_rates(history: pd.DataFrame, row: Mapping[str, Any], nominal_history: pd.DataFrame | None = None,
-                 title: str | None = None) -> plt.Figure:
+def replay_rates(
+    history: pd.DataFrame, row: Mapping[str, Any], nominal_history: pd.DataFrame | None = None, title: str | None = None
+) -> plt.Figure:
     """One replayed sample's p, q, r against time (its full history) with the nominal case
     and the events of its row (spin stop, max q, subsonic, deployment)."""
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
@@ -197,13 +235,17 @@ def replay_rates(history: pd.DataFrame, row: Mapping[str, Any], nominal_history:
     axes[-1].set_xlabel("time, s")
     status = row.get("status", "")
     r = row.get("r_deploy_dps")
-    what = f"r at deployment {r:.4g} deg/s" if status == "ok" and r is not None and np.isfinite(r) else f"status {status}"
+    what = (
+        f"r at deployment {r:.4g} deg/s" if status == "ok" and r is not None and np.isfinite(r) else f"status {status}"
+    )
     axes[0].set_title((title + ": " if title else "") + what, fontsize=10)
     fig.tight_layout()
     return fig
 
 
-def worst_histories(histories: Mapping[int, pd.DataFrame], nominal: pd.DataFrame | None = None, axis: str = "t_to_deploy_s") -> plt.Figure:
+def worst_histories(
+    histories: Mapping[int, pd.DataFrame], nominal: pd.DataFrame | None = None, axis: str = "t_to_deploy_s"
+) -> plt.Figure:
     """|p|, |q|, |r| of replayed samples (frames of
     :func:`reentry_mc.stats.histories.aligned_magnitudes`, by sample) with the nominal case."""
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5))
@@ -212,7 +254,9 @@ def worst_histories(histories: Mapping[int, pd.DataFrame], nominal: pd.DataFrame
             ax.plot(nominal[axis], nominal[col], color="k", lw=1.0, label="nominal")
         for i, (s, h) in enumerate(histories.items()):
             if len(h) and axis in h.columns:
-                ax.plot(h[axis], h[col], lw=0.7, color=f"C{i % 10}", alpha=0.85, label=f"sample {s}" if i < 10 else None)
+                ax.plot(
+                    h[axis], h[col], lw=0.7, color=f"C{i % 10}", alpha=0.85, label=f"sample {s}" if i < 10 else None
+                )
         ax.set_ylabel(f"{lab}, deg/s")
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper left", ncol=3)

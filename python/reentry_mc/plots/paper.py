@@ -26,7 +26,9 @@ _LABELS = {
 }
 
 
-def coefficient_figures(tables: dict[str, pd.DataFrame], x_cg_trim_m: float | None = None, length_m: float | None = None) -> dict[str, plt.Figure]:
+def coefficient_figures(
+    tables: dict[str, pd.DataFrame], x_cg_trim_m: float | None = None, length_m: float | None = None
+) -> dict[str, plt.Figure]:
     """One Figure per coefficient table of :func:`reentry_mc.aero.coefficient_tables`; the
     x_cp figure marks the c.g. for trim at 90 deg (``x_cg_trim_m``) over the body length."""
     figs = {}

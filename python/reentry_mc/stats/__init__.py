@@ -12,15 +12,51 @@
 - :mod:`~reentry_mc.stats.stopping`: the stop rule of a run (``until``).
 """
 
-from .intervals import (exceedance_probability, mean_ci, min_samples_for_percentile_ci, percentile_ci, percentile_ci_ranks,
-                        std_ci)
-from .tables import (DEFAULT_PERCENTILES, DEFAULT_THRESHOLDS_DPS, DEPLOYMENT_COLUMNS, ENVELOPE_QUANTITIES, ENVELOPE_STATISTICS,
-                     deployment_statistics, envelope_table, ok_values, running_percentile, status_counts, yaw_rate_statistics)
+from .intervals import (
+    exceedance_probability,
+    mean_ci,
+    min_samples_for_percentile_ci,
+    percentile_ci,
+    percentile_ci_ranks,
+    std_ci,
+)
+from .tables import (
+    DEFAULT_PERCENTILES,
+    DEFAULT_THRESHOLDS_DPS,
+    DEPLOYMENT_COLUMNS,
+    ENVELOPE_QUANTITIES,
+    ENVELOPE_STATISTICS,
+    deployment_statistics,
+    envelope_table,
+    ok_values,
+    running_percentile,
+    status_counts,
+    yaw_rate_statistics,
+)
 from .verdict import cp_upper, read_limits, required_n, tolerance_bound, tolerance_rank, verify
 
 __all__ = [
-    "DEFAULT_PERCENTILES", "DEFAULT_THRESHOLDS_DPS", "DEPLOYMENT_COLUMNS", "ENVELOPE_QUANTITIES", "ENVELOPE_STATISTICS",
-    "yaw_rate_statistics", "deployment_statistics", "envelope_table", "status_counts", "ok_values", "running_percentile",
-    "percentile_ci", "percentile_ci_ranks", "min_samples_for_percentile_ci", "mean_ci", "std_ci", "exceedance_probability",
-    "verify", "read_limits", "required_n", "tolerance_rank", "tolerance_bound", "cp_upper",
+    "DEFAULT_PERCENTILES",
+    "DEFAULT_THRESHOLDS_DPS",
+    "DEPLOYMENT_COLUMNS",
+    "ENVELOPE_QUANTITIES",
+    "ENVELOPE_STATISTICS",
+    "yaw_rate_statistics",
+    "deployment_statistics",
+    "envelope_table",
+    "status_counts",
+    "ok_values",
+    "running_percentile",
+    "percentile_ci",
+    "percentile_ci_ranks",
+    "min_samples_for_percentile_ci",
+    "mean_ci",
+    "std_ci",
+    "exceedance_probability",
+    "verify",
+    "read_limits",
+    "required_n",
+    "tolerance_rank",
+    "tolerance_bound",
+    "cp_upper",
 ]

@@ -55,8 +55,14 @@ def aligned_magnitudes(history: pd.DataFrame, t_deploy_s: float | None = None) -
     return out
 
 
-def history_bands(history_df: pd.DataFrame, deploy_times=None, lo: float = 1.0, hi: float = 99.0, points: int = 400,
-                  min_fraction: float = MIN_FRACTION) -> pd.DataFrame:
+def history_bands(
+    history_df: pd.DataFrame,
+    deploy_times=None,
+    lo: float = 1.0,
+    hi: float = 99.0,
+    points: int = 400,
+    min_fraction: float = MIN_FRACTION,
+) -> pd.DataFrame:
     """P<lo>, median and P<hi> of |p|, |q|, |r| over the samples at each time of a common grid.
 
     Parameters
@@ -129,5 +135,7 @@ def history_bands(history_df: pd.DataFrame, deploy_times=None, lo: float = 1.0, 
             bands[:, shown] = np.nanpercentile(mat[:, shown], [lo, 50.0, hi], axis=0)
         out[f"{name}_lo"], out[f"{name}_median"], out[f"{name}_hi"] = bands
     frame = pd.DataFrame(out)
-    frame.attrs.update(lo=float(lo), hi=float(hi), samples=k, excluded=excluded, axis=axis, min_fraction=float(min_fraction))
+    frame.attrs.update(
+        lo=float(lo), hi=float(hi), samples=k, excluded=excluded, axis=axis, min_fraction=float(min_fraction)
+    )
     return frame

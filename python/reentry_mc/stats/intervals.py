@@ -94,8 +94,7 @@ __all__ = [
 CI_METHODS = {
     "mean": "Student t (exact for normal data; CLT otherwise)",
     "std": "Bonett (2006) kurtosis-adjusted log-variance interval",
-    "percentile": "distribution-free order-statistic interval, exact binomial "
-    "ranks, equal tails (Hahn & Meeker 1991)",
+    "percentile": "distribution-free order-statistic interval, exact binomial ranks, equal tails (Hahn & Meeker 1991)",
     "exceedance": "Clopper-Pearson exact binomial interval (1934)",
     "min/max": "none (NaN bounds): no distribution-free interval exists",
 }
@@ -106,15 +105,10 @@ CI_METHODS = {
 # --------------------------------------------------------------------------
 def check_confidence(confidence) -> float:
     if isinstance(confidence, bool) or not isinstance(confidence, numbers.Real):
-        raise ValueError(
-            f"confidence must be a real number in the open interval (0, 1), "
-            f"got {confidence!r}"
-        )
+        raise ValueError(f"confidence must be a real number in the open interval (0, 1), got {confidence!r}")
     c = float(confidence)
     if not (0.0 < c < 1.0):
-        raise ValueError(
-            f"confidence must be in the open interval (0, 1), got {confidence!r}"
-        )
+        raise ValueError(f"confidence must be in the open interval (0, 1), got {confidence!r}")
     return c
 
 
@@ -134,8 +128,7 @@ def check_percentiles(percentiles) -> tuple[float, ...]:
         items = list(percentiles)
     except TypeError:
         raise ValueError(
-            f"percentiles must be a sequence of numbers in [0, 100] (percent), "
-            f"got {percentiles!r}"
+            f"percentiles must be a sequence of numbers in [0, 100] (percent), got {percentiles!r}"
         ) from None
     out: list[float] = []
     for q in items:
@@ -153,20 +146,11 @@ def check_thresholds(thresholds) -> tuple[float, ...]:
     try:
         items = list(thresholds)
     except TypeError:
-        raise ValueError(
-            f"thresholds_dps must be a sequence of finite numbers (deg/s), "
-            f"got {thresholds!r}"
-        ) from None
+        raise ValueError(f"thresholds_dps must be a sequence of finite numbers (deg/s), got {thresholds!r}") from None
     out: list[float] = []
     for t in items:
-        if (
-            isinstance(t, bool)
-            or not isinstance(t, numbers.Real)
-            or not math.isfinite(float(t))
-        ):
-            raise ValueError(
-                f"thresholds_dps must contain finite numbers (deg/s), got {t!r}"
-            )
+        if isinstance(t, bool) or not isinstance(t, numbers.Real) or not math.isfinite(float(t)):
+            raise ValueError(f"thresholds_dps must contain finite numbers (deg/s), got {t!r}")
         if float(t) not in out:
             out.append(float(t))
     return tuple(out)
@@ -181,8 +165,7 @@ def as_sample(x, name: str = "x") -> np.ndarray:
         raise ValueError(f"{name} must contain at least one value, got an empty sample")
     if not np.all(np.isfinite(arr)):
         raise ValueError(
-            f"{name} must contain only finite values; drop NaN/inf (failed "
-            f"samples) before computing statistics"
+            f"{name} must contain only finite values; drop NaN/inf (failed samples) before computing statistics"
         )
     return arr
 
@@ -289,10 +272,7 @@ def min_samples_for_percentile_ci(q: float, confidence: float = 0.95) -> int:
     """
     qf = check_q(q)
     if qf in (0.0, 100.0):
-        raise ValueError(
-            f"q must be in the open interval (0, 100) for a two-sided interval "
-            f"to exist, got {q!r}"
-        )
+        raise ValueError(f"q must be in the open interval (0, 100) for a two-sided interval to exist, got {q!r}")
     c = check_confidence(confidence)
     tail = (1.0 - c) / 2.0
     pmax = max(qf / 100.0, 1.0 - qf / 100.0)
@@ -509,11 +489,7 @@ def exceedance_probability(x, threshold, confidence: float = 0.95):
     (0.0, 0.0, 0.0362)
     """
     arr = as_sample(x)
-    if (
-        isinstance(threshold, bool)
-        or not isinstance(threshold, numbers.Real)
-        or not math.isfinite(float(threshold))
-    ):
+    if isinstance(threshold, bool) or not isinstance(threshold, numbers.Real) or not math.isfinite(float(threshold)):
         raise ValueError(f"threshold must be a finite number, got {threshold!r}")
     c = check_confidence(confidence)
     n = arr.size

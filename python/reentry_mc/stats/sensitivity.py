@@ -25,7 +25,16 @@ import pandas as pd
 
 from .. import distributions
 
-__all__ = ["dispersed_inputs", "binned_means", "drivers_data", "rank_correlations", "spearman", "sobol_indices", "importance_order", "RATE_COLUMN"]
+__all__ = [
+    "dispersed_inputs",
+    "binned_means",
+    "drivers_data",
+    "rank_correlations",
+    "spearman",
+    "sobol_indices",
+    "importance_order",
+    "RATE_COLUMN",
+]
 
 #: The quantity whose drivers are studied.
 RATE_COLUMN = "r_deploy_dps"
@@ -173,7 +182,9 @@ def sobol_indices(df, conf_level: float = 0.95, seed: int = 0) -> pd.DataFrame:
     _check(df, ("sample", "status", RATE_COLUMN))
     attrs = df.attrs if hasattr(df, "attrs") else {}
     if attrs.get("design") != "sobol":
-        raise ValueError(f"invalid df: not a Sobol design (design {attrs.get('design', 'random')!r}; run with design='sobol')")
+        raise ValueError(
+            f"invalid df: not a Sobol design (design {attrs.get('design', 'random')!r}; run with design='sobol')"
+        )
     names = list(attrs.get("sobol_parameters") or [])
     base: Any = attrs.get("sobol_base")
     second = bool(attrs.get("second_order", False))
@@ -185,29 +196,52 @@ def sobol_indices(df, conf_level: float = 0.95, seed: int = 0) -> pd.DataFrame:
         raise ValueError("invalid df: the Sobol design has no parameter")
     d = df.sort_values("sample", kind="stable")
     if len(d) != n_design or not np.array_equal(d["sample"].to_numpy(), np.arange(n_design)):
-        raise ValueError(f"invalid df: {len(d)} rows, the Sobol design has samples 0..{n_design - 1} (every row is needed)")
+        raise ValueError(
+            f"invalid df: {len(d)} rows, the Sobol design has samples 0..{n_design - 1} (every row is needed)"
+        )
     y = np.abs(pd.to_numeric(d[RATE_COLUMN], errors="coerce").to_numpy(dtype=float))
     ok = d["status"].eq("ok").fillna(False).astype(bool).to_numpy() & np.isfinite(y)
     if not ok.all():
         st = d["status"].astype(str).to_numpy()[~ok]
         bad = pd.Series(np.where(st == "ok", "ok but r_deploy_dps not finite", st))
         why = ", ".join(f"{k} {v}" for k, v in bad.value_counts().items())
-        raise ValueError(f"Sobol indices not computed: {int((~ok).sum())} of {n_design} samples not ok ({why}); a Saltelli design needs every row")
+        raise ValueError(
+            f"Sobol indices not computed: {int((~ok).sum())} of {n_design} samples not ok ({why}); a Saltelli design needs every row"
+        )
     if np.ptp(y) == 0:
-        raise ValueError("Sobol indices not computed: |r_deploy_dps| is the same in every sample (no variance to decompose)")
+        raise ValueError(
+            "Sobol indices not computed: |r_deploy_dps| is the same in every sample (no variance to decompose)"
+        )
     # SALib 1.6 tests ``if seed:``, so seed=0 would fall back to the unseeded global numpy RNG (CIs differing run to run);
     # a Generator is passed through np.random.default_rng unchanged: the same stream as an int seed, 0 included
     rng = np.random.default_rng(int(seed))
-    res = _salib.analyze(sobol_problem(names), y, calc_second_order=second, conf_level=conf_level, seed=rng, print_to_console=False)
-    out = pd.DataFrame({"parameter": names, "S1": np.asarray(res["S1"], float), "S1_conf": np.asarray(res["S1_conf"], float),
-                        "ST": np.asarray(res["ST"], float), "ST_conf": np.asarray(res["ST_conf"], float)})
+    res = _salib.analyze(
+        sobol_problem(names), y, calc_second_order=second, conf_level=conf_level, seed=rng, print_to_console=False
+    )
+    out = pd.DataFrame(
+        {
+            "parameter": names,
+            "S1": np.asarray(res["S1"], float),
+            "S1_conf": np.asarray(res["S1_conf"], float),
+            "ST": np.asarray(res["ST"], float),
+            "ST_conf": np.asarray(res["ST_conf"], float),
+        }
+    )
     out = out.sort_values("ST", ascending=False, kind="stable").reset_index(drop=True)
-    out.attrs.update(n=int(n_design), sobol_base=int(base), second_order=second, conf_level=float(conf_level), variance=float(np.var(y)),
-                     quantity="|r_deploy_dps|")
+    out.attrs.update(
+        n=int(n_design),
+        sobol_base=int(base),
+        second_order=second,
+        conf_level=float(conf_level),
+        variance=float(np.var(y)),
+        quantity="|r_deploy_dps|",
+    )
     if second:
         for key in ("S2", "S2_conf"):
             m = np.asarray(res[key], float)
-            out.attrs[key] = {a: {b: float(m[i, j]) for j, b in enumerate(names) if j != i} for i, a in enumerate(names)}
+            out.attrs[key] = {
+                a: {b: float(m[i, j]) for j, b in enumerate(names) if j != i} for i, a in enumerate(names)
+            }
     return out
 
 

@@ -57,7 +57,14 @@ class StopCheck:
     met: bool
 
     def as_dict(self) -> dict:
-        return {"n": self.n, "estimate": self.estimate, "bound": self.bound, "rank": self.rank, "width": self.width, "met": self.met}
+        return {
+            "n": self.n,
+            "estimate": self.estimate,
+            "bound": self.bound,
+            "rank": self.rank,
+            "width": self.width,
+            "met": self.met,
+        }
 
 
 @dataclass(frozen=True)
@@ -94,7 +101,9 @@ class StopRule:
         part = np.partition(x, sorted({lo, hi, r - 1}))
         xl, xh, bound = float(part[lo]), float(part[hi]), float(part[r - 1])
         frac = h - lo
-        est = xl if frac == 0.0 or xl == xh else (math.inf if math.isinf(xh) or math.isinf(xl) else xl + frac * (xh - xl))
+        est = (
+            xl if frac == 0.0 or xl == xh else (math.inf if math.isinf(xh) or math.isinf(xl) else xl + frac * (xh - xl))
+        )
         gap = bound - est if math.isfinite(bound) and math.isfinite(est) else math.inf
         width = gap / abs(est) if self.mode == "rel" and est != 0.0 else gap
         if self.mode == "rel":
@@ -151,7 +160,10 @@ def parse_until(text: str | StopRule, quantities=None) -> StopRule:
     m = re.fullmatch(rf"[pP]({_NUMBER})/({_NUMBER})", parts[0])
     if m is None:
         raise _bad(text, f"{parts[0]!r} is not pCOVERAGE/CONFIDENCE in percent, e.g. p99/90")
-    cov, conf = float(m.group(1)), float(m.group(2))  # percent; divided in decimal below (99.73 -> 0.9973 exactly as typed)
+    cov, conf = (
+        float(m.group(1)),
+        float(m.group(2)),
+    )  # percent; divided in decimal below (99.73 -> 0.9973 exactly as typed)
     if not 0.0 < cov < 100.0:
         raise _bad(text, f"coverage {cov:g} % outside (0, 100)")
     if not 0.0 < conf < 100.0:
@@ -195,8 +207,20 @@ class StopTracker:
         last = self.checks[-1] if self.checks else StopCheck(0, math.nan, math.nan, None, math.nan, False)
         r = self.rule
         return {
-            "rule": r.text, "quantity": r.quantity, "magnitude": is_rate(r.quantity), "coverage": r.coverage,
-            "confidence": r.confidence, "mode": r.mode, "width": r.width, "max_n": int(max_n), "check_every": int(check_every),
-            "stopped_at": int(stopped_at), "reason": reason, "estimate": last.estimate, "bound": last.bound, "rank": last.rank,
-            "width_at_stop": last.width, "checks": [[c.n, c.estimate, c.bound] for c in self.checks],
+            "rule": r.text,
+            "quantity": r.quantity,
+            "magnitude": is_rate(r.quantity),
+            "coverage": r.coverage,
+            "confidence": r.confidence,
+            "mode": r.mode,
+            "width": r.width,
+            "max_n": int(max_n),
+            "check_every": int(check_every),
+            "stopped_at": int(stopped_at),
+            "reason": reason,
+            "estimate": last.estimate,
+            "bound": last.bound,
+            "rank": last.rank,
+            "width_at_stop": last.width,
+            "checks": [[c.n, c.estimate, c.bound] for c in self.checks],
         }

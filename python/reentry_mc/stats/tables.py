@@ -17,8 +17,16 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .intervals import (CI_METHODS, check_confidence, check_percentiles, check_thresholds, exceedance_probability, mean_ci_of,
-                        percentile_ci_of_sorted, std_ci_of)
+from .intervals import (
+    CI_METHODS,
+    check_confidence,
+    check_percentiles,
+    check_thresholds,
+    exceedance_probability,
+    mean_ci_of,
+    percentile_ci_of_sorted,
+    std_ci_of,
+)
 
 __all__ = [
     "DEFAULT_PERCENTILES",
@@ -98,8 +106,7 @@ def status_counts(df) -> pd.Series:
     others.sort(key=lambda kv: (-kv[1], str(kv[0])))
     keys = [_OK] + [k for k, _ in others]
     vals = [ok] + [v for _, v in others]
-    out = pd.Series(vals, index=pd.Index(keys, dtype=object, name="status"),
-                    name="count", dtype="int64")
+    out = pd.Series(vals, index=pd.Index(keys, dtype=object, name="status"), name="count", dtype="int64")
     return out
 
 
@@ -108,8 +115,7 @@ def _check_frame(df) -> None:
         raise ValueError(f"df must be a pandas.DataFrame, got {type(df).__name__}")
     if "status" not in df.columns:
         raise ValueError(
-            "df must have a 'status' column ('ok' or a failure reason); "
-            f"available columns: {list(df.columns)}"
+            f"df must have a 'status' column ('ok' or a failure reason); available columns: {list(df.columns)}"
         )
 
 
@@ -193,9 +199,7 @@ def _base_attrs(df: pd.DataFrame, ok: pd.Series, conf: float) -> dict:
         "n_total": int(len(df)),
         "n_ok": int(ok.sum()),
         "n_failed": int(len(df) - ok.sum()),
-        "status_counts": {
-            (k if isinstance(k, str) else "nan"): int(v) for k, v in counts.items()
-        },
+        "status_counts": {(k if isinstance(k, str) else "nan"): int(v) for k, v in counts.items()},
         "confidence": conf,
     }
 
@@ -290,10 +294,7 @@ def yaw_rate_statistics(
     """
     _check_frame(df)
     if not isinstance(column, str) or column not in df.columns:
-        raise ValueError(
-            f"column must name a column of df, got {column!r}; available "
-            f"columns: {list(df.columns)}"
-        )
+        raise ValueError(f"column must name a column of df, got {column!r}; available columns: {list(df.columns)}")
     if not isinstance(absolute, (bool, np.bool_)):
         raise ValueError(f"absolute must be True or False, got {absolute!r}")
     absolute = bool(absolute)
@@ -407,10 +408,7 @@ def deployment_statistics(
         cols = []
         for c in columns:
             if not isinstance(c, str) or c not in df.columns:
-                raise ValueError(
-                    f"columns must name columns of df; {c!r} is not one of "
-                    f"{list(df.columns)}"
-                )
+                raise ValueError(f"columns must name columns of df; {c!r} is not one of {list(df.columns)}")
             if c not in cols:
                 cols.append(c)
         if not cols:
@@ -423,16 +421,10 @@ def deployment_statistics(
     elif isinstance(absolute, Mapping):
         unknown = [k for k in absolute if k not in cols]
         if unknown:
-            raise ValueError(
-                f"absolute mapping has keys {unknown} that are not among the "
-                f"summarised columns {cols}"
-            )
+            raise ValueError(f"absolute mapping has keys {unknown} that are not among the summarised columns {cols}")
         absmap = {c: bool(absolute.get(c, c.endswith("_dps"))) for c in cols}
     else:
-        raise ValueError(
-            f"absolute must be None, a bool or a mapping column -> bool, "
-            f"got {absolute!r}"
-        )
+        raise ValueError(f"absolute must be None, a bool or a mapping column -> bool, got {absolute!r}")
 
     conf = check_confidence(confidence)
     pcts = check_percentiles(percentiles)

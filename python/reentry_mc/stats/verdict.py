@@ -75,8 +75,24 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["Limit", "Requirement", "Limits", "read_limits", "as_limits", "required_n", "tolerance_rank", "tolerance_bound",
-           "cp_upper", "verify", "limit_values", "is_rate", "PASS", "FAIL", "NOT_ENOUGH", "VERDICTS"]
+__all__ = [
+    "Limit",
+    "Requirement",
+    "Limits",
+    "read_limits",
+    "as_limits",
+    "required_n",
+    "tolerance_rank",
+    "tolerance_bound",
+    "cp_upper",
+    "verify",
+    "limit_values",
+    "is_rate",
+    "PASS",
+    "FAIL",
+    "NOT_ENOUGH",
+    "VERDICTS",
+]
 
 PASS = "PASS"
 FAIL = "FAIL"
@@ -281,50 +297,96 @@ def _parse(data: Mapping[str, Any], *, text: str = "", path: str | None = None) 
         raise err(extra[0], f"unknown top-level key (allowed: [requirement], [limits])", extra[0], None)
     req = data.get("requirement")
     if not isinstance(req, Mapping):
-        raise err("requirement", "missing [requirement] table with coverage and confidence (e.g. coverage = 0.99, confidence = 0.90)")
+        raise err(
+            "requirement",
+            "missing [requirement] table with coverage and confidence (e.g. coverage = 0.99, confidence = 0.90)",
+        )
     for k in sorted(set(req) - {"coverage", "confidence"}):
         raise err(f"requirement.{k}", "unknown key (allowed: coverage, confidence)", "requirement", k)
     vals = {}
     for k in ("coverage", "confidence"):
         v = req.get(k)
         if v is None:
-            raise err(f"requirement.{k}", "missing (allowed: a number in the open interval (0, 1), e.g. 0.99)", "requirement", None)
+            raise err(
+                f"requirement.{k}",
+                "missing (allowed: a number in the open interval (0, 1), e.g. 0.99)",
+                "requirement",
+                None,
+            )
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not (0.0 < float(v) < 1.0):
-            raise err(f"requirement.{k}", f"invalid value {v!r} (allowed: a number in the open interval (0, 1), e.g. 0.99)",
-                      "requirement", k)
+            raise err(
+                f"requirement.{k}",
+                f"invalid value {v!r} (allowed: a number in the open interval (0, 1), e.g. 0.99)",
+                "requirement",
+                k,
+            )
         vals[k] = float(v)
     lim = data.get("limits")
     if not isinstance(lim, Mapping) or not lim:
-        raise err("limits", "missing [limits] table with at least one quantity, e.g. r_deploy_dps = { max = 90 }", "limits", None)
+        raise err(
+            "limits",
+            "missing [limits] table with at least one quantity, e.g. r_deploy_dps = { max = 90 }",
+            "limits",
+            None,
+        )
     known = _known_quantities()
     out = []
     for q, b in lim.items():
         line = _line_of(text, "limits", q) if text else None
         if q not in known:
-            raise config_error("limits", f"unknown quantity (allowed: a numeric column of a results file: {', '.join(known)})",
-                               key=f"limits.{q}", line=line, path=where)
+            raise config_error(
+                "limits",
+                f"unknown quantity (allowed: a numeric column of a results file: {', '.join(known)})",
+                key=f"limits.{q}",
+                line=line,
+                path=where,
+            )
         if not isinstance(b, Mapping):
-            raise config_error("limits", f"invalid value {b!r} (allowed: a table such as {{ max = 90 }} or {{ min = 60, max = 120 }})",
-                               key=f"limits.{q}", line=line, path=where)
+            raise config_error(
+                "limits",
+                f"invalid value {b!r} (allowed: a table such as {{ max = 90 }} or {{ min = 60, max = 120 }})",
+                key=f"limits.{q}",
+                line=line,
+                path=where,
+            )
         bad = sorted(set(b) - {"min", "max"})
         if bad:
-            raise config_error("limits", f"unknown key {bad[0]!r} (allowed: min, max)", key=f"limits.{q}", line=line, path=where)
+            raise config_error(
+                "limits", f"unknown key {bad[0]!r} (allowed: min, max)", key=f"limits.{q}", line=line, path=where
+            )
         if not b:
-            raise config_error("limits", "no bound (allowed: min, max or both)", key=f"limits.{q}", line=line, path=where)
+            raise config_error(
+                "limits", "no bound (allowed: min, max or both)", key=f"limits.{q}", line=line, path=where
+            )
         bounds = {}
         for k in ("min", "max"):
             if k in b:
                 v = b[k]
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
-                    raise config_error("limits", f"invalid {k} {v!r} (allowed: a finite number, in {known[q]})", key=f"limits.{q}",
-                                       line=line, path=where)
+                    raise config_error(
+                        "limits",
+                        f"invalid {k} {v!r} (allowed: a finite number, in {known[q]})",
+                        key=f"limits.{q}",
+                        line=line,
+                        path=where,
+                    )
                 bounds[k] = float(v)
         if "min" in bounds and "max" in bounds and not bounds["min"] < bounds["max"]:
-            raise config_error("limits", f"min {bounds['min']:g} is not below max {bounds['max']:g}", key=f"limits.{q}", line=line,
-                               path=where)
+            raise config_error(
+                "limits",
+                f"min {bounds['min']:g} is not below max {bounds['max']:g}",
+                key=f"limits.{q}",
+                line=line,
+                path=where,
+            )
         if is_rate(q) and bounds.get("max", 1.0) < 0:
-            raise config_error("limits", f"max {bounds['max']:g} < 0 on a magnitude |{q}| (rates are bounded in magnitude)",
-                               key=f"limits.{q}", line=line, path=where)
+            raise config_error(
+                "limits",
+                f"max {bounds['max']:g} < 0 on a magnitude |{q}| (rates are bounded in magnitude)",
+                key=f"limits.{q}",
+                line=line,
+                path=where,
+            )
         out.append(Limit(q, bounds.get("min"), bounds.get("max"), line))
     return Limits(Requirement(vals["coverage"], vals["confidence"]), tuple(out), source=path)
 
@@ -355,7 +417,9 @@ def read_limits(path: str | os.PathLike[str]) -> Limits:
         raise config_error("limits", f"not a UTF-8 text file ({e.reason} at byte {e.start})", path=path) from None
     except tomllib.TOMLDecodeError as e:
         m = re.search(r"line (\d+)", str(e))
-        raise config_error("limits", f"not a valid TOML file ({e})", line=int(m.group(1)) if m else None, path=path) from None
+        raise config_error(
+            "limits", f"not a valid TOML file ({e})", line=int(m.group(1)) if m else None, path=path
+        ) from None
     return _parse(data, text=text, path=path)
 
 
@@ -367,7 +431,11 @@ def as_limits(limits) -> Limits:
         return read_limits(limits)
     if isinstance(limits, Mapping):
         return _parse(limits)
-    raise invalid("limits", type(limits).__name__, "a limits TOML file path, a mapping {requirement: ..., limits: ...} or a Limits")
+    raise invalid(
+        "limits",
+        type(limits).__name__,
+        "a limits TOML file path, a mapping {requirement: ..., limits: ...} or a Limits",
+    )
 
 
 # ====================================================================== the verdict
@@ -381,7 +449,9 @@ def limit_values(df: pd.DataFrame, quantity: str, *, fill: float) -> np.ndarray:
     return np.where(ok & ~np.isnan(x), x, fill)
 
 
-def _row(lim: Limit, side: str, n: int, n_failed: int, k: int, req: Requirement, bound: float, rank: int | None, unit: str) -> dict:
+def _row(
+    lim: Limit, side: str, n: int, n_failed: int, k: int, req: Requirement, bound: float, rank: int | None, unit: str
+) -> dict:
     upper = cp_upper(k, n, req.confidence)
     if tolerance_rank(n, req.coverage, req.confidence) is None:
         verdict = NOT_ENOUGH
@@ -391,10 +461,20 @@ def _row(lim: Limit, side: str, n: int, n_failed: int, k: int, req: Requirement,
         inside = bound <= lim.max if side == "max" else bound >= lim.min
         verdict = PASS if inside else FAIL
     return {
-        "quantity": lim.quantity, "statistic": lim.label, "side": side,
-        "min": lim.min if side in ("min", "either") else math.nan, "max": lim.max if side in ("max", "either") else math.nan,
-        "unit": unit, "n": n, "n_failed": n_failed, "n_outside": k, "fraction_outside": k / n, "cp_upper": upper,
-        "tolerance_bound": bound, "rank": rank, "verdict": verdict,
+        "quantity": lim.quantity,
+        "statistic": lim.label,
+        "side": side,
+        "min": lim.min if side in ("min", "either") else math.nan,
+        "max": lim.max if side in ("max", "either") else math.nan,
+        "unit": unit,
+        "n": n,
+        "n_failed": n_failed,
+        "n_outside": k,
+        "fraction_outside": k / n,
+        "cp_upper": upper,
+        "tolerance_bound": bound,
+        "rank": rank,
+        "verdict": verdict,
     }
 
 
@@ -441,15 +521,21 @@ def verify(df, limits, *, coverage: float | None = None, confidence: float | Non
     lim = as_limits(limits)
     req = lim.requirement
     if coverage is not None or confidence is not None:
-        req = Requirement(req.coverage if coverage is None else _check_fraction("coverage", coverage),
-                          req.confidence if confidence is None else _check_fraction("confidence", confidence))
+        req = Requirement(
+            req.coverage if coverage is None else _check_fraction("coverage", coverage),
+            req.confidence if confidence is None else _check_fraction("confidence", confidence),
+        )
     if isinstance(df, (str, os.PathLike)):
         df = _read(df, [L.quantity for L in lim.limits])
     if not isinstance(df, pd.DataFrame) or "status" not in df.columns:
         raise invalid("df", type(df).__name__, "a results DataFrame with a 'status' column, or a results file path")
     if df.attrs.get("design") == "sobol":
-        raise invalid("df", "a Sobol design", "a run of independent random samples (design 'random'): the order statistics "
-                      "of a verdict need independent samples")
+        raise invalid(
+            "df",
+            "a Sobol design",
+            "a run of independent random samples (design 'random'): the order statistics "
+            "of a verdict need independent samples",
+        )
     n = len(df)
     if n == 0:
         raise invalid("df", "0 samples", "a results frame with at least one sample")
@@ -457,8 +543,13 @@ def verify(df, limits, *, coverage: float | None = None, confidence: float | Non
     for L in lim.limits:
         if L.quantity not in df.columns:
             hint = " (the run's vehicle has no [parachute])" if L.quantity in _parachute_columns() else ""
-            raise config_error("limits", f"the results have no column {L.quantity!r}{hint}", key=f"limits.{L.quantity}", line=L.line,
-                               path=lim.source)
+            raise config_error(
+                "limits",
+                f"the results have no column {L.quantity!r}{hint}",
+                key=f"limits.{L.quantity}",
+                line=L.line,
+                path=lim.source,
+            )
     ok = df["status"].eq(_OK).fillna(False).to_numpy(dtype=bool)
     n_failed = int((~ok).sum())
     rows = []
@@ -482,14 +573,21 @@ def verify(df, limits, *, coverage: float | None = None, confidence: float | Non
     verdicts = set(t["verdict"])
     overall = NOT_ENOUGH if NOT_ENOUGH in verdicts else FAIL if FAIL in verdicts else PASS
     counts = df["status"].value_counts(dropna=False)
-    t.attrs.update({
-        "coverage": req.coverage, "confidence": req.confidence, "n": n, "n_failed": n_failed,
-        "status_counts": {str(k): int(v) for k, v in counts.items()}, "required_n": required_n(req.coverage, req.confidence),
-        "verdict": overall, "limits_source": lim.source,
-        "method": "one-sided Clopper-Pearson upper bound of the fraction outside (1934); one-sided order-statistic tolerance "
-                  "bound x_(r), r the smallest rank with P(Binomial(n, coverage) <= r - 1) >= confidence (Wilks 1941; Hahn & "
-                  "Meeker 1991); failed samples count as outside every limit; rates (*_dps) bounded in magnitude",
-    })
+    t.attrs.update(
+        {
+            "coverage": req.coverage,
+            "confidence": req.confidence,
+            "n": n,
+            "n_failed": n_failed,
+            "status_counts": {str(k): int(v) for k, v in counts.items()},
+            "required_n": required_n(req.coverage, req.confidence),
+            "verdict": overall,
+            "limits_source": lim.source,
+            "method": "one-sided Clopper-Pearson upper bound of the fraction outside (1934); one-sided order-statistic tolerance "
+            "bound x_(r), r the smallest rank with P(Binomial(n, coverage) <= r - 1) >= confidence (Wilks 1941; Hahn & "
+            "Meeker 1991); failed samples count as outside every limit; rates (*_dps) bounded in magnitude",
+        }
+    )
     return t
 
 
@@ -502,8 +600,11 @@ def _read(path, quantities: list[str]) -> pd.DataFrame:
     missing = [q for q in quantities if q not in _file_columns(path)]
     df = read_results(path, columns=["sample", "status"] + [q for q in dict.fromkeys(quantities) if q not in missing])
     if len(df) != meta.get("n", len(df)):
-        raise ResultsFileError(f"invalid results {os.fspath(path)!r}: {len(df)} of {meta.get('n')} samples (an interrupted run?)",
-                               path=os.fspath(path), reason="incomplete")
+        raise ResultsFileError(
+            f"invalid results {os.fspath(path)!r}: {len(df)} of {meta.get('n')} samples (an interrupted run?)",
+            path=os.fspath(path),
+            reason="incomplete",
+        )
     return df
 
 

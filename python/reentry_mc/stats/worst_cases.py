@@ -43,7 +43,9 @@ def _ok(df: pd.DataFrame) -> np.ndarray:
     return df["status"].eq("ok").fillna(False).to_numpy(dtype=bool)
 
 
-def worst_samples(df: pd.DataFrame, by: str = "r_deploy_dps", k: int = DEFAULT_WORST, *, lowest: bool = False) -> pd.DataFrame:
+def worst_samples(
+    df: pd.DataFrame, by: str = "r_deploy_dps", k: int = DEFAULT_WORST, *, lowest: bool = False
+) -> pd.DataFrame:
     """The ``k`` worst ok samples by column ``by``.
 
     Parameters
@@ -67,9 +69,17 @@ def worst_samples(df: pd.DataFrame, by: str = "r_deploy_dps", k: int = DEFAULT_W
     """
     if not isinstance(df, pd.DataFrame) or "sample" not in df.columns or "status" not in df.columns:
         raise invalid("df", type(df).__name__, "a results DataFrame with 'sample' and 'status' columns")
-    if not isinstance(by, str) or by not in df.columns or by in ("sample", "status", "status_detail") \
-            or not pd.api.types.is_numeric_dtype(df[by]):
-        cols = [c for c in df.columns if c not in ("sample", "status", "status_detail") and pd.api.types.is_numeric_dtype(df[c])]
+    if (
+        not isinstance(by, str)
+        or by not in df.columns
+        or by in ("sample", "status", "status_detail")
+        or not pd.api.types.is_numeric_dtype(df[by])
+    ):
+        cols = [
+            c
+            for c in df.columns
+            if c not in ("sample", "status", "status_detail") and pd.api.types.is_numeric_dtype(df[c])
+        ]
         raise invalid("by", repr(by), f"a numeric column of the results: {', '.join(cols)}")
     if isinstance(k, bool) or not isinstance(k, numbers.Integral) or k < 1:
         raise invalid("worst", repr(k), "an integer >= 1")
@@ -81,9 +91,16 @@ def worst_samples(df: pd.DataFrame, by: str = "r_deploy_dps", k: int = DEFAULT_W
     vals = x[keep]
     key = vals if lowest else -vals
     order = np.lexsort((samples, key))[: int(k)]  # by value, then by sample index
-    out = pd.DataFrame({"rank": np.arange(1, order.size + 1, dtype=np.int64), "sample": samples[order], "value": vals[order]})
-    out.attrs.update(by=by, magnitude=magnitude_column(by), lowest=bool(lowest), n_ranked=int(keep.sum()),
-                     n_excluded=int((~keep).sum()))
+    out = pd.DataFrame(
+        {"rank": np.arange(1, order.size + 1, dtype=np.int64), "sample": samples[order], "value": vals[order]}
+    )
+    out.attrs.update(
+        by=by,
+        magnitude=magnitude_column(by),
+        lowest=bool(lowest),
+        n_ranked=int(keep.sum()),
+        n_excluded=int((~keep).sum()),
+    )
     return out
 
 

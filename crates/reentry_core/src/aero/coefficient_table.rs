@@ -18,8 +18,8 @@
 //! a dispersed axial c.g. (its transfer needs the normal force due to pitch rate, which no
 //! table gives; for the default 1 cm c.g. spread the change is second order).
 
-use crate::csv_text;
 use crate::config::{CoefficientData, CoefficientsConfig, MachOutside};
+use crate::csv_text;
 use crate::error::{CoreError, Result};
 use std::path::Path;
 
@@ -27,14 +27,20 @@ use std::path::Path;
 pub const COLUMNS: [&str; 6] = ["alpha_deg", "mach", "ca", "cn", "cm", "cmq"];
 
 fn bad(file: &str, reason: String) -> CoreError {
-    CoreError::Table { table: "coefficients.file".into(), reason: format!("{file} {reason}") }
+    CoreError::Table {
+        table: "coefficients.file".into(),
+        reason: format!("{file} {reason}"),
+    }
 }
 
 /// Parse the text of coefficient file `file`.
 pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
     let mut lines = csv_text::content_lines(text);
     let Some((hl, names)) = csv_text::header(&mut lines) else {
-        return Err(bad(file, "has no header line (the first line that is not a # comment must name the columns)".into()));
+        return Err(bad(
+            file,
+            "has no header line (the first line that is not a # comment must name the columns)".into(),
+        ));
     };
     let mut idx = [None; 6];
     for (k, c) in COLUMNS.iter().enumerate() {
@@ -59,9 +65,14 @@ pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
             if s.is_empty() {
                 return Err(bad(file, format!("{at}, column {}: missing value", COLUMNS[k])));
             }
-            v[k] = s.parse().map_err(|_| bad(file, format!("{at}, column {}: '{s}' is not a number", COLUMNS[k])))?;
+            v[k] = s
+                .parse()
+                .map_err(|_| bad(file, format!("{at}, column {}: '{s}' is not a number", COLUMNS[k])))?;
             if !v[k].is_finite() {
-                return Err(bad(file, format!("{at}, column {}: {s} is not a finite number", COLUMNS[k])));
+                return Err(bad(
+                    file,
+                    format!("{at}, column {}: {s} is not a finite number", COLUMNS[k]),
+                ));
             }
         }
         rows.push((n, row + 1, v));
@@ -74,7 +85,14 @@ pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
     };
     let (alpha, mach) = (grid(0), grid(1));
     if alpha.len() < 2 || mach.len() < 2 {
-        return Err(bad(file, format!("has {} angle(s) of attack and {} Mach number(s): a grid needs at least 2 of each", alpha.len(), mach.len())));
+        return Err(bad(
+            file,
+            format!(
+                "has {} angle(s) of attack and {} Mach number(s): a grid needs at least 2 of each",
+                alpha.len(),
+                mach.len()
+            ),
+        ));
     }
     if alpha[0] != 0.0 || alpha[alpha.len() - 1] != 180.0 {
         return Err(bad(file, format!("column alpha_deg: the grid spans {} to {} deg; it must cover 0 to 180 deg (the model flies the whole range)", alpha[0], alpha[alpha.len() - 1])));
@@ -116,14 +134,23 @@ pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
     let cm = vals.pop().expect("cm");
     let cn = vals.pop().expect("cn");
     let ca = vals.pop().expect("ca");
-    Ok(CoefficientData { alpha_deg: alpha, mach, ca, cn, cm, cmq: idx[5].map(|_| cmq) })
+    Ok(CoefficientData {
+        alpha_deg: alpha,
+        mach,
+        ca,
+        cn,
+        cm,
+        cmq: idx[5].map(|_| cmq),
+    })
 }
 
 /// Check a grid given inline (or read): sizes, strictly increasing axes, 0-180 deg, finite values.
 pub fn check(d: &CoefficientData) -> std::result::Result<(), String> {
     let (na, nm) = (d.alpha_deg.len(), d.mach.len());
     if na < 2 || nm < 2 {
-        return Err(format!("has {na} angle(s) of attack and {nm} Mach number(s): a grid needs at least 2 of each"));
+        return Err(format!(
+            "has {na} angle(s) of attack and {nm} Mach number(s): a grid needs at least 2 of each"
+        ));
     }
     if d.alpha_deg.windows(2).any(|w| w[1] <= w[0]) || d.mach.windows(2).any(|w| w[1] <= w[0]) {
         return Err("the grid's axes must increase strictly".into());
@@ -131,13 +158,22 @@ pub fn check(d: &CoefficientData) -> std::result::Result<(), String> {
     if d.alpha_deg[0] != 0.0 || d.alpha_deg[na - 1] != 180.0 {
         return Err("column alpha_deg: the grid must cover 0 to 180 deg".into());
     }
-    for (k, v) in [("ca", Some(&d.ca)), ("cn", Some(&d.cn)), ("cm", Some(&d.cm)), ("cmq", d.cmq.as_ref())] {
+    for (k, v) in [
+        ("ca", Some(&d.ca)),
+        ("cn", Some(&d.cn)),
+        ("cm", Some(&d.cm)),
+        ("cmq", d.cmq.as_ref()),
+    ] {
         let Some(v) = v else { continue };
         if v.len() != na * nm {
             return Err(format!("column {k}: {} values for {na} x {nm} grid points", v.len()));
         }
         if let Some(j) = v.iter().position(|x| !x.is_finite()) {
-            return Err(format!("column {k}: not a finite number at alpha_deg = {}, mach = {}", d.alpha_deg[j % na], d.mach[j / na]));
+            return Err(format!(
+                "column {k}: not a finite number at alpha_deg = {}, mach = {}",
+                d.alpha_deg[j % na],
+                d.mach[j / na]
+            ));
         }
     }
     Ok(())
@@ -171,7 +207,13 @@ fn cell(g: &[f64], x: f64) -> (usize, f64) {
 impl CoefficientTable {
     /// The table of a `[coefficients]` section (read: its `data` set).
     pub fn new(c: &CoefficientsConfig) -> Result<Self> {
-        let d = c.data.as_ref().ok_or_else(|| bad(&c.file, "was not read: load the vehicle from its file (Vehicle.from_toml, --vehicle) so that the path resolves".into()))?;
+        let d = c.data.as_ref().ok_or_else(|| {
+            bad(
+                &c.file,
+                "was not read: load the vehicle from its file (Vehicle.from_toml, --vehicle) so that the path resolves"
+                    .into(),
+            )
+        })?;
         check(d).map_err(|e| bad(&c.file, e))?;
         crate::error::check_finite("coefficients.x_ref_m", c.x_ref_m)?;
         Ok(CoefficientTable {
@@ -280,14 +322,23 @@ mod tests {
     #[test]
     fn bilinear_is_exact_at_the_nodes_and_linear_between() {
         let d = parse("c.csv", &text(&grid())).unwrap();
-        let t = CoefficientTable::new(&CoefficientsConfig { file: "c.csv".into(), x_ref_m: 1.0, mach_outside: MachOutside::Error, data: Some(d) }).unwrap();
+        let t = CoefficientTable::new(&CoefficientsConfig {
+            file: "c.csv".into(),
+            x_ref_m: 1.0,
+            mach_outside: MachOutside::Error,
+            data: Some(d),
+        })
+        .unwrap();
         assert_eq!(t.cn(90f64.to_radians(), 2.0), 3.0);
         // cn = a/90 + m is bilinear: reproduced everywhere inside
         let (a, m) = (37.0f64, 1.3);
         assert!((t.cn(a.to_radians(), m) - (a / 90.0 + m)).abs() < 1e-12);
         // the transfer: about x_ref + d, C_m gains C_N
         assert!((t.cm(a.to_radians(), m, 1.5, 0.5) - (-(a / 90.0 + m) + (a / 90.0 + m))).abs() < 1e-12);
-        assert!(t.mach_error(2.5, 3.0).unwrap().contains("Mach 2.5000 at t = 3.000 s, outside the Mach range [0.5, 2] of c.csv"));
+        assert!(t
+            .mach_error(2.5, 3.0)
+            .unwrap()
+            .contains("Mach 2.5000 at t = 3.000 s, outside the Mach range [0.5, 2] of c.csv"));
         assert_eq!(t.mach_error(1.0, 3.0), None);
     }
 
@@ -295,16 +346,37 @@ mod tests {
     fn bad_grids_name_the_file_the_row_and_the_column() {
         let g = grid();
         let cases = [
-            (text(&g[..5]), "c.csv columns alpha_deg, mach: no row for alpha_deg = 180, mach = 2: the grid is not rectangular"),
-            (text(&[g.clone(), vec![g[1]]].concat()), "c.csv line 9 (data row 7), columns alpha_deg, mach: the point (90, 0.5) is also on line 4"),
-            (text(&g).replace("90,2,0.1", "90,2,"), "c.csv line 7 (data row 5), column ca: missing value"),
-            (text(&g).replace("90,2,0.1", "90,2,x"), "c.csv line 7 (data row 5), column ca: 'x' is not a number"),
-            (text(&g).replace("cn,cm", "c_n,cm"), "c.csv line 2, column cn: missing from the header"),
-            (text(&g).replace("180,", "170,"), "c.csv column alpha_deg: the grid spans 0 to 170 deg; it must cover 0 to 180 deg"),
+            (
+                text(&g[..5]),
+                "c.csv columns alpha_deg, mach: no row for alpha_deg = 180, mach = 2: the grid is not rectangular",
+            ),
+            (
+                text(&[g.clone(), vec![g[1]]].concat()),
+                "c.csv line 9 (data row 7), columns alpha_deg, mach: the point (90, 0.5) is also on line 4",
+            ),
+            (
+                text(&g).replace("90,2,0.1", "90,2,"),
+                "c.csv line 7 (data row 5), column ca: missing value",
+            ),
+            (
+                text(&g).replace("90,2,0.1", "90,2,x"),
+                "c.csv line 7 (data row 5), column ca: 'x' is not a number",
+            ),
+            (
+                text(&g).replace("cn,cm", "c_n,cm"),
+                "c.csv line 2, column cn: missing from the header",
+            ),
+            (
+                text(&g).replace("180,", "170,"),
+                "c.csv column alpha_deg: the grid spans 0 to 170 deg; it must cover 0 to 180 deg",
+            ),
         ];
         for (t, want) in cases {
             let e = parse("c.csv", &t).unwrap_err().to_string();
-            assert!(e.contains(want) && e.contains("coefficients.file") && !e.contains('\n'), "want {want:?} in {e:?}");
+            assert!(
+                e.contains(want) && e.contains("coefficients.file") && !e.contains('\n'),
+                "want {want:?} in {e:?}"
+            );
         }
     }
 }

@@ -201,7 +201,10 @@ mod tests {
             assert_eq!(v.aero.cylinder_drag_2d(re), cd);
         }
         // compressibility removes the crisis
-        assert_eq!(v.aero.crossflow_drag(0.6, Some(6.4e5)), v.aero.crossflow_drag(0.6, None));
+        assert_eq!(
+            v.aero.crossflow_drag(0.6, Some(6.4e5)),
+            v.aero.crossflow_drag(0.6, None)
+        );
     }
 
     #[test]

@@ -123,7 +123,11 @@ fn check_band(field: &str, b: [f64; 2]) -> Result<[f64; 2]> {
     if b.iter().all(|v| v.is_finite() && *v >= 0.0) && b[0] <= b[1] {
         Ok(b)
     } else {
-        Err(CoreError::invalid(field, format!("{b:?}"), "[start, end] with 0 <= start <= end (Mach)"))
+        Err(CoreError::invalid(
+            field,
+            format!("{b:?}"),
+            "[start, end] with 0 <= start <= end (Mach)",
+        ))
     }
 }
 
@@ -136,13 +140,25 @@ impl Aerodynamics {
         let eta_table = cfg.eta_table.resolve("aero.eta_table")?;
         let ca0_nose = cfg.axial_force_nose_table.resolve("aero.axial_force_nose_table")?;
         let ca0_base = cfg.axial_force_base_table.resolve("aero.axial_force_base_table")?;
-        let fairing = PeriodicTable::from_degrees("aero.fairing_table", &cfg.fairing_table.resolve("aero.fairing_table")?)?;
-        let device = PeriodicTable::from_degrees("aero.roll_device_table", &cfg.roll_device_table.resolve("aero.roll_device_table")?)?;
+        let fairing =
+            PeriodicTable::from_degrees("aero.fairing_table", &cfg.fairing_table.resolve("aero.fairing_table")?)?;
+        let device = PeriodicTable::from_degrees(
+            "aero.roll_device_table",
+            &cfg.roll_device_table.resolve("aero.roll_device_table")?,
+        )?;
         if cylinder_cd.x[0] <= 0.0 || side_force.x[0] <= 0.0 {
-            return Err(CoreError::invalid("aero.cylinder_drag_table/side_force_table", "Re <= 0", "Reynolds numbers > 0"));
+            return Err(CoreError::invalid(
+                "aero.cylinder_drag_table/side_force_table",
+                "Re <= 0",
+                "Reynolds numbers > 0",
+            ));
         }
         let cylinder_cd_sub = cylinder_cd.y[0];
-        let crisis = Table1D::new("crisis", cylinder_cd.x.iter().map(|r| r.log10()).collect(), cylinder_cd.y.iter().map(|c| c / cylinder_cd_sub).collect())?;
+        let crisis = Table1D::new(
+            "crisis",
+            cylinder_cd.x.iter().map(|r| r.log10()).collect(),
+            cylinder_cd.y.iter().map(|c| c / cylinder_cd_sub).collect(),
+        )?;
         let cs_log = side_force.map_x("aero.side_force_table", f64::log10)?;
         let (lo, hi) = LOG10_RE_RANGE;
         let d = body.reference_diameter_m;

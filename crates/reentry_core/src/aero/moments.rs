@@ -36,12 +36,36 @@ pub struct SampleAero {
 impl SampleAero {
     /// The name -> field table of the parameters, in order.
     pub const COLUMNS: [Column<SampleAero>; 6] = [
-        Column { name: "cg_dy_m", get: |s| s.cg_dy_m, set: |s, x| s.cg_dy_m = x },
-        Column { name: "cg_dz_m", get: |s| s.cg_dz_m, set: |s, x| s.cg_dz_m = x },
-        Column { name: "clp", get: |s| s.clp, set: |s, x| s.clp = x },
-        Column { name: "cnr", get: |s| s.cnr, set: |s, x| s.cnr = x },
-        Column { name: "separation_side", get: |s| s.separation_side, set: |s, x| s.separation_side = x },
-        Column { name: "cs_scale", get: |s| s.cs_scale, set: |s, x| s.cs_scale = x },
+        Column {
+            name: "cg_dy_m",
+            get: |s| s.cg_dy_m,
+            set: |s, x| s.cg_dy_m = x,
+        },
+        Column {
+            name: "cg_dz_m",
+            get: |s| s.cg_dz_m,
+            set: |s, x| s.cg_dz_m = x,
+        },
+        Column {
+            name: "clp",
+            get: |s| s.clp,
+            set: |s, x| s.clp = x,
+        },
+        Column {
+            name: "cnr",
+            get: |s| s.cnr,
+            set: |s, x| s.cnr = x,
+        },
+        Column {
+            name: "separation_side",
+            get: |s| s.separation_side,
+            set: |s, x| s.separation_side = x,
+        },
+        Column {
+            name: "cs_scale",
+            get: |s| s.cs_scale,
+            set: |s, x| s.cs_scale = x,
+        },
     ];
 }
 
@@ -82,7 +106,14 @@ pub struct Coefficients {
 /// coefficients are computed by `coefficients` only when the flow is not at rest: for
 /// qbar A d = 0 or V <= 0 the moments are zero (and nothing divides by V).
 #[inline(always)]
-pub fn eq11(area: f64, d: f64, qbar_pa: f64, speed_m_s: f64, rates: [f64; 3], coefficients: impl FnOnce() -> Coefficients) -> Moments {
+pub fn eq11(
+    area: f64,
+    d: f64,
+    qbar_pa: f64,
+    speed_m_s: f64,
+    rates: [f64; 3],
+    coefficients: impl FnOnce() -> Coefficients,
+) -> Moments {
     let qad = qbar_pa * area * d;
     if qad == 0.0 || speed_m_s <= 0.0 {
         return [0.0; 3];
@@ -90,13 +121,21 @@ pub fn eq11(area: f64, d: f64, qbar_pa: f64, speed_m_s: f64, rates: [f64; 3], co
     let c = coefficients();
     let k = d / (2.0 * speed_m_s);
     let [p, q, r] = rates;
-    [qad * (c.cl + c.clp * p * k), qad * (c.cm + c.cmq * q * k), qad * (c.cn + c.cnr * r * k)]
+    [
+        qad * (c.cl + c.clp * p * k),
+        qad * (c.cm + c.cmq * q * k),
+        qad * (c.cn + c.cnr * r * k),
+    ]
 }
 
 impl<'a> MomentModel<'a> {
     /// Build for a c.g. at `x_cg` (m from the nose).
     pub fn new(aero: &'a Aerodynamics, x_cg: f64, params: SampleAero) -> Self {
-        MomentModel { aero, stations: Stations::new(aero, x_cg), params }
+        MomentModel {
+            aero,
+            stations: Stations::new(aero, x_cg),
+            params,
+        }
     }
 
     /// Eq. (11) at angle of attack `alpha`, rates p, q, r (rad/s), body roll angle `phib`,
@@ -111,7 +150,16 @@ impl<'a> MomentModel<'a> {
             Coefficients {
                 cl: a.roll_moment(alpha, phib, cn90, sp.cg_dy_m, sp.cg_dz_m),
                 cm: a.pitching_moment(alpha, c.mach, re, self.stations.x_cg),
-                cn: a.yaw_moment(&self.stations, alpha, c.mach, c.reynolds_per_m, c.speed_m_s, r, sp.separation_side, sp.cs_scale),
+                cn: a.yaw_moment(
+                    &self.stations,
+                    alpha,
+                    c.mach,
+                    c.reynolds_per_m,
+                    c.speed_m_s,
+                    r,
+                    sp.separation_side,
+                    sp.cs_scale,
+                ),
                 clp: sp.clp,
                 cmq: a.pitch_damping(&self.stations, alpha, c.mach, re),
                 cnr: sp.cnr,
@@ -128,9 +176,21 @@ mod tests {
     #[test]
     fn moments_assemble_eq11() {
         let v = Vehicle::paper();
-        let p = SampleAero { cg_dy_m: 0.0, cg_dz_m: 0.0036, clp: -10.0, cnr: -2.0, separation_side: 1.0, cs_scale: 1.0 };
+        let p = SampleAero {
+            cg_dy_m: 0.0,
+            cg_dz_m: 0.0036,
+            clp: -10.0,
+            cnr: -2.0,
+            separation_side: 1.0,
+            cs_scale: 1.0,
+        };
         let m = MomentModel::new(&v.aero, v.x_cg_m, p);
-        let c = FlightCondition { speed_m_s: 200.0, qbar_pa: 20_000.0, mach: 0.6, reynolds_per_m: 3e6 };
+        let c = FlightCondition {
+            speed_m_s: 200.0,
+            qbar_pa: 20_000.0,
+            mach: 0.6,
+            reynolds_per_m: 3e6,
+        };
         let (alpha, pr, q, r, phib) = (1.4, 0.5, 0.2, 0.3, 0.7);
         let got = m.moments(&c, alpha, pr, q, r, phib);
         let a = &v.aero;
@@ -138,19 +198,42 @@ mod tests {
         let k = a.d / (2.0 * c.speed_m_s);
         let cn90 = a.normal_force_90(c.mach, Some(c.reynolds_per_m));
         let l = qad * (a.roll_moment(alpha, phib, cn90, 0.0, 0.0036) - 10.0 * pr * k);
-        let mm = qad * (a.pitching_moment(alpha, c.mach, Some(c.reynolds_per_m), v.x_cg_m) + a.pitch_damping(&m.stations, alpha, c.mach, Some(c.reynolds_per_m)) * q * k);
-        let n = qad * (a.yaw_moment(&m.stations, alpha, c.mach, c.reynolds_per_m, c.speed_m_s, r, 1.0, 1.0) - 2.0 * r * k);
+        let mm = qad
+            * (a.pitching_moment(alpha, c.mach, Some(c.reynolds_per_m), v.x_cg_m)
+                + a.pitch_damping(&m.stations, alpha, c.mach, Some(c.reynolds_per_m)) * q * k);
+        let n =
+            qad * (a.yaw_moment(&m.stations, alpha, c.mach, c.reynolds_per_m, c.speed_m_s, r, 1.0, 1.0) - 2.0 * r * k);
         assert_eq!(got, [l, mm, n]);
         assert_eq!(m.moments(&FlightCondition::default(), alpha, pr, q, r, phib), [0.0; 3]);
     }
 
     #[test]
     fn column_names_are_the_field_names() {
-        let mut s = SampleAero { cg_dy_m: 0.0, cg_dz_m: 0.0, clp: 0.0, cnr: 0.0, separation_side: 0.0, cs_scale: 0.0 };
+        let mut s = SampleAero {
+            cg_dy_m: 0.0,
+            cg_dz_m: 0.0,
+            clp: 0.0,
+            cnr: 0.0,
+            separation_side: 0.0,
+            cs_scale: 0.0,
+        };
         for (k, c) in SampleAero::COLUMNS.iter().enumerate() {
             (c.set)(&mut s, k as f64 + 1.0);
         }
-        assert_eq!(s, SampleAero { cg_dy_m: 1.0, cg_dz_m: 2.0, clp: 3.0, cnr: 4.0, separation_side: 5.0, cs_scale: 6.0 });
-        assert!(SampleAero::COLUMNS.iter().enumerate().all(|(k, c)| (c.get)(&s) == k as f64 + 1.0));
+        assert_eq!(
+            s,
+            SampleAero {
+                cg_dy_m: 1.0,
+                cg_dz_m: 2.0,
+                clp: 3.0,
+                cnr: 4.0,
+                separation_side: 5.0,
+                cs_scale: 6.0
+            }
+        );
+        assert!(SampleAero::COLUMNS
+            .iter()
+            .enumerate()
+            .all(|(k, c)| (c.get)(&s) == k as f64 + 1.0));
     }
 }

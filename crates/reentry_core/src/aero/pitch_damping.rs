@@ -33,7 +33,8 @@ pub fn stagnation_pressure_coefficient(m: f64, gamma: f64) -> f64 {
     let ratio = if m <= 1.0 {
         (1.0 + 0.5 * (g - 1.0) * m2).powf(g / (g - 1.0))
     } else {
-        ((g + 1.0).powi(2) * m2 / (4.0 * g * m2 - 2.0 * (g - 1.0))).powf(g / (g - 1.0)) * (1.0 - g + 2.0 * g * m2) / (g + 1.0)
+        ((g + 1.0).powi(2) * m2 / (4.0 * g * m2 - 2.0 * (g - 1.0))).powf(g / (g - 1.0)) * (1.0 - g + 2.0 * g * m2)
+            / (g + 1.0)
     };
     2.0 / (g * m2) * (ratio - 1.0)
 }
@@ -46,7 +47,11 @@ impl Aerodynamics {
         let sub = self.crossflow_drag_subcritical(mc);
         match reynolds_per_m {
             None => sub * st.pitch_w_sum,
-            Some(re) => st.pitch_w.iter().zip(self.station_coefficients(st, mc, re, false)).fold(0.0, |acc, (&w, (_, cd))| acc + w * cd),
+            Some(re) => st
+                .pitch_w
+                .iter()
+                .zip(self.station_coefficients(st, mc, re, false))
+                .fold(0.0, |acc, (&w, (_, cd))| acc + w * cd),
         }
     }
 
@@ -80,8 +85,16 @@ impl Aerodynamics {
     pub fn pitch_damping_end(&self, alpha: f64, mach: f64, x_m: f64) -> f64 {
         let nose_first = alpha < std::f64::consts::FRAC_PI_2;
         let f = fade_out(mach, END_ESTIMATE_BLEND_MACH[0], END_ESTIMATE_BLEND_MACH[1]);
-        let sb = if f > 0.0 { self.pitch_damping_slender_body(x_m, nose_first) } else { 0.0 };
-        let nw = if f < 1.0 { self.pitch_damping_newtonian(x_m, mach, nose_first) } else { 0.0 };
+        let sb = if f > 0.0 {
+            self.pitch_damping_slender_body(x_m, nose_first)
+        } else {
+            0.0
+        };
+        let nw = if f < 1.0 {
+            self.pitch_damping_newtonian(x_m, mach, nose_first)
+        } else {
+            0.0
+        };
         f * sb + (1.0 - f) * nw
     }
 
@@ -90,10 +103,22 @@ impl Aerodynamics {
     /// and the stagnation pressure computed once.
     pub fn pitch_damping_ends(&self, mach: f64, x_m: f64) -> [f64; 2] {
         let f = fade_out(mach, END_ESTIMATE_BLEND_MACH[0], END_ESTIMATE_BLEND_MACH[1]);
-        let cp = if f < 1.0 { stagnation_pressure_coefficient(mach, GAMMA_AIR) } else { 0.0 };
+        let cp = if f < 1.0 {
+            stagnation_pressure_coefficient(mach, GAMMA_AIR)
+        } else {
+            0.0
+        };
         [true, false].map(|nose_first| {
-            let sb = if f > 0.0 { self.pitch_damping_slender_body(x_m, nose_first) } else { 0.0 };
-            let nw = if f < 1.0 { self.pitch_damping_newtonian_cp(x_m, cp, nose_first) } else { 0.0 };
+            let sb = if f > 0.0 {
+                self.pitch_damping_slender_body(x_m, nose_first)
+            } else {
+                0.0
+            };
+            let nw = if f < 1.0 {
+                self.pitch_damping_newtonian_cp(x_m, cp, nose_first)
+            } else {
+                0.0
+            };
             f * sb + (1.0 - f) * nw
         })
     }
@@ -119,8 +144,8 @@ impl Aerodynamics {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::SegmentConfig;
     use crate::config::VehicleConfig;
+    use crate::geometry::SegmentConfig;
     use crate::vehicle::Vehicle;
     use std::f64::consts::PI;
 
@@ -136,7 +161,16 @@ mod tests {
     fn eq2_plain_cylinder_closed_form() {
         // -C_d L^3 / (3 A d) for a cylinder of length L, c.g. at mid-length, constant C_d.
         let (l, d) = (4.0, 1.0);
-        let v = vehicle(vec![SegmentConfig::Cone { length_m: 1e-9, diameter_m: d }, SegmentConfig::Cylinder { length_m: l }], l / 2.0);
+        let v = vehicle(
+            vec![
+                SegmentConfig::Cone {
+                    length_m: 1e-9,
+                    diameter_m: d,
+                },
+                SegmentConfig::Cylinder { length_m: l },
+            ],
+            l / 2.0,
+        );
         let st = Stations::new(&v.aero, v.x_cg_m);
         let mc = 0.3;
         let cd = v.aero.crossflow_drag_subcritical(mc);
@@ -179,7 +213,13 @@ mod tests {
         let (len, dia) = (2.0_f64, 1.0_f64);
         let t = (dia / 2.0 / len).atan();
         for h in [0.5, 0.6, 2.0 / 3.0] {
-            let v = vehicle(vec![SegmentConfig::Cone { length_m: len, diameter_m: dia }], h * len);
+            let v = vehicle(
+                vec![SegmentConfig::Cone {
+                    length_m: len,
+                    diameter_m: dia,
+                }],
+                h * len,
+            );
             for m in [2.0, 5.0, 20.0] {
                 let cp = stagnation_pressure_coefficient(m, 1.4);
                 let want_sl = -cp * (1.0 / t.cos().powi(2) - 8.0 / 3.0 * h + 2.0 * h * h * t.cos().powi(2));

@@ -32,7 +32,16 @@ impl Aerodynamics {
     /// cosine (for the c.g. term), as the integrator computes them.
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub fn roll_moment_sc(&self, sin2_a: f64, phib: f64, sin_phib: f64, cos_phib: f64, cn90: f64, cg_dy_m: f64, cg_dz_m: f64) -> f64 {
+    pub fn roll_moment_sc(
+        &self,
+        sin2_a: f64,
+        phib: f64,
+        sin_phib: f64,
+        cos_phib: f64,
+        cn90: f64,
+        cg_dy_m: f64,
+        cg_dz_m: f64,
+    ) -> f64 {
         let (sp, cp) = (sin_phib, cos_phib);
         let ccg = cn90 * (cg_dy_m * cp - cg_dz_m * sp) / self.d;
         let mut c = ccg + self.fairing.eval(phib);
@@ -47,10 +56,22 @@ impl Aerodynamics {
     /// equal to the source tables' sum to rounding for the built-in tables).
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub fn roll_moment_sc_with(&self, lookup: Lookup, sin2_a: f64, phib: f64, sin_phib: f64, cos_phib: f64, cn90: f64, cg_dy_m: f64, cg_dz_m: f64) -> f64 {
+    pub fn roll_moment_sc_with(
+        &self,
+        lookup: Lookup,
+        sin2_a: f64,
+        phib: f64,
+        sin_phib: f64,
+        cos_phib: f64,
+        cn90: f64,
+        cg_dy_m: f64,
+        cg_dz_m: f64,
+    ) -> f64 {
         match lookup {
             Lookup::Source => self.roll_moment_sc(sin2_a, phib, sin_phib, cos_phib, cn90, cg_dy_m, cg_dz_m),
-            Lookup::Uniform => (cn90 * (cg_dy_m * cos_phib - cg_dz_m * sin_phib) / self.d + self.roll_fast.eval(phib)) * sin2_a,
+            Lookup::Uniform => {
+                (cn90 * (cg_dy_m * cos_phib - cg_dz_m * sin_phib) / self.d + self.roll_fast.eval(phib)) * sin2_a
+            }
         }
     }
 
@@ -86,8 +107,14 @@ mod tests {
                 let args = (0.8, phib, sp, cp, 1.3, 0.002, -0.003);
                 let s = a.roll_moment_sc_with(Lookup::Source, args.0, args.1, args.2, args.3, args.4, args.5, args.6);
                 let u = a.roll_moment_sc_with(Lookup::Uniform, args.0, args.1, args.2, args.3, args.4, args.5, args.6);
-                assert_eq!(s, a.roll_moment_sc(args.0, args.1, args.2, args.3, args.4, args.5, args.6));
-                assert!((s - u).abs() <= 1e-13 * s.abs().max(1e-3), "device {device}, phi_b {phib}: {s} vs {u}");
+                assert_eq!(
+                    s,
+                    a.roll_moment_sc(args.0, args.1, args.2, args.3, args.4, args.5, args.6)
+                );
+                assert!(
+                    (s - u).abs() <= 1e-13 * s.abs().max(1e-3),
+                    "device {device}, phi_b {phib}: {s} vs {u}"
+                );
             }
         }
     }

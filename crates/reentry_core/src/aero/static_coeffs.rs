@@ -107,13 +107,23 @@ impl Aerodynamics {
 
     /// [`Aerodynamics::pitching_moment`] from sin(a) and cos(a), a in [0, pi].
     #[inline]
-    pub fn pitching_moment_sc(&self, sin_a: f64, cos_a: f64, mach: f64, reynolds_per_m: Option<f64>, x_ref_m: f64) -> f64 {
+    pub fn pitching_moment_sc(
+        &self,
+        sin_a: f64,
+        cos_a: f64,
+        mach: f64,
+        reynolds_per_m: Option<f64>,
+        x_ref_m: f64,
+    ) -> f64 {
         if let Some(t) = &self.table {
             return t.cm(sin_a.atan2(cos_a), mach, x_ref_m, self.d);
         }
         let k = (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d);
         k * Self::potential_factor_sc(sin_a, cos_a)
-            + self.viscous_factor_s(sin_a, mach, reynolds_per_m) * (self.planform_area / self.area) * (x_ref_m - self.planform_centroid) / self.d
+            + self.viscous_factor_s(sin_a, mach, reynolds_per_m)
+                * (self.planform_area / self.area)
+                * (x_ref_m - self.planform_centroid)
+                / self.d
     }
 
     /// Axial force coefficient C_A = C_A0(M) cos^2(a) sign(cos a).
@@ -122,7 +132,11 @@ impl Aerodynamics {
             return t.ca(alpha, mach);
         }
         let c = alpha.cos();
-        let ca0 = if c >= 0.0 { self.ca0_nose.eval(mach) } else { -self.ca0_base.eval(mach) };
+        let ca0 = if c >= 0.0 {
+            self.ca0_nose.eval(mach)
+        } else {
+            -self.ca0_base.eval(mach)
+        };
         ca0 * c * c
     }
 
@@ -132,7 +146,14 @@ impl Aerodynamics {
     /// 6-DOF model evaluates both at every Runge-Kutta stage; test
     /// `pair_equals_the_single_coefficients`).
     #[inline]
-    pub fn normal_force_and_pitching_moment_sc(&self, sin_a: f64, cos_a: f64, mach: f64, reynolds_per_m: Option<f64>, x_ref_m: f64) -> (f64, f64) {
+    pub fn normal_force_and_pitching_moment_sc(
+        &self,
+        sin_a: f64,
+        cos_a: f64,
+        mach: f64,
+        reynolds_per_m: Option<f64>,
+        x_ref_m: f64,
+    ) -> (f64, f64) {
         self.normal_force_and_pitching_moment_with(&self.pair_constants(x_ref_m), sin_a, cos_a, mach, reynolds_per_m)
     }
 
@@ -151,14 +172,24 @@ impl Aerodynamics {
     /// ([`Aerodynamics::pair_constants`]): the same formulas, the same bits (with `k.lookup`
     /// [`Lookup::Uniform`]: the crossflow tables on their uniform grids, equal to rounding).
     #[inline]
-    pub fn normal_force_and_pitching_moment_with(&self, k: &PairConstants, sin_a: f64, cos_a: f64, mach: f64, reynolds_per_m: Option<f64>) -> (f64, f64) {
+    pub fn normal_force_and_pitching_moment_with(
+        &self,
+        k: &PairConstants,
+        sin_a: f64,
+        cos_a: f64,
+        mach: f64,
+        reynolds_per_m: Option<f64>,
+    ) -> (f64, f64) {
         if let Some(t) = &self.table {
             let alpha = sin_a.atan2(cos_a);
             return (t.cn(alpha, mach), t.cm(alpha, mach, k.x_ref_m, self.d));
         }
         let pf = Self::potential_factor_sc(sin_a, cos_a);
         let vf = self.viscous_factor_s_with(k.lookup, sin_a, mach, reynolds_per_m) * self.planform_area / self.area;
-        (k.cn_potential * pf + vf, k.cm_potential * pf + vf * (k.x_ref_m - self.planform_centroid) / self.d)
+        (
+            k.cn_potential * pf + vf,
+            k.cm_potential * pf + vf * (k.x_ref_m - self.planform_centroid) / self.d,
+        )
     }
 
     /// [`Aerodynamics::axial_force`] from cos(a).
@@ -167,16 +198,35 @@ impl Aerodynamics {
         if let Some(t) = &self.table {
             return t.ca(cos_a.clamp(-1.0, 1.0).acos(), mach);
         }
-        let ca0 = if cos_a >= 0.0 { self.ca0_nose.eval(mach) } else { -self.ca0_base.eval(mach) };
+        let ca0 = if cos_a >= 0.0 {
+            self.ca0_nose.eval(mach)
+        } else {
+            -self.ca0_base.eval(mach)
+        };
         ca0 * cos_a * cos_a
     }
 
     /// All static coefficients about `x_ref_m`.
-    pub fn static_coefficients(&self, alpha: f64, mach: f64, reynolds_per_m: Option<f64>, x_ref_m: f64) -> StaticCoefficients {
+    pub fn static_coefficients(
+        &self,
+        alpha: f64,
+        mach: f64,
+        reynolds_per_m: Option<f64>,
+        x_ref_m: f64,
+    ) -> StaticCoefficients {
         let cn = self.normal_force(alpha, mach, reynolds_per_m);
         let cm = self.pitching_moment(alpha, mach, reynolds_per_m, x_ref_m);
-        let xcp_m = if cn.abs() > 1e-12 { x_ref_m - cm * self.d / cn } else { f64::NAN };
-        StaticCoefficients { ca: self.axial_force(alpha, mach), cn, cm, xcp_m }
+        let xcp_m = if cn.abs() > 1e-12 {
+            x_ref_m - cm * self.d / cn
+        } else {
+            f64::NAN
+        };
+        StaticCoefficients {
+            ca: self.axial_force(alpha, mach),
+            cn,
+            cm,
+            xcp_m,
+        }
     }
 }
 
@@ -204,16 +254,22 @@ impl PairConstants {
 #[cfg(test)]
 mod tests {
     use crate::aero::Aerodynamics;
-    use crate::geometry::{Body, SegmentConfig};
     use crate::config::VehicleConfig;
-    use crate::vehicle::Vehicle;
+    use crate::geometry::{Body, SegmentConfig};
     use crate::tables::Lookup;
+    use crate::vehicle::Vehicle;
     use std::f64::consts::PI;
 
     fn cylinder_vehicle() -> Vehicle {
         // A cylinder with a very short nose cone approximates a plain cylinder.
         let mut c = VehicleConfig::paper();
-        c.geometry.segments = vec![SegmentConfig::Cone { length_m: 1e-6, diameter_m: 1.0 }, SegmentConfig::Cylinder { length_m: 4.0 }];
+        c.geometry.segments = vec![
+            SegmentConfig::Cone {
+                length_m: 1e-6,
+                diameter_m: 1.0,
+            },
+            SegmentConfig::Cylinder { length_m: 4.0 },
+        ];
         c.cg.x_m = Some(2.0);
         Vehicle::new(c).unwrap()
     }
@@ -233,8 +289,14 @@ mod tests {
             let al = (deg as f64).to_radians();
             for (m, re) in [(0.4, Some(6e6)), (0.95, Some(2e6)), (4.5, None)] {
                 let (cn, cm) = a.normal_force_and_pitching_moment_sc(al.sin(), al.cos(), m, re, v.x_cg_m + 0.1);
-                assert!((cn - a.normal_force(al, m, re)).abs() < 1e-12, "C_N at {deg} deg, M {m}");
-                assert!((cm - a.pitching_moment(al, m, re, v.x_cg_m + 0.1)).abs() < 1e-12, "C_m at {deg} deg, M {m}");
+                assert!(
+                    (cn - a.normal_force(al, m, re)).abs() < 1e-12,
+                    "C_N at {deg} deg, M {m}"
+                );
+                assert!(
+                    (cm - a.pitching_moment(al, m, re, v.x_cg_m + 0.1)).abs() < 1e-12,
+                    "C_m at {deg} deg, M {m}"
+                );
                 assert!((a.axial_force_c(al.cos(), m) - a.axial_force(al, m)).abs() < 1e-15);
             }
         }
@@ -247,7 +309,10 @@ mod tests {
         // the crisis band and the compressible range (a wrong grid or a lost crisis fails)
         let v = Vehicle::paper();
         let a = &v.aero;
-        let (src, uni) = (a.pair_constants(v.x_cg_m), a.pair_constants(v.x_cg_m).with_lookup(Lookup::Uniform));
+        let (src, uni) = (
+            a.pair_constants(v.x_cg_m),
+            a.pair_constants(v.x_cg_m).with_lookup(Lookup::Uniform),
+        );
         assert_eq!((src.lookup, uni.lookup), (Lookup::Source, Lookup::Uniform));
         let mut worst: f64 = 0.0;
         for deg in (1..180).step_by(3) {
@@ -353,6 +418,10 @@ mod tests {
         let v = Vehicle::paper();
         let s = v.aero.static_coefficients(PI / 2.0, 2.0, None, 0.0);
         assert!((s.xcp_m - v.body.planform_centroid_m).abs() < 1e-9);
-        let _ = Body::new(&[SegmentConfig::Cone { length_m: 1.0, diameter_m: 1.0 }]).unwrap();
+        let _ = Body::new(&[SegmentConfig::Cone {
+            length_m: 1.0,
+            diameter_m: 1.0,
+        }])
+        .unwrap();
     }
 }

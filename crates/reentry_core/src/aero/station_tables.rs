@@ -134,7 +134,12 @@ impl StationTables {
                 SegmentTable { x0, x1, rows }
             })
             .collect();
-        StationTables { x_ref, lo, inv_h: 1.0 / h, segments }
+        StationTables {
+            x_ref,
+            lo,
+            inv_h: 1.0 / h,
+            segments,
+        }
     }
 
     /// The coefficients of a sample with its c.g. at `x_cg` (m from the nose), for the
@@ -150,11 +155,21 @@ impl StationTables {
             } else {
                 continue; // the c.g. lies on it: its stations move with the c.g.
             };
-            let coef = |p: usize, q: usize| if q <= p { sigma_pow(sigma, p) * binomial(p, q) * delta.powi((p - q) as i32) } else { 0.0 };
+            let coef = |p: usize, q: usize| {
+                if q <= p {
+                    sigma_pow(sigma, p) * binomial(p, q) * delta.powi((p - q) as i32)
+                } else {
+                    0.0
+                }
+            };
             let side = [1, 3, 5].map(|p| std::array::from_fn(|q| coef(p, q)));
             let mut crisis: [[f64; CRISIS_MOMENTS]; 4] = [2, 4, 6, 2].map(|p| std::array::from_fn(|q| coef(p, q)));
             crisis[3].iter_mut().for_each(|c| *c *= -4.0 / d);
-            out.uses.push(SegmentUse { segment: s, side, crisis });
+            out.uses.push(SegmentUse {
+                segment: s,
+                side,
+                crisis,
+            });
             out.covered.push((seg.x0, seg.x1));
         }
         out
@@ -163,7 +178,15 @@ impl StationTables {
     /// Add the tabulated segments' sums at `lre` to `side` (p = 1, 3, 5, when `with_side`)
     /// and `crisis` (p = 2, 4, 6 and Eq. (2)'s, when `with_crisis`).
     #[inline]
-    pub fn add_sums(&self, sample: &SampleTables, lre: f64, with_side: bool, with_crisis: bool, side: &mut [f64; 3], crisis: &mut [f64; 4]) {
+    pub fn add_sums(
+        &self,
+        sample: &SampleTables,
+        lre: f64,
+        with_side: bool,
+        with_crisis: bool,
+        side: &mut [f64; 3],
+        crisis: &mut [f64; 4],
+    ) {
         if sample.uses.is_empty() || !(with_side || with_crisis) {
             return;
         }
@@ -179,7 +202,8 @@ impl StationTables {
                 }
             }
             if with_crisis {
-                let t: [f64; CRISIS_MOMENTS] = std::array::from_fn(|q| g * r0[SIDE_FORCE_MOMENTS + q] + f * r1[SIDE_FORCE_MOMENTS + q]);
+                let t: [f64; CRISIS_MOMENTS] =
+                    std::array::from_fn(|q| g * r0[SIDE_FORCE_MOMENTS + q] + f * r1[SIDE_FORCE_MOMENTS + q]);
                 for (j, bj) in b.iter().enumerate() {
                     crisis[j] += bj.iter().zip(&t).map(|(x, y)| x * y).sum::<f64>();
                 }

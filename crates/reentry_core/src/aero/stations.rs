@@ -93,7 +93,12 @@ impl Stations {
     /// the vehicle's [`super::station_tables::StationTables`] instead of by group (their
     /// stations are in the totals only).
     pub fn diameter_groups_with(&self, tables: SampleTables) -> DiameterGroups {
-        let mut g = DiameterGroups { log10_d: Vec::new(), weights: Vec::new(), total: [0.0; 7], tables };
+        let mut g = DiameterGroups {
+            log10_d: Vec::new(),
+            weights: Vec::new(),
+            total: [0.0; 7],
+            tables,
+        };
         let mut open = false;
         for i in 0..self.len() {
             let x = self.x[i];
@@ -103,7 +108,15 @@ impl Stations {
             }
             let (a, w) = (self.arm[i], self.yaw_w[i]);
             let a2 = a * a;
-            let row = [w, w * a2, w * a2 * a2, w * a, w * a * a2, w * a * a2 * a2, self.pitch_w[i]];
+            let row = [
+                w,
+                w * a2,
+                w * a2 * a2,
+                w * a,
+                w * a * a2,
+                w * a * a2 * a2,
+                self.pitch_w[i],
+            ];
             for (t, r) in g.total.iter_mut().zip(&row) {
                 *t += r;
             }

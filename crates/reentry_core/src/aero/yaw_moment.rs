@@ -93,7 +93,12 @@ pub fn yaw_series_moments(arm: &[f64], ws: &[f64], wd: &[f64]) -> [f64; 6] {
 /// per segment ([`super::station_tables`]). Without tables, the same sums as
 /// [`yaw_series_moments`] over [`Aerodynamics::station_coefficients`] in another order
 /// (equal to rounding).
-pub fn series_and_pitch_sums(aero: &Aerodynamics, g: &DiameterGroups, mach: f64, reynolds_per_m: f64) -> ([f64; 6], f64) {
+pub fn series_and_pitch_sums(
+    aero: &Aerodynamics,
+    g: &DiameterGroups,
+    mach: f64,
+    reynolds_per_m: f64,
+) -> ([f64; 6], f64) {
     let fade = fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]);
     let sub = aero.crossflow_drag_subcritical(mach);
     let w = aero.crisis_weight(mach);
@@ -101,7 +106,8 @@ pub fn series_and_pitch_sums(aero: &Aerodynamics, g: &DiameterGroups, mach: f64,
     let mut s = [0.0; 3];
     let mut crisis = [0.0; 4];
     if !g.tables.covered.is_empty() {
-        aero.station_tables().add_sums(&g.tables, lre, fade != 0.0, w != 0.0, &mut s, &mut crisis);
+        aero.station_tables()
+            .add_sums(&g.tables, lre, fade != 0.0, w != 0.0, &mut s, &mut crisis);
     }
     if fade != 0.0 {
         for (l, wt) in g.log10_d.iter().zip(&g.weights) {
@@ -120,7 +126,10 @@ pub fn series_and_pitch_sums(aero: &Aerodynamics, g: &DiameterGroups, mach: f64,
         }
     }
     let drag = |j: usize| sub * ((1.0 - w) * g.total[3 + j] + w * crisis[j]);
-    ([fade * s[0], fade * s[1], fade * s[2], drag(0), drag(1), drag(2)], drag(3))
+    (
+        [fade * s[0], fade * s[1], fade * s[2], drag(0), drag(1), drag(2)],
+        drag(3),
+    )
 }
 
 /// The table lookups of [`series_and_pitch_sums`] for groups `g` at lre = log10(Re/m),
@@ -136,7 +145,13 @@ pub fn group_lookups(aero: &Aerodynamics, g: &DiameterGroups, lre: f64, out: &mu
 /// [`series_and_pitch_sums`] at lre = `reynolds_per_m.max(1.0).log10()` from that
 /// Reynolds number's [`group_lookups`] `lookups`: the same operations in the same order on
 /// the same values, so the same bits (test `sums_from_lookups_are_the_same_bits`).
-pub fn series_and_pitch_sums_from_lookups(aero: &Aerodynamics, g: &DiameterGroups, mach: f64, lre: f64, lookups: &[f64]) -> ([f64; 6], f64) {
+pub fn series_and_pitch_sums_from_lookups(
+    aero: &Aerodynamics,
+    g: &DiameterGroups,
+    mach: f64,
+    lre: f64,
+    lookups: &[f64],
+) -> ([f64; 6], f64) {
     let fade = fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]);
     let sub = aero.crossflow_drag_subcritical(mach);
     let w = aero.crisis_weight(mach);
@@ -145,7 +160,8 @@ pub fn series_and_pitch_sums_from_lookups(aero: &Aerodynamics, g: &DiameterGroup
     let mut s = [0.0; 3];
     let mut crisis = [0.0; 4];
     if !g.tables.covered.is_empty() {
-        aero.station_tables().add_sums(&g.tables, lre, fade != 0.0, w != 0.0, &mut s, &mut crisis);
+        aero.station_tables()
+            .add_sums(&g.tables, lre, fade != 0.0, w != 0.0, &mut s, &mut crisis);
     }
     if fade != 0.0 {
         for (c, wt) in cs.iter().zip(&g.weights) {
@@ -162,7 +178,10 @@ pub fn series_and_pitch_sums_from_lookups(aero: &Aerodynamics, g: &DiameterGroup
         }
     }
     let drag = |j: usize| sub * ((1.0 - w) * g.total[3 + j] + w * crisis[j]);
-    ([fade * s[0], fade * s[1], fade * s[2], drag(0), drag(1), drag(2)], drag(3))
+    (
+        [fade * s[0], fade * s[1], fade * s[2], drag(0), drag(1), drag(2)],
+        drag(3),
+    )
 }
 
 /// Eq. (3)'s station sum by its series in tan(gamma) (see the module documentation),
@@ -171,7 +190,8 @@ pub fn series_and_pitch_sums_from_lookups(aero: &Aerodynamics, g: &DiameterGroup
 #[inline(always)]
 pub fn yaw_series_sum(drive: f64, kr: f64, m: &[f64; 6]) -> f64 {
     let k2 = kr * kr;
-    drive * (m[0] - SERIES_T2 * k2 * m[1] + SERIES_T4 * k2 * k2 * m[2]) - kr * (m[3] - SERIES_T2 * k2 * m[4] + SERIES_T4 * k2 * k2 * m[5])
+    drive * (m[0] - SERIES_T2 * k2 * m[1] + SERIES_T4 * k2 * k2 * m[2])
+        - kr * (m[3] - SERIES_T2 * k2 * m[4] + SERIES_T4 * k2 * k2 * m[5])
 }
 
 impl Aerodynamics {
@@ -180,9 +200,24 @@ impl Aerodynamics {
     /// separation side `separation_side` and a scale on C_s (`cs_scale`, 1 nominal).
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub fn yaw_moment(&self, st: &Stations, alpha: f64, mach: f64, reynolds_per_m: f64, speed_m_s: f64, r: f64, separation_side: f64, cs_scale: f64) -> f64 {
+    pub fn yaw_moment(
+        &self,
+        st: &Stations,
+        alpha: f64,
+        mach: f64,
+        reynolds_per_m: f64,
+        speed_m_s: f64,
+        r: f64,
+        separation_side: f64,
+        cs_scale: f64,
+    ) -> f64 {
         let coefficients = self.station_coefficients(st, mach, reynolds_per_m, true);
-        let stations = st.arm.iter().zip(&st.yaw_w).zip(coefficients).map(|((&arm, &w), (cs, cd))| (arm, w * cs, w * cd));
+        let stations = st
+            .arm
+            .iter()
+            .zip(&st.yaw_w)
+            .zip(coefficients)
+            .map(|((&arm, &w), (cs, cd))| (arm, w * cs, w * cd));
         alpha.sin() * yaw_station_sum(separation_side * cs_scale, r / speed_m_s, stations)
     }
 
@@ -192,20 +227,41 @@ impl Aerodynamics {
     /// of the same diameter as the previous one reuse its lookups. With `side_force` false,
     /// cs_i is 0 and its table is not read (Eq. (2) needs only cd_i).
     #[inline]
-    pub fn station_coefficients<'a>(&'a self, st: &'a Stations, mach: f64, reynolds_per_m: f64, side_force: bool) -> impl Iterator<Item = (f64, f64)> + 'a {
-        let fade = if side_force { fade_out(mach, self.side_force_fade[0], self.side_force_fade[1]) } else { 0.0 };
+    pub fn station_coefficients<'a>(
+        &'a self,
+        st: &'a Stations,
+        mach: f64,
+        reynolds_per_m: f64,
+        side_force: bool,
+    ) -> impl Iterator<Item = (f64, f64)> + 'a {
+        let fade = if side_force {
+            fade_out(mach, self.side_force_fade[0], self.side_force_fade[1])
+        } else {
+            0.0
+        };
         let sub = self.crossflow_drag_subcritical(mach);
         let w = self.crisis_weight(mach);
         let lre = reynolds_per_m.max(1.0).log10();
-        st.same_d.iter().zip(&st.log10_d).scan((0.0, 0.0), move |c, (&same, &log10_d)| {
-            if !same {
-                let l = lre + log10_d;
-                c.0 = if fade != 0.0 { fade * self.side_force_fast.eval(l) } else { 0.0 };
-                // with the crisis removed (w = 0) the drag is sub exactly (see crossflow_drag)
-                c.1 = if w != 0.0 { sub * (1.0 - w * (1.0 - self.crisis_factor(l))) } else { sub };
-            }
-            Some(*c)
-        })
+        st.same_d
+            .iter()
+            .zip(&st.log10_d)
+            .scan((0.0, 0.0), move |c, (&same, &log10_d)| {
+                if !same {
+                    let l = lre + log10_d;
+                    c.0 = if fade != 0.0 {
+                        fade * self.side_force_fast.eval(l)
+                    } else {
+                        0.0
+                    };
+                    // with the crisis removed (w = 0) the drag is sub exactly (see crossflow_drag)
+                    c.1 = if w != 0.0 {
+                        sub * (1.0 - w * (1.0 - self.crisis_factor(l)))
+                    } else {
+                        sub
+                    };
+                }
+                Some(*c)
+            })
     }
 }
 
@@ -236,7 +292,10 @@ mod tests {
                 group_lookups(a, &g, lre, &mut lookups);
                 assert_eq!(lookups.len(), 2 * g.log10_d.len());
                 for mach in [0.1, 0.41, 0.45, 0.49, 0.8, 0.99, 1.2, 2.5] {
-                    let (x, y) = (series_and_pitch_sums(a, &g, mach, re), series_and_pitch_sums_from_lookups(a, &g, mach, lre, &lookups));
+                    let (x, y) = (
+                        series_and_pitch_sums(a, &g, mach, re),
+                        series_and_pitch_sums_from_lookups(a, &g, mach, lre, &lookups),
+                    );
                     assert_eq!(x.0.map(f64::to_bits), y.0.map(f64::to_bits), "M {mach} Re {re}");
                     assert_eq!(x.1.to_bits(), y.1.to_bits(), "M {mach} Re {re}");
                 }
@@ -326,12 +385,25 @@ mod tests {
             assert!(groups.log10_d.len() < st.len(), "the cylinder's stations share a group");
             // supersonic (no side force, no crisis), transonic (side force), subsonic with the crisis
             for (mach, re) in [(3.0, 4e5), (0.8, 3e6), (0.45, 2.5e6), (0.2, 8e5)] {
-                let (ws, wd): (Vec<f64>, Vec<f64>) = a.station_coefficients(&st, mach, re, true).zip(&st.yaw_w).map(|((cs, cd), w)| (w * cs, w * cd)).unzip();
+                let (ws, wd): (Vec<f64>, Vec<f64>) = a
+                    .station_coefficients(&st, mach, re, true)
+                    .zip(&st.yaw_w)
+                    .map(|((cs, cd), w)| (w * cs, w * cd))
+                    .unzip();
                 let want = yaw_series_moments(&st.arm, &ws, &wd);
-                let cmq90: f64 = a.station_coefficients(&st, mach, re, false).zip(&st.pitch_w).map(|((_, cd), w)| w * cd).sum();
+                let cmq90: f64 = a
+                    .station_coefficients(&st, mach, re, false)
+                    .zip(&st.pitch_w)
+                    .map(|((_, cd), w)| w * cd)
+                    .sum();
                 let (got, got_cmq90) = series_and_pitch_sums(a, &groups, mach, re);
                 for j in 0..6 {
-                    assert!((got[j] - want[j]).abs() <= 1e-13 * want[j].abs().max(1e-3 * want[3].abs()), "M {mach} moment {j}: {} vs {}", got[j], want[j]);
+                    assert!(
+                        (got[j] - want[j]).abs() <= 1e-13 * want[j].abs().max(1e-3 * want[3].abs()),
+                        "M {mach} moment {j}: {} vs {}",
+                        got[j],
+                        want[j]
+                    );
                 }
                 assert!((got_cmq90 - cmq90).abs() <= 1e-13 * cmq90.abs());
             }
@@ -355,13 +427,25 @@ mod tests {
             for mach in [0.2, 0.45, 0.8] {
                 for k in 0..400 {
                     let re = 10f64.powf(4.0 + k as f64 * 0.0087);
-                    let (ws, wd): (Vec<f64>, Vec<f64>) = a.station_coefficients(&st, mach, re, true).zip(&st.yaw_w).map(|((cs, cd), w)| (w * cs, w * cd)).unzip();
+                    let (ws, wd): (Vec<f64>, Vec<f64>) = a
+                        .station_coefficients(&st, mach, re, true)
+                        .zip(&st.yaw_w)
+                        .map(|((cs, cd), w)| (w * cs, w * cd))
+                        .unzip();
                     let want = yaw_series_moments(&st.arm, &ws, &wd);
-                    let cmq90: f64 = a.station_coefficients(&st, mach, re, false).zip(&st.pitch_w).map(|((_, cd), w)| w * cd).sum();
+                    let cmq90: f64 = a
+                        .station_coefficients(&st, mach, re, false)
+                        .zip(&st.pitch_w)
+                        .map(|((_, cd), w)| w * cd)
+                        .sum();
                     let (got, got_cmq90) = series_and_pitch_sums(a, &groups, mach, re);
                     for j in 0..6 {
                         // relative to the size of the side-force (j < 3) or drag (j >= 3) sums
-                        let scale = if j < 3 { want[0].abs().max(1e-3 * want[3].abs()) * v.body.length_m.powi(j as i32 * 2) } else { want[j].abs() };
+                        let scale = if j < 3 {
+                            want[0].abs().max(1e-3 * want[3].abs()) * v.body.length_m.powi(j as i32 * 2)
+                        } else {
+                            want[j].abs()
+                        };
                         worst[j] = worst[j].max((got[j] - want[j]).abs() / scale);
                     }
                     worst[6] = worst[6].max((got_cmq90 - cmq90).abs() / cmq90.abs());
@@ -384,7 +468,8 @@ mod tests {
             let re = 10f64.powf(5.3 + k as f64 * 0.03);
             let f = a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.5, 1.0, 1.0);
             let c = a.yaw_moment(&st, PI / 2.0, 0.3, re, V, 0.5, 1.0, 1.0);
-            let scale = a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.0, 1.0, 1.0).abs() + a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.5, 0.0, 1.0).abs();
+            let scale = a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.0, 1.0, 1.0).abs()
+                + a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.5, 0.0, 1.0).abs();
             assert!((f - c).abs() <= 0.01 * scale, "Re/m {re}: {c} vs fine {f}");
         }
     }

@@ -62,7 +62,11 @@ impl AeroAngles {
     #[inline(always)]
     pub fn alpha_plane_with(v_body: &Vector3<f64>, omega: &Vector3<f64>, trig: Trig) -> Self {
         let vt = (v_body.y * v_body.y + v_body.z * v_body.z).sqrt();
-        let (s, c) = if vt > 0.0 { (v_body.y / vt, v_body.z / vt) } else { (0.0, 1.0) };
+        let (s, c) = if vt > 0.0 {
+            (v_body.y / vt, v_body.z / vt)
+        } else {
+            (0.0, 1.0)
+        };
         Self::build(v_body, omega, trig.atan2(v_body.y, v_body.z), s, c)
     }
 
@@ -78,7 +82,11 @@ impl AeroAngles {
     fn build(v_body: &Vector3<f64>, omega: &Vector3<f64>, frame_roll: f64, s: f64, c: f64) -> Self {
         let vt2 = v_body.y * v_body.y + v_body.z * v_body.z;
         let speed = (vt2 + v_body.x * v_body.x).sqrt();
-        let (sin_alpha, cos_alpha) = if speed > 0.0 { (vt2.sqrt() / speed, v_body.x / speed) } else { (1.0, 0.0) };
+        let (sin_alpha, cos_alpha) = if speed > 0.0 {
+            (vt2.sqrt() / speed, v_body.x / speed)
+        } else {
+            (1.0, 0.0)
+        };
         AeroAngles {
             sin_alpha,
             cos_alpha,
@@ -130,7 +138,12 @@ mod tests {
             let a = AeroAngles::alpha_plane(&v_body, &omega);
             assert!((a.alpha() - (std::f64::consts::FRAC_PI_2 + theta)).abs() < 1e-13);
             let d = (a.frame_roll - (phi + phib)).rem_euclid(std::f64::consts::TAU);
-            assert!(!(1e-12..=std::f64::consts::TAU - 1e-12).contains(&d), "phi_a {} vs {}", a.frame_roll, phi + phib);
+            assert!(
+                !(1e-12..=std::f64::consts::TAU - 1e-12).contains(&d),
+                "phi_a {} vs {}",
+                a.frame_roll,
+                phi + phib
+            );
             let b = AeroAngles::with_frame_roll(&v_body, &omega, phib);
             assert!((b.p - p).abs() < 1e-15 && (b.q - qq).abs() < 1e-14 && (b.r - r).abs() < 1e-14);
             // at phi = 0 both frames coincide

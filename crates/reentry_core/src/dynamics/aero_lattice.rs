@@ -38,9 +38,11 @@
 
 use super::timeline::NodeSums;
 use crate::aero::stations::{DiameterGroups, Stations};
-use crate::aero::yaw_moment::{group_lookups, series_and_pitch_sums, series_and_pitch_sums_from_lookups, yaw_series_moments};
-use crate::tables::fade_out;
+use crate::aero::yaw_moment::{
+    group_lookups, series_and_pitch_sums, series_and_pitch_sums_from_lookups, yaw_series_moments,
+};
 use crate::aero::Aerodynamics;
+use crate::tables::fade_out;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -107,7 +109,12 @@ impl Axis {
         Self::with_spacings(at, below, above)
     }
     fn with_spacings(at: f64, below: f64, above: f64) -> Self {
-        Axis { at, below, above, b: at / below }
+        Axis {
+            at,
+            below,
+            above,
+            b: at / below,
+        }
     }
     /// The fractional node index of the variable value `x`.
     #[inline(always)]
@@ -133,7 +140,10 @@ impl Axis {
 
 impl Default for LatticeSpacing {
     fn default() -> Self {
-        LatticeSpacing { dln_mach: DEFAULT_LATTICE_DLN_MACH, dlog10_re: DEFAULT_LATTICE_DLOG10_RE }
+        LatticeSpacing {
+            dln_mach: DEFAULT_LATTICE_DLN_MACH,
+            dlog10_re: DEFAULT_LATTICE_DLOG10_RE,
+        }
     }
 }
 
@@ -182,7 +192,16 @@ impl Hasher for CellHasher {
 /// by sin(alpha), the same strips' force instead of their moment about z_A (a strip aft of
 /// the c.g., x_k > x_cg, that drives +r pushes toward -y_A).
 pub fn side_force_weights(st: &Stations, d: f64) -> Vec<f64> {
-    st.x.iter().zip(&st.arm).map(|(&x, &arm)| if arm > 0.0 { -(x - st.x_cg).signum() * d / arm } else { 0.0 }).collect()
+    st.x.iter()
+        .zip(&st.arm)
+        .map(|(&x, &arm)| {
+            if arm > 0.0 {
+                -(x - st.x_cg).signum() * d / arm
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 /// The lattice of one sample (see the module documentation).
@@ -250,17 +269,33 @@ impl AeroLattice {
     /// allocate (and fault in) its tables again. The lattice is the one
     /// [`AeroLattice::with_sums`] builds: its nodes are computed anew (test
     /// `a_recycled_lattice_is_a_new_one`).
-    pub fn recycled(old: AeroLattice, aero: &Aerodynamics, st: &Stations, spacing: LatticeSpacing, sums: NodeSums) -> Self {
+    pub fn recycled(
+        old: AeroLattice,
+        aero: &Aerodynamics,
+        st: &Stations,
+        spacing: LatticeSpacing,
+        sums: NodeSums,
+    ) -> Self {
         Self::with_storage(aero, st, spacing, sums, Some(old))
     }
 
-    fn with_storage(aero: &Aerodynamics, st: &Stations, spacing: LatticeSpacing, sums: NodeSums, old: Option<AeroLattice>) -> Self {
+    fn with_storage(
+        aero: &Aerodynamics,
+        st: &Stations,
+        spacing: LatticeSpacing,
+        sums: NodeSums,
+        old: Option<AeroLattice>,
+    ) -> Self {
         let m = st.len();
         let force_w = side_force_weights(st, aero.d);
         let groups = match sums {
             NodeSums::PerStation => None,
             NodeSums::ByDiameter | NodeSums::Tabulated => {
-                let yaw = if sums == NodeSums::Tabulated { st.diameter_groups_with(aero.station_tables().for_cg(st.x_cg, aero.d)) } else { st.diameter_groups() };
+                let yaw = if sums == NodeSums::Tabulated {
+                    st.diameter_groups_with(aero.station_tables().for_cg(st.x_cg, aero.d))
+                } else {
+                    st.diameter_groups()
+                };
                 let mut fst = st.clone();
                 fst.yaw_w.iter_mut().zip(&force_w).for_each(|(w, f)| *w *= f);
                 Some(Box::new((yaw, fst.diameter_groups())))
@@ -275,7 +310,15 @@ impl AeroLattice {
                 o.station_at.clear();
                 o.re_index.clear();
                 o.re_lookups.clear();
-                (o.index, o.parts, o.cond, o.station, o.station_at, o.re_index, o.re_lookups)
+                (
+                    o.index,
+                    o.parts,
+                    o.cond,
+                    o.station,
+                    o.station_at,
+                    o.re_index,
+                    o.re_lookups,
+                )
             }
             None => (
                 HashMap::with_capacity_and_hasher(1024, Default::default()),
@@ -290,7 +333,11 @@ impl AeroLattice {
         AeroLattice {
             mach_axis: Axis::new(LATTICE_MACH_BREAK.ln(), spacing.dln_mach, true),
             re_axis: Axis::new(LATTICE_RE_BREAK_PER_M.log10(), spacing.dlog10_re, false),
-            re_axis_supersonic: Axis::with_spacings(0.0, spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR, spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR),
+            re_axis_supersonic: Axis::with_spacings(
+                0.0,
+                spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR,
+                spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR,
+            ),
             n_st: m,
             force_w,
             index,
@@ -323,7 +370,11 @@ impl AeroLattice {
 
     /// Mach and Re/m of node (i, j) (j on the supersonic Re axis when `supersonic`).
     pub fn node_condition(&self, i: i64, j: i64, supersonic: bool) -> (f64, f64) {
-        let re_axis = if supersonic { &self.re_axis_supersonic } else { &self.re_axis };
+        let re_axis = if supersonic {
+            &self.re_axis_supersonic
+        } else {
+            &self.re_axis
+        };
         (self.mach_axis.value(i).exp(), 10f64.powf(re_axis.value(j)))
     }
 
@@ -344,10 +395,17 @@ impl AeroLattice {
                     aero.pitch_damping_end(0.0, mach, st.x_cg),
                     aero.pitch_damping_end(std::f64::consts::PI, mach, st.x_cg),
                 ];
-                LatticeParts { scalars, series, force_series }
+                LatticeParts {
+                    scalars,
+                    series,
+                    force_series,
+                }
             }
             Some((yaw, force)) => {
-                let (series, cmq90, force_series) = if fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]) == 0.0 && aero.crisis_weight(mach) == 0.0 {
+                let (series, cmq90, force_series) = if fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1])
+                    == 0.0
+                    && aero.crisis_weight(mach) == 0.0
+                {
                     // above both fades no group lookup is read
                     let (series, cmq90) = series_and_pitch_sums(aero, yaw, mach, re);
                     (series, cmq90, series_and_pitch_sums(aero, force, mach, re).0)
@@ -369,11 +427,19 @@ impl AeroLattice {
                     let (ny, nf) = (2 * yaw.log10_d.len(), 2 * force.log10_d.len());
                     let e = &self.re_lookups[at..at + 1 + ny + nf];
                     let (series, cmq90) = series_and_pitch_sums_from_lookups(aero, yaw, mach, e[0], &e[1..1 + ny]);
-                    (series, cmq90, series_and_pitch_sums_from_lookups(aero, force, mach, e[0], &e[1 + ny..]).0)
+                    (
+                        series,
+                        cmq90,
+                        series_and_pitch_sums_from_lookups(aero, force, mach, e[0], &e[1 + ny..]).0,
+                    )
                 };
                 self.station_at.push(NO_STATIONS);
                 let [end_nose, end_base] = aero.pitch_damping_ends(mach, st.x_cg);
-                LatticeParts { scalars: [aero.normal_force_90(mach, Some(re)), cmq90, end_nose, end_base], series, force_series }
+                LatticeParts {
+                    scalars: [aero.normal_force_90(mach, Some(re)), cmq90, end_nose, end_base],
+                    series,
+                    force_series,
+                }
             }
         };
         self.parts.push(part);
@@ -426,7 +492,11 @@ impl AeroLattice {
         let i = floor(u);
         // a cell whose lower Mach node is at or above the break uses the supersonic Re axis
         let supersonic = self.mach_axis.value(i as i64) >= self.mach_axis.at;
-        let re_axis = if supersonic { &self.re_axis_supersonic } else { &self.re_axis };
+        let re_axis = if supersonic {
+            &self.re_axis_supersonic
+        } else {
+            &self.re_axis
+        };
         let w = re_axis.index(reynolds_per_m.max(LATTICE_MIN_REYNOLDS_PER_M).log10());
         let j = floor(w);
         let (fu, fw) = (u - i, w - j);
@@ -435,12 +505,20 @@ impl AeroLattice {
             Some((ci, cj, n)) if ci == i && cj == j + ((supersonic as i64) << 40) => n,
             _ => {
                 let z = supersonic;
-                let n = [self.node(aero, st, i, j, z), self.node(aero, st, i + 1, j, z), self.node(aero, st, i, j + 1, z), self.node(aero, st, i + 1, j + 1, z)];
+                let n = [
+                    self.node(aero, st, i, j, z),
+                    self.node(aero, st, i + 1, j, z),
+                    self.node(aero, st, i, j + 1, z),
+                    self.node(aero, st, i + 1, j + 1, z),
+                ];
                 self.cell = Some((i, j + ((supersonic as i64) << 40), n));
                 n
             }
         };
-        Corners { nodes, weights: [(1.0 - fu) * (1.0 - fw), fu * (1.0 - fw), (1.0 - fu) * fw, fu * fw] }
+        Corners {
+            nodes,
+            weights: [(1.0 - fu) * (1.0 - fw), fu * (1.0 - fw), (1.0 - fu) * fw, fu * fw],
+        }
     }
 
     /// The interpolated scalars and series at `c`.
@@ -465,7 +543,12 @@ impl AeroLattice {
     /// for [`crate::aero::yaw_moment::yaw_station_sum`]. The corners must have their station
     /// weights ([`AeroLattice::ensure_stations`]; always, when summed station by station).
     #[inline]
-    pub fn stations<'s>(&'s self, st: &'s Stations, c: &Corners, force: bool) -> impl Iterator<Item = (f64, f64, f64)> + 's {
+    pub fn stations<'s>(
+        &'s self,
+        st: &'s Stations,
+        c: &Corners,
+        force: bool,
+    ) -> impl Iterator<Item = (f64, f64, f64)> + 's {
         let m = self.n_st;
         let c = *c;
         (0..m).map(move |k| {
@@ -495,14 +578,21 @@ mod tests {
         // Mach exp(-178 x 0.005) = 0.41; Re/m 10^(log10(3e4) + (312 - log10(3e4) / 0.04) 0.01) = 3.0e6
         let (i, j) = (-178, 312);
         let (mach, re) = lat.node_condition(i, j, false);
-        assert!((mach - 0.4107).abs() < 1e-4 && (re / 3.0e6 - 1.0).abs() < 0.01, "{mach} {re}");
+        assert!(
+            (mach - 0.4107).abs() < 1e-4 && (re / 3.0e6 - 1.0).abs() < 0.01,
+            "{mach} {re}"
+        );
         let c = lat.locate(&v.aero, &st, mach * (1.0 + 1e-13), re * (1.0 + 1e-13));
         assert_eq!(lat.len(), 4);
         assert!(c.weights[0] > 1.0 - 1e-9);
         let p = lat.parts(&c);
         let a = &v.aero;
         let cmq90 = a.pitch_damping_90(&st, mach, Some(re));
-        assert!((p.scalars[1] - cmq90).abs() < 1e-9 * cmq90.abs(), "{} vs {cmq90}", p.scalars[1]);
+        assert!(
+            (p.scalars[1] - cmq90).abs() < 1e-9 * cmq90.abs(),
+            "{} vs {cmq90}",
+            p.scalars[1]
+        );
         assert!((p.scalars[0] - a.normal_force_90(mach, Some(re))).abs() < 1e-9);
         // the yaw moment's station sum at a node equals Eq. (3) of the direct path
         let (speed, r) = (130.0, 1.0);
@@ -524,7 +614,11 @@ mod tests {
         let st = Stations::new(&v.aero, v.x_cg_m);
         let other = Stations::new(&v.aero, v.x_cg_m + 0.1);
         let conds = [(0.41, 3.0e6), (0.8, 1.0e6), (2.5, 2.0e5), (0.412, 3.1e6), (5.0, 10.0)];
-        for (old_sums, sums) in [(NodeSums::PerStation, NodeSums::PerStation), (NodeSums::PerStation, NodeSums::Tabulated), (NodeSums::Tabulated, NodeSums::Tabulated)] {
+        for (old_sums, sums) in [
+            (NodeSums::PerStation, NodeSums::PerStation),
+            (NodeSums::PerStation, NodeSums::Tabulated),
+            (NodeSums::Tabulated, NodeSums::Tabulated),
+        ] {
             let mut old = AeroLattice::with_sums(&v.aero, &other, LatticeSpacing::default(), old_sums);
             for &(m, re) in conds.iter().rev() {
                 let c = old.locate(&v.aero, &other, m * 1.01, re);
@@ -539,7 +633,10 @@ mod tests {
                 assert_eq!(fresh.parts(&a), reused.parts(&b));
                 fresh.ensure_stations(&v.aero, &st, &a);
                 reused.ensure_stations(&v.aero, &st, &b);
-                let (x, y): (Vec<_>, Vec<_>) = (fresh.stations(&st, &a, true).collect(), reused.stations(&st, &b, true).collect());
+                let (x, y): (Vec<_>, Vec<_>) = (
+                    fresh.stations(&st, &a, true).collect(),
+                    reused.stations(&st, &b, true).collect(),
+                );
                 assert_eq!(x, y);
             }
             assert_eq!(fresh.len(), reused.len());

@@ -15,11 +15,11 @@
 //! State vector order: [p, q, r, phi, theta, psi, phi_b], rad and rad/s.
 
 use super::timeline::{AeroTimeline, StageConstants, StageState, TimelineAt};
-use std::cell::RefCell;
 use crate::aero::moments::MomentModel;
 use crate::rk4::OdeSystem;
 use crate::trig::Trig;
 use nalgebra::SVector;
+use std::cell::RefCell;
 
 /// Number of attitude states.
 pub const N_STATES: usize = 7;
@@ -77,7 +77,16 @@ impl OdeSystem<7> for AttitudeSystem<'_> {
         let [l, m, n] = if self.aerodynamics {
             let (sin_phib, cos_phib) = self.trig.sin_cos(phib);
             // alpha = 90 deg + theta: sin(alpha) = cos(theta), cos(alpha) = -sin(theta)
-            let x = StageState { p, q, r, sin_a: ct, cos_a: -st, phib, sin_phib, cos_phib };
+            let x = StageState {
+                p,
+                q,
+                r,
+                sin_a: ct,
+                cos_a: -st,
+                phib,
+                sin_phib,
+                cos_phib,
+            };
             self.with_timeline_at(t, |at| match &self.uniform {
                 Some(k) => self.model.moments_at_state_uniform(&self.timeline, at, &x, k),
                 None => self.model.moments_at_state(&self.timeline, at, &x),
@@ -87,6 +96,14 @@ impl OdeSystem<7> for AttitudeSystem<'_> {
         };
         let (sf, cf) = self.trig.sin_cos(phi);
         let a = q * sf + r * cf;
-        State::from([l / self.ix, (m - r * p * self.ix) / self.iy, (n + q * p * self.ix) / self.iy, a * st / ct, q * cf - r * sf, a / ct, p])
+        State::from([
+            l / self.ix,
+            (m - r * p * self.ix) / self.iy,
+            (n + q * p * self.ix) / self.iy,
+            a * st / ct,
+            q * cf - r * sf,
+            a / ct,
+            p,
+        ])
     }
 }

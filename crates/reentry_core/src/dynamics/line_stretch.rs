@@ -38,7 +38,8 @@ pub fn fly_delay(sys: &AttitudeSystem, traj: &Trajectory, res: &mut SimulationRe
         res.steps += 1;
         if !y.iter().all(|c| c.is_finite()) {
             res.status = Status::NonFinite;
-            res.status_detail = format!("a state became non-finite during the line-stretch delay, in the step from t = {t:.3} s");
+            res.status_detail =
+                format!("a state became non-finite during the line-stretch delay, in the step from t = {t:.3} s");
             return;
         }
         if y[4].abs() >= EULER_LIMIT_RAD {

@@ -13,8 +13,8 @@ pub mod aero_lattice;
 pub mod attitude;
 pub mod line_stretch;
 pub mod observer;
-pub mod schedule;
 pub mod rigid_body;
+pub mod schedule;
 pub mod six_dof;
 pub mod timeline;
 pub mod trigger;
@@ -24,8 +24,8 @@ use crate::limits::{self, EULER_LIMIT_DEG, EULER_LIMIT_RAD};
 use crate::rk4::{rk4_step, rk4_step_pair};
 use crate::scheme::{Scheme, ENTRY_PHASE_QBAR_FRACTION, ENTRY_STEP_MULTIPLIER};
 use crate::tables::Lookup;
-use crate::trig::Trig;
 use crate::trajectory::Trajectory;
+use crate::trig::Trig;
 use crate::vehicle::Vehicle;
 pub use attitude::{AttitudeSystem, State, N_STATES};
 pub use observer::{History, Summary, SummaryObserver};
@@ -63,11 +63,20 @@ impl Status {
         }
     }
     /// All statuses, in code order.
-    pub const ALL: [Status; 5] = [Status::Ok, Status::EulerSingularity, Status::NonFinite, Status::NotDeployed, Status::InvalidInput];
+    pub const ALL: [Status; 5] = [
+        Status::Ok,
+        Status::EulerSingularity,
+        Status::NonFinite,
+        Status::NotDeployed,
+        Status::InvalidInput,
+    ];
 
     /// The status's code: its index in [`Status::ALL`].
     pub fn code(&self) -> i8 {
-        Status::ALL.iter().position(|s| s == self).expect("every status is in ALL") as i8
+        Status::ALL
+            .iter()
+            .position(|s| s == self)
+            .expect("every status is in ALL") as i8
     }
 }
 
@@ -146,7 +155,13 @@ impl SimulationOptions {
     /// no history.
     pub fn for_scheme(scheme: Scheme) -> Self {
         let (schedule, node_sums) = match scheme {
-            Scheme::Scheduled => (StepSchedule::Entry { qbar_fraction: ENTRY_PHASE_QBAR_FRACTION, multiplier: ENTRY_STEP_MULTIPLIER }, NodeSums::Tabulated),
+            Scheme::Scheduled => (
+                StepSchedule::Entry {
+                    qbar_fraction: ENTRY_PHASE_QBAR_FRACTION,
+                    multiplier: ENTRY_STEP_MULTIPLIER,
+                },
+                NodeSums::Tabulated,
+            ),
             Scheme::Legacy => (StepSchedule::Uniform, NodeSums::PerStation),
         };
         SimulationOptions {
@@ -195,7 +210,15 @@ pub struct SimulationResult {
 
 impl SimulationResult {
     /// A run that ended at `t` in state `y` with `summary`.
-    pub(crate) fn new(status: Status, status_detail: String, t: f64, y: [f64; 7], summary: Summary, steps: usize, history: History) -> Self {
+    pub(crate) fn new(
+        status: Status,
+        status_detail: String,
+        t: f64,
+        y: [f64; 7],
+        summary: Summary,
+        steps: usize,
+        history: History,
+    ) -> Self {
         SimulationResult {
             status,
             status_detail,
@@ -232,18 +255,32 @@ fn stop_time(trigger: &trigger::DeploymentTrigger, traj: &Trajectory, opts: &Sim
     if t <= traj.t_end() {
         Ok(t)
     } else {
-        Err(format!("the stop time {t} s lies after the trajectory's end at t = {:.3} s", traj.t_end()))
+        Err(format!(
+            "the stop time {t} s lies after the trajectory's end at t = {:.3} s",
+            traj.t_end()
+        ))
     }
 }
 
 /// Simulate one sample from the trajectory's first node to deployment.
-pub fn simulate(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions) -> SimulationResult {
+pub fn simulate(
+    v: &Vehicle,
+    traj: &Trajectory,
+    inputs: &SimulationInputs,
+    opts: &SimulationOptions,
+) -> SimulationResult {
     simulate_marked(v, traj, inputs, opts, &mut || {})
 }
 
 /// [`simulate`], calling `timeline_built` once the sample's timeline is precomputed, before
 /// the first RK4 step (where a benchmark splits the run's time, `batch::time_stages`).
-pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions, timeline_built: &mut dyn FnMut()) -> SimulationResult {
+pub fn simulate_marked(
+    v: &Vehicle,
+    traj: &Trajectory,
+    inputs: &SimulationInputs,
+    opts: &SimulationOptions,
+    timeline_built: &mut dyn FnMut(),
+) -> SimulationResult {
     let f = match Flight::start(v, traj, inputs, opts) {
         Ok(f) => f,
         Err(not_run) => return *not_run,
@@ -258,8 +295,16 @@ pub fn simulate_marked(v: &Vehicle, traj: &Trajectory, inputs: &SimulationInputs
 /// time on the core differs), in less time. A stage's work is a chain of dependent
 /// operations (the state's sines, the moments, the derivative), and the core runs the
 /// other sample's chain in the gaps of this one's.
-pub fn simulate_pair(v: &Vehicle, traj: [&Trajectory; 2], inputs: [&SimulationInputs; 2], opts: [&SimulationOptions; 2]) -> [SimulationResult; 2] {
-    let (mut a, mut b) = match (Flight::start(v, traj[0], inputs[0], opts[0]), Flight::start(v, traj[1], inputs[1], opts[1])) {
+pub fn simulate_pair(
+    v: &Vehicle,
+    traj: [&Trajectory; 2],
+    inputs: [&SimulationInputs; 2],
+    opts: [&SimulationOptions; 2],
+) -> [SimulationResult; 2] {
+    let (mut a, mut b) = match (
+        Flight::start(v, traj[0], inputs[0], opts[0]),
+        Flight::start(v, traj[1], inputs[1], opts[1]),
+    ) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(a), Err(b)) => return [*a, *b],
         (Err(a), Ok(b)) => return [*a, b.fly_to_end(v, opts[1])],
@@ -311,9 +356,24 @@ struct Flight<'a> {
 impl<'a> Flight<'a> {
     /// The run of `inputs` on `traj` before its first step, or the result of a run that
     /// cannot start (boxed: it is the rare case).
-    fn start(v: &'a Vehicle, traj: &'a Trajectory, inputs: &SimulationInputs, opts: &SimulationOptions) -> Result<Self, Box<SimulationResult>> {
+    fn start(
+        v: &'a Vehicle,
+        traj: &'a Trajectory,
+        inputs: &SimulationInputs,
+        opts: &SimulationOptions,
+    ) -> Result<Self, Box<SimulationResult>> {
         let y0 = inputs.initial;
-        let not_run = |status, detail| Box::new(SimulationResult::new(status, detail, traj.t0, y0, Summary::at_start(&y0), 0, History::default()));
+        let not_run = |status, detail| {
+            Box::new(SimulationResult::new(
+                status,
+                detail,
+                traj.t0,
+                y0,
+                Summary::at_start(&y0),
+                0,
+                History::default(),
+            ))
+        };
         if let Err(e) = limits::DT_S.check(opts.dt_s) {
             return Err(not_run(Status::InvalidInput, e.to_string()));
         }
@@ -322,7 +382,8 @@ impl<'a> Flight<'a> {
             Err(why) => return Err(not_run(Status::NotDeployed, why)),
         };
         let model = MomentModel::new(&v.aero, inputs.x_cg_m, inputs.aero);
-        let timeline = AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums).interpolated(opts.interpolation);
+        let timeline =
+            AeroTimeline::with_sums(&v.aero, &model.stations, traj, opts.node_sums).interpolated(opts.interpolation);
         let uniform = (opts.lookup == Lookup::Uniform).then(|| StageConstants::new(&model));
         let sys = AttitudeSystem {
             model,
@@ -369,8 +430,16 @@ impl<'a> Flight<'a> {
             Some(d) if self.long && self.n >= self.plan.n_entry => d.multiplier,
             _ => self.plan.multiplier_at(self.n),
         };
-        let n_next = if last { self.n_full } else { (self.n + m).min(self.n_full) };
-        let h = if last { self.t_stop - self.t } else { (n_next - self.n) as f64 * self.dt };
+        let n_next = if last {
+            self.n_full
+        } else {
+            (self.n + m).min(self.n_full)
+        };
+        let h = if last {
+            self.t_stop - self.t
+        } else {
+            (n_next - self.n) as f64 * self.dt
+        };
         (h > MIN_LAST_STEP_S).then_some(Step { h, last, n_next })
     }
 
@@ -387,16 +456,30 @@ impl<'a> Flight<'a> {
     /// it reached its stop time or failed (with its status).
     #[inline]
     fn accept(&mut self, step: &Step, y_new: State) {
-        let t_new = if step.last { self.t_stop } else { self.traj.t0 + step.n_next as f64 * self.dt };
+        let t_new = if step.last {
+            self.t_stop
+        } else {
+            self.traj.t0 + step.n_next as f64 * self.dt
+        };
         self.n = step.n_next;
         self.steps += 1;
         self.done = true;
         if !y_new.iter().all(|c| c.is_finite()) {
             self.status = Status::NonFinite;
-            self.detail = format!("a state became non-finite in the step from t = {:.3} s to {t_new:.3} s", self.t);
+            self.detail = format!(
+                "a state became non-finite in the step from t = {:.3} s to {t_new:.3} s",
+                self.t
+            );
             return;
         }
-        self.observer.step(if step.last { None } else { Some(self.n) }, self.t, &self.y, t_new, &y_new, step.h);
+        self.observer.step(
+            if step.last { None } else { Some(self.n) },
+            self.t,
+            &self.y,
+            t_new,
+            &y_new,
+            step.h,
+        );
         self.y = y_new;
         self.t = t_new;
         // a block's steps are chosen at its start, from the yaw rate there
@@ -405,7 +488,10 @@ impl<'a> Flight<'a> {
         }
         if self.y[4].abs() >= EULER_LIMIT_RAD {
             self.status = Status::EulerSingularity;
-            self.detail = format!("|theta| reached the Euler limit {EULER_LIMIT_DEG} deg at t = {t_new:.3} s (theta = {:.3} deg)", self.y[4].to_degrees());
+            self.detail = format!(
+                "|theta| reached the Euler limit {EULER_LIMIT_DEG} deg at t = {t_new:.3} s (theta = {:.3} deg)",
+                self.y[4].to_degrees()
+            );
             return;
         }
         self.done = step.last;
@@ -436,12 +522,20 @@ mod tests {
         let (p0, q0, r0) = (1.5, 0.03, -0.02);
         inp.initial = [p0, q0, r0, 0.0, 0.0, 0.0, 0.0];
         let t_stop = traj.t0 + 40.0;
-        let opts = SimulationOptions { dt_s: dt, aerodynamics: false, t_stop_s: Some(t_stop), ..Default::default() };
+        let opts = SimulationOptions {
+            dt_s: dt,
+            aerodynamics: false,
+            t_stop_s: Some(t_stop),
+            ..Default::default()
+        };
         let res = simulate(&v, &traj, &inp, &opts);
         assert_eq!(res.status, Status::Ok);
         let w = v.config.mass.ix_kg_m2 * p0 / v.config.mass.iy_kg_m2;
         let tt = t_stop - traj.t0;
-        let (q, r) = (q0 * (w * tt).cos() - r0 * (w * tt).sin(), q0 * (w * tt).sin() + r0 * (w * tt).cos());
+        let (q, r) = (
+            q0 * (w * tt).cos() - r0 * (w * tt).sin(),
+            q0 * (w * tt).sin() + r0 * (w * tt).cos(),
+        );
         assert!((res.y_end[0] - p0).abs() < 1e-12);
         assert!((res.y_end[6] - p0 * tt).abs() < 1e-9);
         ((res.y_end[1] - q).powi(2) + (res.y_end[2] - r).powi(2)).sqrt()
@@ -453,7 +547,10 @@ mod tests {
         let e2 = torque_free_error(0.2);
         let order = (e1 / e2).log2();
         println!("torque-free RK4: errors {e1:e} (dt 0.4 s), {e2:e} (dt 0.2 s), measured order {order:.3}");
-        assert!((3.8..=4.2).contains(&order), "measured order {order} (errors {e1:e}, {e2:e})");
+        assert!(
+            (3.8..=4.2).contains(&order),
+            "measured order {order} (errors {e1:e}, {e2:e})"
+        );
     }
 
     #[test]
@@ -473,8 +570,22 @@ mod tests {
     /// Every field of two results, floats by their bits.
     fn same_result(a: &SimulationResult, b: &SimulationResult) -> bool {
         let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
-        let hist = |r: &SimulationResult| (bits(&r.history.t), r.history.y.iter().map(|y| bits(y)).collect::<Vec<_>>());
-        let scalars = |r: &SimulationResult| bits(&[r.t_end_s, r.t_spin_stop_s, r.p_peak_maxq_rad_s, r.r_peak_rad_s, r.alpha_dev_peak_rad, r.t_line_stretch_s]);
+        let hist = |r: &SimulationResult| {
+            (
+                bits(&r.history.t),
+                r.history.y.iter().map(|y| bits(y)).collect::<Vec<_>>(),
+            )
+        };
+        let scalars = |r: &SimulationResult| {
+            bits(&[
+                r.t_end_s,
+                r.t_spin_stop_s,
+                r.p_peak_maxq_rad_s,
+                r.r_peak_rad_s,
+                r.alpha_dev_peak_rad,
+                r.t_line_stretch_s,
+            ])
+        };
         (a.status, &a.status_detail, a.steps) == (b.status, &b.status_detail, b.steps)
             && bits(&a.y_end) == bits(&b.y_end)
             && bits(&a.y_line_stretch) == bits(&b.y_line_stretch)
@@ -503,7 +614,11 @@ mod tests {
         euler.initial = [0.0, 0.5, 0.0, 0.0, 1.4, 0.0, 0.0];
         let opts = SimulationOptions::default();
         // with the descent's long steps (blocks of 2 dt while |r| < 0.5 rad/s) in one lane
-        let with_history = SimulationOptions { history_every: 7, descent: Some(DescentSteps { below_r_rad_s: 0.5 }), ..opts };
+        let with_history = SimulationOptions {
+            history_every: 7,
+            descent: Some(DescentSteps { below_r_rad_s: 0.5 }),
+            ..opts
+        };
         let bad_step = SimulationOptions { dt_s: -1.0, ..opts };
         let cases: [([&Trajectory; 2], [&SimulationInputs; 2], [&SimulationOptions; 2]); 4] = [
             ([&t1, &t2], [&nominal, &spin], [&opts, &with_history]),
@@ -515,18 +630,45 @@ mod tests {
             let pair = simulate_pair(&v, traj, inputs, o);
             for i in 0..2 {
                 let single = simulate(&v, traj[i], inputs[i], o[i]);
-                assert!(same_result(&pair[i], &single), "case {k} lane {i}: {:?} vs {:?}", pair[i], single);
+                assert!(
+                    same_result(&pair[i], &single),
+                    "case {k} lane {i}: {:?} vs {:?}",
+                    pair[i],
+                    single
+                );
             }
-            assert!(!same_result(&pair[0], &pair[1]), "case {k}: the lanes are different flights");
+            assert!(
+                !same_result(&pair[0], &pair[1]),
+                "case {k}: the lanes are different flights"
+            );
         }
         // the cases hold what they say
         let first = simulate_pair(&v, [&t1, &t2], [&nominal, &spin], [&opts, &with_history]);
         assert!(first[0].steps != first[1].steps && first[1].history.t.len() > 10 && first[0].history.t.is_empty());
         assert!(first[0].t_line_stretch_s > first[0].t_end_s + 1.0);
-        let no_descent = simulate(&v, &t2, &spin, &SimulationOptions { descent: None, ..with_history });
-        assert!(first[1].steps + 20 < no_descent.steps, "long blocks taken: {} vs {} steps", first[1].steps, no_descent.steps);
-        assert_eq!(simulate_pair(&v, [&t2, &t1], [&euler, &nominal], [&opts, &opts]).map(|r| r.status), [Status::EulerSingularity, Status::Ok]);
-        assert_eq!(simulate_pair(&v, [&t1, &t2], [&nominal, &spin], [&bad_step, &opts]).map(|r| r.status), [Status::InvalidInput, Status::Ok]);
+        let no_descent = simulate(
+            &v,
+            &t2,
+            &spin,
+            &SimulationOptions {
+                descent: None,
+                ..with_history
+            },
+        );
+        assert!(
+            first[1].steps + 20 < no_descent.steps,
+            "long blocks taken: {} vs {} steps",
+            first[1].steps,
+            no_descent.steps
+        );
+        assert_eq!(
+            simulate_pair(&v, [&t2, &t1], [&euler, &nominal], [&opts, &opts]).map(|r| r.status),
+            [Status::EulerSingularity, Status::Ok]
+        );
+        assert_eq!(
+            simulate_pair(&v, [&t1, &t2], [&nominal, &spin], [&bad_step, &opts]).map(|r| r.status),
+            [Status::InvalidInput, Status::Ok]
+        );
     }
 
     #[test]
@@ -535,10 +677,23 @@ mod tests {
         let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
         let mut inp = SimulationInputs::nominal(&v);
         inp.initial = [0.0, 0.5, 0.0, 0.0, 1.4, 0.0, 0.0]; // pitching up through 90 deg
-        let res = simulate(&v, &traj, &inp, &SimulationOptions { aerodynamics: false, ..Default::default() });
+        let res = simulate(
+            &v,
+            &traj,
+            &inp,
+            &SimulationOptions {
+                aerodynamics: false,
+                ..Default::default()
+            },
+        );
         assert_eq!(res.status, Status::EulerSingularity);
         assert!(res.t_end_s < traj.t0 + 1.0);
-        assert!(res.status_detail.starts_with("|theta| reached the Euler limit 89.5 deg at t = "), "{}", res.status_detail);
+        assert!(
+            res.status_detail
+                .starts_with("|theta| reached the Euler limit 89.5 deg at t = "),
+            "{}",
+            res.status_detail
+        );
     }
 
     #[test]
@@ -549,10 +704,29 @@ mod tests {
         let traj = Trajectory::integrate(&v, &tp).unwrap();
         let res = simulate(&v, &traj, &SimulationInputs::nominal(&v), &SimulationOptions::default());
         assert_eq!(res.status, Status::NotDeployed);
-        assert!(res.status_detail.contains("never reached the deployment pressure"), "{}", res.status_detail);
-        let res = simulate(&v, &traj, &SimulationInputs::nominal(&v), &SimulationOptions { dt_s: 0.0, ..Default::default() });
+        assert!(
+            res.status_detail.contains("never reached the deployment pressure"),
+            "{}",
+            res.status_detail
+        );
+        let res = simulate(
+            &v,
+            &traj,
+            &SimulationInputs::nominal(&v),
+            &SimulationOptions {
+                dt_s: 0.0,
+                ..Default::default()
+            },
+        );
         assert_eq!(res.status, Status::InvalidInput);
-        assert!(res.status_detail.starts_with("invalid dt_s: 0 s"), "{}", res.status_detail);
-        assert_eq!(Status::ALL.iter().map(|s| s.code()).collect::<Vec<_>>(), vec![0, 1, 2, 3, 4]);
+        assert!(
+            res.status_detail.starts_with("invalid dt_s: 0 s"),
+            "{}",
+            res.status_detail
+        );
+        assert_eq!(
+            Status::ALL.iter().map(|s| s.code()).collect::<Vec<_>>(),
+            vec![0, 1, 2, 3, 4]
+        );
     }
 }

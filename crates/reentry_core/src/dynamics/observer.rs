@@ -47,7 +47,12 @@ pub struct Summary {
 impl Summary {
     /// The summary before the first step from the initial state `y0`.
     pub fn at_start(y0: &[f64; 7]) -> Self {
-        Summary { t_spin_stop_s: f64::NAN, p_peak_maxq_rad_s: 0.0, r_peak_rad_s: y0[2].abs(), alpha_dev_peak_rad: 0.0 }
+        Summary {
+            t_spin_stop_s: f64::NAN,
+            p_peak_maxq_rad_s: 0.0,
+            r_peak_rad_s: y0[2].abs(),
+            alpha_dev_peak_rad: 0.0,
+        }
     }
 }
 
@@ -84,11 +89,27 @@ impl SummaryObserver {
             traj.t[k0] + (q_w - a) / (b - a) * (traj.t[k1] - traj.t[k0])
         };
         let t_a = if first > 0 { cross(first - 1, first) } else { traj.t[0] };
-        let t_b = if last + 1 < traj.len() { cross(last, last + 1) } else { traj.t_end() };
-        let t_reentry = traj.qbar_pa.iter().position(|&q| q >= REENTRY_QBAR_FRACTION * qmax).map_or(traj.t0, |k| traj.t[k]);
+        let t_b = if last + 1 < traj.len() {
+            cross(last, last + 1)
+        } else {
+            traj.t_end()
+        };
+        let t_reentry = traj
+            .qbar_pa
+            .iter()
+            .position(|&q| q >= REENTRY_QBAR_FRACTION * qmax)
+            .map_or(traj.t0, |k| traj.t[k]);
         let spin0 = y0[0].signum() * (y0[0] != 0.0) as i32 as f64;
         let y0a: [f64; 7] = y0.as_slice().try_into().expect("7 states");
-        let mut o = SummaryObserver { t_a, t_b, t_reentry, spin0, history_every, summary: Summary::at_start(&y0a), history: History::default() };
+        let mut o = SummaryObserver {
+            t_a,
+            t_b,
+            t_reentry,
+            spin0,
+            history_every,
+            summary: Summary::at_start(&y0a),
+            history: History::default(),
+        };
         if history_every > 0 {
             o.record(t0, y0);
         }

@@ -136,7 +136,11 @@ mod tests {
         // diag(1, 2, 3) rotated by 0.7 rad about x: products appear, eigenvalues stay
         let r = dcm(&quat_axis(0, 0.7));
         let t = r * Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 3.0)) * r.transpose();
-        let rows = [[t[(0, 0)], t[(0, 1)], t[(0, 2)]], [t[(1, 0)], t[(1, 1)], t[(1, 2)]], [t[(2, 0)], t[(2, 1)], t[(2, 2)]]];
+        let rows = [
+            [t[(0, 0)], t[(0, 1)], t[(0, 2)]],
+            [t[(1, 0)], t[(1, 1)], t[(1, 2)]],
+            [t[(2, 0)], t[(2, 1)], t[(2, 2)]],
+        ];
         let p = crate::config::principal_moments(&rows);
         assert!((p[0] - 1.0).abs() < 1e-12 && (p[1] - 2.0).abs() < 1e-12 && (p[2] - 3.0).abs() < 1e-12);
     }

@@ -57,7 +57,12 @@ impl DescentSteps {
         let q_peak = traj.qbar_pa[k_peak];
         let k = (k_peak..traj.len()).find(|&k| traj.qbar_pa[k] < limits::DESCENT_QBAR_FRACTION * q_peak)?;
         let n = ((traj.t[k] - traj.t0) / dt).ceil().max(0.0) as u64;
-        Some(DescentPlan { n_start: n.div_ceil(block) * block, block, multiplier: m, below_r_rad_s: self.below_r_rad_s })
+        Some(DescentPlan {
+            n_start: n.div_ceil(block) * block,
+            block,
+            multiplier: m,
+            below_r_rad_s: self.below_r_rad_s,
+        })
     }
 }
 
@@ -96,7 +101,10 @@ pub struct StepPlan {
 
 impl StepPlan {
     /// The uniform plan.
-    pub const UNIFORM: StepPlan = StepPlan { n_entry: 0, multiplier: 1 };
+    pub const UNIFORM: StepPlan = StepPlan {
+        n_entry: 0,
+        multiplier: 1,
+    };
 
     /// The step, in units of dt, from grid index n.
     #[inline]
@@ -114,15 +122,25 @@ impl StepSchedule {
     pub fn plan(&self, traj: &Trajectory, dt: f64) -> StepPlan {
         match *self {
             StepSchedule::Uniform => StepPlan::UNIFORM,
-            StepSchedule::Entry { qbar_fraction, multiplier } => {
+            StepSchedule::Entry {
+                qbar_fraction,
+                multiplier,
+            } => {
                 let m = multiplier.max(1);
                 if traj.is_empty() || m == 1 {
                     return StepPlan::UNIFORM;
                 }
                 let qmax = traj.qbar_pa[traj.max_qbar_index()];
-                let k = traj.qbar_pa.iter().position(|&q| q >= qbar_fraction * qmax).unwrap_or(0);
+                let k = traj
+                    .qbar_pa
+                    .iter()
+                    .position(|&q| q >= qbar_fraction * qmax)
+                    .unwrap_or(0);
                 let n = ((traj.t[k] - traj.t0) / dt).floor().max(0.0) as u64;
-                StepPlan { n_entry: n / m * m, multiplier: m }
+                StepPlan {
+                    n_entry: n / m * m,
+                    multiplier: m,
+                }
             }
         }
     }
@@ -139,18 +157,33 @@ mod tests {
         let v = Vehicle::paper();
         let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
         let dt = 0.1;
-        let plan = StepSchedule::Entry { qbar_fraction: 0.05, multiplier: 2 }.plan(&traj, dt);
+        let plan = StepSchedule::Entry {
+            qbar_fraction: 0.05,
+            multiplier: 2,
+        }
+        .plan(&traj, dt);
         assert_eq!(plan.n_entry % 2, 0);
         let t_end = traj.t0 + plan.n_entry as f64 * dt;
         let qmax = traj.qbar_pa[traj.max_qbar_index()];
         // the phase ends at the first node where qbar reaches 5 % of its peak, or less than one long step before
         let k = traj.qbar_pa.iter().position(|&q| q >= 0.05 * qmax).unwrap();
         assert!(traj.qbar_pa[k - 1] < 0.05 * qmax);
-        assert!(t_end <= traj.t[k] + 1e-9 && t_end > traj.t[k] - 2.0 * dt, "{t_end} vs node {}", traj.t[k]);
+        assert!(
+            t_end <= traj.t[k] + 1e-9 && t_end > traj.t[k] - 2.0 * dt,
+            "{t_end} vs node {}",
+            traj.t[k]
+        );
         // the paper's trajectory: 5 % of the 33.5 kPa peak at 52 km, 19.6 s after entry
         assert!((t_end - traj.t0 - 19.6).abs() < 0.3, "{}", t_end - traj.t0);
         assert_eq!(StepSchedule::Uniform.plan(&traj, dt), StepPlan::UNIFORM);
-        assert_eq!((plan.multiplier_at(0), plan.multiplier_at(plan.n_entry - 2), plan.multiplier_at(plan.n_entry)), (2, 2, 1));
+        assert_eq!(
+            (
+                plan.multiplier_at(0),
+                plan.multiplier_at(plan.n_entry - 2),
+                plan.multiplier_at(plan.n_entry)
+            ),
+            (2, 2, 1)
+        );
     }
 
     #[test]
@@ -169,27 +202,65 @@ mod tests {
         let q_peak = traj.qbar_pa[k_peak];
         let t_start = traj.t0 + plan.n_start as f64 * dt;
         let k = (k_peak..traj.len()).find(|&k| traj.qbar_pa[k] < 0.2 * q_peak).unwrap();
-        assert!(t_start >= traj.t[k] - 1e-9 && t_start < traj.t[k] + 10.0 * dt, "{t_start} vs {}", traj.t[k]);
+        assert!(
+            t_start >= traj.t[k] - 1e-9 && t_start < traj.t[k] + 10.0 * dt,
+            "{t_start} vs {}",
+            traj.t[k]
+        );
         assert!(traj.qbar_pa[k - 1] >= 0.2 * q_peak);
         // a flat spin (c.g. offset): with the limit above every rate the descent is all long
         // steps, with 0 none (the same run as without the rule, bit for bit), in between the
         // steps follow |r|
         let mut inputs = SimulationInputs::nominal(&v);
         inputs.aero.cg_dy_m = 0.005;
-        let run = |descent: Option<DescentSteps>| simulate(&v, &traj, &inputs, &SimulationOptions { dt_s: dt, descent, ..Default::default() });
-        let limit = |dps: f64| Some(DescentSteps { below_r_rad_s: f64::to_radians(dps) });
+        let run = |descent: Option<DescentSteps>| {
+            simulate(
+                &v,
+                &traj,
+                &inputs,
+                &SimulationOptions {
+                    dt_s: dt,
+                    descent,
+                    ..Default::default()
+                },
+            )
+        };
+        let limit = |dps: f64| {
+            Some(DescentSteps {
+                below_r_rad_s: f64::to_radians(dps),
+            })
+        };
         let (none, zero, all) = (run(None), run(limit(0.0)), run(limit(1e4)));
         // half the spin's peak: the rate crosses it in the descent
         let half_peak = 0.5 * none.r_peak_rad_s.to_degrees();
         let mid = run(limit(half_peak));
-        assert_eq!((zero.steps, zero.y_end.map(f64::to_bits)), (none.steps, none.y_end.map(f64::to_bits)));
+        assert_eq!(
+            (zero.steps, zero.y_end.map(f64::to_bits)),
+            (none.steps, none.y_end.map(f64::to_bits))
+        );
         let descent_steps = ((none.t_end_s - t_start) / dt).floor() as usize;
-        assert!(none.steps - all.steps >= descent_steps / 2 - 1 && none.steps - all.steps <= descent_steps / 2 + 1, "{} {} {descent_steps}", none.steps, all.steps);
-        assert!(mid.steps > all.steps && mid.steps < none.steps, "{} {} {}", all.steps, mid.steps, none.steps);
+        assert!(
+            none.steps - all.steps >= descent_steps / 2 - 1 && none.steps - all.steps <= descent_steps / 2 + 1,
+            "{} {} {descent_steps}",
+            none.steps,
+            all.steps
+        );
+        assert!(
+            mid.steps > all.steps && mid.steps < none.steps,
+            "{} {} {}",
+            all.steps,
+            mid.steps,
+            none.steps
+        );
         // the rule only moves the deployment rates by the step error
         for (a, b) in [(&all, &none), (&mid, &none)] {
             for i in 0..3 {
-                assert!((a.y_end[i] - b.y_end[i]).abs().to_degrees() < 0.05, "{:?} vs {:?}", a.y_end, b.y_end);
+                assert!(
+                    (a.y_end[i] - b.y_end[i]).abs().to_degrees() < 0.05,
+                    "{:?} vs {:?}",
+                    a.y_end,
+                    b.y_end
+                );
             }
         }
         println!("a flat spin: {} steps with dt throughout, {} with long steps below {half_peak:.0} deg/s, {} with every descent step long", none.steps, mid.steps, all.steps);

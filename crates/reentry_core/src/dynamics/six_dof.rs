@@ -43,21 +43,23 @@
 use super::aero_angles::AeroAngles;
 use super::aero_lattice::{AeroLattice, LatticeSpacing};
 use super::observer::{History, Summary, SummaryObserver};
+use super::rigid_body::{
+    dcm, euler_321, quat_axis, quat_from_euler_321, quat_mul, quat_norm, quat_rate, Inertia, Quat,
+};
 use super::schedule::{StepPlan, StepSchedule};
-use super::rigid_body::{dcm, euler_321, quat_axis, quat_from_euler_321, quat_mul, quat_norm, quat_rate, Inertia, Quat};
 use super::timeline::{AeroTimeline, StageState};
 use super::trigger::{DeploymentTrigger, TriggerCondition, TriggerWatch};
 use super::{SimulationInputs, SimulationOptions, SimulationResult, Status, MIN_LAST_STEP_S};
 use crate::aero::moments::{eq11, Coefficients, MomentModel};
-use crate::aero::yaw_moment::{yaw_series_applies, yaw_series_sum, yaw_station_sum};
 use crate::aero::static_coeffs::PairConstants;
+use crate::aero::yaw_moment::{yaw_series_applies, yaw_series_sum, yaw_station_sum};
 use crate::aero::FlightCondition;
 use crate::atmosphere;
 use crate::constants::{EARTH_RADIUS_M, G0_M_S2};
 use crate::limits::{self, MAX_FLIGHT_TIME_S, MIN_ALTITUDE_M};
 use crate::rk4::{rk4_step, rk4_step_from, OdeSystem};
-use crate::trig::Trig;
 use crate::trajectory::{Trajectory, TrajectoryParams};
+use crate::trig::Trig;
 use crate::vehicle::Vehicle;
 use crate::wind::SampleWind;
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -116,12 +118,23 @@ pub struct SixDofOptions {
 impl SixDofOptions {
     /// The model of record (coupled, plane-of-alpha axes) with the 7-state options `sim`.
     pub fn coupled(sim: SimulationOptions) -> Self {
-        SixDofOptions { sim, axes: MomentAxes::AlphaPlane, translation: Translation::Coupled, lattice: LatticeSpacing::default(), trigger: DeploymentTrigger::paper(), atmosphere: atmosphere::Evaluation::ClosedForm }
+        SixDofOptions {
+            sim,
+            axes: MomentAxes::AlphaPlane,
+            translation: Translation::Coupled,
+            lattice: LatticeSpacing::default(),
+            trigger: DeploymentTrigger::paper(),
+            atmosphere: atmosphere::Evaluation::ClosedForm,
+        }
     }
 
     /// The verification configuration of step 2 (prescribed flight) in `axes`.
     pub fn prescribed(sim: SimulationOptions, axes: MomentAxes) -> Self {
-        SixDofOptions { axes, translation: Translation::Prescribed, ..Self::coupled(sim) }
+        SixDofOptions {
+            axes,
+            translation: Translation::Prescribed,
+            ..Self::coupled(sim)
+        }
     }
 }
 
@@ -168,7 +181,10 @@ enum Flight<'a> {
         /// The stages' view of the tabulated atmosphere (its last cell; [`atmosphere::Evaluation::Tabulated`]).
         cursor: atmosphere::TabulatedCursor,
     },
-    Prescribed { timeline: AeroTimeline, traj: &'a Trajectory },
+    Prescribed {
+        timeline: AeroTimeline,
+        traj: &'a Trajectory,
+    },
 }
 
 struct SixDofSystem<'a> {
@@ -217,7 +233,13 @@ impl SixDofSystem<'_> {
     fn local_with(&self, t: f64, y: &State6, with_pressure: bool) -> Option<Local> {
         let c = dcm(&quat_of(y));
         match &self.flight {
-            Flight::Coupled { wind, density_scale, atmosphere, cursor, .. } => {
+            Flight::Coupled {
+                wind,
+                density_scale,
+                atmosphere,
+                cursor,
+                ..
+            } => {
                 let r = Vector3::new(y[0], y[1], y[2]);
                 let rn = r.norm();
                 let h = rn - EARTH_RADIUS_M;
@@ -250,7 +272,16 @@ impl SixDofSystem<'_> {
                     mach: speed / a.speed_of_sound_m_s,
                     reynolds_per_m: rho * speed / a.dynamic_viscosity_pa_s,
                 };
-                Some(Local { cond, altitude_m: h, radius_m: rn, pressure_pa, density_kg_m3: rho, viscosity_pa_s: a.dynamic_viscosity_pa_s, v_body: c.transpose() * v, c })
+                Some(Local {
+                    cond,
+                    altitude_m: h,
+                    radius_m: rn,
+                    pressure_pa,
+                    density_kg_m3: rho,
+                    viscosity_pa_s: a.dynamic_viscosity_pa_s,
+                    v_body: c.transpose() * v,
+                    c,
+                })
             }
             Flight::Prescribed { traj, .. } => {
                 let cond = traj.condition(t);
@@ -290,7 +321,16 @@ impl SixDofSystem<'_> {
         match &self.flight {
             Flight::Prescribed { timeline, .. } => {
                 let (sin_phib, cos_phib) = ang.frame_roll.sin_cos();
-                let x = StageState { p: ang.p, q: ang.q, r: ang.r, sin_a, cos_a, phib: ang.frame_roll, sin_phib, cos_phib };
+                let x = StageState {
+                    p: ang.p,
+                    q: ang.q,
+                    r: ang.r,
+                    sin_a,
+                    cos_a,
+                    phib: ang.frame_roll,
+                    sin_phib,
+                    cos_phib,
+                };
                 let m = self.model.moments_at_state(timeline, &timeline.at(t), &x);
                 (m, [0.0; 3])
             }
@@ -304,26 +344,57 @@ impl SixDofSystem<'_> {
                 let kr = if c.speed_m_s > 0.0 { ang.r / c.speed_m_s } else { 0.0 };
                 let series = yaw_series_applies(kr, self.arm_max);
                 let (yaw_sum, side_sum) = if series {
-                    (yaw_series_sum(drive, kr, &parts.series), yaw_series_sum(drive, kr, &parts.force_series))
+                    (
+                        yaw_series_sum(drive, kr, &parts.series),
+                        yaw_series_sum(drive, kr, &parts.force_series),
+                    )
                 } else {
                     lat.ensure_stations(a, st, &corners);
-                    (yaw_station_sum(drive, kr, lat.stations(st, &corners, false)), yaw_station_sum(drive, kr, lat.stations(st, &corners, true)))
+                    (
+                        yaw_station_sum(drive, kr, lat.stations(st, &corners, false)),
+                        yaw_station_sum(drive, kr, lat.stations(st, &corners, true)),
+                    )
                 };
                 let re = Some(c.reynolds_per_m);
                 let (c_n, c_m) = a.normal_force_and_pitching_moment_with(&self.pair, sin_a, cos_a, c.mach, re);
-                let moments = eq11(a.area, a.d, c.qbar_pa, c.speed_m_s, [ang.p, ang.q, ang.r], || Coefficients {
-                    cl: match self.trig {
-                        // the frame's sine and cosine as the mapping built it (the angle is for the tables)
-                        Trig::Kernel => a.roll_moment_sc_with(self.pair.lookup, s2, ang.frame_roll, ang.sin_roll, ang.cos_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m),
-                        Trig::Platform => a.roll_moment_s2(s2, ang.frame_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m),
-                    },
-                    cm: c_m,
-                    cn: sin_a * yaw_sum,
-                    clp: sp.clp,
-                    cmq: a.table_pitch_damping_sc(sin_a, cos_a, c.mach).unwrap_or(s2 * parts.scalars[1] + (1.0 - s2) * if cos_a > 0.0 { parts.scalars[2] } else { parts.scalars[3] }),
-                    cnr: sp.cnr,
+                let moments = eq11(a.area, a.d, c.qbar_pa, c.speed_m_s, [ang.p, ang.q, ang.r], || {
+                    Coefficients {
+                        cl: match self.trig {
+                            // the frame's sine and cosine as the mapping built it (the angle is for the tables)
+                            Trig::Kernel => a.roll_moment_sc_with(
+                                self.pair.lookup,
+                                s2,
+                                ang.frame_roll,
+                                ang.sin_roll,
+                                ang.cos_roll,
+                                parts.scalars[0],
+                                sp.cg_dy_m,
+                                sp.cg_dz_m,
+                            ),
+                            Trig::Platform => {
+                                a.roll_moment_s2(s2, ang.frame_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m)
+                            }
+                        },
+                        cm: c_m,
+                        cn: sin_a * yaw_sum,
+                        clp: sp.clp,
+                        cmq: a.table_pitch_damping_sc(sin_a, cos_a, c.mach).unwrap_or(
+                            s2 * parts.scalars[1]
+                                + (1.0 - s2)
+                                    * if cos_a > 0.0 {
+                                        parts.scalars[2]
+                                    } else {
+                                        parts.scalars[3]
+                                    },
+                        ),
+                        cnr: sp.cnr,
+                    }
                 });
-                let forces = [self.drag_scale * a.axial_force_c(cos_a, c.mach), sin_a * side_sum, self.drag_scale * c_n];
+                let forces = [
+                    self.drag_scale * a.axial_force_c(cos_a, c.mach),
+                    sin_a * side_sum,
+                    self.drag_scale * c_n,
+                ];
                 (moments, forces)
             }
         }
@@ -348,7 +419,11 @@ impl SixDofSystem<'_> {
         let l = *l;
         let omega = Vector3::new(y[10], y[11], y[12]);
         let ang = self.angles(&l, y);
-        let (m_a, f_c) = if self.aerodynamics { self.aerodynamics(t, &l, &ang) } else { ([0.0; 3], [0.0; 3]) };
+        let (m_a, f_c) = if self.aerodynamics {
+            self.aerodynamics(t, &l, &ang)
+        } else {
+            ([0.0; 3], [0.0; 3])
+        };
         let m_b = ang.to_body(m_a);
         let domega = self.inertia.angular_acceleration(&omega, &m_b);
         let dq = quat_rate(&quat_of(y), &omega);
@@ -423,7 +498,10 @@ fn initial_state(inputs: &SixDofInputs, translation: Translation) -> State6 {
             (quat_from_dcm(&Matrix3::from_columns(&[x, y, z])), pos, vel)
         }
     };
-    let qb = quat_mul(&quat_mul(&qv, &quat_from_euler_321(psi, theta, phi)), &quat_axis(0, phib));
+    let qb = quat_mul(
+        &quat_mul(&qv, &quat_from_euler_321(psi, theta, phi)),
+        &quat_axis(0, phib),
+    );
     let (s, c) = phib.sin_cos();
     let mut y = State6::zeros();
     y.fixed_rows_mut::<3>(0).copy_from(&pos);
@@ -441,16 +519,36 @@ pub fn quat_from_dcm(m: &Matrix3<f64>) -> Quat {
     let tr = m[(0, 0)] + m[(1, 1)] + m[(2, 2)];
     let q = if tr > 0.0 {
         let s = 2.0 * (1.0 + tr).sqrt();
-        [0.25 * s, (m[(2, 1)] - m[(1, 2)]) / s, (m[(0, 2)] - m[(2, 0)]) / s, (m[(1, 0)] - m[(0, 1)]) / s]
+        [
+            0.25 * s,
+            (m[(2, 1)] - m[(1, 2)]) / s,
+            (m[(0, 2)] - m[(2, 0)]) / s,
+            (m[(1, 0)] - m[(0, 1)]) / s,
+        ]
     } else if m[(0, 0)] > m[(1, 1)] && m[(0, 0)] > m[(2, 2)] {
         let s = 2.0 * (1.0 + m[(0, 0)] - m[(1, 1)] - m[(2, 2)]).sqrt();
-        [(m[(2, 1)] - m[(1, 2)]) / s, 0.25 * s, (m[(0, 1)] + m[(1, 0)]) / s, (m[(0, 2)] + m[(2, 0)]) / s]
+        [
+            (m[(2, 1)] - m[(1, 2)]) / s,
+            0.25 * s,
+            (m[(0, 1)] + m[(1, 0)]) / s,
+            (m[(0, 2)] + m[(2, 0)]) / s,
+        ]
     } else if m[(1, 1)] > m[(2, 2)] {
         let s = 2.0 * (1.0 + m[(1, 1)] - m[(0, 0)] - m[(2, 2)]).sqrt();
-        [(m[(0, 2)] - m[(2, 0)]) / s, (m[(0, 1)] + m[(1, 0)]) / s, 0.25 * s, (m[(1, 2)] + m[(2, 1)]) / s]
+        [
+            (m[(0, 2)] - m[(2, 0)]) / s,
+            (m[(0, 1)] + m[(1, 0)]) / s,
+            0.25 * s,
+            (m[(1, 2)] + m[(2, 1)]) / s,
+        ]
     } else {
         let s = 2.0 * (1.0 + m[(2, 2)] - m[(0, 0)] - m[(1, 1)]).sqrt();
-        [(m[(1, 0)] - m[(0, 1)]) / s, (m[(0, 2)] + m[(2, 0)]) / s, (m[(1, 2)] + m[(2, 1)]) / s, 0.25 * s]
+        [
+            (m[(1, 0)] - m[(0, 1)]) / s,
+            (m[(0, 2)] + m[(2, 0)]) / s,
+            (m[(1, 2)] + m[(2, 1)]) / s,
+            0.25 * s,
+        ]
     };
     let n = quat_norm(&q);
     [q[0] / n, q[1] / n, q[2] / n, q[3] / n]
@@ -461,7 +559,11 @@ fn wrap_pi(a: f64) -> f64 {
     // a.rem_euclid(TAU), the same bits, without the software fmod for the angles of a run:
     // rem_euclid is fmod (exact, with the sign of a: -(|a| mod TAU) for a < 0) plus TAU when
     // negative, and rem_tau is that fmod for a >= 0
-    let r = if a >= 0.0 { crate::tables::rem_tau(a) } else { -crate::tables::rem_tau(-a) };
+    let r = if a >= 0.0 {
+        crate::tables::rem_tau(a)
+    } else {
+        -crate::tables::rem_tau(-a)
+    };
     let t = if r < 0.0 { r + std::f64::consts::TAU } else { r };
     if t > std::f64::consts::PI {
         t - std::f64::consts::TAU
@@ -498,7 +600,11 @@ impl SixDofSystem<'_> {
                 (phi, psi)
             }
             Flight::Coupled { .. } => {
-                let phi_a = if self.axes == MomentAxes::AlphaPlane { ang.frame_roll } else { self.trig.atan2(l.v_body.y, l.v_body.z) };
+                let phi_a = if self.axes == MomentAxes::AlphaPlane {
+                    ang.frame_roll
+                } else {
+                    self.trig.atan2(l.v_body.y, l.v_body.z)
+                };
                 (wrap_pi(phi_a - y[13]), f64::NAN)
             }
         };
@@ -511,11 +617,16 @@ impl SixDofSystem<'_> {
 }
 
 fn trigger_condition_at(t: f64, l: &Local) -> TriggerCondition {
-    TriggerCondition { t_s: t, altitude_m: l.altitude_m, pressure_pa: l.pressure_pa, mach: l.cond.mach, qbar_pa: l.cond.qbar_pa }
+    TriggerCondition {
+        t_s: t,
+        altitude_m: l.altitude_m,
+        pressure_pa: l.pressure_pa,
+        mach: l.cond.mach,
+        qbar_pa: l.cond.qbar_pa,
+    }
 }
 
-impl SixDofSystem<'_> {
-}
+impl SixDofSystem<'_> {}
 
 /// Renormalise the quaternion of `y`; returns | |q| - 1 | before.
 fn renormalise(y: &mut State6) -> f64 {
@@ -625,10 +736,28 @@ impl Record {
     }
 
     /// [`Record::push_local`] with the state's angles also computed (`ang`, when `l` is Some).
-    fn push_local_angles(&mut self, sys: &SixDofSystem, t: f64, y: &State6, l: Option<Local>, ang: Option<&AeroAngles>) -> Option<TriggerCondition> {
+    fn push_local_angles(
+        &mut self,
+        sys: &SixDofSystem,
+        t: f64,
+        y: &State6,
+        l: Option<Local>,
+        ang: Option<&AeroAngles>,
+    ) -> Option<TriggerCondition> {
         let (c, h, p, rho, mu) = match l {
             Some(l) => (l.cond, l.altitude_m, l.pressure_pa, l.density_kg_m3, l.viscosity_pa_s),
-            None => (FlightCondition { speed_m_s: f64::NAN, qbar_pa: f64::NAN, mach: f64::NAN, reynolds_per_m: f64::NAN }, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
+            None => (
+                FlightCondition {
+                    speed_m_s: f64::NAN,
+                    qbar_pa: f64::NAN,
+                    mach: f64::NAN,
+                    reynolds_per_m: f64::NAN,
+                },
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
+            ),
         };
         // flight path angle, range and drag coefficient are not recorded (nothing reads them;
         // they would cost two transcendentals a step): NaN, filled in by `Record::flight`
@@ -674,7 +803,11 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
         return bad(Status::InvalidInput, e.to_string(), inputs.trajectory.entry_time_s);
     }
     let Some(inertia) = inertia else {
-        return bad(Status::InvalidInput, "the inertia tensor is singular".into(), inputs.trajectory.entry_time_s);
+        return bad(
+            Status::InvalidInput,
+            "the inertia tensor is singular".into(),
+            inputs.trajectory.entry_time_s,
+        );
     };
     let mass_kg = v.config.mass.mass_kg * inputs.trajectory.mass_scale;
     match opts.translation {
@@ -711,7 +844,13 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
                 inertia,
                 mass_kg,
                 drag_scale: inputs.trajectory.drag_scale,
-                flight: Flight::Coupled { lattice: RefCell::new(lattice), wind: inputs.wind, density_scale: inputs.trajectory.density_scale, atmosphere: opts.atmosphere, cursor: Default::default() },
+                flight: Flight::Coupled {
+                    lattice: RefCell::new(lattice),
+                    wind: inputs.wind,
+                    density_scale: inputs.trajectory.density_scale,
+                    atmosphere: opts.atmosphere,
+                    cursor: Default::default(),
+                },
                 axes: opts.axes,
                 aerodynamics: sopts.aerodynamics,
                 trig: sopts.trig,
@@ -743,15 +882,29 @@ pub fn simulate_six_dof(v: &Vehicle, traj: &Trajectory, inputs: &SixDofInputs, o
 fn coupled_plan(v: &Vehicle, tp: &TrajectoryParams, sopts: &SimulationOptions) -> StepPlan {
     match sopts.schedule {
         StepSchedule::Uniform => StepPlan::UNIFORM,
-        schedule @ StepSchedule::Entry { .. } => Trajectory::integrate_through_peak_qbar(v, tp).map_or(StepPlan::UNIFORM, |traj| schedule.plan(&traj, sopts.dt_s)),
+        schedule @ StepSchedule::Entry { .. } => Trajectory::integrate_through_peak_qbar(v, tp)
+            .map_or(StepPlan::UNIFORM, |traj| schedule.plan(&traj, sopts.dt_s)),
     }
 }
 
 #[allow(clippy::too_many_arguments)]
-fn finish(sys: &SixDofSystem, status: Status, detail: String, t: f64, y: &State6, summary: Summary, steps: usize, history: History, flight: Trajectory, drift: f64) -> SixDofResult {
+fn finish(
+    sys: &SixDofSystem,
+    status: Status,
+    detail: String,
+    t: f64,
+    y: &State6,
+    summary: Summary,
+    steps: usize,
+    history: History,
+    flight: Trajectory,
+    drift: f64,
+) -> SixDofResult {
     let y7 = sys.aeroballistic_state(t, y);
     let l = sys.local(t, y);
-    let deploy_condition = l.map_or([f64::NAN; 4], |l| [l.altitude_m, l.cond.speed_m_s, l.cond.mach, l.cond.qbar_pa]);
+    let deploy_condition = l.map_or([f64::NAN; 4], |l| {
+        [l.altitude_m, l.cond.speed_m_s, l.cond.mach, l.cond.qbar_pa]
+    });
     let lattice_nodes = match &sys.flight {
         Flight::Coupled { lattice, .. } => lattice.borrow().len(),
         Flight::Prescribed { .. } => 0,
@@ -767,7 +920,13 @@ fn finish(sys: &SixDofSystem, status: Status, detail: String, t: f64, y: &State6
 }
 
 /// The prescribed configuration: the 7-state model's step grid and stop time.
-fn run_prescribed(sys: &SixDofSystem, traj: &Trajectory, y0: State6, t_stop: f64, sopts: &SimulationOptions) -> SixDofResult {
+fn run_prescribed(
+    sys: &SixDofSystem,
+    traj: &Trajectory,
+    y0: State6,
+    t_stop: f64,
+    sopts: &SimulationOptions,
+) -> SixDofResult {
     let mut y = y0;
     let mut t = traj.t0;
     let s7 = |t: f64, y: &State6| super::State::from(sys.aeroballistic_state(t, y));
@@ -783,7 +942,11 @@ fn run_prescribed(sys: &SixDofSystem, traj: &Trajectory, y0: State6, t_stop: f64
             break;
         }
         let mut y_new = rk4_step(sys, t, &y, h);
-        let t_new = if k < n_full { traj.t0 + (k + 1) as f64 * dt } else { t_stop };
+        let t_new = if k < n_full {
+            traj.t0 + (k + 1) as f64 * dt
+        } else {
+            t_stop
+        };
         steps += 1;
         if !y_new.iter().all(|c| c.is_finite()) {
             status = Status::NonFinite;
@@ -803,7 +966,14 @@ fn run_prescribed(sys: &SixDofSystem, traj: &Trajectory, y0: State6, t_stop: f64
 
 /// The coupled model: steps on the grid t0 + k dt until the trigger fires, the event found
 /// within its step and integrated by a partial step.
-fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, plan: StepPlan, buffers: &mut Buffers) -> SixDofResult {
+fn run_coupled(
+    sys: &SixDofSystem,
+    t0: f64,
+    y0: State6,
+    opts: &SixDofOptions,
+    plan: StepPlan,
+    buffers: &mut Buffers,
+) -> SixDofResult {
     let sopts = &opts.sim;
     let dt = sopts.dt_s;
     let trigger = &opts.trigger;
@@ -841,7 +1011,10 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
         steps += 1;
         if !y_new.iter().all(|c| c.is_finite()) {
             status = Status::NonFinite;
-            detail = format!("a state became non-finite in the step from t = {t:.3} s to {t_new:.3} s (altitude {:.0} m)", record.traj.altitude_m.last().copied().unwrap_or(f64::NAN));
+            detail = format!(
+                "a state became non-finite in the step from t = {t:.3} s to {t_new:.3} s (altitude {:.0} m)",
+                record.traj.altitude_m.last().copied().unwrap_or(f64::NAN)
+            );
             break;
         }
         drift = drift.max(renormalise(&mut y_new));
@@ -896,19 +1069,39 @@ fn run_coupled(sys: &SixDofSystem, t0: f64, y0: State6, opts: &SixDofOptions, pl
             break;
         }
     }
-    if sopts.t_stop_s.is_some() && status == Status::NotDeployed && steps > 0 && (t - sopts.t_stop_s.unwrap_or(t)).abs() <= MIN_LAST_STEP_S {
+    if sopts.t_stop_s.is_some()
+        && status == Status::NotDeployed
+        && steps > 0
+        && (t - sopts.t_stop_s.unwrap_or(t)).abs() <= MIN_LAST_STEP_S
+    {
         status = Status::Ok;
     }
     if status == Status::NotDeployed {
-        detail = format!("the 6-DOF flight never reached {} (it ended at t = {t:.3} s, altitude {:.0} m)", trigger.describe(), record.traj.altitude_m.last().copied().unwrap_or(f64::NAN));
+        detail = format!(
+            "the 6-DOF flight never reached {} (it ended at t = {t:.3} s, altitude {:.0} m)",
+            trigger.describe(),
+            record.traj.altitude_m.last().copied().unwrap_or(f64::NAN)
+        );
     }
     // the summary over the recorded steps, with the windows of this flight's own qbar
     let flight = record.flight();
     let (summary, history) = if flight.len() >= 2 {
-        let mut observer = SummaryObserver::new(&flight, flight.t[0], &super::State::from(record.y7[0]), sopts.history_every);
+        let mut observer = SummaryObserver::new(
+            &flight,
+            flight.t[0],
+            &super::State::from(record.y7[0]),
+            sopts.history_every,
+        );
         for j in 0..flight.len() - 1 {
             let (a, b) = (super::State::from(record.y7[j]), super::State::from(record.y7[j + 1]));
-            observer.step(Some(record.grid[j]), flight.t[j], &a, flight.t[j + 1], &b, flight.t[j + 1] - flight.t[j]);
+            observer.step(
+                Some(record.grid[j]),
+                flight.t[j],
+                &a,
+                flight.t[j + 1],
+                &b,
+                flight.t[j + 1] - flight.t[j],
+            );
         }
         let last = super::State::from(*record.y7.last().expect("recorded"));
         observer.finish(t, &last)
@@ -937,7 +1130,11 @@ mod tests {
     }
 
     fn inputs(v: &Vehicle) -> SixDofInputs<'static> {
-        SixDofInputs { attitude: SimulationInputs::nominal(v), trajectory: TrajectoryParams::nominal(v), wind: SampleWind::new(calm(), 1.0, 0.0) }
+        SixDofInputs {
+            attitude: SimulationInputs::nominal(v),
+            trajectory: TrajectoryParams::nominal(v),
+            wind: SampleWind::new(calm(), 1.0, 0.0),
+        }
     }
 
     /// wrap_pi is (-pi, pi] with the bits of the rem_euclid form it replaced.
@@ -959,7 +1156,17 @@ mod tests {
             }
             a += 0.7371;
         }
-        for x in [0.0, -0.0, tau, -tau, std::f64::consts::PI, -std::f64::consts::PI, 1e-300, -1e-300, 1e7] {
+        for x in [
+            0.0,
+            -0.0,
+            tau,
+            -tau,
+            std::f64::consts::PI,
+            -std::f64::consts::PI,
+            1e-300,
+            -1e-300,
+            1e7,
+        ] {
             assert_eq!(wrap_pi(x).to_bits(), reference(x).to_bits(), "{x}");
         }
         assert!(wrap_pi(f64::NAN).is_nan());
@@ -976,7 +1183,12 @@ mod tests {
         let (p0, q0, r0) = (1.5, 0.03, -0.02);
         inp.attitude.initial = [p0, q0, r0, 0.1, -0.3, 0.2, 0.4];
         let t_stop = traj.t0 + 40.0;
-        let sim = SimulationOptions { dt_s: dt, aerodynamics: false, t_stop_s: Some(t_stop), ..Default::default() };
+        let sim = SimulationOptions {
+            dt_s: dt,
+            aerodynamics: false,
+            t_stop_s: Some(t_stop),
+            ..Default::default()
+        };
         let res = simulate_six_dof(&v, &traj, &inp, &SixDofOptions::prescribed(sim, MomentAxes::Paper));
         assert_eq!(res.sim.status, Status::Ok);
         let y0 = initial_state(&inp, Translation::Prescribed);
@@ -1027,7 +1239,12 @@ mod tests {
         let run = |dt: f64| {
             let mut inp = inputs(&v);
             inp.attitude.initial = [2.0, 0.4, -0.3, 0.2, 0.1, 0.0, 0.0];
-            let sim = SimulationOptions { dt_s: dt, aerodynamics: false, t_stop_s: Some(traj.t0 + 30.0), ..Default::default() };
+            let sim = SimulationOptions {
+                dt_s: dt,
+                aerodynamics: false,
+                t_stop_s: Some(traj.t0 + 30.0),
+                ..Default::default()
+            };
             let res = simulate_six_dof(&v, &traj, &inp, &SixDofOptions::prescribed(sim, MomentAxes::AlphaPlane));
             let moment = |y: &State6| {
                 let w = Vector3::new(y[10], y[11], y[12]);
@@ -1040,7 +1257,10 @@ mod tests {
         let (h1, e1) = run(0.1);
         let (h2, e2) = run(0.05);
         println!("triaxial torque-free: |dH|/|H| {h1:e} -> {h2:e}, |dE|/E {e1:e} -> {e2:e}");
-        assert!(h1 / h2 > 10.0 && e1 / e2 > 10.0, "not fourth order: H {h1:e}, {h2:e}; E {e1:e}, {e2:e}");
+        assert!(
+            h1 / h2 > 10.0 && e1 / e2 > 10.0,
+            "not fourth order: H {h1:e}, {h2:e}; E {e1:e}, {e2:e}"
+        );
         assert!(h2 < 1e-5 && e2 < 1e-5);
     }
 
@@ -1062,7 +1282,12 @@ mod tests {
         assert_eq!(r7.t_end_s, r6.t_end_s);
         for k in 0..3 {
             let d = (r7.y_end[k] - r6.y_end[k]).to_degrees().abs();
-            assert!(d < 0.01, "rate {k}: {} vs {} deg/s", r7.y_end[k].to_degrees(), r6.y_end[k].to_degrees());
+            assert!(
+                d < 0.01,
+                "rate {k}: {} vs {} deg/s",
+                r7.y_end[k].to_degrees(),
+                r6.y_end[k].to_degrees()
+            );
         }
         assert!((r7.y_end[4] - r6.y_end[4]).to_degrees().abs() < 1e-3);
         assert!((r7.r_peak_rad_s - r6.r_peak_rad_s).to_degrees().abs() < 0.01);
@@ -1075,11 +1300,19 @@ mod tests {
     fn coupled_model_deploys_at_the_pressure_switch() {
         let v = Vehicle::paper();
         let inp = inputs(&v);
-        let res = simulate_six_dof(&v, &Trajectory::default(), &inp, &SixDofOptions::coupled(SimulationOptions::default()));
+        let res = simulate_six_dof(
+            &v,
+            &Trajectory::default(),
+            &inp,
+            &SixDofOptions::coupled(SimulationOptions::default()),
+        );
         assert_eq!(res.sim.status, Status::Ok, "{}", res.sim.status_detail);
         let y = State6::from(res.state_end);
         let h = Vector3::new(y[0], y[1], y[2]).norm() - EARTH_RADIUS_M;
-        assert!((h - crate::constants::DEPLOYMENT_ALTITUDE_M).abs() < 1e-3, "deployment altitude {h}");
+        assert!(
+            (h - crate::constants::DEPLOYMENT_ALTITUDE_M).abs() < 1e-3,
+            "deployment altitude {h}"
+        );
         let frac = ((res.sim.t_end_s - inp.trajectory.entry_time_s) / limits::DEFAULT_DT_S).fract();
         assert!(frac > 1e-6 && frac < 1.0 - 1e-6, "event on the grid: {frac}");
         assert!(res.quaternion_drift_max < 1e-6);
@@ -1097,11 +1330,18 @@ mod tests {
         let inp = inputs(&v);
         let run = |f: f64| {
             let mut o = SixDofOptions::coupled(SimulationOptions::default());
-            o.lattice = LatticeSpacing { dln_mach: o.lattice.dln_mach * f, dlog10_re: o.lattice.dlog10_re * f };
+            o.lattice = LatticeSpacing {
+                dln_mach: o.lattice.dln_mach * f,
+                dlog10_re: o.lattice.dlog10_re * f,
+            };
             simulate_six_dof(&v, &Trajectory::default(), &inp, &o)
         };
         let (a, b, c) = (run(2.0), run(1.0), run(0.5));
-        let diff = |x: &SixDofResult, y: &SixDofResult| (0..3).map(|k| (x.sim.y_end[k] - y.sim.y_end[k]).to_degrees().abs()).fold(0.0, f64::max);
+        let diff = |x: &SixDofResult, y: &SixDofResult| {
+            (0..3)
+                .map(|k| (x.sim.y_end[k] - y.sim.y_end[k]).to_degrees().abs())
+                .fold(0.0, f64::max)
+        };
         let (d1, d2) = (diff(&a, &b), diff(&b, &c));
         println!("lattice: nodes {} / {} / {}; max rate change on halving {d1:e} (2x -> 1x), {d2:e} (1x -> 0.5x) deg/s; deployment {:.6} / {:.6} / {:.6} s",
             a.lattice_nodes, b.lattice_nodes, c.lattice_nodes, a.sim.t_end_s, b.sim.t_end_s, c.sim.t_end_s);
@@ -1119,7 +1359,11 @@ mod tests {
         let v = Vehicle::paper();
         let inp = inputs(&v);
         let run = |schedule: StepSchedule, dt: f64| {
-            let sim = SimulationOptions { schedule, dt_s: dt, ..SimulationOptions::default() };
+            let sim = SimulationOptions {
+                schedule,
+                dt_s: dt,
+                ..SimulationOptions::default()
+            };
             simulate_six_dof(&v, &Trajectory::default(), &inp, &SixDofOptions::coupled(sim))
         };
         let dt = limits::DEFAULT_DT_S;
@@ -1128,14 +1372,23 @@ mod tests {
         for r in [&scheduled, &uniform, &half] {
             assert_eq!(r.sim.status, Status::Ok, "{}", r.sim.status_detail);
         }
-        let diff = |x: &SixDofResult, y: &SixDofResult| (0..3).map(|k| (x.sim.y_end[k] - y.sim.y_end[k]).to_degrees().abs()).fold(0.0, f64::max);
+        let diff = |x: &SixDofResult, y: &SixDofResult| {
+            (0..3)
+                .map(|k| (x.sim.y_end[k] - y.sim.y_end[k]).to_degrees().abs())
+                .fold(0.0, f64::max)
+        };
         let (d_sched, d_step) = (diff(&scheduled, &uniform), diff(&uniform, &half));
         println!(
             "6-DOF entry schedule: {} steps vs {} uniform; max deployment rate change {d_sched:e} deg/s (uniform dt -> dt/2: {d_step:e}); deployment {:.6} / {:.6} / {:.6} s",
             scheduled.sim.steps, uniform.sim.steps, scheduled.sim.t_end_s, uniform.sim.t_end_s, half.sim.t_end_s
         );
         // the paper's entry: 5 % of the peak 19.6 s after entry, 196 long steps instead of 392
-        assert!(uniform.sim.steps - scheduled.sim.steps > 150, "{} vs {}", scheduled.sim.steps, uniform.sim.steps);
+        assert!(
+            uniform.sim.steps - scheduled.sim.steps > 150,
+            "{} vs {}",
+            scheduled.sim.steps,
+            uniform.sim.steps
+        );
         assert!(d_sched < d_step, "schedule {d_sched:e} vs step error {d_step:e} deg/s");
         assert!((scheduled.sim.t_end_s - uniform.sim.t_end_s).abs() < 1e-3);
     }
@@ -1148,7 +1401,10 @@ mod tests {
         let v = Vehicle::paper();
         let uniform = WindProfile::new(vec![0.0], vec![12.0], vec![-16.0]).unwrap();
         let calm_in = inputs(&v);
-        let windy_in = SixDofInputs { wind: SampleWind::new(&uniform, 1.0, 0.0), ..calm_in };
+        let windy_in = SixDofInputs {
+            wind: SampleWind::new(&uniform, 1.0, 0.0),
+            ..calm_in
+        };
         let o = SixDofOptions::coupled(SimulationOptions::default());
         let run = |inp: &SixDofInputs, dv: Vector3<f64>| {
             let model = MomentModel::new(&v.aero, inp.attitude.x_cg_m, inp.attitude.aero);
@@ -1158,7 +1414,18 @@ mod tests {
                 inertia: Inertia::new(&v.config.mass.tensor()).unwrap(),
                 mass_kg: v.config.mass.mass_kg,
                 drag_scale: 1.0,
-                flight: Flight::Coupled { lattice: RefCell::new(AeroLattice::with_sums(&v.aero, &model.stations, o.lattice, o.sim.node_sums)), wind: inp.wind, density_scale: 1.0, atmosphere: o.atmosphere, cursor: Default::default() },
+                flight: Flight::Coupled {
+                    lattice: RefCell::new(AeroLattice::with_sums(
+                        &v.aero,
+                        &model.stations,
+                        o.lattice,
+                        o.sim.node_sums,
+                    )),
+                    wind: inp.wind,
+                    density_scale: 1.0,
+                    atmosphere: o.atmosphere,
+                    cursor: Default::default(),
+                },
                 model,
                 axes: MomentAxes::AlphaPlane,
                 aerodynamics: true,
@@ -1168,16 +1435,34 @@ mod tests {
             for k in 0..3 {
                 y0[3 + k] += dv[k];
             }
-            run_coupled(&sys, calm_in.trajectory.entry_time_s, y0, &o, StepPlan::UNIFORM, &mut Buffers::default())
+            run_coupled(
+                &sys,
+                calm_in.trajectory.entry_time_s,
+                y0,
+                &o,
+                StepPlan::UNIFORM,
+                &mut Buffers::default(),
+            )
         };
         let a = run(&calm_in, Vector3::zeros());
         let b = run(&windy_in, Vector3::new(0.0, 12.0, -16.0)); // east = y, north = z at the entry point
         assert_eq!((a.sim.status, b.sim.status), (Status::Ok, Status::Ok));
-        println!("uniform wind: deployment {} vs {} s, r {} vs {} deg/s", a.sim.t_end_s, b.sim.t_end_s, a.sim.y_end[2].to_degrees(), b.sim.y_end[2].to_degrees());
+        println!(
+            "uniform wind: deployment {} vs {} s, r {} vs {} deg/s",
+            a.sim.t_end_s,
+            b.sim.t_end_s,
+            a.sim.y_end[2].to_degrees(),
+            b.sim.y_end[2].to_degrees()
+        );
         // the 2.4 km drift lowers the flight over the curved Earth by d^2 / 2R = 0.5 m: 4 ms at 130 m/s
         assert!((a.sim.t_end_s - b.sim.t_end_s).abs() < 5e-3);
         for k in [0, 1, 2, 4] {
-            assert!((a.sim.y_end[k] - b.sim.y_end[k]).to_degrees().abs() < 2e-3, "state {k}: {} vs {}", a.sim.y_end[k], b.sim.y_end[k]);
+            assert!(
+                (a.sim.y_end[k] - b.sim.y_end[k]).to_degrees().abs() < 2e-3,
+                "state {k}: {} vs {}",
+                a.sim.y_end[k],
+                b.sim.y_end[k]
+            );
         }
         assert!((a.deploy_condition[1] - b.deploy_condition[1]).abs() < 1e-2);
     }
@@ -1196,7 +1481,11 @@ mod tests {
         assert_eq!(r7.status, Status::EulerSingularity);
         let r6 = simulate_six_dof(&v, &traj, &inp, &SixDofOptions::coupled(SimulationOptions::default()));
         assert_eq!(r6.sim.status, Status::Ok, "{}", r6.sim.status_detail);
-        assert!(r6.sim.alpha_dev_peak_rad.to_degrees() > 20.0, "peak |alpha - 90| {}", r6.sim.alpha_dev_peak_rad.to_degrees());
+        assert!(
+            r6.sim.alpha_dev_peak_rad.to_degrees() > 20.0,
+            "peak |alpha - 90| {}",
+            r6.sim.alpha_dev_peak_rad.to_degrees()
+        );
         assert!(r6.sim.y_end.iter().enumerate().all(|(k, x)| k == 5 || x.is_finite()));
         assert!(r6.sim.r_peak_rad_s.is_finite());
     }

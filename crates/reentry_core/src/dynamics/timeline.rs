@@ -16,7 +16,9 @@
 
 use crate::aero::moments::{eq11, Coefficients, MomentModel, Moments};
 use crate::aero::stations::Stations;
-use crate::aero::yaw_moment::{series_and_pitch_sums, yaw_series_applies, yaw_series_moments, yaw_series_sum, yaw_station_sum};
+use crate::aero::yaw_moment::{
+    series_and_pitch_sums, yaw_series_applies, yaw_series_moments, yaw_series_sum, yaw_station_sum,
+};
 use crate::aero::{Aerodynamics, FlightCondition};
 use crate::tables::{cubic_weights, grid_cell, lagrange, Interpolation, Lookup};
 use crate::trajectory::Trajectory;
@@ -53,7 +55,10 @@ pub struct AeroTimeline {
 /// `wd`; returns C_mq(90) of Eq. (2) (one pass over the stations for both).
 fn station_weights(aero: &Aerodynamics, st: &Stations, c: &FlightCondition, ws: &mut [f64], wd: &mut [f64]) -> f64 {
     let mut cmq90 = 0.0;
-    for (i, (cs, cd)) in aero.station_coefficients(st, c.mach, c.reynolds_per_m, true).enumerate() {
+    for (i, (cs, cd)) in aero
+        .station_coefficients(st, c.mach, c.reynolds_per_m, true)
+        .enumerate()
+    {
         ws[i] = st.yaw_w[i] * cs;
         wd[i] = st.yaw_w[i] * cd;
         cmq90 += st.pitch_w[i] * cd;
@@ -103,7 +108,12 @@ impl AeroTimeline {
             NodeSums::Tabulated => Some(st.diameter_groups_with(aero.station_tables().for_cg(st.x_cg, aero.d))),
         };
         for k in 0..n {
-            let c = FlightCondition { speed_m_s: traj.speed_m_s[k], qbar_pa: traj.qbar_pa[k], mach: traj.mach[k], reynolds_per_m: traj.reynolds_per_m[k] };
+            let c = FlightCondition {
+                speed_m_s: traj.speed_m_s[k],
+                qbar_pa: traj.qbar_pa[k],
+                mach: traj.mach[k],
+                reynolds_per_m: traj.reynolds_per_m[k],
+            };
             let (series, cmq90) = match &groups {
                 None => {
                     let (ws, wd) = scratch.split_at_mut(m);
@@ -113,7 +123,12 @@ impl AeroTimeline {
                 Some(g) => series_and_pitch_sums(aero, g, c.mach, c.reynolds_per_m),
             };
             let [end_nose, end_base] = aero.pitch_damping_ends(c.mach, st.x_cg);
-            tl.scalars.push([aero.normal_force_90(c.mach, Some(c.reynolds_per_m)), cmq90, end_nose, end_base]);
+            tl.scalars.push([
+                aero.normal_force_90(c.mach, Some(c.reynolds_per_m)),
+                cmq90,
+                end_nose,
+                end_base,
+            ]);
             tl.series.push(series);
             tl.cond.push(c);
         }
@@ -240,7 +255,15 @@ impl AeroTimeline {
         for (j, x) in series.iter_mut().enumerate() {
             *x = g * e0[j] + f * e1[j];
         }
-        TimelineAt { j0: k, nodes: 2, w: [g, f, 0.0, 0.0], inv_speed: 1.0 / cond.speed_m_s, cond, scalars, series }
+        TimelineAt {
+            j0: k,
+            nodes: 2,
+            w: [g, f, 0.0, 0.0],
+            inv_speed: 1.0 / cond.speed_m_s,
+            cond,
+            scalars,
+            series,
+        }
     }
 
     /// The timeline from nodes j0 .. j0 + 3 with the cubic's weights `w`.
@@ -261,7 +284,15 @@ impl AeroTimeline {
         for (j, x) in series.iter_mut().enumerate() {
             *x = lagrange(&w, |i| e[i][j]);
         }
-        TimelineAt { j0, nodes: 4, w, inv_speed: 1.0 / cond.speed_m_s, cond, scalars, series }
+        TimelineAt {
+            j0,
+            nodes: 4,
+            w,
+            inv_speed: 1.0 / cond.speed_m_s,
+            cond,
+            scalars,
+            series,
+        }
     }
 }
 
@@ -274,7 +305,20 @@ impl MomentModel<'_> {
     pub fn moments_at(&self, tl: &AeroTimeline, t: f64, alpha: f64, p: f64, q: f64, r: f64, phib: f64) -> Moments {
         let (sin_a, cos_a) = alpha.sin_cos();
         let (sin_phib, cos_phib) = phib.sin_cos();
-        self.moments_at_state(tl, &tl.at(t), &StageState { p, q, r, sin_a, cos_a, phib, sin_phib, cos_phib })
+        self.moments_at_state(
+            tl,
+            &tl.at(t),
+            &StageState {
+                p,
+                q,
+                r,
+                sin_a,
+                cos_a,
+                phib,
+                sin_phib,
+                cos_phib,
+            },
+        )
     }
 
     /// [`MomentModel::moments_at`] from the timeline at the stage's time ([`AeroTimeline::at`])
@@ -302,7 +346,9 @@ impl MomentModel<'_> {
                 cm: a.pitching_moment_sc(sin_a, cos_a, c.mach, Some(c.reynolds_per_m), self.stations.x_cg),
                 cn: sin_a * yaw_sum,
                 clp: sp.clp,
-                cmq: a.table_pitch_damping_sc(sin_a, cos_a, c.mach).unwrap_or(s2 * lerp(1) + (1.0 - s2) * end),
+                cmq: a
+                    .table_pitch_damping_sc(sin_a, cos_a, c.mach)
+                    .unwrap_or(s2 * lerp(1) + (1.0 - s2) * end),
                 cnr: sp.cnr,
             }
         })
@@ -355,7 +401,13 @@ impl MomentModel<'_> {
     /// `uniform_stage_equals_the_source_stage`). With a user coefficient table
     /// (`[coefficients]`): the source path.
     #[inline]
-    pub fn moments_at_state_uniform(&self, tl: &AeroTimeline, at: &TimelineAt, x: &StageState, k: &StageConstants) -> Moments {
+    pub fn moments_at_state_uniform(
+        &self,
+        tl: &AeroTimeline,
+        at: &TimelineAt,
+        x: &StageState,
+        k: &StageConstants,
+    ) -> Moments {
         let a = self.aero;
         if a.table.is_some() {
             return self.moments_at_state(tl, at, x);
@@ -382,7 +434,11 @@ impl MomentModel<'_> {
         let cn = sin_a * yaw_sum;
         let cmq = s2 * cmq90 + (1.0 - s2) * if cos_a > 0.0 { end_nose } else { end_base };
         let kd = k.half_d * at.inv_speed;
-        [qad * (cl + sp.clp * x.p * kd), qad * (cm + cmq * x.q * kd), qad * (cn + sp.cnr * r * kd)]
+        [
+            qad * (cl + sp.clp * x.p * kd),
+            qad * (cm + cmq * x.q * kd),
+            qad * (cn + sp.cnr * r * kd),
+        ]
     }
 }
 
@@ -404,7 +460,14 @@ mod tests {
             cfg.aero.roll_device = device;
             let v = Vehicle::new(cfg).unwrap();
             let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
-            let p = SampleAero { cg_dy_m: 0.001, cg_dz_m: 0.0036, clp: -10.0, cnr: -1.0, separation_side: -1.0, cs_scale: 1.3 };
+            let p = SampleAero {
+                cg_dy_m: 0.001,
+                cg_dz_m: 0.0036,
+                clp: -10.0,
+                cnr: -1.0,
+                separation_side: -1.0,
+                cs_scale: 1.3,
+            };
             let m = MomentModel::new(&v.aero, v.x_cg_m + 0.01, p);
             let tl = AeroTimeline::with_sums(&v.aero, &m.stations, &traj, NodeSums::Tabulated);
             let k = StageConstants::new(&m);
@@ -415,13 +478,30 @@ mod tests {
                 let alpha = (5.0 + 170.0 * ((j * 37) % 101) as f64 / 100.0).to_radians();
                 let phib = -60.0 + 120.0 * ((j * 53) % 97) as f64 / 96.0;
                 for r in [0.3, -2.0, 40.0] {
-                    let x = StageState { p: 2.0, q: -0.4, r, sin_a: alpha.sin(), cos_a: alpha.cos(), phib, sin_phib: phib.sin(), cos_phib: phib.cos() };
-                    let (u, s) = (m.moments_at_state_uniform(&tl, &at, &x, &k), m.moments_at_state(&tl, &at, &x));
+                    let x = StageState {
+                        p: 2.0,
+                        q: -0.4,
+                        r,
+                        sin_a: alpha.sin(),
+                        cos_a: alpha.cos(),
+                        phib,
+                        sin_phib: phib.sin(),
+                        cos_phib: phib.cos(),
+                    };
+                    let (u, s) = (
+                        m.moments_at_state_uniform(&tl, &at, &x, &k),
+                        m.moments_at_state(&tl, &at, &x),
+                    );
                     for i in 0..3 {
                         let scale = s.iter().fold(0.0f64, |a, b| a.max(b.abs()));
                         let e = (u[i] - s[i]).abs() / scale;
                         worst = worst.max(e);
-                        assert!(e <= 1e-13, "t {t}, alpha {alpha}, phib {phib}, r {r}, moment {i}: {} vs {}", u[i], s[i]);
+                        assert!(
+                            e <= 1e-13,
+                            "t {t}, alpha {alpha}, phib {phib}, r {r}, moment {i}: {} vs {}",
+                            u[i],
+                            s[i]
+                        );
                     }
                 }
             }
@@ -442,10 +522,21 @@ mod tests {
         p.dt_s = 0.0125;
         let fine = Trajectory::integrate(&v, &p).unwrap();
         let coarse = fine.every_nth(32);
-        let sp = SampleAero { cg_dy_m: 0.001, cg_dz_m: 0.0036, clp: -10.0, cnr: -1.0, separation_side: -1.0, cs_scale: 1.3 };
+        let sp = SampleAero {
+            cg_dy_m: 0.001,
+            cg_dz_m: 0.0036,
+            clp: -10.0,
+            cnr: -1.0,
+            separation_side: -1.0,
+            cs_scale: 1.3,
+        };
         let m = MomentModel::new(&v.aero, v.x_cg_m, sp);
         let build = |t: &Trajectory| AeroTimeline::with_sums(&v.aero, &m.stations, t, NodeSums::Tabulated);
-        let (lin, cub, reference) = (build(&coarse), build(&coarse).interpolated(Interpolation::Cubic), build(&fine));
+        let (lin, cub, reference) = (
+            build(&coarse),
+            build(&coarse).interpolated(Interpolation::Cubic),
+            build(&fine),
+        );
         assert_eq!(cub.interpolation(), Interpolation::Cubic);
         let values = |a: &TimelineAt| {
             let c = a.cond;
@@ -458,12 +549,21 @@ mod tests {
         // node's values, to rounding of each quantity's largest magnitude
         let node = |k: usize| {
             let c = cub.cond[k];
-            [c.speed_m_s, c.qbar_pa, c.mach, c.reynolds_per_m].into_iter().chain(cub.scalars[k]).chain(cub.series[k]).collect::<Vec<f64>>()
+            [c.speed_m_s, c.qbar_pa, c.mach, c.reynolds_per_m]
+                .into_iter()
+                .chain(cub.scalars[k])
+                .chain(cub.series[k])
+                .collect::<Vec<f64>>()
         };
-        let node_scale: Vec<f64> = (0..14).map(|i| (0..coarse.len()).map(|k| node(k)[i].abs()).fold(0.0, f64::max)).collect();
+        let node_scale: Vec<f64> = (0..14)
+            .map(|i| (0..coarse.len()).map(|k| node(k)[i].abs()).fold(0.0, f64::max))
+            .collect();
         for k in 0..coarse.len() {
             for (i, (a, b)) in values(&cub.at(coarse.t[k])).iter().zip(node(k)).enumerate() {
-                assert!((a - b).abs() <= 1e-12 * node_scale[i], "node {k}, quantity {i}: {a} vs {b}");
+                assert!(
+                    (a - b).abs() <= 1e-12 * node_scale[i],
+                    "node {k}, quantity {i}: {a} vs {b}"
+                );
             }
         }
         // each quantity's mean and worst error over the flight, relative to its largest magnitude
@@ -491,8 +591,14 @@ mod tests {
             // piecewise linear) by less, and no worse anywhere; its worst errors, at those
             // kinks inside a stencil, are of the linear's order
             let gain = [10.0, 10.0, 2.0, 5.0].get(i).copied().unwrap_or(1.0);
-            assert!(mean[1][i] * gain <= mean[0][i], "quantity {i}: mean cubic {c:e} vs linear {l:e}");
-            assert!(worst[1][i] <= 1.2 * worst[0][i], "quantity {i}: worst cubic {cw:e} vs linear {lw:e}");
+            assert!(
+                mean[1][i] * gain <= mean[0][i],
+                "quantity {i}: mean cubic {c:e} vs linear {l:e}"
+            );
+            assert!(
+                worst[1][i] <= 1.2 * worst[0][i],
+                "quantity {i}: worst cubic {cw:e} vs linear {lw:e}"
+            );
         }
     }
 
@@ -500,7 +606,14 @@ mod tests {
     fn timeline_equals_direct_evaluation_at_nodes_and_interpolates_between() {
         let v = Vehicle::paper();
         let traj = Trajectory::integrate(&v, &TrajectoryParams::nominal(&v)).unwrap();
-        let p = SampleAero { cg_dy_m: 0.001, cg_dz_m: 0.0036, clp: -10.0, cnr: -1.0, separation_side: -1.0, cs_scale: 1.3 };
+        let p = SampleAero {
+            cg_dy_m: 0.001,
+            cg_dz_m: 0.0036,
+            clp: -10.0,
+            cnr: -1.0,
+            separation_side: -1.0,
+            cs_scale: 1.3,
+        };
         let m = MomentModel::new(&v.aero, v.x_cg_m + 0.01, p);
         for interpolation in [Interpolation::Linear, Interpolation::Cubic] {
             let tl = AeroTimeline::new(&v.aero, &m.stations, &traj).interpolated(interpolation);
@@ -518,7 +631,12 @@ mod tests {
                 let b = m.moments_at(tl, traj.t[k], alpha, 0.3, 0.1, r, 0.8);
                 for j in 0..3 {
                     // series remainder < 3.2e-7 of the yaw terms
-                    assert!((a[j] - b[j]).abs() <= 1e-6 * a[j].abs().max(1e-3), "node {k}, moment {j}, r {r}: {} vs {}", a[j], b[j]);
+                    assert!(
+                        (a[j] - b[j]).abs() <= 1e-6 * a[j].abs().max(1e-3),
+                        "node {k}, moment {j}, r {r}: {} vs {}",
+                        a[j],
+                        b[j]
+                    );
                 }
             }
             // midway (linear): between the two node values' direct evaluations; the cubic's
@@ -533,7 +651,11 @@ mod tests {
             for j in 0..3 {
                 let (l, h) = (lo[j].min(hi[j]), lo[j].max(hi[j]));
                 let tol = 0.05 * (h - l).abs() + 1e-9 * h.abs().max(1e-6);
-                assert!(b[j] >= l - tol && b[j] <= h + tol, "mid {k} moment {j}: {} not in [{l}, {h}]", b[j]);
+                assert!(
+                    b[j] >= l - tol && b[j] <= h + tol,
+                    "mid {k} moment {j}: {} not in [{l}, {h}]",
+                    b[j]
+                );
             }
         }
     }

@@ -15,7 +15,13 @@ use crate::trajectory::Trajectory;
 
 /// The trigger's view of trajectory node `k`.
 fn node_condition(traj: &Trajectory, k: usize) -> TriggerCondition {
-    TriggerCondition { t_s: traj.t[k], altitude_m: traj.altitude_m[k], pressure_pa: traj.pressure_pa[k], mach: traj.mach[k], qbar_pa: traj.qbar_pa[k] }
+    TriggerCondition {
+        t_s: traj.t[k],
+        altitude_m: traj.altitude_m[k],
+        pressure_pa: traj.pressure_pa[k],
+        mach: traj.mach[k],
+        qbar_pa: traj.qbar_pa[k],
+    }
 }
 
 /// The time at which `trigger` fires on `traj`, or None if it never does.
@@ -68,16 +74,31 @@ mod tests {
         let at = |c: &[f64], t: f64| tr.interpolate(c, t);
         // the paper's switch: the same time as the pressure lookup, bit for bit
         let p = DeploymentTrigger::paper();
-        let DeploymentTrigger::PressureSwitch { pressure_pa } = p else { unreachable!() };
-        assert_eq!(deployment_time(&p, &tr).unwrap().to_bits(), tr.time_of_pressure(pressure_pa).unwrap().to_bits());
+        let DeploymentTrigger::PressureSwitch { pressure_pa } = p else {
+            unreachable!()
+        };
+        assert_eq!(
+            deployment_time(&p, &tr).unwrap().to_bits(),
+            tr.time_of_pressure(pressure_pa).unwrap().to_bits()
+        );
         // altitude: the interpolated altitude is the threshold, and every earlier node is above it
         let t = deployment_time(&DeploymentTrigger::Altitude { altitude_m: 8000.0 }, &tr).unwrap();
-        assert!((at(&tr.altitude_m, t) - 8000.0).abs() < 1e-6, "{}", at(&tr.altitude_m, t));
+        assert!(
+            (at(&tr.altitude_m, t) - 8000.0).abs() < 1e-6,
+            "{}",
+            at(&tr.altitude_m, t)
+        );
         assert!(tr.t.iter().zip(&tr.altitude_m).all(|(&tk, &h)| tk >= t || h > 8000.0));
         // time: exactly at the time
         let t_fire = tr.t0 + 123.456;
-        assert_eq!(deployment_time(&DeploymentTrigger::Time { t_s: t_fire }, &tr), Some(t_fire));
-        assert_eq!(deployment_time(&DeploymentTrigger::Time { t_s: tr.t_end() + 1.0 }, &tr), None);
+        assert_eq!(
+            deployment_time(&DeploymentTrigger::Time { t_s: t_fire }, &tr),
+            Some(t_fire)
+        );
+        assert_eq!(
+            deployment_time(&DeploymentTrigger::Time { t_s: tr.t_end() + 1.0 }, &tr),
+            None
+        );
         // dynamic pressure below 5 kPa: after the maximum (at entry qbar is below it too)
         let imax = tr.max_qbar_index();
         let q_thr = 5000.0;
@@ -93,6 +114,9 @@ mod tests {
         assert!(tr.t.iter().zip(&tr.mach).all(|(&tk, &m)| tk >= t || m > 0.8));
         // a threshold the flight never falls below: None
         assert_eq!(deployment_time(&DeploymentTrigger::MachBelow { mach: 0.01 }, &tr), None);
-        assert_eq!(deployment_time(&DeploymentTrigger::QbarBelow { qbar_pa: 1e6 }, &tr), None);
+        assert_eq!(
+            deployment_time(&DeploymentTrigger::QbarBelow { qbar_pa: 1e6 }, &tr),
+            None
+        );
     }
 }
