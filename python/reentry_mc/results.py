@@ -402,6 +402,12 @@ def arrow_schema(meta: Mapping[str, Any] | None = None, *, parachute: bool | Non
     parachute's columns when ``parachute`` (default: when the metadata's vehicle has one)."""
     chute = has_parachute(meta) if parachute is None else bool(parachute)
     schema = pa.Table.from_pandas(empty_frame(chute), preserve_index=False).schema.remove_metadata()
+    # text as arrow's string, whatever pandas' own string type maps to (large_string under pandas 3): a
+    # file whose metadata is written at its end stores no arrow schema, and reads its text columns as
+    # string; every results file then has this one schema
+    for name in TEXT_COLUMNS:
+        i = schema.get_field_index(name)
+        schema = schema.set(i, schema.field(i).with_type(pa.string()))
     return schema if meta is None else schema.with_metadata({METADATA_KEY: metadata_json(meta).encode()})
 
 
