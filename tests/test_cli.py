@@ -131,7 +131,16 @@ def test_run_then_stats(tmp_path, launcher):
     want = rm.yaw_rate_statistics(pd.read_parquet(tmp_path / "runs.parquet")).set_index("statistic")
     rows = _parse_yaw_table(out)
     assert list(rows) == list(want.index)
-    for stat in ("mean", "std", "min", "P50", "P90", "max", "P(|r| > 60 deg/s)", "P(|r| > 30 deg/s)"):
+    for stat in (
+        "mean",
+        "std",
+        "min",
+        "P50",
+        "P90",
+        "max",
+        "P(|r| > 60 deg/s | ok)",
+        "P(|r| > 30 deg/s or failed)",
+    ):
         v, lo, hi, unit = rows[stat]
         w = want.loc[stat]
         assert unit == w["unit"], stat
@@ -142,7 +151,9 @@ def test_run_then_stats(tmp_path, launcher):
     assert rows["mean"][0] == _g4(r.mean())
     assert rows["max"][0] == _g4(r.max())
     assert rows["P50"][0] == _g4(np.percentile(r, 50))
-    assert rows["P(|r| > 60 deg/s)"][0] == _g4(np.mean(r > 60.0))
+    assert rows["P(|r| > 60 deg/s | ok)"][0] == _g4(np.mean(r > 60.0))
+    assert rows["P(|r| > 60 deg/s or failed)"][0] == _g4((np.sum(r > 60.0) + bad) / n)  # a failed sample exceeds
+    assert "estimator NumPy's 'linear'" in out
 
 
 def test_run_with_histories(tmp_path):

@@ -209,10 +209,14 @@ def test_the_page_opens_with_the_verdict_without_limits(run, tmp_path):
         assert v == float(np.percentile(x, q)), q
         lo = float(row.split('data-ci-low="', 1)[1].split('"', 1)[0])
         assert lo <= v
-    for t in (30.0, 45.0, 60.0, 90.0):  # exceedance probabilities: fraction of |r| above t
-        row = head[head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s)"') :]
+    for t in (30.0, 45.0, 60.0, 90.0):  # exceedance probabilities: fraction of |r| above t (no sample failed here)
+        first = head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s or failed)"')  # the conservative one first
+        row = head[head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s | ok)"') :]
+        assert first < len(head) - len(row)
         assert float(row.split('data-value="', 1)[1].split('"', 1)[0]) == float(np.mean(x > t)), t
     assert "n = 120 samples" in head and "120 / 0" in head
+    est = text[text.index('id="percentile-estimator"') :]
+    assert "NumPy&#x27;s &#x27;linear&#x27;" in est[: est.index("</span>")]  # the estimator, stated under the envelope
 
 
 def _limits(path, coverage, body):

@@ -327,7 +327,7 @@ def test_yaw_rate_statistics_absolute_vs_signed():
     assert mag.loc["P50", "value"] == pytest.approx(np.percentile(np.abs(r), 50))
     assert sig.loc["P50", "value"] == pytest.approx(np.percentile(r, 50))
     assert sig.loc["min", "value"] == r.min() < 0
-    assert sig.loc["P(r > 30 deg/s)", "value"] == np.count_nonzero(r > 30.0) / r.size
+    assert sig.loc["P(r > 30 deg/s | ok)", "value"] == np.count_nonzero(r > 30.0) / r.size
     assert sig.attrs["absolute"] is False
 
 
@@ -336,14 +336,20 @@ def test_yaw_rate_statistics_threshold_probabilities():
     r = np.abs(df.loc[df.status == "ok", "r_deploy_dps"].to_numpy())
     tab = yaw_rate_statistics(df, thresholds_dps=(30.0, 45.0, 60.0, 90.0), confidence=0.9)
     v = tab.set_index("statistic")
+    n_failed = int((df.status != "ok").sum())
+    assert n_failed == 10
+    names = list(tab.statistic)
     for t in (30, 45, 60, 90):
-        row = v.loc[f"P(|r| > {t} deg/s)"]
         k = int(np.count_nonzero(r > t))
-        ref = stats.binomtest(k, r.size).proportion_ci(confidence_level=0.9, method="exact")
-        assert row.value == k / r.size
-        assert row.ci_low == pytest.approx(ref.low, abs=1e-10)
-        assert row.ci_high == pytest.approx(ref.high, abs=1e-10)
-        assert row.unit == "-"
+        # over the ok samples, and (first, the conservative one) with every failed sample counted as exceeding
+        for name, kk, n in ((f"P(|r| > {t} deg/s | ok)", k, r.size), (f"P(|r| > {t} deg/s or failed)", k + 10, len(df))):
+            row = v.loc[name]
+            ref = stats.binomtest(kk, n).proportion_ci(confidence_level=0.9, method="exact")
+            assert row.value == kk / n
+            assert row.ci_low == pytest.approx(ref.low, abs=1e-10)
+            assert row.ci_high == pytest.approx(ref.high, abs=1e-10)
+            assert row.unit == "-"
+        assert names.index(f"P(|r| > {t} deg/s or failed)") + 1 == names.index(f"P(|r| > {t} deg/s | ok)")
     assert tab.attrs["confidence"] == 0.9
 
 
@@ -462,3 +468,19 @@ def test_deployment_statistics_absolute_override():
     tab = deployment_statistics(df, ["r_deploy_dps"], absolute=False)
     r = tab.set_index("statistic")
     assert r.loc["P50", "value"] == pytest.approx(np.percentile(ok.r_deploy_dps, 50))
+
+
+def test_exceedance_counts_the_failed_samples_first():
+    """3000 samples, 11 failed (an Euler singularity), 293 of the 2989 ok ones above 90 deg/s: over the
+    ok samples 0.0980, the failed ones counted as exceeding 304 / 3000 = 0.1013 (95 % upper bound 0.1127)."""
+    r = np.r_[np.full(293, 120.0), np.full(2989 - 293, 20.0), np.full(11, np.nan)]
+    df = pd.DataFrame({"status": ["ok"] * 2989 + ["euler_singularity"] * 11, "r_deploy_dps": r})
+    tab = yaw_rate_statistics(df, thresholds_dps=(90.0,))
+    rows = tab[tab.statistic.str.startswith("P(")]
+    assert list(rows.statistic) == ["P(|r| > 90 deg/s or failed)", "P(|r| > 90 deg/s | ok)"]  # the conservative first
+    cons, ok = rows.iloc[0], rows.iloc[1]
+    assert ok.value == 293 / 2989 and round(ok.value, 4) == 0.0980
+    assert cons.value == 304 / 3000 and round(cons.value, 4) == 0.1013
+    ref = stats.binomtest(304, 3000).proportion_ci(confidence_level=0.95, method="exact")
+    assert cons.ci_high == pytest.approx(ref.high, abs=1e-10) and round(cons.ci_high, 4) == 0.1127
+    assert "failed" in tab.attrs["exceedance"] and "linear" in tab.attrs["percentile_estimator"]

@@ -397,8 +397,12 @@ def _print_yaw(df) -> None:
         return
     t = yaw_rate_statistics(df)
     with pd.option_context("display.width", 160, "display.float_format", "{:.4g}".format):
-        print("yaw rate |r| at parachute deployment (95% confidence intervals):")
+        print(
+            "yaw rate |r| at parachute deployment (95% confidence intervals; percentiles over the ok samples, estimator "
+            f"{t.attrs['percentile_estimator']}):"
+        )
         print(t.to_string(index=False))
+        print(f"exceedance: {t.attrs['exceedance']}")
 
 
 def _cmd_stats(a) -> int:
@@ -414,7 +418,7 @@ def _cmd_stats(a) -> int:
     if a.all and (df["status"] == "ok").any():
         t = deployment_statistics(df)
         with pd.option_context("display.width", 200, "display.max_rows", 500, "display.float_format", "{:.4g}".format):
-            print("\nall deployment quantities:")
+            print("\nall deployment quantities (percentiles over the ok samples, NumPy's 'linear' estimator):")
             print(t.to_string(index=False))
     return 0
 

@@ -27,6 +27,7 @@ from .stats.tables import (
     ENVELOPE_QUANTITIES,
     ENVELOPE_STATISTICS,
     NO_SPREAD_RELATIVE,
+    PERCENTILE_ESTIMATOR,
     ROUNDOFF_RELATIVE,
     envelope_table,
 )
@@ -43,6 +44,8 @@ _SOBOL = (
 
 #: The no-spread level in words.
 NO_SPREAD_TEXT = f"{NO_SPREAD_RELATIVE:g}"
+#: The percentile estimator in words (``reentry_mc.stats.tables.PERCENTILE_ESTIMATOR``).
+PERCENTILE_NOTE = f"percentile estimator: {PERCENTILE_ESTIMATOR}"
 
 
 # ------------------------------------------------------------------ helpers
@@ -302,7 +305,10 @@ def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
         f"<th>value</th><th>{conf} % CI</th></tr></thead><tbody>{''.join(cells)}</tbody></table>"
         f"<table id='headline-exceedance'><thead><tr><th>exceedance probability</th><th>value</th><th>{conf} % CI "
         f"(Clopper-Pearson)</th></tr></thead><tbody>{''.join(exc)}</tbody></table></div>"
-        f"<p class='ci'>Statistics over the ok samples (the numbers of <code>reentry-mc stats</code>). No limits file was given: "
+        f"<p class='ci'>The numbers of <code>reentry-mc stats</code>: percentiles over the ok samples ({_esc(PERCENTILE_NOTE)}); "
+        f"each exceedance twice, first <i>or failed</i>, which counts every sample whose state at deployment is unknown "
+        f"(failed) as exceeding, over all {n_total} samples (the conservative number), then <i>| ok</i>, over the ok "
+        f"samples alone. No limits file was given: "
         f"<code>reentry-mc report RESULTS -o report.html --limits limits.toml</code> opens with the PASS / FAIL table of "
         f"<code>reentry-mc verify</code>.</p>"
     )
@@ -716,7 +722,9 @@ def build_report(
 <p>Statistics over the {n_ok} ok samples (rates as magnitudes); each cell: value and its
 {int(round(100 * tab.attrs.get("confidence", 0.95)))} % confidence interval in brackets (none for max; &ndash; where
 the sample is too small for the bound to exist). A value below {ROUNDOFF_RELATIVE:g} of the largest value of its unit is round-off
-of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its value has no spread.</p>
+of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its value has no spread. The
+<span id="percentile-estimator">{_esc(PERCENTILE_NOTE)}</span> (at P99.9 of a few thousand samples the estimators
+differ: docs/verification.md).</p>
 {_envelope_html(tab)}
 <ul class="ci">{ci_html}</ul>
 <h2 id="yaw">Yaw rate at deployment</h2>

@@ -20,9 +20,9 @@ import pandas as pd
 from .intervals import (
     CI_METHODS,
     check_confidence,
+    clopper_pearson,
     check_percentiles,
     check_thresholds,
-    exceedance_probability,
     mean_ci_of,
     percentile_ci_of_sorted,
     std_ci_of,
@@ -33,6 +33,11 @@ __all__ = [
     "DEFAULT_THRESHOLDS_DPS",
     "DEPLOYMENT_COLUMNS",
     "yaw_rate_statistics",
+    "exceedance_label",
+    "FAILED_EXCEEDING",
+    "OK_ONLY",
+    "EXCEEDANCE_TEXT",
+    "PERCENTILE_ESTIMATOR",
     "deployment_statistics",
     "status_counts",
     "ok_mask",
@@ -70,6 +75,21 @@ DEPLOYMENT_COLUMNS = (
 
 _OK = "ok"
 _PROB_UNIT = "-"
+#: The suffixes of the two exceedance rows: failed samples counted as exceeding (the
+#: conservative one, first), and the ok samples alone.
+FAILED_EXCEEDING = " or failed"
+OK_ONLY = " | ok"
+#: The exceedance rows in words.
+EXCEEDANCE_TEXT = (
+    "P(x > t or failed): the samples above t plus those whose value is unknown (failed, or ok without a finite value), "
+    "over all the samples (conservative: an unknown deployment state counted as exceeding); P(x > t | ok): over the "
+    "ok samples with a finite value alone"
+)
+#: The percentile estimator of every table (NumPy's default, ``method="linear"``).
+PERCENTILE_ESTIMATOR = (
+    "NumPy's 'linear' (Hyndman & Fan 1996 definition 7): x_(h) interpolated linearly between order statistics, "
+    "h = 1 + (n - 1) q"
+)
 _RESULT_COLUMNS = ["statistic", "value", "ci_low", "ci_high", "unit"]
 
 
@@ -247,7 +267,9 @@ def yaw_rate_statistics(
         :data:`DEFAULT_PERCENTILES` = (50, 90, 95, 99, 99.73, 99.9).
     thresholds_dps : sequence of float, optional
         Thresholds in deg/s whose exceedance probability ``P(|r| > t)`` is
-        reported.  Default (30, 45, 60, 90).  Empty for none.
+        reported, twice: counting every failed sample as exceeding, over all
+        the samples (first: the conservative number), and over the ok samples
+        alone.  Default (30, 45, 60, 90).  Empty for none.
     confidence : float, optional
         Two-sided confidence level of every interval, in (0, 1).  Default 0.95.
 
@@ -257,8 +279,13 @@ def yaw_rate_statistics(
         Tidy table, one row per statistic, columns ``statistic``, ``value``,
         ``ci_low``, ``ci_high``, ``unit``.  Rows: ``"mean"``, ``"std"``
         (ddof=1), ``"min"``, ``"P50"``, ..., ``"P99.73"``, ``"P99.9"``,
-        ``"max"`` (unit deg/s), then ``"P(|r| > 60 deg/s)"`` etc. (fraction,
-        unit ``"-"``; ``"P(r > ...)"`` when ``absolute=False``).
+        ``"max"`` (unit deg/s), then for each threshold
+        ``"P(|r| > 60 deg/s or failed)"`` (the samples above it and every
+        sample whose value is unknown: failed, or ok without a finite value,
+        over all the samples) and ``"P(|r| > 60 deg/s | ok)"`` (over the ok
+        samples with a finite value) (fractions, unit ``"-"``; ``"P(r > ...)"``
+        when ``absolute=False``). Percentiles by NumPy's ``linear`` estimator
+        (:data:`PERCENTILE_ESTIMATOR`).
         CI methods: Student t (mean), Bonett 2006 (std), distribution-free
         order statistics with exact binomial ranks (percentiles; NaN bound
         when n is too small for it to exist), Clopper-Pearson (exceedance);
@@ -269,7 +296,9 @@ def yaw_rate_statistics(
         not ``"ok"``), ``status_counts`` (dict), ``column``, ``absolute``,
         ``confidence``, ``n_used`` (values entering the statistics),
         ``n_nonfinite_ok`` (ok rows with a non-finite value, excluded with a
-        RuntimeWarning), ``percentiles``, ``thresholds_dps``, ``ci_methods``.
+        RuntimeWarning), ``percentiles``, ``percentile_estimator``,
+        ``thresholds_dps``, ``exceedance`` (the two kinds of rows in words),
+        ``ci_methods``.
 
     Raises
     ------
@@ -288,9 +317,12 @@ def yaw_rate_statistics(
     ['mean', 'std', 'min', 'P50', 'P90']
     >>> tab.attrs["n_ok"], tab.attrs["n_failed"]
     (999, 1)
-    >>> row = tab.set_index("statistic").loc["P(|r| > 60 deg/s)"]
+    >>> t = tab.set_index("statistic")
+    >>> row = t.loc["P(|r| > 60 deg/s | ok)"]
     >>> bool(row.ci_low <= row.value <= row.ci_high)
     True
+    >>> float(t.loc["P(|r| > 90 deg/s or failed)", "value"])  # the failed sample counted as exceeding
+    0.001
     """
     _check_frame(df)
     if not isinstance(column, str) or column not in df.columns:
@@ -309,12 +341,19 @@ def yaw_rate_statistics(
 
     sym = _symbol(column)
     sym = f"|{sym}|" if absolute else sym
+    n_total = int(len(df))
+    n_unknown = n_total - int(vals.size)  # failed samples and ok ones without a finite value
     for t in thresholds:
-        label = f"P({sym} > {t:g} {unit})"
+        k = int(np.count_nonzero(vals > t))
+        # conservative first: a failed sample (its deployment state unknown) counted as exceeding
+        k_all = k + n_unknown
+        ci_all = clopper_pearson(k_all, n_total, conf)
+        rows.append((exceedance_label(sym, t, unit, FAILED_EXCEEDING), k_all / n_total, *ci_all, _PROB_UNIT))
         if vals.size:
-            rows.append((label, *exceedance_probability(vals, t, conf), _PROB_UNIT))
+            ci_ok = clopper_pearson(k, vals.size, conf)
+            rows.append((exceedance_label(sym, t, unit, OK_ONLY), k / vals.size, *ci_ok, _PROB_UNIT))
         else:
-            rows.append((label, math.nan, math.nan, math.nan, _PROB_UNIT))
+            rows.append((exceedance_label(sym, t, unit, OK_ONLY), math.nan, math.nan, math.nan, _PROB_UNIT))
 
     out = _frame(rows)
     attrs = _base_attrs(df, ok, conf)
@@ -324,11 +363,20 @@ def yaw_rate_statistics(
         n_used=int(vals.size),
         n_nonfinite_ok=n_bad,
         percentiles=list(pcts),
+        percentile_estimator=PERCENTILE_ESTIMATOR,
         thresholds_dps=list(thresholds),
+        exceedance=EXCEEDANCE_TEXT,
         ci_methods=dict(CI_METHODS),
     )
     out.attrs.update(attrs)
     return out
+
+
+def exceedance_label(symbol: str, threshold: float, unit: str, kind: str) -> str:
+    """The statistic's name of an exceedance row: ``P(|r| > 90 deg/s or failed)`` (a failed
+    sample counted as exceeding, over all the samples) or ``P(|r| > 90 deg/s | ok)`` (over
+    the ok samples)."""
+    return f"P({symbol} > {threshold:g} {unit}{kind})"
 
 
 def deployment_statistics(
@@ -373,7 +421,8 @@ def deployment_statistics(
         methods as :func:`yaw_rate_statistics` (no exceedance rows).
         ``.attrs``: ``n_total``, ``n_ok``, ``n_failed``, ``status_counts``,
         ``confidence``, ``columns``, ``absolute`` (dict), ``n_used`` (dict),
-        ``n_nonfinite_ok`` (dict), ``percentiles``, ``ci_methods``.
+        ``n_nonfinite_ok`` (dict), ``percentiles``, ``percentile_estimator``,
+        ``ci_methods``.
 
     Raises
     ------
@@ -454,6 +503,7 @@ def deployment_statistics(
         n_used=n_used,
         n_nonfinite_ok=n_nonfinite,
         percentiles=list(pcts),
+        percentile_estimator=PERCENTILE_ESTIMATOR,
         ci_methods={k: v for k, v in CI_METHODS.items() if k != "exceedance"},
     )
     out.attrs.update(attrs)
