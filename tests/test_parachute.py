@@ -146,7 +146,7 @@ def test_a_verdict_on_the_opening_force(chute_run, tmp_path):
         "limits": {"opening_force_n": {"max": 1e6}, "turns_fill_r": {"max": 1.0}},
     }
     t = rm.verify(df, lim)
-    assert set(t.verdict) == {"PASS"} and list(t.unit) == ["N", "turns"]
+    assert set(t.verdict) == {"PASS"} and list(t.unit) == ["N", "turns", ""] and t.iloc[-1].side == "joint"
     assert t.iloc[0].tolerance_bound == np.sort(df.opening_force_n)[rm.stats.tolerance_rank(96, 0.95, 0.90) - 1]
 
 

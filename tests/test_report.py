@@ -235,7 +235,9 @@ def test_report_with_limits_opens_with_the_pass_fail_table(run, tmp_path, capsys
     assert info["verdict"] == "PASS"
     page = (tmp_path / "ok.html").read_text(encoding="utf-8")
     head = page[page.index('<section id="verdict">') : page.index("</section>")]
-    assert "verdict-table" in head and head.count('data-verdict="PASS"') == 2 and ">PASS</span>" in head
+    assert "verdict-table" in head and head.count('data-verdict="PASS"') == 3 and ">PASS</span>" in head
+    rows = head[head.index("<tbody>") :]
+    assert rows.index('data-side="joint"') < rows.index('data-side="max"')  # all limits jointly first
     # half the samples beyond the median -> FAIL
     bad = _limits(tmp_path / "bad.toml", 0.95, f"r_deploy_dps = {{ max = {np.median(x):.3f} }}\n")
     from reentry_mc.cli import main

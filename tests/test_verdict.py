@@ -128,6 +128,7 @@ def test_pass_by_the_tolerance_bound_is_pass_by_clopper_pearson():
         for k in range(0, 15):
             x = np.concatenate([np.linspace(0.0, 1.0, n - k), np.full(k, 2.0)])  # k values above the limit 1.5
             df = pd.DataFrame({"status": ["ok"] * n, "mach_deploy": x})
+            df.attrs["design"] = "random"
             row = V.verify(df, {"requirement": REQ, "limits": {"mach_deploy": {"max": 1.5}}}).iloc[0]
             by_bound = bool(np.sort(x)[r - 1] <= 1.5)
             by_cp = cp_upper_bisect(k, n, 0.90) <= 0.01
@@ -136,10 +137,13 @@ def test_pass_by_the_tolerance_bound_is_pass_by_clopper_pearson():
 
 
 def frame(values, statuses=None, column="r_deploy_dps"):
+    """A frame of one's own samples, declared independent draws of a fixed n (a frame needs the run's metadata)."""
     n = len(values)
-    return pd.DataFrame(
+    df = pd.DataFrame(
         {"status": statuses if statuses is not None else ["ok"] * n, column: np.asarray(values, dtype=float)}
     )
+    df.attrs["design"] = "random"
+    return df
 
 
 def test_rates_are_bounded_in_magnitude():
@@ -351,3 +355,109 @@ def test_cli_verify_errors_are_one_line_in_cli_terms(small_run, tmp_path, capsys
         import re
 
         assert re.search(needle, lines[0]), (needle, lines[0])
+
+
+# --------------------------------------------------------------------------- all limits jointly
+FOUR = {
+    "r_deploy_dps": {"max": 90.0},
+    "qbar_deploy_pa": {"max": 5000.0},
+    "mach_deploy": {"max": 0.6},
+    "alpha_deploy_deg": {"min": 60.0, "max": 120.0},
+}
+
+
+def four_limit_frame(n=5000, per_limit=30, seed=1):
+    """n samples well inside four limits, then ``per_limit`` samples outside each, different samples
+    (on alpha 15 below and 15 above)."""
+    rng = np.random.default_rng(seed)
+    df = pd.DataFrame(
+        {
+            "status": ["ok"] * n,
+            "r_deploy_dps": rng.uniform(-60.0, 60.0, n),
+            "qbar_deploy_pa": rng.uniform(2000.0, 4000.0, n),
+            "mach_deploy": rng.uniform(0.3, 0.5, n),
+            "alpha_deploy_deg": rng.uniform(70.0, 110.0, n),
+        }
+    )
+    k = per_limit
+    df.loc[0 : k - 1, "r_deploy_dps"] = -150.0
+    df.loc[k : 2 * k - 1, "qbar_deploy_pa"] = 9000.0
+    df.loc[2 * k : 3 * k - 1, "mach_deploy"] = 0.9
+    df.loc[3 * k : 3 * k + k // 2 - 1, "alpha_deploy_deg"] = 20.0
+    df.loc[3 * k + k // 2 : 4 * k - 1, "alpha_deploy_deg"] = 170.0
+    df.attrs["design"] = "random"
+    return df
+
+
+def test_every_limit_passes_alone_but_not_all_at_once():
+    """5000 samples, 30 outside each of four limits (different samples): each row passes, while
+    120 samples (2.4 %) lie outside the envelope, more than 99/90 allows."""
+    df = four_limit_frame()
+    t = V.verify(df, {"requirement": REQ, "limits": FOUR})
+    joint = t.iloc[-1]
+    assert joint.side == "joint" and joint.statistic == "all limits jointly"
+    assert (t.iloc[:-1].verdict == "PASS").all()
+    assert joint.n_outside == 120 and joint.fraction_outside == 120 / 5000
+    assert joint.cp_upper == pytest.approx(cp_upper_bisect(120, 5000, 0.90), abs=1e-9) and joint.cp_upper > 0.01
+    assert joint.verdict == "FAIL" and t.attrs["verdict"] == "FAIL"
+    # the joint count: a sample outside several limits counts once, and so does a failed sample
+    df.loc[0:9, "qbar_deploy_pa"] = 9000.0  # 10 samples outside |r| and qbar
+    df.loc[4000:4004, "status"] = "euler_singularity"
+    t = V.verify(df, {"requirement": REQ, "limits": FOUR}).set_index("side", append=True)
+    assert t.iloc[-1].n_outside == 125
+    # at most n - r outside at once passes, one more fails
+    n = 5000
+    r = rank_brute(n, Fraction(99, 100), Fraction(9, 10))
+    for k, want in ((n - r, "PASS"), (n - r + 1, "FAIL")):
+        df = four_limit_frame(per_limit=0)
+        df.loc[0 : k - 1, "mach_deploy"] = np.where(np.arange(k) % 2, 0.9, 0.3)  # half outside mach ...
+        df.loc[0 : k - 1, "alpha_deploy_deg"] = np.where(np.arange(k) % 2, 90.0, 170.0)  # ... the others alpha
+        assert V.verify(df, {"requirement": REQ, "limits": FOUR}).attrs["verdict"] == want, k
+
+
+def test_the_joint_row_of_a_single_limit_is_its_row():
+    x = np.r_[np.full(995, 10.0), np.full(5, 100.0)]
+    for limits in ({"r_deploy_dps": {"max": 90}}, {"alpha_deploy_deg": {"min": 0, "max": 90}}):
+        q = next(iter(limits))
+        t = V.verify(frame(x, column=q), {"requirement": REQ, "limits": limits})
+        row = t.iloc[-2]  # the max row, or the either row of a two-sided limit
+        joint = t.iloc[-1]
+        for c in ("n_outside", "fraction_outside", "cp_upper", "verdict", "min", "max"):
+            assert joint[c] == row[c] or (pd.isna(joint[c]) and pd.isna(row[c])), (q, c)
+        assert t.attrs["verdict"] == joint.verdict
+
+
+def test_a_frame_without_the_runs_metadata_is_refused(small_run, tmp_path):
+    lim = {"requirement": REQ, "limits": {"r_deploy_dps": {"max": 1e6}}}
+    bare = pd.read_parquet(small_run)  # drops the metadata
+    with pytest.raises(InvalidParameterError, match=r"without the run's metadata.*rm\.read_results\(path\)"):
+        rm.verify(bare, lim)
+    assert rm.verify(rm.read_results(small_run), lim).attrs["verdict"] == "PASS"
+    bare.attrs["design"] = "random"  # samples of one's own, declared independent of a fixed n
+    assert rm.verify(bare, lim).attrs["verdict"] == "PASS"
+    # a Sobol design read with pd.read_parquet was judged PASS; it is refused whichever way it is read
+    sob = tmp_path / "sobol.parquet"
+    rm.run_dispersions(design="sobol", sobol_base=2, seed=1, out=sob, progress=False, dt_s=0.2, trajectory_dt_s=1.0)
+    for df in (pd.read_parquet(sob), rm.read_results(sob), sob):
+        with pytest.raises(InvalidParameterError):
+            rm.verify(df, lim)
+
+
+def test_cli_prints_the_joint_row_first_and_enough_digits_to_compare(small_run, tmp_path, capsys):
+    r = np.sort(np.abs(rm.read_results(small_run).r_deploy_dps.to_numpy()))
+    f = limits_file(
+        tmp_path / "l.toml",
+        f"r_deploy_dps = {{ max = {float((r[-1] + r[-2]) / 2)!r} }}\nmach_deploy = {{ max = 10 }}\n",
+    )
+    # one sample outside of 300; an allowed fraction a hair below its Clopper-Pearson bound
+    cp = cp_upper_bisect(1, 300, 0.90)
+    allowed = cp - 2e-9
+    p = cli("verify", small_run, "--limits", f, "--coverage", repr(1.0 - allowed), capsys=capsys)
+    assert p.returncode == 3, p.stdout + p.stderr
+    lines = p.stdout.splitlines()
+    head = next(i for i, x in enumerate(lines) if x.lstrip().startswith("quantity"))
+    assert lines[head + 1].lstrip().startswith("all limits jointly")  # the verdict's row first
+    shown_cp = float(lines[head + 1].split()[9])  # all limits jointly, inside every limit, joint, 1, fraction, CP
+    shown_allowed = float(next(x for x in lines if x.startswith("allowed fraction outside:")).split()[3])
+    assert shown_cp > shown_allowed and shown_cp == pytest.approx(cp, rel=1e-6), (shown_cp, shown_allowed)
+    assert "verdict: FAIL" in p.stdout

@@ -469,43 +469,46 @@ def _cmd_verify(a) -> int:
     t = verify(a.results, lim, coverage=a.coverage, confidence=a.confidence)  # reads only the columns it needs
     at = t.attrs
     cov, conf = at["coverage"], at["confidence"]
+    allowed = 1.0 - cov
     print(
         f"{a.results}: {at['n']} samples (reentry-mc {md.get('version')}, seed {md.get('seed')}), {at['n_failed']} failed "
         f"(a failed sample counts as outside every limit)"
     )
     src = "options" if (a.coverage is not None or a.confidence is not None) else a.limits
     print(
-        f"requirement ({src}): each limit holds for at least {cov:.4g} of the cases, at confidence {conf:.4g}; "
+        f"requirement ({src}): at least {cov:.6g} of the cases inside every limit, shown with confidence {conf:.6g}; "
         f"rates (*_dps) are bounded in magnitude |x|"
     )
+    stop = at.get("sequential")
+    if stop is not None:
+        print(_stopped_text(stop, conf))
+    digits = max(_digits_apart(float(r.cp_upper), allowed) for r in t.itertuples())  # for the verdict line
     rows = []
-    for _, r in t.iterrows():
-        if r.side == "max":
-            limit = f"<= {r['max']:g}"
-        elif r.side == "min":
-            limit = f">= {r['min']:g}"
-        else:
-            limit = f"in [{r['min']:g}, {r['max']:g}]"
-        tol = "-" if r.side == "either" else _fmt(r.tolerance_bound, r.unit)
+    order = [len(t) - 1] + list(range(len(t) - 1))  # all limits jointly first: the verdict; then limit by limit
+    for _, r in t.iloc[order].iterrows():
+        every = pd.isna(r["min"]) and pd.isna(r["max"])  # the joint row of several limits
+        limit = "inside every limit" if every else _limit_text(r)
+        tol = "-" if r.side == "either" or every else _fmt(r.tolerance_bound, r.unit)
         rank = "-" if pd.isna(r["rank"]) else f"x({int(r['rank'])})"
         rows.append(
             {
                 "quantity": r.statistic,
-                "limit": limit + ("" if r.unit in ("", "-") else f" {r.unit}"),
+                "limit": limit,
                 "side": r.side,
                 "outside": int(r.n_outside),
                 "fraction": f"{r.fraction_outside:.4g}",
-                f"CP upper {conf:.4g}": f"{r.cp_upper:.4g}",
-                f"tolerance bound {cov:.4g}/{conf:.4g}": tol,
+                f"CP upper {at['confidence_used']:.6g}": f"{r.cp_upper:.{_digits_apart(r.cp_upper, allowed)}g}",
+                f"tolerance bound {cov:.6g}/{at['confidence_used']:.6g}": tol,
                 "rank": rank,
                 "verdict": r.verdict,
             }
         )
-    with pd.option_context("display.width", 220, "display.max_columns", 20, "display.max_colwidth", 40):
+    with pd.option_context("display.width", 240, "display.max_columns", 20, "display.max_colwidth", 40):
         print(pd.DataFrame(rows).to_string(index=False))
     print(
-        f"allowed fraction outside: {1 - cov:.4g} (PASS when the CP upper bound is at most it, i.e. the tolerance bound is "
-        f"inside the limit); a two-sided limit is judged on the fraction outside either side (its 'either' row)"
+        f"allowed fraction outside: {allowed:.{digits}g} (PASS when the CP upper bound is at most it, i.e. at most n - r "
+        f"samples are outside, the tolerance bound inside the limit); 'joint' counts the samples outside at least one "
+        f"limit once, and decides; a two-sided limit is judged on the fraction outside either side (its 'either' row)"
     )
     verdict = at["verdict"]
     if verdict == NOT_ENOUGH:
@@ -514,9 +517,61 @@ def _cmd_verify(a) -> int:
             f"confidence {conf:.4g} (reentry-mc verify --required-n --coverage {cov:g} --confidence {conf:g})"
         )
         return EXIT_NOT_ENOUGH
-    failed = [r.statistic + (f" ({r.side})" if r.side != "max" else "") for _, r in t.iterrows() if r.verdict != PASS]
-    print(f"verdict: {verdict}" + (f" ({', '.join(failed)})" if failed else f" (all {len(t)} checks)"))
-    return 0 if verdict == PASS else EXIT_FAIL
+    joint = t.iloc[-1]
+    if verdict == PASS:
+        print(
+            f"verdict: PASS: {int(joint.n_outside)} of {at['n']} samples outside at least one limit; at least {cov:.6g} of "
+            f"the cases are inside every limit, shown with confidence {conf:.6g} (all {len(t)} checks)"
+        )
+        return 0
+    failed = [
+        r.statistic + (f" ({r.side})" if r.side != "max" else "")
+        for _, r in t.iloc[:-1].iterrows()
+        if r.verdict != PASS
+    ]
+    why = (
+        f"; failing alone: {', '.join(failed)}" if failed else "; each limit passes alone, but not all of them at once"
+    )
+    print(
+        f"verdict: FAIL: {int(joint.n_outside)} of {at['n']} samples ({joint.fraction_outside:.4g}) outside at least one "
+        f"limit, CP upper bound {joint.cp_upper:.{digits}g} > {allowed:.{digits}g}{why}"
+    )
+    return EXIT_FAIL
+
+
+def _limit_text(r) -> str:
+    import pandas as pd
+
+    unit = "" if r.unit in ("", "-") else f" {r.unit}"
+    if not pd.isna(r["min"]) and not pd.isna(r["max"]):
+        return f"in [{r['min']:g}, {r['max']:g}]{unit}"
+    if not pd.isna(r["max"]):
+        return f"<= {r['max']:g}{unit}"
+    return f">= {r['min']:g}{unit}"
+
+
+def _digits_apart(x: float, ref: float, start: int = 4, most: int = 12) -> int:
+    """Significant digits that show x and ref apart (``start`` when they already differ; at
+    most ``most``: closer values print alike, and equal ones equal)."""
+    import math
+
+    if not (math.isfinite(x) and math.isfinite(ref)):
+        return start
+    return next((d for d in range(start, most + 1) if f"{x:.{d}g}" != f"{ref:.{d}g}"), most)
+
+
+def _stopped_text(stop: dict, confidence: float) -> str:
+    """The line that says how the bounds of a run that stopped by its rule account for its looks."""
+    rank = "no rank at this look" if stop["rank"] is None else f"rank x({stop['rank']})"
+    fixed = "" if stop["fixed_n_rank"] is None else f" in place of the fixed-n x({stop['fixed_n_rank']})"
+    older = "" if stop["spending_recorded"] else " (the file predates the design's record: it applies to any stop)"
+    return (
+        f"stop rule {stop['rule']}: {stop['reason']} at n = {stop['stopped_at']}, look {stop['look']} of {stop['looks']} "
+        f"(every {stop['check_every']} samples up to max n {stop['max_n']}); the bounds hold at whatever look the run "
+        f"stopped: repeated confidence bounds over those looks (error spending {stop['spending']}, exact binomial "
+        f"crossing probabilities; docs/verification.md): confidence {confidence:.6g} over all the looks asks this look "
+        f"for {stop['look_confidence']:.6g}, {rank}{fixed}{older}"
+    )
 
 
 def _parse_samples(text: str) -> list[int]:

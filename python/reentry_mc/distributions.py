@@ -24,6 +24,9 @@ compares each with ``scipy.stats`` itself):
   ``reentry_mc.stats.sensitivity.spearman``).
 - :func:`beta_ppf`, :func:`beta_isf`: the regularized incomplete beta function's
   inverses (``betaincinv``, ``betainccinv``: Boost's ``ibeta_inv`` and ``ibetac_inv``).
+- :func:`binom_pmf`: P(B = k) of B ~ Binomial(n, p), from the log-gamma function
+  (``gammaln``, ``xlogy``, ``xlog1py``), for the recursions of
+  :mod:`reentry_mc.stats.sequential`.
 - :func:`binom_cdf`, :func:`binom_sf`: P(B <= k) and P(B > k) of B ~ Binomial(n, p)
   (and :func:`binom_normal_quantile`, where the searches for exact ranks start),
   for the ranks of order statistics, as Boost's binomial (SciPy's ``binom``) has them:
@@ -48,6 +51,7 @@ __all__ = [
     "rank_average",
     "beta_ppf",
     "beta_isf",
+    "binom_pmf",
     "binom_cdf",
     "binom_sf",
     "binom_normal_quantile",
@@ -159,6 +163,14 @@ def beta_isf(q, a, b):
     """The inverse survival function of Beta(a, b) at q: x with 1 - I_x(a, b) = q (from the
     complement directly: no cancellation near 1)."""
     return special.betainccinv(a, b, q)
+
+
+def binom_pmf(k, n, p):
+    """P(B = k), B ~ Binomial(n, p), for integers 0 <= k <= n and 0 < p < 1:
+    ``exp(ln C(n, k) + k ln p + (n - k) ln(1 - p))`` (relative error below 1e-9 for n up to 1e5)."""
+    k = np.asarray(k, dtype=float)
+    log_c = special.gammaln(n + 1.0) - special.gammaln(k + 1.0) - special.gammaln(n - k + 1.0)
+    return np.exp(log_c + special.xlogy(k, p) + special.xlog1py(n - k, -p))
 
 
 def binom_cdf(k, n, p):

@@ -218,19 +218,31 @@ def _verdict_class(v: str) -> str:
     return "v-" + str(v).replace(" ", "-")
 
 
+def _digits_apart(x: float, ref: float, start: int = 4, most: int = 12) -> int:
+    """Significant digits that show x and ref apart (a bound of 0.010005 beside an allowed 0.01)."""
+    if not (np.isfinite(x) and np.isfinite(ref)):
+        return start
+    return next((d for d in range(start, most + 1) if f"{x:.{d}g}" != f"{ref:.{d}g}"), most)
+
+
 def _limits_verdict_html(t: pd.DataFrame, source: str) -> str:
     at = t.attrs
-    cov, conf = at["coverage"], at["confidence"]
+    cov, conf, used = at["coverage"], at["confidence"], at.get("confidence_used", at["confidence"])
+    allowed = 1.0 - cov
     rows = []
-    for r in t.itertuples():
-        if r.side == "max":
+    order = [len(t) - 1] + list(range(len(t) - 1))  # all limits jointly first: it decides; then limit by limit
+    for r in t.iloc[order].itertuples():
+        every = pd.isna(r.min) and pd.isna(r.max)  # the joint row of several limits
+        if every:
+            limit = "every limit"
+        elif r.side == "max":
             limit = f"&le; {_fmt(r.max)}"
         elif r.side == "min":
             limit = f"&ge; {_fmt(r.min)}"
         else:
             limit = f"in [{_fmt(r.min)}, {_fmt(r.max)}]"
         unit = "" if r.unit in ("", "-") else f" {_esc(r.unit)}"
-        if r.side == "either":
+        if r.side == "either" or every:
             tol = "&ndash;"
         elif np.isinf(r.tolerance_bound):
             tol = "&infin; (failed samples reach its rank)"
@@ -240,27 +252,42 @@ def _limits_verdict_html(t: pd.DataFrame, source: str) -> str:
                 + unit
                 + ("" if pd.isna(r.rank) else f' <span class="ci">x<sub>({int(r.rank)})</sub></span>')
             )
+        name = f"<b>{_esc(r.statistic)}</b>" if r.side == "joint" else f"<code>{_esc(r.statistic)}</code>"
+        cp = f"{r.cp_upper:.{_digits_apart(r.cp_upper, allowed)}g}"
         rows.append(
             f'<tr data-quantity="{_esc(r.quantity)}" data-side="{_esc(r.side)}" data-verdict="{_esc(r.verdict)}">'
-            f'<th scope="row"><code>{_esc(r.statistic)}</code></th><td>{limit}{unit}</td><td>{_esc(r.side)}</td>'
-            f"<td>{int(r.n_outside)}</td><td>{r.fraction_outside:.4g}</td><td>{r.cp_upper:.4g}</td><td>{tol}</td>"
+            f'<th scope="row">{name}</th><td>{limit}{unit}</td><td>{_esc(r.side)}</td>'
+            f"<td>{int(r.n_outside)}</td><td>{r.fraction_outside:.4g}</td><td>{cp}</td><td>{tol}</td>"
             f'<td><span class="badge {_verdict_class(r.verdict)}">{_esc(r.verdict)}</span></td></tr>'
         )
     overall = at["verdict"]
     why = ""
     if overall == "NOT ENOUGH SAMPLES":
         why = f" &mdash; {at['n']} samples; at least {at['required_n']} are needed to demonstrate the requirement"
+    stop = at.get("sequential")
+    stopped = (
+        ""
+        if stop is None
+        else (
+            f"<p class='ci' id='verdict-stop'>The run stopped by its rule <code>{_esc(stop['rule'])}</code> "
+            f"({_esc(stop['reason'])}) at n = {stop['stopped_at']}, look {stop['look']} of {stop['looks']}: the bounds "
+            f"are repeated confidence bounds over its looks (error spending {_esc(stop['spending'])}), which hold at "
+            f"whatever look it stopped; {100 * conf:.4g} % over all the looks asks this look for {100 * used:.6g} %.</p>"
+        )
+    )
     return (
         f'<p class="headline"><span class="badge big {_verdict_class(overall)}" id="verdict-value">{_esc(overall)}</span> '
-        f"each limit must hold for at least {100 * cov:.4g} % of the cases, shown with {100 * conf:.4g} % confidence "
+        f"at least {100 * cov:.4g} % of the cases inside every limit, shown with {100 * conf:.4g} % confidence "
         f"(limits file <code>{_esc(os.path.basename(source))}</code>){why}</p>"
         f"<table id='verdict-table'><thead><tr><th>quantity at deployment</th><th>limit</th><th>side</th><th>samples outside</th>"
-        f"<th>fraction outside</th><th>its upper bound ({100 * conf:.4g} %)</th><th>tolerance bound {100 * cov:.4g} / {100 * conf:.4g}</th>"
+        f"<th>fraction outside</th><th>its upper bound ({100 * used:.6g} %)</th><th>tolerance bound {100 * cov:.4g} / {100 * used:.6g}</th>"
         f"<th>verdict</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+        f"{stopped}"
         f"<p class='ci'>n = {at['n']} samples, {at['n_failed']} failed (a failed sample counts as outside every limit); "
-        f"rates are bounded in magnitude. PASS when the one-sided Clopper-Pearson upper bound of the fraction outside is at most "
-        f"{1 - cov:.4g}, i.e. the one-sided order-statistic tolerance bound x<sub>(r)</sub> lies inside the limit "
-        f"(docs/verification.md).</p>"
+        f"rates are bounded in magnitude. <b>All limits jointly</b> counts the samples outside at least one limit (once) "
+        f"and decides the verdict; the rows below it say which limit is the problem. PASS when the one-sided "
+        f"Clopper-Pearson upper bound of the fraction outside is at most {allowed:.4g}, i.e. the one-sided order-statistic "
+        f"tolerance bound x<sub>(r)</sub> lies inside the limit (docs/verification.md).</p>"
     )
 
 

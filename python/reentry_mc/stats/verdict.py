@@ -1,8 +1,10 @@
 """Requirements verified by order statistics: the verdict a recovery designer can sign.
 
-A requirement is "each limit holds for at least ``coverage`` of the cases, shown with
-``confidence``" (e.g. 99 % of cases at 90 % confidence). For each limit on a quantity of
-a results file (at deployment), with n samples of which k fall outside the limit:
+A requirement is "at least ``coverage`` of the cases are inside every limit, shown with
+``confidence``" (e.g. 99 % of cases at 90 % confidence): the limits hold jointly. The
+verdict is that of the row of **all limits jointly** (the samples outside at least one
+limit, each counted once); the rows of each limit say which one is the problem (each may
+pass while the joint row fails). For each row, with n samples of which k fall outside:
 
 - the observed fraction outside, ``k / n``;
 - its **one-sided Clopper-Pearson upper bound** at ``confidence`` (Clopper & Pearson
@@ -33,6 +35,11 @@ Semantics:
   outside **either** side: a third row (side ``"either"``) counts the samples below the
   minimum or above the maximum, and its Clopper-Pearson bound must be at most
   ``1 - coverage``. The limit passes when that row passes (which implies both sides pass).
+- A frame must carry the run's metadata (``rm.read_results``; ``pd.read_parquet`` drops
+  it): it says whether the samples are independent and whether the run stopped by a rule.
+  A run that stopped by its rule (``until``) is judged at the look it stopped at with the
+  repeated bounds of :mod:`reentry_mc.stats.sequential`, which hold whatever look a rule
+  chose: the rank r of that look, and the Clopper-Pearson bound at the look's confidence.
 
 The limits file (TOML)::
 
@@ -439,54 +446,146 @@ def as_limits(limits) -> Limits:
 
 
 # ====================================================================== the verdict
-def limit_values(df: pd.DataFrame, quantity: str, *, fill: float) -> np.ndarray:
+def limit_values(df: pd.DataFrame, quantity: str, *, fill: float, ok: np.ndarray | None = None) -> np.ndarray:
     """The values a limit on ``quantity`` judges, one per sample: ``|x|`` for a rate, and
-    ``fill`` (+inf or -inf) for a failed sample or a NaN value (outside every limit)."""
+    ``fill`` (+inf or -inf) for a failed sample or a NaN value (outside every limit).
+    ``ok``: the samples whose status is ok (default: from ``df``)."""
     x = df[quantity].to_numpy(dtype=np.float64, na_value=np.nan)
     if is_rate(quantity):
         x = np.abs(x)
-    ok = df["status"].eq(_OK).fillna(False).to_numpy(dtype=bool)
+    if ok is None:
+        ok = ok_samples(df)
     return np.where(ok & ~np.isnan(x), x, fill)
 
 
+def ok_samples(df: pd.DataFrame) -> np.ndarray:
+    """The samples whose status is ok (a boolean array)."""
+    return df["status"].eq(_OK).fillna(False).to_numpy(dtype=bool)
+
+
+#: The side of the row that judges every limit at once.
+JOINT = "joint"
+#: The quantity and statistic of that row.
+JOINT_LABEL = "all limits jointly"
+#: How a frame of one's own samples declares them independent draws of a fixed-n run.
+DECLARE_RANDOM = "df.attrs['design'] = 'random'"
+
+
 def _row(
-    lim: Limit, side: str, n: int, n_failed: int, k: int, req: Requirement, bound: float, rank: int | None, unit: str
+    quantity: str,
+    statistic: str,
+    side: str,
+    lo: float,
+    hi: float,
+    unit: str,
+    n: int,
+    n_failed: int,
+    k: int,
+    confidence: float,
+    rank: int | None,
 ) -> dict:
-    upper = cp_upper(k, n, req.confidence)
-    if tolerance_rank(n, req.coverage, req.confidence) is None:
+    # the verdict of every row by the count: at most n - r samples outside, r the upper rank (the
+    # tolerance bound inside a one-sided limit, the same as the Clopper-Pearson bound at most 1 - coverage)
+    if rank is None:
         verdict = NOT_ENOUGH
-    elif side == "either":
-        verdict = PASS if upper <= 1.0 - req.coverage else FAIL
-    else:  # the tolerance bound inside the limit, i.e. k <= n - r (the same as the CP criterion)
-        inside = bound <= lim.max if side == "max" else bound >= lim.min
-        verdict = PASS if inside else FAIL
+    else:
+        verdict = PASS if k <= n - rank else FAIL
     return {
-        "quantity": lim.quantity,
-        "statistic": lim.label,
+        "quantity": quantity,
+        "statistic": statistic,
         "side": side,
-        "min": lim.min if side in ("min", "either") else math.nan,
-        "max": lim.max if side in ("max", "either") else math.nan,
+        "min": lo,
+        "max": hi,
         "unit": unit,
         "n": n,
         "n_failed": n_failed,
         "n_outside": k,
         "fraction_outside": k / n,
-        "cp_upper": upper,
-        "tolerance_bound": bound,
-        "rank": rank,
+        "cp_upper": cp_upper(k, n, confidence),
+        "tolerance_bound": math.nan,
+        "rank": None,
         "verdict": verdict,
     }
 
 
+def _order_statistic(x: np.ndarray, rank: int | None) -> float:
+    return math.nan if rank is None else float(np.partition(x, rank - 1)[rank - 1])
+
+
+def _check_metadata(df: pd.DataFrame) -> None:
+    """A frame must carry the run's metadata (its design, its stop rule): refuse one without."""
+    at = df.attrs
+    if at.get("package") == "reentry-mc" or at.get("design") == "random":
+        return
+    raise invalid(
+        "df",
+        "a frame without the run's metadata (df.attrs holds no reentry-mc metadata: pd.read_parquet drops it)",
+        "a frame read with rm.read_results(path), or the results file's path: the metadata says whether the samples "
+        "are independent (a Sobol design is not) and whether the run stopped by a rule (its bounds then account for "
+        f"the looks); for samples of your own, independent and of a fixed n, set {DECLARE_RANDOM}",
+    )
+
+
+def _stopped(df: pd.DataFrame, n: int, req: Requirement) -> dict | None:
+    """The repeated-bound design of a run that stopped by a rule (None for a fixed-n run):
+    the look it stopped at, the rank and confidence of that look for the requirement."""
+    from . import sequential
+
+    until = df.attrs.get("until")
+    if not until:
+        return None
+    if "stopped_at" not in until:
+        raise invalid("df", "a stop rule's metadata without stopped_at", "the metadata a run with until writes")
+    if n != int(until["stopped_at"]):
+        raise invalid(
+            "df",
+            f"{n} of the {until['stopped_at']} samples of a run that stopped by its rule",
+            "the whole run: its bounds account for the look it stopped at, not for a part of it",
+        )
+    recorded = (until.get("sequential") or {}).get("spending")
+    if recorded is not None and recorded != sequential.SPENDING:
+        raise invalid(
+            "df",
+            f"a run whose repeated bounds spend the error as {recorded!r}",
+            f"the spending this version knows ({sequential.SPENDING}): verify it with the version that wrote it",
+        )
+    looks = sequential.looks_of(until)
+    j = looks.index(n)
+    r = sequential.rank(j, req.coverage, req.confidence, looks)
+    first = sequential.first_look_with_rank(req.coverage, req.confidence, looks)
+    return {
+        "rule": until.get("rule"),
+        "reason": until.get("reason"),
+        "stopped_at": n,
+        "max_n": looks.max_n,
+        "check_every": looks.every,
+        "looks": looks.count,
+        "look": j,
+        "rank": r,
+        "fixed_n_rank": tolerance_rank(n, req.coverage, req.confidence),
+        "look_confidence": sequential.look_confidence(j, req.coverage, req.confidence, looks),
+        "required_n": None if first is None else looks.size(first),
+        "spending": sequential.SPENDING,
+        "spending_recorded": recorded is not None,
+        "method": sequential.METHOD,
+    }
+
+
 def verify(df, limits, *, coverage: float | None = None, confidence: float | None = None) -> pd.DataFrame:
-    """Verify a Monte Carlo run against a limits file: the verdict, limit by limit.
+    """Verify a Monte Carlo run against a limits file: the verdict, limit by limit and for
+    all limits jointly.
 
     Parameters
     ----------
     df : pandas.DataFrame or path
-        A results frame (``rm.read_results``) or a results file / dataset folder. Every
-        row counts: a sample that failed (``status != "ok"``) counts as outside every
-        limit. A Sobol design is refused (the order statistics need independent samples).
+        A results frame (``rm.read_results``, with the run's metadata in ``df.attrs``) or a
+        results file / dataset folder. Every row counts: a sample that failed
+        (``status != "ok"``) counts as outside every limit. A Sobol design is refused (the
+        order statistics need independent samples), and so is a frame without the run's
+        metadata (``pd.read_parquet`` drops it; for samples of one's own, independent and of a
+        fixed n, set ``df.attrs["design"] = "random"``). A run that stopped by its rule
+        (``until``) is judged with the repeated bounds of
+        :mod:`reentry_mc.stats.sequential` at the look it stopped at.
     limits : path, mapping or Limits
         The limits file (see the module docstring), its parsed mapping, or
         :func:`read_limits`' result.
@@ -496,27 +595,36 @@ def verify(df, limits, *, coverage: float | None = None, confidence: float | Non
     Returns
     -------
     pandas.DataFrame
-        One row per limit bound (and an ``"either"`` row for a two-sided limit):
-        ``quantity``, ``statistic`` (``|x|`` for a rate), ``side`` (``max``, ``min``,
-        ``either``), ``min``, ``max`` (the bound(s) the row checks), ``unit``, ``n``,
-        ``n_failed``, ``n_outside``, ``fraction_outside``, ``cp_upper`` (one-sided
-        Clopper-Pearson upper bound of the fraction outside at the confidence),
-        ``tolerance_bound`` (one-sided order-statistic tolerance bound for the coverage
-        at the confidence; +inf/-inf when failed samples reach its rank; NaN for an
-        ``either`` row and when no rank exists), ``rank`` (ascending rank of that order
-        statistic), ``verdict`` (``PASS``, ``FAIL``, ``NOT ENOUGH SAMPLES``).
-        ``.attrs``: ``coverage``, ``confidence``, ``n``, ``n_failed``, ``status_counts``,
-        ``required_n`` (for no failure), ``verdict`` (overall: NOT ENOUGH SAMPLES when n is
-        too small, else FAIL when any row fails, else PASS), ``limits_source``, ``method``.
+        One row per limit bound (and an ``"either"`` row for a two-sided limit), then the
+        row of all limits jointly (side ``"joint"``: the samples outside at least one limit,
+        a failed sample counted once): ``quantity``, ``statistic`` (``|x|`` for a rate),
+        ``side`` (``max``, ``min``, ``either``, ``joint``), ``min``, ``max`` (the bound(s)
+        the row checks), ``unit``, ``n``, ``n_failed``, ``n_outside``, ``fraction_outside``,
+        ``cp_upper`` (one-sided Clopper-Pearson upper bound of the fraction outside at the
+        confidence used), ``tolerance_bound`` (one-sided order-statistic tolerance bound for
+        the coverage; +inf/-inf when failed samples reach its rank; NaN for an ``either``
+        row, for the joint row of more than one bound and when no rank exists), ``rank``
+        (ascending rank of that order statistic), ``verdict`` (``PASS``, ``FAIL``, ``NOT
+        ENOUGH SAMPLES``). With a single one-sided limit the joint row equals its row.
+        ``.attrs``: ``coverage``, ``confidence`` (the requirement's), ``confidence_used``
+        (the confidence of the bounds: the requirement's for a fixed-n run, the look's for a
+        run that stopped by its rule), ``n``, ``n_failed``, ``status_counts``,
+        ``required_n`` (for no failure), ``verdict`` (overall: NOT ENOUGH SAMPLES when no
+        rank exists, else the joint row's: PASS only when at least ``coverage`` of the cases
+        are inside every limit at once), ``limits_source``, ``method``, ``sequential`` (the
+        stopped run's design, None for a fixed-n run).
 
     Examples
     --------
     >>> import pandas as pd
     >>> df = pd.DataFrame({"status": ["ok"] * 300, "r_deploy_dps": [-50.0, 50.0, 10.0] * 100})
+    >>> df.attrs["design"] = "random"  # samples of one's own: independent, n fixed in advance
     >>> t = verify(df, {"requirement": {"coverage": 0.99, "confidence": 0.9}, "limits": {"r_deploy_dps": {"max": 60}}})
     >>> r = t.iloc[0]
     >>> r.statistic, int(r.n_outside), float(r.tolerance_bound), int(r["rank"]), r.verdict, t.attrs["verdict"]
     ('|r_deploy_dps|', 0, 50.0, 300, 'PASS', 'PASS')
+    >>> list(t.side)
+    ['max', 'joint']
     """
     lim = as_limits(limits)
     req = lim.requirement
@@ -536,6 +644,7 @@ def verify(df, limits, *, coverage: float | None = None, confidence: float | Non
             "a run of independent random samples (design 'random'): the order statistics "
             "of a verdict need independent samples",
         )
+    _check_metadata(df)
     n = len(df)
     if n == 0:
         raise invalid("df", "0 samples", "a results frame with at least one sample")
@@ -550,42 +659,72 @@ def verify(df, limits, *, coverage: float | None = None, confidence: float | Non
                 line=L.line,
                 path=lim.source,
             )
-    ok = df["status"].eq(_OK).fillna(False).to_numpy(dtype=bool)
+    stop = _stopped(df, n, req)
+    if stop is None:
+        rank, used, need = tolerance_rank(n, req.coverage, req.confidence), req.confidence, None
+    else:
+        rank, used, need = stop["rank"], stop["look_confidence"], stop["required_n"]
+    if rank is None and stop is not None:
+        used = req.confidence  # no rank at this look: the Clopper-Pearson column at the requirement's confidence
+    ok = ok_samples(df)
     n_failed = int((~ok).sum())
     rows = []
+    outside_any = np.zeros(n, dtype=bool)
     for L in lim.limits:
         unit = known.get(L.quantity, "")
-        hi = limit_values(df, L.quantity, fill=math.inf)
-        lo = limit_values(df, L.quantity, fill=-math.inf)
+        hi = limit_values(df, L.quantity, fill=math.inf, ok=ok)
+        lo = limit_values(df, L.quantity, fill=-math.inf, ok=ok)
         out_hi = hi > L.max if L.max is not None else np.zeros(n, dtype=bool)
         out_lo = lo < L.min if L.min is not None else np.zeros(n, dtype=bool)
+        outside_any |= out_hi | out_lo
         if L.min is not None:
-            b, r = tolerance_bound(lo, req.coverage, req.confidence, upper=False)
-            rows.append(_row(L, "min", n, n_failed, int(out_lo.sum()), req, b, r, unit))
+            r = None if rank is None else n + 1 - rank
+            k = int(out_lo.sum())
+            row = _row(L.quantity, L.label, "min", L.min, math.nan, unit, n, n_failed, k, used, rank)
+            rows.append(dict(row, tolerance_bound=_order_statistic(lo, r), rank=r))
         if L.max is not None:
-            b, r = tolerance_bound(hi, req.coverage, req.confidence, upper=True)
-            rows.append(_row(L, "max", n, n_failed, int(out_hi.sum()), req, b, r, unit))
+            k = int(out_hi.sum())
+            row = _row(L.quantity, L.label, "max", math.nan, L.max, unit, n, n_failed, k, used, rank)
+            rows.append(dict(row, tolerance_bound=_order_statistic(hi, rank), rank=rank))
         if L.min is not None and L.max is not None:
             # a failed sample is outside once (out_hi and out_lo both hold for it)
-            rows.append(_row(L, "either", n, n_failed, int((out_hi | out_lo).sum()), req, math.nan, None, unit))
+            k = int((out_hi | out_lo).sum())
+            rows.append(_row(L.quantity, L.label, "either", L.min, L.max, unit, n, n_failed, k, used, rank))
+    bounds = [r for r in rows if r["side"] in ("min", "max")]
+    k = int(outside_any.sum())  # a sample outside several limits (a failed one: all of them) counts once
+    joint = _row(JOINT_LABEL, JOINT_LABEL, JOINT, math.nan, math.nan, "", n, n_failed, k, used, rank)
+    if len(lim.limits) == 1:  # the joint row of a single limit is its row (its "either" row when two-sided)
+        same = bounds[0] if len(bounds) == 1 else rows[-1]
+        joint.update({c: same[c] for c in ("min", "max", "unit", "tolerance_bound", "rank")})
+    rows.append(joint)
     t = pd.DataFrame(rows)
     t["rank"] = t["rank"].astype("Int64")
-    verdicts = set(t["verdict"])
-    overall = NOT_ENOUGH if NOT_ENOUGH in verdicts else FAIL if FAIL in verdicts else PASS
+    overall = NOT_ENOUGH if rank is None else joint["verdict"]
     counts = df["status"].value_counts(dropna=False)
+    method = (
+        "one-sided Clopper-Pearson upper bound of the fraction outside (1934); one-sided order-statistic tolerance "
+        "bound x_(r), r the smallest rank with P(Binomial(n, coverage) <= r - 1) >= confidence (Wilks 1941; Hahn & "
+        "Meeker 1991); the joint row counts the samples outside at least one limit; failed samples count as outside "
+        "every limit; rates (*_dps) bounded in magnitude"
+    )
+    if stop is not None:
+        method += (
+            f"; the run stopped by its rule at look {stop['look']} of {stop['looks']}: {stop['method']}, at the look's "
+            f"confidence {used:.6g} for {req.confidence:.6g}"
+        )
     t.attrs.update(
         {
             "coverage": req.coverage,
             "confidence": req.confidence,
+            "confidence_used": used,
             "n": n,
             "n_failed": n_failed,
             "status_counts": {str(k): int(v) for k, v in counts.items()},
-            "required_n": required_n(req.coverage, req.confidence),
+            "required_n": required_n(req.coverage, req.confidence) if need is None else need,
             "verdict": overall,
             "limits_source": lim.source,
-            "method": "one-sided Clopper-Pearson upper bound of the fraction outside (1934); one-sided order-statistic tolerance "
-            "bound x_(r), r the smallest rank with P(Binomial(n, coverage) <= r - 1) >= confidence (Wilks 1941; Hahn & "
-            "Meeker 1991); failed samples count as outside every limit; rates (*_dps) bounded in magnitude",
+            "method": method,
+            "sequential": stop,
         }
     )
     return t
