@@ -1,7 +1,9 @@
-"""Stop when the answer is tight enough (issue 11): ``run --until RULE [--max-n N]``.
+"""Stop when the answer is tight enough: ``run --until RULE [--max-n N]``.
 
-The stop is checked against an independent computation on a fixed-n run (ranks by exact
-integer binomial sums, the estimate by ``numpy.percentile``), and the rows of a run that
+The stop is checked against an independent computation on a fixed-n run (the bound by the
+repeated rank of the look, whose design ``tests/test_sequential.py`` checks against an
+enumeration of every path; the fixed-n ranks by exact integer binomial sums; the estimate
+by ``numpy.percentile``), and the rows of a run that
 stopped by its rule equal, bit for bit, those of the fixed-n run of the size it stopped
 at: with 1 thread and a chunk size that does not divide the block, against 2 threads; on
 a Dask LocalCluster whose tasks do not end at the stop (the partition it falls in is cut);
@@ -22,11 +24,12 @@ import pytest
 
 import reentry_mc as rm
 from reentry_mc.errors import InvalidParameterError
+from reentry_mc.stats import sequential
 from reentry_mc.stats.stopping import parse_until
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 FAST = {"dt_s": 0.2, "trajectory_dt_s": 1.0}
-RULE, SEED = "r_deploy_dps:p99/90 rel 0.05", 3  # not met at 1024 samples, met at 2048 (checked below)
+RULE, SEED, MAX_N = "r_deploy_dps:p99/90 rel 0.08", 3, 8192  # not met at 1024 samples, met at 2048 (checked below)
 MODULE = [sys.executable, "-m", "reentry_mc.cli"]
 
 
@@ -42,11 +45,14 @@ def rank_exact(n: int, cov_pct: int, conf_pct: int) -> int | None:
     return None
 
 
-def independent_check(df: pd.DataFrame, m: int) -> tuple[float, float, bool]:
+def independent_check(df: pd.DataFrame, m: int, width: float = 0.08, max_n: int = MAX_N):
+    """The estimate, the bound (the look's repeated rank) and whether the rule holds at m samples."""
     x = np.where(df.status[:m] == "ok", np.abs(df.r_deploy_dps[:m]), np.inf)
-    bound = float(np.sort(x)[rank_exact(m, 99, 90) - 1])
+    looks = sequential.Looks(1024, max_n)
+    r = sequential.rank(looks.index(m), 0.99, 0.90, looks)
+    bound = float(np.sort(x)[r - 1])
     est = float(np.percentile(x, 99))
-    return est, bound, (bound - est) <= 0.05 * abs(est)
+    return est, bound, (bound - est) <= width * abs(est)
 
 
 @pytest.fixture(scope="module")
@@ -75,14 +81,19 @@ def test_the_run_stops_where_the_rule_first_holds_with_the_rows_of_a_fixed_run(f
     assert not met1 and met2, "the test's rule must stop at the second block"
     out = tmp_path / "u.parquet"
     got = rm.run_dispersions(
-        until=RULE, max_n=8192, seed=SEED, vehicle=vehicle, threads=1, chunk_size=300, out=out, progress=False, **FAST
+        until=RULE, max_n=MAX_N, seed=SEED, vehicle=vehicle, threads=1, chunk_size=300, out=out, progress=False, **FAST
     )
     assert_same_rows(got, fixed)
     assert_same_rows(rm.read_results(out), fixed)  # the file (its metadata written at close) reads as the same frame
     u = rm.read_metadata(out)["until"]
     assert rm.read_metadata(out)["n"] == 2048 and got.attrs["n"] == 2048
-    assert u["rule"] == RULE and u["stopped_at"] == 2048 and u["reason"] == "rule met" and u["max_n"] == 8192
-    assert u["estimate"] == pytest.approx(e2, rel=1e-12) and u["bound"] == b2 and u["rank"] == rank_exact(2048, 99, 90)
+    assert u["rule"] == RULE and u["stopped_at"] == 2048 and u["reason"] == "rule met" and u["max_n"] == MAX_N
+    looks = sequential.Looks(1024, MAX_N)
+    assert u["estimate"] == pytest.approx(e2, rel=1e-12) and u["bound"] == b2
+    assert u["rank"] == sequential.rank(2, 0.99, 0.90, looks) > rank_exact(2048, 99, 90)  # wider than a fixed n's
+    seq = u["sequential"]
+    assert seq["look"] == 2 and seq["looks"] == 8 and seq["rank"] == u["rank"]
+    assert seq["fixed_n_rank"] == rank_exact(2048, 99, 90) and seq["spending"] == sequential.SPENDING
     assert (
         [c[0] for c in u["checks"]] == [1024, 2048]
         and u["checks"][0][2] == b1
@@ -93,18 +104,15 @@ def test_the_run_stops_where_the_rule_first_holds_with_the_rows_of_a_fixed_run(f
 
 def test_on_dask_the_same_stop_and_rows(fixed, vehicle, tmp_path):
     distributed = pytest.importorskip("distributed")
-    rule = "r_deploy_dps:p99/90 rel 0.07"  # met at the first check (1024), which falls inside the second task's block
-    assert (
-        independent_check(fixed, 1024)[1] - independent_check(fixed, 1024)[0]
-        <= 0.07 * independent_check(fixed, 1024)[0]
-    )
+    rule = "r_deploy_dps:p99/90 rel 0.11"  # met at the first check (1024), which falls inside the second task's block
+    assert independent_check(fixed, 1024, width=0.11)[2]
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
     client = distributed.Client(cluster)
     try:
         out = tmp_path / "u.ds"
         got = rm.run_dispersions(
             until=rule,
-            max_n=8192,
+            max_n=MAX_N,
             seed=SEED,
             vehicle=vehicle,
             client=client,
@@ -121,6 +129,13 @@ def test_on_dask_the_same_stop_and_rows(fixed, vehicle, tmp_path):
     assert parts == [f"part-{a:012d}.parquet" for a in (0, 640)]  # blocks past 1024 removed, the second cut at 1024
     md = rm.read_metadata(out)
     assert md["n"] == 1024 and md["until"]["stopped_at"] == 1024 and md["until"]["reason"] == "rule met"
+    import pyarrow.parquet as pq
+
+    assert all(str(pq.read_schema(out / p).field("status").type) == "string" for p in parts)  # one schema
+    e1, b1, _ = independent_check(fixed, 1024, width=0.11)
+    assert (
+        md["until"]["bound"] == b1 and md["until"]["sequential"]["look"] == 1
+    )  # the same repeated bound as a local run
 
 
 def test_max_n_stops_a_rule_that_never_holds_and_the_progress_bar_shows_the_bound(fixed, tmp_path):
@@ -220,3 +235,72 @@ def test_api_and_cli_refuse_what_does_not_go_with_a_rule(tmp_path, capsys, monke
 
         assert re.search(needle, lines[0]), lines[0]
     assert not list(tmp_path.iterdir())
+
+
+def test_verify_on_a_stopped_run_uses_the_repeated_bounds_and_says_so(fixed, vehicle, tmp_path, capsys):
+    """End to end: a run that stopped by its rule at 2048 samples (look 2 of 8), verified against a
+    limit between the fixed-n tolerance bound and the repeated one: the same rows as a fixed-n run
+    of 2048 pass, the stopped run does not (its bound accounts for the looks), and the output says so."""
+    out = tmp_path / "u.parquet"
+    rm.run_dispersions(
+        until=RULE, max_n=MAX_N, seed=SEED, vehicle=vehicle, out=out, progress=False, return_frame=False, **FAST
+    )
+    df = rm.read_results(out)
+    assert len(df) == 2048 and df.attrs["until"]["stopped_at"] == 2048
+    x = np.sort(np.where(df.status == "ok", np.abs(df.r_deploy_dps), np.inf))
+    looks = sequential.Looks(1024, MAX_N)
+    fixed_r, repeated_r = rank_exact(2048, 95, 90), sequential.rank(2, 0.95, 0.90, looks)
+    assert fixed_r < repeated_r and x[fixed_r - 1] < x[repeated_r - 1]
+    limit = float((x[fixed_r - 1] + x[repeated_r - 1]) / 2)
+    lim = tmp_path / "l.toml"
+    lim.write_text(
+        f"[requirement]\ncoverage = 0.95\nconfidence = 0.90\n[limits]\nr_deploy_dps = {{ max = {limit!r} }}\n"
+    )
+    t = rm.verify(fixed, lim)  # the same rows, a run of n = 2048 planned in advance
+    assert t.attrs["sequential"] is None and t.attrs["verdict"] == "PASS" and t.iloc[0]["rank"] == fixed_r
+    t = rm.verify(out, lim)
+    assert t.attrs["verdict"] == "FAIL" and t.iloc[0]["rank"] == repeated_r
+    assert t.attrs["sequential"]["look"] == 2 and t.attrs["sequential"]["looks"] == 8
+    assert t.attrs["confidence_used"] == pytest.approx(sequential.look_confidence(2, 0.95, 0.90, looks))
+    assert t.iloc[0].tolerance_bound == x[repeated_r - 1] and t.iloc[-1].side == "joint"
+    from reentry_mc.cli import main
+
+    capsys.readouterr()
+    assert main(["verify", str(out), "--limits", str(lim)]) == 3
+    text = capsys.readouterr().out
+    assert f"stop rule {RULE}: rule met at n = 2048, look 2 of 8" in text, text
+    assert "repeated confidence bounds over those looks" in text and f"x({repeated_r})" in text
+    assert f"in place of the fixed-n x({fixed_r})" in text
+    with pytest.raises(rm.errors.InvalidParameterError, match="the whole run"):
+        rm.verify(df.iloc[:1024], lim)  # a part of a stopped run is not what its bounds account for
+    from reentry_mc.report import build_report
+
+    info = build_report(out, tmp_path / "r.html", limits=lim)  # the report's first screen says it too
+    assert info["verdict"] == "FAIL"
+    page = (tmp_path / "r.html").read_text(encoding="utf-8")
+    head = page[page.index('<section id="verdict">') : page.index("</section>")]
+    assert "id='verdict-stop'" in head and "look 2 of 8" in head
+    assert head.index('data-side="joint"') < head.index('data-side="max"')
+
+
+def test_a_stopped_run_and_a_fixed_n_run_have_one_schema(tmp_path):
+    import pyarrow.parquet as pq
+
+    a, b = tmp_path / "fixed.parquet", tmp_path / "until.parquet"
+    rm.run_dispersions(n=40, seed=1, out=a, progress=False, return_frame=False, **FAST)
+    rm.run_dispersions(
+        until="r_deploy_dps:p99/90 abs 1e-9", max_n=40, seed=1, out=b, progress=False, return_frame=False, **FAST
+    )
+    sa, sb = pq.read_schema(a).remove_metadata(), pq.read_schema(b).remove_metadata()
+    assert sa.equals(sb), (sa, sb)
+    assert str(sa.field("status").type) == str(sb.field("status_detail").type) == "string"
+
+
+def test_the_width_is_infinite_not_nan_when_failed_samples_reach_the_estimate():
+    rule = parse_until("r_deploy_dps:p99/90 rel 0.02")
+    x = np.r_[np.arange(1.0, 981.0), np.full(44, np.inf)]  # 4 % failed: the P99 estimate itself is +inf
+    c = rule.evaluate(x)
+    assert c.estimate == math.inf and c.width == math.inf and not c.met
+    line = rule.describe(c)
+    assert "nan" not in line and "infinite (failed samples reach the bound)" in line
+    assert rule.width_text(0.0123) == "1.23%" and parse_until("r_deploy_dps:p99/90 abs 1").width_text(2.5) == "2.5"

@@ -343,19 +343,26 @@ def _cmd_run(a) -> int:
 
 
 def _print_until(path) -> None:
+    import math
+
     from .results import read_metadata
+    from .stats.stopping import parse_until
 
     u = read_metadata(path).get("until") or {}
-    r = u.get("rule", "")
-    width = (
-        (f"{u['width_at_stop']:.2%}" if u.get("mode") == "rel" else f"{u['width_at_stop']:.4g}")
-        if u.get("rank")
-        else "-"
+    rule = parse_until(u["rule"])
+    width = rule.width_text(u.get("width_at_stop", math.nan)) if u.get("rank") else "- (no bound yet)"
+    seq = u.get("sequential") or {}
+    design = (
+        f"; the bound x({u['rank']}) is the repeated one of look {seq['look']} of {seq['looks']} (fixed n: "
+        f"x({seq['fixed_n_rank']})): it keeps confidence {rule.confidence:g} at whatever look the run stops "
+        f"(docs/verification.md)"
+        if seq and u.get("rank")
+        else ""
     )
     print(
-        f"stopped at n = {u.get('stopped_at')}: {u.get('reason')} ({r}: bound {u.get('bound', float('nan')):.4g}, "
-        f"estimate {u.get('estimate', float('nan')):.4g}, {u.get('mode')} width {width}; checked every {u.get('check_every')} samples, "
-        f"max n {u.get('max_n')})"
+        f"stopped at n = {u.get('stopped_at')}: {u.get('reason')} ({u['rule']}: bound {u.get('bound', math.nan):.4g}, "
+        f"estimate {u.get('estimate', math.nan):.4g}, {u.get('mode')} width {width}; checked every "
+        f"{u.get('check_every')} samples, max n {u.get('max_n')}{design})"
     )
 
 

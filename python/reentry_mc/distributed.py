@@ -302,7 +302,7 @@ def run_distributed_until(
         in_flight = max(1, sum(client.nthreads().values())) + 1
     vjson = vehicle.to_json()
     sd = spec.to_dict()
-    tracker = StopTracker(rule)
+    tracker = StopTracker(rule, max_n=max_n, check_every=check_every)
     submitted = 0
     running = as_completed()
     pending: dict[int, Any] = {}

@@ -285,10 +285,13 @@ def run_dispersions(
         ``"r_deploy_dps:p99/90 rel 0.02"``, :mod:`reentry_mc.stats.stopping`): run in blocks
         of :data:`UNTIL_CHECK_EVERY` samples and stop at the first block boundary where the
         one-sided upper tolerance bound is within the width of the percentile estimate, or
-        at ``max_n``. Leave ``n`` out. The rows equal a fixed-n run of the size it stopped
+        at ``max_n``. The bound is the repeated tolerance bound of the looks up to ``max_n``
+        (:mod:`reentry_mc.stats.sequential`): it keeps its confidence at whatever look the
+        run stops. Leave ``n`` out. The rows equal a fixed-n run of the size it stopped
         at (any thread count, chunk size, and on Dask); ``df.attrs["until"]`` records the
         rule, ``stopped_at``, the ``reason`` (``"rule met"`` or ``"max_n reached"``), the
-        bound and estimate there and every check. The progress bar shows the current bound.
+        bound and estimate there, every check and the design (``sequential``) that
+        :func:`reentry_mc.verify` applies to the file. The progress bar shows the current bound.
     max_n : int, optional
         With ``until``: the most samples to run (default :data:`DEFAULT_MAX_N`).
     model : {"7state", "6dof"}
@@ -501,7 +504,7 @@ def run_dispersions(
     if rule is not None:
         from .stats.stopping import REASONS, StopTracker
 
-        tracker = StopTracker(rule)
+        tracker = StopTracker(rule, max_n=n, check_every=UNTIL_CHECK_EVERY)
         meta["n"] = None  # known when the rule stops the run (set_metadata below)
     with contextlib.ExitStack() as stack:
         # The core runs chunk k in a worker thread (the GIL released) while this thread samples
