@@ -104,7 +104,11 @@ INPUT_COLUMNS: list[str] = [p["name"] for p in _core.parameters() if p.get("requ
 #: The parachute's input columns (the core's ``parachute_*`` dispersion parameters): in a
 #: results file only when the run's vehicle has a ``[parachute]``, after :data:`INPUT_COLUMNS`.
 PARACHUTE_INPUT_COLUMNS: list[str] = [p["name"] for p in _core.parameters() if p.get("requires") == "parachute"]
-#: Output columns (after ``sample`` and the inputs) with their units, in file order.
+#: Output columns (after ``sample`` and the inputs) with their units, in file order. Their
+#: accuracy at a vehicle's default steps differs: the deployment state within about 2e-3
+#: deg/s, the peaks (``p_peak_maxq_dps`` 1.7 deg/s, ``alpha_dev_peak_deg`` 0.7 deg) and the
+#: max-q node (``t_maxq_s`` 0.2 s, ``qbar_max_pa`` 31 Pa) much less: docs/convergence.md,
+#: "Each column's accuracy at the default steps", measured for every column.
 OUTPUT_COLUMNS: dict[str, str] = {
     "status": "ok or the reason the sample failed",
     "status_detail": "what failed and where (empty when ok)",

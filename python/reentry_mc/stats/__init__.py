@@ -9,7 +9,9 @@
 - :mod:`~reentry_mc.stats.histories`: the dispersed envelope of kept time histories;
 - :mod:`~reentry_mc.stats.verdict`: requirements verified by order statistics (limits
   file, Clopper-Pearson and tolerance bounds, required n, the verdict);
-- :mod:`~reentry_mc.stats.stopping`: the stop rule of a run (``until``).
+- :mod:`~reentry_mc.stats.stopping`: the stop rule of a run (``until``);
+- :mod:`~reentry_mc.stats.sequential`: the repeated bounds of a run that stopped by its
+  rule (error spending over its looks), which hold at whatever look it stopped.
 """
 
 from .intervals import (
