@@ -121,10 +121,11 @@ def test_first_screen_shows_the_verdict(browser, pages, name):
     text = got["box"]["text"]
     if name == "limits":
         assert "FAIL" in text or "PASS" in text
-        for q in ("r_deploy_dps", "qbar_deploy_pa", "mach_deploy", "alpha_deploy_deg"):
+        for q in ("all limits jointly", "r_deploy_dps", "qbar_deploy_pa", "mach_deploy", "alpha_deploy_deg"):
             assert q in text
     else:
-        assert "P99 of |r|" in text and "P99.73 of |r|" in text and "P(|r| > 90 deg/s)" in text and "n = 120" in text
+        assert "P99 of |r|" in text and "P99.73 of |r|" in text and "n = 120" in text
+        assert "P(|r| > 90 deg/s or failed)" in text and "P(|r| > 90 deg/s | ok)" in text
     _screenshot(browser, pages / f"{name}.png")
     with open(pages / f"{name}.png", "rb") as f:
         assert f.read(8) == b"\x89PNG\r\n\x1a\n"

@@ -211,6 +211,7 @@ def test_too_few_samples_is_not_enough_whatever_the_data():
         and t.attrs["required_n"] == 230
     )
     assert pd.isna(t.iloc[0]["rank"]) and math.isnan(t.iloc[0].tolerance_bound)
+    assert t.iloc[-1].side == "joint" and t.iloc[-1].verdict == "NOT ENOUGH SAMPLES"  # the joint row as any row
     assert V.verify(frame(np.zeros(230)), lim).attrs["verdict"] == "PASS"
 
 

@@ -865,7 +865,8 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RULE",
         help="stop when the answer is tight enough: QUANTITY:pCOVERAGE/CONFIDENCE rel|abs WIDTH, "
         "e.g. 'r_deploy_dps:p99/90 rel 0.02' (the 90%%-confidence upper tolerance bound of |r| for 99%% coverage within "
-        "2%% of the P99 estimate); checked every 1024 samples; no -n",
+        "2%% of the P99 estimate); checked every 1024 samples and at --max-n, the bound a repeated one that keeps its "
+        "confidence at whatever check the run stops (docs/verification.md); no -n",
     )
     s.add_argument(
         "--max-n", type=int, default=None, metavar="N", help="with --until: the most samples to run (default 100000)"
@@ -890,12 +891,14 @@ def build_parser() -> argparse.ArgumentParser:
         sub,
         "verify",
         "verify a results file against a limits file: PASS / FAIL / NOT ENOUGH SAMPLES",
-        "For each limit of the limits file (TOML: [requirement] coverage and confidence, [limits] QUANTITY = { min = .., "
-        "max = .. }) print the observed fraction of samples outside it, its one-sided Clopper-Pearson upper bound at the "
-        "confidence, the one-sided order-statistic tolerance bound of the quantity for the coverage at the confidence (with "
-        "its rank), and the verdict. Rates (*_dps) are bounded in magnitude; a failed sample counts as outside every limit; "
-        "a two-sided limit is judged on the fraction outside either side. Exit code: 0 all pass, 3 a limit fails, 4 not "
-        "enough samples (2 bad input). With --required-n: the sample count a requirement needs.",
+        "For all limits of the limits file jointly (TOML: [requirement] coverage and confidence, [limits] QUANTITY = "
+        "{ min = .., max = .. }), then for each, print the observed fraction of samples outside, its one-sided "
+        "Clopper-Pearson upper bound at the confidence, the one-sided order-statistic tolerance bound of the quantity for "
+        "the coverage at the confidence (with its rank), and the verdict: PASS when at least the coverage of the cases "
+        "are inside every limit, shown with the confidence. Rates (*_dps) are bounded in magnitude; a failed sample counts "
+        "as outside every limit; a two-sided limit is judged on the fraction outside either side; a run that stopped by "
+        "its rule (run --until) is judged with bounds that hold at whatever look it stopped. Exit code: 0 pass, 3 fail, "
+        "4 not enough samples (2 bad input). With --required-n: the sample count a requirement needs.",
         [
             "reentry-mc verify runs.parquet --limits limits.toml",
             "reentry-mc verify --required-n --coverage 0.99 --confidence 0.90 --failures 1",
@@ -911,7 +914,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--coverage",
         type=float,
         default=None,
-        help="fraction of cases a limit must hold for, in (0, 1), e.g. 0.99 (overrides the limits file's)",
+        help="fraction of cases that must be inside every limit, in (0, 1), e.g. 0.99 (overrides the limits file's)",
     )
     s.add_argument(
         "--confidence",
