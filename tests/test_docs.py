@@ -173,3 +173,22 @@ def test_every_test_cited_by_the_model_exists():
     # and the Rust test files it names exist
     for f in set(re.findall(r"`((?:aero/|dynamics/)?\w+\.rs)`", sec12)):
         assert (ROOT / "crates" / "reentry_core" / "src" / f).exists(), f
+
+
+def test_every_output_column_has_its_accuracy_in_convergence_md():
+    """docs/convergence.md states every output column's accuracy at the default steps (measured,
+    with the command): a column is named in a row of that table, by name or by a ``*_line_stretch*``
+    pattern."""
+    from fnmatch import fnmatch
+
+    from reentry_mc.results import OUTPUT_COLUMNS, TEXT_COLUMNS
+
+    text = (ROOT / "docs" / "convergence.md").read_text(encoding="utf-8")
+    head = "## Each column's accuracy at the default steps"
+    assert head in text
+    section = text[text.index(head) :].split("\n## ", 1)[0]
+    rows = [ln for ln in section.splitlines() if ln.startswith("| `") or ln.startswith("| **`")]
+    names = [n for ln in rows for n in re.findall(r"`([a-z_*]+)`", ln.split("|")[1])]
+    missing = [c for c in OUTPUT_COLUMNS if c not in TEXT_COLUMNS and not any(fnmatch(c, n) for n in names)]
+    assert not missing, missing
+    assert "```bash" in section  # the command that measures it
