@@ -342,7 +342,10 @@ def test_yaw_rate_statistics_threshold_probabilities():
     for t in (30, 45, 60, 90):
         k = int(np.count_nonzero(r > t))
         # over the ok samples, and (first, the conservative one) with every failed sample counted as exceeding
-        for name, kk, n in ((f"P(|r| > {t} deg/s | ok)", k, r.size), (f"P(|r| > {t} deg/s or failed)", k + 10, len(df))):
+        for name, kk, n in (
+            (f"P(|r| > {t} deg/s | ok)", k, r.size),
+            (f"P(|r| > {t} deg/s or failed)", k + 10, len(df)),
+        ):
             row = v.loc[name]
             ref = stats.binomtest(kk, n).proportion_ci(confidence_level=0.9, method="exact")
             assert row.value == kk / n
