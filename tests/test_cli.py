@@ -119,7 +119,7 @@ def test_run_then_stats(tmp_path, launcher):
     bad = int((df["status"] != "ok").sum())
     assert 0 < bad < n and bad == int((df["q0_dps"] == 3000.0).sum())
 
-    s = cli(["stats", "runs.parquet"], tmp_path, launcher)
+    s = cli(["stats", "runs.parquet", "--thresholds", "30,60"], tmp_path, launcher)
     assert s.returncode == 0, s.stderr
     out = s.stdout
     assert f"seed {seed}, n {n}" in out
@@ -128,7 +128,9 @@ def test_run_then_stats(tmp_path, launcher):
     got_counts = {k: int(v) for k, v in (item.rsplit(" ", 1) for item in status_line[len("status: ") :].split(", "))}
     assert got_counts == counts
 
-    want = rm.yaw_rate_statistics(pd.read_parquet(tmp_path / "runs.parquet")).set_index("statistic")
+    want = rm.yaw_rate_statistics(pd.read_parquet(tmp_path / "runs.parquet"), thresholds=[30, 60]).set_index(
+        "statistic"
+    )
     rows = _parse_yaw_table(out)
     assert list(rows) == list(want.index)
     for stat in ("mean", "std", "min", "P50", "P90", "max", "P(|r| > 60 deg/s)", "P(|r| > 30 deg/s)"):

@@ -209,10 +209,44 @@ def test_the_page_opens_with_the_verdict_without_limits(run, tmp_path):
         assert v == float(np.percentile(x, q)), q
         lo = float(row.split('data-ci-low="', 1)[1].split('"', 1)[0])
         assert lo <= v
-    for t in (30.0, 45.0, 60.0, 90.0):  # exceedance probabilities: fraction of |r| above t
+    # the exceedance thresholds: this run's P50, P90, P99, P99.9 rounded to two digits of the largest
+    qs = np.percentile(x, [50, 90, 99, 99.9])
+    step = 10.0 ** (np.floor(np.log10(qs.max())) - 1)
+    assert info["thresholds"] == sorted({float(f"{round(q / step) * step:.12g}") for q in qs})
+    for t in info["thresholds"]:  # exceedance probabilities: fraction of |r| above t
         row = head[head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s)"') :]
         assert float(row.split('data-value="', 1)[1].split('"', 1)[0]) == float(np.mean(x > t)), t
     assert "n = 120 samples" in head and "120 / 0" in head
+
+
+def test_thresholds_given_or_from_the_limits_file(run, tmp_path, capsys):
+    from reentry_mc.cli import main
+
+    _, path = run
+    x = _abs_r_ok(rm.read_results(path))
+    info = build_report(path, tmp_path / "t.html", thresholds=[30, 60])
+    assert info["thresholds"] == [30.0, 60.0]
+    page = (tmp_path / "t.html").read_text(encoding="utf-8")
+    head = page[page.index('<section id="verdict">') : page.index("</section>")]
+    import re
+
+    assert re.findall(r'data-statistic="P\(\|r\| &gt; ([^ ]+) deg/s\)"', head) == ["30", "60"]
+    assert "as given" in page[page.index("thresholds-note") :][:400]
+    # a limits file's bound on |r| is one of the thresholds, next to the ones chosen from the run
+    lim = _limits(tmp_path / "l.toml", 0.95, "r_deploy_dps = { max = 123.5 }\n")
+    info = build_report(path, tmp_path / "l.html", limits=lim)
+    assert 123.5 in info["thresholds"] and len(info["thresholds"]) >= 2
+    yaw = (tmp_path / "l.html").read_text(encoding="utf-8")
+    yaw = yaw[yaw.index("id='yaw-statistics'") :]
+    row = yaw[yaw.index('data-statistic="P(|r| &gt; 123.5 deg/s)"') :]
+    assert float(row.split('data-value="', 1)[1].split('"', 1)[0]) == float(np.mean(x > 123.5))
+    # the command line
+    capsys.readouterr()
+    assert main(["report", str(path), "-o", str(tmp_path / "c.html"), "--thresholds", "45,90"]) == 0
+    assert 'data-statistic="P(|r| &gt; 45 deg/s)"' in (tmp_path / "c.html").read_text(encoding="utf-8")
+    assert main(["report", str(path), "-o", str(tmp_path / "d.html"), "--thresholds", "45,ninety"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "invalid --thresholds: '45,ninety'" in err and not (tmp_path / "d.html").exists()
 
 
 def _limits(path, coverage, body):

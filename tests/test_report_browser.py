@@ -124,7 +124,7 @@ def test_first_screen_shows_the_verdict(browser, pages, name):
         for q in ("r_deploy_dps", "qbar_deploy_pa", "mach_deploy", "alpha_deploy_deg"):
             assert q in text
     else:
-        assert "P99 of |r|" in text and "P99.73 of |r|" in text and "P(|r| > 90 deg/s)" in text and "n = 120" in text
+        assert "P99 of |r|" in text and "P99.73 of |r|" in text and "P(|r| > " in text and "n = 120" in text
     _screenshot(browser, pages / f"{name}.png")
     with open(pages / f"{name}.png", "rb") as f:
         assert f.read(8) == b"\x89PNG\r\n\x1a\n"

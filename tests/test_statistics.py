@@ -323,7 +323,7 @@ def test_yaw_rate_statistics_absolute_vs_signed():
     r = df.loc[df.status == "ok", "r_deploy_dps"].to_numpy()
     assert (r < 0).any() and (r > 0).any()
     mag = yaw_rate_statistics(df).set_index("statistic")
-    sig = yaw_rate_statistics(df, absolute=False, thresholds_dps=(30.0,)).set_index("statistic")
+    sig = yaw_rate_statistics(df, absolute=False, thresholds=(30.0,)).set_index("statistic")
     assert mag.loc["P50", "value"] == pytest.approx(np.percentile(np.abs(r), 50))
     assert sig.loc["P50", "value"] == pytest.approx(np.percentile(r, 50))
     assert sig.loc["min", "value"] == r.min() < 0
@@ -334,7 +334,7 @@ def test_yaw_rate_statistics_absolute_vs_signed():
 def test_yaw_rate_statistics_threshold_probabilities():
     df = _results_table()
     r = np.abs(df.loc[df.status == "ok", "r_deploy_dps"].to_numpy())
-    tab = yaw_rate_statistics(df, thresholds_dps=(30.0, 45.0, 60.0, 90.0), confidence=0.9)
+    tab = yaw_rate_statistics(df, thresholds=(30.0, 45.0, 60.0, 90.0), confidence=0.9)
     v = tab.set_index("statistic")
     for t in (30, 45, 60, 90):
         row = v.loc[f"P(|r| > {t} deg/s)"]
@@ -345,6 +345,54 @@ def test_yaw_rate_statistics_threshold_probabilities():
         assert row.ci_high == pytest.approx(ref.high, abs=1e-10)
         assert row.unit == "-"
     assert tab.attrs["confidence"] == 0.9
+
+
+def test_default_thresholds_lie_inside_the_run_whatever_its_rates():
+    """A flat spin near 930 deg/s (the slim payload's) and a 60 deg/s one each get exceedance
+    thresholds inside their own distribution: no probability is 0 or 1 but the last, which
+    is below 1 % (fixed thresholds of 30-90 deg/s gave four probabilities of 1 for the first)."""
+    rng = np.random.default_rng(7)
+    for centre in (60.0, 930.0):
+        r = rng.normal(centre, 0.3 * centre, 4000)
+        df = pd.DataFrame({"status": ["ok"] * r.size, "r_deploy_dps": r})
+        tab = yaw_rate_statistics(df).set_index("statistic")
+        thresholds = tab.attrs["thresholds"]
+        assert tab.attrs["thresholds_source"] == "run" and len(thresholds) == 4
+        x = np.abs(r)
+        step = 10.0 ** (np.floor(np.log10(np.percentile(x, 99.9))) - 1)
+        for t, q in zip(thresholds, (50.0, 90.0, 99.0, 99.9)):
+            assert abs(t - np.percentile(x, q)) <= step / 2 + 1e-9  # the percentile, rounded
+            assert abs(t / step - round(t / step)) < 1e-9  # a round number
+            p = tab.loc[f"P(|r| > {t:g} deg/s)", "value"]
+            assert p == np.mean(x > t)
+            # P_q lies within half a step of t: the fraction above t is that above P_q, give or take the half step
+            assert np.mean(x > t + step / 2) <= 1 - q / 100 <= np.mean(x >= t - step / 2), (centre, t, p)
+        probabilities = [tab.loc[f"P(|r| > {t:g} deg/s)", "value"] for t in thresholds]
+        assert 0.0 < probabilities[-1] < 0.01 and probabilities[0] < 0.7
+
+
+def test_given_thresholds_are_the_rows():
+    df = _results_table()
+    r = np.abs(df.loc[df.status == "ok", "r_deploy_dps"].to_numpy())
+    tab = yaw_rate_statistics(df, thresholds=[25, 75.5])
+    exc = tab[tab.statistic.str.startswith("P(")]
+    assert list(exc.statistic) == ["P(|r| > 25 deg/s)", "P(|r| > 75.5 deg/s)"]
+    assert list(exc.value) == [np.mean(r > 25), np.mean(r > 75.5)]
+    assert tab.attrs["thresholds"] == [25.0, 75.5] and tab.attrs["thresholds_source"] == "given"
+    assert not yaw_rate_statistics(df, thresholds=[]).statistic.str.startswith("P(").any()
+    with pytest.raises(ValueError, match="thresholds"):
+        yaw_rate_statistics(df, thresholds=[30, float("nan")])
+
+
+def test_exceedance_thresholds_edge_cases():
+    from reentry_mc.stats import exceedance_thresholds
+
+    assert exceedance_thresholds([]) == () and exceedance_thresholds([np.nan]) == ()
+    assert exceedance_thresholds([0.0, 0.0]) == ()
+    assert exceedance_thresholds([5.0] * 10) == (5.0,)  # no spread: one threshold
+    # small rates: the step follows the largest percentile (P99.9 0.32 -> step 0.01; P50 0.21, P90 0.299)
+    x = np.linspace(0.1, 0.32, 1001)
+    assert exceedance_thresholds(x) == (0.21, 0.3, 0.32)
 
 
 def test_yaw_rate_statistics_percentile_ci_matches_function():

@@ -78,6 +78,7 @@ OPTIONS = {
     "worst": "--worst",
     "by": "--by",
     "limits": "--limits",
+    "thresholds": "--thresholds",
 }
 #: API words in messages, and what the command line calls them (a word that is part of a
 #: dotted vehicle-file key, such as ``integration.dt_s``, stays the key).
@@ -385,7 +386,24 @@ def _dask_client(address: str):
     return Client(address, timeout="20s"), None
 
 
-def _print_yaw(df) -> None:
+def _parse_thresholds(text):
+    """The --thresholds list (deg/s), or None for the thresholds chosen from the run."""
+    import math
+
+    if text is None:
+        return None
+    try:
+        out = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        out = []
+    if not out or not all(math.isfinite(x) for x in out):
+        raise ValueError(
+            f"invalid --thresholds: {text!r} (allowed: numbers in deg/s separated by commas, e.g. 30,60,90)"
+        )
+    return out
+
+
+def _print_yaw(df, thresholds=None) -> None:
     import pandas as pd
 
     from .stats import yaw_rate_statistics
@@ -395,7 +413,7 @@ def _print_yaw(df) -> None:
     if counts.get("ok", 0) == 0:
         print("no sample reached deployment: no statistics")
         return
-    t = yaw_rate_statistics(df)
+    t = yaw_rate_statistics(df, thresholds=thresholds)
     with pd.option_context("display.width", 160, "display.float_format", "{:.4g}".format):
         print("yaw rate |r| at parachute deployment (95% confidence intervals):")
         print(t.to_string(index=False))
@@ -407,10 +425,11 @@ def _cmd_stats(a) -> int:
     from .results import read_results
     from .stats import deployment_statistics
 
+    thresholds = _parse_thresholds(a.thresholds)
     df = read_results(a.results)
     md = df.attrs
     print(f"{a.results}: reentry-mc {md.get('version')}, seed {md.get('seed')}, n {md.get('n')}, dt {md.get('dt_s')} s")
-    _print_yaw(df)
+    _print_yaw(df, thresholds)
     if a.all and (df["status"] == "ok").any():
         t = deployment_statistics(df)
         with pd.option_context("display.width", 200, "display.max_rows", 500, "display.float_format", "{:.4g}".format):
@@ -564,7 +583,13 @@ def _cmd_report(a) -> int:
     from .report import build_report
 
     out = build_report(
-        a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force, limits=a.limits
+        a.results,
+        a.output,
+        table_csv=a.table,
+        table_parquet=a.table_parquet,
+        force=a.force,
+        limits=a.limits,
+        thresholds=_parse_thresholds(a.thresholds),
     )
     verdict = "" if out["verdict"] is None else f"; verdict: {out['verdict']}"
     print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok{verdict})")
@@ -695,6 +720,13 @@ DT_HELP = (
 )
 
 
+#: The --thresholds help of `stats` and `report`.
+THRESHOLDS_HELP = (
+    "|r| thresholds of the exceedance probabilities P(|r| > T), deg/s, separated by commas (default: chosen from "
+    "the run, round numbers near its P50, P90, P99 and P99.9)"
+)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import _core
 
@@ -814,10 +846,15 @@ def build_parser() -> argparse.ArgumentParser:
         "statistics at deployment of a results file",
         "Print the yaw-rate statistics at deployment (mean, std, percentiles with 95% confidence intervals, exceedance "
         "probabilities) of a results file or dataset folder.",
-        ["reentry-mc stats runs.parquet", "reentry-mc stats runs.parquet --all"],
+        [
+            "reentry-mc stats runs.parquet",
+            "reentry-mc stats runs.parquet --all",
+            "reentry-mc stats runs.parquet --thresholds 30,60,90",
+        ],
     )
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("--all", action="store_true", help="also every other deployment quantity")
+    s.add_argument("--thresholds", metavar="T1,T2,...", default=None, help=THRESHOLDS_HELP)
     s.set_defaults(func=_cmd_stats)
 
     s = _sub(
@@ -922,12 +959,19 @@ def build_parser() -> argparse.ArgumentParser:
             "reentry-mc report runs.parquet -o report.html",
             "reentry-mc report runs.parquet -o report.html --limits limits.toml",
             "reentry-mc report runs.parquet -o report.html --table envelope.csv --force",
+            "reentry-mc report runs.parquet -o report.html --thresholds 30,60,90",
         ],
     )
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("-o", "--output", required=True, help="output HTML file")
     s.add_argument(
         "--limits", metavar="TOML", default=None, help="limits file: the report opens with its PASS / FAIL table"
+    )
+    s.add_argument(
+        "--thresholds",
+        metavar="T1,T2,...",
+        default=None,
+        help=THRESHOLDS_HELP + "; with --limits the limits file's bound on r_deploy_dps is added to the chosen ones",
     )
     s.add_argument("--table", metavar="CSV", help="also write the deployment envelope table as CSV")
     s.add_argument("--table-parquet", metavar="PARQUET", help="also write the envelope table as parquet")

@@ -308,6 +308,42 @@ def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
     )
 
 
+#: Where the exceedance thresholds of the report came from, in words.
+THRESHOLDS_WHY = {
+    "run": "round numbers near this run's P50, P90, P99 and P99.9 of |r|",
+    "limits": "the limits file's bound on |r_deploy_dps| and round numbers near this run's P50, P90, P99 and P99.9 of |r|",
+    "given": "as given (<code>--thresholds</code>)",
+}
+
+
+def _yaw_table_html(yaw: pd.DataFrame, why: str) -> str:
+    """The yaw-rate statistics (the rows of ``reentry-mc stats``) with the origin of the thresholds."""
+    conf = int(round(100 * yaw.attrs.get("confidence", 0.95)))
+    rows = []
+    for r in yaw.itertuples():
+        lo, hi = float(r.ci_low), float(r.ci_high)
+        if not np.isfinite(lo) and not np.isfinite(hi):
+            ci = "&ndash;"
+        elif str(r.statistic).startswith("P("):
+            ci = f"[{_fmt(lo)}, {_fmt(hi)}]"
+        else:
+            ci = _ci_text(lo, hi)
+        unit = "" if r.unit in ("", "-") else _esc(r.unit)
+        rows.append(
+            f'<tr data-statistic="{_esc(r.statistic)}" data-value="{float(r.value)!r}" data-ci-low="{lo!r}" '
+            f'data-ci-high="{hi!r}"><th scope="row">{_esc(r.statistic)}</th><td>{_fmt(float(r.value))}</td>'
+            f"<td>{unit}</td><td>{ci}</td></tr>"
+        )
+    thr = ", ".join(f"{t:g}" for t in yaw.attrs.get("thresholds", []))
+    return (
+        f"<table id='yaw-statistics'><thead><tr><th>|r| at deployment</th><th>value</th><th>unit</th>"
+        f"<th>{conf} % CI</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+        f"<p class='ci' id='thresholds-note'>Exceedance thresholds {thr} deg/s: {THRESHOLDS_WHY.get(why, _esc(why))}; "
+        f"<code>--thresholds 30,60,90</code> on <code>reentry-mc report</code> and <code>reentry-mc stats</code> "
+        f"sets others.</p>"
+    )
+
+
 def _worst_html(
     wt: pd.DataFrame, tails: pd.DataFrame, order: list[str], labels: dict[int, str], by: str, units: dict
 ) -> str:
@@ -344,7 +380,14 @@ def _worst_html(
 
 # ------------------------------------------------------------------ main entry point
 def build_report(
-    results_path, out_html, table_csv=None, table_parquet=None, *, force: bool = False, limits=None
+    results_path,
+    out_html,
+    table_csv=None,
+    table_parquet=None,
+    *,
+    force: bool = False,
+    limits=None,
+    thresholds=None,
 ) -> dict:
     """Write one self-contained HTML report of a Monte Carlo results file.
 
@@ -373,6 +416,11 @@ def build_report(
         into its folder or histories), even with ``force``.
     limits : path, mapping or Limits, optional
         A limits file (:func:`reentry_mc.read_limits`): the report opens with its verdict.
+    thresholds : sequence of float, optional
+        The |r| thresholds (deg/s) of the exceedance probabilities. Default: chosen from
+        the run (:func:`reentry_mc.stats.tables.exceedance_thresholds`: round numbers near
+        its P50, P90, P99 and P99.9), with the limits file's bound on ``r_deploy_dps``
+        added when it has one.
 
     Returns
     -------
@@ -386,7 +434,8 @@ def build_report(
         (the inputs in the order of the drivers' panels and table), ``sobol`` (DataFrame
         of :func:`reentry_mc.stats.sensitivity.sobol_indices` for a run with
         ``design="sobol"`` whose samples are all ok, else None), ``worst`` (the worst
-        cases shown), ``replays`` (samples whose replayed histories are shown),
+        cases shown), ``thresholds`` (the exceedance thresholds, deg/s), ``replays``
+        (samples whose replayed histories are shown),
         ``figures`` (names of the embedded figures).
 
     Raises
@@ -418,7 +467,13 @@ def build_report(
     from .stats import sensitivity
     from .stats.histories import aligned_magnitudes, history_bands
     from .stats.intervals import percentile_ci
-    from .stats.tables import ok_values, running_percentile, status_counts, yaw_rate_statistics
+    from .stats.tables import (
+        exceedance_thresholds,
+        ok_values,
+        running_percentile,
+        status_counts,
+        yaw_rate_statistics,
+    )
     from .stats.verdict import as_limits, verify
     from .stats.worst_cases import DEFAULT_WORST, input_percentiles, worst_samples
 
@@ -465,8 +520,16 @@ def build_report(
     counts = status_counts(df)
     n_total, n_ok = int(len(df)), int(tab.attrs["n_ok"])
     verification = None if lim is None else verify(df, lim)
-    yaw = yaw_rate_statistics(df)
     abs_r = ok_values(df)
+    thresholds_why = "given"
+    if thresholds is None:
+        thresholds, thresholds_why = list(exceedance_thresholds(abs_r)), "run"
+        bounds = (
+            [] if lim is None else [x.max for x in lim.limits if x.quantity == HEADLINE_COLUMN and x.max is not None]
+        )
+        if bounds:
+            thresholds, thresholds_why = sorted(set(thresholds) | {float(b) for b in bounds}), "limits"
+    yaw = yaw_rate_statistics(df, thresholds=thresholds)
     figures: dict[str, str] = {}
     figures["yaw_rate_distribution"] = _png(mcp.yaw_rate_distribution(abs_r, (99.0, *percentile_ci(abs_r, 99.0))))
     ranks = sensitivity.rank_correlations(df)
@@ -721,6 +784,7 @@ of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its va
 <ul class="ci">{ci_html}</ul>
 <h2 id="yaw">Yaw rate at deployment</h2>
 {_img(figures["yaw_rate_distribution"], "Distribution of |r| at deployment: histogram, empirical CDF, exceedance (P99 marked)")}
+{_yaw_table_html(yaw, thresholds_why)}
 <h2 id="drivers">Drivers</h2>
 <p>The dispersed inputs by importance ({importance}), in the same order in the panels and the table.</p>
 {_img(figures["drivers"], "|r| at deployment against each dispersed input (binned means), most important first")}
@@ -760,6 +824,7 @@ P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its d
         "seed": meta.get("seed"),
         "version": meta.get("version"),
         "verdict": None if verification is None else verification.attrs["verdict"],
+        "thresholds": list(yaw.attrs["thresholds"]),
         "verification": verification,
         "histories": bool(have_hist),
         "envelope": tab,

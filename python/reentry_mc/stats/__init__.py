@@ -22,12 +22,13 @@ from .intervals import (
 )
 from .tables import (
     DEFAULT_PERCENTILES,
-    DEFAULT_THRESHOLDS_DPS,
     DEPLOYMENT_COLUMNS,
     ENVELOPE_QUANTITIES,
     ENVELOPE_STATISTICS,
+    THRESHOLD_PERCENTILES,
     deployment_statistics,
     envelope_table,
+    exceedance_thresholds,
     ok_values,
     running_percentile,
     status_counts,
@@ -37,7 +38,8 @@ from .verdict import cp_upper, read_limits, required_n, tolerance_bound, toleran
 
 __all__ = [
     "DEFAULT_PERCENTILES",
-    "DEFAULT_THRESHOLDS_DPS",
+    "THRESHOLD_PERCENTILES",
+    "exceedance_thresholds",
     "DEPLOYMENT_COLUMNS",
     "ENVELOPE_QUANTITIES",
     "ENVELOPE_STATISTICS",

@@ -146,11 +146,13 @@ def check_thresholds(thresholds) -> tuple[float, ...]:
     try:
         items = list(thresholds)
     except TypeError:
-        raise ValueError(f"thresholds_dps must be a sequence of finite numbers (deg/s), got {thresholds!r}") from None
+        raise ValueError(
+            f"thresholds must be a sequence of finite numbers (in the column's unit), got {thresholds!r}"
+        ) from None
     out: list[float] = []
     for t in items:
         if isinstance(t, bool) or not isinstance(t, numbers.Real) or not math.isfinite(float(t)):
-            raise ValueError(f"thresholds_dps must contain finite numbers (deg/s), got {t!r}")
+            raise ValueError(f"thresholds must contain finite numbers (in the column's unit), got {t!r}")
         if float(t) not in out:
             out.append(float(t))
     return tuple(out)

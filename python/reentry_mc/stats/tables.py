@@ -30,7 +30,8 @@ from .intervals import (
 
 __all__ = [
     "DEFAULT_PERCENTILES",
-    "DEFAULT_THRESHOLDS_DPS",
+    "THRESHOLD_PERCENTILES",
+    "exceedance_thresholds",
     "DEPLOYMENT_COLUMNS",
     "yaw_rate_statistics",
     "deployment_statistics",
@@ -51,8 +52,10 @@ __all__ = [
 #: "3 sigma" level of a normal distribution.
 DEFAULT_PERCENTILES = (50.0, 90.0, 95.0, 99.0, 99.73, 99.9)
 
-#: Yaw-rate thresholds (deg/s) whose exceedance probability is reported.
-DEFAULT_THRESHOLDS_DPS = (30.0, 45.0, 60.0, 90.0)
+#: The percentiles of a run that its default exceedance thresholds are rounded from
+#: (:func:`exceedance_thresholds`): thresholds exceeded by about half, a tenth, a hundredth
+#: and a thousandth of the samples, whatever the vehicle's rates.
+THRESHOLD_PERCENTILES = (50.0, 90.0, 99.0, 99.9)
 
 #: Deployment columns of the results table, in reporting order.
 DEPLOYMENT_COLUMNS = (
@@ -146,6 +149,42 @@ def _pct_label(q: float) -> str:
     return f"P{q:g}"
 
 
+def exceedance_thresholds(values, percentiles=THRESHOLD_PERCENTILES) -> tuple[float, ...]:
+    """Round thresholds that span a run: each percentile of ``values`` rounded to a
+    multiple of one step, the power of ten one below the largest of them (two
+    significant digits of the largest), duplicates dropped, ascending.
+
+    The default thresholds of :func:`yaw_rate_statistics` (and so of ``reentry-mc stats``
+    and the report): a payload that spins at 60 deg/s and one that spins at 900 deg/s
+    each get thresholds inside their own distribution. Non-finite values are ignored;
+    no finite value, or a largest percentile of 0, gives no threshold.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.linspace(0.0, 200.0, 2001)   # P50 100, P90 180, P99 198, P99.9 199.8
+    >>> exceedance_thresholds(x)
+    (100.0, 180.0, 200.0)
+    >>> exceedance_thresholds(10 * x)        # the same spread, ten times the rates
+    (1000.0, 1800.0, 2000.0)
+    >>> exceedance_thresholds([])
+    ()
+    """
+    x = np.asarray(values, dtype=float).ravel()
+    x = x[np.isfinite(x)]
+    pcts = check_percentiles(percentiles)
+    if x.size == 0 or not pcts:
+        return ()
+    qs = np.percentile(x, pcts)
+    top = float(np.max(np.abs(qs)))
+    if top == 0.0:
+        return ()
+    step = 10.0 ** (math.floor(math.log10(top)) - 1)
+    # k * step printed to 12 digits: 3 x 0.1 is 0.3, not 0.30000000000000004
+    out = sorted({float(f"{round(q / step) * step:.12g}") for q in qs})
+    return tuple(out)
+
+
 def _ok_values(df: pd.DataFrame, column: str, absolute: bool, ok: pd.Series):
     """Finite values of ``column`` on ok rows (magnitude if ``absolute``)."""
     col = df[column]
@@ -226,7 +265,7 @@ def yaw_rate_statistics(
     column: str = "r_deploy_dps",
     absolute: bool = True,
     percentiles=DEFAULT_PERCENTILES,
-    thresholds_dps=DEFAULT_THRESHOLDS_DPS,
+    thresholds=None,
     confidence: float = 0.95,
 ) -> pd.DataFrame:
     """Summary statistics of the yaw rate at parachute deployment.
@@ -245,9 +284,11 @@ def yaw_rate_statistics(
     percentiles : sequence of float, optional
         Percentiles in percent, each in [0, 100].  Default
         :data:`DEFAULT_PERCENTILES` = (50, 90, 95, 99, 99.73, 99.9).
-    thresholds_dps : sequence of float, optional
-        Thresholds in deg/s whose exceedance probability ``P(|r| > t)`` is
-        reported.  Default (30, 45, 60, 90).  Empty for none.
+    thresholds : sequence of float, optional
+        Thresholds, in the unit of ``column`` (deg/s for a rate), whose
+        exceedance probability ``P(|r| > t)`` is reported.  Default None:
+        chosen from the run, round numbers near its P50, P90, P99 and P99.9
+        (:func:`exceedance_thresholds`).  Empty for none.
     confidence : float, optional
         Two-sided confidence level of every interval, in (0, 1).  Default 0.95.
 
@@ -269,7 +310,8 @@ def yaw_rate_statistics(
         not ``"ok"``), ``status_counts`` (dict), ``column``, ``absolute``,
         ``confidence``, ``n_used`` (values entering the statistics),
         ``n_nonfinite_ok`` (ok rows with a non-finite value, excluded with a
-        RuntimeWarning), ``percentiles``, ``thresholds_dps``, ``ci_methods``.
+        RuntimeWarning), ``percentiles``, ``thresholds``, ``thresholds_source``
+        (``"run"``: chosen from the values; ``"given"``), ``ci_methods``.
 
     Raises
     ------
@@ -288,9 +330,14 @@ def yaw_rate_statistics(
     ['mean', 'std', 'min', 'P50', 'P90']
     >>> tab.attrs["n_ok"], tab.attrs["n_failed"]
     (999, 1)
-    >>> row = tab.set_index("statistic").loc["P(|r| > 60 deg/s)"]
+    >>> tab.attrs["thresholds"]   # from the run: near P50, P90, P99 (13.5, 32.9, 51.5 for |N(0, 20)|), P99.9
+    [13.0, 33.0, 52.0, 71.0]
+    >>> row = tab.set_index("statistic").loc["P(|r| > 52 deg/s)"]
     >>> bool(row.ci_low <= row.value <= row.ci_high)
     True
+    >>> t60 = yaw_rate_statistics(df, thresholds=[60])
+    >>> t60["statistic"].iloc[-1], t60.attrs["thresholds_source"]
+    ('P(|r| > 60 deg/s)', 'given')
     """
     _check_frame(df)
     if not isinstance(column, str) or column not in df.columns:
@@ -300,10 +347,13 @@ def yaw_rate_statistics(
     absolute = bool(absolute)
     conf = check_confidence(confidence)
     pcts = check_percentiles(percentiles)
-    thresholds = check_thresholds(thresholds_dps)
+    source = "run" if thresholds is None else "given"
+    thresholds = None if thresholds is None else check_thresholds(thresholds)
 
     ok = ok_mask(df)
     vals, n_bad = _ok_values(df, column, absolute, ok)
+    if thresholds is None:
+        thresholds = exceedance_thresholds(vals)
     unit = _unit(column) or "deg/s"
     rows = _summary_rows(vals, pcts, conf, unit)
 
@@ -324,7 +374,8 @@ def yaw_rate_statistics(
         n_used=int(vals.size),
         n_nonfinite_ok=n_bad,
         percentiles=list(pcts),
-        thresholds_dps=list(thresholds),
+        thresholds=list(thresholds),
+        thresholds_source=source,
         ci_methods=dict(CI_METHODS),
     )
     out.attrs.update(attrs)
