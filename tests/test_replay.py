@@ -230,6 +230,40 @@ def test_input_percentiles_flag_the_tails():
     assert (t.xs("b", level="input")["percentile"] == 50.0).all()  # a constant input is never in a tail
 
 
+def test_an_angle_over_a_full_turn_has_no_tail():
+    """358.6 deg of a roll angle drawn on [0, 360) lies next to 0 deg: no percentile, no flag. Which
+    inputs are such angles comes from the run's metadata (unit deg, uniform over 360 deg), not names."""
+    from reentry_mc.stats.worst_cases import full_turn_inputs, input_percentiles
+
+    x = np.linspace(0.0, 358.6, 100)
+    df = pd.DataFrame({"sample": np.arange(100), "status": "ok", "phib0_deg": x, "theta0_deg": x / 6 - 30, "p0_dps": x})
+    df.attrs = {
+        "units": {"phib0_deg": "deg", "theta0_deg": "deg", "p0_dps": "deg/s"},
+        "dispersions": {
+            "phib0_deg": {"dist": "uniform", "low": 0.0, "high": 360.0},
+            "theta0_deg": {"dist": "uniform", "low": -30.0, "high": 30.0},  # an angle, but not a full turn
+            "p0_dps": {"dist": "uniform", "low": 0.0, "high": 360.0},  # a full "turn", but not an angle
+        },
+    }
+    assert full_turn_inputs(df.attrs) == ["phib0_deg"]
+    t = input_percentiles(df, [0, 99], ["phib0_deg", "theta0_deg", "p0_dps"]).set_index(["sample", "input"])
+    for s in (0, 99):
+        assert np.isnan(t.loc[(s, "phib0_deg"), "percentile"]) and t.loc[(s, "phib0_deg"), "tail"] == ""
+        assert t.loc[(s, "phib0_deg"), "full_turn"] and t.loc[(s, "phib0_deg"), "value"] == x[s]
+    assert t.loc[(99, "theta0_deg"), "tail"] == "high" and t.loc[(99, "p0_dps"), "tail"] == "high"
+    assert t.loc[(0, "theta0_deg"), "percentile"] == 0.5
+    # a wrapped range counts too ([-180, 180]), a half turn does not
+    assert full_turn_inputs(
+        {
+            "units": {"a_deg": "deg", "b_deg": "deg"},
+            "dispersions": {
+                "a_deg": {"dist": "uniform", "low": -180.0, "high": 180.0},
+                "b_deg": {"dist": "uniform", "low": 0.0, "high": 180.0},
+            },
+        }
+    ) == ["a_deg"]
+
+
 def test_outputs_follow_the_rules(random_run, tmp_path):
     out = tmp_path / "reps"
     reps = rm.replay(random_run, worst=3, out=out)

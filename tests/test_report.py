@@ -425,7 +425,14 @@ def test_worst_cases_without_replays_say_how_to_make_them(run, tmp_path):
     )
     assert len(cells) == 10 * len(info["drivers_order"])
     n = len(df)
+    # the default dispersions draw these two angles uniformly over a full turn: no percentile, never flagged
+    spec = rm.read_metadata(path)["dispersions"]
+    turn = {c for c, d in spec.items() if d["dist"] == "uniform" and d["high"] - d["low"] == 360.0}
+    assert turn == {"phib0_deg", "cg_offset_angle_deg"}
     for cls, c, s, pct, flag in cells:
+        if c in turn:
+            assert pct == "nan" and flag == "" and cls == ""
+            continue
         x = df[c].to_numpy(dtype=float)
         v = x[df["sample"].to_numpy() == int(s)][0]
         assert float(pct) == pytest.approx(100.0 * ((x < v).sum() + 0.5 * (x == v).sum()) / n, abs=1e-12)

@@ -360,13 +360,16 @@ def _worst_html(
             r = t.loc[(c, int(s))]
             flag, pct = str(r["tail"]), float(r["percentile"])
             cls = f' class="tail-{flag}"' if flag else ""
+            where = "any angle" if bool(r["full_turn"]) else f"P{pct:.3g}"
             cells.append(
                 f'<td{cls} data-input="{_esc(c)}" data-sample="{int(s)}" data-percentile="{pct!r}" data-tail="{_esc(flag)}">'
-                f'{_fmt(float(r["value"]))}<br/><span class="ci">P{pct:.3g}</span></td>'
+                f'{_fmt(float(r["value"]))}<br/><span class="ci">{where}</span></td>'
             )
         u = units.get(c, "")
+        turn = "<br/><span class='ci'>uniform over a full turn: no tail</span>" if c in tails.attrs["full_turn"] else ""
         body.append(
-            f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}</th>{''.join(cells)}</tr>"
+            f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}{turn}</th>"
+            f"{''.join(cells)}</tr>"
         )
     n_tail = tails[tails["tail"] != ""].groupby("sample").size()
     tail_row = "".join(f"<td>{int(n_tail.get(int(s), 0))}</td>" for s in samples)
@@ -793,7 +796,8 @@ of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its va
 {sobol_html}
 <h2 id="worst">Worst cases</h2>
 <p>{worst_intro}: each dispersed input's value and its percentile among all {n_total} samples; highlighted beyond
-P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its distribution). Inputs by importance.</p>
+P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its distribution). An angle drawn uniformly over a
+full turn has no tail (359 deg lies next to 0 deg): its value only. Inputs by importance.</p>
 {stale_html}
 {worst_html}
 {worst_hist_html}

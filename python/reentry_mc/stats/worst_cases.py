@@ -9,7 +9,10 @@
 - :func:`input_percentiles`: for given samples, each dispersed input's percentile rank
   among all the samples of the run (``100 (#below + #equal / 2) / n``, the "mean" rank of
   ``scipy.stats.percentileofscore``), flagged when it lies beyond the tail level (below
-  P5 or above P95 by default): which inputs made a worst case.
+  P5 or above P95 by default): which inputs made a worst case. An angle drawn uniformly
+  over a full turn (:func:`full_turn_inputs`) has no tail: 358.6 deg is next to 0 deg, and
+  every value is as likely as any other, so its percentile is meaningless; it gets its
+  value only, never a flag.
 
 :mod:`reentry_mc.replay` reruns the samples :func:`worst_samples` picks; the report shows
 :func:`input_percentiles` of its worst cases.
@@ -24,7 +27,16 @@ import pandas as pd
 
 from ..errors import invalid
 
-__all__ = ["worst_samples", "input_percentiles", "magnitude_column", "DEFAULT_WORST", "TAIL_PERCENT", "RATE_SUFFIX"]
+__all__ = [
+    "worst_samples",
+    "input_percentiles",
+    "full_turn_inputs",
+    "magnitude_column",
+    "DEFAULT_WORST",
+    "TAIL_PERCENT",
+    "RATE_SUFFIX",
+    "FULL_TURN_DEG",
+]
 
 #: Worst cases shown by the report (and replayed by the README's workflow).
 DEFAULT_WORST = 10
@@ -32,6 +44,37 @@ DEFAULT_WORST = 10
 TAIL_PERCENT = 5.0
 #: Columns ranked by magnitude: the rates.
 RATE_SUFFIX = "_dps"
+
+
+#: A full turn, deg: an angle input drawn uniformly over at least this width covers every
+#: direction (a roll angle, the azimuth of a c.g. offset, a wind direction).
+FULL_TURN_DEG = 360.0
+
+
+def full_turn_inputs(metadata) -> list[str]:
+    """The inputs of a run that are angles drawn uniformly over a full turn, from its
+    metadata (a results frame's ``attrs`` or :func:`reentry_mc.read_metadata`): unit
+    ``"deg"`` (``units``) and a ``uniform`` distribution (``dispersions``) whose
+    ``high - low`` is at least :data:`FULL_TURN_DEG`.
+
+    >>> full_turn_inputs({"units": {"phib0_deg": "deg", "theta0_deg": "deg", "p0_dps": "deg/s"},
+    ...                   "dispersions": {"phib0_deg": {"dist": "uniform", "low": 0.0, "high": 360.0},
+    ...                                   "theta0_deg": {"dist": "uniform", "low": -60.0, "high": 60.0},
+    ...                                   "p0_dps": {"dist": "uniform", "low": -400.0, "high": 400.0}}})
+    ['phib0_deg']
+    """
+    units = dict(metadata.get("units") or {})
+    out = []
+    for name, d in dict(metadata.get("dispersions") or {}).items():
+        if units.get(name) != "deg" or not isinstance(d, dict) or d.get("dist") != "uniform":
+            continue
+        try:
+            width = float(d["high"]) - float(d["low"])
+        except (KeyError, TypeError, ValueError):
+            continue
+        if width >= FULL_TURN_DEG:
+            out.append(name)
+    return out
 
 
 def magnitude_column(column: str) -> bool:
@@ -104,7 +147,9 @@ def worst_samples(
     return out
 
 
-def input_percentiles(df: pd.DataFrame, samples, inputs=None, *, tail: float = TAIL_PERCENT) -> pd.DataFrame:
+def input_percentiles(
+    df: pd.DataFrame, samples, inputs=None, *, tail: float = TAIL_PERCENT, full_turn=None
+) -> pd.DataFrame:
     """Each input's percentile rank, among all the samples of ``df``, for ``samples``.
 
     Parameters
@@ -119,13 +164,18 @@ def input_percentiles(df: pd.DataFrame, samples, inputs=None, *, tail: float = T
         :func:`reentry_mc.stats.sensitivity.dispersed_inputs`).
     tail : float
         Tail level in percent: flagged ``"low"`` below it, ``"high"`` above 100 - tail.
+    full_turn : sequence of str, optional
+        Inputs that are angles drawn uniformly over a full turn: their percentile is NaN
+        and they are never flagged. Default: :func:`full_turn_inputs` of ``df.attrs`` (the
+        results file's metadata).
 
     Returns
     -------
     DataFrame
         One row per (sample, input), in the order given: ``sample``, ``input``, ``value``,
-        ``percentile`` (``100 (#below + #equal / 2) / n``), ``tail`` (``"low"``,
-        ``"high"`` or ``""``). ``.attrs``: ``tail``, ``n``.
+        ``percentile`` (``100 (#below + #equal / 2) / n``; NaN for a full-turn angle),
+        ``tail`` (``"low"``, ``"high"`` or ``""``), ``full_turn`` (bool). ``.attrs``:
+        ``tail``, ``n``, ``full_turn`` (the list).
     """
     from .sensitivity import dispersed_inputs
 
@@ -142,6 +192,7 @@ def input_percentiles(df: pd.DataFrame, samples, inputs=None, *, tail: float = T
     pos = index.get_indexer(wanted)
     if (pos < 0).any():
         raise invalid("samples", wanted[int(np.flatnonzero(pos < 0)[0])], "sample indices of the results")
+    turn = set(full_turn_inputs(df.attrs) if full_turn is None else full_turn)
     rows = []
     n = len(df)
     for c in cols:
@@ -150,16 +201,16 @@ def input_percentiles(df: pd.DataFrame, samples, inputs=None, *, tail: float = T
         m = xs.size
         for s, p in zip(wanted, pos):
             v = float(x[p])
-            if m == 0 or not np.isfinite(v):
+            if m == 0 or not np.isfinite(v) or c in turn:
                 pct = float("nan")
             else:
                 below = np.searchsorted(xs, v, side="left")
                 equal = np.searchsorted(xs, v, side="right") - below
                 pct = 100.0 * (below + 0.5 * equal) / m
             flag = "low" if pct < tail else "high" if pct > 100.0 - tail else ""
-            rows.append((s, c, v, pct, flag))
-    out = pd.DataFrame.from_records(rows, columns=["sample", "input", "value", "percentile", "tail"])
+            rows.append((s, c, v, pct, flag, c in turn))
+    out = pd.DataFrame.from_records(rows, columns=["sample", "input", "value", "percentile", "tail", "full_turn"])
     order = {s: i for i, s in enumerate(wanted)}
     out = out.sort_values("sample", key=lambda col: col.map(order), kind="stable").reset_index(drop=True)
-    out.attrs.update(tail=float(tail), n=int(n))
+    out.attrs.update(tail=float(tail), n=int(n), full_turn=[c for c in cols if c in turn])
     return out
