@@ -110,6 +110,30 @@ def test_report_contents_and_numbers(run):
     assert list(rc["abs_rho"].dropna()) == sorted(rc["abs_rho"].dropna(), reverse=True)
 
 
+def test_dispersion_table_says_each_distribution_in_words(run, tmp_path):
+    _, path = run
+    build_report(path, tmp_path / "d.html")
+    page = (tmp_path / "d.html").read_text(encoding="utf-8")
+    table = page[page.index("<table id='dispersions'>") :]
+    table = table[: table.index("</table>")]
+    assert "high =" not in table and "low =" not in table
+    spec, units = rm.read_metadata(path)["dispersions"], rm.read_metadata(path)["units"]
+    words = {
+        "cg_offset_angle_deg": "uniform on [-180, 180] deg",
+        "phib0_deg": "uniform on [0, 360] deg",
+        "cs_scale": "lognormal, median 1, sigma of ln 0.3",
+        "separation_side": "1 or -1, probabilities 0.5, 0.5",
+        "cnr": "fixed at 0",
+        "p0_dps": f"normal, mean {spec['p0_dps']['mean']:g} deg/s, std 5 deg/s",
+        "theta0_deg": "normal, mean -20 deg, std 5 deg, truncated to [-60, 60] deg",
+    }
+    for k, w in words.items():
+        row = table[table.index(f"data-parameter='{k}'") :]
+        row = row[: row.index("</tr>")]
+        assert f">{w}<" in row, (k, row)
+    assert units["p0_dps"] == "deg/s"
+
+
 def test_bad_input_raises_before_writing(run, tmp_path):
     _, path = run
     out = tmp_path / "bad.html"

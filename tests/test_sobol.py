@@ -193,6 +193,35 @@ def test_sobol_report_has_the_table_and_cs_scale_dominates(sobol_run):
     pd.testing.assert_frame_equal(again, sob)
 
 
+def test_sobol_report_sorts_the_rank_correlations_by_rho(sobol_run, tmp_path, monkeypatch):
+    """The panels follow the total index ST; the rank-correlation table stays sorted by |rho|,
+    also when the two orders differ (here the indices are reversed to make them differ)."""
+    from scipy.stats import spearmanr
+
+    _, out, _ = sobol_run
+    real = sensitivity.sobol_indices
+
+    def reversed_indices(df, *a, **k):
+        sob = real(df, *a, **k)
+        flipped = sob.iloc[::-1].reset_index(drop=True)
+        flipped["ST"] = sorted(sob["ST"], reverse=True)
+        flipped.attrs.update(sob.attrs)
+        return flipped
+
+    monkeypatch.setattr(sensitivity, "sobol_indices", reversed_indices)
+    info = build_report(out, tmp_path / "s.html")
+    assert info["drivers_order"][0] != "cs_scale"  # the panels by the (reversed) ST
+    df = rm.read_results(out)
+    ok = df[df.status == "ok"]
+    rho = {c: abs(spearmanr(ok[c], ok["r_deploy_dps"].abs())[0]) for c in SPEC3}
+    page = (tmp_path / "s.html").read_text(encoding="utf-8")
+    table = page[page.index('<table id="rank-correlations">') :]
+    table = table[: table.index("</table>")]
+    rows = [r.split("<td>", 2)[1].split("<", 1)[0] for r in table.split("<tr>")[2:]]
+    assert rows == sorted(rho, key=lambda c: -rho[c]) and rows[0] == "cs_scale"
+    assert "sorted by |rho|" in page
+
+
 def test_random_run_report_keeps_the_not_computed_sentence(tmp_path):
     out = tmp_path / "r.parquet"
     rm.run_dispersions(n=12, seed=1, dispersions=SPEC3_ONLY, out=out, progress=False)

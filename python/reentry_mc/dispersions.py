@@ -74,6 +74,7 @@ __all__ = [
     "to_core_columns",
     "nominal_values",
     "default_toml",
+    "describe",
 ]
 
 #: Samples per random-number block (part of the reproducibility contract; never change
@@ -345,6 +346,39 @@ def _default_spread(v: Vehicle) -> dict[str, dict[str, Any]]:
 #: The parameters that act through the point-mass trajectory: a vehicle whose trajectory
 #: comes from a file (``[trajectory] file``) keeps them at nominal and refuses a spread.
 TRAJECTORY_PARAMETERS = ("mass_scale", "drag_scale", "density_scale", "flight_path_deg")
+
+
+def describe(d: Mapping[str, Any], unit: str = "-") -> str:
+    """One distribution of a specification in words, with its unit (``"-"``: none).
+
+    >>> describe({"dist": "uniform", "low": -180.0, "high": 180.0}, "deg")
+    'uniform on [-180, 180] deg'
+    >>> describe({"dist": "truncnormal", "mean": -10.0, "std": 2.0, "low": -30.0, "high": 0.0})
+    'normal, mean -10, std 2, truncated to [-30, 0]'
+    >>> describe({"dist": "lognormal", "median": 1.0, "sigma": 0.3})
+    'lognormal, median 1, sigma of ln 0.3'
+    >>> describe({"dist": "choice", "values": [1.0, -1.0], "probabilities": [0.5, 0.5]})
+    '1 or -1, probabilities 0.5, 0.5'
+    >>> describe({"dist": "fixed", "value": 0.0}, "deg/s")
+    'fixed at 0 deg/s'
+    """
+    u = "" if unit in ("", "-", None) else f" {unit}"
+    kind = d.get("dist")
+    if kind == "fixed":
+        return f"fixed at {d['value']:g}{u}"
+    if kind == "normal":
+        return f"normal, mean {d['mean']:g}{u}, std {d['std']:g}{u}"
+    if kind == "truncnormal":
+        return f"normal, mean {d['mean']:g}{u}, std {d['std']:g}{u}, truncated to [{d['low']:g}, {d['high']:g}]{u}"
+    if kind == "uniform":
+        return f"uniform on [{d['low']:g}, {d['high']:g}]{u}"
+    if kind == "lognormal":
+        return f"lognormal, median {d['median']:g}{u}, sigma of ln {d['sigma']:g}"
+    if kind == "choice":
+        values = [f"{v:g}" for v in d["values"]]
+        head = ", ".join(values[:-1]) + f" or {values[-1]}" if len(values) > 1 else values[0]
+        return f"{head}{u}, probabilities {', '.join(f'{p:g}' for p in d['probabilities'])}"
+    return ", ".join(f"{k} = {v}" for k, v in d.items() if k != "dist")
 
 
 def _degenerate(d: Mapping[str, Any]) -> bool:

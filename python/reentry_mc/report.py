@@ -79,10 +79,6 @@ def _esc(x: Any) -> str:
     return html.escape(str(x))
 
 
-def _dist_text(d: dict) -> str:
-    return ", ".join(f"{k} = {v}" for k, v in d.items() if k != "dist")
-
-
 def _envelope_html(tab: pd.DataFrame) -> str:
     from .stats.tables import roundoff_levels
 
@@ -451,6 +447,7 @@ def build_report(
         before anything is written.
     """
     from . import __version__
+    from .dispersions import describe
     from .errors import invalid
     from .plots import montecarlo as mcp
     from .plots.paper import rate_histories
@@ -555,7 +552,12 @@ def build_report(
     order = sensitivity.importance_order(ranks, sobol)
     importance = "total Sobol index ST" if sobol is not None else "|Spearman rho|"
     figures["drivers"] = _png(mcp.drivers(sensitivity.drivers_data(df, inputs=order), units=units))
-    ranks = ranks.set_index("input").loc[order].reset_index()
+    # the rank-correlation table stays sorted by |rho| (rank_correlations); with Sobol indices the panels follow ST
+    order_text = (
+        "in the panels and the Sobol table; the rank-correlation table is sorted by |rho|"
+        if sobol is not None
+        else "in the same order in the panels and the table"
+    )
 
     # ------------------------------------------------------------ worst cases (and their replays, if written)
     identity = results_identity(meta)
@@ -661,13 +663,15 @@ def build_report(
     # ------------------------------------------------------------ HTML
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     spec = meta.get("dispersions", {}) or {}
+    sources = meta.get("dispersion_sources", {}) or {}
     spec_rows = "".join(
-        f"<tr><th scope='row'>{_esc(k)}</th><td>{_esc(d.get('dist'))}</td><td style='text-align:left'>{_esc(_dist_text(d))}</td>"
-        f"<td>{_esc(units.get(k, ''))}</td></tr>"
+        f"<tr data-parameter='{_esc(k)}' data-dist='{_esc(d.get('dist'))}'><th scope='row'><code>{_esc(k)}</code></th>"
+        f"<td style='text-align:left'>{_esc(describe(d, units.get(k, '-')))}</td>"
+        f"<td style='text-align:left'>{_esc(sources.get(k, ''))}</td></tr>"
         for k, d in spec.items()
     )
     spec_html = (
-        f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>parameters</th><th>unit</th></tr></thead>"
+        f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>spread from</th></tr></thead>"
         f"<tbody>{spec_rows}</tbody></table>"
         if spec
         else "<p>No parameter dispersed (every input at its nominal value).</p>"
@@ -789,9 +793,9 @@ of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its va
 {_img(figures["yaw_rate_distribution"], "Distribution of |r| at deployment: histogram, empirical CDF, exceedance (P99 marked)")}
 {_yaw_table_html(yaw, thresholds_why)}
 <h2 id="drivers">Drivers</h2>
-<p>The dispersed inputs by importance ({importance}), in the same order in the panels and the table.</p>
+<p>The dispersed inputs by importance ({importance}), {order_text}.</p>
 {_img(figures["drivers"], "|r| at deployment against each dispersed input (binned means), most important first")}
-<h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, by importance)</h3>
+<h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, largest |rho| first)</h3>
 {_frame_html(ranks_show, "rank-correlations") if len(ranks_show) else "<p>No dispersed input.</p>"}
 {sobol_html}
 <h2 id="worst">Worst cases</h2>
