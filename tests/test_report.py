@@ -128,7 +128,7 @@ def test_dispersion_table_says_each_distribution_in_words(run, tmp_path):
         "theta0_deg": "normal, mean -20 deg, std 5 deg, truncated to [-60, 60] deg",
     }
     for k, w in words.items():
-        row = table[table.index(f"data-parameter='{k}'") :]
+        row = table[table.index(f"data-dispersion='{k}'") :]
         row = row[: row.index("</tr>")]
         assert f">{w}<" in row, (k, row)
     assert units["p0_dps"] == "deg/s"
@@ -236,7 +236,9 @@ def test_the_page_opens_with_the_verdict_without_limits(run, tmp_path):
     # the exceedance thresholds: this run's P50, P90, P99, P99.9 rounded to two digits of the largest
     qs = np.percentile(x, [50, 90, 99, 99.9])
     step = 10.0 ** (np.floor(np.log10(qs.max())) - 1)
-    assert info["thresholds"] == sorted({float(f"{round(q / step) * step:.12g}") for q in qs})
+    nearest = [round(q / step) * step for q in qs]
+    rounded = [t if t <= x.max() else np.floor(q / step) * step for t, q in zip(nearest, qs)]
+    assert info["thresholds"] == sorted({float(f"{t:.12g}") for t in rounded})
     for t in info["thresholds"]:  # exceedance probabilities: fraction of |r| above t
         row = head[head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s)"') :]
         assert float(row.split('data-value="', 1)[1].split('"', 1)[0]) == float(np.mean(x > t)), t

@@ -361,7 +361,7 @@ def test_default_thresholds_lie_inside_the_run_whatever_its_rates():
         x = np.abs(r)
         step = 10.0 ** (np.floor(np.log10(np.percentile(x, 99.9))) - 1)
         for t, q in zip(thresholds, (50.0, 90.0, 99.0, 99.9)):
-            assert abs(t - np.percentile(x, q)) <= step / 2 + 1e-9  # the percentile, rounded
+            assert abs(t - np.percentile(x, q)) <= step / 2 + 1e-9 and t <= x.max()  # the percentile, rounded
             assert abs(t / step - round(t / step)) < 1e-9  # a round number
             p = tab.loc[f"P(|r| > {t:g} deg/s)", "value"]
             assert p == np.mean(x > t)
@@ -393,6 +393,9 @@ def test_exceedance_thresholds_edge_cases():
     # small rates: the step follows the largest percentile (P99.9 0.32 -> step 0.01; P50 0.21, P90 0.299)
     x = np.linspace(0.1, 0.32, 1001)
     assert exceedance_thresholds(x) == (0.21, 0.3, 0.32)
+    # a percentile whose nearest round number lies above every value is rounded down: P99.9 of
+    # 0..166 is 165.8, 170 would be exceeded by no sample
+    assert exceedance_thresholds(np.linspace(0.0, 166.0, 1001)) == (80.0, 150.0, 160.0)
 
 
 def test_yaw_rate_statistics_percentile_ci_matches_function():

@@ -382,7 +382,12 @@ def _write(
         png = None
         if plot:
             png = write_figure(
-                replay_rates(r.history, r.row.iloc[0].to_dict(), nominal, title=f"sample {r.sample} ({r.selected_by})"),
+                replay_rates(
+                    r.history,
+                    r.row.iloc[0].to_dict(),
+                    nominal,
+                    title=f"sample {r.sample}" + ("" if r.selected_by == "sample" else f" ({r.selected_by})"),
+                ),
                 stem + ".png",
                 option="out",
             )

@@ -616,8 +616,18 @@ def build_report(
             else aligned_magnitudes(rep_hist[s])
             for s in rep_index["sample"].astype(int)
         }
+        # worst first (the table's order), then the other replayed samples
+        rank = {int(smp): i for i, smp in enumerate(wt["sample"])}
+        shown = sorted((s for s, h in aligned.items() if "t_to_deploy_s" in h), key=lambda s: rank.get(s, len(rank)))
         figures["worst_histories"] = _png(
-            mcp.worst_histories({s: h for s, h in aligned.items() if "t_to_deploy_s" in h}, nominal_aligned)
+            mcp.worst_histories(
+                {s: aligned[s] for s in shown},
+                nominal_aligned,
+                labels={
+                    s: f"sample {s} ({labels.get(s, 'replayed').replace(f' by |{HEADLINE_COLUMN}|', '')})"
+                    for s in shown
+                },
+            )
         )
         files = ", ".join(f"<code>{_esc(f)}</code>" for f in rep_index["history_file"])
         worst_hist_html = (
@@ -638,6 +648,19 @@ def build_report(
     worst_intro = (
         f"The {n_worst} ok samples with the largest |r| at deployment (failed samples are not ranked: see "
         f"&ldquo;Samples not ok&rdquo;)" + (f", then {n_extra} other replayed sample(s)" if n_extra else "")
+    )
+    sobol_design = meta.get("design") == "sobol"
+    design_worst_note = (
+        "<p class='note'>In a Sobol (Saltelli) design the rows built from one base row differ from it in one input "
+        "each, so the worst cases often repeat one base row with one input changed.</p>"
+        if sobol_design
+        else ""
+    )
+    design_convergence_note = (
+        "<p class='note'>The rows of a Sobol (Saltelli) design are not independent samples: this running P99 and "
+        "its band, which assume independent samples, are indicative only.</p>"
+        if sobol_design
+        else ""
     )
     have_hist = os.path.isdir(hist_path)
     hist_samples = 0
@@ -665,7 +688,7 @@ def build_report(
     spec = meta.get("dispersions", {}) or {}
     sources = meta.get("dispersion_sources", {}) or {}
     spec_rows = "".join(
-        f"<tr data-parameter='{_esc(k)}' data-dist='{_esc(d.get('dist'))}'><th scope='row'><code>{_esc(k)}</code></th>"
+        f"<tr data-dispersion='{_esc(k)}' data-dist='{_esc(d.get('dist'))}'><th scope='row'><code>{_esc(k)}</code></th>"
         f"<td style='text-align:left'>{_esc(describe(d, units.get(k, '-')))}</td>"
         f"<td style='text-align:left'>{_esc(sources.get(k, ''))}</td></tr>"
         for k, d in spec.items()
@@ -803,9 +826,11 @@ of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its va
 P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its distribution). An angle drawn uniformly over a
 full turn has no tail (359 deg lies next to 0 deg): its value only. Inputs by importance.</p>
 {stale_html}
+{design_worst_note}
 {worst_html}
 {worst_hist_html}
 <h2 id="convergence">Convergence</h2>
+{design_convergence_note}
 {_img(figures["convergence"], "Running P99 of |r| at deployment with its 95 % order-statistic band")}
 <h2 id="histories">Rate histories</h2>
 {hist_html}

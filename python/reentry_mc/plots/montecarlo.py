@@ -48,7 +48,7 @@ def yaw_rate_distribution(
     x = np.sort(np.asarray(abs_r, dtype=float))
     n = x.size
     q, est, lo, hi = percentile
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.3), layout="constrained")
     ax = axes[0]
     ax.hist(x, bins=bins, color="C0", alpha=0.8)
     ax.set_xlabel("|r| at deployment, deg/s")
@@ -72,10 +72,9 @@ def yaw_rate_distribution(
     for a in axes:
         a.axvline(est, color="C3", ls="--", lw=1.2, label=f"P{q:g} = {est:.3g} deg/s")
         if np.isfinite(lo) and np.isfinite(hi):
-            a.axvspan(lo, hi, color="C3", alpha=0.12, label="95 % CI")
+            a.axvspan(lo, hi, color="C3", alpha=0.12, label=f"its 95 % CI [{lo:.3g}, {hi:.3g}] deg/s")
         a.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.tight_layout()
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     return fig
 
 
@@ -121,7 +120,7 @@ def sobol_bars(indices: pd.DataFrame) -> plt.Figure:
     k = len(indices)
     x = np.arange(k)
     w = 0.38
-    fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * k + 2.0), 3.8))
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * k + 2.0), 4.0), layout="constrained")
     ax.bar(x - w / 2, indices["S1"], w, yerr=indices["S1_conf"], capsize=3, color="C0", label="first order S1")
     ax.bar(x + w / 2, indices["ST"], w, yerr=indices["ST_conf"], capsize=3, color="C1", label="total ST")
     ax.set_xticks(x)
@@ -131,8 +130,7 @@ def sobol_bars(indices: pd.DataFrame) -> plt.Figure:
     conf = indices.attrs.get("conf_level", 0.95)
     ax.set_title(f"Sobol' indices of |r| at deployment (bars: {100 * conf:g} % CI)", fontsize=10)
     ax.grid(True, axis="y", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig.legend(loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     return fig
 
 
@@ -142,7 +140,7 @@ def convergence(running: pd.DataFrame, q: float = 99.0) -> plt.Figure:
     that n is not drawn)."""
     ns = running["n"].to_numpy()
     est, low, high = (running[c].to_numpy(dtype=float) for c in ("estimate", "ci_low", "ci_high"))
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(7, 4.4), layout="constrained")
     ax.plot(ns, est, "o-", ms=3, color="C0", label=f"P{q:g} estimate")
     both = np.isfinite(low) & np.isfinite(high)
     ax.fill_between(
@@ -161,8 +159,7 @@ def convergence(running: pd.DataFrame, q: float = 99.0) -> plt.Figure:
     ax.set_ylabel(f"P{q:g} of |r| at deployment, deg/s")
     ax.set_title(f"Convergence of P{q:g} (final: {est[-1]:.3g} deg/s, n = {int(ns[-1])})")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig.legend(loc="outside lower center", ncol=3, fontsize=8, frameon=False)
     return fig
 
 
@@ -173,7 +170,7 @@ def envelope(bands: pd.DataFrame, nominal: pd.DataFrame | None = None) -> plt.Fi
     lo, hi, k = bands.attrs.get("lo", 1.0), bands.attrs.get("hi", 99.0), bands.attrs.get("samples", 0)
     axis = bands.attrs.get("axis", "t_s")
     frac = bands.attrs.get("min_fraction", 0.9)
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5))
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(10.5, 7.5), layout="constrained")
     t = bands[axis]
     for ax, col, lab in zip(axes, ("abs_p_dps", "abs_q_dps", "abs_r_dps"), ("|p| (roll)", "|q| (pitch)", "|r| (yaw)")):
         ax.fill_between(
@@ -189,7 +186,7 @@ def envelope(bands: pd.DataFrame, nominal: pd.DataFrame | None = None) -> plt.Fi
             ax.plot(nominal[axis], nominal[col], color="k", lw=0.9, label="nominal")
         ax.set_ylabel(f"{lab}, deg/s")
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, loc="upper left")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right upper", fontsize=8, frameon=False)
     axes[-1].set_xlabel(
         "time to parachute deployment, s (each sample at its own deployment at 0)"
         if axis == "t_to_deploy_s"
@@ -199,7 +196,6 @@ def envelope(bands: pd.DataFrame, nominal: pd.DataFrame | None = None) -> plt.Fi
         f"Rate magnitudes: dispersed envelope and nominal case (band where >= {100 * frac:g} % of the samples fly)",
         fontsize=10,
     )
-    fig.tight_layout()
     return fig
 
 
@@ -217,7 +213,7 @@ def replay_rates(
 ) -> plt.Figure:
     """One replayed sample's p, q, r against time (its full history) with the nominal case
     and the events of its row (spin stop, max q, subsonic, deployment)."""
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7), layout="constrained")
     for ax, col, lab in zip(axes, ("p_dps", "q_dps", "r_dps"), ("roll rate p", "pitch rate q", "yaw rate r")):
         if nominal_history is not None and len(nominal_history):
             ax.plot(nominal_history["t_s"], nominal_history[col], color="0.6", lw=0.8, ls="--", label="nominal")
@@ -227,11 +223,15 @@ def replay_rates(
             tv = row.get(c)
             if tv is not None and np.isfinite(tv):
                 ax.axvline(tv, color="0.3", lw=0.6, ls=":")
-                if ax is axes[0]:
-                    ax.text(tv, 1.0, f" {name}", transform=ax.get_xaxis_transform(), fontsize=7, va="top", rotation=90)
         ax.set_ylabel(f"{lab}, deg/s")
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, loc="lower left")
+    # the events named above the top panel, on their own axis (no label over the curves)
+    events = [(float(row[c]), name) for c, name in _EVENTS if row.get(c) is not None and np.isfinite(row.get(c))]
+    if events:
+        top = axes[0].secondary_xaxis("top")
+        top.set_xticks([t for t, _ in events], [name for _, name in events], fontsize=7, rotation=45, ha="left")
+        top.tick_params(length=3)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right upper", fontsize=8, frameon=False)
     axes[-1].set_xlabel("time, s")
     status = row.get("status", "")
     r = row.get("r_deploy_dps")
@@ -239,28 +239,69 @@ def replay_rates(
         f"r at deployment {r:.4g} deg/s" if status == "ok" and r is not None and np.isfinite(r) else f"status {status}"
     )
     axes[0].set_title((title + ": " if title else "") + what, fontsize=10)
-    fig.tight_layout()
     return fig
 
 
+#: Replayed worst cases drawn in colour (the others in grey): the first in rank order.
+HIGHLIGHTED_WORST = 3
+#: Their colours, most severe first (red, orange, blue: told apart also in grey print).
+HIGHLIGHT_COLOURS = ("#c62828", "#ef8a00", "#1f5fa8")
+
+
 def worst_histories(
-    histories: Mapping[int, pd.DataFrame], nominal: pd.DataFrame | None = None, axis: str = "t_to_deploy_s"
+    histories: Mapping[int, pd.DataFrame],
+    nominal: pd.DataFrame | None = None,
+    axis: str = "t_to_deploy_s",
+    labels: Mapping[int, str] | None = None,
+    highlight: int = HIGHLIGHTED_WORST,
 ) -> plt.Figure:
     """|p|, |q|, |r| of replayed samples (frames of
-    :func:`reentry_mc.stats.histories.aligned_magnitudes`, by sample) with the nominal case."""
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5))
+    :func:`reentry_mc.stats.histories.aligned_magnitudes`, by sample, worst first) with the
+    nominal case: the first ``highlight`` samples in colour with their ``labels`` (default
+    "sample S (worst k)"), the others thin and grey under one legend entry; the legend
+    outside the axes."""
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(10.5, 7.5), layout="constrained")
+    items = [(s, h) for s, h in histories.items() if len(h) and axis in h.columns]
+    labels = dict(labels or {})
     for ax, col, lab in zip(axes, ("abs_p_dps", "abs_q_dps", "abs_r_dps"), ("|p| (roll)", "|q| (pitch)", "|r| (yaw)")):
-        if nominal is not None and len(nominal) and axis in nominal.columns:
-            ax.plot(nominal[axis], nominal[col], color="k", lw=1.0, label="nominal")
-        for i, (s, h) in enumerate(histories.items()):
-            if len(h) and axis in h.columns:
+        others = 0
+        for i, (s, h) in enumerate(items):
+            if i >= highlight:
                 ax.plot(
-                    h[axis], h[col], lw=0.7, color=f"C{i % 10}", alpha=0.85, label=f"sample {s}" if i < 10 else None
+                    h[axis],
+                    h[col],
+                    lw=0.6,
+                    color="0.72",
+                    zorder=1,
+                    label="other replayed samples" if others == 0 else None,
                 )
+                others += 1
+        if nominal is not None and len(nominal) and axis in nominal.columns:
+            ax.plot(nominal[axis], nominal[col], color="k", lw=1.1, zorder=3, label="nominal")
+        for i, (s, h) in enumerate(items[:highlight]):
+            ax.plot(
+                h[axis],
+                h[col],
+                lw=1.3,
+                color=HIGHLIGHT_COLOURS[i % len(HIGHLIGHT_COLOURS)],
+                zorder=4,
+                label=labels.get(s, f"sample {s} (worst {i + 1})"),
+            )
         ax.set_ylabel(f"{lab}, deg/s")
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, loc="upper left", ncol=3)
+    handles, names = axes[0].get_legend_handles_labels()
+    order = [names.index(n) for n in names if n != "other replayed samples"] + [
+        names.index(n) for n in names if n == "other replayed samples"
+    ]
+    if len(items) > highlight:
+        names[names.index("other replayed samples")] = f"{len(items) - highlight} other replayed samples"
+    fig.legend(
+        [handles[k] for k in order], [names[k] for k in order], loc="outside right upper", fontsize=8, frameon=False
+    )
     axes[-1].set_xlabel("time to parachute deployment, s" if axis == "t_to_deploy_s" else "time, s")
-    axes[0].set_title("Replayed worst cases: rate magnitudes (full histories) and the nominal case", fontsize=10)
-    fig.tight_layout()
+    axes[0].set_title(
+        f"Replayed worst cases: rate magnitudes (full histories), the worst {min(highlight, len(items))} in colour, "
+        "and the nominal case",
+        fontsize=10,
+    )
     return fig

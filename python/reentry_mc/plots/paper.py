@@ -13,9 +13,14 @@ import matplotlib
 
 matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-__all__ = ["coefficient_figures", "trajectory_figure", "rate_histories"]
+__all__ = ["coefficient_figures", "coinciding_groups", "trajectory_figure", "rate_histories"]
+
+#: Curves closer than this fraction of a figure's range of values are drawn as one: at
+#: the figures' 4.5 in height they differ by less than a pixel.
+COINCIDE_RELATIVE = 1e-3
 
 _LABELS = {
     "C_A": ("Axial force coefficient (Fig. 3)", "C_A"),
@@ -26,17 +31,47 @@ _LABELS = {
 }
 
 
+def coinciding_groups(table: pd.DataFrame, relative: float = COINCIDE_RELATIVE) -> list[list[str]]:
+    """The columns of ``table`` in runs of neighbours whose curves coincide: each column
+    joins the run before it when it differs from the run's first column by less than
+    ``relative`` times the range of the whole table (NaN where both are NaN)."""
+    values = table.to_numpy(dtype=float)
+    finite = values[np.isfinite(values)]
+    scale = float(np.ptp(finite)) if finite.size else 0.0
+    groups: list[list[str]] = []
+    first = None
+    for k, col in enumerate(table.columns):
+        y = values[:, k]
+        if first is not None:
+            a = values[:, first]
+            same_nan = np.isnan(a) == np.isnan(y)
+            both = ~np.isnan(a) & ~np.isnan(y)
+            if same_nan.all() and (np.abs(a[both] - y[both]) <= relative * scale).all():
+                groups[-1].append(col)
+                continue
+        groups.append([col])
+        first = k
+    return groups
+
+
+def _group_label(cols: list[str]) -> str:
+    """'M 0.2-0.8' for the columns M=0.2 ... M=0.8, 'M 1.2' for one."""
+    names = [c[2:] if c.startswith("M=") else c for c in cols]
+    return f"M {names[0]}" if len(names) == 1 else f"M {names[0]}-{names[-1]}"
+
+
 def coefficient_figures(
     tables: dict[str, pd.DataFrame], x_cg_trim_m: float | None = None, length_m: float | None = None
 ) -> dict[str, plt.Figure]:
-    """One Figure per coefficient table of :func:`reentry_mc.aero.coefficient_tables`; the
-    x_cp figure marks the c.g. for trim at 90 deg (``x_cg_trim_m``) over the body length."""
+    """One Figure per coefficient table of :func:`reentry_mc.aero.coefficient_tables`: a
+    curve per Mach number, neighbours whose curves coincide drawn once with one legend
+    entry (:func:`coinciding_groups`: "M 0.1-10"), the legend beside the axes; the x_cp
+    figure marks the c.g. for trim at 90 deg (``x_cg_trim_m``) over the body length."""
     figs = {}
     for name, t in tables.items():
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        for col in t.columns:
-            y = t[col].to_numpy()
-            ax.plot(t.index, y, label=col)
+        fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
+        for k, cols in enumerate(coinciding_groups(t)):
+            ax.plot(t.index, t[cols[0]].to_numpy(), color=f"C{k % 10}", label=_group_label(cols))
         title, ylabel = _LABELS[name]
         if name == "x_cp_m":
             if x_cg_trim_m is not None:
@@ -48,8 +83,7 @@ def coefficient_figures(
         ax.set_ylabel(ylabel)
         ax.set_xlim(0, 180)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, ncol=2)
-        fig.tight_layout()
+        fig.legend(loc="outside right upper", fontsize=8, frameon=False)
         figs[name] = fig
     return figs
 

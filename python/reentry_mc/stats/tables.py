@@ -152,7 +152,9 @@ def _pct_label(q: float) -> str:
 def exceedance_thresholds(values, percentiles=THRESHOLD_PERCENTILES) -> tuple[float, ...]:
     """Round thresholds that span a run: each percentile of ``values`` rounded to a
     multiple of one step, the power of ten one below the largest of them (two
-    significant digits of the largest), duplicates dropped, ascending.
+    significant digits of the largest), down rather than up where the nearest multiple
+    lies above the largest value (no sample would exceed it), duplicates dropped,
+    ascending.
 
     The default thresholds of :func:`yaw_rate_statistics` (and so of ``reentry-mc stats``
     and the report): a payload that spins at 60 deg/s and one that spins at 900 deg/s
@@ -180,9 +182,14 @@ def exceedance_thresholds(values, percentiles=THRESHOLD_PERCENTILES) -> tuple[fl
     if top == 0.0:
         return ()
     step = 10.0 ** (math.floor(math.log10(top)) - 1)
-    # k * step printed to 12 digits: 3 x 0.1 is 0.3, not 0.30000000000000004
-    out = sorted({float(f"{round(q / step) * step:.12g}") for q in qs})
-    return tuple(out)
+    largest = float(x.max())
+    out = set()
+    for q in qs:
+        k = round(q / step)
+        if k * step > largest:
+            k = math.floor(q / step)
+        out.add(float(f"{k * step:.12g}"))  # printed to 12 digits: 3 x 0.1 is 0.3, not 0.30000000000000004
+    return tuple(sorted(out))
 
 
 def _ok_values(df: pd.DataFrame, column: str, absolute: bool, ok: pd.Series):
