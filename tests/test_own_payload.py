@@ -1,28 +1,22 @@
-"""docs/own_payload.md, run as written (issue 10): the walkthrough from an empty folder to a
-report for a payload that is not the paper's.
+"""docs/own_payload.md, the walkthrough from an empty folder to a report for a payload that
+is not the paper's.
 
-The page's fenced blocks are read in order: ``bash`` blocks are run (in one shell, in an
-empty folder, with this Python's ``reentry-mc`` first on the PATH), a ``toml`` or ``csv``
-block with ``file=NAME`` is the file the reader writes at that point, a ``text`` block is
-output the preceding command prints (each of its lines must appear in what the block printed)
-and the ``python`` block is run after them. The files the page has the reader write must be
-the example's (``examples/slim_payload/``), so the page, the example and the code cannot drift
-apart.
+tests/test_docs_examples.py runs the page's blocks in order and compares the outputs it
+shows (scripts/doc_outputs.py); here: the files the page has the reader write are the
+example's (``examples/slim_payload/``), the walkthrough leaves the files it names, and the
+example's own-data vehicle reads its files. So the page, the example and the code cannot
+drift apart.
 """
 
 from __future__ import annotations
 
-import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "own_payload.md"
 EXAMPLE = ROOT / "examples" / "slim_payload"
 FENCE = re.compile(r"^```(\w+)([^\n]*)\n(.*?)^```\s*$", re.S | re.M)
-MARK = "@@@ block {} @@@"
 
 
 def blocks() -> list[tuple[str, dict[str, str], str]]:
@@ -42,38 +36,11 @@ def test_the_files_the_page_writes_are_the_examples():
         )
 
 
-def test_the_walkthrough_runs_as_written(tmp_path):
-    script = ["set -euo pipefail"]
-    expected: list[tuple[int, str]] = []
-    python_blocks = []
-    n = 0
-    for kind, attrs, body in blocks():
-        if kind == "bash":
-            n += 1
-            script += [f"echo '{MARK.format(n)}'", body]
-        elif "file" in attrs:
-            script += [f"cat > {attrs['file']} <<'REENTRY_MC_EOF'", body.rstrip("\n"), "REENTRY_MC_EOF"]
-        elif kind == "text":
-            expected.append((n, body))
-        elif kind == "python":
-            python_blocks.append(body)
-    assert n >= 5 and len(python_blocks) == 1
-    env = dict(
-        os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""), MPLBACKEND="Agg"
-    )
-    p = subprocess.run(
-        ["bash", "-c", "\n".join(script)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
-    )
-    assert p.returncode == 0, f"the walkthrough failed:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}"
-    parts = re.split(r"^@@@ block (\d+) @@@$", p.stdout, flags=re.M)
-    printed = {int(parts[i]): parts[i + 1] for i in range(1, len(parts), 2)}
-    for k, text in expected:
-        lines = printed[k].splitlines()
-        for line in text.splitlines():
-            assert line.rstrip() in [x.rstrip() for x in lines], (
-                f"block {k}: {line!r} is not in what it printed:\n{printed[k]}"
-            )
-    folder = tmp_path / "my_payload"
+def test_the_walkthrough_leaves_the_files_it_says(doc_page_run):
+    """The page's commands, run in order by tests/test_docs_examples.py (its outputs compared
+    there), leave the files the page names, and the own-data run is what section 7 says."""
+    steps, root = doc_page_run(DOC)
+    folder = root / "my_payload"
     for name in (
         "vehicle.toml",
         "ca0_vs_mach.csv",
@@ -84,9 +51,14 @@ def test_the_walkthrough_runs_as_written(tmp_path):
         "coefficients.csv",
         "own_data.toml",
         "runs_own.parquet",
+        "runs_py.parquet",
+        "report_py.html",
     ):
         assert (folder / name).is_file(), name
     assert "slim payload" in (folder / "report.html").read_text(encoding="utf-8")
+    # the files the reader writes are the example's, byte for byte
+    for name in ("vehicle.toml", "ca0_vs_mach.csv"):
+        assert (folder / name).read_text(encoding="utf-8") == (EXAMPLE / name).read_text(encoding="utf-8")
     # the own-data run: the trigger in the metadata, the trajectory dispersions held at nominal
     import reentry_mc as rm
 
@@ -97,13 +69,6 @@ def test_the_walkthrough_runs_as_written(tmp_path):
     assert ((own.mach_deploy - 0.8).abs() < 1e-9).all() and (
         own.t_line_stretch_s - own.t_deploy_s - 1.0
     ).abs().max() < 1e-9
-    # the Python block, from the folder that holds my_payload/
-    p = subprocess.run(
-        [sys.executable, "-c", python_blocks[0]], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
-    )
-    assert p.returncode == 0, p.stderr
-    assert "vehicle 'slim payload (0.438 m class)': valid" in p.stdout
-    assert (folder / "report_py.html").is_file()
 
 
 def test_the_example_with_its_own_data_reads_its_files():
