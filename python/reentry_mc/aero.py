@@ -75,7 +75,7 @@ def static(
     --------
     >>> import reentry_mc as rm
     >>> df = rm.aero.static(rm.Vehicle.paper(), [0, 90, 180], 2.0)
-    >>> abs(df.cm[1]) < 1e-12   # trimmed at 90 deg
+    >>> bool(abs(df.cm[1]) < 1e-12)   # trimmed at 90 deg
     True
     """
     v = _vehicle(vehicle)
@@ -177,7 +177,7 @@ def roll_moment(vehicle=None, alpha_deg=90.0, phib_deg=0.0, mach=2.0, reynolds_p
     --------
     >>> import reentry_mc as rm
     >>> c = rm.aero.roll_moment(None, 90.0, [0.0, 360.0])
-    >>> abs(c[0] - c[1]) < 1e-15
+    >>> bool(abs(c[0] - c[1]) < 1e-15)
     True
     """
     v = _vehicle(vehicle)
