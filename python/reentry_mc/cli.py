@@ -958,8 +958,7 @@ def build_parser() -> argparse.ArgumentParser:
         [
             "reentry-mc report runs.parquet -o report.html",
             "reentry-mc report runs.parquet -o report.html --limits limits.toml",
-            "reentry-mc report runs.parquet -o report.html --table envelope.csv --force",
-            "reentry-mc report runs.parquet -o report.html --thresholds 30,60,90",
+            "reentry-mc report runs.parquet -o report.html --thresholds 30,60,90 --table envelope.csv --force",
         ],
     )
     s.add_argument("results", help="results parquet file (or dataset folder)")
