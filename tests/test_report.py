@@ -110,6 +110,30 @@ def test_report_contents_and_numbers(run):
     assert list(rc["abs_rho"].dropna()) == sorted(rc["abs_rho"].dropna(), reverse=True)
 
 
+def test_dispersion_table_says_each_distribution_in_words(run, tmp_path):
+    _, path = run
+    build_report(path, tmp_path / "d.html")
+    page = (tmp_path / "d.html").read_text(encoding="utf-8")
+    table = page[page.index("<table id='dispersions'>") :]
+    table = table[: table.index("</table>")]
+    assert "high =" not in table and "low =" not in table
+    spec, units = rm.read_metadata(path)["dispersions"], rm.read_metadata(path)["units"]
+    words = {
+        "cg_offset_angle_deg": "uniform on [-180, 180] deg",
+        "phib0_deg": "uniform on [0, 360] deg",
+        "cs_scale": "lognormal, median 1, sigma of ln 0.3",
+        "separation_side": "1 or -1, probabilities 0.5, 0.5",
+        "cnr": "fixed at 0",
+        "p0_dps": f"normal, mean {spec['p0_dps']['mean']:g} deg/s, std 5 deg/s",
+        "theta0_deg": "normal, mean -20 deg, std 5 deg, truncated to [-60, 60] deg",
+    }
+    for k, w in words.items():
+        row = table[table.index(f"data-dispersion='{k}'") :]
+        row = row[: row.index("</tr>")]
+        assert f">{w}<" in row, (k, row)
+    assert units["p0_dps"] == "deg/s"
+
+
 def test_bad_input_raises_before_writing(run, tmp_path):
     _, path = run
     out = tmp_path / "bad.html"
@@ -209,7 +233,13 @@ def test_the_page_opens_with_the_verdict_without_limits(run, tmp_path):
         assert v == float(np.percentile(x, q)), q
         lo = float(row.split('data-ci-low="', 1)[1].split('"', 1)[0])
         assert lo <= v
-    for t in (30.0, 45.0, 60.0, 90.0):  # exceedance probabilities: fraction of |r| above t (no sample failed here)
+    # the exceedance thresholds: this run's P50, P90, P99, P99.9 rounded to two digits of the largest
+    qs = np.percentile(x, [50, 90, 99, 99.9])
+    step = 10.0 ** (np.floor(np.log10(qs.max())) - 1)
+    nearest = [round(q / step) * step for q in qs]
+    rounded = [t if t <= x.max() else np.floor(q / step) * step for t, q in zip(nearest, qs)]
+    assert info["thresholds"] == sorted({float(f"{t:.12g}") for t in rounded})
+    for t in info["thresholds"]:  # exceedance probabilities: fraction of |r| above t (no sample failed here)
         first = head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s or failed)"')  # the conservative one first
         row = head[head.index(f'data-statistic="P(|r| &gt; {t:g} deg/s | ok)"') :]
         assert first < len(head) - len(row)
@@ -217,6 +247,36 @@ def test_the_page_opens_with_the_verdict_without_limits(run, tmp_path):
     assert "n = 120 samples" in head and "120 / 0" in head
     est = text[text.index('id="percentile-estimator"') :]
     assert "NumPy&#x27;s &#x27;linear&#x27;" in est[: est.index("</span>")]  # the estimator, stated under the envelope
+
+
+def test_thresholds_given_or_from_the_limits_file(run, tmp_path, capsys):
+    from reentry_mc.cli import main
+
+    _, path = run
+    x = _abs_r_ok(rm.read_results(path))
+    info = build_report(path, tmp_path / "t.html", thresholds=[30, 60])
+    assert info["thresholds"] == [30.0, 60.0]
+    page = (tmp_path / "t.html").read_text(encoding="utf-8")
+    head = page[page.index('<section id="verdict">') : page.index("</section>")]
+    import re
+
+    assert re.findall(r'data-statistic="P\(\|r\| &gt; ([^ ]+) deg/s \| ok\)"', head) == ["30", "60"]
+    assert "as given" in page[page.index("thresholds-note") :][:400]
+    # a limits file's bound on |r| is one of the thresholds, next to the ones chosen from the run
+    lim = _limits(tmp_path / "l.toml", 0.95, "r_deploy_dps = { max = 123.5 }\n")
+    info = build_report(path, tmp_path / "l.html", limits=lim)
+    assert 123.5 in info["thresholds"] and len(info["thresholds"]) >= 2
+    yaw = (tmp_path / "l.html").read_text(encoding="utf-8")
+    yaw = yaw[yaw.index("id='yaw-statistics'") :]
+    row = yaw[yaw.index('data-statistic="P(|r| &gt; 123.5 deg/s | ok)"') :]
+    assert float(row.split('data-value="', 1)[1].split('"', 1)[0]) == float(np.mean(x > 123.5))
+    # the command line
+    capsys.readouterr()
+    assert main(["report", str(path), "-o", str(tmp_path / "c.html"), "--thresholds", "45,90"]) == 0
+    assert 'data-statistic="P(|r| &gt; 45 deg/s | ok)"' in (tmp_path / "c.html").read_text(encoding="utf-8")
+    assert main(["report", str(path), "-o", str(tmp_path / "d.html"), "--thresholds", "45,ninety"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "invalid --thresholds: '45,ninety'" in err and not (tmp_path / "d.html").exists()
 
 
 def _limits(path, coverage, body):
@@ -397,7 +457,14 @@ def test_worst_cases_without_replays_say_how_to_make_them(run, tmp_path):
     )
     assert len(cells) == 10 * len(info["drivers_order"])
     n = len(df)
+    # the default dispersions draw these two angles uniformly over a full turn: no percentile, never flagged
+    spec = rm.read_metadata(path)["dispersions"]
+    turn = {c for c, d in spec.items() if d["dist"] == "uniform" and d["high"] - d["low"] == 360.0}
+    assert turn == {"phib0_deg", "cg_offset_angle_deg"}
     for cls, c, s, pct, flag in cells:
+        if c in turn:
+            assert pct == "nan" and flag == "" and cls == ""
+            continue
         x = df[c].to_numpy(dtype=float)
         v = x[df["sample"].to_numpy() == int(s)][0]
         assert float(pct) == pytest.approx(100.0 * ((x < v).sum() + 0.5 * (x == v).sum()) / n, abs=1e-12)

@@ -82,10 +82,6 @@ def _esc(x: Any) -> str:
     return html.escape(str(x))
 
 
-def _dist_text(d: dict) -> str:
-    return ", ".join(f"{k} = {v}" for k, v in d.items() if k != "dist")
-
-
 def _envelope_html(tab: pd.DataFrame) -> str:
     from .stats.tables import roundoff_levels
 
@@ -341,6 +337,42 @@ def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
     )
 
 
+#: Where the exceedance thresholds of the report came from, in words.
+THRESHOLDS_WHY = {
+    "run": "round numbers near this run's P50, P90, P99 and P99.9 of |r|",
+    "limits": "the limits file's bound on |r_deploy_dps| and round numbers near this run's P50, P90, P99 and P99.9 of |r|",
+    "given": "as given (<code>--thresholds</code>)",
+}
+
+
+def _yaw_table_html(yaw: pd.DataFrame, why: str) -> str:
+    """The yaw-rate statistics (the rows of ``reentry-mc stats``) with the origin of the thresholds."""
+    conf = int(round(100 * yaw.attrs.get("confidence", 0.95)))
+    rows = []
+    for r in yaw.itertuples():
+        lo, hi = float(r.ci_low), float(r.ci_high)
+        if not np.isfinite(lo) and not np.isfinite(hi):
+            ci = "&ndash;"
+        elif str(r.statistic).startswith("P("):
+            ci = f"[{_fmt(lo)}, {_fmt(hi)}]"
+        else:
+            ci = _ci_text(lo, hi)
+        unit = "" if r.unit in ("", "-") else _esc(r.unit)
+        rows.append(
+            f'<tr data-statistic="{_esc(r.statistic)}" data-value="{float(r.value)!r}" data-ci-low="{lo!r}" '
+            f'data-ci-high="{hi!r}"><th scope="row">{_esc(r.statistic)}</th><td>{_fmt(float(r.value))}</td>'
+            f"<td>{unit}</td><td>{ci}</td></tr>"
+        )
+    thr = ", ".join(f"{t:g}" for t in yaw.attrs.get("thresholds", []))
+    return (
+        f"<table id='yaw-statistics'><thead><tr><th>|r| at deployment</th><th>value</th><th>unit</th>"
+        f"<th>{conf} % CI</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+        f"<p class='ci' id='thresholds-note'>Exceedance thresholds {thr} deg/s: {THRESHOLDS_WHY.get(why, _esc(why))}; "
+        f"<code>--thresholds 30,60,90</code> on <code>reentry-mc report</code> and <code>reentry-mc stats</code> "
+        f"sets others.</p>"
+    )
+
+
 def _worst_html(
     wt: pd.DataFrame, tails: pd.DataFrame, order: list[str], labels: dict[int, str], by: str, units: dict
 ) -> str:
@@ -357,13 +389,16 @@ def _worst_html(
             r = t.loc[(c, int(s))]
             flag, pct = str(r["tail"]), float(r["percentile"])
             cls = f' class="tail-{flag}"' if flag else ""
+            where = "any angle" if bool(r["full_turn"]) else f"P{pct:.3g}"
             cells.append(
                 f'<td{cls} data-input="{_esc(c)}" data-sample="{int(s)}" data-percentile="{pct!r}" data-tail="{_esc(flag)}">'
-                f'{_fmt(float(r["value"]))}<br/><span class="ci">P{pct:.3g}</span></td>'
+                f'{_fmt(float(r["value"]))}<br/><span class="ci">{where}</span></td>'
             )
         u = units.get(c, "")
+        turn = "<br/><span class='ci'>uniform over a full turn: no tail</span>" if c in tails.attrs["full_turn"] else ""
         body.append(
-            f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}</th>{''.join(cells)}</tr>"
+            f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}{turn}</th>"
+            f"{''.join(cells)}</tr>"
         )
     n_tail = tails[tails["tail"] != ""].groupby("sample").size()
     tail_row = "".join(f"<td>{int(n_tail.get(int(s), 0))}</td>" for s in samples)
@@ -377,7 +412,14 @@ def _worst_html(
 
 # ------------------------------------------------------------------ main entry point
 def build_report(
-    results_path, out_html, table_csv=None, table_parquet=None, *, force: bool = False, limits=None
+    results_path,
+    out_html,
+    table_csv=None,
+    table_parquet=None,
+    *,
+    force: bool = False,
+    limits=None,
+    thresholds=None,
 ) -> dict:
     """Write one self-contained HTML report of a Monte Carlo results file.
 
@@ -406,6 +448,11 @@ def build_report(
         into its folder or histories), even with ``force``.
     limits : path, mapping or Limits, optional
         A limits file (:func:`reentry_mc.read_limits`): the report opens with its verdict.
+    thresholds : sequence of float, optional
+        The |r| thresholds (deg/s) of the exceedance probabilities. Default: chosen from
+        the run (:func:`reentry_mc.stats.tables.exceedance_thresholds`: round numbers near
+        its P50, P90, P99 and P99.9), with the limits file's bound on ``r_deploy_dps``
+        added when it has one.
 
     Returns
     -------
@@ -419,7 +466,8 @@ def build_report(
         (the inputs in the order of the drivers' panels and table), ``sobol`` (DataFrame
         of :func:`reentry_mc.stats.sensitivity.sobol_indices` for a run with
         ``design="sobol"`` whose samples are all ok, else None), ``worst`` (the worst
-        cases shown), ``replays`` (samples whose replayed histories are shown),
+        cases shown), ``thresholds`` (the exceedance thresholds, deg/s), ``replays``
+        (samples whose replayed histories are shown),
         ``figures`` (names of the embedded figures).
 
     Raises
@@ -432,6 +480,7 @@ def build_report(
         before anything is written.
     """
     from . import __version__
+    from .dispersions import describe
     from .errors import invalid
     from .plots import montecarlo as mcp
     from .plots.paper import rate_histories
@@ -451,7 +500,13 @@ def build_report(
     from .stats import sensitivity
     from .stats.histories import aligned_magnitudes, history_bands
     from .stats.intervals import percentile_ci
-    from .stats.tables import ok_values, running_percentile, status_counts, yaw_rate_statistics
+    from .stats.tables import (
+        exceedance_thresholds,
+        ok_values,
+        running_percentile,
+        status_counts,
+        yaw_rate_statistics,
+    )
     from .stats.verdict import as_limits, verify
     from .stats.worst_cases import DEFAULT_WORST, input_percentiles, worst_samples
 
@@ -498,8 +553,16 @@ def build_report(
     counts = status_counts(df)
     n_total, n_ok = int(len(df)), int(tab.attrs["n_ok"])
     verification = None if lim is None else verify(df, lim)
-    yaw = yaw_rate_statistics(df)
     abs_r = ok_values(df)
+    thresholds_why = "given"
+    if thresholds is None:
+        thresholds, thresholds_why = list(exceedance_thresholds(abs_r)), "run"
+        bounds = (
+            [] if lim is None else [x.max for x in lim.limits if x.quantity == HEADLINE_COLUMN and x.max is not None]
+        )
+        if bounds:
+            thresholds, thresholds_why = sorted(set(thresholds) | {float(b) for b in bounds}), "limits"
+    yaw = yaw_rate_statistics(df, thresholds=thresholds)
     figures: dict[str, str] = {}
     figures["yaw_rate_distribution"] = _png(mcp.yaw_rate_distribution(abs_r, (99.0, *percentile_ci(abs_r, 99.0))))
     ranks = sensitivity.rank_correlations(df)
@@ -522,7 +585,12 @@ def build_report(
     order = sensitivity.importance_order(ranks, sobol)
     importance = "total Sobol index ST" if sobol is not None else "|Spearman rho|"
     figures["drivers"] = _png(mcp.drivers(sensitivity.drivers_data(df, inputs=order), units=units))
-    ranks = ranks.set_index("input").loc[order].reset_index()
+    # the rank-correlation table stays sorted by |rho| (rank_correlations); with Sobol indices the panels follow ST
+    order_text = (
+        "in the panels and the Sobol table; the rank-correlation table is sorted by |rho|"
+        if sobol is not None
+        else "in the same order in the panels and the table"
+    )
 
     # ------------------------------------------------------------ worst cases (and their replays, if written)
     identity = results_identity(meta)
@@ -581,8 +649,18 @@ def build_report(
             else aligned_magnitudes(rep_hist[s])
             for s in rep_index["sample"].astype(int)
         }
+        # worst first (the table's order), then the other replayed samples
+        rank = {int(smp): i for i, smp in enumerate(wt["sample"])}
+        shown = sorted((s for s, h in aligned.items() if "t_to_deploy_s" in h), key=lambda s: rank.get(s, len(rank)))
         figures["worst_histories"] = _png(
-            mcp.worst_histories({s: h for s, h in aligned.items() if "t_to_deploy_s" in h}, nominal_aligned)
+            mcp.worst_histories(
+                {s: aligned[s] for s in shown},
+                nominal_aligned,
+                labels={
+                    s: f"sample {s} ({labels.get(s, 'replayed').replace(f' by |{HEADLINE_COLUMN}|', '')})"
+                    for s in shown
+                },
+            )
         )
         files = ", ".join(f"<code>{_esc(f)}</code>" for f in rep_index["history_file"])
         worst_hist_html = (
@@ -603,6 +681,19 @@ def build_report(
     worst_intro = (
         f"The {n_worst} ok samples with the largest |r| at deployment (failed samples are not ranked: see "
         f"&ldquo;Samples not ok&rdquo;)" + (f", then {n_extra} other replayed sample(s)" if n_extra else "")
+    )
+    sobol_design = meta.get("design") == "sobol"
+    design_worst_note = (
+        "<p class='note'>In a Sobol (Saltelli) design the rows built from one base row differ from it in one input "
+        "each, so the worst cases often repeat one base row with one input changed.</p>"
+        if sobol_design
+        else ""
+    )
+    design_convergence_note = (
+        "<p class='note'>The rows of a Sobol (Saltelli) design are not independent samples: this running P99 and "
+        "its band, which assume independent samples, are indicative only.</p>"
+        if sobol_design
+        else ""
     )
     have_hist = os.path.isdir(hist_path)
     hist_samples = 0
@@ -628,13 +719,15 @@ def build_report(
     # ------------------------------------------------------------ HTML
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     spec = meta.get("dispersions", {}) or {}
+    sources = meta.get("dispersion_sources", {}) or {}
     spec_rows = "".join(
-        f"<tr><th scope='row'>{_esc(k)}</th><td>{_esc(d.get('dist'))}</td><td style='text-align:left'>{_esc(_dist_text(d))}</td>"
-        f"<td>{_esc(units.get(k, ''))}</td></tr>"
+        f"<tr data-dispersion='{_esc(k)}' data-dist='{_esc(d.get('dist'))}'><th scope='row'><code>{_esc(k)}</code></th>"
+        f"<td style='text-align:left'>{_esc(describe(d, units.get(k, '-')))}</td>"
+        f"<td style='text-align:left'>{_esc(sources.get(k, ''))}</td></tr>"
         for k, d in spec.items()
     )
     spec_html = (
-        f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>parameters</th><th>unit</th></tr></thead>"
+        f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>spread from</th></tr></thead>"
         f"<tbody>{spec_rows}</tbody></table>"
         if spec
         else "<p>No parameter dispersed (every input at its nominal value).</p>"
@@ -756,19 +849,23 @@ differ: docs/verification.md).</p>
 <ul class="ci">{ci_html}</ul>
 <h2 id="yaw">Yaw rate at deployment</h2>
 {_img(figures["yaw_rate_distribution"], "Distribution of |r| at deployment: histogram, empirical CDF, exceedance (P99 marked)")}
+{_yaw_table_html(yaw, thresholds_why)}
 <h2 id="drivers">Drivers</h2>
-<p>The dispersed inputs by importance ({importance}), in the same order in the panels and the table.</p>
+<p>The dispersed inputs by importance ({importance}), {order_text}.</p>
 {_img(figures["drivers"], "|r| at deployment against each dispersed input (binned means), most important first")}
-<h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, by importance)</h3>
+<h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, largest |rho| first)</h3>
 {_frame_html(ranks_show, "rank-correlations") if len(ranks_show) else "<p>No dispersed input.</p>"}
 {sobol_html}
 <h2 id="worst">Worst cases</h2>
 <p>{worst_intro}: each dispersed input's value and its percentile among all {n_total} samples; highlighted beyond
-P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its distribution). Inputs by importance.</p>
+P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its distribution). An angle drawn uniformly over a
+full turn has no tail (359 deg lies next to 0 deg): its value only. Inputs by importance.</p>
 {stale_html}
+{design_worst_note}
 {worst_html}
 {worst_hist_html}
 <h2 id="convergence">Convergence</h2>
+{design_convergence_note}
 {_img(figures["convergence"], "Running P99 of |r| at deployment with its 95 % order-statistic band")}
 <h2 id="histories">Rate histories</h2>
 {hist_html}
@@ -795,6 +892,7 @@ P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its d
         "seed": meta.get("seed"),
         "version": meta.get("version"),
         "verdict": None if verification is None else verification.attrs["verdict"],
+        "thresholds": list(yaw.attrs["thresholds"]),
         "verification": verification,
         "histories": bool(have_hist),
         "envelope": tab,
