@@ -174,10 +174,17 @@ MALFORMED = [
         [r"cs\.csv line 5 \(data row 3\), column cs: no value"],
     ),
     (
+        # one rule for every row: exactly the header's fields, even when the missing one is a column not read
+        "unused_field_missing",
+        GOOD.replace("2e6,0.3,", "2e6,0.3"),
+        ("re", "cs"),
+        [r"cs\.csv line 5 \(data row 3\) has 2 fields but the header has 3 \(every row needs a value in every column"],
+    ),
+    (
         "short_row",
         GOOD.replace("2e6,0.3,", "2e6"),
         ("re", "cs"),
-        [r"cs\.csv line 5 \(data row 3\), column cs: no value"],
+        [r"cs\.csv line 5 \(data row 3\) has 1 fields but the header has 3 \(every row needs a value in every column"],
     ),
     (
         "x_not_increasing",

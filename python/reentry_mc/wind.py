@@ -76,10 +76,14 @@ class WindProfile:
         """Read a profile file (columns :data:`COLUMNS`, a header row, ``#`` comments)."""
         p = os.fspath(path)
         try:
-            with open(p, newline="", encoding="utf-8") as f:
-                rows = [r for r in csv.reader(line for line in f if line.strip() and not line.lstrip().startswith("#"))]
+            with open(p, newline="", encoding="utf-8-sig") as f:
+                numbered = [
+                    (n, line) for n, line in enumerate(f, start=1) if line.strip() and not line.lstrip().startswith("#")
+                ]
         except OSError as e:
             raise invalid("wind", f"{p!r}, which cannot be read ({e.strerror or e})", "a readable CSV file") from None
+        rows = [next(csv.reader([line])) for _, line in numbered]
+        lines = [n for n, _ in numbered]
         if not rows:
             raise invalid("wind", p, f"a CSV file with the header {', '.join(COLUMNS)} and at least one row")
         header = [h.strip() for h in rows[0]]
@@ -93,6 +97,12 @@ class WindProfile:
         idx = [header.index(c) for c in COLUMNS]
         cols: list[list[float]] = [[], [], []]
         for n, r in enumerate(rows[1:], start=2):
+            if len(r) != len(header):  # one rule for every row: exactly the header's fields
+                raise invalid(
+                    "wind",
+                    f"{p!r} line {lines[n - 1]} (data row {n - 1}) with {len(r)} fields",
+                    f"every row with the header's {len(header)} fields ({', '.join(header)})",
+                )
             for j, k in enumerate(idx):
                 try:
                     cols[j].append(float(r[k]))

@@ -39,9 +39,14 @@ pub fn at_line(line: usize, row: usize) -> String {
     format!("line {line} (data row {row})")
 }
 
-/// The message for a data line with more fields than the header has (`at`: [`at_line`]).
-pub fn too_many_fields(at: &str, fields: usize, header_fields: usize) -> String {
-    format!("{at} has {fields} fields but the header has {header_fields} (a decimal comma or a thousands separator? write 0.5 and 1000)")
+/// The message for a data line whose field count is not the header's (`at`: [`at_line`]):
+/// every row must have exactly the header's fields, used columns or not.
+pub fn wrong_field_count(at: &str, fields: usize, header_fields: usize) -> String {
+    if fields > header_fields {
+        format!("{at} has {fields} fields but the header has {header_fields} (a decimal comma or a thousands separator? write 0.5 and 1000)")
+    } else {
+        format!("{at} has {fields} fields but the header has {header_fields} (every row needs a value in every column of the header)")
+    }
 }
 
 /// The text of the data file `file` (relative to `base_dir`), or why it cannot be read, in

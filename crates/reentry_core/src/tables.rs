@@ -324,8 +324,8 @@ impl Table1D {
         for (row, (n, l)) in lines.enumerate() {
             let at = csv_text::at_line(n, row + 1);
             let f: Vec<&str> = csv_text::fields(l);
-            if f.len() > names.len() {
-                return Err(csv_text::too_many_fields(&at, f.len(), names.len()));
+            if f.len() != names.len() {
+                return Err(csv_text::wrong_field_count(&at, f.len(), names.len()));
             }
             let value = |i: usize, c: &str| -> std::result::Result<f64, String> {
                 let s = f.get(i).copied().unwrap_or("");

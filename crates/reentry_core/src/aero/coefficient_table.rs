@@ -55,8 +55,8 @@ pub fn parse(file: &str, text: &str) -> Result<CoefficientData> {
     for (row, (n, l)) in lines.enumerate() {
         let at = csv_text::at_line(n, row + 1);
         let f: Vec<&str> = csv_text::fields(l);
-        if f.len() > names.len() {
-            return Err(bad(file, csv_text::too_many_fields(&at, f.len(), names.len())));
+        if f.len() != names.len() {
+            return Err(bad(file, csv_text::wrong_field_count(&at, f.len(), names.len())));
         }
         let mut v = [f64::NAN; 6];
         for k in 0..6 {
