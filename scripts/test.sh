@@ -1,10 +1,32 @@
 #!/usr/bin/env bash
-# Install the package with its test tools (editable build of the Rust extension),
-# then run every check: clippy on the whole workspace, the Rust core's tests, then the
-# Python suite. Used by .ci/run (inside a fresh virtual environment).
+# Install the package from this tree with its test tools, then run every check: clippy on
+# the whole workspace, the Rust core's tests, then the Python suite. Used by .ci/run
+# (inside a fresh virtual environment).
+#
+# The install keeps the kind the environment already has: an editable install of this
+# package is rebuilt editable, a regular one (`pip install .`) stays regular, and a fresh
+# environment gets an editable one (what CI and development use). It says which on its
+# first line; REENTRY_MC_TEST_INSTALL=editable|regular chooses instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-python3 -m pip install --quiet --disable-pip-version-check -e ".[test]"
+mode="${REENTRY_MC_TEST_INSTALL:-$(python3 scripts/install_mode.py)}"
+case "$mode" in
+    editable)
+        echo "scripts/test.sh: installing reentry-mc from $(pwd) as an editable install, with its test tools (pip install -e \".[test]\")"
+        python3 -m pip install --quiet --disable-pip-version-check -e ".[test]"
+        ;;
+    regular)
+        echo "scripts/test.sh: installing reentry-mc from $(pwd) as a regular install, with its test tools (pip install \".[test]\")"
+        python3 -m pip install --quiet --disable-pip-version-check ".[test]"
+        ;;
+    *)
+        echo "scripts/test.sh: REENTRY_MC_TEST_INSTALL must be editable or regular, not '$mode'" >&2
+        exit 2
+        ;;
+esac
+# the report's browser test needs Debian's chromium and chromium-driver: say so when it will be skipped
+python3 scripts/browser_check.py || true
 cargo clippy --locked --workspace --all-targets -- -D warnings
 cargo test --locked --release -p reentry_core
-python3 -m pytest -q
+# -rs: every skipped test with its reason
+python3 -m pytest -q -rs

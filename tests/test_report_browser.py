@@ -10,24 +10,30 @@ CI installs chromium and chromium-driver (``.ci/run``); elsewhere the test is sk
 they are missing.
 """
 
+import importlib.util
 import os
 import shutil
+from pathlib import Path
 
 import pytest
 
 import reentry_mc as rm
 from reentry_mc.report import build_report
 
-#: The first screen of the issue: a 1400 x 900 px browser viewport.
+#: The first screen of the report: a 1400 x 900 px browser viewport.
 WIDTH, HEIGHT = 1400, 900
+
+_spec = importlib.util.spec_from_file_location(
+    "browser_check", Path(__file__).resolve().parents[1] / "scripts" / "browser_check.py"
+)
+browser_check = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(browser_check)
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CHROMEDRIVER = shutil.which("chromedriver")
 webdriver = pytest.importorskip("selenium.webdriver", reason="selenium (the test extra) is not installed")
-pytestmark = pytest.mark.skipif(
-    CHROMIUM is None or CHROMEDRIVER is None,
-    reason="headless Chromium is not installed (apt-get install -y chromium chromium-driver)",
-)
+MISSING = browser_check.missing_reason()
+pytestmark = pytest.mark.skipif(MISSING is not None, reason=MISSING or "")
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import reentry_mc as rm
@@ -21,10 +22,11 @@ RATES = ("p_deploy_dps", "q_deploy_dps", "r_deploy_dps")
 
 
 def file_vehicle(folder, frame, name="traj.csv"):
-    """The paper vehicle with [trajectory] file = name, written with ``frame`` as the CSV."""
+    """The paper vehicle with [trajectory] file = name, written with ``frame`` as the CSV (and
+    without [entry]: the entry is the file's first row)."""
     frame.to_csv(folder / name, index=False)
     path = folder / "vehicle.toml"
-    path.write_text(rm.Vehicle.paper().to_toml() + f'\n[trajectory]\nfile = "{name}"\n')
+    path.write_text(_without_entry(rm.Vehicle.paper().to_toml()) + f'\n[trajectory]\nfile = "{name}"\n')
     return path
 
 
@@ -150,3 +152,118 @@ def test_a_missing_file_is_named(tmp_path):
     path.write_text(rm.Vehicle.paper().to_toml() + '\n[trajectory]\nfile = "nope.csv"\n')
     with pytest.raises(ReentryError, match=r"trajectory\.file.*nope\.csv does not exist"):
         rm.Vehicle.from_toml(path)
+
+
+# ---------------------------------------------------------------- the entry, the grid's end, climbing rows, Mach
+def _without_entry(toml: str) -> str:
+    import re
+
+    return re.sub(r"\[entry\]\n(?:[^\[]*\n)", "", toml)
+
+
+def _descent(tr, top_m=60_000.0, every=3):
+    """The built-in trajectory's rows below ``top_m``, every ``every``-th node (a file that starts mid-descent)."""
+    sub = tr[tr.altitude_m <= top_m][["t_s", "altitude_m", "speed_m_s", "flight_path_deg"]]
+    return sub.iloc[::every].reset_index(drop=True)
+
+
+def test_the_entry_is_the_files_first_row_and_a_contradicting_entry_is_refused(tmp_path, built_in):
+    tr, _ = built_in
+    rows = _descent(tr)
+    rows.to_csv(tmp_path / "traj.csv", index=False)
+    path = tmp_path / "vehicle.toml"
+    path.write_text(_without_entry(rm.Vehicle.paper().to_toml()) + '\n[trajectory]\nfile = "traj.csv"\n')
+    assert "[entry]" not in path.read_text()
+    v = rm.Vehicle.from_toml(path)
+    first = rows.iloc[0]
+    assert v.config["entry"] == {
+        "altitude_m": first.altitude_m,
+        "speed_m_s": first.speed_m_s,
+        "flight_path_deg": first.flight_path_deg,
+        "time_s": first.t_s,
+    }
+    # a time trigger reads the file's clock: 10 s after its first row
+    d = rm.run_nominal(v.with_deployment("time", 10.0)).deployment
+    assert d["status"] == "ok" and abs(d["t_deploy_s"] - (first.t_s + 10.0)) < 1e-9, d
+    # the paper's [entry] (91 km at 517.5 s) with a file that starts at 60 km: refused, naming both
+    bad = tmp_path / "bad.toml"
+    bad.write_text(rm.Vehicle.paper().to_toml() + '\n[trajectory]\nfile = "traj.csv"\n')
+    with pytest.raises(ReentryError, match=r"entry\.time_s = 517\.5 s, but the file's first row has t_s = "):
+        rm.Vehicle.from_toml(bad)
+    # a file starting below 10 km (no [entry] could be written for it: entry.altitude_m >= 10000 m)
+    low = _descent(tr, top_m=8000.0, every=1)
+    low.to_csv(tmp_path / "low.csv", index=False)
+    path.write_text(_without_entry(rm.Vehicle.paper().to_toml()) + '\n[trajectory]\nfile = "low.csv"\n')
+    v = rm.Vehicle.from_toml(path)
+    assert v.config["entry"]["altitude_m"] == low.altitude_m.iloc[0] < 10_000.0
+    assert rm.run_nominal(v).deployment["status"] == "ok"
+    # without [entry] and without a file: the section is required
+    with pytest.raises(ReentryError, match=r"missing section \[entry\]"):
+        rm.Vehicle.from_toml_text(_without_entry(rm.Vehicle.paper().to_toml()))
+
+
+def test_check_and_nominal_say_that_the_file_is_flown(tmp_path, built_in):
+    tr, _ = built_in
+    rows = _descent(tr)
+    rows.to_csv(tmp_path / "traj.csv", index=False)
+    path = tmp_path / "vehicle.toml"
+    path.write_text(_without_entry(rm.Vehicle.paper().to_toml()) + '\n[trajectory]\nfile = "traj.csv"\n')
+    want = (
+        f"trajectory from the file traj.csv: {len(rows)} rows, t {rows.t_s.iloc[0]:g} to {rows.t_s.iloc[-1]:g} s, "
+        f"altitude {rows.altitude_m.iloc[0]:.6g} to {rows.altitude_m.iloc[-1]:.6g} m"
+    )
+    for cmd in (["vehicle", "check", str(path)], ["nominal", "--vehicle", str(path)]):
+        r = subprocess.run([sys.executable, "-m", "reentry_mc.cli", *cmd], capture_output=True, text=True)
+        assert r.returncode == 0 and want in r.stdout, (cmd, r.stdout, r.stderr)
+    r = subprocess.run(
+        [sys.executable, "-m", "reentry_mc.cli", "nominal"], capture_output=True, text=True
+    )  # the built-in trajectory: no such line
+    assert r.returncode == 0 and "trajectory from the file" not in r.stdout
+
+
+def test_the_grid_reaches_the_files_last_row(tmp_path, built_in):
+    tr, _ = built_in
+    rows = _descent(tr, top_m=30_000.0)
+    rows = rows[rows.altitude_m > 1500.0].reset_index(drop=True)
+    last = rows.iloc[-1]
+    # one more row 0.1 s later (a quarter of the paper vehicle's 0.4 s node spacing), on the descent's own slope
+    h_end = last.altitude_m + 0.1 * last.speed_m_s * np.sin(np.radians(last.flight_path_deg))
+    end = {
+        "t_s": last.t_s + 0.1,
+        "altitude_m": h_end,
+        "speed_m_s": last.speed_m_s,
+        "flight_path_deg": last.flight_path_deg,
+    }
+    rows = pd.concat([rows, pd.DataFrame([end])], ignore_index=True)
+    v = rm.Vehicle.from_toml(file_vehicle(tmp_path, rows))
+    got = rm.trajectory(v)
+    assert got.t_s.iloc[-1] == pytest.approx(end["t_s"], abs=1e-9)
+    assert got.altitude_m.iloc[-1] == pytest.approx(h_end, abs=1e-6)
+    # an altitude trigger between the file's last two rows fires
+    trig = 0.5 * (last.altitude_m + h_end)
+    d = rm.run_nominal(v.with_deployment("altitude", float(trig))).deployment
+    assert d["status"] == "ok" and d["altitude_deploy_m"] == pytest.approx(trig, abs=0.01), d
+
+
+def test_climbing_rows_are_refused_with_their_row(tmp_path, built_in):
+    tr, _ = built_in
+    rows = tr.iloc[:40][["t_s", "altitude_m", "speed_m_s", "flight_path_deg"]].copy()
+    rows.loc[5, "flight_path_deg"] = 22.0
+    path = file_vehicle(tmp_path, rows)
+    with pytest.raises(ReentryError, match=r"traj\.csv line 7 \(data row 6\), column flight_path_deg: \+22 deg climbs"):
+        rm.Vehicle.from_toml(path)
+
+
+def test_the_files_speed_of_sound_or_temperature_sets_the_mach_number(tmp_path, built_in):
+    tr, _ = built_in
+    rows = tr.iloc[::5][["t_s", "altitude_m", "speed_m_s", "flight_path_deg"]].reset_index(drop=True)
+    a = np.linspace(300.0, 320.0, len(rows))  # not the standard atmosphere's
+    got = rm.trajectory(rm.Vehicle.from_toml(file_vehicle(tmp_path, rows.assign(speed_of_sound_m_s=a))))
+    at_rows = got.set_index("t_s").loc[rows.t_s.to_numpy()]
+    assert np.allclose(at_rows.mach.to_numpy(), rows.speed_m_s.to_numpy() / a, rtol=1e-12, atol=0)
+    # the temperature column: a = sqrt(1.4 R* T / M0), R* = 8314.32 J/(kmol K), M0 = 28.9644 kg/kmol (USSA-1976)
+    temp = np.linspace(220.0, 280.0, len(rows))
+    got = rm.trajectory(rm.Vehicle.from_toml(file_vehicle(tmp_path, rows.assign(temperature_k=temp), "t.csv")))
+    at_rows = got.set_index("t_s").loc[rows.t_s.to_numpy()]
+    want = rows.speed_m_s.to_numpy() / np.sqrt(1.4 * 8314.32 * temp / 28.9644)
+    assert np.allclose(at_rows.mach.to_numpy(), want, rtol=1e-12, atol=0)

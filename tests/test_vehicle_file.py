@@ -75,7 +75,9 @@ def test_the_pages_example_vehicles_and_tables_parse():
     assert len(segments) == 2 and len(tables) == 1
     for b in segments:
         seg = _toml(b)["segments"]
-        rm.Vehicle(dict(paper, geometry={"segments": seg}, cg={"dy_m": 0.0, "dz_m": 0.002}))
+        # the slim payload's mass properties: the paper vehicle's inertias do not fit a 0.438 m body
+        slim_mass = rm.Vehicle.from_toml(ROOT / "examples" / "slim_payload" / "vehicle.toml").config["mass"]
+        rm.Vehicle(dict(paper, mass=slim_mass, geometry={"segments": seg}, cg={"dy_m": 0.0, "dz_m": 0.002}))
     slim = rm.Vehicle.from_toml(ROOT / "examples" / "slim_payload" / "vehicle.toml").config["geometry"]["segments"]
     assert _toml(segments[1])["segments"] == slim, "the page's blunted nose is the slim payload's"
     for line in tables[0].splitlines():
@@ -99,15 +101,25 @@ def test_the_template_parses_to_a_valid_vehicle_and_mentions_every_key():
     v = rm.Vehicle.from_toml_text(text)
     want = rm.Vehicle.paper().config
     want["name"] = "my payload"
-    # the paper vehicle's steps come from its own study: the template leaves [integration] commented
-    assert want.pop("integration") == {"dt_s": 0.08, "trajectory_dt_s": 0.4, "descent_long_step_below_r_dps": 100.0}
+    # every section of the paper vehicle, its steps included
+    assert want["integration"] == {"dt_s": 0.08, "trajectory_dt_s": 0.4, "descent_long_step_below_r_dps": 100.0}
     assert v.config == want
-    assert "# [integration]" in text
+    assert "\n[integration]\n" in text and "reentry-mc vehicle steps" in text
     for k in schema_keys():
         name = k.rsplit(".", 1)[-1]
         assert re.search(rf"(^|\W){name} = ", text, flags=re.M), f"the template does not show {k}"
     assert "# x_m = ..." in text  # optional, omitted: the trim point
     assert all(len(line) <= 120 for line in text.splitlines())
+
+
+def test_the_template_flies_as_the_paper_vehicle():
+    """The template says its values are the paper vehicle's: the same steps (0.08 s attitude,
+    0.4 s trajectory nodes, not the engine's 0.05 / 0.2 s defaults) and the same nominal outcome."""
+    t, p = rm.Vehicle.from_toml_text(rm.Vehicle.template()), rm.Vehicle.paper()
+    assert t.core.default_steps() == p.core.default_steps() == (0.08, 0.4)
+    a, b = rm.run_nominal(t).deployment, rm.run_nominal(p).deployment
+    for k in ("t_deploy_s", "altitude_deploy_m", "p_deploy_dps", "q_deploy_dps", "r_deploy_dps"):
+        assert a[k] == b[k], (k, a[k], b[k])
 
 
 def test_cli_template_to_stdout_and_to_a_file_with_the_output_rules(tmp_path):
@@ -164,15 +176,21 @@ def test_check_warns_of_what_a_designer_must_fix():
     w = _warnings(cg={"x_m": 2.3})
     x = next(x for x in w if "aft of the trim point" in x)
     assert re.search(r"trims at alpha = 1\d\d\.\d-1\d\d\.\d deg", x), x
-    # Ix > Iy, and an Ix no mass inside the diameter can have: m (d/2)^2 = 228.75 kg m^2
-    w = _warnings(mass={"ix_kg_m2": 300.0, "iy_kg_m2": 290.0})
-    assert any("exceeds Iy" in x for x in w) and any("exceeds m (d/2)^2 = 228.8 kg m^2" in x for x in w), w
-    # an Iy beyond any mass distribution of this length: m (x_cg (l - x_cg) + r^2)
-    xp = rm.Vehicle.paper().derived["x_cg_m"]
+    # Ix > Iy: unusual, a warning
+    w = _warnings(mass={"ix_kg_m2": 220.0, "iy_kg_m2": 210.0})
+    assert any("exceeds Iy" in x for x in w), w
+    # impossible inertias are errors, with the bound: an Ix no mass inside the diameter can
+    # have, m (d/2)^2 = 915 kg x (0.5 m)^2 = 228.75 kg m^2, and an Iy beyond any mass
+    # distribution of this length about its c.g., m (x_cg (l - x_cg) + r^2)
+    paper = rm.Vehicle.paper()
+    with pytest.raises(rm.errors.InvalidParameterError, match=r"invalid mass\.ix_kg_m2: 229 kg m\^2 .*228\.75 kg m\^2"):
+        paper.replace(mass={"ix_kg_m2": 229.0, "iy_kg_m2": 290.0})
+    assert paper.replace(mass={"ix_kg_m2": 228.7, "iy_kg_m2": 290.0}).config["mass"]["ix_kg_m2"] == 228.7
+    xp = paper.derived["x_cg_m"]
     limit = 915 * (xp * (3.6 - xp) + 0.25)
-    w = _warnings(mass={"iy_kg_m2": 1.05 * limit})
-    assert any("the most any mass distribution inside this body can have" in x for x in w), w
-    assert not any("the most any" in x for x in _warnings(mass={"iy_kg_m2": 0.95 * limit}))
+    with pytest.raises(rm.errors.InvalidParameterError, match=r"invalid mass\.iy_kg_m2: .*no mass inside it has more"):
+        paper.replace(mass={"iy_kg_m2": 1.01 * limit})
+    assert not any("the most any" in x for x in _warnings(mass={"iy_kg_m2": 0.99 * limit}))
     # a fineness outside the eta table
     w = _warnings(
         geometry={
@@ -206,4 +224,4 @@ def test_the_mass_accessor_reads_the_files_mass_without_a_copy():
     assert rm.Vehicle.paper().mass_kg == 915.0
     text = rm.Vehicle.template()
     assert "mass_kg = 915.0" in text
-    assert rm.Vehicle.from_toml_text(text.replace("mass_kg = 915.0", "mass_kg = 12.5")).mass_kg == 12.5
+    assert rm.Vehicle.from_toml_text(text.replace("mass_kg = 915.0", "mass_kg = 1250.0")).mass_kg == 1250.0

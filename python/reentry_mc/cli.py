@@ -13,7 +13,8 @@
 
 Errors are one line on stderr in the command line's own terms (its options, the user's
 files and keys), with exit code 2 (``verify`` exits 3 for FAIL and 4 for NOT ENOUGH
-SAMPLES; ``replay`` exits 5 when a rerun differs from the file); Ctrl-C, SIGTERM and SIGHUP stop a run cleanly with
+SAMPLES; ``replay`` exits 5 when a rerun differs from the file; ``run --until`` exits 6 when it
+stopped at ``--max-n`` without meeting its rule, its file written); Ctrl-C, SIGTERM and SIGHUP stop a run cleanly with
 exit code 128 + the signal number and leave no partial output file. No output ever
 replaces an existing file without ``--force``, and none ever replaces one of the
 command's own inputs.
@@ -37,6 +38,9 @@ EXIT_FAIL = 3
 EXIT_NOT_ENOUGH = 4
 #: ``replay``: a rerun sample differs from its row in the results file.
 EXIT_MISMATCH = 5
+#: ``run --until``: the run stopped at ``--max-n`` before its rule was met (the file is
+#: written and complete; the answer is not as tight as the rule asked).
+EXIT_UNTIL_NOT_MET = 6
 #: A stop by a signal exits with 128 + its number (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).
 EXIT_SIGNAL_BASE = 128
 EXIT_INTERRUPTED = EXIT_SIGNAL_BASE + signal.SIGINT
@@ -78,7 +82,13 @@ OPTIONS = {
     "worst": "--worst",
     "by": "--by",
     "limits": "--limits",
+    "sample": "--sample",
+    "samples": "--sample",
+    "n_base": "--sobol-base",
 }
+#: API arguments that hold the command's results file (the positional RESULTS): an error
+#: about one names the file the user gave.
+_RESULTS_ARGUMENTS = ("df", "results", "path")
 #: API words in messages, and what the command line calls them (a word that is part of a
 #: dotted vehicle-file key, such as ``integration.dt_s``, stays the key).
 _API_WORDS = [
@@ -94,6 +104,12 @@ _API_WORDS = [
     (r"(?<![.\w])trajectory_dt_s\b", "--trajectory-dt"),
     (r"model='6dof'", "--model 6dof"),
     (r"model='7state'", "--model 7state"),
+    (r"(?<![.\w])n_base\b", "--sobol-base"),
+    (r"None, 'all'", "'all'"),
+    (r"a list of sample indices", "indices i,j,k"),
+    (r"\ba results DataFrame\b", "a results file"),
+    (r"\ba results frame\b", "a results file"),
+    (r"\bdesign='random'", "--design random"),
 ]
 
 
@@ -111,15 +127,22 @@ def _ignore_signals() -> None:
         signal.signal(s, signal.SIG_IGN)
 
 
-def _cli_words(text: str) -> str:
+def _cli_words(text: str, results: str | None = None) -> str:
     for pat, rep in _API_WORDS:
         text = re.sub(pat, rep, text)
+    if results is not None:  # a parameter holding the results: the file the user gave
+        text = re.sub(rf"\binvalid (?:{'|'.join(_RESULTS_ARGUMENTS)}):", lambda m: f"invalid {results}:", text)
     return text
 
 
-def user_message(e: BaseException) -> str:
-    """One line for the user, in the command line's terms (its options, plain words)."""
+def user_message(e: BaseException, a=None) -> str:
+    """One line for the user, in the command line's terms (its options, its files, plain
+    words); ``a``: the parsed arguments, whose RESULTS file an error about the results names."""
     from .errors import InvalidParameterError, OutputError, plain_os_error
+
+    results = getattr(a, "results", None)
+    if isinstance(e, InvalidParameterError) and getattr(e, "field", None) in _RESULTS_ARGUMENTS and results:
+        return _cli_words(f"invalid {results}: {e.value} (allowed: {e.allowed})")
 
     if isinstance(e, OutputError):
         opt = OPTIONS.get(e.option, e.option)
@@ -137,7 +160,7 @@ def user_message(e: BaseException) -> str:
         return _cli_words(f"invalid {OPTIONS[e.field]}: {e.value} (allowed: {e.allowed})")
     if isinstance(e, OSError):
         return plain_os_error(e)
-    return _cli_words(str(e).replace("\n", "; "))
+    return _cli_words(str(e).replace("\n", "; "), results)
 
 
 def _vehicle(path, a=None):
@@ -233,6 +256,8 @@ def _cmd_nominal(a) -> int:
     res = run_nominal(v, dt_s=a.dt, separation_side=a.side, model=a.model, wind=a.wind)
     d, s = res.deployment, res.summary
     trig = v.deployment
+    if v.trajectory_summary:
+        print(v.trajectory_summary)
     print(f"model {a.model}; status {d['status']}" + (f" ({d['status_detail']})" if d.get("status_detail") else ""))
     params = ", ".join(f"{k} {val:g}" for k, val in trig.items() if k != "trigger")
     print(f"trigger {trig['trigger']} ({params})")
@@ -336,14 +361,24 @@ def _cmd_run(a) -> int:
     # only the two columns the summary needs, status dictionary-encoded: memory stays flat in n
     df = pq.read_table(a.output, columns=["status", "r_deploy_dps"], read_dictionary=["status"]).to_pandas()
     print(f"wrote {a.output} ({len(df)} samples)")
+    met = True
     if a.until is not None:
-        _print_until(a.output)
+        met = _print_until(a.output)
     _print_yaw(df)
+    if not met:
+        print(
+            f"reentry-mc: the rule {a.until!r} was not met within --max-n samples (exit code {EXIT_UNTIL_NOT_MET}); "
+            "raise --max-n to run on",
+            file=sys.stderr,
+        )
+        return EXIT_UNTIL_NOT_MET
     return 0
 
 
-def _print_until(path) -> None:
+def _print_until(path) -> bool:
+    """Print where and why a run with a stop rule stopped; True when its rule was met."""
     from .results import read_metadata
+    from .stats.stopping import REASONS
 
     u = read_metadata(path).get("until") or {}
     r = u.get("rule", "")
@@ -357,6 +392,7 @@ def _print_until(path) -> None:
         f"estimate {u.get('estimate', float('nan')):.4g}, {u.get('mode')} width {width}; checked every {u.get('check_every')} samples, "
         f"max n {u.get('max_n')})"
     )
+    return u.get("reason") == REASONS[0]
 
 
 def _dask_client(address: str):
@@ -716,7 +752,9 @@ def build_parser() -> argparse.ArgumentParser:
         "run a Monte Carlo dispersion study to a parquet file",
         "Sample the dispersions, run every sample from the entry interface to parachute deployment in parallel, and "
         "stream one row per sample to a parquet file (written under a temporary name, renamed when complete). Prints "
-        "what is dispersed and where each spread came from, then the yaw-rate statistics at deployment.",
+        "what is dispersed and where each spread came from, then the yaw-rate statistics at deployment. Exit code: 0 "
+        "done, 2 bad input, 6 with --until when the run stopped at --max-n before its rule was met (the file is "
+        "written), 128 + the signal when stopped by one (no file left).",
         [
             "reentry-mc run -n 10000 -o runs.parquet",
             "reentry-mc run -n 2000 -o mine.parquet --vehicle my.toml --dispersions my_dispersions.toml --histories 100",
@@ -799,7 +837,8 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RULE",
         help="stop when the answer is tight enough: QUANTITY:pCOVERAGE/CONFIDENCE rel|abs WIDTH, "
         "e.g. 'r_deploy_dps:p99/90 rel 0.02' (the 90%%-confidence upper tolerance bound of |r| for 99%% coverage within "
-        "2%% of the P99 estimate); checked every 1024 samples; no -n",
+        "2%% of the P99 estimate); checked every 1024 samples; no -n. Exit code 6 when it stops at --max-n "
+        "without meeting the rule (the file is written and complete)",
     )
     s.add_argument(
         "--max-n", type=int, default=None, metavar="N", help="with --until: the most samples to run (default 100000)"
@@ -1062,13 +1101,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 ok, 2 bad input, 128 + signal if stopped, 1 internal error;
-    ``verify``: 3 a limit fails, 4 not enough samples; ``replay``: 5 a rerun differs from the file)."""
+    ``verify``: 3 a limit fails, 4 not enough samples; ``replay``: 5 a rerun differs from the file;
+    ``run --until``: 6 stopped at ``--max-n`` before the rule was met)."""
     handlers = {}
     try:
         for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             handlers[s] = signal.signal(s, _on_signal)
     except ValueError:  # not the main thread (embedded use): signals keep their handlers
         handlers = {}
+    a = None
     try:
         parser = build_parser()
         a = parser.parse_args(argv)
@@ -1087,7 +1128,7 @@ def main(argv=None) -> int:
     except (ValueError, OSError) as e:
         from .errors import ReplayMismatchError
 
-        print(f"reentry-mc: error: {user_message(e)}", file=sys.stderr)
+        print(f"reentry-mc: error: {user_message(e, a)}", file=sys.stderr)
         return EXIT_MISMATCH if isinstance(e, ReplayMismatchError) else EXIT_ERROR
     except BaseException as e:  # a panic from the core or any bug: one line, never a traceback
         if isinstance(e, SystemExit):

@@ -43,6 +43,7 @@ import copy
 import json
 import math
 import os
+import re
 import sys
 from dataclasses import dataclass
 from typing import Any, Mapping
@@ -173,20 +174,41 @@ def _bad(field: str, message: str) -> InvalidParameterError:
     return e
 
 
+def _shown(v: Any) -> str:
+    """A value as the user wrote it in TOML (``true``, ``"abc"``, ``[1, 2]``, ``nan``), not as Python prints it."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, float) and not math.isfinite(v):
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_shown(x) for x in v) + "]"
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{k} = {_shown(x)}" for k, x in v.items()) + " }"
+    return str(v)
+
+
 def _num(where: str, d: Mapping[str, Any], key: str) -> float:
-    v = d.get(key)
+    if key not in d:
+        raise _bad(where, f"invalid dispersions.{where}: missing field {key} (allowed: a finite number)")
+    v = d[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
-        raise _bad(f"{where}.{key}", f"invalid dispersions.{where}.{key}: {v!r} (allowed: a finite number)")
+        raise _bad(f"{where}.{key}", f"invalid dispersions.{where}.{key}: {_shown(v)} (allowed: a finite number)")
     return float(v)
 
 
 def _check_dist(name: str, d: Any) -> dict[str, Any]:
     where = name
     if not isinstance(d, Mapping):
-        raise _bad(where, f"invalid dispersions.{where}: {d!r} (allowed: a table with 'dist' and its parameters)")
+        raise _bad(where, f"invalid dispersions.{where}: {_shown(d)} (allowed: a table with 'dist' and its parameters)")
     kind = d.get("dist")
     if kind not in DISTRIBUTIONS:
-        raise _bad(f"{where}.dist", f"invalid dispersions.{where}.dist: {kind!r} (allowed: {', '.join(DISTRIBUTIONS)})")
+        what = "missing field dist" if kind is None else _shown(kind)
+        raise _bad(
+            where if kind is None else f"{where}.dist",
+            f"invalid dispersions.{where}{'' if kind is None else '.dist'}: {what} (allowed: {', '.join(DISTRIBUTIONS)})",
+        )
     need = DISTRIBUTIONS[kind]
     extra = set(d) - set(need) - {"dist"}
     if extra:
@@ -277,6 +299,49 @@ def _check_dist(name: str, d: Any) -> dict[str, Any]:
             f"invalid dispersions.{where}: support {support} outside the allowed range [{p.low}, {p.high}] {p.unit}",
         )
     return out
+
+
+_HEADER = re.compile(r"^\s*\[\s*([^\[\]]+?)\s*\]\s*(#.*)?$")
+_KEY = re.compile(r"^\s*([A-Za-z0-9_\-\"'. ]+?)\s*=")
+
+
+def _toml_key(text: str) -> list[str]:
+    return [p.strip().strip("\"'") for p in text.split(".")]
+
+
+def _line_of_field(text: str, field: str) -> int | None:
+    """1-based line of the dispersion key ``field`` (``dispersions.NAME`` or
+    ``dispersions.NAME.KEY``) in a dispersions file: the line of ``KEY = ...`` in
+    ``[dispersions.NAME]`` (or a top-level ``[NAME]``), or of the inline table
+    ``NAME = { ... }``; for a key the file lacks (a missing field), the line of its
+    parameter's table. None when the file does not show it."""
+    parts = field.split(".")
+    if len(parts) < 2 or parts[0] != "dispersions":
+        return None
+    name, key = parts[1], (parts[2] if len(parts) > 2 else None)
+    section: list[str] = []
+    table_line = None
+    for i, line in enumerate(text.splitlines(), start=1):
+        m = _HEADER.match(line)
+        if m:
+            section = _toml_key(m.group(1))
+            if section in (["dispersions", name], [name]):
+                table_line = i
+            continue
+        m = _KEY.match(line)
+        if not m:
+            continue
+        k = _toml_key(m.group(1))
+        full = section + k
+        if full[:1] != ["dispersions"]:
+            full = ["dispersions"] + full
+        if key is not None and full == ["dispersions", name, key]:
+            return i
+        if full == ["dispersions", name]:  # an inline table NAME = { ... }
+            if key is None or re.search(rf"[{{,]\s*{re.escape(key)}\s*=", line):
+                return i
+            table_line = i
+    return table_line
 
 
 def _inverse_cdf(d: Mapping[str, Any], u: np.ndarray) -> np.ndarray:
@@ -461,7 +526,9 @@ class DispersionSpec:
         path = os.fspath(path)
         try:
             with open(path, "rb") as f:
-                data = tomllib.load(f)
+                raw = f.read()
+            text = raw.decode("utf-8")
+            data = tomllib.loads(text)
         except FileNotFoundError:
             raise config_error("dispersions", "no such file", path=path) from None
         except IsADirectoryError:
@@ -478,6 +545,11 @@ class DispersionSpec:
         try:
             return cls(tables, base=base, vehicle=vehicle, source=path)
         except ReentryError as e:
+            field = getattr(e, "field", None)
+            line = _line_of_field(text, field) if isinstance(field, str) else None
+            if line is not None and f"invalid {field}:" in str(e):
+                e.args = (str(e).replace(f"invalid {field}:", f"invalid {field} (line {line}):", 1),)
+                e.line = line
             raise with_path(e, path) from None
 
     @classmethod

@@ -12,6 +12,15 @@ the 10,000-row column itself (in a profile, a quarter of ``reentry-mc stats`` an
 pickling and ``dict(x)`` / ``list(x)`` work as before), read-only, and, being read-only, a
 (deep) copy of one is the object itself, as for a tuple or a string. A copy to change:
 :func:`thaw`.
+
+The top level of a results frame's ``attrs`` is a :class:`RunMetadata`: its run's keys
+(``seed``, ``n``, ``vehicle``, ...) can be neither replaced nor deleted, so that
+``df.attrs["seed"] = 5`` raises instead of silently changing the record a report or a
+replay reads; a key of one's own can be added (``df.attrs["note"] = ...``) and changed.
+pandas gives a frame it derives from another (``df[mask]``, ``df.copy()``, a column) a
+plain ``dict`` copy of ``attrs`` (its ``attrs`` setter makes one; pandas 2 and 3): the
+values in it are still frozen, its top level is the derived frame's own to change, and the
+run's frame is untouched either way.
 """
 
 from __future__ import annotations
@@ -63,6 +72,75 @@ class FrozenList(list):
 
     def __reduce__(self) -> tuple[type, tuple[list[Any]]]:
         return FrozenList, (list(self),)
+
+
+#: The message of the TypeError a change of a run's key in a results frame's ``attrs`` raises.
+RUN_KEY_READ_ONLY = (
+    "df.attrs[{key!r}] belongs to the record of the run and is read-only; add keys of your own "
+    "(df.attrs['note'] = ...), or reentry_mc.frozen.thaw(df.attrs) gives a copy to change"
+)
+
+
+class RunMetadata(dict):
+    """The top level of a results frame's ``attrs``: the run's keys read-only, keys of
+    one's own free (module documentation)."""
+
+    __slots__ = ("_run_keys",)
+
+    def __init__(self, meta: Any = (), *, run_keys: Any = None):
+        super().__init__(meta)
+        self._run_keys = frozenset(self if run_keys is None else run_keys)
+
+    def _refuse(self, key: Any) -> None:
+        if key in self._run_keys:
+            raise TypeError(RUN_KEY_READ_ONLY.format(key=key))
+
+    def __setitem__(self, key: Any, value: Any) -> None:
+        self._refuse(key)
+        super().__setitem__(key, value)
+
+    def __delitem__(self, key: Any) -> None:
+        self._refuse(key)
+        super().__delitem__(key)
+
+    def pop(self, key: Any, *default: Any) -> Any:
+        self._refuse(key)
+        return super().pop(key, *default)
+
+    def popitem(self) -> NoReturn:
+        raise TypeError(RUN_KEY_READ_ONLY.format(key="..."))
+
+    def clear(self) -> NoReturn:
+        raise TypeError(RUN_KEY_READ_ONLY.format(key="..."))
+
+    def setdefault(self, key: Any, default: Any = None) -> Any:
+        if key in self:
+            return self[key]
+        self[key] = default
+        return default
+
+    def update(self, *args: Any, **kwargs: Any) -> None:
+        for k, v in dict(*args, **kwargs).items():
+            self[k] = v
+
+    def __ior__(self, other: Any) -> "RunMetadata":
+        self.update(other)
+        return self
+
+    def __copy__(self) -> "RunMetadata":
+        return RunMetadata(self, run_keys=self._run_keys)
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> "RunMetadata":
+        import copy
+
+        return RunMetadata({k: copy.deepcopy(v, memo) for k, v in self.items()}, run_keys=self._run_keys)
+
+    def __reduce__(self) -> Any:
+        return _run_metadata, (dict(self), sorted(self._run_keys, key=str))
+
+
+def _run_metadata(meta: dict[Any, Any], run_keys: list[Any]) -> RunMetadata:
+    return RunMetadata(meta, run_keys=run_keys)
 
 
 def freeze(value: Any) -> Any:

@@ -58,6 +58,7 @@ __all__ = [
     "DESIGNS",
     "DEFAULT_MAX_N",
     "UNTIL_CHECK_EVERY",
+    "MAX_N",
     "chunk_bounds",
     "until_rule",
 ]
@@ -76,6 +77,15 @@ DESIGNS = ("random", "sobol")
 DEFAULT_MAX_N = 100_000
 #: Samples between two checks of a stop rule: the sampler's block.
 UNTIL_CHECK_EVERY = BLOCK_SIZE
+#: The most samples of one run (``n``, ``max_n``, a Sobol design's size, a history count):
+#: 10^9. A results row takes about 0.47 kB on disk (zstd parquet: 2000 samples of the paper
+#: vehicle, 947 kB), so 10^9 rows are a file of some 470 GB, and at the few thousand samples
+#: per second of a 2-core machine several days of computing: a larger count is a typing mistake, not a study (the rarest verdict of
+#: docs/verification.md, coverage 0.99999 at confidence 0.99, needs 460 517 samples).
+MAX_N = 10**9
+#: Samples of the quick measurement that an over-large ``n`` is answered with (the time the
+#: largest allowed run would take on this machine): a fraction of a second.
+RATE_PROBE_N = 256
 
 
 class _CoreWorker:
@@ -142,9 +152,11 @@ def _history_mask(histories, start: int, stop: int, n: int) -> np.ndarray | None
     if histories is True or histories == "all":
         return np.ones(stop - start, dtype=bool)
     if isinstance(histories, (int, np.integer)) and not isinstance(histories, bool):
-        if histories < 0:
+        if histories < 0 or histories > MAX_N:
             raise invalid(
-                "histories", histories, "None, 'all', k >= 0 for the first k samples, or a list of sample indices"
+                "histories",
+                histories,
+                f"None, 'all', 0 <= k <= {_spaced(MAX_N)} for the first k samples, or a list of sample indices",
             )
         return idx < int(histories)
     try:
@@ -159,6 +171,56 @@ def _history_mask(histories, start: int, stop: int, n: int) -> np.ndarray | None
 def _check_int(name: str, v, lo: int, hi: int | None = None) -> int:
     if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or (hi is not None and v > hi):
         raise invalid(name, repr(v), f"an integer >= {lo}" + ("" if hi is None else f" and <= {hi}"))
+    return int(v)
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("days", 86400.0), ("hours", 3600.0), ("minutes", 60.0)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.0f} {unit}"
+    return f"{seconds:.0f} s"
+
+
+def measured_rate(vehicle: Vehicle | None = None, model: str = DEFAULT_MODEL) -> float:
+    """Samples per second of this machine on ``vehicle`` (default dispersions, all cores),
+    measured now: the time of a run of :data:`RATE_PROBE_N` more samples than a small one
+    (so that the run's fixed cost, its nominal case and set-up, drops out), a fraction of a
+    second."""
+    import time
+
+    def seconds(n: int) -> float:
+        t0 = time.perf_counter()
+        run_dispersions(n=n, vehicle=vehicle, progress=False, model=model, return_frame=False)
+        return time.perf_counter() - t0
+
+    small = RATE_PROBE_N // 4
+    return RATE_PROBE_N / max(seconds(small + RATE_PROBE_N) - seconds(small), 1e-6)
+
+
+def _spaced(n: int) -> str:
+    """An integer with its thousands apart: 1 000 000 000."""
+    return f"{n:,}".replace(",", " ")
+
+
+def check_count(name: str, v, vehicle: Vehicle | None = None, model: str = DEFAULT_MODEL) -> int:
+    """``v`` as a sample count in [1, :data:`MAX_N`]; above the bound the error says how long
+    the largest allowed run would take on this machine, from a quick measurement."""
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+        raise invalid(name, repr(v), f"an integer >= 1 and <= {_spaced(MAX_N)}")
+    if v > MAX_N:
+        try:
+            rate = measured_rate(vehicle, model)
+            how_long = (
+                f"; the largest, {_spaced(MAX_N)} samples, would take about {_duration(MAX_N / rate)} on this machine "
+                f"({rate:,.0f} samples/s, measured just now on {RATE_PROBE_N} samples of this vehicle)"
+            )
+        except Exception:  # noqa: BLE001 (the estimate is a courtesy; the refusal stands without it)
+            how_long = ""
+        raise invalid(
+            name,
+            repr(v) if v < 10**30 else f"{v:.3e}",
+            f"an integer >= 1 and <= {_spaced(MAX_N)}, about a 470 GB results file{how_long}",
+        )
     return int(v)
 
 
@@ -329,13 +391,13 @@ def run_dispersions(
             raise invalid("start", start, "0 with until: a run with a stop rule starts at sample 0")
         if resume:
             raise invalid("resume", True, "resuming is not supported for a run with a stop rule (until) yet")
-        n = _check_int("max_n", DEFAULT_MAX_N if max_n is None else max_n, 1)
+        n = check_count("max_n", DEFAULT_MAX_N if max_n is None else max_n, vehicle, model)
     if design == "random":
         if sobol_base is not None or second_order:
             raise invalid("sobol_base", sobol_base, "sobol_base and second_order apply to design='sobol' only")
-        n = _check_int("n", DEFAULT_N if n is None else n, 1)
+        n = check_count("n", DEFAULT_N if n is None else n, vehicle, model)
     seed = _check_int("seed", seed, 0, 2**63 - 1)
-    start = _check_int("start", start, 0)
+    start = _check_int("start", start, 0, 2**62)  # sample indices stay int64
     chunk_size = _check_int("chunk_size", chunk_size, 1)
     history_every = _check_int("history_every", history_every, 1)
     if threads is not None:
@@ -378,8 +440,17 @@ def run_dispersions(
         ):
             raise invalid("sobol_base", repr(sobol_base), "a power of 2 >= 1, e.g. 256")
         base_n = int(sobol_base)
-        design_inputs = sobol_design(spec, v, seed, base_n, second_order=bool(second_order))
         n_design = sobol_size(len(spec.dispersed), base_n, bool(second_order))
+        if n_design > MAX_N:
+            per_base = n_design // base_n
+            largest = 1 << max(0, (MAX_N // per_base).bit_length() - 1)
+            raise invalid(
+                "sobol_base",
+                repr(sobol_base),
+                f"a power of 2 whose design of sobol_base x {per_base} samples ({len(spec.dispersed)} dispersed "
+                f"parameters) has at most {_spaced(MAX_N)} samples: sobol_base <= {largest}",
+            )
+        design_inputs = sobol_design(spec, v, seed, base_n, second_order=bool(second_order))
         if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or int(n) != n_design):
             raise invalid(
                 "n",

@@ -38,7 +38,7 @@ import pyarrow.parquet as pq
 
 from . import _core
 from .errors import OutputError, ResultsFileError, plain_os_error
-from .frozen import freeze
+from .frozen import RunMetadata, freeze
 
 __all__ = [
     "METADATA_KEY",
@@ -72,6 +72,9 @@ __all__ = [
     "read_metadata",
     "read_results",
     "read_histories",
+    "check_integrity",
+    "read_parquet_checked",
+    "WRITE_OPTIONS",
     "metadata_json",
     "REPLAYS_SUFFIX",
     "REPLAY_INDEX",
@@ -95,6 +98,12 @@ METADATA_KEY = b"reentry_mc"
 FORMAT_VERSION = 4
 #: Rows per parquet row group (fixed, so the file's bytes do not depend on the chunk size).
 ROW_GROUP_ROWS = 16384
+#: Every parquet file the package writes carries a CRC-32 checksum of each data page (the
+#: parquet format's page checksum), and every reader verifies them: a damaged file (bytes
+#: overwritten, a truncated copy) is refused as a :class:`ResultsFileError`, whichever of
+#: its columns a command reads. Files written before carry none and still read (their pages
+#: are then checked only by decoding them).
+WRITE_OPTIONS: dict[str, Any] = {"write_page_checksum": True}
 #: Prefix of every temporary output (rule 3).
 PARTIAL_PREFIX = ".partial-"
 
@@ -343,7 +352,7 @@ def write_frame(df: pd.DataFrame, path, *, option: str = "out", fmt: str | None 
         if fmt == "parquet":
             t = df.copy()
             t.attrs = {}
-            t.to_parquet(tmp, index=False)
+            t.to_parquet(tmp, index=False, **WRITE_OPTIONS)
         else:
             df.to_csv(tmp, index=False)
     return os.fspath(path)
@@ -458,8 +467,11 @@ def run_metadata(
 def attach_metadata(df: pd.DataFrame, meta: Mapping[str, Any]) -> pd.DataFrame:
     """Put the run's metadata in ``df.attrs``, each entry read-only (:func:`reentry_mc.frozen.freeze`:
     pandas deep-copies ``attrs`` into every frame and Series made from ``df``, and a frozen
-    entry's copy is itself); ``df``."""
-    df.attrs.update({k: freeze(v) for k, v in meta.items()})
+    entry's copy is itself) and the top level too: a run's key can be neither replaced nor
+    deleted, a key of one's own can be added (:class:`reentry_mc.frozen.RunMetadata`); ``df``."""
+    frozen = {k: freeze(v) for k, v in meta.items()}
+    # past the attrs setter, which would make a plain dict of it (pandas 2 and 3)
+    object.__setattr__(df, "_attrs", RunMetadata({**df.attrs, **frozen}, run_keys=frozen))
     return df
 
 
@@ -503,7 +515,9 @@ class ResultsWriter:
     def __enter__(self) -> "ResultsWriter":
         with self._stack as stack:
             tmp = stack.enter_context(atomic_path(self.path, option=self._option))
-            self._writer = pq.ParquetWriter(tmp, self._schema, compression="zstd", store_schema=not self._final)
+            self._writer = pq.ParquetWriter(
+                tmp, self._schema, compression="zstd", store_schema=not self._final, **WRITE_OPTIONS
+            )
             stack.callback(self._writer.close)  # runs before the rename (or the removal)
             self._stack = stack.pop_all()
         return self
@@ -544,7 +558,9 @@ def write_partition(out_dir: str, start: int, frame: pd.DataFrame, meta_json: st
     )
     final = os.path.join(out_dir, partition_name(start))
     with atomic_path(final) as tmp:
-        pq.write_table(_table(frame, schema), tmp, compression="zstd", row_group_size=max(1, len(frame)))
+        pq.write_table(
+            _table(frame, schema), tmp, compression="zstd", row_group_size=max(1, len(frame)), **WRITE_OPTIONS
+        )
     return final
 
 
@@ -601,6 +617,7 @@ class HistoriesWriter:
             pa.Table.from_pandas(histories_frame(chunk_start, hist), preserve_index=False),
             os.path.join(self._tmp, f"part-{chunk_start:012d}.parquet"),
             compression="zstd",
+            **WRITE_OPTIONS,
         )
 
     def __exit__(self, exc_type, exc, tb) -> bool:
@@ -608,6 +625,56 @@ class HistoriesWriter:
 
 
 # ====================================================================== readers
+def _damaged(path: str, what: str, e: BaseException) -> ResultsFileError:
+    detail = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+    return ResultsFileError(
+        f"invalid {what} {path!r}: damaged, its data does not read back ({detail}); rerun it or restore a copy",
+        path=path,
+        reason="damaged",
+    )
+
+
+def parquet_parts(path: str) -> list[str]:
+    """The parquet files of a results file or dataset folder (a folder's parts, without
+    its ``_common_metadata`` and the partial files of an interrupted write)."""
+    if not os.path.isdir(path):
+        return [path]
+    return [
+        os.path.join(path, name)
+        for name in sorted(os.listdir(path))
+        if name.endswith(".parquet") and not name.startswith((PARTIAL_PREFIX, "_", "."))
+    ]
+
+
+def check_integrity(path, *, what: str = "results file") -> None:
+    """Read every page of every column of a parquet file (or of each part of a dataset
+    folder) once, verifying the page checksums where the file has them
+    (:data:`WRITE_OPTIONS`); a damaged file raises :class:`ResultsFileError` (reason
+    ``"damaged"``). Row group by row group: memory stays that of one row group."""
+    path = os.fspath(path)
+    for part in parquet_parts(path):
+        try:
+            f = pq.ParquetFile(part, page_checksum_verification=True)
+            for i in range(f.num_row_groups):
+                f.read_row_group(i)
+        except (OSError, pa.ArrowException, ValueError) as e:
+            raise _damaged(path if part == path else part, what, e) from None
+
+
+def read_parquet_checked(path, *, what: str = "results file", **kwargs: Any) -> pa.Table:
+    """:func:`pyarrow.parquet.read_table` with the page checksums verified; a damaged file
+    raises :class:`ResultsFileError`."""
+    path = os.fspath(path)
+    try:
+        return pq.read_table(path, page_checksum_verification=True, **kwargs)
+    except (KeyError, pa.ArrowInvalid) as e:
+        if "checksum" not in str(e).lower() and "corrupt" not in str(e).lower():
+            raise
+        raise _damaged(path, what, e) from None
+    except (OSError, pa.ArrowException) as e:
+        raise _damaged(path, what, e) from None
+
+
 def read_metadata(path) -> dict[str, Any]:
     """The package metadata of a results file or dataset folder; :class:`ResultsFileError` if absent."""
     path = os.fspath(path)
@@ -647,13 +714,18 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
     meta = read_metadata(path)
     path = os.fspath(path)
     want = None if columns is None else list(columns)
+    if want is not None:
+        check_integrity(path)  # the columns not read here must be whole too
     try:
         table = pq.read_table(
             path,
             columns=None if want is None else [c for c in want if c != "status_detail" or meta.get("format", 1) >= 2],
+            page_checksum_verification=True,
         )
-    except (pa.ArrowInvalid, KeyError, OSError) as e:
+    except (pa.ArrowInvalid, KeyError) as e:
         raise ResultsFileError(f"invalid results file {path!r}: {e}", path=path, reason="columns") from None
+    except (OSError, pa.ArrowException) as e:
+        raise _damaged(path, "results file", e) from None
     df = table.to_pandas()
     if "status_detail" not in df.columns and (want is None or "status_detail" in want) and "status" in df.columns:
         df["status_detail"] = ""
@@ -686,7 +758,12 @@ def read_histories(path, samples: Iterable[int] | None = None) -> pd.DataFrame:
         raise ResultsFileError(f"invalid histories path {path!r}: no such directory", path=path, reason="missing")
     d = ds.dataset(path, format="parquet")
     flt = None if samples is None else ds.field("sample").isin([int(s) for s in samples])
-    return d.to_table(filter=flt).to_pandas().sort_values(["sample", "t_s"], kind="stable").reset_index(drop=True)
+    scan = ds.ParquetFragmentScanOptions(page_checksum_verification=True)
+    try:
+        table = d.to_table(filter=flt, fragment_scan_options=scan)
+    except (OSError, pa.ArrowException) as e:
+        raise _damaged(path, "histories folder", e) from None
+    return table.to_pandas().sort_values(["sample", "t_s"], kind="stable").reset_index(drop=True)
 
 
 def column_units(meta: Mapping[str, Any]) -> dict[str, str]:
@@ -730,7 +807,7 @@ def write_replay_history(path, history: pd.DataFrame, info: Mapping[str, Any], *
     table = pa.Table.from_pandas(history.reset_index(drop=True), preserve_index=False)
     table = table.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps(dict(info), sort_keys=True).encode()})
     with atomic_path(path, option=option) as tmp:
-        pq.write_table(table, tmp, compression="zstd")
+        pq.write_table(table, tmp, compression="zstd", **WRITE_OPTIONS)
     return os.fspath(path)
 
 
@@ -783,7 +860,7 @@ def read_replays(folder, identity: str | None = None) -> tuple[pd.DataFrame, dic
                 "plot_file": info.get("plot_file"),
             }
         )
-        hist[s] = pq.read_table(path).to_pandas()
+        hist[s] = read_parquet_checked(path, what="replayed history").to_pandas()
     index = pd.DataFrame(rows)
     if len(index):
         index = index.sort_values(["order", "sample"], kind="stable").drop(columns=["order"]).reset_index(drop=True)
@@ -797,6 +874,8 @@ def write_replay_index(folder, identity: str) -> str:
     with atomic_path(path) as tmp:
         t = pa.Table.from_pandas(index, preserve_index=False)
         pq.write_table(
-            t.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps({"results_identity": identity}).encode()}), tmp
+            t.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps({"results_identity": identity}).encode()}),
+            tmp,
+            **WRITE_OPTIONS,
         )
     return path

@@ -99,9 +99,9 @@ class Vehicle:
 
         cfg = json.loads(_core.paper_vehicle_json())
         cfg["name"] = "my payload"
-        # the paper vehicle's steps come from its own step study: a new payload starts from
-        # the engine's defaults (the section stays commented) until its study is made
-        cfg.pop("integration", None)
+        # every section as the paper vehicle has it, its [integration] steps included, so that
+        # the template flies as the paper vehicle does (its steps come from its own step
+        # study: a payload of your own checks its steps with `reentry-mc vehicle steps`)
         return template_text(cfg)
 
     @classmethod
@@ -179,6 +179,27 @@ class Vehicle:
         """The ``[trajectory] file`` the vehicle flies in place of the point-mass integration (None: the integration)."""
         t = self._config.get("trajectory")
         return None if t is None else str(t["file"])
+
+    @property
+    def trajectory_summary(self) -> str | None:
+        """One line on the ``[trajectory]`` file the vehicle flies (None without one): the
+        file, its rows, its time and altitude span, and which atmosphere columns it gives
+        (``vehicle check`` and ``nominal`` print it)."""
+        t = self._config.get("trajectory")
+        if t is None or not t.get("columns"):
+            return None
+        c = t["columns"]
+        ts, h = c["t_s"], c["altitude_m"]
+        own = [
+            k
+            for k in ("density_kg_m3", "pressure_pa", "temperature_k", "viscosity_pa_s", "speed_of_sound_m_s")
+            if c.get(k)
+        ]
+        atmosphere = f"its own {', '.join(own)}" if own else "none: the standard atmosphere at its altitudes"
+        return (
+            f"trajectory from the file {t['file']}: {len(ts)} rows, t {ts[0]:g} to {ts[-1]:g} s, altitude "
+            f"{h[0]:.6g} to {h[-1]:.6g} m (the entry interface is its first row); atmosphere columns: {atmosphere}"
+        )
 
     @property
     def deployment(self) -> dict[str, Any]:

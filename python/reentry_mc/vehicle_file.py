@@ -128,6 +128,11 @@ def template_text(config: dict[str, Any]) -> str:
                 out += _comment(
                     f"Optional: uncomment the [{name}] line and its keys to use it (the required ones, and any optional one you set)."
                 )
+        if name == "integration" and not absent:
+            out += _comment(
+                "These are the paper vehicle's steps, from its own step study; with your payload's values, check "
+                'them with `reentry-mc vehicle steps THIS_FILE` (docs/convergence.md, "A vehicle\'s steps").'
+            )
         if name == "aero":
             out += _comment(
                 f"A table is {s['table_forms']}. A file path is relative to the folder of this file; a file's "
@@ -174,6 +179,8 @@ class VehicleCheck:
     steps_source: str = "the engine's defaults"
     #: The slow descent's long steps, as the steps line shows them ("" without).
     descent: str = ""
+    #: The ``[trajectory]`` file's line (:attr:`reentry_mc.Vehicle.trajectory_summary`; None without one).
+    trajectory: str | None = None
 
     def text(self) -> str:
         """The check as the command line prints it."""
@@ -192,6 +199,7 @@ class VehicleCheck:
             f"crossflow: eta {d['eta_subsonic']:.4g} (subsonic, l/d {d['fineness_ratio']:.4g})",
             f"steps (default scheme): attitude {d['dt_s']:g} s{self.descent}, trajectory nodes {d['trajectory_dt_s']:g} s "
             f"({self.steps_source}; docs/convergence.md says how to choose them)",
+            *([self.trajectory] if self.trajectory else []),
             "at alpha = 90 deg (subcritical crossflow drag; C_m about the c.g.; trim: where C_m = 0 with dC_m/dalpha < 0):",
             f"  {'Mach':>5}  {'C_N':>8}  {'C_m':>9}  {'dC_m/dalpha /deg':>17}  {'trim alpha deg':>14}",
         ]
@@ -325,22 +333,14 @@ def check_vehicle(v) -> VehicleCheck:
             "(the long axis becomes the axis of largest inertia, the stable spin axis, which changes the flat-spin "
             "question); check the inertias"
         )
-    if ix > ix_max:
-        w.append(
-            f"Ix = {ix:.4g} kg m^2 exceeds m (d/2)^2 = {ix_max:.4g} kg m^2, the inertia of the whole mass on the outer "
-            "skin: impossible for a body of this diameter"
-        )
-    elif ix < INERTIA_LOW_FRACTION * ix_solid:
+    # (an Ix above m (d/2)^2 or an Iy above m (x_cg (l - x_cg) + (d/2)^2) is impossible: the
+    # core refuses such a vehicle, naming the bound; here only the merely unusual ones)
+    if ix < INERTIA_LOW_FRACTION * ix_solid:
         w.append(
             f"Ix = {ix:.4g} kg m^2 is {ix / ix_solid:.2g} times a uniform solid cylinder's m d^2/8 = {ix_solid:.4g} kg m^2: "
             "most of the mass near the axis; check the inertias"
         )
-    if iy > iy_max:
-        w.append(
-            f"Iy = {iy:.4g} kg m^2 exceeds m (x_cg (l - x_cg) + (d/2)^2) = {iy_max:.4g} kg m^2, the most any mass "
-            "distribution inside this body can have about its c.g.: impossible for this length"
-        )
-    elif iy < INERTIA_LOW_FRACTION * iy_solid:
+    if iy < INERTIA_LOW_FRACTION * iy_solid:
         w.append(
             f"Iy = {iy:.4g} kg m^2 is {iy / iy_solid:.2g} times a uniform solid cylinder's m (3 r^2 + l^2)/12 = "
             f"{iy_solid:.4g} kg m^2: most of the mass near the c.g.; check the inertias"
@@ -360,4 +360,12 @@ def check_vehicle(v) -> VehicleCheck:
     r = own.get("descent_long_step_below_r_dps")
     m = _core.limits()["descent_step_multiplier"]["default"]
     descent = "" if r is None else f" ({m:g} x in the slow descent while |r| < {r:g} deg/s)"
-    return VehicleCheck(name=v.name, derived=d, at_90_deg=rows, warnings=w, steps_source=source, descent=descent)
+    return VehicleCheck(
+        name=v.name,
+        derived=d,
+        at_90_deg=rows,
+        warnings=w,
+        steps_source=source,
+        descent=descent,
+        trajectory=v.trajectory_summary,
+    )

@@ -389,7 +389,7 @@ fn default_ca0_base_table() -> TableSource {
     TableSource::Builtin("axial_force_ca0_base".into())
 }
 
-/// The state at the entry interface, where the point-mass trajectory starts (docs/model.md section 2).
+/// The state at the entry interface, where the point-mass trajectory starts (docs/model.md section 2); with a `[trajectory]` file, leave the section out: the entry is the file's first row.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EntryConfig {
@@ -401,6 +401,26 @@ pub struct EntryConfig {
     pub flight_path_deg: f64,
     /// Clock time at the entry interface (the time axis of every result; the paper's is not given).
     pub time_s: f64,
+}
+
+impl EntryConfig {
+    /// The entry of a file that leaves `[entry]` out: every value NaN until the
+    /// `[trajectory]` file's first row fills it in (`VehicleConfig::resolve_trajectory_file`).
+    pub fn unset() -> Self {
+        EntryConfig {
+            altitude_m: f64::NAN,
+            speed_m_s: f64::NAN,
+            flight_path_deg: f64::NAN,
+            time_s: f64::NAN,
+        }
+    }
+
+    /// True for [`EntryConfig::unset`] (the file gave no `[entry]`).
+    pub fn is_unset(&self) -> bool {
+        [self.altitude_m, self.speed_m_s, self.flight_path_deg, self.time_s]
+            .iter()
+            .all(|x| x.is_nan())
+    }
 }
 
 /// The nominal attitude and rates at the entry interface, in the aeroballistic axes of
@@ -539,6 +559,9 @@ pub struct TrajectoryColumns {
     /// Dynamic viscosity, Pa s (None: Sutherland's law at the temperature).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub viscosity_pa_s: Option<Vec<f64>>,
+    /// Speed of sound, m/s (None: from the temperature column, else the standard atmosphere's); sets the Mach number.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_of_sound_m_s: Option<Vec<f64>>,
 }
 
 /// What fires the deployment (`[deployment] trigger`; docs/model.md section 2a).
@@ -635,7 +658,8 @@ pub struct VehicleConfig {
     pub cg: CgConfig,
     /// Aerodynamic parameters and tables.
     pub aero: AeroConfig,
-    /// Entry interface state.
+    /// Entry interface state: required without a `[trajectory]` file; with one, leave it out (the entry is the file's first row).
+    #[serde(default = "EntryConfig::unset")]
     pub entry: EntryConfig,
     /// Nominal initial attitude and rates.
     pub initial: InitialConfig,
@@ -665,6 +689,68 @@ fn key_of(path: &serde_path_to_error::Path) -> Option<String> {
     }
 }
 
+/// The first float of a parsed TOML table that is not finite (`nan`, `inf`, `-inf`):
+/// its dotted key (`mass.mass_kg`, `aero.side_force_table.y[3]`), its byte offset and
+/// its text as written.
+fn first_non_finite(table: &toml::de::DeTable<'_>, prefix: &str) -> Option<(String, usize, String)> {
+    fn walk(v: &toml::Spanned<toml::de::DeValue<'_>>, key: String) -> Option<(String, usize, String)> {
+        match v.get_ref() {
+            toml::de::DeValue::Float(f) => {
+                let s = f.as_str().to_ascii_lowercase();
+                (s.contains("nan") || s.contains("inf")).then(|| (key, v.span().start, f.as_str().to_string()))
+            }
+            toml::de::DeValue::Array(a) => a.iter().enumerate().find_map(|(i, x)| walk(x, format!("{key}[{i}]"))),
+            toml::de::DeValue::Table(t) => first_non_finite(t, &key),
+            _ => None,
+        }
+    }
+    table.iter().find_map(|(k, v)| {
+        let key = if prefix.is_empty() {
+            k.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", k.get_ref())
+        };
+        walk(v, key)
+    })
+}
+
+/// A serde type message in the vehicle file's words: `invalid type: string "abc",
+/// expected f64` becomes `expected a finite number, got the string "abc"` (the same shape
+/// as the message for a `nan`); other messages pass unchanged.
+fn plain_type_words(reason: &str) -> String {
+    let Some(rest) = reason.strip_prefix("invalid type: ") else {
+        return reason.to_string();
+    };
+    let Some((got, expected)) = rest.split_once(", expected ") else {
+        return reason.to_string();
+    };
+    let expected = match expected {
+        "f64" | "f32" => "a finite number".to_string(),
+        "u8" | "u16" | "u32" | "u64" | "usize" => "a whole number >= 0".to_string(),
+        "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number".to_string(),
+        "a sequence" => "an array [...]".to_string(),
+        "a boolean" => "true or false".to_string(),
+        e => e.to_string(),
+    };
+    let unquote = |s: &str| s.trim_matches('`').to_string();
+    let got = if let Some(s) = got.strip_prefix("string ") {
+        format!("the string {s}")
+    } else if let Some(b) = got.strip_prefix("boolean ") {
+        unquote(b)
+    } else if let Some(i) = got.strip_prefix("integer ") {
+        unquote(i)
+    } else if let Some(x) = got.strip_prefix("floating point ") {
+        unquote(x)
+    } else {
+        match got {
+            "sequence" => "an array".to_string(),
+            "map" => "a table".to_string(),
+            g => g.to_string(),
+        }
+    };
+    format!("expected {expected}, got {got}")
+}
+
 /// 1-based line of byte offset `at` in `text`.
 fn line_of(text: &str, at: usize) -> usize {
     let at = at.min(text.len());
@@ -683,16 +769,39 @@ impl VehicleConfig {
             line: e.span().map(|s| line_of(text, s.start)),
             reason: one_line(e.message()),
         })?;
-        serde_path_to_error::deserialize(de).map_err(|e| {
+        let cfg: Self = serde_path_to_error::deserialize(de).map_err(|e| {
             let key = key_of(e.path());
             let inner = e.inner();
             CoreError::Parse {
                 what: what.into(),
                 key,
                 line: inner.span().map(|s| line_of(text, s.start)),
-                reason: one_line(inner.message()),
+                reason: plain_type_words(&one_line(inner.message())),
             }
-        })
+        })?;
+        // a TOML nan or inf parses as a float: refuse it here, where its line is known
+        // (past this point it would travel as JSON null, far from the user's file)
+        if let Ok(doc) = toml::de::DeTable::parse(text) {
+            if let Some((key, at, got)) = first_non_finite(doc.get_ref(), "") {
+                return Err(CoreError::Parse {
+                    what: what.into(),
+                    key: Some(key),
+                    line: Some(line_of(text, at)),
+                    reason: format!("expected a finite number, got {got}"),
+                });
+            }
+        }
+        if cfg.entry.is_unset() && cfg.trajectory.is_none() {
+            return Err(CoreError::Parse {
+                what: what.into(),
+                key: Some("entry".into()),
+                line: None,
+                reason: "missing section [entry] (required without a [trajectory] file; with one, the entry is the \
+                         file's first row)"
+                    .into(),
+            });
+        }
+        Ok(cfg)
     }
 
     /// Parse a JSON document (the form the Python layer passes); errors name the key.

@@ -182,8 +182,8 @@ pub fn key_rule(key: &str) -> Option<KeyRule> {
     Some(match key {
         "name" => words("-", "any text"),
         "mass.mass_kg" => positive("kg", ""),
-        "mass.ix_kg_m2" => positive("kg m^2", ", at most Iy + Iz = 2 Iy (a physical body)"),
-        "mass.iy_kg_m2" => positive("kg m^2", "; the 7-state model requires Iy = Iz"),
+        "mass.ix_kg_m2" => positive("kg m^2", ", at most Iy + Iz = 2 Iy (a physical body) and at most m (d/2)^2 (the whole mass on the outer skin)"),
+        "mass.iy_kg_m2" => positive("kg m^2", ", at most m (x_cg (l - x_cg) + (d/2)^2) (a mass inside the body); the 7-state model requires Iy = Iz"),
         "mass.iz_kg_m2" => KeyRule { when_omitted: Some("iy_kg_m2 (an axially symmetric inertia)"), ..positive("kg m^2", ", at most Ix + Iy") },
         "mass.ixy_kg_m2" | "mass.ixz_kg_m2" | "mass.iyz_kg_m2" => KeyRule {
             when_omitted: Some("0"),
@@ -241,7 +241,7 @@ pub fn key_rule(key: &str) -> Option<KeyRule> {
         "coefficients.mach_outside" => KeyRule { when_omitted: Some("\"error\""), ..words("-", "\"error\" or \"clamp\"") },
         "trajectory.file" => words(
             "-",
-            "a CSV file (relative to the vehicle file's folder) with columns t_s, altitude_m, speed_m_s, flight_path_deg (and optionally density_kg_m3, pressure_pa, temperature_k, viscosity_pa_s), at least 2 rows, t_s strictly increasing",
+            "a CSV file (relative to the vehicle file's folder) with columns t_s, altitude_m, speed_m_s, flight_path_deg (and optionally density_kg_m3, pressure_pa, temperature_k, viscosity_pa_s, speed_of_sound_m_s), at least 2 rows, every row with the header's fields, t_s strictly increasing, flight_path_deg in [-90, 0] (a descent); its first row is the entry interface (leave [entry] out)",
         ),
         "segments.spherical_cap.radius_m" => positive("m", ""),
         "segments.spherical_cap.length_m" => positive("m", ", at most radius_m"),

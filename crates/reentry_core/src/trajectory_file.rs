@@ -4,15 +4,16 @@
 //! `trajectory_resample`.
 //!
 //! The file: `#` comment lines and blank lines are skipped, the first other line names
-//! the columns, every following line is a row. Required columns `t_s, altitude_m,
-//! speed_m_s, flight_path_deg`; optional `density_kg_m3, pressure_pa, temperature_k,
-//! viscosity_pa_s` (the standard atmosphere at the row's altitude otherwise); any other
+//! the columns, every following line is a row with as many fields as the header. Required
+//! columns `t_s, altitude_m, speed_m_s, flight_path_deg`; optional `density_kg_m3,
+//! pressure_pa, temperature_k, viscosity_pa_s, speed_of_sound_m_s` (the standard
+//! atmosphere at the row's altitude otherwise); any other
 //! column is ignored (a `mach` or `qbar_pa` column is recomputed from the atmosphere, so
 //! that the flight condition is one consistent set). Every error names the file, the
 //! line (and data row) and the column, on one line:
 //! `traj.csv line 9 (data row 7), column speed_m_s: 'abc' is not a number`.
 
-use crate::config::{TrajectoryColumns, TrajectoryConfig, VehicleConfig};
+use crate::config::{EntryConfig, TrajectoryColumns, TrajectoryConfig, VehicleConfig};
 use crate::csv_text;
 use crate::error::{CoreError, Result};
 use crate::limits::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
@@ -21,9 +22,19 @@ use std::path::Path;
 /// The required columns, in the file's units.
 pub const REQUIRED_COLUMNS: [&str; 4] = ["t_s", "altitude_m", "speed_m_s", "flight_path_deg"];
 /// The optional columns (the standard atmosphere's values when absent).
-pub const OPTIONAL_COLUMNS: [&str; 4] = ["density_kg_m3", "pressure_pa", "temperature_k", "viscosity_pa_s"];
+pub const OPTIONAL_COLUMNS: [&str; 5] = [
+    "density_kg_m3",
+    "pressure_pa",
+    "temperature_k",
+    "viscosity_pa_s",
+    "speed_of_sound_m_s",
+];
 /// Fewest rows of a trajectory file.
 pub const MIN_ROWS: usize = 2;
+/// How closely a written `[entry]` must match the file's first row, relative to the value
+/// (at least 1 in its unit): an `[entry]` copied from the row with 7 significant digits
+/// matches it; any other is a second, contradicting entry and is refused.
+pub const ENTRY_MATCH_RELATIVE: f64 = 1e-6;
 
 fn bad(file: &str, reason: String) -> CoreError {
     CoreError::Table {
@@ -65,18 +76,18 @@ pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
             )
         })?;
     }
-    let mut opt = [None; 4];
+    let mut opt = [None; 5];
     for (k, c) in OPTIONAL_COLUMNS.iter().enumerate() {
         opt[k] = col(c)?;
     }
     let mut req_v: [Vec<f64>; 4] = Default::default();
-    let mut opt_v: [Vec<f64>; 4] = Default::default();
+    let mut opt_v: [Vec<f64>; 5] = Default::default();
     let mut lines_of_rows = Vec::new();
     for (row, (n, l)) in lines.enumerate() {
         let at = csv_text::at_line(n, row + 1);
         let f: Vec<&str> = csv_text::fields(l);
-        if f.len() > names.len() {
-            return Err(bad(file, csv_text::too_many_fields(&at, f.len(), names.len())));
+        if f.len() != names.len() {
+            return Err(bad(file, csv_text::wrong_field_count(&at, f.len(), names.len())));
         }
         let value = |i: usize, c: &str| -> Result<f64> {
             let s = f.get(i).copied().unwrap_or("");
@@ -93,6 +104,8 @@ pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
         };
         for k in 0..4 {
             req_v[k].push(value(req[k], REQUIRED_COLUMNS[k])?);
+        }
+        for k in 0..5 {
             if let Some(i) = opt[k] {
                 opt_v[k].push(value(i, OPTIONAL_COLUMNS[k])?);
             }
@@ -100,7 +113,7 @@ pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
         lines_of_rows.push(n);
     }
     let [t_s, altitude_m, speed_m_s, flight_path_deg] = req_v;
-    let [rho, p, temp, mu] = opt_v;
+    let [rho, p, temp, mu, a] = opt_v;
     let keep = |k: usize, v: Vec<f64>| opt[k].map(|_| v);
     let cols = TrajectoryColumns {
         t_s,
@@ -111,6 +124,7 @@ pub fn parse(file: &str, text: &str) -> Result<TrajectoryColumns> {
         pressure_pa: keep(1, p),
         temperature_k: keep(2, temp),
         viscosity_pa_s: keep(3, mu),
+        speed_of_sound_m_s: keep(4, a),
     };
     check_columns(&cols, &|row| csv_text::at_line(lines_of_rows[row], row + 1)).map_err(|e| bad(file, e))?;
     Ok(cols)
@@ -137,6 +151,7 @@ pub fn check_columns(c: &TrajectoryColumns, at: &dyn Fn(usize) -> String) -> std
         ("pressure_pa", c.pressure_pa.as_ref()),
         ("temperature_k", c.temperature_k.as_ref()),
         ("viscosity_pa_s", c.viscosity_pa_s.as_ref()),
+        ("speed_of_sound_m_s", c.speed_of_sound_m_s.as_ref()),
     ])
     .filter_map(|(k, v)| v.map(|v| (k, v)))
     .collect();
@@ -176,9 +191,27 @@ pub fn check_columns(c: &TrajectoryColumns, at: &dyn Fn(usize) -> String) -> std
     }
     if let Some(i) = c.flight_path_deg.iter().position(|g| !(-90.0..=90.0).contains(g)) {
         return Err(format!(
-            "{}, column flight_path_deg: {} deg (allowed: [-90, 90] deg)",
+            "{}, column flight_path_deg: {} deg (allowed: [-90, 0] deg, a descent)",
             at(i),
             c.flight_path_deg[i]
+        ));
+    }
+    if let Some(i) = c.flight_path_deg.iter().position(|g| *g > 0.0) {
+        return Err(format!(
+            "{}, column flight_path_deg: +{} deg climbs (allowed: [-90, 0] deg, a descent: start the file after \
+             apogee, e.g. at the first row below the entry altitude after RocketPy's flight.apogee_time)",
+            at(i),
+            c.flight_path_deg[i]
+        ));
+    }
+    let g0 = c.flight_path_deg[0];
+    let entry = crate::limits::FLIGHT_PATH_DEG;
+    if !(entry.low..=entry.high).contains(&g0) {
+        return Err(format!(
+            "{}, column flight_path_deg: {g0} deg at the entry (the first row is the entry interface; allowed there: \
+             {}, descending: start the file where the descent has begun)",
+            at(0),
+            entry.allowed()
         ));
     }
     for (k, v) in all.iter().skip(4) {
@@ -187,6 +220,39 @@ pub fn check_columns(c: &TrajectoryColumns, at: &dyn Fn(usize) -> String) -> std
         }
     }
     Ok(())
+}
+
+/// The entry interface of a file trajectory: its first row (altitude, speed, flight-path
+/// angle and time).
+pub fn entry_of(c: &TrajectoryColumns) -> EntryConfig {
+    EntryConfig {
+        altitude_m: c.altitude_m[0],
+        speed_m_s: c.speed_m_s[0],
+        flight_path_deg: c.flight_path_deg[0],
+        time_s: c.t_s[0],
+    }
+}
+
+/// Whether `entry` is the first row of `c` (within [`ENTRY_MATCH_RELATIVE`]); else the
+/// first key that differs, in words: `entry.time_s = 517.5 s, but the file's first row has
+/// t_s = 163.2 s`.
+pub fn entry_mismatch(entry: &EntryConfig, c: &TrajectoryColumns) -> Option<String> {
+    let row = entry_of(c);
+    [
+        ("time_s", "t_s", "s", entry.time_s, row.time_s),
+        ("altitude_m", "altitude_m", "m", entry.altitude_m, row.altitude_m),
+        ("speed_m_s", "speed_m_s", "m/s", entry.speed_m_s, row.speed_m_s),
+        (
+            "flight_path_deg",
+            "flight_path_deg",
+            "deg",
+            entry.flight_path_deg,
+            row.flight_path_deg,
+        ),
+    ]
+    .into_iter()
+    .find(|(.., a, b)| !((a - b).abs() <= ENTRY_MATCH_RELATIVE * b.abs().max(1.0)))
+    .map(|(k, col, unit, a, b)| format!("entry.{k} = {a} {unit}, but the file's first row has {col} = {b} {unit}"))
 }
 
 impl TrajectoryConfig {
@@ -216,12 +282,28 @@ impl TrajectoryConfig {
 }
 
 impl VehicleConfig {
-    /// Read the trajectory file of `[trajectory]` (relative to `base_dir`) into the configuration.
+    /// Read the trajectory file of `[trajectory]` (relative to `base_dir`) into the
+    /// configuration, and take the entry interface from its first row: an omitted
+    /// `[entry]` is filled in from it, a written one must match it (else the error names
+    /// the first key that differs).
     pub fn resolve_trajectory_file(&mut self, base_dir: &Path) -> Result<()> {
-        match &mut self.trajectory {
-            Some(t) => t.resolve(base_dir),
-            None => Ok(()),
+        let Some(t) = &mut self.trajectory else {
+            return Ok(());
+        };
+        t.resolve(base_dir)?;
+        let c = t.columns.as_ref().expect("resolved");
+        if self.entry.is_unset() {
+            self.entry = entry_of(c);
+        } else if let Some(why) = entry_mismatch(&self.entry, c) {
+            return Err(bad(
+                &t.file,
+                format!(
+                    "is the trajectory from the entry interface on, and [entry] contradicts it: {why} (leave [entry] \
+                     out with a [trajectory] file: the entry is the file's first row)"
+                ),
+            ));
         }
+        Ok(())
     }
 }
 

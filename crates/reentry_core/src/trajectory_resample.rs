@@ -2,8 +2,11 @@
 //! one place that gives a sample its trajectory ([`vehicle_trajectory`]: the file's, or
 //! the point-mass integration).
 //!
-//! The grid starts at the file's first time, t_k = t_0 + k dt up to its last time (dt the
-//! run's `trajectory_dt_s`), so that lookups stay O(1). Between two file rows:
+//! The grid starts at the file's first time and ends at its last, in equal steps
+//! t_k = t_0 + k h, so that lookups stay O(1): h is the run's `trajectory_dt_s` when the
+//! file spans a whole number of such steps, else the span divided by the next whole number
+//! of steps (h < `trajectory_dt_s`, so that the last node is the file's last row and no
+//! fraction of a step at the end is lost). Between two file rows:
 //! - altitude: the cubic Hermite interpolant with the file's own slopes dh/dt = V sin(gamma)
 //!   (third order in the row spacing; a linear one would miss the curvature of h(t));
 //! - speed, flight-path angle, temperature, viscosity: linear in time;
@@ -12,7 +15,8 @@
 //! exactly the file's values at a node that falls on a row. The atmosphere at each node is
 //! the standard one (USSA-1976) at the node's altitude unless the file gives density,
 //! pressure, temperature (which sets the speed of sound sqrt(gamma R* T / M0) and, without
-//! a viscosity column, Sutherland's viscosity) or viscosity. Then Mach = V / a,
+//! a viscosity column, Sutherland's viscosity), viscosity or the speed of sound (linear in
+//! time; it takes precedence over the temperature's). Then Mach = V / a,
 //! qbar = rho V^2 / 2, Re/m = rho V / mu, the downrange distance by the trapezoidal rule of
 //! V cos(gamma) R / (R + h); the drag coefficient is unknown (NaN).
 
@@ -24,14 +28,31 @@ use crate::limits::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::vehicle::Vehicle;
 
-/// Resample the file columns `c` onto the uniform grid of step `dt_s`; the standard
-/// atmosphere, where the file gives none, evaluated as the scheme's own trajectory does
-/// (`atmosphere`), so that a file of the built-in trajectory's nodes gives its numbers.
+/// Slack, in steps, within which a file's span counts as a whole number of steps (the
+/// rounding of t0 + k dt over a long file).
+const WHOLE_STEPS_SLACK: f64 = 1e-9;
+
+/// The grid of a file spanning `t0..t1` at the step `dt_s`: (number of steps, step), the
+/// last node on `t1` (module documentation).
+pub fn grid(t0: f64, t1: f64, dt_s: f64) -> (usize, f64) {
+    let steps = (t1 - t0) / dt_s;
+    let whole = steps.round();
+    if (steps - whole).abs() <= WHOLE_STEPS_SLACK && whole >= 1.0 {
+        (whole as usize, dt_s)
+    } else {
+        let n = steps.ceil().max(1.0);
+        (n as usize, (t1 - t0) / n)
+    }
+}
+
+/// Resample the file columns `c` onto the uniform grid of step at most `dt_s` from its
+/// first row to its last ([`grid`]); the standard atmosphere, where the file gives none,
+/// evaluated as the scheme's own trajectory does (`atmosphere`), so that a file of the
+/// built-in trajectory's nodes gives its numbers.
 pub fn resample(c: &TrajectoryColumns, dt_s: f64, atmosphere: atmosphere::Evaluation) -> Trajectory {
     let (ts, n_rows) = (&c.t_s, c.t_s.len());
     let t0 = ts[0];
-    // the last node at or before the last row (a hair of slack for the rounding of t0 + k dt)
-    let n = ((ts[n_rows - 1] - t0) / dt_s + 1e-9).floor() as usize;
+    let (n, dt_s) = grid(t0, ts[n_rows - 1], dt_s);
     let mut tr = Trajectory {
         t0,
         dt: dt_s,
@@ -76,9 +97,11 @@ pub fn resample(c: &TrajectoryColumns, dt_s: f64, atmosphere: atmosphere::Evalua
             .map_or(std.density_kg_m3, |v| log_lin(v, jj, ff));
         let p = c.pressure_pa.as_ref().map_or(std.pressure_pa, |v| log_lin(v, jj, ff));
         let temp = c.temperature_k.as_ref().map(|v| lin(v, jj, ff));
-        let a = temp.map_or(std.speed_of_sound_m_s, |t| {
-            (GAMMA_AIR * R_STAR_J_KMOL_K * t / M0_KG_KMOL).sqrt()
-        });
+        let a = match (&c.speed_of_sound_m_s, temp) {
+            (Some(v), _) => lin(v, jj, ff),
+            (None, Some(t)) => (GAMMA_AIR * R_STAR_J_KMOL_K * t / M0_KG_KMOL).sqrt(),
+            (None, None) => std.speed_of_sound_m_s,
+        };
         let mu = match (&c.viscosity_pa_s, temp) {
             (Some(v), _) => lin(v, jj, ff),
             (None, Some(t)) => SUTHERLAND_BETA * t * t.sqrt() / (t + SUTHERLAND_S_K),
@@ -160,6 +183,7 @@ mod tests {
             pressure_pa: with_atmosphere.then(|| pick(&tr.pressure_pa)),
             temperature_k: None,
             viscosity_pa_s: with_atmosphere.then(|| pick(&tr.viscosity_pa_s)),
+            speed_of_sound_m_s: None,
         }
     }
 

@@ -18,6 +18,51 @@ use crate::geometry::Body;
 use crate::limits;
 use crate::scheme::Scheme;
 
+/// Refuse moments of inertia that no mass distribution inside the body can have
+/// (`check` warns of merely unusual ones). About the body axis, every mass element lies
+/// within the largest radius R = d/2: Ix <= m R^2 (all the mass on the outer skin). About
+/// a transverse axis through the c.g. at x_cg of a body of length l, the axial spread of a
+/// mass on [0, l] with mean x_cg is at most x_cg (l - x_cg) (the Bhatia-Davis inequality
+/// for the variance of a bounded variable), and the radial part at most R^2:
+/// Iy <= m (x_cg (l - x_cg) + R^2), the same for Iz.
+fn check_inertia_fits_body(m: &crate::config::MassConfig, body: &Body, x_cg_m: f64) -> Result<()> {
+    let r = body.reference_diameter_m / 2.0;
+    let l = body.length_m;
+    let ix_max = m.mass_kg * r * r;
+    if m.ix_kg_m2 > ix_max {
+        return Err(CoreError::invalid(
+            "mass.ix_kg_m2",
+            format!("{} kg m^2", m.ix_kg_m2),
+            format!(
+                "at most m (d/2)^2 = {} kg m^2 for this body (mass {} kg, largest diameter d = {} m): even the \
+                 whole mass on the outer skin has no more; check the value and its unit",
+                limits::display_value(ix_max),
+                m.mass_kg,
+                limits::display_value(body.reference_diameter_m)
+            ),
+        ));
+    }
+    let iy_max = m.mass_kg * (x_cg_m * (l - x_cg_m) + r * r);
+    for (key, i) in [("mass.iy_kg_m2", m.iy_kg_m2), ("mass.iz_kg_m2", m.iz())] {
+        if i > iy_max {
+            return Err(CoreError::invalid(
+                key,
+                format!("{i} kg m^2"),
+                format!(
+                    "at most m (x_cg (l - x_cg) + (d/2)^2) = {} kg m^2 for this body (mass {} kg, length l = {} m, \
+                     x_cg = {} m, d = {} m): no mass inside it has more about its c.g.; check the value and its unit",
+                    limits::display_value(iy_max),
+                    m.mass_kg,
+                    limits::display_value(l),
+                    limits::display_value(x_cg_m),
+                    limits::display_value(body.reference_diameter_m)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// A validated vehicle with its derived data.
 #[derive(Debug, Clone)]
 pub struct Vehicle {
@@ -103,6 +148,7 @@ impl Vehicle {
             None => x_cg_trim_m,
             Some(x) => check_range("cg.x_m", x, 0.0, body.length_m)?,
         };
+        check_inertia_fits_body(m, &body, x_cg_m)?;
         check_finite("cg.dy_m", config.cg.dy_m)?;
         check_finite("cg.dz_m", config.cg.dz_m)?;
         let offset = config.cg.dy_m.hypot(config.cg.dz_m);
@@ -117,10 +163,33 @@ impl Vehicle {
         }
         limits::CG_OFFSET_M.check_as("cg.dy_m/cg.dz_m", offset)?;
         let e = &config.entry;
-        limits::ENTRY_ALTITUDE_M.check_as("entry.altitude_m", e.altitude_m)?;
-        limits::ENTRY_SPEED_M_S.check_as("entry.speed_m_s", e.speed_m_s)?;
-        limits::FLIGHT_PATH_DEG.check_as("entry.flight_path_deg", e.flight_path_deg)?;
-        check_finite("entry.time_s", e.time_s)?;
+        match config.trajectory.as_ref().and_then(|t| t.columns.as_ref()) {
+            // a file trajectory: the entry is its first row (whose values the file's checks cover)
+            Some(c) => {
+                if let Some(why) = crate::trajectory_file::entry_mismatch(e, c) {
+                    return Err(CoreError::invalid(
+                        "entry",
+                        why,
+                        "the [trajectory] file's first row (leave [entry] out with a trajectory file)",
+                    ));
+                }
+            }
+            None => {
+                if e.is_unset() && config.trajectory.is_none() {
+                    return Err(CoreError::invalid(
+                        "entry",
+                        "missing",
+                        "an [entry] section (required without a [trajectory] file)",
+                    ));
+                }
+                if config.trajectory.is_none() {
+                    limits::ENTRY_ALTITUDE_M.check_as("entry.altitude_m", e.altitude_m)?;
+                    limits::ENTRY_SPEED_M_S.check_as("entry.speed_m_s", e.speed_m_s)?;
+                    limits::FLIGHT_PATH_DEG.check_as("entry.flight_path_deg", e.flight_path_deg)?;
+                    check_finite("entry.time_s", e.time_s)?;
+                }
+            }
+        }
         let i = &config.initial;
         limits::P0_DPS.check_as("initial.p_dps", i.p_dps)?;
         limits::Q0_DPS.check_as("initial.q_dps", i.q_dps)?;
