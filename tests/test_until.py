@@ -148,7 +148,7 @@ def test_max_n_stops_a_rule_that_never_holds_and_the_progress_bar_shows_the_boun
         text=True,
         timeout=300,
     )
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 6 and "was not met within --max-n samples (exit code 6)" in p.stderr, p.stderr
     assert "stopped at n = 1500: max_n reached (r_deploy_dps:p99/90 abs 1e-09: bound" in p.stdout, p.stdout
     assert "P99/90 of |r_deploy_dps| bound" in p.stderr and "abs width" in p.stderr, p.stderr
     df = rm.read_results(out)

@@ -533,7 +533,11 @@ class DispersionSpec:
             raise config_error("dispersions", "no such file", path=path) from None
         except IsADirectoryError:
             raise config_error("dispersions", "is a directory, not a TOML file", path=path) from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        except UnicodeDecodeError as e:
+            raise config_error(
+                "dispersions", f"not a UTF-8 text file ({e.reason} at byte {e.start})", path=path
+            ) from None
+        except tomllib.TOMLDecodeError as e:
             raise config_error("dispersions", f"not a valid TOML file ({e})", path=path) from None
         base = data.pop("base", "default")
         tables = data.get("dispersions", data)

@@ -895,6 +895,35 @@ mod tests {
     }
 
     #[test]
+    fn non_numbers_at_a_numeric_key_say_what_was_written_with_the_line() {
+        let line = PAPER_VEHICLE_TOML
+            .lines()
+            .position(|l| l.starts_with("mass_kg"))
+            .unwrap()
+            + 1;
+        for (value, got) in [
+            ("nan", "nan"),
+            ("-inf", "-inf"),
+            ("\"abc\"", "the string \"abc\""),
+            ("true", "true"),
+            ("[1, 2]", "an array"),
+        ] {
+            let t = PAPER_VEHICLE_TOML.replace("mass_kg = 915.0", &format!("mass_kg = {value}"));
+            let (key, l, reason, _) = parse_error(VehicleConfig::from_toml(&t));
+            assert_eq!(key.as_deref(), Some("mass.mass_kg"), "{value}");
+            assert_eq!(l, Some(line), "{value}");
+            assert_eq!(reason, format!("expected a finite number, got {got}"), "{value}");
+        }
+        // inside an inline table's array: the element's key
+        let t = PAPER_VEHICLE_TOML.replacen("clp = ", "clp = nan\n# was: clp = ", 1);
+        let (key, _, reason, _) = parse_error(VehicleConfig::from_toml(&t));
+        assert_eq!(
+            (key.as_deref(), reason.as_str()),
+            (Some("aero.clp"), "expected a finite number, got nan")
+        );
+    }
+
+    #[test]
     fn type_errors_name_the_users_key_and_line() {
         let t = PAPER_VEHICLE_TOML.replace("mass_kg = 915.0", "mass_kg = \"abc\"");
         let want_line = t.lines().position(|l| l.starts_with("mass_kg")).unwrap() + 1;

@@ -251,7 +251,10 @@ pub fn entry_mismatch(entry: &EntryConfig, c: &TrajectoryColumns) -> Option<Stri
         ),
     ]
     .into_iter()
-    .find(|(.., a, b)| !((a - b).abs() <= ENTRY_MATCH_RELATIVE * b.abs().max(1.0)))
+    .find(|(.., a, b)| {
+        let close = (a - b).abs() <= ENTRY_MATCH_RELATIVE * b.abs().max(1.0); // false for a NaN
+        !close
+    })
     .map(|(k, col, unit, a, b)| format!("entry.{k} = {a} {unit}, but the file's first row has {col} = {b} {unit}"))
 }
 
@@ -326,6 +329,24 @@ mod tests {
     }
 
     #[test]
+    fn the_entry_is_the_first_row_and_a_contradicting_one_is_named() {
+        let c = parse("traj.csv", GOOD).unwrap();
+        let e = entry_of(&c);
+        assert_eq!(
+            (e.altitude_m, e.speed_m_s, e.flight_path_deg, e.time_s),
+            (10000.0, 300.0, -80.0, 0.0)
+        );
+        assert_eq!(entry_mismatch(&e, &c), None);
+        let mut off = e.clone();
+        off.time_s = 517.5;
+        assert_eq!(
+            entry_mismatch(&off, &c).as_deref(),
+            Some("entry.time_s = 517.5 s, but the file's first row has t_s = 0 s")
+        );
+        assert!(entry_mismatch(&EntryConfig::unset(), &c).is_some());
+    }
+
+    #[test]
     fn every_bad_file_names_the_file_the_line_and_the_column() {
         let cases = [
             (
@@ -355,6 +376,14 @@ mod tests {
             (
                 GOOD.replace("-81,", "-181,"),
                 "traj.csv line 5 (data row 3), column flight_path_deg: -181 deg",
+            ),
+            (
+                GOOD.replace("-80.5,", "22,"),
+                "traj.csv line 4 (data row 2), column flight_path_deg: +22 deg climbs",
+            ),
+            (
+                GOOD.replace("2,9400,298,-81,0.9", "2,9400,298,-81"),
+                "traj.csv line 5 (data row 3) has 4 fields but the header has 5",
             ),
             (
                 GOOD.replace(",mach\n", ",mach,density_kg_m3\n")

@@ -188,6 +188,18 @@ mod tests {
     }
 
     #[test]
+    fn the_grid_ends_on_the_files_last_row() {
+        // a whole number of steps: the step itself
+        assert_eq!(grid(100.0, 104.0, 0.4), (10, 0.4));
+        // a fraction more: one more node, the step shortened so that the last one is the last row
+        let (n, h) = grid(100.0, 104.1, 0.4);
+        assert_eq!(n, 11);
+        assert!((100.0 + n as f64 * h - 104.1).abs() < 1e-12 && h < 0.4);
+        // shorter than a step: one step, the whole span
+        assert_eq!(grid(0.0, 0.1, 0.4), (1, 0.1));
+    }
+
+    #[test]
     fn the_built_in_trajectory_resamples_to_itself() {
         let v = Vehicle::paper();
         let mut p = TrajectoryParams::nominal(&v);
