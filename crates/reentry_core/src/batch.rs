@@ -1319,6 +1319,8 @@ mod tests {
             length_m: 0.6,
             diameter_m: 0.2,
         }];
+        // inertias that fit a 0.2 m cone (the paper vehicle's do not: Ix <= m (d/2)^2)
+        (cfg.mass.ix_kg_m2, cfg.mass.iy_kg_m2) = (5.0, 10.0);
         cfg.cg.dz_m = 0.0;
         let v = Vehicle::new(cfg).unwrap();
         let mut s = Sample::nominal(&v);

@@ -930,12 +930,11 @@ mod tests {
         let (key, line, reason, s) = parse_error(VehicleConfig::from_toml(&t));
         assert_eq!(key.as_deref(), Some("mass.mass_kg"));
         assert_eq!(line, Some(want_line));
+        assert_eq!(reason, "expected a finite number, got the string \"abc\"");
         assert!(
-            reason.starts_with("invalid type: string \"abc\", expected f64"),
-            "{reason}"
-        );
-        assert!(
-            s.starts_with("could not read vehicle TOML: mass.mass_kg: invalid type: string \"abc\", expected f64"),
+            s.starts_with(
+                "could not read vehicle TOML: mass.mass_kg: expected a finite number, got the string \"abc\""
+            ),
             "{s}"
         );
 

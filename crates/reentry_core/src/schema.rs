@@ -654,6 +654,8 @@ mod tests {
             // at the tip the local radius is 0: the 0.36 cm offset lies outside the body
             let mut c = VehicleConfig::paper();
             c.cg.x_m = Some(x);
+            // an Iy that a mass with its c.g. at either end can have (m (x_cg (l - x_cg) + (d/2)^2))
+            c.mass.iy_kg_m2 = 200.0;
             assert_eq!(Vehicle::new(c).is_ok(), ok, "cg.x_m = {x}");
         }
     }

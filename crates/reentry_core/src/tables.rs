@@ -956,7 +956,10 @@ mod tests {
             csv_error("re,cs\n1,2\n3,\n"),
             "line 3 (data row 2), column cs: no value"
         );
-        assert_eq!(csv_error("re,cs\n1,2\n3\n"), "line 3 (data row 2), column cs: no value");
+        assert_eq!(
+            csv_error("re,cs\n1,2\n3\n"),
+            "line 3 (data row 2) has 1 fields but the header has 2 (every row needs a value in every column of the header)"
+        );
         assert_eq!(
             csv_error("re,cs\n1,2\n3,nan\n"),
             "line 3 (data row 2), column cs: nan is not a finite number"

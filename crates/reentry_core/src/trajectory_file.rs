@@ -1,6 +1,6 @@
 //! A trajectory from a file (`[trajectory] file = "traj.csv"`; docs/model.md section 2b):
 //! the strict reader of its CSV and the checks of its rows. The resampling onto the
-//! uniform time grid of a [`crate::trajectory::Trajectory`] is in module
+//! uniform time grid of a `Trajectory` (module `trajectory`) is in module
 //! `trajectory_resample`.
 //!
 //! The file: `#` comment lines and blank lines are skipped, the first other line names
