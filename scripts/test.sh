@@ -28,5 +28,5 @@ esac
 python3 scripts/browser_check.py || true
 cargo clippy --locked --workspace --all-targets -- -D warnings
 cargo test --locked --release -p reentry_core
-# -rs: every skipped test with its reason
-python3 -m pytest -q -rs
+# -rfEs: every failed, erroring and skipped test, the skipped ones with their reason
+python3 -m pytest -q -rfEs

@@ -339,7 +339,7 @@ def test_test_sh_keeps_the_kind_of_install_and_says_what_it_skips(tmp_path):
         sys.path.remove(str(site))
     text = (ROOT / "scripts" / "test.sh").read_text()
     assert 'pip install --quiet --disable-pip-version-check ".[test]"' in text and "install_mode.py" in text
-    assert "pytest -q -rs" in text and "browser_check.py" in text
+    assert "pytest -q -rfEs" in text and "browser_check.py" in text
     check = _script("browser_check")
     why = check.missing_reason(which=lambda name: None if name == "chromedriver" else f"/usr/bin/{name}")
     assert (

@@ -254,7 +254,7 @@ def test_from_toml_errors(tmp_path):
 BAD_SPECS = [
     ("unknown parameter", {"spin": {"dist": "normal", "mean": 0.0, "std": 1.0}}, r"'spin'"),
     ("unknown distribution", {"p0_dps": {"dist": "gamma", "a": 1.0}}, r"p0_dps\.dist"),
-    ("no dist", {"p0_dps": {"mean": 1.0}}, r"p0_dps\.dist"),
+    ("no dist", {"p0_dps": {"mean": 1.0}}, r"p0_dps: missing field dist"),
     ("not a table", {"p0_dps": 90.0}, r"p0_dps"),
     ("negative std", {"p0_dps": {"dist": "normal", "mean": 0.0, "std": -2.0}}, r"p0_dps\.std"),
     (

@@ -401,7 +401,7 @@ BAD = [
     ("dt_s=0", dict(dt_s=0), r"invalid dt_s\b"),
     ("dt_s=nan", dict(dt_s=float("nan")), r"invalid dt_s\b"),
     ("trajectory_dt_s=0", dict(trajectory_dt_s=0.0), r"invalid trajectory_dt_s\b"),
-    ("n=0", dict(n=0), r"invalid n: 0 \(allowed: an integer >= 1\)"),
+    ("n=0", dict(n=0), r"invalid n: 0 \(allowed: an integer >= 1 and <= 1 000 000 000\)"),
     ("chunk_size=0", dict(chunk_size=0), r"invalid chunk_size\b"),
     ("start=-1", dict(start=-1), r"invalid start\b"),
     ("vehicle", dict(vehicle="paper"), r"invalid vehicle\b"),
@@ -412,7 +412,11 @@ BAD = [
         dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 0.0, "std": 1.0, "sd": 2.0})),
         r"p0_dps.*'sd'",
     ),
-    ("missing field", dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 0.0})), r"p0_dps\.std"),
+    (
+        "missing field",
+        dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 0.0})),
+        r"p0_dps: missing field std",
+    ),
     (
         "negative std",
         dict(dispersions=_spec_with("p0_dps", {"dist": "normal", "mean": 90.0, "std": -1.0})),

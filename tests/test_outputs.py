@@ -148,7 +148,7 @@ def test_api_refuses_too(tmp_path, runs):
 
 
 def test_zero_samples_is_an_error(tmp_path):
-    with pytest.raises(InvalidParameterError, match=r"invalid n: 0 \(allowed: an integer >= 1\)"):
+    with pytest.raises(InvalidParameterError, match=r"invalid n: 0 \(allowed: an integer >= 1 and <= 1 000 000 000\)"):
         rm.run_dispersions(n=0, progress=False)
     msg = one_error_line(cli(["run", "-n", 0, "-o", "x.parquet"], tmp_path))
     assert "invalid -n: 0" in msg

@@ -36,8 +36,9 @@ def test_the_vehicles_steps_are_the_defaults_of_the_scheduled_scheme_only(slim):
     # the legacy scheme keeps reentry-mc 0.1.0's defaults whatever the vehicle says
     assert slim.core.default_steps("legacy") == (engine.DEFAULT_DT_S, engine.DEFAULT_TRAJECTORY_DT_S)
     # a vehicle that names no steps runs on the engine's
-    template = rm.Vehicle.from_toml_text(rm.Vehicle.template())
-    assert template.core.default_steps() == (engine.DEFAULT_DT_S, engine.DEFAULT_TRAJECTORY_DT_S)
+    bare = rm.Vehicle.paper().config
+    del bare["integration"]
+    assert rm.Vehicle(bare).core.default_steps() == (engine.DEFAULT_DT_S, engine.DEFAULT_TRAJECTORY_DT_S)
 
 
 def test_a_run_uses_the_vehicles_steps_and_records_them(slim, tmp_path):
@@ -104,7 +105,7 @@ def test_the_command_line_study_exit_codes():
     assert p.returncode == 3, p.stdout + p.stderr
     p = _cli("vehicle", "steps", "-n", "0")
     assert p.returncode == 2
-    assert p.stderr.strip() == "reentry-mc: error: invalid -n: 0 (allowed: an integer >= 1)"
+    assert p.stderr.strip() == "reentry-mc: error: invalid -n: 0 (allowed: an integer >= 1 and <= 1 000 000 000)"
 
 
 def test_bad_study_inputs_name_the_argument():
