@@ -324,8 +324,8 @@ impl Table1D {
         for (row, (n, l)) in lines.enumerate() {
             let at = csv_text::at_line(n, row + 1);
             let f: Vec<&str> = csv_text::fields(l);
-            if f.len() > names.len() {
-                return Err(csv_text::too_many_fields(&at, f.len(), names.len()));
+            if f.len() != names.len() {
+                return Err(csv_text::wrong_field_count(&at, f.len(), names.len()));
             }
             let value = |i: usize, c: &str| -> std::result::Result<f64, String> {
                 let s = f.get(i).copied().unwrap_or("");
@@ -956,7 +956,10 @@ mod tests {
             csv_error("re,cs\n1,2\n3,\n"),
             "line 3 (data row 2), column cs: no value"
         );
-        assert_eq!(csv_error("re,cs\n1,2\n3\n"), "line 3 (data row 2), column cs: no value");
+        assert_eq!(
+            csv_error("re,cs\n1,2\n3\n"),
+            "line 3 (data row 2) has 1 fields but the header has 2 (every row needs a value in every column of the header)"
+        );
         assert_eq!(
             csv_error("re,cs\n1,2\n3,nan\n"),
             "line 3 (data row 2), column cs: nan is not a finite number"
