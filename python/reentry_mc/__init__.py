@@ -13,6 +13,9 @@ Examples
 >>> res = rm.run_nominal(v)
 >>> df = rm.run_dispersions(n=16, seed=0, progress=False)
 >>> stats = rm.yaw_rate_statistics(df)
+>>> study = rm.Study.from_dict({"study": {"n": 4}, "design": {"roll": {"key": "aero.roll_device", "values": [False, True]}}})
+>>> len(rm.run_study(study, progress=False))
+8
 """
 
 from importlib import import_module as _import_module
@@ -44,7 +47,12 @@ _LAZY = {
     "NominalResult": ("simulation", "NominalResult"),
     "trajectory": ("simulation", "trajectory"),
     "parachute": ("parachute", None),
-    "verify": ("stats.verdict", "verify"),
+    "verify": ("stats.study", "verify_results"),
+    "Study": ("study", "Study"),
+    "run_study": ("study_run", "run_study"),
+    "study": ("study", None),
+    "study_run": ("study_run", None),
+    "verify_study": ("stats.study", "verify_study"),
     "read_limits": ("stats.verdict", "read_limits"),
     "required_n": ("stats.verdict", "required_n"),
     "replay": ("replays", "replay"),

@@ -5,6 +5,7 @@
     reentry-mc verify runs.parquet --limits limits.toml   the verdict: PASS / FAIL / NOT ENOUGH SAMPLES
     reentry-mc replay runs.parquet --worst 10 --by r_deploy_dps   rerun the worst cases with their full histories
     reentry-mc report runs.parquet -o report.html [--limits limits.toml]   the designer's report
+    reentry-mc study study.toml -o study.ds     every point of a study (design x epistemic), on the same samples
     reentry-mc nominal [--plot nominal.png]     the paper's nominal case (Fig. 16)
     reentry-mc aero [--vehicle my.toml] [--plot DIR]   coefficient tables (Figs. 3-6, 8)
     reentry-mc dispersions > my_dispersions.toml       the default dispersions, as an editable file
@@ -78,6 +79,7 @@ OPTIONS = {
     "worst": "--worst",
     "by": "--by",
     "limits": "--limits",
+    "point": "--point",
 }
 #: API words in messages, and what the command line calls them (a word that is part of a
 #: dotted vehicle-file key, such as ``integration.dt_s``, stays the key).
@@ -409,6 +411,8 @@ def _cmd_stats(a) -> int:
 
     df = read_results(a.results)
     md = df.attrs
+    if "study" in md:
+        return _print_study_stats(a.results, df, a.all)
     print(f"{a.results}: reentry-mc {md.get('version')}, seed {md.get('seed')}, n {md.get('n')}, dt {md.get('dt_s')} s")
     _print_yaw(df)
     if a.all and (df["status"] == "ok").any():
@@ -417,6 +421,96 @@ def _cmd_stats(a) -> int:
             print("\nall deployment quantities:")
             print(t.to_string(index=False))
     return 0
+
+
+def _study_head(path, md) -> str:
+    st = md["study"]
+    D, E = len(st["design_points"]), len(st["epistemic_points"])
+    return (
+        f"{path}: a study ({st.get('name')!r}, reentry-mc {md.get('version')}): {D} design point(s) x {E} epistemic "
+        f"point(s), {st['n']} samples per point, all on the same samples (seed {st['seed']})"
+    )
+
+
+def _print_study_stats(path, df, everything: bool) -> int:
+    import pandas as pd
+
+    from .stats.study import point_statistics
+
+    print(_study_head(path, df.attrs))
+    if everything:
+        raise ValueError(
+            "invalid --all: a study holds many runs; 'reentry-mc stats' prints |r| per point (for every quantity of "
+            "one point, read it with rm.read_results and select design_point and epistemic_point)"
+        )
+    t = point_statistics(df)
+    with pd.option_context("display.width", 220, "display.max_rows", 1000, "display.float_format", "{:.4g}".format):
+        print("yaw rate |r| at deployment per point (deg/s; P99 with its 95% confidence interval):")
+        print(t.to_string(index=False))
+    print(
+        f"verdict per design point: reentry-mc verify {path} --limits LIMITS; report: reentry-mc report {path} -o "
+        "study.html --limits LIMITS"
+    )
+    return 0
+
+
+def _cmd_study(a) -> int:
+    from .study_run import run_study
+
+    client = cluster = None
+    if a.scheduler:
+        client, cluster = _dask_client(a.scheduler)
+    elif a.block_size is not None:
+        raise ValueError("invalid --block-size: it sets the samples per Dask task (--scheduler)")
+    try:
+        run_study(
+            a.study,
+            a.output,
+            threads=a.threads,
+            progress=not a.quiet,
+            force=a.force,
+            client=client,
+            block_size=a.block_size,
+            return_frame=False,
+            announce=None if a.quiet else lambda line: print(line, file=sys.stderr, flush=True),
+        )
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    from .results import read_results
+
+    df = read_results(a.output, columns=["design_point", "epistemic_point", "sample", "status", "r_deploy_dps"])
+    st = df.attrs["study"]
+    D, E = len(st["design_points"]), len(st["epistemic_points"])
+    print(f"wrote {a.output} ({D * E} points x {st['n']} samples = {len(df)} rows)")
+    from .stats.study import point_statistics
+
+    t = point_statistics(df)
+    for d, g in t.groupby("design_point", sort=True):
+        p99 = g["P99"] if "P99" in g else None
+        rng = "-" if p99 is None or p99.isna().all() else f"{p99.min():.4g} - {p99.max():.4g}"
+        print(
+            f"design point {d} ({g['design'].iloc[0]}): P99 of |r| at deployment {rng} deg/s over {E} epistemic point(s)"
+        )
+    print(
+        f"next: reentry-mc verify {a.output} --limits LIMITS; reentry-mc report {a.output} -o study.html --limits LIMITS"
+    )
+    return 0
+
+
+def _cmd_verify_study(a, lim, md) -> int:
+    from .stats.study import ROBUST_PASS, verify_study
+    from .stats.verdict import NOT_ENOUGH
+
+    v = verify_study(a.results, lim, coverage=a.coverage, confidence=a.confidence)
+    print(_study_head(a.results, md) + "; a failed sample counts as outside every limit")
+    src = "options" if (a.coverage is not None or a.confidence is not None) else a.limits
+    sys.stdout.write(v.text().replace("requirement:", f"requirement ({src}):", 1))
+    if v.verdict == NOT_ENOUGH:
+        return EXIT_NOT_ENOUGH
+    return 0 if v.verdict == ROBUST_PASS else EXIT_FAIL
 
 
 def _fmt(x, unit: str = "") -> str:
@@ -462,6 +556,8 @@ def _cmd_verify(a) -> int:
 
     lim = read_limits(a.limits)
     md = read_metadata(a.results)
+    if "study" in md:
+        return _cmd_verify_study(a, lim, md)
     t = verify(a.results, lim, coverage=a.coverage, confidence=a.confidence)  # reads only the columns it needs
     at = t.attrs
     cov, conf = at["coverage"], at["confidence"]
@@ -525,6 +621,20 @@ def _parse_samples(text: str) -> list[int]:
     return out
 
 
+def _parse_point(text: str) -> tuple[int, int]:
+    parts = [x.strip() for x in text.split(",")]
+    try:
+        nums = [int(x) for x in parts]
+    except ValueError:
+        nums = []
+    if len(nums) not in (1, 2) or any(x < 0 for x in nums):
+        raise ValueError(
+            f"invalid --point: {text!r} (allowed: D,E: the design point and the epistemic point of a study, or D alone "
+            "for a study without epistemic axes)"
+        )
+    return nums[0], nums[1] if len(nums) == 2 else 0
+
+
 def _cmd_replay(a) -> int:
     from .replays import replay
     from .results import replays_path
@@ -533,8 +643,11 @@ def _cmd_replay(a) -> int:
         raise ValueError("invalid reentry-mc replay: give --sample I[,J,...] or --worst K --by COLUMN")
     if a.sample is not None and (a.by is not None or a.lowest):
         raise ValueError("invalid --by/--lowest: they apply to --worst")
+    point = _parse_point(a.point) if a.point is not None else None
     out = a.output if a.output is not None else replays_path(a.results)
-    kw = dict(out=out, force=a.force, plot=not a.no_plot, threads=a.threads)
+    if a.output is None and point is not None:  # a study's points share sample indices: a folder per point
+        out = replays_path(a.results.rstrip("/\\") + f".point-d{point[0]:05d}-e{point[1]:05d}")
+    kw = dict(out=out, force=a.force, plot=not a.no_plot, threads=a.threads, point=point)
     if a.worst is not None:
         reps = replay(a.results, worst=a.worst, by=a.by or "r_deploy_dps", lowest=a.lowest, **kw)
     else:
@@ -549,7 +662,7 @@ def _cmd_replay(a) -> int:
         by = a.by or "r_deploy_dps"
         extra = "" if a.worst is None or by in ("r_deploy_dps",) else f", {by} {float(row[by]):.6g}"
         print(
-            f"sample {r.sample} ({r.selected_by}): rerun identical to the file's row ({len(r.columns)} columns bit for bit); "
+            f"{'' if point is None else f'point ({point[0]}, {point[1]}) '}sample {r.sample} ({r.selected_by}): rerun identical to the file's row ({len(r.columns)} columns bit for bit); "
             f"{state}{extra}; {len(r.history)} history points"
         )
     files = [f for r in reps for f in (r.files.get("history"), r.files.get("plot")) if f]
@@ -567,6 +680,10 @@ def _cmd_report(a) -> int:
         a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force, limits=a.limits
     )
     verdict = "" if out["verdict"] is None else f"; verdict: {out['verdict']}"
+    if "shape" in out:  # a study
+        D, E = out["shape"]
+        print(f"wrote {out['html']} (a study: {D} design x {E} epistemic points, {out['n']} samples each{verdict})")
+        return 0
     print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok{verdict})")
     for k in ("table_csv", "table_parquet"):
         if out.get(k):
@@ -810,6 +927,41 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = _sub(
         sub,
+        "study",
+        "run a study: every design point at every epistemic point, all on the same samples",
+        "Read a study file (TOML: [study] vehicle, dispersions, n, seed; [design.AXIS] the designer's choices; "
+        "[epistemic.AXIS] what nobody knows: alternatives or intervals; docs/studies.md), validate every point, and run "
+        "each point as an ordinary dispersion run on the same aleatory samples (sample i has the same uniforms at every "
+        "point: its rows equal 'reentry-mc run' on that point's vehicle and dispersions). Writes one dataset folder, "
+        "partitioned by point, with the columns design_point and epistemic_point before every column of a run and the "
+        "resolved study in its metadata. Then 'reentry-mc verify' gives each design point its robust verdict and "
+        "'reentry-mc report' the verdict table, trade plots and p-boxes.",
+        [
+            "reentry-mc study examples/study_deployment.toml -o study.ds",
+            "reentry-mc verify study.ds --limits examples/study_limits.toml",
+            "reentry-mc report study.ds -o study.html --limits examples/study_limits.toml",
+            "reentry-mc study study.toml -o study.ds --scheduler local:2",
+        ],
+    )
+    s.add_argument("study", help="the study TOML file")
+    s.add_argument("-o", "--output", required=True, help="output dataset folder")
+    s.add_argument(
+        "--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it"
+    )
+    s.add_argument("--force", action="store_true", help=force_help)
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no summary line")
+    s.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask cluster (tcp://host:8786, or local[:N] for N local workers): one task per block of a point",
+    )
+    s.add_argument(
+        "--block-size", type=int, default=None, help="with --scheduler: samples per Dask task (default 2048)"
+    )
+    s.set_defaults(func=_cmd_study)
+
+    s = _sub(
+        sub,
         "stats",
         "statistics at deployment of a results file",
         "Print the yaw-rate statistics at deployment (mean, std, percentiles with 95% confidence intervals, exceedance "
@@ -886,6 +1038,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("--sample", metavar="I[,J,...]", help="the sample index (or indices) to replay")
+    s.add_argument(
+        "--point",
+        metavar="D,E",
+        default=None,
+        help="for a study's dataset: the point to replay from (design point D, epistemic point E); its replays go to "
+        "RESULTS.point-dDDDDD-eEEEEE.replays/ by default",
+    )
     s.add_argument("--worst", type=int, default=None, metavar="K", help="replay the K worst ok samples by --by")
     s.add_argument(
         "--by",

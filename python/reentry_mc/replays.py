@@ -28,6 +28,8 @@ since) in the folder are refused without ``force`` and removed with it.
 
 from __future__ import annotations
 
+import contextlib
+import json
 import numbers
 import os
 from dataclasses import dataclass, field
@@ -35,6 +37,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 
 from .dispersions import DispersionSpec, sample_inputs, sobol_design, to_core_columns
 from .engine import FILE_SCHEME_BEFORE_0_2, run_batch
@@ -42,9 +45,12 @@ from .errors import OutputError, ReplayMismatchError, ResultsFileError, invalid
 from .parachute import parachute_outcome
 from .results import (
     HISTORY_COLUMNS,
+    METADATA_KEY,
+    STUDY_COLUMNS,
     Output,
     check_outputs,
     histories_frame,
+    is_study,
     read_replay_info,
     read_results,
     replay_file_stem,
@@ -52,6 +58,7 @@ from .results import (
     replays_path,
     results_frame,
     results_identity,
+    study_partition_name,
     write_figure,
     write_replay_history,
     write_replay_index,
@@ -186,6 +193,7 @@ def replay(
     force: bool = False,
     plot: bool = True,
     threads: int | None = None,
+    point: tuple[int, int] | None = None,
 ):
     """Rerun samples of a results file from its metadata alone and check them bit for bit.
 
@@ -208,6 +216,9 @@ def replay(
         With ``out``: also a rate plot (PNG) per sample.
     threads : int, optional
         Worker threads (the rows do not depend on it).
+    point : (int, int), optional
+        For a study's dataset (:func:`reentry_mc.run_study`): the point whose samples to
+        rerun, ``(design_point, epistemic_point)``, from that point's metadata.
 
     Returns
     -------
@@ -240,6 +251,8 @@ def replay(
         )
     df = read_results(path)
     meta = dict(df.attrs)
+    if is_study(meta) or point is not None:
+        df, meta = _study_point(path, df, meta, point)
     if not isinstance(meta.get("vehicle"), dict) or "seed" not in meta or "dt_s" not in meta:
         raise ResultsFileError(
             f"invalid results file {path!r}: its metadata does not describe a run (vehicle, seed, steps)",
@@ -349,6 +362,30 @@ def replay(
     if folder is not None:
         _write(folder, replays, meta, identity, path=path, remove=remove, plot=plot)
     return replays[0] if single else replays
+
+
+def _study_point(path: str, df: pd.DataFrame, meta: dict[str, Any], point) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """The rows (without the study's columns) and the run metadata of one point of a study."""
+    from .study_run import point_run_metadata
+
+    if not is_study(meta):
+        raise invalid("point", repr(point), f"a point of a study's dataset; {os.path.basename(path)} is a plain run")
+    st = meta["study"]
+    D, E = len(st["design_points"]), len(st["epistemic_points"])
+    if point is None:
+        raise invalid(
+            "point", None, f"the point (design point 0..{D - 1}, epistemic point 0..{E - 1}) of this study to replay"
+        )
+    try:
+        d, e = (int(x) for x in point)
+    except (TypeError, ValueError):
+        raise invalid("point", repr(point), "(design_point, epistemic_point)") from None
+    run = point_run_metadata(meta, d, e)
+    part = os.path.join(path, study_partition_name(d, e, 0))
+    with contextlib.suppress(OSError, KeyError, ValueError, TypeError):
+        run = json.loads(pq.read_schema(part).metadata[METADATA_KEY])  # the point's own, with its nominal history
+    rows = df[(df[STUDY_COLUMNS[0]] == d) & (df[STUDY_COLUMNS[1]] == e)].drop(columns=STUDY_COLUMNS)
+    return rows.reset_index(drop=True), run
 
 
 def _version() -> str:

@@ -423,6 +423,17 @@ def build_report(
     from .stats.worst_cases import DEFAULT_WORST, input_percentiles, worst_samples
 
     results_path = os.fspath(results_path)
+    if os.path.isdir(results_path):
+        from .results import is_study, read_metadata
+
+        if is_study(read_metadata(results_path)):  # a study's dataset: its own report
+            from .study_report import build_study_report
+
+            if table_csv is not None or table_parquet is not None:
+                raise invalid(
+                    "table_csv", "a study", "no envelope table for a study (its report holds every point's numbers)"
+                )
+            return build_study_report(results_path, out_html, limits=limits, force=force)
     hist_path = results_path.rstrip("/\\") + ".histories"
     rep_path = replays_path(results_path)
     lim = None if limits is None else as_limits(limits)  # ConfigError for a bad limits file, before anything

@@ -83,6 +83,13 @@ __all__ = [
     "replay_files",
     "read_replays",
     "write_replay_index",
+    "STUDY_KEY",
+    "STUDY_COLUMNS",
+    "is_study",
+    "study_rows",
+    "study_schema",
+    "study_partition_name",
+    "write_study_partition",
 ]
 
 #: Key of the package's JSON metadata in the parquet schema.
@@ -157,6 +164,10 @@ PARACHUTE_COLUMNS: dict[str, str] = {
     "turns_fill_r": "turns",  # turns about body z (yaw) during the fill, |r| t_f / 360 deg
     "parachute_mass_ratio": "-",  # R_m = rho (C_D S)^1.5 / m, the abscissa of Knacke's X_1 curve
 }
+#: Key of a study's own metadata (its axes and points) in the metadata of its dataset.
+STUDY_KEY = "study"
+#: The columns a study's dataset adds before every column of a run: the point's indices.
+STUDY_COLUMNS = ["design_point", "epistemic_point"]
 #: Output columns holding text.
 TEXT_COLUMNS = ("status", "status_detail")
 #: Columns of a histories dataset with their units.
@@ -550,9 +561,47 @@ def write_partition(out_dir: str, start: int, frame: pd.DataFrame, meta_json: st
 
 def write_common_metadata(out_dir: str, meta_json: str) -> None:
     """The dataset's ``_common_metadata`` (schema and package metadata, for readers and resume)."""
-    chute = has_parachute(json.loads(meta_json))
+    meta = json.loads(meta_json)
+    chute = has_parachute(meta)
+    schema = study_schema(parachute=chute) if is_study(meta) else arrow_schema(parachute=chute)
     with atomic_path(os.path.join(out_dir, "_common_metadata")) as tmp:
-        pq.write_metadata(arrow_schema(parachute=chute).with_metadata({METADATA_KEY: meta_json.encode()}), tmp)
+        pq.write_metadata(schema.with_metadata({METADATA_KEY: meta_json.encode()}), tmp)
+
+
+def is_study(meta: Mapping[str, Any] | None) -> bool:
+    """Whether a metadata is a study's (its dataset holds many points: :mod:`reentry_mc.study`)."""
+    return bool(meta) and isinstance(meta.get(STUDY_KEY), Mapping)
+
+
+def study_rows(meta: Mapping[str, Any]) -> int:
+    """The rows of a complete study dataset: n samples at every point."""
+    st = meta[STUDY_KEY]
+    return int(st["n"]) * len(st["design_points"]) * len(st["epistemic_points"])
+
+
+def study_schema(parachute: bool = False) -> pa.Schema:
+    """The arrow schema of a study's dataset: the point's indices, then a run's columns."""
+    run = arrow_schema(parachute=parachute)
+    return pa.schema([pa.field(c, pa.int64()) for c in STUDY_COLUMNS] + list(run))
+
+
+def study_partition_name(design_point: int, epistemic_point: int, start: int) -> str:
+    """File name of a study partition: the point's samples from ``start`` on."""
+    return f"part-d{int(design_point):05d}-e{int(epistemic_point):05d}-{int(start):012d}.parquet"
+
+
+def write_study_partition(
+    out_dir: str, design_point: int, epistemic_point: int, start: int, frame: pd.DataFrame, meta_json: str
+) -> str:
+    """Write one partition of a study's dataset atomically: samples ``start, ...`` of one point
+    (``frame`` with the :data:`STUDY_COLUMNS`), with that point's metadata."""
+    schema = study_schema(parachute=all(c in frame.columns for c in PARACHUTE_COLUMNS)).with_metadata(
+        {METADATA_KEY: meta_json.encode()}
+    )
+    final = os.path.join(out_dir, study_partition_name(design_point, epistemic_point, start))
+    with atomic_path(final) as tmp:
+        pq.write_table(_table(frame, schema), tmp, compression="zstd", row_group_size=max(1, len(frame)))
+    return final
 
 
 def histories_frame(chunk_start: int, hist: Sequence) -> pd.DataFrame:
@@ -666,10 +715,13 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
     missing = [c for c in need if c not in df.columns]
     if missing:
         raise ResultsFileError(f"invalid results file {path!r}: missing columns {missing}", path=path, reason="columns")
-    df = df.sort_values("sample", kind="stable").reset_index(drop=True)
-    if columns is None and len(df) != meta.get("n", len(df)):
+    study = is_study(meta)
+    order = [c for c in STUDY_COLUMNS if c in df.columns] + ["sample"] if study else ["sample"]
+    df = df.sort_values(order, kind="stable").reset_index(drop=True)
+    expected = study_rows(meta) if study else meta.get("n", len(df))
+    if columns is None and len(df) != expected:
         raise ResultsFileError(
-            f"invalid results {path!r}: {len(df)} of {meta.get('n')} samples (an interrupted distributed run? "
+            f"invalid results {path!r}: {len(df)} of {expected} samples (an interrupted distributed run? "
             f"resume it with --resume)",
             path=path,
             reason="incomplete",
