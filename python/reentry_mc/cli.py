@@ -437,12 +437,12 @@ def _print_study_stats(path, df, everything: bool) -> int:
 
     from .stats.study import point_statistics
 
-    print(_study_head(path, df.attrs))
     if everything:
         raise ValueError(
             "invalid --all: a study holds many runs; 'reentry-mc stats' prints |r| per point (for every quantity of "
             "one point, read it with rm.read_results and select design_point and epistemic_point)"
         )
+    print(_study_head(path, df.attrs))
     t = point_statistics(df)
     with pd.option_context("display.width", 220, "display.max_rows", 1000, "display.float_format", "{:.4g}".format):
         print("yaw rate |r| at deployment per point (deg/s; P99 with its 95% confidence interval):")

@@ -99,6 +99,7 @@ __all__ = [
     "DISPERSIONS_PREFIX",
     "study_keys",
     "point_label",
+    "labels_of",
 ]
 
 #: The most points a study may have (design points x epistemic points): beyond it a study
@@ -185,6 +186,14 @@ def point_label(labels: Mapping[str, Any]) -> str:
     if not labels:
         return "base"
     return ", ".join(f"{k} = {_label_text(v)}" for k, v in labels.items())
+
+
+def labels_of(study: Mapping[str, Any], kind: str, index: int) -> dict[str, Any]:
+    """The labels of design (``kind="design"``) or epistemic point ``index`` of a study's
+    metadata, in the order of its axes in the study file (the metadata's JSON sorts them)."""
+    labels = study[f"{kind}_points"][int(index)]["labels"]
+    names = [a["name"] for a in study[f"{kind}_axes"]]
+    return {k: labels[k] for k in names if k in labels} | {k: v for k, v in labels.items() if k not in names}
 
 
 def _label_text(v: Any) -> str:
@@ -508,6 +517,7 @@ class Study:
         self.dispersions_source = dispersions_source
         self.inputs = list(inputs)
         self.steps = dict(steps)
+        self._identity: str | None = None
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -734,8 +744,15 @@ class Study:
                 try:
                     resolve(lev)
                 except ReentryError as e:
-                    what = "the alternative" if a.kind == "alternatives" else "the value"
-                    raise err(a.where, f"{what} {_label_text(lab)!r}: {_plain(e)}", table=a.where) from None
+                    if a.kind == "interval":
+                        what = f"its {'min' if lab == a.low else 'max'} {lab!r}"
+                    else:
+                        what = f"the alternative {lab!r}" if a.kind == "alternatives" else f"the value {json.dumps(lab)}"
+                        pts = design_points if a.role == "design" else epistemic_points
+                        at = [str(p.index) for p in pts if a.name in p.labels and p.labels[a.name] == lab]
+                        if at:
+                            what += f" ({a.role} point{'s' if len(at) > 1 else ''} {', '.join(at[:8])}{', ...' if len(at) > 8 else ''})"
+                    raise err(a.where, f"{what}: {_plain(e)}", table=a.where) from None
         for lev in [x for a in all_axes if a.kind != "interval" for x in a.levels]:
             for v in lev.values():
                 inputs += [f for f in _table_files(v, folder) if f not in inputs]
@@ -832,11 +849,13 @@ class Study:
     def identity(self) -> str:
         """A short fingerprint of the resolved study (SHA-256 of its points' vehicles and
         dispersions and its settings): every partition of its dataset carries it."""
-        h = hashlib.sha256(json.dumps(self.to_metadata(), sort_keys=True, default=str).encode())
-        for p in self.points:
-            h.update(p.vehicle.to_json().encode())
-            h.update(p.spec.to_json().encode())
-        return h.hexdigest()[:16]
+        if self._identity is None:
+            h = hashlib.sha256(json.dumps(self.to_metadata(), sort_keys=True, default=str).encode())
+            for p in self.points:
+                h.update(p.vehicle.to_json().encode())
+                h.update(p.spec.to_json().encode())
+            self._identity = h.hexdigest()[:16]
+        return self._identity
 
     def __repr__(self) -> str:
         D, E = self.shape

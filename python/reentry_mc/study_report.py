@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from .study import labels_of
 from .stats.study import (
     DEFAULT_BOOTSTRAP,
     design_differences,
@@ -166,7 +167,7 @@ def _epistemic_header(st: dict) -> str:
     for p in pts:
         vals = "<br/>".join(_esc(_label(p["labels"][a])) for a in ivals) if ivals else ""
         cells.append(
-            f'<th title="{_esc(_labels(p["labels"]))}" style="text-align:center">e{p["index"]}<br/><span class="ci">{vals}</span></th>'
+            f'<th title="{_esc(_labels(labels_of(st, "epistemic", p["index"])))}" style="text-align:center">e{p["index"]}<br/><span class="ci">{vals}</span></th>'
         )
     return top, "".join(cells), ivals
 
@@ -200,7 +201,7 @@ def _matrix_html(st: dict, verdict, q: pd.DataFrame | None, pname: str) -> str:
             v = verdict.designs[verdict.designs.design_point == d].iloc[0]
             robust = f'<td data-robust="{_esc(v.verdict)}"><span class="badge {_cls(v.verdict)}">{_esc(v.verdict)}</span></td>'
         rows.append(
-            f'<tr data-design-point="{d}"><th scope="row">d{d}: {_esc(_labels(dp["labels"]))}</th>{"".join(cells)}{robust}</tr>'
+            f'<tr data-design-point="{d}"><th scope="row">d{d}: {_esc(_labels(labels_of(st, "design", d)))}</th>{"".join(cells)}{robust}</tr>'
         )
     span = ' rowspan="2"' if top else ""
     robust_head = f"<th{span}>robust verdict</th>" if verdict is not None else ""
@@ -229,7 +230,7 @@ def _differences_html(diff: pd.DataFrame, st: dict, pname: str) -> str:
                 f'<span class="ci">[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]</span><br/>'
                 f'<span class="ci">bound {_fmt(r.delta_bound)}</span></td>'
             )
-        lab = _labels(st["design_points"][int(d)]["labels"])
+        lab = _labels(labels_of(st, "design", d))
         rows.append(f'<tr><th scope="row">d{d}: {_esc(lab)}</th>{"".join(cells)}</tr>')
     span = ' rowspan="2"' if top else ""
     head = (
@@ -259,7 +260,7 @@ def _drivers_html(drv: pd.DataFrame, st: dict, table_id: str) -> str:
             elif np.isfinite(r.rho_within):
                 txt += f'<br/><span class="ci">within each alternative {_fmt(r.rho_within)}</span>'
             cells.append(f'<td data-axis="{_esc(a)}" data-rho="{float(r.rho)!r}">{txt}</td>')
-        lab = _labels(st["design_points"][int(d)]["labels"])
+        lab = _labels(labels_of(st, "design", d))
         rows.append(f'<tr><th scope="row">d{d}: {_esc(lab)}</th>{"".join(cells)}</tr>')
     return f'<table id="{table_id}"><thead><tr><th>design point</th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>'
 
@@ -275,8 +276,8 @@ def _points_html(q: pd.DataFrame, st: dict, verdict, pname: str) -> str:
             v = f'<td><span class="badge {_cls(vv.verdict)}">{_esc(vv.verdict)}</span> {_esc(vv.failing)}</td>'
         rows.append(
             f"<tr><td>{r.design_point}</td><td>{r.epistemic_point}</td>"
-            f"<td style='text-align:left'>{_esc(_labels(st['design_points'][r.design_point]['labels']))}</td>"
-            f"<td style='text-align:left'>{_esc(_labels(st['epistemic_points'][r.epistemic_point]['labels']))}</td>"
+            f"<td style='text-align:left'>{_esc(_labels(labels_of(st, 'design', r.design_point)))}</td>"
+            f"<td style='text-align:left'>{_esc(_labels(labels_of(st, 'epistemic', r.epistemic_point)))}</td>"
             f"<td>{r.n}</td><td>{r.n_failed}</td><td>{_fmt(r.estimate)}</td><td>[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]</td>"
             f"<td>{_fmt(r.bound)}</td>{v}</tr>"
         )
@@ -397,8 +398,15 @@ def build_study_report(
     if verdict is not None:
         overall = verdict.verdict
         good = verdict.passing_designs
+        pts = verdict.points
+
+        def failing(d: int) -> str:
+            f = pts[(pts.design_point == d) & (pts.verdict == "FAIL")]["failing"]
+            return ", ".join(sorted({x for t in f for x in t.split(", ") if x}))
+
         fails = "".join(
-            f"<li>d{r.design_point} ({_esc(r.design)}): <b>FAIL</b> at {r.n_fail} of {r.n_epistemic} epistemic points &mdash; {_esc(r.where)}</li>"
+            f"<li>d{r.design_point} ({_esc(r.design)}): <b>FAIL</b> at {r.n_fail} of {r.n_epistemic} epistemic points "
+            f"({_esc(failing(r.design_point))}) &mdash; {_esc(r.where)}</li>"
             for r in verdict.designs.itertuples()
             if r.verdict == "FAIL"
         )
@@ -449,7 +457,7 @@ def build_study_report(
         f"<h3>{_esc(_pname(v['p']))} of {_esc(v['label'])}</h3>" + _drivers_html(dr, st, f"drivers-{i}")
         for i, (v, dr) in enumerate(zip(views, drivers))
     )
-    ref = _labels(st["design_points"][0]["labels"])
+    ref = _labels(labels_of(st, "design", 0))
     doc = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"/><title>reentry-mc study: {_esc(st.get("name"))}</title>
 <style>{_CSS}</style></head><body>

@@ -58,7 +58,7 @@ from .results import (
     write_study_partition,
 )
 from .simulation import nominal_outcome
-from .study import Study, StudyPoint, point_label
+from .study import Study, StudyPoint, labels_of, point_label
 from .vehicle import Vehicle
 
 __all__ = [
@@ -213,8 +213,8 @@ def point_run_metadata(meta: Mapping[str, Any], design_point: int, epistemic_poi
             "index": p["index"],
             "design_point": p["design_point"],
             "epistemic_point": p["epistemic_point"],
-            "design": dict(st["design_points"][p["design_point"]]["labels"]),
-            "epistemic": dict(st["epistemic_points"][p["epistemic_point"]]["labels"]),
+            "design": labels_of(st, "design", p["design_point"]),
+            "epistemic": labels_of(st, "epistemic", p["epistemic_point"]),
         },
         study_identity=st["identity"],
     )
@@ -504,6 +504,6 @@ def _run_distributed(st: Study, client, out: str, block_size: int, *, force: boo
 def describe_point(meta: Mapping[str, Any], design_point: int, epistemic_point: int = 0) -> str:
     """``design point 1 (roll = true), epistemic point 0 (side_force = paper-calibrated)``."""
     st = meta[STUDY_KEY]
-    d = st["design_points"][int(design_point)]["labels"]
-    e = st["epistemic_points"][int(epistemic_point)]["labels"]
+    d = labels_of(st, "design", design_point)
+    e = labels_of(st, "epistemic", epistemic_point)
     return f"design point {design_point} ({point_label(d)}), epistemic point {epistemic_point} ({point_label(e)})"

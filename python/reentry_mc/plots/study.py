@@ -22,10 +22,14 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.ticker import LogLocator, NullFormatter, NullLocator  # noqa: E402
 
+from ..study import labels_of  # noqa: E402
+
 __all__ = ["trade", "pbox", "drivers", "MAX_PANELS"]
 
 #: Design points drawn in a p-box figure at most (the first ones; the tables hold every point).
 MAX_PANELS = 12
+#: A quantile axis is logarithmic when its values span more than this factor.
+LOG_RANGE = 50.0
 
 
 def _text(v: Any) -> str:
@@ -132,12 +136,12 @@ def trade(
                 )
             finite = q[["estimate"]].to_numpy(dtype=float)
             finite = finite[np.isfinite(finite)]
-            if finite.size and finite.min() > 0 and finite.max() / finite.min() > 8:
+            if finite.size and finite.min() > 0 and finite.max() / finite.min() > LOG_RANGE:
                 _log(ax)
             ax.set_xlabel(name)
             ax.set_ylabel(f"{label} of {title}")
             ax.grid(alpha=0.3)
-            if row == 0 and col == 0 and any(k for k in groups):
+            if row == 0 and any(k for k in groups):
                 ax.legend(fontsize=7, loc="best")
     fig.suptitle(
         f"{label} at the worst epistemic point (dot, its 95 % interval), the tolerance bound there (diamond), and the "
@@ -188,7 +192,7 @@ def pbox(
         ax.set_ylim(0.5 / max(1, int(b.attrs.get("n", 1))), 1.05)
         ax.set_xlabel(title)
         ax.set_ylabel("P(X > x)" if upper else "P(X <= x)")
-        labels = study["design_points"][d]["labels"]
+        labels = labels_of(study, "design", d)
         ax.set_title(f"design point {d}: " + ", ".join(f"{a} = {_text(v)}" for a, v in labels.items()), fontsize=8)
         ax.grid(alpha=0.3)
     for k in range(len(ds), nrow * ncol):
@@ -230,7 +234,7 @@ def drivers(quantiles: pd.DataFrame, study: Mapping[str, Any], *, title: str, la
         ax.grid(alpha=0.3)
         finite = quantiles["estimate"].to_numpy(dtype=float)
         finite = finite[np.isfinite(finite)]
-        if finite.size and finite.min() > 0 and finite.max() / finite.min() > 8:
+        if finite.size and finite.min() > 0 and finite.max() / finite.min() > LOG_RANGE:
             _log(ax)
     axs[0, 0].legend([plt.Line2D([], [], color=c) for c in colors.values()], list(colors), fontsize=8)
     fig.suptitle(f"{label} at each epistemic point (one line per design point)", fontsize=9)

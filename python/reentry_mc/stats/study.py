@@ -122,7 +122,9 @@ def point_frames(df: pd.DataFrame) -> Iterator[tuple[tuple[int, int], pd.DataFra
 
 
 def _labels(st: Mapping[str, Any], kind: str, i: int) -> dict[str, Any]:
-    return dict(st[f"{kind}_points"][i]["labels"])
+    from ..study import labels_of
+
+    return labels_of(st, kind, i)
 
 
 def _label_text(labels: Mapping[str, Any]) -> str:
