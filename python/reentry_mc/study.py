@@ -747,7 +747,9 @@ class Study:
                     if a.kind == "interval":
                         what = f"its {'min' if lab == a.low else 'max'} {lab!r}"
                     else:
-                        what = f"the alternative {lab!r}" if a.kind == "alternatives" else f"the value {json.dumps(lab)}"
+                        what = (
+                            f"the alternative {lab!r}" if a.kind == "alternatives" else f"the value {json.dumps(lab)}"
+                        )
                         pts = design_points if a.role == "design" else epistemic_points
                         at = [str(p.index) for p in pts if a.name in p.labels and p.labels[a.name] == lab]
                         if at:
