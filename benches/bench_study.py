@@ -105,6 +105,10 @@ def main() -> int:
         print(
             f"ratio study / plain run: {s / p:.3f} (target <= {TARGET_RATIO:.2f}); without the resolution {r / p:.3f}"
         )
+        print(
+            f"CPU time (all threads; less sensitive to what else runs): study {min(c_study):.2f} s, plain run "
+            f"{min(c_plain):.2f} s, ratio {min(c_study) / min(c_plain):.3f}"
+        )
         return 0 if s / p <= TARGET_RATIO else 1
     finally:
         shutil.rmtree(work, ignore_errors=True)
