@@ -436,3 +436,30 @@ def test_docstring_examples_run():
 
     for m in (S, R):
         assert doctest.testmod(m).failed == 0, m.__name__
+
+
+def test_the_example_study_and_the_docs_study_file_resolve(tmp_path):
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    ex = rm.Study.from_toml(root / "examples" / "study_deployment.toml")
+    assert ex.shape == (6, 16) and ex.n == 4096
+    # the docs' study file (less its vehicle and dispersions files), and its trigger alternative
+    text = (root / "docs" / "studies.md").read_text()
+    block = re.search(r"```toml\n(\[study\].*?)```", text, re.S).group(1)
+    block = "\n".join(x for x in block.splitlines() if not x.startswith(("vehicle =", "dispersions =")))
+    (tmp_path / "doc.toml").write_text(block)
+    doc = rm.Study.from_toml(tmp_path / "doc.toml")
+    assert doc.shape == (12, 32) and doc.points[-1].vehicle.parachute["cds_m2"] == 5.3
+    mach = rm.Study.from_dict(
+        {
+            "study": {"n": 4},
+            "design": {
+                "trigger": {
+                    "alternatives": [{"name": "mach 0.8", "deployment.trigger": "mach", "deployment.mach": 0.8}]
+                }
+            },
+        }
+    )
+    assert mach.points[0].vehicle.deployment == {"trigger": "mach", "mach": 0.8, "delay_s": 0.0}
