@@ -937,9 +937,8 @@ def build_parser() -> argparse.ArgumentParser:
         "resolved study in its metadata. Then 'reentry-mc verify' gives each design point its robust verdict and "
         "'reentry-mc report' the verdict table, trade plots and p-boxes.",
         [
-            "reentry-mc study examples/study_deployment.toml -o study.ds",
-            "reentry-mc verify study.ds --limits examples/study_limits.toml",
-            "reentry-mc report study.ds -o study.html --limits examples/study_limits.toml",
+            "reentry-mc study examples/study_deployment.toml -o study.ds   # then: reentry-mc verify study.ds --limits LIMITS",
+            "reentry-mc study study.toml -o study.ds --force -q",
             "reentry-mc study study.toml -o study.ds --scheduler local:2",
         ],
     )
