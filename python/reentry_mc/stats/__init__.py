@@ -12,6 +12,8 @@
 - :mod:`~reentry_mc.stats.stopping`: the stop rule of a run (``until``);
 - :mod:`~reentry_mc.stats.sequential`: the repeated bounds of a run that stopped by its
   rule (error spending over its looks), which hold at whatever look it stopped.
+- :mod:`~reentry_mc.stats.study`: a study's robust verdict, p-boxes and paired differences
+  between design points (docs/studies.md).
 """
 
 from .intervals import (
