@@ -9,7 +9,8 @@
 - :mod:`~reentry_mc.stats.histories`: the dispersed envelope of kept time histories;
 - :mod:`~reentry_mc.stats.verdict`: requirements verified by order statistics (limits
   file, Clopper-Pearson and tolerance bounds, required n, the verdict);
-- :mod:`~reentry_mc.stats.stopping`: the stop rule of a run (``until``).
+- :mod:`~reentry_mc.stats.stopping`: the stop rule of a run (``until``);
+- :mod:`~reentry_mc.stats.compare`: one flight against the prediction of a run.
 """
 
 from .intervals import (
