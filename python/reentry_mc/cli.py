@@ -5,6 +5,7 @@
     reentry-mc verify runs.parquet --limits limits.toml   the verdict: PASS / FAIL / NOT ENOUGH SAMPLES
     reentry-mc replay runs.parquet --worst 10 --by r_deploy_dps   rerun the worst cases with their full histories
     reentry-mc report runs.parquet -o report.html [--limits limits.toml]   the designer's report
+    reentry-mc compare runs.parquet --flight flight.csv [-o compare.html]   one flight against the prediction
     reentry-mc nominal [--plot nominal.png]     the paper's nominal case (Fig. 16)
     reentry-mc aero [--vehicle my.toml] [--plot DIR]   coefficient tables (Figs. 3-6, 8)
     reentry-mc dispersions > my_dispersions.toml       the default dispersions, as an editable file
@@ -78,6 +79,8 @@ OPTIONS = {
     "worst": "--worst",
     "by": "--by",
     "limits": "--limits",
+    "flight": "--flight",
+    "deploy_time_s": "--deploy-time",
 }
 #: API words in messages, and what the command line calls them (a word that is part of a
 #: dotted vehicle-file key, such as ``integration.dt_s``, stays the key).
@@ -88,6 +91,8 @@ _API_WORDS = [
     (r"client=", "--scheduler"),
     (r"\bout=", "-o"),
     (r"histories_out=", "--histories"),
+    (r"deploy_time_s=T\b", "--deploy-time T"),
+    (r"deploy_time_s=", "--deploy-time "),
     (r"(?<![.\w])sobol_base\b", "--sobol-base"),
     (r"(?<![.\w])second_order\b", "--second-order"),
     (r"(?<![.\w])dt_s\b", "--dt"),
@@ -560,12 +565,71 @@ def _cmd_replay(a) -> int:
     return 0
 
 
+def _show_warnings(caught) -> None:
+    """Warnings recorded during a command: a flight's (:class:`reentry_mc.flights.FlightWarning`)
+    one line each on stderr in the command line's terms, any other as Python shows it."""
+    import warnings
+
+    from .flights import FlightWarning
+
+    seen = set()
+    for w in caught:
+        text = str(w.message)
+        if not issubclass(w.category, FlightWarning):
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        elif text not in seen:
+            seen.add(text)
+            print(f"reentry-mc: warning: {_cli_words(text)}", file=sys.stderr)
+
+
+def _cmd_compare(a) -> int:
+    import warnings
+
+    from .flight_section import figure_png, page_html, text
+    from .flights import FlightWarning
+    from .plots.flights import flight_comparison
+    from .results import Output, check_outputs, write_figure, write_text
+    from .stats.compare import compare
+
+    hist = a.results.rstrip("/\\") + ".histories"
+    check_outputs(
+        [Output(a.output, "out") if a.output else None, Output(a.plot, "plot") if a.plot else None],
+        force=a.force,
+        inputs=[a.results, hist, a.flight],
+    )
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FlightWarning)
+        table = compare(a.results, a.flight, deploy_time_s=a.deploy_time)
+    _show_warnings(caught)
+    sys.stdout.write(text(table))
+    if a.output:
+        print(f"wrote {write_text(a.output, page_html(table, figure_png(flight_comparison(table))))}")
+    if a.plot:
+        print(f"wrote {write_figure(flight_comparison(table), a.plot, option='plot')}")
+    return 0
+
+
 def _cmd_report(a) -> int:
+    import warnings
+
+    from .flights import FlightWarning
     from .report import build_report
 
-    out = build_report(
-        a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force, limits=a.limits
-    )
+    if a.deploy_time is not None and a.flight is None:
+        raise ValueError("invalid --deploy-time: it applies to --flight")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FlightWarning)
+        out = build_report(
+            a.results,
+            a.output,
+            table_csv=a.table,
+            table_parquet=a.table_parquet,
+            force=a.force,
+            limits=a.limits,
+            flight=a.flight,
+            deploy_time_s=a.deploy_time,
+        )
+    _show_warnings(caught)
     verdict = "" if out["verdict"] is None else f"; verdict: {out['verdict']}"
     print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok{verdict})")
     for k in ("table_csv", "table_parquet"):
@@ -688,6 +752,10 @@ def _deployment_options(s) -> None:
     )
 
 
+#: The --deploy-time help of `compare` and `report`.
+_DEPLOY_TIME_HELP = (
+    "the deployment on the flight's clock, s (in place of the flight file's deploy column or deploy_time_s line)"
+)
 #: The --dt help of `run` and `nominal` (the paper vehicle's step is its [integration] dt_s).
 DT_HELP = (
     "attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; "
@@ -931,8 +999,42 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--table", metavar="CSV", help="also write the deployment envelope table as CSV")
     s.add_argument("--table-parquet", metavar="PARQUET", help="also write the envelope table as parquet")
+    s.add_argument(
+        "--flight",
+        metavar="CSV",
+        default=None,
+        help="a flight file (time_s, p_dps, q_dps, r_dps in body axes, ...; docs/flights.md): adds the section "
+        "'Flight against prediction'",
+    )
+    s.add_argument("--deploy-time", type=float, default=None, metavar="T", help=_DEPLOY_TIME_HELP)
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_report)
+
+    s = _sub(
+        sub,
+        "compare",
+        "compare one flight's telemetry with the prediction of a results file",
+        "Read a flight file (CSV or parquet: time_s, the gyro's body rates p_dps, q_dps, r_dps, optionally altitude_m or "
+        "pressure_pa, and the deployment: a deploy column, '# deploy_time_s = T' or --deploy-time; docs/flights.md) and "
+        "compare it with the run in the quantities that do not depend on the frame: the spin p and |p|, the transverse "
+        "rate sqrt(q^2 + r^2) and the total rate. At the deployment: the flight's value, its percentile among the ok "
+        "samples, whether it lies in the run's central 99 %% band (P0.5-P99.5), the run's P50 (and the altitude, the "
+        "time from entry and the Mach number when the flight has an altitude). Along the flight, when the run kept "
+        "histories (RESULTS.histories/): where the flight leaves the band of the kept histories against the time to "
+        "deployment. Prints the table; -o writes a self-contained HTML page with the figure.",
+        [
+            "reentry-mc compare runs.parquet --flight examples/flights/flight_typical.csv",
+            "reentry-mc compare runs.parquet --flight flight.csv --deploy-time 643.9 -o compare.html",
+            "reentry-mc compare runs.parquet --flight flight.csv --plot compare.png",
+        ],
+    )
+    s.add_argument("results", help="results parquet file (or dataset folder)")
+    s.add_argument("--flight", required=True, metavar="CSV", help="the flight file (CSV, or parquet)")
+    s.add_argument("--deploy-time", type=float, default=None, metavar="T", help=_DEPLOY_TIME_HELP)
+    s.add_argument("-o", "--output", metavar="HTML", default=None, help="write a self-contained HTML page")
+    s.add_argument("--plot", metavar="PNG", default=None, help="write the figure")
+    s.add_argument("--force", action="store_true", help=force_help)
+    s.set_defaults(func=_cmd_compare)
 
     s = _sub(
         sub,

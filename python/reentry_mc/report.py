@@ -344,7 +344,15 @@ def _worst_html(
 
 # ------------------------------------------------------------------ main entry point
 def build_report(
-    results_path, out_html, table_csv=None, table_parquet=None, *, force: bool = False, limits=None
+    results_path,
+    out_html,
+    table_csv=None,
+    table_parquet=None,
+    *,
+    force: bool = False,
+    limits=None,
+    flight=None,
+    deploy_time_s=None,
 ) -> dict:
     """Write one self-contained HTML report of a Monte Carlo results file.
 
@@ -373,6 +381,9 @@ def build_report(
         into its folder or histories), even with ``force``.
     limits : path, mapping or Limits, optional
         A limits file (:func:`reentry_mc.read_limits`): the report opens with its verdict.
+    flight, deploy_time_s : path or DataFrame, float, optional
+        A flight file (:mod:`reentry_mc.flights`) and its deployment time: the report gains
+        the section "Flight against prediction" (:func:`reentry_mc.compare`, docs/flights.md).
 
     Returns
     -------
@@ -387,7 +398,8 @@ def build_report(
         of :func:`reentry_mc.stats.sensitivity.sobol_indices` for a run with
         ``design="sobol"`` whose samples are all ok, else None), ``worst`` (the worst
         cases shown), ``replays`` (samples whose replayed histories are shown),
-        ``figures`` (names of the embedded figures).
+        ``figures`` (names of the embedded figures), ``flight`` (the
+        :func:`reentry_mc.compare` table with ``flight``, else None).
 
     Raises
     ------
@@ -433,8 +445,23 @@ def build_report(
             None if table_parquet is None else Output(table_parquet, "table_parquet"),
         ],
         force=force,
-        inputs=[results_path, hist_path, rep_path, None if lim is None else lim.source],
+        inputs=[
+            results_path,
+            hist_path,
+            rep_path,
+            None if lim is None else lim.source,
+            flight if isinstance(flight, (str, os.PathLike)) else None,
+        ],
     )
+    flight_read = None
+    if flight is not None:  # a bad flight file fails here, before the report is computed
+        import warnings
+
+        from .flights import FlightWarning, read_flight
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FlightWarning)  # compare() repeats them
+            flight_read = read_flight(flight, deploy_time_s=deploy_time_s)
     df = read_results(results_path)  # ResultsFileError: missing file, no metadata, missing output columns
     meta = dict(df.attrs)
     missing = [c for c in meta.get("input_columns", INPUT_COLUMNS) if c not in df.columns]
@@ -592,6 +619,19 @@ def build_report(
             rate_histories(nominal_hist, title="Nominal case: roll, pitch and yaw rates (Fig. 16)")
         )
 
+    flight_table, flight_html = None, ""
+    if flight_read is not None:
+        from .flight_section import section_html
+        from .plots.flights import flight_comparison
+        from .stats.compare import compare
+
+        flight_table = compare(results_path, flight_read)
+        figures["flight"] = _png(flight_comparison(flight_table))
+        flight_html = (
+            '<section id="flight"><h2 id="flight-section">Flight against prediction</h2>'
+            f"{section_html(flight_table, figures['flight'])}</section>"
+        )
+
     # ------------------------------------------------------------ HTML
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     spec = meta.get("dispersions", {}) or {}
@@ -737,6 +777,7 @@ P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its d
 {_img(figures["convergence"], "Running P99 of |r| at deployment with its 95 % order-statistic band")}
 <h2 id="histories">Rate histories</h2>
 {hist_html}
+{flight_html}
 <h2 id="failures">Samples not ok</h2>
 {failed_html}
 </body></html>
@@ -769,4 +810,5 @@ P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its d
         "worst": wt,
         "replays": [int(s) for s in rep_index["sample"]] if len(rep_index) else [],
         "figures": list(figures),
+        "flight": flight_table,
     }
