@@ -1018,7 +1018,7 @@ def build_parser() -> argparse.ArgumentParser:
         "pressure_pa, and the deployment: a deploy column, '# deploy_time_s = T' or --deploy-time; docs/flights.md) and "
         "compare it with the run in the quantities that do not depend on the frame: the spin p and |p|, the transverse "
         "rate sqrt(q^2 + r^2) and the total rate. At the deployment: the flight's value, its percentile among the ok "
-        "samples, whether it lies in the run's central 99 %% band (P0.5-P99.5), the run's P50 (and the altitude, the "
+        "samples, whether it lies in the run's central 99 % band (P0.5-P99.5), the run's P50 (and the altitude, the "
         "time from entry and the Mach number when the flight has an altitude). Along the flight, when the run kept "
         "histories (RESULTS.histories/): where the flight leaves the band of the kept histories against the time to "
         "deployment. Prints the table; -o writes a self-contained HTML page with the figure.",

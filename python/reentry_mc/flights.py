@@ -55,7 +55,6 @@ __all__ = [
     "Flight",
     "FlightWarning",
     "read_flight",
-    "as_flight",
     "synthesize",
     "write_flight",
     "flight_error",
@@ -189,10 +188,6 @@ class Flight:
         if self.has_altitude:
             out[ALTITUDE_COLUMN] = float(np.interp(self.deploy_time_s, t, r[ALTITUDE_COLUMN].to_numpy()))
         return out
-
-    def where(self, i: int) -> dict[str, int | None]:
-        """Where row ``i`` (0-based) is, for messages: its line (CSV) and data row."""
-        return {"line": None if self.lines is None else int(self.lines[i]), "row": i + 1}
 
 
 # ====================================================================== reading
@@ -576,11 +571,6 @@ def _pressure_range() -> tuple[float, float]:
     from .atmosphere import MAX_ALTITUDE_M, MIN_ALTITUDE_M, atmosphere
 
     return atmosphere(MAX_ALTITUDE_M)["pressure_pa"], atmosphere(MIN_ALTITUDE_M)["pressure_pa"]
-
-
-def as_flight(flight, deploy_time_s: float | None = None) -> Flight:
-    """A :class:`Flight` from a path, a frame or a flight (:func:`read_flight`)."""
-    return read_flight(flight, deploy_time_s=deploy_time_s)
 
 
 # ====================================================================== synthetic flights
