@@ -484,6 +484,21 @@ def test_pressure_altitude_inverts_the_atmosphere_and_meets_the_standards_tropop
         pressure_altitude(-1.0)
 
 
+def test_importing_the_atmosphere_module_leaves_rm_atmosphere_the_function():
+    """reading a flight imports reentry_mc.atmosphere (for pressure_altitude): the package's
+    function of that name must stay the function, whatever was imported first."""
+    code = (
+        "from reentry_mc.atmosphere import pressure_altitude\n"
+        "import reentry_mc as rm\n"
+        "import reentry_mc.flights\n"
+        "assert rm.atmosphere(0.0)['pressure_pa'] == 101325.0\n"
+        "assert rm.pressure_altitude(101325.0) == 0.0\n"
+        "print('ok')"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.stdout.strip() == "ok", p.stderr
+
+
 # ====================================================================== the command line and the report
 def test_compare_prints_the_table_and_writes_its_page(run, tmp_path, capsys):
     s = _median_sample(run["df"])

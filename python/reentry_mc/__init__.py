@@ -15,6 +15,8 @@ Examples
 >>> stats = rm.yaw_rate_statistics(df)
 """
 
+import sys as _sys
+import types as _types
 from importlib import import_module as _import_module
 
 from ._core import __version__
@@ -34,6 +36,7 @@ _LAZY = {
     "stats": ("stats", None),
     "simulation": ("simulation", None),
     "atmosphere": ("atmosphere", "atmosphere"),
+    "pressure_altitude": ("atmosphere", "pressure_altitude"),
     "DispersionSpec": ("dispersions", "DispersionSpec"),
     "PARAMETERS": ("dispersions", "PARAMETERS"),
     "run_dispersions": ("montecarlo", "run_dispersions"),
@@ -87,6 +90,22 @@ def __getattr__(name):
 
 def __dir__():
     return __all__
+
+
+class _Package(_types.ModuleType):
+    """The package's module. Importing a submodule binds its name in the package; where that
+    name is also a function of the package (``atmosphere``, in module ``atmosphere``), the
+    function is bound instead, so that ``from reentry_mc.atmosphere import pressure_altitude``
+    (before or after) leaves ``reentry_mc.atmosphere`` the function."""
+
+    def __setattr__(self, name, value):
+        mod, attr = _LAZY.get(name, (None, None))
+        if isinstance(value, _types.ModuleType) and attr == name and value.__name__ == f"{__name__}.{mod}":
+            value = getattr(value, attr)
+        super().__setattr__(name, value)
+
+
+_sys.modules[__name__].__class__ = _Package
 
 
 def sample_columns() -> list[str]:
