@@ -14,6 +14,7 @@
   rule (error spending over its looks), which hold at whatever look it stopped.
 - :mod:`~reentry_mc.stats.study`: a study's robust verdict, p-boxes and paired differences
   between design points (docs/studies.md).
+- :mod:`~reentry_mc.stats.compare`: one flight against the prediction of a run.
 """
 
 from .intervals import (
