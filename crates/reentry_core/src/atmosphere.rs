@@ -67,6 +67,7 @@
 //! table is parsed and validated once; if it were malformed, altitudes above
 //! 86 km would return `None` (a unit test checks that it is not).
 
+use crate::math;
 use std::sync::OnceLock;
 
 use crate::constants::{EARTH_RADIUS_M, G0_M_S2, GAMMA_AIR};
@@ -189,10 +190,10 @@ impl Layer {
     fn t_m_and_p(&self, h: f64) -> (f64, f64) {
         let dh = h - self.h_b;
         if self.lapse == 0.0 {
-            (self.t_b, self.p_b * (-self.c * dh).exp())
+            (self.t_b, self.p_b * math::exp(-self.c * dh))
         } else {
             let t = self.t_b + self.lapse * dh;
-            (t, self.p_b * (self.t_b / t).powf(self.c))
+            (t, self.p_b * math::powf(self.t_b / t, self.c))
         }
     }
 }
@@ -231,14 +232,14 @@ impl UpperTable {
     #[inline]
     fn pressure(&self, z: f64) -> f64 {
         let (i, t) = self.locate(z);
-        horner(&self.ln_p[i], t).exp()
+        math::exp(horner(&self.ln_p[i], t))
     }
 
     #[inline]
     fn state(&self, z: f64) -> AtmosphereState {
         let (i, t) = self.locate(z);
-        let p = horner(&self.ln_p[i], t).exp();
-        let molar_mass = horner(&self.ln_m[i], t).exp();
+        let p = math::exp(horner(&self.ln_p[i], t));
+        let molar_mass = math::exp(horner(&self.ln_m[i], t));
         let temperature = upper_temperature(z);
         let rt_over_m = R_STAR_J_KMOL_K * temperature / molar_mass; // = p / rho
         AtmosphereState {
@@ -320,7 +321,7 @@ fn upper_temperature(z: f64) -> f64 {
         T9_K + LK9_K_M * (z - Z9_M)
     } else {
         let xi = (z - Z10_M) * (EARTH_RADIUS_M + Z10_M) / (EARTH_RADIUS_M + z);
-        T_INF_K - (T_INF_K - T10_K) * (-LAMBDA_PER_M * xi).exp()
+        T_INF_K - (T_INF_K - T10_K) * math::exp(-LAMBDA_PER_M * xi)
     }
 }
 
@@ -430,17 +431,17 @@ fn build_upper(layers: &[Layer; 7]) -> Result<UpperTable, String> {
 
     // Lower-region values at 86 km, to which the table is joined.
     let low = Lower { layers: *layers }.lower_state(Z7_M);
-    let mut ln_p: Vec<f64> = rows.iter().map(|r| r.1.ln()).collect();
+    let mut ln_p: Vec<f64> = rows.iter().map(|r| math::ln(r.1)).collect();
     let mut ln_m: Vec<f64> = rows
         .iter()
         .enumerate()
-        .map(|(i, r)| (r.2 * R_STAR_J_KMOL_K * upper_temperature(z_node(i)) / r.1).ln())
+        .map(|(i, r)| math::ln(r.2 * R_STAR_J_KMOL_K * upper_temperature(z_node(i)) / r.1))
         .collect();
     let raw_step_86 = (rows[0].1 / low.pressure_pa - 1.0, rows[0].2 / low.density_kg_m3 - 1.0);
     // Smoothstep correction: the full step at 86 km, zero (with zero slope)
     // at 91 km.
-    let d_ln_p = low.pressure_pa.ln() - ln_p[0];
-    let d_ln_m = (low.density_kg_m3 * R_STAR_J_KMOL_K * T7_K / low.pressure_pa).ln() - ln_m[0];
+    let d_ln_p = math::ln(low.pressure_pa) - ln_p[0];
+    let d_ln_m = math::ln(low.density_kg_m3 * R_STAR_J_KMOL_K * T7_K / low.pressure_pa) - ln_m[0];
     for i in 0..n {
         let s = (z_node(i) - Z7_M) / (STEP_TAPER_TOP_M - Z7_M);
         if s >= 1.0 {

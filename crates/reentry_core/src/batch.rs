@@ -19,6 +19,7 @@ use crate::dynamics::{
 };
 use crate::error::{CoreError, Result};
 use crate::limits;
+use crate::math;
 use crate::scheme::Scheme;
 use crate::shared_trajectories::SharedTrajectories;
 use crate::tables::Lookup;
@@ -185,7 +186,7 @@ impl Sample {
     pub fn validate(&self, v: &Vehicle) -> Result<()> {
         use limits::*;
         let a = &self.aero;
-        let offset = a.cg_dy_m.hypot(a.cg_dz_m);
+        let offset = math::hypot(a.cg_dy_m, a.cg_dz_m);
         CG_OFFSET_M.check(offset)?;
         CG_DX_M.check(self.cg_dx_m)?;
         CLP.check(a.clp)?;
@@ -1304,8 +1305,8 @@ mod tests {
         assert_eq!(detail(|s| s.initial[4] = (-89f64).to_radians()), "");
         assert_eq!(
             detail(|s| {
-                s.aero.cg_dy_m = 0.25 * 0.3f64.sin();
-                s.aero.cg_dz_m = 0.25 * 0.3f64.cos();
+                s.aero.cg_dy_m = 0.25 * math::sin(0.3f64);
+                s.aero.cg_dz_m = 0.25 * math::cos(0.3f64);
             }),
             ""
         );
@@ -1536,14 +1537,14 @@ mod tests {
         let legacy = BatchOptions::new(&v, Scheme::Legacy, Some(0.05), None, 1).unwrap();
         assert_eq!(
             (legacy.simulation.schedule, legacy.simulation.trig),
-            (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Platform)
+            (crate::dynamics::StepSchedule::Uniform, crate::trig::Trig::Libm)
         );
         assert_eq!(
             (legacy.simulation.node_sums, legacy.atmosphere, legacy.trajectory_trig),
             (
                 crate::dynamics::NodeSums::PerStation,
                 Evaluation::ClosedForm,
-                Trig::Platform
+                Trig::Libm
             )
         );
         assert_eq!(

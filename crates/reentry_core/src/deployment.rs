@@ -28,6 +28,7 @@ use crate::config::{DeploymentConfig, TriggerKind, VehicleConfig};
 use crate::constants::DEPLOYMENT_ALTITUDE_M;
 use crate::error::{CoreError, Result};
 use crate::limits::{self, TRAJECTORY_STOP_MARGIN_M};
+use crate::math;
 use std::cell::Cell;
 
 /// What a trigger can read at one instant.
@@ -97,7 +98,7 @@ impl DeploymentTrigger {
     #[inline]
     pub fn residual(&self, c: &TriggerCondition) -> f64 {
         match *self {
-            DeploymentTrigger::PressureSwitch { pressure_pa } => c.pressure_pa.ln() - pressure_pa.ln(),
+            DeploymentTrigger::PressureSwitch { pressure_pa } => math::ln(c.pressure_pa) - math::ln(pressure_pa),
             DeploymentTrigger::Altitude { altitude_m } => altitude_m - c.altitude_m,
             DeploymentTrigger::Time { t_s } => c.t_s - t_s,
             DeploymentTrigger::MachBelow { mach } => mach - c.mach,

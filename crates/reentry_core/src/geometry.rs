@@ -8,6 +8,7 @@
 //! then frusta and cylinders. The base is flat.
 
 use crate::error::{check_positive, CoreError, Result};
+use crate::math;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -240,12 +241,12 @@ impl Body {
 
     /// Reference area A = pi d^2 / 4, m^2.
     pub fn reference_area_m2(&self) -> f64 {
-        PI * self.reference_diameter_m.powi(2) / 4.0
+        PI * math::powi(self.reference_diameter_m, 2) / 4.0
     }
 
     /// Base area A_b = pi d_b^2 / 4, m^2.
     pub fn base_area_m2(&self) -> f64 {
-        PI * self.base_diameter_m.powi(2) / 4.0
+        PI * math::powi(self.base_diameter_m, 2) / 4.0
     }
 
     /// Fineness ratio l / d.
@@ -275,15 +276,15 @@ impl Body {
             match s.shape {
                 Shape::Linear { r0, r1 } if r0 != r1 => {
                     let k = (r1 - r0) / (s.x1 - s.x0);
-                    let delta = k.atan();
+                    let delta = math::atan(k);
                     let x_of = |r: f64| s.x0 + (r - r0) / k;
                     let r_lo = if r0 == 0.0 { r1 * tip_fraction } else { r0 };
-                    let (ua, ub) = (r_lo.ln(), r1.ln());
+                    let (ua, ub) = (math::ln(r_lo), math::ln(r1));
                     let n = (((ub - ua).abs() / log_step).ceil() as usize).max(1);
                     let mut cuts: Vec<f64> = (0..=n).map(|i| ua + (ub - ua) * i as f64 / n as f64).collect();
                     if let Some(c) = split_at {
                         if c > x_of(r_lo).min(s.x1) && c < s.x1.max(x_of(r_lo)) {
-                            cuts.push((r0 + k * (c - s.x0)).ln());
+                            cuts.push(math::ln(r0 + k * (c - s.x0)));
                             cuts.sort_by(|a, b| a.total_cmp(b));
                         }
                     }
@@ -291,7 +292,7 @@ impl Body {
                         let (a, b) = (w[0], w[1]);
                         for &(t, wt) in &GL4 {
                             let u = 0.5 * (a + b) + 0.5 * (b - a) * t;
-                            let r = u.exp();
+                            let r = math::exp(u);
                             out.push(Node {
                                 x: x_of(r),
                                 r,
@@ -352,7 +353,7 @@ impl Segment {
             match s.shape {
                 Shape::Linear { r0, r1 } => {
                     let slope = (r1 - r0) / (s.x1 - s.x0);
-                    let delta = slope.atan();
+                    let delta = math::atan(slope);
                     for &(t, wt) in &GL4 {
                         let x = 0.5 * (a + b) + 0.5 * (b - a) * t;
                         out.push(Node {
@@ -365,15 +366,15 @@ impl Segment {
                 }
                 Shape::Cap { radius } => {
                     // x - x0 = R (1 - cos phi); dx = R sin phi dphi; r = R sin phi.
-                    let phi = |x: f64| (1.0 - (x - s.x0) / radius).clamp(-1.0, 1.0).acos();
+                    let phi = |x: f64| math::acos((1.0 - (x - s.x0) / radius).clamp(-1.0, 1.0));
                     let (pa, pb) = (phi(a), phi(b));
                     for &(t, wt) in &GL4 {
                         let p = 0.5 * (pa + pb) + 0.5 * (pb - pa) * t;
                         out.push(Node {
-                            x: s.x0 + radius * (1.0 - p.cos()),
-                            r: radius * p.sin(),
+                            x: s.x0 + radius * (1.0 - math::cos(p)),
+                            r: radius * math::sin(p),
                             delta: std::f64::consts::FRAC_PI_2 - p,
-                            w: 0.5 * (pb - pa) * wt * radius * p.sin(),
+                            w: 0.5 * (pb - pa) * wt * radius * math::sin(p),
                         });
                     }
                 }
@@ -443,7 +444,7 @@ mod tests {
             SegmentConfig::Cylinder { length_m: l },
         ])
         .unwrap();
-        let v = 2.0 / 3.0 * PI * r.powi(3) + PI * r * r * l;
+        let v = 2.0 / 3.0 * PI * math::powi(r, 3) + PI * r * r * l;
         assert!((b.volume_m3 - v).abs() / v < 1e-10, "{} vs {}", b.volume_m3, v);
         let ap = PI * r * r / 2.0 + 2.0 * r * l;
         assert!((b.planform_area_m2 - ap).abs() / ap < 1e-10);

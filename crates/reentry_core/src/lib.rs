@@ -9,7 +9,8 @@
 //!
 //! - [`constants`], [`limits`] (every default and allowed range, the dispersion
 //!   parameters), [`error`], [`columns`] (name -> field tables), [`rk4`] (fixed-step RK4),
-//!   [`scheme`] (the numerical scheme: where the RK4 steps fall), [`trig`] (sin and cos);
+//!   [`scheme`] (the numerical scheme: where the RK4 steps fall), [`math`] (every
+//!   elementary function, the same bits on every CPU), [`trig`] (sin and cos of the states);
 //! - [`geometry`]: bodies of revolution made of segments; [`config`]: the vehicle file
 //!   schema and its parsers; [`tables`]: data tables and the built-in ones;
 //!   [`atmosphere`]: U.S. Standard Atmosphere 1976, -5 to 150 km;
@@ -42,6 +43,7 @@ pub mod dynamics;
 pub mod error;
 pub mod geometry;
 pub mod limits;
+pub mod math;
 pub mod rk4;
 pub mod schema;
 pub mod scheme;

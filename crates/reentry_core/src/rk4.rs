@@ -77,6 +77,7 @@ pub fn rk4_step_from_pair<S: OdeSystem<N>, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
     use nalgebra::Vector2;
 
     struct Oscillator(f64);
@@ -94,13 +95,13 @@ mod tests {
             y = rk4_step(&sys, i as f64 * h, &y, h);
         }
         let t = n as f64 * h;
-        (y[0] - (2.0 * t).cos()).abs()
+        (y[0] - math::cos(2.0 * t)).abs()
     }
 
     #[test]
     fn fourth_order_on_harmonic_oscillator() {
         let (e1, e2) = (error(0.02), error(0.01));
-        let order = (e1 / e2).log2();
+        let order = math::log2(e1 / e2);
         assert!((order - 4.0).abs() < 0.15, "order {order}");
     }
 
@@ -110,7 +111,10 @@ mod tests {
         struct Pendulum;
         impl OdeSystem<2> for Pendulum {
             fn derivative(&self, t: f64, y: &Vector2<f64>) -> Vector2<f64> {
-                Vector2::new(y[1], -y[0].sin() * (1.0 + 0.1 * t).sqrt() - 0.3 * y[1] * y[1].abs())
+                Vector2::new(
+                    y[1],
+                    -math::sin(y[0]) * (1.0 + 0.1 * t).sqrt() - 0.3 * y[1] * y[1].abs(),
+                )
             }
         }
         let mut y = Vector2::new(1.1, -0.4);
@@ -136,7 +140,7 @@ mod tests {
             fn derivative(&self, t: f64, y: &Vector2<f64>) -> Vector2<f64> {
                 Vector2::new(
                     y[1],
-                    -y[0].sin() * self.0 * (1.0 + 0.1 * t).sqrt() - 0.3 * y[1] * y[1].abs(),
+                    -math::sin(y[0]) * self.0 * (1.0 + 0.1 * t).sqrt() - 0.3 * y[1] * y[1].abs(),
                 )
             }
         }
@@ -169,6 +173,6 @@ mod tests {
     fn exact_for_cubic_quadrature() {
         // RK4 reduces to Simpson's rule for y' = f(t): exact for t^3.
         let y = rk4_step(&Poly, 1.0, &SVector::<f64, 1>::new(1.0), 0.5);
-        assert!((y[0] - 1.5f64.powi(4)).abs() < 1e-14);
+        assert!((y[0] - math::powi(1.5f64, 4)).abs() < 1e-14);
     }
 }

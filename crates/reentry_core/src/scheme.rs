@@ -72,11 +72,11 @@ impl Scheme {
         }
     }
 
-    /// How sin and cos are evaluated: the platform's (legacy) or the core's kernel.
+    /// How sin and cos are evaluated: `libm`'s, called (legacy), or the core's inlined kernel.
     pub fn trig(&self) -> Trig {
         match self {
             Scheme::Scheduled => Trig::Kernel,
-            Scheme::Legacy => Trig::Platform,
+            Scheme::Legacy => Trig::Libm,
         }
     }
 

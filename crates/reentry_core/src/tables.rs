@@ -884,6 +884,7 @@ pub fn fade_out_scaled(x: f64, lo: f64, hi: f64, inv_width: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
 
     #[test]
     fn cubic_weights_reproduce_cubics_and_the_nodes() {
@@ -1073,7 +1074,7 @@ mod tests {
     fn indexed_table_gives_the_binary_search_bits() {
         // uneven spacing (a crowded stretch, a wide gap), queries on and between the points
         let x = vec![0.0, 0.1, 0.1000001, 0.35, 0.5, 0.51, 0.52, 2.0, 7.5, 7.6];
-        let y: Vec<f64> = x.iter().map(|v: &f64| (3.0 * v).sin() + 0.1 * v).collect();
+        let y: Vec<f64> = x.iter().map(|v: &f64| math::sin(3.0 * v) + 0.1 * v).collect();
         let t = Table1D::new("t", x.clone(), y).unwrap();
         let fast = IndexedTable::new(t.clone());
         let mut queries: Vec<f64> = unit_sequence(20_000).iter().map(|u| -0.5 + 8.6 * u).collect();

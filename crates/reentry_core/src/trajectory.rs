@@ -18,6 +18,7 @@ use crate::atmosphere;
 use crate::constants::{DEPLOYMENT_ALTITUDE_M, EARTH_RADIUS_M, G0_M_S2};
 use crate::error::{check_finite, check_range, Result};
 use crate::limits::{self, DEFAULT_TRAJECTORY_DT_S, MAX_FLIGHT_TIME_S};
+use crate::math;
 use crate::rk4::{rk4_step_from, rk4_step_from_pair, OdeSystem};
 use crate::scheme::Scheme;
 use crate::tables::{grid_cell, Lookup};
@@ -170,7 +171,7 @@ impl PointMass<'_> {
     fn derivative_from(&self, y: &Vector4<f64>, local_qbar_cd: Option<(f64, f64)>) -> Vector4<f64> {
         let (h, speed, gam) = (y[0], y[1], y[2]);
         let rr = EARTH_RADIUS_M + h;
-        let g = G0_M_S2 * (EARTH_RADIUS_M / rr).powi(2);
+        let g = G0_M_S2 * math::powi(EARTH_RADIUS_M / rr, 2);
         let Some((qbar, cd)) = local_qbar_cd else {
             return Vector4::repeat(f64::NAN);
         };
@@ -473,8 +474,8 @@ impl Trajectory {
         if k == 0 {
             return Some(self.t[0]);
         }
-        let (a, b) = (self.pressure_pa[k - 1].ln(), self.pressure_pa[k].ln());
-        let f = (p_switch.ln() - a) / (b - a);
+        let (a, b) = (math::ln(self.pressure_pa[k - 1]), math::ln(self.pressure_pa[k]));
+        let f = (math::ln(p_switch) - a) / (b - a);
         Some(self.t[k - 1] + f * self.dt)
     }
 
@@ -556,7 +557,7 @@ mod tests {
         p.stop_altitude_m = 60_000.0;
         let tr = Trajectory::integrate_unchecked(&v, &p);
         let mu = G0_M_S2 * EARTH_RADIUS_M * EARTH_RADIUS_M;
-        let e = |i: usize| 0.5 * tr.speed_m_s[i].powi(2) - mu / (EARTH_RADIUS_M + tr.altitude_m[i]);
+        let e = |i: usize| 0.5 * math::powi(tr.speed_m_s[i], 2) - mu / (EARTH_RADIUS_M + tr.altitude_m[i]);
         let e0 = e(0);
         for i in 0..tr.len() {
             // drag at 1e-3 density above 60 km removes < 1e-4 of the energy
@@ -573,7 +574,7 @@ mod tests {
         let p = TrajectoryParams::nominal(&v);
         let tr = Trajectory::integrate(&v, &p).unwrap();
         let i = tr.altitude_m.iter().position(|&h| h < 3000.0).unwrap();
-        let g = G0_M_S2 * (EARTH_RADIUS_M / (EARTH_RADIUS_M + tr.altitude_m[i])).powi(2);
+        let g = G0_M_S2 * math::powi(EARTH_RADIUS_M / (EARTH_RADIUS_M + tr.altitude_m[i]), 2);
         let vt = (2.0 * v.config.mass.mass_kg * p.mass_scale * g
             / (tr.density_kg_m3[i] * v.area() * tr.drag_coefficient[i]))
             .sqrt();

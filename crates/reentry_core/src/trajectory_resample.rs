@@ -21,6 +21,7 @@ use crate::config::TrajectoryColumns;
 use crate::constants::{EARTH_RADIUS_M, GAMMA_AIR};
 use crate::error::{CoreError, Result};
 use crate::limits::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
+use crate::math;
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::vehicle::Vehicle;
 
@@ -43,10 +44,10 @@ pub fn resample(c: &TrajectoryColumns, dt_s: f64, atmosphere: atmosphere::Evalua
         if f == 0.0 {
             v[j]
         } else {
-            (v[j].ln() + (v[j + 1].ln() - v[j].ln()) * f).exp()
+            math::exp(math::ln(v[j]) + (math::ln(v[j + 1]) - math::ln(v[j])) * f)
         }
     };
-    let slope = |i: usize| c.speed_m_s[i] * c.flight_path_deg[i].to_radians().sin();
+    let slope = |i: usize| c.speed_m_s[i] * math::sin(c.flight_path_deg[i].to_radians());
     for k in 0..=n {
         let t = t0 + k as f64 * dt_s;
         while j + 2 < n_rows && ts[j + 1] <= t {
@@ -87,7 +88,7 @@ pub fn resample(c: &TrajectoryColumns, dt_s: f64, atmosphere: atmosphere::Evalua
         let range = match tr.range_m.last() {
             None => 0.0,
             Some(&r) => {
-                let ground = |v: f64, g: f64, h: f64| v * g.cos() * EARTH_RADIUS_M / (EARTH_RADIUS_M + h);
+                let ground = |v: f64, g: f64, h: f64| v * math::cos(g) * EARTH_RADIUS_M / (EARTH_RADIUS_M + h);
                 let k1 = tr.len() - 1;
                 r + 0.5
                     * dt_s

@@ -1,5 +1,5 @@
-//! sin and cos for the attitude equations: the platform's (`f64::sin_cos`, the C
-//! library's) or the core's own kernel, the FreeBSD msun (fdlibm) algorithm:
+//! sin and cos for the attitude equations: `libm`'s ([`crate::math::sin_cos`]) or the
+//! core's own kernel, the FreeBSD msun (fdlibm) algorithm:
 //!
 //! - argument reduction x = n pi/2 + (y0 + y1), |y0 + y1| <= pi/4, by Cody-Waite with pi/2
 //!   in three 33-bit parts (`e_rem_pio2.c`, its "medium" case: exact products for |n| < 2^20,
@@ -12,22 +12,26 @@
 //! Sun Microsystems, Inc.: "Permission to use, copy, modify, and distribute this software
 //! is freely granted, provided that this notice is preserved."); the constants below are
 //! theirs, with their hexadecimal bit patterns. Error below 1 ulp (the test compares
-//! with the platform's over the run's angles). The kernel is a few times cheaper than the
-//! C library's sincos for the roll angle phi_b (tens of radians), and it gives the same
-//! bits on every platform. Beyond |x| = 2^20 pi/2 the platform's sin_cos is used.
+//! with the C library's over the run's angles). The kernel is inlined into the attitude
+//! equations, cheaper than a call for the roll angle phi_b (tens of radians). Beyond
+//! |x| = 2^20 pi/2 [`crate::math::sin_cos`] is used.
 //!
-//! atan2 likewise (the 6-DOF model's angle of attack and aerodynamic roll angle): the
-//! platform's or msun's `e_atan2.c` over `s_atan.c` (the same copyright and permission):
+//! atan2 likewise (the 6-DOF model's angle of attack and aerodynamic roll angle): `libm`'s
+//! or msun's `e_atan2.c` over `s_atan.c` (the same copyright and permission):
 //! atan on |x| reduced to [0, 7/16] by the four breakpoints 7/16, 11/16, 19/16, 39/16 and
 //! atan(1/2), atan(1), atan(3/2), pi/2 in two parts, an 11-term odd minimax polynomial;
-//! the quadrant of (x, y) then places it. Error below 1 ulp (test against the platform's);
-//! non-finite arguments go to the platform's.
+//! the quadrant of (x, y) then places it. Error below 1 ulp (test against the C library's);
+//! non-finite arguments go to [`crate::math::atan2`].
+//!
+//! Both ways give the same bits on every machine (neither calls the C library).
+
+use crate::math;
 
 /// How sin and cos of the states are evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Trig {
-    /// `f64::sin_cos` (the platform's C library).
-    Platform,
+    /// [`crate::math::sin_cos`] and [`crate::math::atan2`] (the `libm` crate's, called).
+    Libm,
     /// [`sin_cos`], the core's kernel.
     Kernel,
 }
@@ -37,7 +41,7 @@ impl Trig {
     #[inline(always)]
     pub fn sin_cos(self, x: f64) -> (f64, f64) {
         match self {
-            Trig::Platform => x.sin_cos(),
+            Trig::Libm => math::sin_cos(x),
             Trig::Kernel => sin_cos(x),
         }
     }
@@ -46,7 +50,7 @@ impl Trig {
     #[inline(always)]
     pub fn atan2(self, y: f64, x: f64) -> f64 {
         match self {
-            Trig::Platform => y.atan2(x),
+            Trig::Libm => math::atan2(y, x),
             Trig::Kernel => atan2(y, x),
         }
     }
@@ -171,7 +175,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         return (kernel_sin(x, 0.0, true), kernel_cos(x, 0.0));
     }
     if a > MEDIUM_MAX || a.is_nan() {
-        return x.sin_cos(); // huge, infinite or NaN
+        return math::sin_cos(x); // huge, infinite or NaN
     }
     let (n, y0, y1) = rem_pio2(x);
     let (s, c) = (kernel_sin(y0, y1, false), kernel_cos(y0, y1));
@@ -263,7 +267,7 @@ pub fn atan(x: f64) -> f64 {
 #[inline]
 pub fn atan2(y: f64, x: f64) -> f64 {
     if !(x.is_finite() && y.is_finite()) {
-        return y.atan2(x);
+        return math::atan2(y, x);
     }
     if x == 1.0 {
         return atan(y);
@@ -299,6 +303,8 @@ pub fn atan2(y: f64, x: f64) -> f64 {
 }
 
 #[cfg(test)]
+// the C library's functions are the independent reference here
+#[allow(clippy::disallowed_methods)]
 mod tests {
     use super::*;
     use std::f64::consts::{FRAC_PI_2, PI};

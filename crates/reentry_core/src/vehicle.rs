@@ -16,6 +16,7 @@ use crate::deployment::Deployment;
 use crate::error::{check_finite, check_positive, check_range, CoreError, Result};
 use crate::geometry::Body;
 use crate::limits;
+use crate::math;
 use crate::scheme::Scheme;
 
 /// A validated vehicle with its derived data.
@@ -105,7 +106,7 @@ impl Vehicle {
         };
         check_finite("cg.dy_m", config.cg.dy_m)?;
         check_finite("cg.dz_m", config.cg.dz_m)?;
-        let offset = config.cg.dy_m.hypot(config.cg.dz_m);
+        let offset = math::hypot(config.cg.dy_m, config.cg.dz_m);
         // The c.g. must lie inside the body: within the local radius at x_cg.
         let r_local = body.local_diameter(x_cg_m) / 2.0;
         if offset >= r_local {

@@ -14,6 +14,7 @@
 //! velocity).
 
 use crate::error::{CoreError, Result};
+use crate::math;
 
 /// A wind profile (see the module documentation).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -118,7 +119,7 @@ pub struct SampleWind<'a> {
 impl<'a> SampleWind<'a> {
     /// `profile` scaled by `scale` and rotated by `direction_rad` (clockwise from north).
     pub fn new(profile: &'a WindProfile, scale: f64, direction_rad: f64) -> Self {
-        let (s, c) = direction_rad.sin_cos();
+        let (s, c) = math::sin_cos(direction_rad);
         SampleWind {
             profile,
             cos_k: scale * c,

@@ -16,6 +16,7 @@
 //! smoothly to 1 over `eta_fade_mach` (supersonic crossflow, Jorgensen).
 
 use super::Aerodynamics;
+use crate::math;
 use crate::tables::{fade_out, fade_out_scaled, Lookup};
 use std::f64::consts::LOG10_E;
 
@@ -52,7 +53,7 @@ impl Aerodynamics {
                     // sub exactly (the factor is finite), so the lookup and its log10 are skipped
                     return sub;
                 }
-                sub * (1.0 - w * (1.0 - self.crisis_factor(re.max(1.0).log10())))
+                sub * (1.0 - w * (1.0 - self.crisis_factor(math::log10(re.max(1.0)))))
             }
         }
     }
@@ -72,7 +73,7 @@ impl Aerodynamics {
                 if w == 0.0 {
                     return sub;
                 }
-                sub * (1.0 - w * (1.0 - self.crisis_factor(re.max(1.0).ln() * LOG10_E)))
+                sub * (1.0 - w * (1.0 - self.crisis_factor(math::ln(re.max(1.0)) * LOG10_E)))
             }
         }
     }
@@ -119,6 +120,7 @@ impl Aerodynamics {
 
 #[cfg(test)]
 mod tests {
+    use crate::math;
     use crate::vehicle::Vehicle;
 
     fn csv_rows(text: &str) -> Vec<Vec<String>> {
@@ -156,7 +158,7 @@ mod tests {
         for i in 0..=1600 {
             let mc = i as f64 * 0.005 + 1e-4 * (i % 7) as f64;
             for e in 0..=80 {
-                let re = 10f64.powf(2.0 + 0.1 * e as f64);
+                let re = math::powf(10f64, 2.0 + 0.1 * e as f64);
                 for r in [None, Some(re)] {
                     let (u, s) = (a.crossflow_drag_uniform(mc, r), a.crossflow_drag(mc, r));
                     assert!((u - s).abs() <= 2e-15 * s, "M_c {mc}, Re {r:?}: {u} vs {s}");
@@ -173,7 +175,7 @@ mod tests {
             let (x, fig, fit): (f64, f64, f64) = (r[0].parse().unwrap(), r[1].parse().unwrap(), r[2].parse().unwrap());
             assert_eq!(v.aero.eta_of_fineness(x), fig);
             // Jorgensen's fit, independent of the digitized curve.
-            let f = 1.0 - 23.009 / (x + 122.769) - (13.0065 / (x + 24.3676)).powi(2);
+            let f = 1.0 - 23.009 / (x + 122.769) - math::powi(13.0065 / (x + 24.3676), 2);
             assert!((f - fit).abs() < 2e-3, "fit at {x}: {f} vs {fit}");
             assert!((f - fig).abs() < 0.01, "fit vs figure at {x}");
         }

@@ -30,6 +30,7 @@ pub mod yaw_moment;
 use crate::config::AeroConfig;
 use crate::error::{CoreError, Result};
 use crate::geometry::Body;
+use crate::math;
 use crate::tables::{IndexedTable, PeriodicTable, Table1D, UniformPeriodicTable, UniformTable};
 use station_tables::StationTables;
 use std::sync::OnceLock;
@@ -156,19 +157,19 @@ impl Aerodynamics {
         let cylinder_cd_sub = cylinder_cd.y[0];
         let crisis = Table1D::new(
             "crisis",
-            cylinder_cd.x.iter().map(|r| r.log10()).collect(),
+            cylinder_cd.x.iter().map(|r| math::log10(*r)).collect(),
             cylinder_cd.y.iter().map(|c| c / cylinder_cd_sub).collect(),
         )?;
-        let cs_log = side_force.map_x("aero.side_force_table", f64::log10)?;
+        let cs_log = side_force.map_x("aero.side_force_table", math::log10)?;
         let (lo, hi) = LOG10_RE_RANGE;
         let d = body.reference_diameter_m;
         let eta_subsonic = eta_table.eval(body.fineness_ratio());
         let nodes = body.nodes(NEWTONIAN_SUBINTERVALS, None);
         let mut ni = [0.0; 3];
         for n in nodes.iter().filter(|n| n.delta > 0.0) {
-            let (s, c) = n.delta.sin_cos();
+            let (s, c) = math::sin_cos(n.delta);
             let a = n.x * c + n.r * s;
-            let k = n.w * n.r * n.delta.tan();
+            let k = n.w * n.r * math::tan(n.delta);
             ni[0] += k * a * a;
             ni[1] += k * a * c;
             ni[2] += k * c * c;
@@ -239,6 +240,6 @@ impl Aerodynamics {
     /// C_mq of the user's table at sin(a), cos(a) and Mach (None: no table, or no cmq column).
     #[inline]
     pub fn table_pitch_damping_sc(&self, sin_a: f64, cos_a: f64, mach: f64) -> Option<f64> {
-        self.table.as_ref().and_then(|t| t.cmq(sin_a.atan2(cos_a), mach))
+        self.table.as_ref().and_then(|t| t.cmq(math::atan2(sin_a, cos_a), mach))
     }
 }

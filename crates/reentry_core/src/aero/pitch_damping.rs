@@ -18,6 +18,7 @@
 use super::stations::Stations;
 use super::Aerodynamics;
 use crate::constants::GAMMA_AIR;
+use crate::math;
 use crate::tables::fade_out;
 
 /// Mach band over which the subsonic slender-body estimate hands over to the Newtonian one.
@@ -31,9 +32,12 @@ pub fn stagnation_pressure_coefficient(m: f64, gamma: f64) -> f64 {
     let g = gamma;
     let m2 = m * m;
     let ratio = if m <= 1.0 {
-        (1.0 + 0.5 * (g - 1.0) * m2).powf(g / (g - 1.0))
+        math::powf(1.0 + 0.5 * (g - 1.0) * m2, g / (g - 1.0))
     } else {
-        ((g + 1.0).powi(2) * m2 / (4.0 * g * m2 - 2.0 * (g - 1.0))).powf(g / (g - 1.0)) * (1.0 - g + 2.0 * g * m2)
+        math::powf(
+            math::powi(g + 1.0, 2) * m2 / (4.0 * g * m2 - 2.0 * (g - 1.0)),
+            g / (g - 1.0),
+        ) * (1.0 - g + 2.0 * g * m2)
             / (g + 1.0)
     };
     2.0 / (g * m2) * (ratio - 1.0)
@@ -58,7 +62,7 @@ impl Aerodynamics {
     /// Slender-body C_mq about `x_m`, nose first (`nose_first`) or base first.
     pub fn pitch_damping_slender_body(&self, x_m: f64, nose_first: bool) -> f64 {
         if nose_first {
-            -4.0 * (self.base_area / self.area) * ((self.length - x_m) / self.d).powi(2)
+            -4.0 * (self.base_area / self.area) * math::powi((self.length - x_m) / self.d, 2)
         } else {
             0.0 // the trailing end is the nose tip, of zero area
         }
@@ -76,7 +80,7 @@ impl Aerodynamics {
             let [i0, i1, i2] = self.newtonian_integrals;
             -4.0 * std::f64::consts::PI * cp / ad2 * (i0 - 2.0 * x_m * i1 + x_m * x_m * i2)
         } else {
-            -cp * std::f64::consts::PI * self.base_radius.powi(4) / ad2
+            -cp * std::f64::consts::PI * math::powi(self.base_radius, 4) / ad2
         }
     }
 
@@ -135,7 +139,7 @@ impl Aerodynamics {
     /// Merge a given C_mq(90 deg) with the end estimates: sin^2 C_mq(90) + cos^2 C_mq,end.
     #[inline]
     pub fn pitch_damping_merge(&self, alpha: f64, mach: f64, x_cg: f64, c90: f64) -> f64 {
-        let s = alpha.sin();
+        let s = math::sin(alpha);
         let s2 = s * s;
         s2 * c90 + (1.0 - s2) * self.pitch_damping_end(alpha, mach, x_cg)
     }
@@ -176,7 +180,7 @@ mod tests {
         let cd = v.aero.crossflow_drag_subcritical(mc);
         let got = v.aero.pitch_damping_90(&st, mc, None);
         let a = PI * d * d / 4.0;
-        let want = -cd * l.powi(3) / (3.0 * a * d);
+        let want = -cd * math::powi(l, 3) / (3.0 * a * d);
         assert!((got - want).abs() < 1e-6 * want.abs(), "{got} vs {want}");
     }
 
@@ -191,9 +195,9 @@ mod tests {
         let mut s = 0.0;
         for k in 0..n {
             let x = (k as f64 + 0.5) * h;
-            s += (v.x_cg_m - x).powi(2) * v.body.local_diameter(x) * h;
+            s += math::powi(v.x_cg_m - x, 2) * v.body.local_diameter(x) * h;
         }
-        let want = -4.0 * cd * s / (v.area() * v.d().powi(2));
+        let want = -4.0 * cd * s / (v.area() * math::powi(v.d(), 2));
         let got = v.aero.pitch_damping_90(&st, 0.5, None);
         assert!((got - want).abs() < 1e-6 * want.abs(), "{got} vs {want}");
     }
@@ -202,7 +206,7 @@ mod tests {
     fn slender_body_closed_form() {
         let v = Vehicle::paper();
         let x_m = 2.0;
-        let want = -4.0 * 1.0 * ((3.6 - x_m) / 1.0_f64).powi(2); // S_b = A for the cone-cylinder
+        let want = -4.0 * 1.0 * math::powi((3.6 - x_m) / 1.0_f64, 2); // S_b = A for the cone-cylinder
         assert!((v.aero.pitch_damping_slender_body(x_m, true) - want).abs() < 1e-12);
         assert_eq!(v.aero.pitch_damping_end(0.1, 0.5, x_m), want);
     }
@@ -211,7 +215,7 @@ mod tests {
     fn newtonian_sharp_cone_closed_form() {
         // docs/model.md section 12: reference S_b and L: C_mq = -Cp [sec^2 t - 8/3 h + 2 h^2 cos^2 t].
         let (len, dia) = (2.0_f64, 1.0_f64);
-        let t = (dia / 2.0 / len).atan();
+        let t = math::atan(dia / 2.0 / len);
         for h in [0.5, 0.6, 2.0 / 3.0] {
             let v = vehicle(
                 vec![SegmentConfig::Cone {
@@ -222,9 +226,10 @@ mod tests {
             );
             for m in [2.0, 5.0, 20.0] {
                 let cp = stagnation_pressure_coefficient(m, 1.4);
-                let want_sl = -cp * (1.0 / t.cos().powi(2) - 8.0 / 3.0 * h + 2.0 * h * h * t.cos().powi(2));
+                let want_sl = -cp
+                    * (1.0 / math::powi(math::cos(t), 2) - 8.0 / 3.0 * h + 2.0 * h * h * math::powi(math::cos(t), 2));
                 // convert to reference A = S_b, length d: C_mq,d = C_mq,L (L/d)^2
-                let want = want_sl * (len / dia).powi(2);
+                let want = want_sl * math::powi(len / dia, 2);
                 let got = v.aero.pitch_damping_newtonian(h * len, m, true);
                 assert!((got - want).abs() < 1e-9 * want.abs(), "h {h} M {m}: {got} vs {want}");
             }

@@ -9,6 +9,7 @@
 //! increment present only when `roll_device` is set. Roll damping C_lp enters Eq. (11a).
 
 use super::Aerodynamics;
+use crate::math;
 use crate::tables::Lookup;
 
 impl Aerodynamics {
@@ -17,14 +18,14 @@ impl Aerodynamics {
     /// c.g. offsets `cg_dy_m`, `cg_dz_m` (m) in body axes.
     #[inline]
     pub fn roll_moment(&self, alpha: f64, phib: f64, cn90: f64, cg_dy_m: f64, cg_dz_m: f64) -> f64 {
-        let s = alpha.sin();
+        let s = math::sin(alpha);
         self.roll_moment_s2(s * s, phib, cn90, cg_dy_m, cg_dz_m)
     }
 
     /// [`Aerodynamics::roll_moment`] from sin^2(a).
     #[inline]
     pub fn roll_moment_s2(&self, sin2_a: f64, phib: f64, cn90: f64, cg_dy_m: f64, cg_dz_m: f64) -> f64 {
-        let (sp, cp) = phib.sin_cos();
+        let (sp, cp) = math::sin_cos(phib);
         self.roll_moment_sc(sin2_a, phib, sp, cp, cn90, cg_dy_m, cg_dz_m)
     }
 
@@ -89,6 +90,7 @@ impl Aerodynamics {
 #[cfg(test)]
 mod tests {
     use crate::config::VehicleConfig;
+    use crate::math;
     use crate::tables::Lookup;
     use crate::vehicle::Vehicle;
     use std::f64::consts::{PI, TAU};
@@ -103,7 +105,7 @@ mod tests {
             let a = &v.aero;
             for j in 0..2000 {
                 let phib = -70.0 + 140.0 * j as f64 / 1999.0;
-                let (sp, cp) = phib.sin_cos();
+                let (sp, cp) = math::sin_cos(phib);
                 let args = (0.8, phib, sp, cp, 1.3, 0.002, -0.003);
                 let s = a.roll_moment_sc_with(Lookup::Source, args.0, args.1, args.2, args.3, args.4, args.5, args.6);
                 let u = a.roll_moment_sc_with(Lookup::Uniform, args.0, args.1, args.2, args.3, args.4, args.5, args.6);
@@ -143,11 +145,12 @@ mod tests {
         for k in 0..24 {
             let phi = k as f64 * 0.3;
             let a: f64 = 1.2;
-            let want = cn * (dy * dy + dz * dz).sqrt() * (dy.atan2(dz) - phi).sin() / v.d() * a.sin().powi(2);
+            let want = cn * (dy * dy + dz * dz).sqrt() * math::sin(math::atan2(dy, dz) - phi) / v.d()
+                * math::powi(math::sin(a), 2);
             assert!((v.aero.roll_moment(a, phi, cn, dy, dz) - want).abs() < 1e-15);
         }
         // stable equilibrium at xi = 0: C_l = 0 and dC_l/dphi_b < 0
-        let eq = dy.atan2(dz);
+        let eq = math::atan2(dy, dz);
         assert!(v.aero.roll_moment(PI / 2.0, eq, cn, dy, dz).abs() < 1e-15);
         assert!(v.aero.roll_moment(PI / 2.0, eq + 1e-3, cn, dy, dz) < 0.0);
     }

@@ -12,6 +12,7 @@
 //! 180 deg: this is how Jorgensen's form swaps the roles of nose and base.
 
 use super::Aerodynamics;
+use crate::math;
 use crate::tables::Lookup;
 
 /// Static coefficients at one (alpha, Mach, Re) point. C_m about `x_ref_m`.
@@ -31,7 +32,7 @@ impl Aerodynamics {
     /// The potential-flow shape factor sin(2a) cos(a/2).
     #[inline(always)]
     pub fn potential_factor(alpha: f64) -> f64 {
-        (2.0 * alpha).sin() * (0.5 * alpha).cos()
+        math::sin(2.0 * alpha) * math::cos(0.5 * alpha)
     }
 
     /// The potential-flow shape factor from sin(a) and cos(a), a in [0, pi]:
@@ -46,7 +47,7 @@ impl Aerodynamics {
     /// reference diameter; None = subcritical.
     #[inline]
     pub fn viscous_factor(&self, alpha: f64, mach: f64, reynolds_per_m: Option<f64>) -> f64 {
-        self.viscous_factor_s(alpha.sin(), mach, reynolds_per_m)
+        self.viscous_factor_s(math::sin(alpha), mach, reynolds_per_m)
     }
 
     /// [`Aerodynamics::viscous_factor`] from sin(a).
@@ -101,7 +102,7 @@ impl Aerodynamics {
 
     /// Pitching moment coefficient about `x_ref_m` (m from the nose), positive nose-up.
     pub fn pitching_moment(&self, alpha: f64, mach: f64, reynolds_per_m: Option<f64>, x_ref_m: f64) -> f64 {
-        let (s, c) = alpha.sin_cos();
+        let (s, c) = math::sin_cos(alpha);
         self.pitching_moment_sc(s, c, mach, reynolds_per_m, x_ref_m)
     }
 
@@ -116,7 +117,7 @@ impl Aerodynamics {
         x_ref_m: f64,
     ) -> f64 {
         if let Some(t) = &self.table {
-            return t.cm(sin_a.atan2(cos_a), mach, x_ref_m, self.d);
+            return t.cm(math::atan2(sin_a, cos_a), mach, x_ref_m, self.d);
         }
         let k = (self.volume - self.base_area * (self.length - x_ref_m)) / (self.area * self.d);
         k * Self::potential_factor_sc(sin_a, cos_a)
@@ -131,7 +132,7 @@ impl Aerodynamics {
         if let Some(t) = &self.table {
             return t.ca(alpha, mach);
         }
-        let c = alpha.cos();
+        let c = math::cos(alpha);
         let ca0 = if c >= 0.0 {
             self.ca0_nose.eval(mach)
         } else {
@@ -181,7 +182,7 @@ impl Aerodynamics {
         reynolds_per_m: Option<f64>,
     ) -> (f64, f64) {
         if let Some(t) = &self.table {
-            let alpha = sin_a.atan2(cos_a);
+            let alpha = math::atan2(sin_a, cos_a);
             return (t.cn(alpha, mach), t.cm(alpha, mach, k.x_ref_m, self.d));
         }
         let pf = Self::potential_factor_sc(sin_a, cos_a);
@@ -196,7 +197,7 @@ impl Aerodynamics {
     #[inline]
     pub fn axial_force_c(&self, cos_a: f64, mach: f64) -> f64 {
         if let Some(t) = &self.table {
-            return t.ca(cos_a.clamp(-1.0, 1.0).acos(), mach);
+            return t.ca(math::acos(cos_a.clamp(-1.0, 1.0)), mach);
         }
         let ca0 = if cos_a >= 0.0 {
             self.ca0_nose.eval(mach)
@@ -256,6 +257,7 @@ mod tests {
     use crate::aero::Aerodynamics;
     use crate::config::VehicleConfig;
     use crate::geometry::{Body, SegmentConfig};
+    use crate::math;
     use crate::tables::Lookup;
     use crate::vehicle::Vehicle;
     use std::f64::consts::PI;
@@ -278,7 +280,7 @@ mod tests {
     fn normal_force_90_is_the_normal_force_at_90_deg() {
         // normal_force_90 passes sin(90 deg) as 1, the same bits as viscous_factor(pi/2) only
         // because the library's sin(FRAC_PI_2) rounds to 1.0 (sin(pi/2 - 6e-17) = 1 - 2e-33)
-        assert_eq!(std::hint::black_box(PI / 2.0).sin(), 1.0);
+        assert_eq!(math::sin(std::hint::black_box(PI / 2.0)), 1.0);
     }
 
     #[test]
@@ -288,7 +290,8 @@ mod tests {
         for deg in (0..=180).step_by(7) {
             let al = (deg as f64).to_radians();
             for (m, re) in [(0.4, Some(6e6)), (0.95, Some(2e6)), (4.5, None)] {
-                let (cn, cm) = a.normal_force_and_pitching_moment_sc(al.sin(), al.cos(), m, re, v.x_cg_m + 0.1);
+                let (cn, cm) =
+                    a.normal_force_and_pitching_moment_sc(math::sin(al), math::cos(al), m, re, v.x_cg_m + 0.1);
                 assert!(
                     (cn - a.normal_force(al, m, re)).abs() < 1e-12,
                     "C_N at {deg} deg, M {m}"
@@ -297,7 +300,7 @@ mod tests {
                     (cm - a.pitching_moment(al, m, re, v.x_cg_m + 0.1)).abs() < 1e-12,
                     "C_m at {deg} deg, M {m}"
                 );
-                assert!((a.axial_force_c(al.cos(), m) - a.axial_force(al, m)).abs() < 1e-15);
+                assert!((a.axial_force_c(math::cos(al), m) - a.axial_force(al, m)).abs() < 1e-15);
             }
         }
     }
@@ -319,8 +322,8 @@ mod tests {
             let al = (deg as f64).to_radians();
             for m in [0.1, 0.3, 0.45, 0.62, 0.95, 1.2, 2.5, 6.0] {
                 for re in [None, Some(3e5), Some(2e6), Some(6e6), Some(3e7)] {
-                    let s = a.normal_force_and_pitching_moment_with(&src, al.sin(), al.cos(), m, re);
-                    let u = a.normal_force_and_pitching_moment_with(&uni, al.sin(), al.cos(), m, re);
+                    let s = a.normal_force_and_pitching_moment_with(&src, math::sin(al), math::cos(al), m, re);
+                    let u = a.normal_force_and_pitching_moment_with(&uni, math::sin(al), math::cos(al), m, re);
                     for (x, y) in [(s.0, u.0), (s.1, u.1)] {
                         let e = (x - y).abs() / x.abs().max(1e-3);
                         worst = worst.max(e);
@@ -391,7 +394,7 @@ mod tests {
     fn trig_identity_forms_agree() {
         for k in 0..=180 {
             let a = (k as f64).to_radians();
-            let (s, c) = a.sin_cos();
+            let (s, c) = math::sin_cos(a);
             assert!((Aerodynamics::potential_factor_sc(s, c) - Aerodynamics::potential_factor(a)).abs() < 1e-14);
         }
     }

@@ -25,6 +25,7 @@
 //! departure as the fast tables' from their source.
 
 use super::{Aerodynamics, LOG10_RE_POINTS, LOG10_RE_RANGE};
+use crate::math;
 use crate::tables::grid_cell;
 
 /// Width of a sub-interval in ln(d_L) on a segment of varying diameter (4 Gauss
@@ -110,7 +111,7 @@ impl StationTables {
                     .filter(|n| n.x > x0 && n.x < x1)
                     .map(|n| {
                         let dl = 2.0 * n.r;
-                        (n.w * dl / (aero.area * aero.d), x_ref - n.x, dl.max(1e-12).log10())
+                        (n.w * dl / (aero.area * aero.d), x_ref - n.x, math::log10(dl.max(1e-12)))
                     })
                     .collect();
                 let rows = (0..STATION_TABLE_POINTS)
@@ -157,7 +158,7 @@ impl StationTables {
             };
             let coef = |p: usize, q: usize| {
                 if q <= p {
-                    sigma_pow(sigma, p) * binomial(p, q) * delta.powi((p - q) as i32)
+                    sigma_pow(sigma, p) * binomial(p, q) * math::powi(delta, (p - q) as i32)
                 } else {
                     0.0
                 }

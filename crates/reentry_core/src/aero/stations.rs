@@ -4,6 +4,7 @@
 
 use super::station_tables::SampleTables;
 use super::Aerodynamics;
+use crate::math;
 
 pub use super::station_tables::{STATION_LOG_STEP, STATION_TIP_FRACTION};
 
@@ -72,7 +73,7 @@ impl Stations {
             let dl = 2.0 * n.r;
             let l = n.x - x_cg;
             s.x.push(n.x);
-            s.log10_d.push(dl.max(1e-12).log10());
+            s.log10_d.push(math::log10(dl.max(1e-12)));
             s.same_d.push(dl == prev);
             prev = dl;
             s.arm.push(l.abs());

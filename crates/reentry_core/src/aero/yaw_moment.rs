@@ -30,6 +30,7 @@
 
 use super::stations::{DiameterGroups, Stations};
 use super::Aerodynamics;
+use crate::math;
 use crate::tables::fade_out;
 
 /// Largest tan(gamma) = |x - x_cg| r / V for which Eq. (3) is summed by its series in
@@ -102,7 +103,7 @@ pub fn series_and_pitch_sums(
     let fade = fade_out(mach, aero.side_force_fade[0], aero.side_force_fade[1]);
     let sub = aero.crossflow_drag_subcritical(mach);
     let w = aero.crisis_weight(mach);
-    let lre = reynolds_per_m.max(1.0).log10();
+    let lre = math::log10(reynolds_per_m.max(1.0));
     let mut s = [0.0; 3];
     let mut crisis = [0.0; 4];
     if !g.tables.covered.is_empty() {
@@ -218,7 +219,7 @@ impl Aerodynamics {
             .zip(&st.yaw_w)
             .zip(coefficients)
             .map(|((&arm, &w), (cs, cd))| (arm, w * cs, w * cd));
-        alpha.sin() * yaw_station_sum(separation_side * cs_scale, r / speed_m_s, stations)
+        math::sin(alpha) * yaw_station_sum(separation_side * cs_scale, r / speed_m_s, stations)
     }
 
     /// The local 2-D coefficients of Eq. (2)-(3) at every station for one flight condition,
@@ -241,7 +242,7 @@ impl Aerodynamics {
         };
         let sub = self.crossflow_drag_subcritical(mach);
         let w = self.crisis_weight(mach);
-        let lre = reynolds_per_m.max(1.0).log10();
+        let lre = math::log10(reynolds_per_m.max(1.0));
         st.same_d
             .iter()
             .zip(&st.log10_d)
@@ -268,6 +269,7 @@ impl Aerodynamics {
 #[cfg(test)]
 mod tests {
     use crate::aero::stations::Stations;
+    use crate::math;
     use crate::vehicle::Vehicle;
     use std::f64::consts::PI;
 
@@ -287,7 +289,7 @@ mod tests {
         assert!(!tabulated.tables.covered.is_empty());
         for g in [tabulated, st.diameter_groups()] {
             for re in [0.5, 40.0, 3.0e4, 2.0e5, 1.3e6, 3.0e6, 8.0e7] {
-                let lre = f64::max(re, 1.0).log10();
+                let lre = math::log10(f64::max(re, 1.0));
                 let mut lookups = Vec::new();
                 group_lookups(a, &g, lre, &mut lookups);
                 assert_eq!(lookups.len(), 2 * g.log10_d.len());
@@ -366,8 +368,8 @@ mod tests {
             let dl = v.body.local_diameter(x);
             let l = (x - v.x_cg_m).abs();
             let cd = v.aero.crossflow_drag(mc, Some(RE * dl));
-            let g = (l * r / V).atan();
-            s -= cd * g.sin() * l * dl * h;
+            let g = math::atan(l * r / V);
+            s -= cd * math::sin(g) * l * dl * h;
         }
         let want = s / (v.area() * v.d());
         let got = v.aero.yaw_moment(&st, PI / 2.0, mc, RE, V, r, 0.0, 1.0);
@@ -426,7 +428,7 @@ mod tests {
             assert_eq!(groups.log10_d.len(), 1, "the cylinder is the one group left");
             for mach in [0.2, 0.45, 0.8] {
                 for k in 0..400 {
-                    let re = 10f64.powf(4.0 + k as f64 * 0.0087);
+                    let re = math::powf(10f64, 4.0 + k as f64 * 0.0087);
                     let (ws, wd): (Vec<f64>, Vec<f64>) = a
                         .station_coefficients(&st, mach, re, true)
                         .zip(&st.yaw_w)
@@ -442,7 +444,7 @@ mod tests {
                     for j in 0..6 {
                         // relative to the size of the side-force (j < 3) or drag (j >= 3) sums
                         let scale = if j < 3 {
-                            want[0].abs().max(1e-3 * want[3].abs()) * v.body.length_m.powi(j as i32 * 2)
+                            want[0].abs().max(1e-3 * want[3].abs()) * math::powi(v.body.length_m, j as i32 * 2)
                         } else {
                             want[j].abs()
                         };
@@ -465,7 +467,7 @@ mod tests {
         let fine = Stations::with_log_step(a, v.x_cg_m, 0.005);
         let st = Stations::new(a, v.x_cg_m);
         for k in 0..60 {
-            let re = 10f64.powf(5.3 + k as f64 * 0.03);
+            let re = math::powf(10f64, 5.3 + k as f64 * 0.03);
             let f = a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.5, 1.0, 1.0);
             let c = a.yaw_moment(&st, PI / 2.0, 0.3, re, V, 0.5, 1.0, 1.0);
             let scale = a.yaw_moment(&fine, PI / 2.0, 0.3, re, V, 0.0, 1.0, 1.0).abs()

@@ -24,6 +24,7 @@
 //! frame roll angle, so that the 6-DOF model can also be run in the paper's axes
 //! (verification step 2).
 
+use crate::math;
 use crate::trig::Trig;
 use nalgebra::Vector3;
 
@@ -55,7 +56,7 @@ impl AeroAngles {
     /// At alpha = 0 or 180 deg exactly (no transverse velocity) phi_a is taken as 0.
     #[inline(always)]
     pub fn alpha_plane(v_body: &Vector3<f64>, omega: &Vector3<f64>) -> Self {
-        Self::alpha_plane_with(v_body, omega, Trig::Platform)
+        Self::alpha_plane_with(v_body, omega, Trig::Libm)
     }
 
     /// [`AeroAngles::alpha_plane`] with phi_a = atan2(v, w) evaluated as `trig` says.
@@ -74,7 +75,7 @@ impl AeroAngles {
     /// frame_roll = phi_b).
     #[inline(always)]
     pub fn with_frame_roll(v_body: &Vector3<f64>, omega: &Vector3<f64>, frame_roll: f64) -> Self {
-        let (s, c) = frame_roll.sin_cos();
+        let (s, c) = math::sin_cos(frame_roll);
         Self::build(v_body, omega, frame_roll, s, c)
     }
 
@@ -101,7 +102,7 @@ impl AeroAngles {
 
     /// Total angle of attack alpha, rad, in [0, pi].
     pub fn alpha(&self) -> f64 {
-        self.alpha_with(Trig::Platform)
+        self.alpha_with(Trig::Libm)
     }
 
     /// [`AeroAngles::alpha`] evaluated as `trig` says.
@@ -134,7 +135,11 @@ mod tests {
             let v_body = c.transpose() * Vector3::new(0.0, 0.0, 130.0);
             let (p, qq, r) = (0.3, -0.05, 0.9);
             // omega in body axes from the aeroballistic rates (p, q, r): rotate by phi_b
-            let omega = Vector3::new(p, qq * phib.cos() + r * phib.sin(), -qq * phib.sin() + r * phib.cos());
+            let omega = Vector3::new(
+                p,
+                qq * math::cos(phib) + r * math::sin(phib),
+                -qq * math::sin(phib) + r * math::cos(phib),
+            );
             let a = AeroAngles::alpha_plane(&v_body, &omega);
             assert!((a.alpha() - (std::f64::consts::FRAC_PI_2 + theta)).abs() < 1e-13);
             let d = (a.frame_roll - (phi + phib)).rem_euclid(std::f64::consts::TAU);

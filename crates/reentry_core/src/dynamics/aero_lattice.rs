@@ -42,6 +42,7 @@ use crate::aero::yaw_moment::{
     group_lookups, series_and_pitch_sums, series_and_pitch_sums_from_lookups, yaw_series_moments,
 };
 use crate::aero::Aerodynamics;
+use crate::math;
 use crate::tables::fade_out;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -331,8 +332,8 @@ impl AeroLattice {
             ),
         };
         AeroLattice {
-            mach_axis: Axis::new(LATTICE_MACH_BREAK.ln(), spacing.dln_mach, true),
-            re_axis: Axis::new(LATTICE_RE_BREAK_PER_M.log10(), spacing.dlog10_re, false),
+            mach_axis: Axis::new(math::ln(LATTICE_MACH_BREAK), spacing.dln_mach, true),
+            re_axis: Axis::new(math::log10(LATTICE_RE_BREAK_PER_M), spacing.dlog10_re, false),
             re_axis_supersonic: Axis::with_spacings(
                 0.0,
                 spacing.dlog10_re * LATTICE_SUPERSONIC_RE_FACTOR,
@@ -375,7 +376,7 @@ impl AeroLattice {
         } else {
             &self.re_axis
         };
-        (self.mach_axis.value(i).exp(), 10f64.powf(re_axis.value(j)))
+        (math::exp(self.mach_axis.value(i)), math::powf(10f64, re_axis.value(j)))
     }
 
     fn node(&mut self, aero: &Aerodynamics, st: &Stations, i: i64, j: i64, supersonic: bool) -> u32 {
@@ -416,7 +417,7 @@ impl AeroLattice {
                         Some(&at) => at as usize,
                         None => {
                             let at = self.re_lookups.len();
-                            let lre = re.max(1.0).log10();
+                            let lre = math::log10(re.max(1.0));
                             self.re_lookups.push(lre);
                             group_lookups(aero, yaw, lre, &mut self.re_lookups);
                             group_lookups(aero, force, lre, &mut self.re_lookups);
@@ -487,7 +488,7 @@ impl AeroLattice {
     /// The four nodes around (`mach`, `reynolds_per_m`) (computed if new) and their weights.
     #[inline]
     pub fn locate(&mut self, aero: &Aerodynamics, st: &Stations, mach: f64, reynolds_per_m: f64) -> Corners {
-        let lm = mach.max(LATTICE_MIN_MACH).ln();
+        let lm = math::ln(mach.max(LATTICE_MIN_MACH));
         let u = self.mach_axis.index(lm);
         let i = floor(u);
         // a cell whose lower Mach node is at or above the break uses the supersonic Re axis
@@ -497,7 +498,7 @@ impl AeroLattice {
         } else {
             &self.re_axis
         };
-        let w = re_axis.index(reynolds_per_m.max(LATTICE_MIN_REYNOLDS_PER_M).log10());
+        let w = re_axis.index(math::log10(reynolds_per_m.max(LATTICE_MIN_REYNOLDS_PER_M)));
         let j = floor(w);
         let (fu, fw) = (u - i, w - j);
         let (i, j) = (i as i64, j as i64);

@@ -512,6 +512,7 @@ impl<'a> Flight<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math;
     use crate::trajectory::TrajectoryParams;
 
     /// Torque-free exact solution (docs/model.md section 7): p constant, (q, r) rotating at Ix p / Iy.
@@ -533,19 +534,19 @@ mod tests {
         let w = v.config.mass.ix_kg_m2 * p0 / v.config.mass.iy_kg_m2;
         let tt = t_stop - traj.t0;
         let (q, r) = (
-            q0 * (w * tt).cos() - r0 * (w * tt).sin(),
-            q0 * (w * tt).sin() + r0 * (w * tt).cos(),
+            q0 * math::cos(w * tt) - r0 * math::sin(w * tt),
+            q0 * math::sin(w * tt) + r0 * math::cos(w * tt),
         );
         assert!((res.y_end[0] - p0).abs() < 1e-12);
         assert!((res.y_end[6] - p0 * tt).abs() < 1e-9);
-        ((res.y_end[1] - q).powi(2) + (res.y_end[2] - r).powi(2)).sqrt()
+        (math::powi(res.y_end[1] - q, 2) + math::powi(res.y_end[2] - r, 2)).sqrt()
     }
 
     #[test]
     fn torque_free_rk4_is_fourth_order() {
         let e1 = torque_free_error(0.4);
         let e2 = torque_free_error(0.2);
-        let order = (e1 / e2).log2();
+        let order = math::log2(e1 / e2);
         println!("torque-free RK4: errors {e1:e} (dt 0.4 s), {e2:e} (dt 0.2 s), measured order {order:.3}");
         assert!(
             (3.8..=4.2).contains(&order),

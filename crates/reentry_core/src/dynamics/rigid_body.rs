@@ -10,6 +10,7 @@
 //!
 //! Nothing here allocates.
 
+use crate::math;
 use nalgebra::{Matrix3, Vector3};
 
 /// A quaternion (w, x, y, z).
@@ -32,7 +33,7 @@ pub fn quat_mul(a: &Quat, b: &Quat) -> Quat {
 /// The rotation by `angle` (rad) about the frame's own axis `axis` (0 = x, 1 = y, 2 = z).
 #[inline]
 pub fn quat_axis(axis: usize, angle: f64) -> Quat {
-    let (s, c) = (0.5 * angle).sin_cos();
+    let (s, c) = math::sin_cos(0.5 * angle);
     let mut q = [c, 0.0, 0.0, 0.0];
     q[1 + axis] = s;
     q
@@ -80,8 +81,12 @@ pub fn quat_rate(q: &Quat, omega: &Vector3<f64>) -> Quat {
 /// The 3-2-1 Euler angles (psi, theta, phi) of the DCM `c` (frame to reference):
 /// theta = -asin(C31), psi = atan2(C21, C11), phi = atan2(C32, C33).
 pub fn euler_321(c: &Matrix3<f64>) -> (f64, f64, f64) {
-    let theta = (-c[(2, 0)]).clamp(-1.0, 1.0).asin();
-    (c[(1, 0)].atan2(c[(0, 0)]), theta, c[(2, 1)].atan2(c[(2, 2)]))
+    let theta = math::asin((-c[(2, 0)]).clamp(-1.0, 1.0));
+    (
+        math::atan2(c[(1, 0)], c[(0, 0)]),
+        theta,
+        math::atan2(c[(2, 1)], c[(2, 2)]),
+    )
 }
 
 /// The inertia tensor and its inverse (body axes, kg m^2).
@@ -125,9 +130,9 @@ mod tests {
         assert!((a - psi).abs() < 1e-14 && (b - theta).abs() < 1e-14 && (d - phi).abs() < 1e-14);
         // the body x axis in the reference frame: (cos t cos p, cos t sin p, -sin t)
         let x = c.column(0);
-        assert!((x[0] - theta.cos() * psi.cos()).abs() < 1e-15);
-        assert!((x[1] - theta.cos() * psi.sin()).abs() < 1e-15);
-        assert!((x[2] + theta.sin()).abs() < 1e-15);
+        assert!((x[0] - math::cos(theta) * math::cos(psi)).abs() < 1e-15);
+        assert!((x[1] - math::cos(theta) * math::sin(psi)).abs() < 1e-15);
+        assert!((x[2] + math::sin(theta)).abs() < 1e-15);
         assert!((c.transpose() * c - Matrix3::identity()).norm() < 1e-14);
     }
 

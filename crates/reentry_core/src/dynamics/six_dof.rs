@@ -57,6 +57,7 @@ use crate::aero::FlightCondition;
 use crate::atmosphere;
 use crate::constants::{EARTH_RADIUS_M, G0_M_S2};
 use crate::limits::{self, MAX_FLIGHT_TIME_S, MIN_ALTITUDE_M};
+use crate::math;
 use crate::rk4::{rk4_step, rk4_step_from, OdeSystem};
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::trig::Trig;
@@ -202,8 +203,8 @@ struct SixDofSystem<'a> {
     /// The scheme's trigonometry: with [`Trig::Kernel`] the angle of attack and the
     /// aerodynamic roll angle are the kernel's atan2 and the roll moment takes the sine and
     /// cosine of the frame roll from the mapping (v_y / v_t, v_z / v_t) instead of
-    /// evaluating them again; [`Trig::Platform`]: the platform's, as the first 6-DOF
-    /// release evaluated them.
+    /// evaluating them again; [`Trig::Libm`]: `libm`'s, evaluated where the first
+    /// 6-DOF release evaluated them.
     trig: Trig,
 }
 
@@ -320,7 +321,7 @@ impl SixDofSystem<'_> {
         let (sin_a, cos_a) = (ang.sin_alpha, ang.cos_alpha);
         match &self.flight {
             Flight::Prescribed { timeline, .. } => {
-                let (sin_phib, cos_phib) = ang.frame_roll.sin_cos();
+                let (sin_phib, cos_phib) = math::sin_cos(ang.frame_roll);
                 let x = StageState {
                     p: ang.p,
                     q: ang.q,
@@ -371,7 +372,7 @@ impl SixDofSystem<'_> {
                                 sp.cg_dy_m,
                                 sp.cg_dz_m,
                             ),
-                            Trig::Platform => {
+                            Trig::Libm => {
                                 a.roll_moment_s2(s2, ang.frame_roll, parts.scalars[0], sp.cg_dy_m, sp.cg_dz_m)
                             }
                         },
@@ -486,7 +487,7 @@ fn initial_state(inputs: &SixDofInputs, translation: Translation) -> State6 {
         Translation::Prescribed => ([1.0, 0.0, 0.0, 0.0], Vector3::zeros(), Vector3::zeros()),
         Translation::Coupled => {
             let pos = Vector3::new(EARTH_RADIUS_M + tp.entry_altitude_m, 0.0, 0.0);
-            let (sg, cg) = tp.entry_flight_path_rad.sin_cos();
+            let (sg, cg) = math::sin_cos(tp.entry_flight_path_rad);
             let vel = Vector3::new(sg, cg, 0.0) * tp.entry_speed_m_s;
             let (we, wn) = inputs.wind.at(tp.entry_altitude_m);
             let vrel = vel - Vector3::new(0.0, we, wn);
@@ -502,7 +503,7 @@ fn initial_state(inputs: &SixDofInputs, translation: Translation) -> State6 {
         &quat_mul(&qv, &quat_from_euler_321(psi, theta, phi)),
         &quat_axis(0, phib),
     );
-    let (s, c) = phib.sin_cos();
+    let (s, c) = math::sin_cos(phib);
     let mut y = State6::zeros();
     y.fixed_rows_mut::<3>(0).copy_from(&pos);
     y.fixed_rows_mut::<3>(3).copy_from(&vel);
@@ -1198,7 +1199,7 @@ mod tests {
         // body rates
         let w0 = Vector3::new(y0[10], y0[11], y0[12]);
         let om = (iy - ix) * w0.x / iy;
-        let (c, s) = ((om * tt).cos(), (om * tt).sin());
+        let (c, s) = (math::cos(om * tt), math::sin(om * tt));
         let w_exact = Vector3::new(w0.x, w0.y * c + w0.z * s, -w0.y * s + w0.z * c);
         let w1 = Vector3::new(y1[10], y1[11], y1[12]);
         // body axis: rotated about H by |H|/Iy t (Rodrigues)
@@ -1206,7 +1207,7 @@ mod tests {
         let h = c0 * Vector3::new(ix * w0.x, iy * w0.y, iy * w0.z);
         let (k, ang) = (h.normalize(), h.norm() / iy * tt);
         let x0 = c0.column(0).into_owned();
-        let x_exact = x0 * ang.cos() + k.cross(&x0) * ang.sin() + k * k.dot(&x0) * (1.0 - ang.cos());
+        let x_exact = x0 * math::cos(ang) + k.cross(&x0) * math::sin(ang) + k * k.dot(&x0) * (1.0 - math::cos(ang));
         let x1 = dcm(&quat_of(&y1)).column(0).into_owned();
         ((x1 - x_exact).norm(), (w1 - w_exact).norm(), res.quaternion_drift_max)
     }
@@ -1215,7 +1216,7 @@ mod tests {
     fn torque_free_matches_the_exact_solution_at_fourth_order() {
         let (ex1, ew1, d1) = torque_free_error(0.4);
         let (ex2, ew2, d2) = torque_free_error(0.2);
-        let (ox, ow) = ((ex1 / ex2).log2(), (ew1 / ew2).log2());
+        let (ox, ow) = (math::log2(ex1 / ex2), math::log2(ew1 / ew2));
         println!("torque-free 6-DOF: axis errors {ex1:e}, {ex2:e} (order {ox:.3}); rate errors {ew1:e}, {ew2:e} (order {ow:.3}); quaternion drift per step {d1:e}, {d2:e}");
         assert!((3.8..=4.2).contains(&ox), "axis order {ox}");
         assert!((3.8..=4.2).contains(&ow), "rate order {ow}");

@@ -20,6 +20,7 @@ use crate::aero::yaw_moment::{
     series_and_pitch_sums, yaw_series_applies, yaw_series_moments, yaw_series_sum, yaw_station_sum,
 };
 use crate::aero::{Aerodynamics, FlightCondition};
+use crate::math;
 use crate::tables::{cubic_weights, grid_cell, lagrange, Interpolation, Lookup};
 use crate::trajectory::Trajectory;
 use std::cell::RefCell;
@@ -303,8 +304,8 @@ impl MomentModel<'_> {
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn moments_at(&self, tl: &AeroTimeline, t: f64, alpha: f64, p: f64, q: f64, r: f64, phib: f64) -> Moments {
-        let (sin_a, cos_a) = alpha.sin_cos();
-        let (sin_phib, cos_phib) = phib.sin_cos();
+        let (sin_a, cos_a) = math::sin_cos(alpha);
+        let (sin_phib, cos_phib) = math::sin_cos(phib);
         self.moments_at_state(
             tl,
             &tl.at(t),
@@ -482,11 +483,11 @@ mod tests {
                         p: 2.0,
                         q: -0.4,
                         r,
-                        sin_a: alpha.sin(),
-                        cos_a: alpha.cos(),
+                        sin_a: math::sin(alpha),
+                        cos_a: math::cos(alpha),
                         phib,
-                        sin_phib: phib.sin(),
-                        cos_phib: phib.cos(),
+                        sin_phib: math::sin(phib),
+                        cos_phib: math::cos(phib),
                     };
                     let (u, s) = (
                         m.moments_at_state_uniform(&tl, &at, &x, &k),
