@@ -10,7 +10,8 @@
 //! - [`constants`], [`limits`] (every default and allowed range, the dispersion
 //!   parameters), [`error`], [`columns`] (name -> field tables), [`rk4`] (fixed-step RK4),
 //!   [`scheme`] (the numerical scheme: where the RK4 steps fall), [`math`] (every
-//!   elementary function, the same bits on every CPU), [`trig`] (sin and cos of the states);
+//!   elementary function, the same bits on every CPU), [`trig`] (sin and cos of the states),
+//!   [`sampling`] (the dispersions' inverse CDFs);
 //! - [`geometry`]: bodies of revolution made of segments; [`config`]: the vehicle file
 //!   schema and its parsers; [`tables`]: data tables and the built-in ones;
 //!   [`atmosphere`]: U.S. Standard Atmosphere 1976, -5 to 150 km;
@@ -45,6 +46,7 @@ pub mod geometry;
 pub mod limits;
 pub mod math;
 pub mod rk4;
+pub mod sampling;
 pub mod schema;
 pub mod scheme;
 pub mod shared_trajectories;
@@ -55,6 +57,14 @@ pub mod trajectory_resample;
 pub mod trig;
 pub mod vehicle;
 pub mod wind;
+
+/// The build's identity (from `build.rs`), recorded in a results file's metadata.
+pub mod build {
+    /// The target triple the core was compiled for, e.g. `x86_64-unknown-linux-gnu`.
+    pub const TARGET: &str = env!("REENTRY_BUILD_TARGET");
+    /// The compiler's `rustc --version`.
+    pub const RUSTC: &str = env!("REENTRY_BUILD_RUSTC");
+}
 
 pub use config::VehicleConfig;
 pub use error::{CoreError, Result};

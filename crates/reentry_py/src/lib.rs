@@ -9,12 +9,14 @@
 //! - `vehicle`: `CoreVehicle` and its aerodynamic functions, the vehicle file forms;
 //! - `batch`: `run_batch` and its column names;
 //! - `trajectory`: the trajectory and the atmosphere;
-//! - `info`: the limits, the dispersion parameters, the built-in tables, the vehicle schema.
+//! - `info`: the limits, the dispersion parameters, the built-in tables, the vehicle schema;
+//! - `sampling`: the dispersions' inverse CDFs, the c.g. offset's components, the build.
 
 mod arrays;
 mod batch;
 mod errors;
 mod info;
+mod sampling;
 mod trajectory;
 mod vehicle;
 
@@ -43,6 +45,15 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::time_stages, m)?)?;
     m.add_function(wrap_pyfunction!(batch::nominal_sample, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::inverse_cdf, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::normal_quantile, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::normal_quantile_of_log, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::normal_cdf, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::log_normal_cdf, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::truncated_normal_quantile, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::cg_offset_components, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::cg_offset_polar, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling::build_info, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,99 @@
+//! The sampler's arithmetic (`reentry_core::sampling`) over float64 arrays: the inverse
+//! CDF of a distribution, the normal distribution's functions (for tests and for
+//! `reentry_mc.distributions`), the c.g. offset's components; and the build's identity.
+
+use crate::arrays::{f64_vec, same_length};
+use crate::errors::to_py;
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use reentry_core::sampling::{self, Distribution};
+
+/// A float64 array.
+type Array<'py> = Bound<'py, PyArray1<f64>>;
+
+/// `f` applied to each element of the float64 array `x` (argument `name`).
+fn map<'py>(py: Python<'py>, name: &str, x: &Bound<'py, PyAny>, f: impl Fn(f64) -> f64) -> PyResult<Array<'py>> {
+    Ok(f64_vec(name, x)?
+        .into_iter()
+        .map(f)
+        .collect::<Vec<f64>>()
+        .into_pyarray(py))
+}
+
+/// The values that the uniforms `u` map to under the distribution `dist_json` (a JSON
+/// object as a dispersion specification states it: `{"dist": "normal", "mean": ..., "std": ...}`).
+#[pyfunction]
+pub fn inverse_cdf<'py>(py: Python<'py>, dist_json: &str, u: &Bound<'py, PyAny>) -> PyResult<Array<'py>> {
+    let d = Distribution::from_json(dist_json).map_err(to_py)?;
+    map(py, "u", u, |x| d.quantile(x))
+}
+
+/// Phi^-1(p), elementwise (AS 241).
+#[pyfunction]
+pub fn normal_quantile<'py>(py: Python<'py>, p: &Bound<'py, PyAny>) -> PyResult<Array<'py>> {
+    map(py, "p", p, sampling::normal_quantile)
+}
+
+/// Phi^-1(exp(y)), elementwise.
+#[pyfunction]
+pub fn normal_quantile_of_log<'py>(py: Python<'py>, y: &Bound<'py, PyAny>) -> PyResult<Array<'py>> {
+    map(py, "y", y, sampling::normal_quantile_of_log)
+}
+
+/// Phi(x), elementwise.
+#[pyfunction]
+pub fn normal_cdf<'py>(py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Array<'py>> {
+    map(py, "x", x, sampling::normal_cdf)
+}
+
+/// ln Phi(x), elementwise.
+#[pyfunction]
+pub fn log_normal_cdf<'py>(py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Array<'py>> {
+    map(py, "x", x, sampling::log_normal_cdf)
+}
+
+/// The quantiles at `q` of N(0, 1) truncated to [a, b].
+#[pyfunction]
+pub fn truncated_normal_quantile<'py>(py: Python<'py>, q: &Bound<'py, PyAny>, a: f64, b: f64) -> PyResult<Array<'py>> {
+    map(py, "q", q, |x| sampling::truncated_normal_quantile(x, a, b))
+}
+
+/// (cg_dy_m, cg_dz_m) of the c.g. offsets `offset_m` at the angles `angle_deg`.
+#[pyfunction]
+pub fn cg_offset_components<'py>(
+    py: Python<'py>,
+    offset_m: &Bound<'py, PyAny>,
+    angle_deg: &Bound<'py, PyAny>,
+) -> PyResult<(Array<'py>, Array<'py>)> {
+    let (r, a) = (f64_vec("offset_m", offset_m)?, f64_vec("angle_deg", angle_deg)?);
+    same_length(&[("offset_m", r.len()), ("angle_deg", a.len())])?;
+    let (dy, dz): (Vec<f64>, Vec<f64>) = r
+        .iter()
+        .zip(&a)
+        .map(|(&r, &a)| sampling::cg_offset_components(r, a))
+        .unzip();
+    Ok((dy.into_pyarray(py), dz.into_pyarray(py)))
+}
+
+/// (offset_m, angle_deg) of the c.g. offsets with components `dy_m`, `dz_m`.
+#[pyfunction]
+pub fn cg_offset_polar<'py>(
+    py: Python<'py>,
+    dy_m: &Bound<'py, PyAny>,
+    dz_m: &Bound<'py, PyAny>,
+) -> PyResult<(Array<'py>, Array<'py>)> {
+    let (y, z) = (f64_vec("dy_m", dy_m)?, f64_vec("dz_m", dz_m)?);
+    same_length(&[("dy_m", y.len()), ("dz_m", z.len())])?;
+    let (r, a): (Vec<f64>, Vec<f64>) = y.iter().zip(&z).map(|(&y, &z)| sampling::cg_offset_polar(y, z)).unzip();
+    Ok((r.into_pyarray(py), a.into_pyarray(py)))
+}
+
+/// The build of the core: {"target": the Rust target triple, "rustc": the compiler's version}.
+#[pyfunction]
+pub fn build_info(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("target", reentry_core::build::TARGET)?;
+    d.set_item("rustc", reentry_core::build::RUSTC)?;
+    Ok(d)
+}
