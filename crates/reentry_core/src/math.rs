@@ -30,7 +30,7 @@
 //!   software fma by the CPU, and both are the correctly rounded fused multiply-add:
 //!   the same bits.
 //!
-//! The project's own kernels for the hot angles ([`crate::trig`]: sin, cos and atan2
+//! The project's own kernels for the hot angles (the `trig` module: sin, cos and atan2
 //! of the states) stay where they are used; their fallbacks are these.
 //!
 //! `clippy.toml` at the workspace root disallows the standard library's methods, so
