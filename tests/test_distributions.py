@@ -1,5 +1,7 @@
 """The distribution functions of reentry_mc.distributions against scipy.stats itself (the
-independent reference they replace at import time), and the imports a run makes."""
+independent reference they replace at import time), and the imports a run makes. The
+truncated normal's quantile is the core's (tests/test_sampling_math.py tests it against
+50-digit values); the others are SciPy's ufuncs, bit for bit."""
 
 import math
 import subprocess
@@ -49,11 +51,14 @@ def _bits(x):
 
 @pytest.mark.parametrize("a,b", BOUNDS)
 @pytest.mark.parametrize("loc,scale", [(0.0, 1.0), (-20.0, 5.0), (3.6e-3, 1.2e-3)])
-def test_truncnorm_ppf_is_scipys_bit_for_bit(a, b, loc, scale):
+def test_truncnorm_ppf_agrees_with_scipys(a, b, loc, scale):
+    # the core's quantile (tests/test_sampling_math.py: within 4 eps of 50-digit values);
+    # SciPy's own error reaches 1.5e4 eps near an upper bound in the tail
     ours = D.truncnorm_ppf(U, a, b, loc=loc, scale=scale)
     ref = stats.truncnorm.ppf(U, a, b, loc=loc, scale=scale)
-    same = (_bits(ours) == _bits(ref)) | (np.isnan(ours) & np.isnan(ref))
-    assert same.all(), (ours[~same][:4], ref[~same][:4])
+    tol = 4e4 * np.finfo(float).eps * (max(1.0, abs(a), abs(b)) * scale + abs(loc))
+    same = (np.abs(ours - ref) <= tol) | (np.isnan(ours) & np.isnan(ref))
+    assert same.all(), (U[~same][:4], ours[~same][:4], ref[~same][:4])
     # and it is an inverse CDF of that law: within the bounds and increasing in q, to
     # rounding (a few ulp of the scale: the sampler clips to the bounds)
     ok = (U >= 0) & (U <= 1)

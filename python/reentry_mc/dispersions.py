@@ -34,7 +34,11 @@ uses the generator ``PCG64(SeedSequence(seed, spawn_key=(b,)))`` and every param
 in the fixed order of :data:`PARAMETERS`, draws one uniform per sample of the block,
 mapped through the inverse CDF of its distribution. Sample i's inputs therefore depend
 only on (seed, i), never on n, the chunk size, the thread count or the Dask workers;
-and changing one parameter's distribution leaves the others' samples unchanged.
+and changing one parameter's distribution leaves the others' samples unchanged. The
+uniforms are integer operations and an exact conversion (``Generator.random``); the
+inverse CDFs and the c.g. offset's components are the core's (``reentry_core::sampling``,
+with the core's own elementary functions), so a seed gives the same inputs, bit for bit,
+on every machine.
 """
 
 from __future__ import annotations
@@ -48,7 +52,6 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
-from scipy import special
 
 from . import _core, distributions
 from .errors import InvalidParameterError, ReentryError, config_error, invalid, with_path
@@ -127,11 +130,11 @@ DISTRIBUTIONS: dict[str, tuple[str, ...]] = {
 def nominal_values(vehicle: Vehicle) -> dict[str, float]:
     """The vehicle's nominal value of every parameter."""
     c = vehicle.config
-    dy, dz = c["cg"]["dy_m"], c["cg"]["dz_m"]
+    offset, angle = _core.cg_offset_polar(np.array([float(c["cg"]["dy_m"])]), np.array([float(c["cg"]["dz_m"])]))
     i = c["initial"]
     return {
-        "cg_offset_m": math.hypot(dy, dz),
-        "cg_offset_angle_deg": math.degrees(math.atan2(dy, dz)),
+        "cg_offset_m": float(offset[0]),
+        "cg_offset_angle_deg": float(angle[0]),
         "cg_dx_m": 0.0,
         "clp": c["aero"]["clp"],
         "cnr": c["aero"]["cnr"],
@@ -280,26 +283,9 @@ def _check_dist(name: str, d: Any) -> dict[str, Any]:
 
 
 def _inverse_cdf(d: Mapping[str, Any], u: np.ndarray) -> np.ndarray:
-    kind = d["dist"]
-    if kind == "fixed":
-        return np.full(u.shape, d["value"])
-    if kind == "normal":
-        return d["mean"] + d["std"] * special.ndtri(u)
-    if kind == "truncnormal":
-        if d["std"] == 0:
-            return np.full(u.shape, d["mean"])
-        a, b = (d["low"] - d["mean"]) / d["std"], (d["high"] - d["mean"]) / d["std"]
-        return np.clip(distributions.truncnorm_ppf(u, a, b, loc=d["mean"], scale=d["std"]), d["low"], d["high"])
-    if kind == "uniform":
-        return d["low"] + (d["high"] - d["low"]) * u
-    if kind == "lognormal":
-        return d["median"] * np.exp(d["sigma"] * special.ndtri(u))
-    if kind == "choice":
-        cum = np.cumsum(d["probabilities"])
-        cum[-1] = 1.0
-        idx = np.searchsorted(cum, u, side="right")
-        return np.asarray(d["values"], dtype=np.float64)[np.minimum(idx, len(cum) - 1)]
-    raise AssertionError(kind)
+    """The values that the uniforms ``u`` map to under the distribution ``d``: the core's
+    inverse CDFs (``reentry_core::sampling``, the same bits on every machine)."""
+    return _core.inverse_cdf(json.dumps(dict(d)), np.ascontiguousarray(u, dtype=np.float64))
 
 
 def _default_spread(v: Vehicle) -> dict[str, dict[str, Any]]:
@@ -673,14 +659,17 @@ def to_core_columns(inputs: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Map parameter-unit inputs to the core's sample columns (SI, radians).
 
     The c.g. offset direction is measured from body z toward body y (the xi + phi_b of
-    Eq. 5): ``cg_dy_m = r sin(angle)``, ``cg_dz_m = r cos(angle)``.
+    Eq. 5): ``cg_dy_m = r sin(angle)``, ``cg_dz_m = r cos(angle)``, by the core
+    (``reentry_core::sampling::cg_offset_components``). The angles' conversion to radians
+    is one IEEE multiplication by the double nearest pi/180 (``np.radians``, as the core's
+    ``to_radians``): the same bits on every machine.
     """
-    r, ang = inputs["cg_offset_m"], np.radians(inputs["cg_offset_angle_deg"])
     f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+    dy, dz = _core.cg_offset_components(f(inputs["cg_offset_m"]), f(inputs["cg_offset_angle_deg"]))
     return {
         "cg_dx_m": f(inputs["cg_dx_m"]),
-        "cg_dy_m": f(r * np.sin(ang)),
-        "cg_dz_m": f(r * np.cos(ang)),
+        "cg_dy_m": dy,
+        "cg_dz_m": dz,
         "clp": f(inputs["clp"]),
         "cnr": f(inputs["cnr"]),
         "separation_side": f(inputs["separation_side"]),

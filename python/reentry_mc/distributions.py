@@ -1,22 +1,18 @@
-"""The probability distributions' functions that the sampler and the statistics use,
-from :mod:`scipy.special` alone.
+"""The probability distributions' functions that the statistics use, from
+:mod:`scipy.special` alone, and the truncated normal's inverse CDF of the sampler.
 
 Importing :mod:`scipy.stats` takes about a second (much of it SciPy's processing of its
 own docstrings), :mod:`scipy.special` a third of that; every command of the command line
-and the first run in a process paid the difference. Each function here is the one
-``scipy.stats`` evaluates, called the same way (test ``tests/test_distributions.py``
-compares each with ``scipy.stats`` itself):
+and the first run in a process paid the difference. Each function here but
+:func:`truncnorm_ppf` is the one ``scipy.stats`` evaluates, called the same way (test
+``tests/test_distributions.py`` compares each with ``scipy.stats`` itself):
 
-- :func:`truncnorm_ppf`: ``scipy.stats.truncnorm.ppf`` (SciPy 1.17,
-  ``scipy/stats/_continuous_distns.py``: ``truncnorm_gen._ppf`` and ``_log_gauss_mass``,
-  under ``rv_continuous.ppf``'s handling of q = 0, q = 1, loc and scale), operation for
-  operation, so the sampler's truncated normals are SciPy's to the bit. It works in log
-  space, so that bounds many standard deviations from the mean keep their precision:
-  the standard normal's mass on [a, b] as log(Phi(b) - Phi(a)) from log Phi(b) and
-  log Phi(a) in the left tail (b <= 0), the mirror image in the right tail (a > 0), and
-  log1p(-Phi(a) - Phi(-b)) when the interval holds the mean; then for a < 0
-  x = Phi^-1(exp(log_sum(log Phi(a), log q + log mass))) (``ndtri_exp``), for a >= 0
-  the mirror image from the upper bound and log1p(-q).
+- :func:`truncnorm_ppf`: the inverse CDF of a truncated normal, the core's
+  (``reentry_core::sampling::truncated_normal_quantile``, the sampler's: the same bits on
+  every machine), with ``scipy.stats.truncnorm.ppf``'s handling of q = 0, q = 1, loc and
+  scale. It works in log space as SciPy's does, so that bounds many standard deviations
+  from the mean keep their precision (the test compares it with SciPy and with 40-digit
+  values).
 - :func:`normal_sf`, :func:`normal_ppf`, :func:`t_ppf`, :func:`t_sf`: ``norm.sf``
   (``ndtr(-x)``), ``norm.ppf`` (``ndtri``), ``t.ppf`` (``stdtrit``), ``t.sf``
   (``stdtr(df, -x)``): the same ufuncs.
@@ -39,6 +35,8 @@ import math
 import numpy as np
 from scipy import special
 
+from . import _core
+
 __all__ = [
     "truncnorm_ppf",
     "normal_sf",
@@ -53,47 +51,6 @@ __all__ = [
     "binom_normal_quantile",
     "trim_mean",
 ]
-
-
-def _log_sum(log_p, log_q):
-    """log(p + q) from log p and log q."""
-    return special.logsumexp([log_p, log_q], axis=0)
-
-
-def _log_diff(log_p, log_q):
-    """log(p - q) from log p and log q (-q = q exp(i pi): the real part of a complex sum)."""
-    return special.logsumexp([log_p, log_q + np.pi * 1j], axis=0)
-
-
-def _log_gauss_mass(a, b):
-    """log(Phi(b) - Phi(a)), the standard normal's mass on [a, b], elementwise."""
-    a, b = np.broadcast_arrays(a, b)
-    left = b <= 0
-    right = a > 0
-    central = ~(left | right)
-    out = np.full_like(a, fill_value=np.nan, dtype=np.complex128)
-    if a[left].size:
-        out[left] = _log_diff(special.log_ndtr(b[left]), special.log_ndtr(a[left]))
-    if a[right].size:
-        out[right] = _log_diff(special.log_ndtr(-a[right]), special.log_ndtr(-b[right]))
-    if a[central].size:
-        out[central] = special.log1p(-special.ndtr(a[central]) - special.ndtr(-b[central]))
-    return np.real(out)
-
-
-def _standard_ppf(q, a, b):
-    """The inverse CDF of N(0, 1) truncated to [a, b] at q in (0, 1), elementwise."""
-    q, a, b = np.broadcast_arrays(q, a, b)
-    left = a < 0
-    right = ~left
-    out = np.empty_like(q)
-    if q[left].size:
-        ql, al, bl = q[left], a[left], b[left]
-        out[left] = special.ndtri_exp(_log_sum(special.log_ndtr(al), np.log(ql) + _log_gauss_mass(al, bl)))
-    if q[right].size:
-        qr, ar, br = q[right], a[right], b[right]
-        out[right] = -special.ndtri_exp(_log_sum(special.log_ndtr(-br), np.log1p(-qr) + _log_gauss_mass(ar, br)))
-    return out
 
 
 def truncnorm_ppf(q, a: float, b: float, loc: float = 0.0, scale: float = 1.0) -> np.ndarray:
@@ -111,7 +68,7 @@ def truncnorm_ppf(q, a: float, b: float, loc: float = 0.0, scale: float = 1.0) -
     out[valid & (q == 0)] = a_ * scale_ + loc_
     out[valid & (q == 1)] = b_ * scale_ + loc_
     if np.any(inside):
-        out[inside] = _standard_ppf(q[inside], a_, b_) * scale_ + loc_
+        out[inside] = _core.truncated_normal_quantile(q[inside], float(a_), float(b_)) * scale_ + loc_
     return out.reshape(shape)
 
 

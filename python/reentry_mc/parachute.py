@@ -81,9 +81,14 @@ def turns_during_fill(rate_dps, t_fill_s):
 
 
 def mass_ratio(cds_m2, qbar_pa, speed_m_s, mass_kg):
-    """Knacke's mass ratio ``R_m = rho (C_D S)^(3/2) / m`` with ``rho = 2 q / V^2``."""
-    rho = 2.0 * np.asarray(qbar_pa) / np.asarray(speed_m_s) ** 2
-    return rho * np.asarray(cds_m2) ** 1.5 / np.asarray(mass_kg)
+    """Knacke's mass ratio ``R_m = rho (C_D S)^(3/2) / m`` with ``rho = 2 q / V^2``.
+
+    (C_D S)^(3/2) is C_D S sqrt(C_D S) and V^2 is V V: exact IEEE operations, the same
+    bits on every machine (NumPy's ``power`` calls the C library's ``pow``, or its own
+    AVX-512 kernel, whose last bits vary by CPU)."""
+    cds, v = np.asarray(cds_m2, dtype=np.float64), np.asarray(speed_m_s, dtype=np.float64)
+    rho = 2.0 * np.asarray(qbar_pa) / (v * v)
+    return rho * (cds * np.sqrt(cds)) / np.asarray(mass_kg)
 
 
 def _range_words(low: float, high: float, unit: str) -> str:
