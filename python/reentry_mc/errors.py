@@ -18,8 +18,8 @@ and the Python layers add:
   ``reason`` (one of :data:`OUTPUT_REASONS`), ``option`` (the API argument that names it);
 - :class:`ResultsFileError`: a results file or dataset that cannot be read as one
   (``path``, ``reason``);
-- :class:`ReplayMismatchError`: a replayed sample whose rerun differs from its row in the
-  results file (``sample``, ``columns``): the run does not reproduce with this version.
+- :class:`ReplayMismatchError`: replayed samples whose reruns differ from their rows in the
+  results file (``sample``, ``samples``, ``columns``, ``differences``).
 
 Messages name the field and the allowed range in the API's terms (``force=True``); the
 command line rewrites them in its own terms (``--force``) from these attributes.
@@ -81,13 +81,26 @@ class ResultsFileError(ReentryError):
 
 
 class ReplayMismatchError(ReentryError):
-    """A replayed sample whose rerun is not bit for bit its row in the results file."""
+    """Replayed samples whose reruns are not bit for bit their rows in the results file:
+    ``sample`` the first of them, ``samples`` all, ``columns`` the columns that differ and
+    ``differences`` the largest relative difference of each (column -> float)."""
 
-    def __init__(self, message: str, *, path: str, sample: int, columns: list[str]):
+    def __init__(
+        self,
+        message: str,
+        *,
+        path: str,
+        sample: int,
+        columns: list[str],
+        samples: list[int] | None = None,
+        differences: dict[str, float] | None = None,
+    ):
         super().__init__(message)
         self.path = path
         self.sample = sample
         self.columns = list(columns)
+        self.samples = [sample] if samples is None else list(samples)
+        self.differences = dict(differences or {})
 
 
 def invalid(field: str, value, allowed: str) -> InvalidParameterError:

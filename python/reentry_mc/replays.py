@@ -9,8 +9,11 @@ i's inputs depend only on (seed, i)), the Sobol design by
 :mod:`~reentry_mc.engine` recording every step (``history_every=1``) and compares the
 rerun's row with the file's row **bit for bit**, every column the file has (NaN equal to
 NaN, text equal). Any difference raises :class:`~reentry_mc.errors.ReplayMismatchError`
-naming the sample, the columns and the two versions: the run does not reproduce with
-this code, and nothing is written.
+naming the samples, the columns with the largest relative difference of each, and the
+cause: another version (when the file's differs from this one), another platform (what
+differs: CPU model or features, C library, core target, NumPy; the file's metadata
+records its writer's, :mod:`reentry_mc.machine`), or neither (the file was changed).
+Nothing is written then.
 
 Which samples: given by index, or the k worst by a column
 (:func:`reentry_mc.stats.worst_cases.worst_samples`: rates by magnitude, others by
@@ -58,7 +61,17 @@ from .results import (
 )
 from .vehicle import Vehicle
 
-__all__ = ["replay", "Replay", "replay_inputs", "engine_options", "compare_rows", "REPLAY_HISTORY_EVERY"]
+__all__ = [
+    "replay",
+    "Replay",
+    "replay_inputs",
+    "engine_options",
+    "compare_rows",
+    "relative_difference",
+    "column_differences",
+    "mismatch_cause",
+    "REPLAY_HISTORY_EVERY",
+]
 
 #: A replay records every step of the attitude integration.
 REPLAY_HISTORY_EVERY = 1
@@ -313,20 +326,11 @@ def replay(
             reason="columns",
         )
     by_index = {int(i): (t, y) for i, t, y in hist}
+    mismatch = {s: compare_rows(file_rows.iloc[k], rerun.iloc[k], columns) for k, s in enumerate(samples)}
+    if any(mismatch.values()):
+        raise _mismatch_error(path, meta, file_rows, rerun, samples, mismatch)
     replays = []
     for k, s in enumerate(samples):
-        a, b = file_rows.iloc[k], rerun.iloc[k]
-        diff = compare_rows(a, b, columns)
-        if diff:
-            shown = "; ".join(f"{c}: file {a[c]!r}, rerun {b[c]!r}" for c in diff[:3])
-            raise ReplayMismatchError(
-                f"replay of sample {s} of {path!r} differs from the file in {len(diff)} column(s) ({shown}"
-                f"{'; ...' if len(diff) > 3 else ''}); the file was written by reentry-mc {meta.get('version', '?')}, this is "
-                f"{_version()}: the run does not reproduce with this version",
-                path=path,
-                sample=s,
-                columns=diff,
-            )
         t, y = by_index.get(k, (np.zeros(0), np.zeros((0, 7))))
         t = np.asarray(t, dtype=np.float64)
         if t.size:
@@ -355,6 +359,96 @@ def _version() -> str:
     from . import __version__
 
     return f"reentry-mc {__version__}"
+
+
+def relative_difference(a, b) -> float:
+    """|a - b| / max(|a|, |b|) of two values of a column (0 where equal, NaN equal to NaN;
+    inf where only one is NaN or a text differs)."""
+    if _same(a, b):
+        return 0.0
+    try:
+        x, y = float(a), float(b)
+    except (TypeError, ValueError):
+        return float("inf")
+    if np.isnan(x) or np.isnan(y):
+        return float("inf")
+    return abs(x - y) / max(abs(x), abs(y))
+
+
+def column_differences(file_rows: pd.DataFrame, rerun: pd.DataFrame, columns: Sequence[str]) -> dict[str, float]:
+    """The largest relative difference (:func:`relative_difference`) of each column of
+    ``columns`` over the rows of two frames in the same order, the differing columns only,
+    the largest first."""
+    out = {}
+    for c in columns:
+        d = max(relative_difference(a, b) for a, b in zip(file_rows[c].tolist(), rerun[c].tolist()))
+        if d > 0:
+            out[c] = d
+    return dict(sorted(out.items(), key=lambda kv: -kv[1]))
+
+
+def mismatch_cause(meta: Mapping[str, Any]) -> str:
+    """Why a file's rows may not reproduce here: another version (blamed only when the
+    versions differ), another platform (what differs: :func:`reentry_mc.machine.platform_differences`),
+    or neither."""
+    from . import __version__
+    from .machine import platform_differences
+
+    written = meta.get("version", "?")
+    here = platform_differences(meta.get("platform"))
+    platform_words = "; ".join(here)
+    if str(written) != str(__version__):
+        also = f" (and on another platform: {platform_words})" if here else ""
+        return (
+            f"the file was written by reentry-mc {written}, this is {_version()}{also}: the run does not "
+            "reproduce with this version"
+        )
+    if here:
+        return (
+            f"the file was written by this version ({_version()}) on another platform ({platform_words}): the run "
+            "does not reproduce across that difference"
+        )
+    if not meta.get("platform"):
+        return (
+            f"the file was written by this version ({_version()}) and records no platform to compare: it was changed "
+            "since it was written, or written by other code"
+        )
+    return (
+        f"the file was written by this version ({_version()}) on a platform like this one (the same CPU, C library, "
+        "NumPy and core target): its rows were changed since it was written"
+    )
+
+
+def _mismatch_error(path, meta, file_rows, rerun, samples, mismatch) -> ReplayMismatchError:
+    """The error of replays whose reruns differ from the file's rows: which samples, which
+    columns by how much (the largest relative difference of each), and why."""
+    bad = [s for s in samples if mismatch[s]]
+    idx = [k for k, s in enumerate(samples) if mismatch[s]]
+    columns = [c for c in dict.fromkeys(c for s in bad for c in mismatch[s])]
+    diffs = column_differences(file_rows.iloc[idx], rerun.iloc[idx], columns)
+    first = bad[0]
+    a, b = file_rows.iloc[idx[0]], rerun.iloc[idx[0]]
+
+    def one(c: str) -> str:
+        d = diffs.get(c, float("inf"))
+        example = f"sample {first}: file {a[c]!r}, rerun {b[c]!r}" if c in mismatch[first] else ""
+        return f"{c}: largest relative difference {d:.1e}" + (f" ({example})" if example else "")
+
+    shown = "; ".join(one(c) for c in list(diffs)[:3])
+    which = (
+        f"sample {first}"
+        if len(bad) == 1
+        else f"samples {', '.join(map(str, bad[:5]))}{', ...' if len(bad) > 5 else ''}"
+    )
+    return ReplayMismatchError(
+        f"replay of {which} of {path!r} differs from the file in {len(diffs)} column(s) ({shown}"
+        f"{'; ...' if len(diffs) > 3 else ''}); {mismatch_cause(meta)}",
+        path=path,
+        sample=first,
+        columns=list(diffs),
+        samples=bad,
+        differences=diffs,
+    )
 
 
 def _write(

@@ -628,6 +628,14 @@ def build_report(
         ident.append(("stop rule", f"{u.get('rule')}: {u.get('reason')} at n = {u.get('stopped_at')}"))
     if meta.get("scheme") is not None:
         ident.append(("numerical scheme", meta.get("scheme")))
+    plat = meta.get("platform")
+    if plat:
+        ident.append(
+            (
+                "written on",
+                f"{plat.get('cpu_model')}, {plat.get('libc')}, core {plat.get('core_target')}, NumPy {plat.get('numpy')}",
+            )
+        )
     ident_html = (
         "<table id='identity'><tbody>"
         + "".join(

@@ -39,6 +39,7 @@ import pyarrow.parquet as pq
 from . import _core
 from .errors import OutputError, ResultsFileError, plain_os_error
 from .frozen import freeze
+from .machine import platform_info
 
 __all__ = [
     "METADATA_KEY",
@@ -423,8 +424,10 @@ def run_metadata(
     """The metadata of a run: everything needed to reproduce it (``block_size`` is the
     sampler's random-number block; ``model`` the equations of motion, ``wind`` the 6-DOF
     model's wind profile as :meth:`reentry_mc.wind.WindProfile.to_dict`, ``scheme`` the
-    numerical scheme, None: the default), and the nominal outcome
-    (:func:`reentry_mc.simulation.nominal_outcome`) that the report shows."""
+    numerical scheme, None: the default), the nominal outcome
+    (:func:`reentry_mc.simulation.nominal_outcome`) that the report shows, and the
+    writer's platform (:func:`reentry_mc.machine.platform_info`: the rows do not depend on
+    it; a replay that differs names what differs)."""
     chute = vehicle.has_section("parachute")
     return {
         "format": FORMAT_VERSION,
@@ -452,6 +455,7 @@ def run_metadata(
         "wind": None if wind is None else dict(wind),
         "scheme": _core.scheme_names()[0] if scheme is None else scheme,
         "deployment": vehicle.deployment if hasattr(vehicle, "deployment") else None,
+        "platform": platform_info(),
     }
 
 
