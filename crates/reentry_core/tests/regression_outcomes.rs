@@ -1,18 +1,25 @@
-//! Bit-for-bit regression of the Monte Carlo outcomes across the layer restructuring.
+//! Regression of the Monte Carlo outcomes: bit for bit against this version's file, and
+//! within a measured tolerance against the file written before the layer restructuring.
 //!
 //! `batch::run_batch` runs a fixed list of deterministic, varied samples of the paper
 //! vehicle; every output field (status, t_end, y_end[7], the summary fields, the state
-//! of the trajectory at the end, t_maxq, qbar_max, t_subsonic, steps) is compared by
-//! `f64::to_bits` with `tests/data/outcomes_before_restructure.txt`, one line per sample
-//! in hex bits, plus the nominal run's history (every 20th step).
+//! of the trajectory at the end, t_maxq, qbar_max, t_subsonic, steps) is written in hex
+//! bits, one line per sample, plus the nominal run's history (every 20th step).
 //!
-//! The data file was written by the code BEFORE the restructuring (commit "Regression
-//! baseline ..."), with
+//! - `tests/data/outcomes_v0.4.0.txt` was written by this version, whose core evaluates
+//!   every elementary function itself (`reentry_core::math`), with
 //!
-//!     REGENERATE_OUTCOMES=1 cargo test --release -p reentry_core --test regression_outcomes
+//!       REGENERATE_OUTCOMES=1 cargo test --release -p reentry_core --test regression_outcomes
 //!
-//! Only that pre-restructure code may regenerate it: regenerating it with later code
-//! would turn the proof that the results did not move into a tautology.
+//!   and the outcomes must equal it bit for bit, on any x86-64 machine. Regenerate it only
+//!   for an intended change of the numerics (and say so in the commit): regenerating it
+//!   to make the test pass would turn the proof that the results did not move into a
+//!   tautology.
+//! - `tests/data/outcomes_before_restructure.txt` was written by the code before the
+//!   restructuring (commit "Regression baseline ..."), whose core called the C library's
+//!   sin, exp, pow, ... (kernels that differ in the last bit between CPUs). It is never
+//!   regenerated. The statuses and step counts must be the same, and every field within
+//!   [`BEFORE_TOLERANCE`] relative of it.
 //!
 //! Every sample marked "valid" lies inside the ranges of the dispersion PARAMETERS (so
 //! the stricter sample validation of the restructured code keeps it valid); the invalid
@@ -32,10 +39,17 @@ use reentry_core::scheme::Scheme;
 use reentry_core::Vehicle;
 use std::fmt::Write as _;
 
-const DATA: &str = concat!(
+/// The outcomes written before the restructuring (never regenerated).
+const BEFORE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/tests/data/outcomes_before_restructure.txt"
 );
+/// The outcomes written by this version.
+const THIS_VERSION: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/outcomes_v0.4.0.txt");
+/// The largest relative difference |a - b| / max(|a|, |b|) of a field from [`BEFORE`]:
+/// measured 6.2e-11 (the pitch rate at the end of sample 15, the flat spin of cs_scale 6 and r0 -3000 deg/s),
+/// with margin; most fields differ by a few ulp.
+const BEFORE_TOLERANCE: f64 = 1e-9;
 /// The default attitude step of reentry-mc 0.1.0 (the code that wrote the file), s.
 const LEGACY_DT_S: f64 = 0.05;
 /// History decimation of the nominal run that is compared.
@@ -247,17 +261,17 @@ fn line(i: usize, label: &str, o: &Outcome) -> String {
     l
 }
 
-fn current() -> String {
+fn current(header: &str) -> String {
     let v = Vehicle::paper();
     let cases = samples(&v);
     let list: Vec<Sample> = cases.iter().map(|c| c.1).collect();
-    // the scheme and step of the code that wrote the file: the legacy scheme at 0.05 s
+    // the scheme and step of the code that wrote the first file: the legacy scheme at 0.05 s
     let mut opts = BatchOptions::for_scheme(Scheme::Legacy);
     opts.simulation.dt_s = LEGACY_DT_S;
     opts.simulation.history_every = HISTORY_EVERY;
     // only the nominal run (index 0) records its history
     let out = run_batch(&v, &list, &[true], &opts);
-    let mut text = String::from("# outcomes of tests/regression_outcomes.rs, written by the code before the layer restructuring; do not regenerate\n");
+    let mut text = format!("{header}\n");
     for (i, (o, (label, _))) in out.iter().zip(&cases).enumerate() {
         text.push_str(&line(i, label, o));
         text.push('\n');
@@ -271,16 +285,19 @@ fn current() -> String {
     text
 }
 
+/// The header line of this version's file.
+const HEADER: &str = "# outcomes of tests/regression_outcomes.rs, written by reentry-mc 0.4.0 (REGENERATE_OUTCOMES=1 \
+                      cargo test --release -p reentry_core --test regression_outcomes): compared bit for bit";
+
 #[test]
-fn outcomes_are_bit_for_bit_those_before_the_restructure() {
-    let got = current();
+fn outcomes_are_bit_for_bit_those_of_this_version() {
+    let got = current(HEADER);
     if std::env::var("REGENERATE_OUTCOMES").as_deref() == Ok("1") {
-        std::fs::create_dir_all(std::path::Path::new(DATA).parent().unwrap()).unwrap();
-        std::fs::write(DATA, &got).unwrap();
-        eprintln!("wrote {DATA}");
+        std::fs::write(THIS_VERSION, &got).unwrap();
+        eprintln!("wrote {THIS_VERSION}");
         return;
     }
-    let want = std::fs::read_to_string(DATA).expect("the committed baseline data file");
+    let want = std::fs::read_to_string(THIS_VERSION).expect("the committed data file");
     let (g, w): (Vec<&str>, Vec<&str>) = (got.lines().collect(), want.lines().collect());
     let mut bad = Vec::new();
     for (k, (a, b)) in g.iter().zip(&w).enumerate() {
@@ -299,14 +316,78 @@ fn outcomes_are_bit_for_bit_those_before_the_restructure() {
     );
 }
 
-#[test]
-fn baseline_covers_every_path() {
-    let want = std::fs::read_to_string(DATA).expect("the committed baseline data file");
-    for status in ["ok", "euler_singularity", "invalid_input"] {
-        assert!(
-            want.lines().any(|l| l.split(' ').nth(1) == Some(status)),
-            "no sample ends with {status}"
-        );
+/// A line's words: its label part (status, steps, the sample's label) and its hex fields.
+fn fields(line: &str) -> (Vec<String>, Vec<(String, f64)>) {
+    let body = line.split(" # ").next().unwrap_or(line);
+    let mut text = vec![line.split(" # ").nth(1).unwrap_or("").to_string()];
+    let mut values = Vec::new();
+    for word in body.split([' ', ',']) {
+        match word.split_once('=') {
+            Some(("steps", n)) => text.push(format!("steps={n}")),
+            Some((k, hex)) if hex.len() == 16 => {
+                values.push((k.to_string(), f64::from_bits(u64::from_str_radix(hex, 16).unwrap())))
+            }
+            Some((k, hex)) => {
+                // the history's y=a,b,...: its first value carries the key
+                values.push((k.to_string(), f64::from_bits(u64::from_str_radix(hex, 16).unwrap())))
+            }
+            None if word.len() == 16 && word.chars().all(|c| c.is_ascii_hexdigit()) => {
+                values.push(("y".into(), f64::from_bits(u64::from_str_radix(word, 16).unwrap())))
+            }
+            None => text.push(word.to_string()),
+        }
     }
-    assert!(want.lines().filter(|l| l.starts_with('h')).count() > 10);
+    (text, values)
+}
+
+/// |a - b| / max(|a|, |b|): 0 where equal (NaN equal to NaN), infinite where one is NaN.
+fn relative(a: f64, b: f64) -> f64 {
+    if a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()) || a == b {
+        0.0
+    } else if a.is_nan() || b.is_nan() {
+        f64::INFINITY
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
+}
+
+#[test]
+fn outcomes_agree_with_those_before_the_restructure_within_the_measured_tolerance() {
+    let got = current(HEADER);
+    let want = std::fs::read_to_string(BEFORE).expect("the committed baseline data file");
+    let (g, w): (Vec<&str>, Vec<&str>) = (got.lines().skip(1).collect(), want.lines().skip(1).collect());
+    assert_eq!(g.len(), w.len(), "the same samples and history steps");
+    let (mut worst, mut at, mut differ) = (0.0f64, String::new(), 0usize);
+    for (a, b) in g.iter().zip(&w) {
+        let ((ta, va), (tb, vb)) = (fields(a), fields(b));
+        assert_eq!(ta, tb, "the same status, steps and label:\n  got  {a}\n  want {b}");
+        assert_eq!(va.len(), vb.len());
+        for ((k, x), (_, y)) in va.iter().zip(&vb) {
+            let d = relative(*x, *y);
+            differ += usize::from(d > 0.0);
+            if d > worst {
+                worst = d;
+                at = format!("{k} of: {}", &a[..a.len().min(40)]);
+            }
+        }
+    }
+    println!(
+        "largest relative difference from the file before the restructure: {worst:.2e} ({at}); {differ} fields differ"
+    );
+    assert!(worst <= BEFORE_TOLERANCE, "{worst:.2e} at {at}");
+    assert!(differ > 0, "the core's elementary functions changed the last bits");
+}
+
+#[test]
+fn baselines_cover_every_path() {
+    for path in [BEFORE, THIS_VERSION] {
+        let want = std::fs::read_to_string(path).expect("the committed data file");
+        for status in ["ok", "euler_singularity", "invalid_input"] {
+            assert!(
+                want.lines().any(|l| l.split(' ').nth(1) == Some(status)),
+                "no sample of {path} ends with {status}"
+            );
+        }
+        assert!(want.lines().filter(|l| l.starts_with('h')).count() > 10);
+    }
 }
