@@ -10,7 +10,10 @@
 //!   deployment (the 6-DOF model's target: at most 2x the 7-state cost);
 //! - `dispersed_sample/scheduled` and `dispersed_sample/legacy_0.05`: one dispersed
 //!   sample end to end in the core (validation, its own trajectory, timeline, RK4 to
-//!   deployment, outcome), default scheme and 0.1.0's numerics (issue 12).
+//!   deployment, outcome), default scheme and 0.1.0's numerics (issue 12);
+//! - `math/*`: the core's elementary functions (`reentry_core::math`, the `libm` crate)
+//!   against the C library's (`f64::sin`, ...), 1024 arguments of a run's range per
+//!   iteration: what the same bits on every CPU cost per call.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use reentry_core::aero::moments::MomentModel;
 use reentry_core::aero::FlightCondition;
@@ -137,5 +140,64 @@ fn dispersed_sample(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, moments, nominal_run, six_dof_sample, dispersed_sample);
+/// 1024 arguments in [lo, hi) (a fixed xorshift stream).
+fn arguments(lo: f64, hi: f64) -> Vec<f64> {
+    let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+    (0..1024)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            lo + (hi - lo) * ((s >> 11) as f64 / (1u64 << 53) as f64)
+        })
+        .collect()
+}
+
+// the C library's functions are the comparison here
+#[allow(clippy::disallowed_methods)]
+fn elementary_functions(c: &mut Criterion) {
+    use reentry_core::math;
+    let mut g = c.benchmark_group("math");
+    g.throughput(Throughput::Elements(1024));
+    let angles = arguments(-60.0, 60.0);
+    let positive = arguments(1e-3, 1e5);
+    let exponents = arguments(-30.0, 5.0);
+    macro_rules! pair {
+        ($name:literal, $xs:expr, $ours:expr, $theirs:expr) => {
+            g.bench_function(concat!($name, "/libm"), |b| {
+                b.iter(|| $xs.iter().map(|&x| $ours(black_box(x))).sum::<f64>())
+            });
+            g.bench_function(concat!($name, "/c_library"), |b| {
+                b.iter(|| $xs.iter().map(|&x| $theirs(black_box(x))).sum::<f64>())
+            });
+        };
+    }
+    pair!(
+        "sin_cos",
+        angles,
+        |x| {
+            let (s, c) = math::sin_cos(x);
+            s + c
+        },
+        |x: f64| {
+            let (s, c) = x.sin_cos();
+            s + c
+        }
+    );
+    pair!("exp", exponents, math::exp, f64::exp);
+    pair!("ln", positive, math::ln, f64::ln);
+    pair!("log10", positive, math::log10, f64::log10);
+    pair!("powf", positive, |x| math::powf(x, 0.7), |x: f64| x.powf(0.7));
+    pair!("atan2", angles, |x| math::atan2(x, 1.5), |x: f64| x.atan2(1.5));
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    moments,
+    nominal_run,
+    six_dof_sample,
+    dispersed_sample,
+    elementary_functions
+);
 criterion_main!(benches);
