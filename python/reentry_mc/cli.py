@@ -756,7 +756,7 @@ def build_parser() -> argparse.ArgumentParser:
         choices=tuple(_core.scheme_names()),
         default=None,
         help="numerical scheme: scheduled (default: the step schedule of docs/convergence.md) or legacy "
-        "(reentry-mc 0.1.0's uniform step: with a 0.1.0 file's --dt it reproduces its rows bit for bit)",
+        "(reentry-mc 0.1.0's uniform step: with a 0.1.0 file's --dt it reproduces its rows to a few ulp)",
     )
     s.add_argument(
         "--chunk-size",

@@ -12,8 +12,10 @@ The steps' defaults and allowed ranges come from the core (``_core.limits()``), 
 one home, and so do the numerical schemes (:data:`SCHEMES`): ``"scheduled"``, the default
 (fixed-step RK4 with a longer step in the near-vacuum entry and, where the vehicle says so,
 in the slow descent; docs/convergence.md), and
-``"legacy"``, the scheme of reentry-mc 0.1.0 (one step throughout), which reproduces the
-rows of a 0.1.0 results file bit for bit from its steps.
+``"legacy"``, the uniform-step scheme of reentry-mc 0.1.0 (one step throughout) with this
+version's elementary functions, which reproduces the rows of a 0.1.0 results file from its
+steps within the tolerance of ``tests/test_reference_rows.py``. Either gives the same bits
+on every x86-64 machine.
 """
 
 from __future__ import annotations

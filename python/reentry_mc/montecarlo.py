@@ -250,7 +250,7 @@ def run_dispersions(
     scheme : str, optional
         Numerical scheme: ``"scheduled"`` (default: ``dt_s`` with a longer step in the
         near-vacuum entry and, where the vehicle says so, in the slow descent; docs/convergence.md) or ``"legacy"`` (reentry-mc 0.1.0's: ``dt_s``
-        throughout; with a 0.1.0 file's steps it reproduces its rows bit for bit). Stored in
+        throughout; with a 0.1.0 file's steps it reproduces its rows to a few ulp). Stored in
         the metadata.
     chunk_size : int
         Samples per call into the core (results do not depend on it).

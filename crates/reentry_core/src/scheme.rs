@@ -6,16 +6,19 @@
 //!   `dt_s` except in the near-vacuum entry, where it is [`ENTRY_STEP_MULTIPLIER`] times
 //!   longer until the dynamic pressure first reaches [`ENTRY_PHASE_QBAR_FRACTION`] of its
 //!   peak (a piecewise-constant schedule decided per sample from its trajectory alone);
-//!   sin and cos by the core's own kernel ([`crate::trig`]), the same bits on every platform;
+//!   sin and cos by the core's own inlined kernel ([`crate::trig`]);
 //!   the timeline's station sums by diameter group; the trajectory's atmosphere from its
 //!   tabulation ([`crate::atmosphere::us76_tabulated`]); the tables of a Runge-Kutta stage
 //!   and of a trajectory step on uniform grids ([`Lookup::Uniform`]); the flight condition
 //!   between trajectory nodes by the cubic through four nodes ([`Interpolation::Cubic`]).
-//! - [`Scheme::Legacy`]: the scheme of reentry-mc 0.1.0: one attitude step `dt_s` from
-//!   entry to deployment, the platform's sin and cos, the per-station sums, the closed-form
-//!   atmosphere, the source tables, linear interpolation between nodes. A run with it and the steps of a
-//!   0.1.0 results file reproduces that file's rows bit for bit (on the platform that
-//!   wrote it).
+//! - [`Scheme::Legacy`]: the uniform-step scheme of reentry-mc 0.1.0, with this version's
+//!   elementary functions: one attitude step `dt_s` from entry to deployment, `libm`'s sin
+//!   and cos (called), the per-station sums, the closed-form atmosphere, the source tables,
+//!   linear interpolation between nodes. A run with it and the steps of a 0.1.0 results file
+//!   reproduces that file's rows within the tolerance of `tests/test_reference_rows.py`
+//!   (0.1.0 called the C library's functions, whose last bits depend on the CPU).
+//!
+//! Both give the same bits on every x86-64 machine ([`crate::math`]).
 
 use crate::atmosphere::Evaluation;
 use crate::error::{CoreError, Result};
