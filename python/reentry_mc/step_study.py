@@ -6,7 +6,7 @@ so each vehicle carries its own steps (its ``[integration]`` section). This modu
 them the way ``tests/test_accuracy.py`` checks the paper vehicle's: ``n`` samples of the
 vehicle's default dispersions run on its steps with the default scheme, against a reference
 run of the same samples with both steps divided by :data:`REFERENCE_DIVISOR` on the legacy
-scheme (uniform steps, per-station sums, closed-form atmosphere, the platform's sin/cos: none
+scheme (uniform steps, per-station sums, closed-form atmosphere, libm's sin/cos called: none
 of the default scheme's shortcuts, so the comparison bounds them together with the step
 error). Verdict: every deployment rate p, q, r within ``tolerance_dps`` and the deployment
 time within ``tolerance_s`` of the reference, and no sample whose status differs (a spurious

@@ -20,7 +20,7 @@ fn samples(path: &str) -> Vec<Sample> {
 }
 
 /// Options from `key=value,...`: scheme (scheduled|legacy, first), dt, tdt (node spacing),
-/// entry=FRACTIONxMULT, trig (libm|kernel), lookup (source|uniform: the stage's and the
+/// entry=FRACTIONxMULT, trig (libm|kernel; platform: the former name of libm), lookup (source|uniform: the stage's and the
 /// trajectory's tables), interp (linear|cubic: the flight condition between nodes),
 /// descent=R (long steps in the descent below |r| = R deg/s; 0: none). A configuration
 /// starts from the scheme's defaults, without the paper vehicle's `[integration]`.
@@ -62,7 +62,13 @@ fn options(cfg: &str) -> BatchOptions {
                     reentry_core::atmosphere::Evaluation::Tabulated
                 }
             }
-            "trig" => o.simulation.trig = if v == "libm" { Trig::Libm } else { Trig::Kernel },
+            "trig" => {
+                o.simulation.trig = if v == "libm" || v == "platform" {
+                    Trig::Libm
+                } else {
+                    Trig::Kernel
+                }
+            }
             "lookup" => {
                 let l = if v == "source" { Lookup::Source } else { Lookup::Uniform };
                 (o.simulation.lookup, o.trajectory_lookup) = (l, l);
