@@ -60,13 +60,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import numpy_baseline  # noqa: E402
 import reentry_mc as rm  # noqa: E402
 from reentry_mc import engine  # noqa: E402
 from reentry_mc.dispersions import DispersionSpec, sample_inputs, sobol_design, to_core_columns  # noqa: E402
 from reentry_mc.montecarlo import DEFAULT_CHUNK  # noqa: E402
 from reentry_mc.results import results_frame  # noqa: E402
-
-import numpy_baseline  # noqa: E402
 
 #: The targets of issue 12.
 TARGET_10K_S = 3.0

@@ -136,7 +136,7 @@ class Model:
     def stations(self) -> int:
         return self.x.shape[1]
 
-    def take(self, idx: np.ndarray) -> "Model":
+    def take(self, idx: np.ndarray) -> Model:
         """The model of the samples ``idx`` only."""
         m = copy.copy(self)
         for k in ("x", "arm", "yaw_w", "pitch_w", "x_cg", "k_pot"):

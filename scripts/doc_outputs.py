@@ -248,7 +248,7 @@ def align(expected: list[str], got: list[str]) -> list[int | tuple[int, int]] | 
     """For each expected line, the printed line it matches (or, for ``...``, the range it
     stands for); None when the output does not match."""
 
-    @functools.lru_cache(maxsize=None)
+    @functools.cache
     def go(i: int, j: int):
         if i == len(expected):
             return () if j == len(got) else None

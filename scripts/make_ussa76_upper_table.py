@@ -65,9 +65,8 @@ import pathlib
 import sys
 
 import numpy as np
-from scipy.integrate import cumulative_simpson
-
 import ussa1976
+from scipy.integrate import cumulative_simpson
 from ussa1976 import constants as C
 
 REPO = pathlib.Path(__file__).resolve().parents[1]

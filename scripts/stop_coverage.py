@@ -102,7 +102,7 @@ def simulate(rule: StopRule | str, ppf, max_n: int, runs: int, seed: int, *, fix
         prev = n
         r = tolerance_rank(n, rule.coverage, rule.confidence) if fixed else rule.rank_at(j, looks)
 
-        def at(i: int) -> np.ndarray:  # the order statistic of 0-based ascending index i among the n samples
+        def at(i: int, t=t, n=n) -> np.ndarray:  # the order statistic of 0-based ascending index i among the n samples
             return t[:, m - (n - i)]
 
         if r is None:

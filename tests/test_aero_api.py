@@ -6,7 +6,6 @@ import math
 import os
 
 import numpy as np
-import pandas as pd
 import pytest
 
 import reentry_mc as rm
@@ -16,7 +15,7 @@ DATA = os.path.join(os.path.dirname(__file__), "..", "crates", "reentry_core", "
 
 def rows(path):
     with open(path) as f:
-        lines = [l for l in f if l.strip() and not l.startswith("#")]
+        lines = [ln for ln in f if ln.strip() and not ln.startswith("#")]
     return list(csv.DictReader(lines))
 
 

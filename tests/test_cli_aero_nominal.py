@@ -1,6 +1,5 @@
 """`reentry-mc aero` and `reentry-mc nominal` from the command line."""
 
-import os
 import subprocess
 import sys
 
@@ -23,7 +22,7 @@ def test_aero_prints_the_tables_and_writes_plots(tmp_path):
         png = tmp_path / "figs" / f"{name}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # the printed C_N at alpha 90, M 2 equals the API's value
-    line = next(l for l in r.stdout.split("\nC_N")[1].splitlines() if l.startswith("90.0000"))
+    line = next(ln for ln in r.stdout.split("\nC_N")[1].splitlines() if ln.startswith("90.0000"))
     cn = float(line.split()[5])  # columns: alpha, M=0.1, 0.5, 0.8, 1.2, 2
     assert cn == pytest.approx(rm.aero.static(None, 90.0, 2.0).cn[0], abs=1e-4)
 

@@ -187,7 +187,7 @@ def test_every_output_column_has_its_accuracy_in_convergence_md():
     head = "## Each column's accuracy at the default steps"
     assert head in text
     section = text[text.index(head) :].split("\n## ", 1)[0]
-    rows = [ln for ln in section.splitlines() if ln.startswith("| `") or ln.startswith("| **`")]
+    rows = [ln for ln in section.splitlines() if ln.startswith(("| `", "| **`"))]
     names = [n for ln in rows for n in re.findall(r"`([a-z_*]+)`", ln.split("|")[1])]
     missing = [c for c in OUTPUT_COLUMNS if c not in TEXT_COLUMNS and not any(fnmatch(c, n) for n in names)]
     assert not missing, missing

@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+
 from conftest import doc_outputs_module
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -23,7 +23,7 @@ import reentry_mc as rm
 from reentry_mc.dispersions import DispersionSpec, default_toml
 from reentry_mc.errors import InvalidParameterError
 from reentry_mc.parachute import parachute_outcome
-from reentry_mc.results import INPUT_COLUMNS, PARACHUTE_COLUMNS, PARACHUTE_INPUT_COLUMNS, OUTPUT_COLUMNS
+from reentry_mc.results import INPUT_COLUMNS, OUTPUT_COLUMNS, PARACHUTE_COLUMNS, PARACHUTE_INPUT_COLUMNS
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 CHUTE = {"cds_m2": 2.0, "d0_m": 2.0, "cx": 1.5, "x1": 0.8, "fill_constant": 10.0}

@@ -17,9 +17,9 @@ import pytest
 from scipy import stats
 
 import reentry_mc as rm
-from reentry_mc.stats import sensitivity
 from reentry_mc.dispersions import PARAMETERS, DispersionSpec, nominal_values, sobol_design, sobol_problem
 from reentry_mc.report import build_report
+from reentry_mc.stats import sensitivity
 
 V = rm.Vehicle.paper()
 P_MIN = 1e-3

@@ -134,7 +134,7 @@ def test_sample_i_draws_the_same_uniforms_at_every_point(tiny):
     # and every other dispersed input is the same sample at every point
     cols = ["p0_dps", "theta0_deg", "cg_offset_m", "phib0_deg", "separation_side"]
     first = df[(df.design_point == 0) & (df.epistemic_point == 0)][cols].reset_index(drop=True)
-    for (dp, ep), g in df.groupby(["design_point", "epistemic_point"]):
+    for _key, g in df.groupby(["design_point", "epistemic_point"]):
         pd.testing.assert_frame_equal(g[cols].reset_index(drop=True), first, check_exact=True)
 
 

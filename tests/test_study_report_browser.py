@@ -10,7 +10,6 @@ import pytest
 
 import reentry_mc as rm
 from reentry_mc.study_report import build_study_report
-
 from test_report_browser import CHROMEDRIVER, CHROMIUM, HEIGHT, _screenshot, browser, check_page  # noqa: F401
 
 pytestmark = pytest.mark.skipif(

@@ -31,7 +31,7 @@ REQ = {"coverage": 0.99, "confidence": 0.90}
 # --------------------------------------------------------------------------- independent binomials
 def binom_cdf_exact(k: int, n: int, p: Fraction) -> Fraction:
     """P(Binomial(n, p) <= k), exactly."""
-    return sum((math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(0, k + 1)), Fraction(0))
+    return sum((math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(k + 1)), Fraction(0))
 
 
 def rank_brute(n: int, p: Fraction, c: Fraction) -> int | None:
@@ -125,7 +125,7 @@ def test_pass_by_the_tolerance_bound_is_pass_by_clopper_pearson():
     """For every k outside a max limit: x_(r) <= limit  <=>  CP upper bound of k/n <= 1 - coverage."""
     for n in (230, 250, 400, 1000):
         r = rank_brute(n, Fraction(99, 100), Fraction(9, 10))
-        for k in range(0, 15):
+        for k in range(15):
             x = np.concatenate([np.linspace(0.0, 1.0, n - k), np.full(k, 2.0)])  # k values above the limit 1.5
             df = pd.DataFrame({"status": ["ok"] * n, "mach_deploy": x})
             df.attrs["design"] = "random"

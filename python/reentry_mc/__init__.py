@@ -22,7 +22,7 @@ import sys as _sys
 import types as _types
 from importlib import import_module as _import_module
 
-from ._core import __version__
+from ._core import __version__ as __version__
 
 # Attributes resolved on first use (PEP 562), so that `import reentry_mc` and the
 # command line start fast; `from reentry_mc import X` works as usual.

@@ -6,11 +6,10 @@ vehicle document that does not parse, ``TableError`` for a malformed table; a bu
 core is a ``ReentryError`` whose message starts with "internal error".
 """
 
-from typing import Any, Optional, Union, final
+from typing import Any, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
-from typing_extensions import TypeAlias
 
 __version__: str
 __all__ = [
@@ -60,8 +59,8 @@ class InvalidParameterError(ReentryError):
 
 class ConfigError(ReentryError):
     what: str
-    key: Optional[str]
-    line: Optional[int]
+    key: str | None
+    line: int | None
     reason: str
 
 class TableError(ReentryError):
@@ -70,17 +69,17 @@ class TableError(ReentryError):
 
 @final
 class CoreVehicle:
-    def __new__(cls, config_json: str) -> "CoreVehicle": ...
+    def __new__(cls, config_json: str) -> CoreVehicle: ...
     def derived(self) -> dict[str, float]: ...
-    def default_steps(self, scheme: Optional[str] = None) -> tuple[float, float]: ...
+    def default_steps(self, scheme: str | None = None) -> tuple[float, float]: ...
     def deployment(self) -> str: ...
     def local_diameter(self, x_m: _F64) -> _F64: ...
     def static_coefficients(
-        self, alpha_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64] = None, x_ref_m: Optional[float] = None
+        self, alpha_rad: _F64, mach: _F64, reynolds_per_m: _F64 | None = None, x_ref_m: float | None = None
     ) -> dict[str, _F64]: ...
-    def crossflow_drag(self, mach_c: _F64, re_c: Optional[_F64] = None) -> _F64: ...
+    def crossflow_drag(self, mach_c: _F64, re_c: _F64 | None = None) -> _F64: ...
     def pitch_damping(
-        self, alpha_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64] = None, x_cg_m: Optional[float] = None
+        self, alpha_rad: _F64, mach: _F64, reynolds_per_m: _F64 | None = None, x_cg_m: float | None = None
     ) -> _F64: ...
     def yaw_moment(
         self,
@@ -91,17 +90,17 @@ class CoreVehicle:
         r_rad_s: _F64,
         separation_side: _F64,
         cs_scale: _F64,
-        x_cg_m: Optional[float] = None,
+        x_cg_m: float | None = None,
     ) -> _F64: ...
     def roll_moment(
-        self, alpha_rad: _F64, phib_rad: _F64, mach: _F64, reynolds_per_m: Optional[_F64], cg_dy_m: _F64, cg_dz_m: _F64
+        self, alpha_rad: _F64, phib_rad: _F64, mach: _F64, reynolds_per_m: _F64 | None, cg_dy_m: _F64, cg_dz_m: _F64
     ) -> _F64: ...
     def moments(self, states: _F64, sample: dict[str, float], x_cg_m: float) -> _F64: ...
 
-def limits() -> dict[str, dict[str, Union[float, str, None]]]: ...
-def parameters() -> list[dict[str, Union[float, str, None]]]: ...
+def limits() -> dict[str, dict[str, float | str | None]]: ...
+def parameters() -> list[dict[str, float | str | None]]: ...
 def paper_vehicle_json() -> str: ...
-def vehicle_toml_to_json(text: str, base_dir: Optional[str] = None) -> str: ...
+def vehicle_toml_to_json(text: str, base_dir: str | None = None) -> str: ...
 def resolve_table_files(config_json: str, base_dir: str) -> str: ...
 def vehicle_schema() -> dict[str, Any]: ...
 def builtin_tables() -> list[str]: ...
@@ -113,10 +112,10 @@ def trajectory(
     mass_scale: float = 1.0,
     drag_scale: float = 1.0,
     density_scale: float = 1.0,
-    flight_path_deg: Optional[float] = None,
-    dt_s: Optional[float] = None,
+    flight_path_deg: float | None = None,
+    dt_s: float | None = None,
     stop_altitude_m: float = 0.0,
-    scheme: Optional[str] = None,
+    scheme: str | None = None,
 ) -> dict[str, _F64]: ...
 def sample_columns() -> list[str]: ...
 def output_columns() -> list[str]: ...
@@ -126,21 +125,21 @@ def nominal_sample(vehicle: CoreVehicle) -> dict[str, float]: ...
 def run_batch(
     vehicle: CoreVehicle,
     columns: dict[str, _F64],
-    history: Optional[npt.NDArray[np.bool_]] = None,
-    dt_s: Optional[float] = None,
-    trajectory_dt_s: Optional[float] = None,
+    history: npt.NDArray[np.bool_] | None = None,
+    dt_s: float | None = None,
+    trajectory_dt_s: float | None = None,
     history_every: int = 1,
-    threads: Optional[int] = None,
-    scheme: Optional[str] = None,
+    threads: int | None = None,
+    scheme: str | None = None,
     model: str = "7state",
-    wind: Optional[tuple[_F64, _F64, _F64]] = None,
-) -> tuple[dict[str, Union[np.ndarray, list[str]]], list[tuple[int, _F64, _F64]]]: ...
+    wind: tuple[_F64, _F64, _F64] | None = None,
+) -> tuple[dict[str, np.ndarray | list[str]], list[tuple[int, _F64, _F64]]]: ...
 def time_stages(
     vehicle: CoreVehicle,
     columns: dict[str, _F64],
-    dt_s: Optional[float] = None,
-    trajectory_dt_s: Optional[float] = None,
-    scheme: Optional[str] = None,
+    dt_s: float | None = None,
+    trajectory_dt_s: float | None = None,
+    scheme: str | None = None,
 ) -> dict[str, float]: ...
 
 # the sampler's arithmetic (reentry_core::sampling) and the build

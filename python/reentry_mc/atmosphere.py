@@ -3,8 +3,6 @@ and its inverse in pressure: the pressure altitude (:func:`pressure_altitude`)."
 
 from __future__ import annotations
 
-from typing import Union
-
 import numpy as np
 
 from . import _core
@@ -13,7 +11,7 @@ __all__ = ["atmosphere", "pressure_altitude", "ATMOSPHERE_KEYS", "MIN_ALTITUDE_M
 
 ATMOSPHERE_KEYS = ("temperature_k", "pressure_pa", "density_kg_m3", "speed_of_sound_m_s", "dynamic_viscosity_pa_s")
 
-Number = Union[float, int, np.floating, np.integer]
+Number = float | int | np.floating | np.integer
 
 #: The altitude range of the model, m (the core's ``limits::MIN_ALTITUDE_M``, ``MAX_ALTITUDE_M``).
 MIN_ALTITUDE_M, MAX_ALTITUDE_M = (float(_core.limits()["altitude_m"][k]) for k in ("low", "high"))

@@ -85,7 +85,6 @@ OPTIONS = {
     "by": "--by",
     "limits": "--limits",
     "thresholds": "--thresholds",
-    "sample": "--sample",
     "samples": "--sample",
     "n_base": "--sobol-base",
     "point": "--point",

@@ -49,8 +49,9 @@ import math
 import os
 import re
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -530,17 +531,17 @@ class DispersionSpec:
         self._base = base
 
     @classmethod
-    def default(cls, vehicle: Vehicle | None = None) -> "DispersionSpec":
+    def default(cls, vehicle: Vehicle | None = None) -> DispersionSpec:
         """The default dispersions around the vehicle's nominal case (docs/dispersions.md)."""
         return cls({}, base="default", vehicle=vehicle)
 
     @classmethod
-    def nominal(cls, vehicle: Vehicle | None = None) -> "DispersionSpec":
+    def nominal(cls, vehicle: Vehicle | None = None) -> DispersionSpec:
         """No dispersion: every parameter fixed at the vehicle's nominal value."""
         return cls({}, base="nominal", vehicle=vehicle)
 
     @classmethod
-    def from_toml(cls, path: str | os.PathLike[str], vehicle: Vehicle | None = None) -> "DispersionSpec":
+    def from_toml(cls, path: str | os.PathLike[str], vehicle: Vehicle | None = None) -> DispersionSpec:
         """Read a dispersions file: ``[dispersions.<name>]`` tables (or top-level tables)
         and an optional top-level ``base = "default" | "nominal"`` (default ``"default"``)."""
         path = os.fspath(path)
@@ -577,7 +578,7 @@ class DispersionSpec:
             raise with_path(e, path) from None
 
     @classmethod
-    def from_metadata(cls, meta: Mapping[str, Any], vehicle: Vehicle | None = None) -> "DispersionSpec":
+    def from_metadata(cls, meta: Mapping[str, Any], vehicle: Vehicle | None = None) -> DispersionSpec:
         """The specification a results file was run with (format 1 files stored only the
         dispersed parameters; the others were at nominal)."""
         return cls(meta.get("dispersions") or {}, base="nominal", vehicle=vehicle, source="metadata")

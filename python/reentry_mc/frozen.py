@@ -46,10 +46,10 @@ class FrozenDict(dict):
     __slots__ = ()
     __setitem__ = __delitem__ = __ior__ = clear = pop = popitem = setdefault = update = _read_only
 
-    def __copy__(self) -> "FrozenDict":
+    def __copy__(self) -> FrozenDict:
         return self
 
-    def __deepcopy__(self, memo: dict[int, Any]) -> "FrozenDict":
+    def __deepcopy__(self, memo: dict[int, Any]) -> FrozenDict:
         return self
 
     def __reduce__(self) -> tuple[type, tuple[dict[Any, Any]]]:
@@ -64,10 +64,10 @@ class FrozenList(list):
         reverse
     ) = _read_only
 
-    def __copy__(self) -> "FrozenList":
+    def __copy__(self) -> FrozenList:
         return self
 
-    def __deepcopy__(self, memo: dict[int, Any]) -> "FrozenList":
+    def __deepcopy__(self, memo: dict[int, Any]) -> FrozenList:
         return self
 
     def __reduce__(self) -> tuple[type, tuple[list[Any]]]:
@@ -123,14 +123,14 @@ class RunMetadata(dict):
         for k, v in dict(*args, **kwargs).items():
             self[k] = v
 
-    def __ior__(self, other: Any) -> "RunMetadata":
+    def __ior__(self, other: Any) -> RunMetadata:
         self.update(other)
         return self
 
-    def __copy__(self) -> "RunMetadata":
+    def __copy__(self) -> RunMetadata:
         return RunMetadata(self, run_keys=self._run_keys)
 
-    def __deepcopy__(self, memo: dict[int, Any]) -> "RunMetadata":
+    def __deepcopy__(self, memo: dict[int, Any]) -> RunMetadata:
         import copy
 
         return RunMetadata({k: copy.deepcopy(v, memo) for k, v in self.items()}, run_keys=self._run_keys)

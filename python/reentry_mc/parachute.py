@@ -35,7 +35,7 @@ NaN, as are those of every sample that did not deploy.
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 import pandas as pd

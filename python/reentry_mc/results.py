@@ -28,8 +28,9 @@ import os
 import shutil
 import sys
 import tempfile
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Iterable, Iterator, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -537,7 +538,7 @@ class ResultsWriter:
             raise RuntimeError("set_metadata needs a ResultsWriter(final_metadata=True) inside its with block")
         self._writer.add_key_value_metadata({METADATA_KEY: metadata_json(meta).encode()})
 
-    def __enter__(self) -> "ResultsWriter":
+    def __enter__(self) -> ResultsWriter:
         with self._stack as stack:
             tmp = stack.enter_context(atomic_path(self.path, option=self._option))
             self._writer = pq.ParquetWriter(
@@ -668,7 +669,7 @@ class HistoriesWriter:
         self._ctx = atomic_path(self.path, folder=True, option=option)
         self._tmp: str | None = None
 
-    def __enter__(self) -> "HistoriesWriter":
+    def __enter__(self) -> HistoriesWriter:
         self._tmp = self._ctx.__enter__()
         return self
 

@@ -74,8 +74,9 @@ import math
 import os
 import re
 import sys
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 from . import _core
 from .dispersions import DISTRIBUTIONS, PARAMETERS, DispersionSpec
@@ -521,7 +522,7 @@ class Study:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def from_toml(cls, path: str | os.PathLike[str]) -> "Study":
+    def from_toml(cls, path: str | os.PathLike[str]) -> Study:
         """Read and resolve a study file (relative paths in it: to its folder)."""
         path = os.fspath(path)
         try:
@@ -551,7 +552,7 @@ class Study:
         base_dir: str | os.PathLike[str] | None = None,
         source: str | None = None,
         text: str = "",
-    ) -> "Study":
+    ) -> Study:
         """Resolve a study from the content of a study file (nested dicts); relative paths
         are read against ``base_dir`` (default: the working directory)."""
         folder = os.fspath(base_dir) if base_dir is not None else os.getcwd()

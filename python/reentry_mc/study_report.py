@@ -27,7 +27,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .study import labels_of
 from .stats.study import (
     DEFAULT_BOOTSTRAP,
     design_differences,
@@ -36,6 +35,7 @@ from .stats.study import (
     point_quantiles,
     verify_study,
 )
+from .study import labels_of
 
 __all__ = ["build_study_report", "HEADLINE_QUANTITY"]
 
@@ -376,7 +376,7 @@ def build_study_report(
         )
     )
     pbox_html = []
-    for i, (v, q) in enumerate(zip(views, quantiles)):
+    for i, (v, _q) in enumerate(zip(views, quantiles)):
         boxes = {d: pbox(df, v["quantity"], design_point=d, upper=v["upper"]) for d in range(min(D, sp.MAX_PANELS))}
         key = f"pbox_{i}"
         figures[key] = _png(sp.pbox(boxes, st, title=v["label"], limit=v["limits"], coverage=cov, upper=v["upper"]))

@@ -25,7 +25,8 @@ import copy
 import json
 import math
 import os
-from typing import TYPE_CHECKING, Any, Mapping
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 from . import _core
 from .errors import ConfigError, ReentryError, config_error, invalid, with_path
@@ -81,7 +82,7 @@ class Vehicle:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def paper(cls) -> "Vehicle":
+    def paper(cls) -> Vehicle:
         """The reconstructed vehicle of the paper (docs/paper_vehicle.md)."""
         return cls(json.loads(_core.paper_vehicle_json()))
 
@@ -105,7 +106,7 @@ class Vehicle:
         return template_text(cfg)
 
     @classmethod
-    def from_toml_text(cls, text: str, *, base_dir: str | os.PathLike[str] | None = None) -> "Vehicle":
+    def from_toml_text(cls, text: str, *, base_dir: str | os.PathLike[str] | None = None) -> Vehicle:
         """Build from the text of a vehicle TOML file (table files relative to ``base_dir``,
         default the working directory); errors name the key and the line."""
         folder = os.fspath(base_dir) if base_dir is not None else os.getcwd()
@@ -115,7 +116,7 @@ class Vehicle:
             raise config_error("vehicle", e.reason, key=e.key, line=e.line) from None
 
     @classmethod
-    def from_toml(cls, path: str | os.PathLike[str]) -> "Vehicle":
+    def from_toml(cls, path: str | os.PathLike[str]) -> Vehicle:
         """Read a vehicle TOML file; errors name the file, the key and the allowed range
         (for a table file: the CSV file, its line and its column). Table files are read
         relative to the vehicle file's folder."""
@@ -140,7 +141,7 @@ class Vehicle:
         return v
 
     @classmethod
-    def from_json(cls, text: str) -> "Vehicle":
+    def from_json(cls, text: str) -> Vehicle:
         """Build from the JSON form (as stored in parquet metadata)."""
         return cls(json.loads(text))
 
@@ -155,7 +156,7 @@ class Vehicle:
         return self._config.get(name) is not None
 
     @property
-    def core(self) -> "_core.CoreVehicle":
+    def core(self) -> _core.CoreVehicle:
         """The compiled core's vehicle (for the engine and aero layers)."""
         return self._core
 
@@ -216,7 +217,7 @@ class Vehicle:
 
     def with_deployment(
         self, trigger: str = "pressure_altitude", value: float | None = None, *, delay_s: float = 0.0
-    ) -> "Vehicle":
+    ) -> Vehicle:
         """A new vehicle whose ``[deployment]`` is replaced: ``trigger`` (one of
         :data:`TRIGGER_KEYS`), its threshold ``value`` (m, s after the entry interface, Mach
         or Pa; None: the default, 4572 m for ``pressure_altitude``) and ``delay_s`` to line stretch.
@@ -238,7 +239,7 @@ class Vehicle:
         """Derived quantities: c.g., lengths, areas, volume, fineness (SI)."""
         return dict(self._core.derived())
 
-    def check(self) -> "VehicleCheck":
+    def check(self) -> VehicleCheck:
         """Derived data and warnings (``reentry-mc vehicle check``): the c.g. and the trim
         point at 90 deg, areas, planform, fineness, inertia ratios, C_N, C_m, dC_m/dalpha
         and the trim angle at alpha = 90 deg over Mach 0.3-5, and warnings (statically
@@ -266,7 +267,7 @@ class Vehicle:
             write_text(path, text)
         return text
 
-    def replace(self, **sections: Mapping[str, Any]) -> "Vehicle":
+    def replace(self, **sections: Mapping[str, Any]) -> Vehicle:
         """A new vehicle with the given sections updated key by key.
 
         >>> v = Vehicle.paper().replace(cg={"dz_m": 0.01}, aero={"roll_device": True})
@@ -298,7 +299,7 @@ class Vehicle:
         return f"Vehicle(name={self.name!r}, mass_kg={m['mass_kg']}, length_m={self.derived['length_m']:.3f})"
 
 
-def as_vehicle(v: "Vehicle | None") -> "Vehicle":
+def as_vehicle(v: Vehicle | None) -> Vehicle:
     """``v`` itself, or the paper vehicle for None; InvalidParameterError for anything else."""
     if v is None:
         return Vehicle.paper()

@@ -20,8 +20,9 @@ from __future__ import annotations
 import csv
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -62,7 +63,7 @@ class WindProfile:
                 )
 
     @classmethod
-    def calm(cls) -> "WindProfile":
+    def calm(cls) -> WindProfile:
         """Still air."""
         return cls()
 
@@ -72,7 +73,7 @@ class WindProfile:
         return all(x == 0.0 for x in self.wind_east_m_s + self.wind_north_m_s)
 
     @classmethod
-    def from_csv(cls, path: str | os.PathLike[str]) -> "WindProfile":
+    def from_csv(cls, path: str | os.PathLike[str]) -> WindProfile:
         """Read a profile file (columns :data:`COLUMNS`, a header row, ``#`` comments)."""
         p = os.fspath(path)
         try:
@@ -117,7 +118,7 @@ class WindProfile:
         return cls(tuple(cols[0]), tuple(cols[1]), tuple(cols[2]), source=p)
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "WindProfile":
+    def from_dict(cls, d: Mapping[str, Any]) -> WindProfile:
         """The profile of :meth:`to_dict` (as a results file's metadata stores it)."""
         return cls(*(tuple(float(x) for x in d.get(c, ())) for c in COLUMNS), source=str(d.get("source", CALM)))
 

@@ -36,8 +36,6 @@ _ALTITUDE_STEPS_M = (1000.0, 2000.0, 5000.0, 10000.0, 20000.0)
 def _altitude_axis(ax, rates: pd.DataFrame) -> None:
     """Label the top of ``ax`` with the flight's altitude at its first pass through round values."""
     t = rates["t_to_deploy_s"].to_numpy()
-    # the run's band at deployment is drawn just right of 0, beside the flight's value at 0
-    dx = RUN_MARKER_OFFSET * (float(t.max() - t.min()) if t.size else 1.0)
     h = np.minimum.accumulate(rates["altitude_m"].to_numpy())  # first passage on the way down
     lo, hi = float(h[-1]), float(h[0])
     step = next((s for s in _ALTITUDE_STEPS_M if (hi - lo) / s <= 8), _ALTITUDE_STEPS_M[-1])

@@ -17,7 +17,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import matplotlib
 
@@ -219,7 +220,7 @@ def replay_rates(
             ax.plot(nominal_history["t_s"], nominal_history[col], color="0.6", lw=0.8, ls="--", label="nominal")
         if len(history):
             ax.plot(history["t_s"], history[col], color="C3", lw=0.9, label=f"sample {int(history['sample'].iloc[0])}")
-        for c, name in _EVENTS:
+        for c, _name in _EVENTS:
             tv = row.get(c)
             if tv is not None and np.isfinite(tv):
                 ax.axvline(tv, color="0.3", lw=0.6, ls=":")
@@ -265,7 +266,7 @@ def worst_histories(
     labels = dict(labels or {})
     for ax, col, lab in zip(axes, ("abs_p_dps", "abs_q_dps", "abs_r_dps"), ("|p| (roll)", "|q| (pitch)", "|r| (yaw)")):
         others = 0
-        for i, (s, h) in enumerate(items):
+        for i, (_s, h) in enumerate(items):
             if i >= highlight:
                 ax.plot(
                     h[axis],

@@ -12,7 +12,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import matplotlib
 
@@ -219,7 +220,7 @@ def drivers(quantiles: pd.DataFrame, study: Mapping[str, Any], *, title: str, la
     colors: dict[str, str] = {}
     for j, a in enumerate(ivals):
         ax = axs[0, j]
-        for d, g in quantiles.groupby("design_point", sort=True):
+        for _d, g in quantiles.groupby("design_point", sort=True):
             groups: dict[str, list[tuple[float, float]]] = {}
             for e, y in zip(g["epistemic_point"], g["estimate"]):
                 groups.setdefault(_alt_key(study, int(e)), []).append(

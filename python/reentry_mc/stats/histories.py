@@ -23,7 +23,7 @@ resolved in (:mod:`reentry_mc.body_rates`; what a flight is compared in, docs/fl
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd

@@ -20,9 +20,9 @@ import pandas as pd
 from .intervals import (
     CI_METHODS,
     check_confidence,
-    clopper_pearson,
     check_percentiles,
     check_thresholds,
+    clopper_pearson,
     mean_ci_of,
     percentile_ci_of_sorted,
     std_ci_of,

@@ -68,8 +68,9 @@ import numbers
 import os
 import re
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -301,7 +302,7 @@ def _parse(data: Mapping[str, Any], *, text: str = "", path: str | None = None) 
 
     extra = sorted(set(data) - {"requirement", "limits"})
     if extra:
-        raise err(extra[0], f"unknown top-level key (allowed: [requirement], [limits])", extra[0], None)
+        raise err(extra[0], "unknown top-level key (allowed: [requirement], [limits])", extra[0], None)
     req = data.get("requirement")
     if not isinstance(req, Mapping):
         raise err(
