@@ -119,7 +119,7 @@ def test_run_then_stats(tmp_path, launcher):
     bad = int((df["status"] != "ok").sum())
     assert 0 < bad < n and bad == int((df["q0_dps"] == 3000.0).sum())
 
-    s = cli(["stats", "runs.parquet"], tmp_path, launcher)
+    s = cli(["stats", "runs.parquet", "--thresholds", "30,60"], tmp_path, launcher)
     assert s.returncode == 0, s.stderr
     out = s.stdout
     assert f"seed {seed}, n {n}" in out
@@ -128,10 +128,21 @@ def test_run_then_stats(tmp_path, launcher):
     got_counts = {k: int(v) for k, v in (item.rsplit(" ", 1) for item in status_line[len("status: ") :].split(", "))}
     assert got_counts == counts
 
-    want = rm.yaw_rate_statistics(pd.read_parquet(tmp_path / "runs.parquet")).set_index("statistic")
+    want = rm.yaw_rate_statistics(pd.read_parquet(tmp_path / "runs.parquet"), thresholds=[30, 60]).set_index(
+        "statistic"
+    )
     rows = _parse_yaw_table(out)
     assert list(rows) == list(want.index)
-    for stat in ("mean", "std", "min", "P50", "P90", "max", "P(|r| > 60 deg/s)", "P(|r| > 30 deg/s)"):
+    for stat in (
+        "mean",
+        "std",
+        "min",
+        "P50",
+        "P90",
+        "max",
+        "P(|r| > 60 deg/s | ok)",
+        "P(|r| > 30 deg/s or failed)",
+    ):
         v, lo, hi, unit = rows[stat]
         w = want.loc[stat]
         assert unit == w["unit"], stat
@@ -142,7 +153,9 @@ def test_run_then_stats(tmp_path, launcher):
     assert rows["mean"][0] == _g4(r.mean())
     assert rows["max"][0] == _g4(r.max())
     assert rows["P50"][0] == _g4(np.percentile(r, 50))
-    assert rows["P(|r| > 60 deg/s)"][0] == _g4(np.mean(r > 60.0))
+    assert rows["P(|r| > 60 deg/s | ok)"][0] == _g4(np.mean(r > 60.0))
+    assert rows["P(|r| > 60 deg/s or failed)"][0] == _g4((np.sum(r > 60.0) + bad) / n)  # a failed sample exceeds
+    assert "estimator NumPy's 'linear'" in out
 
 
 def test_run_with_histories(tmp_path):

@@ -10,24 +10,30 @@ CI installs chromium and chromium-driver (``.ci/run``); elsewhere the test is sk
 they are missing.
 """
 
+import importlib.util
 import os
 import shutil
+from pathlib import Path
 
 import pytest
 
 import reentry_mc as rm
 from reentry_mc.report import build_report
 
-#: The first screen of the issue: a 1400 x 900 px browser viewport.
+#: The first screen of the report: a 1400 x 900 px browser viewport.
 WIDTH, HEIGHT = 1400, 900
+
+_spec = importlib.util.spec_from_file_location(
+    "browser_check", Path(__file__).resolve().parents[1] / "scripts" / "browser_check.py"
+)
+browser_check = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(browser_check)
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CHROMEDRIVER = shutil.which("chromedriver")
 webdriver = pytest.importorskip("selenium.webdriver", reason="selenium (the test extra) is not installed")
-pytestmark = pytest.mark.skipif(
-    CHROMIUM is None or CHROMEDRIVER is None,
-    reason="headless Chromium is not installed (apt-get install -y chromium chromium-driver)",
-)
+MISSING = browser_check.missing_reason()
+pytestmark = pytest.mark.skipif(MISSING is not None, reason=MISSING or "")
 
 
 @pytest.fixture(scope="module")
@@ -121,10 +127,11 @@ def test_first_screen_shows_the_verdict(browser, pages, name):
     text = got["box"]["text"]
     if name == "limits":
         assert "FAIL" in text or "PASS" in text
-        for q in ("r_deploy_dps", "qbar_deploy_pa", "mach_deploy", "alpha_deploy_deg"):
+        for q in ("all limits jointly", "r_deploy_dps", "qbar_deploy_pa", "mach_deploy", "alpha_deploy_deg"):
             assert q in text
     else:
-        assert "P99 of |r|" in text and "P99.73 of |r|" in text and "P(|r| > 90 deg/s)" in text and "n = 120" in text
+        assert "P99 of |r|" in text and "P99.73 of |r|" in text and "n = 120" in text
+        assert "deg/s or failed)" in text and "deg/s | ok)" in text
     _screenshot(browser, pages / f"{name}.png")
     with open(pages / f"{name}.png", "rb") as f:
         assert f.read(8) == b"\x89PNG\r\n\x1a\n"

@@ -5,6 +5,8 @@
     reentry-mc verify runs.parquet --limits limits.toml   the verdict: PASS / FAIL / NOT ENOUGH SAMPLES
     reentry-mc replay runs.parquet --worst 10 --by r_deploy_dps   rerun the worst cases with their full histories
     reentry-mc report runs.parquet -o report.html [--limits limits.toml]   the designer's report
+    reentry-mc study study.toml -o study.ds     every point of a study (design x epistemic), on the same samples
+    reentry-mc compare runs.parquet --flight flight.csv [-o compare.html]   one flight against the prediction
     reentry-mc nominal [--plot nominal.png]     the paper's nominal case (Fig. 16)
     reentry-mc aero [--vehicle my.toml] [--plot DIR]   coefficient tables (Figs. 3-6, 8)
     reentry-mc dispersions > my_dispersions.toml       the default dispersions, as an editable file
@@ -13,7 +15,8 @@
 
 Errors are one line on stderr in the command line's own terms (its options, the user's
 files and keys), with exit code 2 (``verify`` exits 3 for FAIL and 4 for NOT ENOUGH
-SAMPLES; ``replay`` exits 5 when a rerun differs from the file); Ctrl-C, SIGTERM and SIGHUP stop a run cleanly with
+SAMPLES; ``replay`` exits 5 when a rerun differs from the file; ``run --until`` exits 6 when it
+stopped at ``--max-n`` without meeting its rule, its file written); Ctrl-C, SIGTERM and SIGHUP stop a run cleanly with
 exit code 128 + the signal number and leave no partial output file. No output ever
 replaces an existing file without ``--force``, and none ever replaces one of the
 command's own inputs.
@@ -37,6 +40,9 @@ EXIT_FAIL = 3
 EXIT_NOT_ENOUGH = 4
 #: ``replay``: a rerun sample differs from its row in the results file.
 EXIT_MISMATCH = 5
+#: ``run --until``: the run stopped at ``--max-n`` before its rule was met (the file is
+#: written and complete; the answer is not as tight as the rule asked).
+EXIT_UNTIL_NOT_MET = 6
 #: A stop by a signal exits with 128 + its number (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).
 EXIT_SIGNAL_BASE = 128
 EXIT_INTERRUPTED = EXIT_SIGNAL_BASE + signal.SIGINT
@@ -78,7 +84,17 @@ OPTIONS = {
     "worst": "--worst",
     "by": "--by",
     "limits": "--limits",
+    "thresholds": "--thresholds",
+    "sample": "--sample",
+    "samples": "--sample",
+    "n_base": "--sobol-base",
+    "point": "--point",
+    "flight": "--flight",
+    "deploy_time_s": "--deploy-time",
 }
+#: API arguments that hold the command's results file (the positional RESULTS): an error
+#: about one names the file the user gave.
+_RESULTS_ARGUMENTS = ("df", "results", "path")
 #: API words in messages, and what the command line calls them (a word that is part of a
 #: dotted vehicle-file key, such as ``integration.dt_s``, stays the key).
 _API_WORDS = [
@@ -88,12 +104,20 @@ _API_WORDS = [
     (r"client=", "--scheduler"),
     (r"\bout=", "-o"),
     (r"histories_out=", "--histories"),
+    (r"deploy_time_s=T\b", "--deploy-time T"),
+    (r"deploy_time_s=", "--deploy-time "),
     (r"(?<![.\w])sobol_base\b", "--sobol-base"),
     (r"(?<![.\w])second_order\b", "--second-order"),
     (r"(?<![.\w])dt_s\b", "--dt"),
     (r"(?<![.\w])trajectory_dt_s\b", "--trajectory-dt"),
     (r"model='6dof'", "--model 6dof"),
     (r"model='7state'", "--model 7state"),
+    (r"(?<![.\w])n_base\b", "--sobol-base"),
+    (r"None, 'all'", "'all'"),
+    (r"a list of sample indices", "indices i,j,k"),
+    (r"\ba results DataFrame\b", "a results file"),
+    (r"\ba results frame\b", "a results file"),
+    (r"\bdesign='random'", "--design random"),
 ]
 
 
@@ -111,15 +135,22 @@ def _ignore_signals() -> None:
         signal.signal(s, signal.SIG_IGN)
 
 
-def _cli_words(text: str) -> str:
+def _cli_words(text: str, results: str | None = None) -> str:
     for pat, rep in _API_WORDS:
         text = re.sub(pat, rep, text)
+    if results is not None:  # a parameter holding the results: the file the user gave
+        text = re.sub(rf"\binvalid (?:{'|'.join(_RESULTS_ARGUMENTS)}):", lambda m: f"invalid {results}:", text)
     return text
 
 
-def user_message(e: BaseException) -> str:
-    """One line for the user, in the command line's terms (its options, plain words)."""
+def user_message(e: BaseException, a=None) -> str:
+    """One line for the user, in the command line's terms (its options, its files, plain
+    words); ``a``: the parsed arguments, whose RESULTS file an error about the results names."""
     from .errors import InvalidParameterError, OutputError, plain_os_error
+
+    results = getattr(a, "results", None)
+    if isinstance(e, InvalidParameterError) and getattr(e, "field", None) in _RESULTS_ARGUMENTS and results:
+        return _cli_words(f"invalid {results}: {e.value} (allowed: {e.allowed})")
 
     if isinstance(e, OutputError):
         opt = OPTIONS.get(e.option, e.option)
@@ -137,7 +168,7 @@ def user_message(e: BaseException) -> str:
         return _cli_words(f"invalid {OPTIONS[e.field]}: {e.value} (allowed: {e.allowed})")
     if isinstance(e, OSError):
         return plain_os_error(e)
-    return _cli_words(str(e).replace("\n", "; "))
+    return _cli_words(str(e).replace("\n", "; "), results)
 
 
 def _vehicle(path, a=None):
@@ -233,6 +264,8 @@ def _cmd_nominal(a) -> int:
     res = run_nominal(v, dt_s=a.dt, separation_side=a.side, model=a.model, wind=a.wind)
     d, s = res.deployment, res.summary
     trig = v.deployment
+    if v.trajectory_summary:
+        print(v.trajectory_summary)
     print(f"model {a.model}; status {d['status']}" + (f" ({d['status_detail']})" if d.get("status_detail") else ""))
     params = ", ".join(f"{k} {val:g}" for k, val in trig.items() if k != "trigger")
     print(f"trigger {trig['trigger']} ({params})")
@@ -336,27 +369,44 @@ def _cmd_run(a) -> int:
     # only the two columns the summary needs, status dictionary-encoded: memory stays flat in n
     df = pq.read_table(a.output, columns=["status", "r_deploy_dps"], read_dictionary=["status"]).to_pandas()
     print(f"wrote {a.output} ({len(df)} samples)")
+    met = True
     if a.until is not None:
-        _print_until(a.output)
+        met = _print_until(a.output)
     _print_yaw(df)
+    if not met:
+        print(
+            f"reentry-mc: the rule {a.until!r} was not met within --max-n samples (exit code {EXIT_UNTIL_NOT_MET}); "
+            "raise --max-n to run on",
+            file=sys.stderr,
+        )
+        return EXIT_UNTIL_NOT_MET
     return 0
 
 
-def _print_until(path) -> None:
+def _print_until(path) -> bool:
+    """Print where and why a run with a stop rule stopped; True when its rule was met."""
+    import math
+
     from .results import read_metadata
+    from .stats.stopping import REASONS, parse_until
 
     u = read_metadata(path).get("until") or {}
-    r = u.get("rule", "")
-    width = (
-        (f"{u['width_at_stop']:.2%}" if u.get("mode") == "rel" else f"{u['width_at_stop']:.4g}")
-        if u.get("rank")
-        else "-"
+    rule = parse_until(u["rule"])
+    width = rule.width_text(u.get("width_at_stop", math.nan)) if u.get("rank") else "- (no bound yet)"
+    seq = u.get("sequential") or {}
+    design = (
+        f"; the bound x({u['rank']}) is the repeated one of look {seq['look']} of {seq['looks']} (fixed n: "
+        f"x({seq['fixed_n_rank']})): it keeps confidence {rule.confidence:g} at whatever look the run stops "
+        f"(docs/verification.md)"
+        if seq and u.get("rank")
+        else ""
     )
     print(
-        f"stopped at n = {u.get('stopped_at')}: {u.get('reason')} ({r}: bound {u.get('bound', float('nan')):.4g}, "
-        f"estimate {u.get('estimate', float('nan')):.4g}, {u.get('mode')} width {width}; checked every {u.get('check_every')} samples, "
-        f"max n {u.get('max_n')})"
+        f"stopped at n = {u.get('stopped_at')}: {u.get('reason')} ({u['rule']}: bound {u.get('bound', math.nan):.4g}, "
+        f"estimate {u.get('estimate', math.nan):.4g}, {u.get('mode')} width {width}; checked every "
+        f"{u.get('check_every')} samples, max n {u.get('max_n')}{design})"
     )
+    return u.get("reason") == REASONS[0]
 
 
 def _dask_client(address: str):
@@ -385,7 +435,24 @@ def _dask_client(address: str):
     return Client(address, timeout="20s"), None
 
 
-def _print_yaw(df) -> None:
+def _parse_thresholds(text):
+    """The --thresholds list (deg/s), or None for the thresholds chosen from the run."""
+    import math
+
+    if text is None:
+        return None
+    try:
+        out = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        out = []
+    if not out or not all(math.isfinite(x) for x in out):
+        raise ValueError(
+            f"invalid --thresholds: {text!r} (allowed: numbers in deg/s separated by commas, e.g. 30,60,90)"
+        )
+    return out
+
+
+def _print_yaw(df, thresholds=None) -> None:
     import pandas as pd
 
     from .stats import yaw_rate_statistics
@@ -395,10 +462,14 @@ def _print_yaw(df) -> None:
     if counts.get("ok", 0) == 0:
         print("no sample reached deployment: no statistics")
         return
-    t = yaw_rate_statistics(df)
+    t = yaw_rate_statistics(df, thresholds=thresholds)
     with pd.option_context("display.width", 160, "display.float_format", "{:.4g}".format):
-        print("yaw rate |r| at parachute deployment (95% confidence intervals):")
+        print(
+            "yaw rate |r| at parachute deployment (95% confidence intervals; percentiles over the ok samples, estimator "
+            f"{t.attrs['percentile_estimator']}):"
+        )
         print(t.to_string(index=False))
+        print(f"exceedance: {t.attrs['exceedance']}")
 
 
 def _cmd_stats(a) -> int:
@@ -407,16 +478,109 @@ def _cmd_stats(a) -> int:
     from .results import read_results
     from .stats import deployment_statistics
 
+    thresholds = _parse_thresholds(a.thresholds)
     df = read_results(a.results)
     md = df.attrs
+    if "study" in md:
+        return _print_study_stats(a.results, df, a.all)
     print(f"{a.results}: reentry-mc {md.get('version')}, seed {md.get('seed')}, n {md.get('n')}, dt {md.get('dt_s')} s")
-    _print_yaw(df)
+    _print_yaw(df, thresholds)
     if a.all and (df["status"] == "ok").any():
         t = deployment_statistics(df)
         with pd.option_context("display.width", 200, "display.max_rows", 500, "display.float_format", "{:.4g}".format):
-            print("\nall deployment quantities:")
+            print("\nall deployment quantities (percentiles over the ok samples, NumPy's 'linear' estimator):")
             print(t.to_string(index=False))
     return 0
+
+
+def _study_head(path, md) -> str:
+    st = md["study"]
+    D, E = len(st["design_points"]), len(st["epistemic_points"])
+    return (
+        f"{path}: a study ({st.get('name')!r}, reentry-mc {md.get('version')}): {D} design point(s) x {E} epistemic "
+        f"point(s), {st['n']} samples per point, all on the same samples (seed {st['seed']})"
+    )
+
+
+def _print_study_stats(path, df, everything: bool) -> int:
+    import pandas as pd
+
+    from .stats.study import point_statistics
+
+    if everything:
+        raise ValueError(
+            "invalid --all: a study holds many runs; 'reentry-mc stats' prints |r| per point (for every quantity of "
+            "one point, read it with rm.read_results and select design_point and epistemic_point)"
+        )
+    print(_study_head(path, df.attrs))
+    t = point_statistics(df)
+    with pd.option_context("display.width", 220, "display.max_rows", 1000, "display.float_format", "{:.4g}".format):
+        print("yaw rate |r| at deployment per point (deg/s; P99 with its 95% confidence interval):")
+        print(t.to_string(index=False))
+    print(
+        f"verdict per design point: reentry-mc verify {path} --limits LIMITS; report: reentry-mc report {path} -o "
+        "study.html --limits LIMITS"
+    )
+    return 0
+
+
+def _cmd_study(a) -> int:
+    from .study_run import run_study
+
+    client = cluster = None
+    if a.scheduler:
+        client, cluster = _dask_client(a.scheduler)
+    elif a.block_size is not None:
+        raise ValueError("invalid --block-size: it sets the samples per Dask task (--scheduler)")
+    try:
+        run_study(
+            a.study,
+            a.output,
+            threads=a.threads,
+            progress=not a.quiet,
+            force=a.force,
+            client=client,
+            block_size=a.block_size,
+            return_frame=False,
+            announce=None if a.quiet else lambda line: print(line, file=sys.stderr, flush=True),
+        )
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    from .results import read_results
+
+    df = read_results(a.output, columns=["design_point", "epistemic_point", "sample", "status", "r_deploy_dps"])
+    st = df.attrs["study"]
+    D, E = len(st["design_points"]), len(st["epistemic_points"])
+    print(f"wrote {a.output} ({D * E} points x {st['n']} samples = {len(df)} rows)")
+    from .stats.study import point_statistics
+
+    t = point_statistics(df)
+    for d, g in t.groupby("design_point", sort=True):
+        p99 = g["P99"] if "P99" in g else None
+        rng = "-" if p99 is None or p99.isna().all() else f"{p99.min():.4g} - {p99.max():.4g}"
+        print(
+            f"design point {d} ({g['design'].iloc[0]}): P99 of |r| at deployment {rng} deg/s over {E} epistemic point(s)"
+        )
+    print(
+        f"next: reentry-mc verify {a.output} --limits LIMITS; reentry-mc report {a.output} -o study.html --limits LIMITS"
+    )
+    return 0
+
+
+def _cmd_verify_study(a, lim, md) -> int:
+    from .stats.study import ROBUST_PASS, verify_study
+    from .stats.verdict import NOT_ENOUGH
+
+    v = verify_study(a.results, lim, coverage=a.coverage, confidence=a.confidence)
+    print(_study_head(a.results, md) + "; a failed sample counts as outside every limit")
+    src = "options" if (a.coverage is not None or a.confidence is not None) else a.limits
+    sys.stdout.write(v.text().replace("requirement:", f"requirement ({src}):", 1))
+    if v.verdict == NOT_ENOUGH:
+        return EXIT_NOT_ENOUGH
+    return 0 if v.verdict == ROBUST_PASS else EXIT_FAIL
 
 
 def _fmt(x, unit: str = "") -> str:
@@ -462,46 +626,51 @@ def _cmd_verify(a) -> int:
 
     lim = read_limits(a.limits)
     md = read_metadata(a.results)
+    if "study" in md:
+        return _cmd_verify_study(a, lim, md)
     t = verify(a.results, lim, coverage=a.coverage, confidence=a.confidence)  # reads only the columns it needs
     at = t.attrs
     cov, conf = at["coverage"], at["confidence"]
+    allowed = 1.0 - cov
     print(
         f"{a.results}: {at['n']} samples (reentry-mc {md.get('version')}, seed {md.get('seed')}), {at['n_failed']} failed "
         f"(a failed sample counts as outside every limit)"
     )
     src = "options" if (a.coverage is not None or a.confidence is not None) else a.limits
     print(
-        f"requirement ({src}): each limit holds for at least {cov:.4g} of the cases, at confidence {conf:.4g}; "
+        f"requirement ({src}): at least {cov:.6g} of the cases inside every limit, shown with confidence {conf:.6g}; "
         f"rates (*_dps) are bounded in magnitude |x|"
     )
+    stop = at.get("sequential")
+    if stop is not None:
+        print(_stopped_text(stop, conf))
+    digits = max(_digits_apart(float(r.cp_upper), allowed) for r in t.itertuples())  # for the verdict line
     rows = []
-    for _, r in t.iterrows():
-        if r.side == "max":
-            limit = f"<= {r['max']:g}"
-        elif r.side == "min":
-            limit = f">= {r['min']:g}"
-        else:
-            limit = f"in [{r['min']:g}, {r['max']:g}]"
-        tol = "-" if r.side == "either" else _fmt(r.tolerance_bound, r.unit)
+    order = [len(t) - 1] + list(range(len(t) - 1))  # all limits jointly first: the verdict; then limit by limit
+    for _, r in t.iloc[order].iterrows():
+        every = pd.isna(r["min"]) and pd.isna(r["max"])  # the joint row of several limits
+        limit = "inside every limit" if every else _limit_text(r)
+        tol = "-" if r.side == "either" or every else _fmt(r.tolerance_bound, r.unit)
         rank = "-" if pd.isna(r["rank"]) else f"x({int(r['rank'])})"
         rows.append(
             {
                 "quantity": r.statistic,
-                "limit": limit + ("" if r.unit in ("", "-") else f" {r.unit}"),
+                "limit": limit,
                 "side": r.side,
                 "outside": int(r.n_outside),
                 "fraction": f"{r.fraction_outside:.4g}",
-                f"CP upper {conf:.4g}": f"{r.cp_upper:.4g}",
-                f"tolerance bound {cov:.4g}/{conf:.4g}": tol,
+                f"CP upper {at['confidence_used']:.6g}": f"{r.cp_upper:.{_digits_apart(r.cp_upper, allowed)}g}",
+                f"tolerance bound {cov:.6g}/{at['confidence_used']:.6g}": tol,
                 "rank": rank,
                 "verdict": r.verdict,
             }
         )
-    with pd.option_context("display.width", 220, "display.max_columns", 20, "display.max_colwidth", 40):
+    with pd.option_context("display.width", 240, "display.max_columns", 20, "display.max_colwidth", 40):
         print(pd.DataFrame(rows).to_string(index=False))
     print(
-        f"allowed fraction outside: {1 - cov:.4g} (PASS when the CP upper bound is at most it, i.e. the tolerance bound is "
-        f"inside the limit); a two-sided limit is judged on the fraction outside either side (its 'either' row)"
+        f"allowed fraction outside: {allowed:.{digits}g} (PASS when the CP upper bound is at most it, i.e. at most n - r "
+        f"samples are outside, the tolerance bound inside the limit); 'joint' counts the samples outside at least one "
+        f"limit once, and decides; a two-sided limit is judged on the fraction outside either side (its 'either' row)"
     )
     verdict = at["verdict"]
     if verdict == NOT_ENOUGH:
@@ -510,9 +679,61 @@ def _cmd_verify(a) -> int:
             f"confidence {conf:.4g} (reentry-mc verify --required-n --coverage {cov:g} --confidence {conf:g})"
         )
         return EXIT_NOT_ENOUGH
-    failed = [r.statistic + (f" ({r.side})" if r.side != "max" else "") for _, r in t.iterrows() if r.verdict != PASS]
-    print(f"verdict: {verdict}" + (f" ({', '.join(failed)})" if failed else f" (all {len(t)} checks)"))
-    return 0 if verdict == PASS else EXIT_FAIL
+    joint = t.iloc[-1]
+    if verdict == PASS:
+        print(
+            f"verdict: PASS: {int(joint.n_outside)} of {at['n']} samples outside at least one limit; at least {cov:.6g} of "
+            f"the cases are inside every limit, shown with confidence {conf:.6g} (all {len(t)} checks)"
+        )
+        return 0
+    failed = [
+        r.statistic + (f" ({r.side})" if r.side != "max" else "")
+        for _, r in t.iloc[:-1].iterrows()
+        if r.verdict != PASS
+    ]
+    why = (
+        f"; failing alone: {', '.join(failed)}" if failed else "; each limit passes alone, but not all of them at once"
+    )
+    print(
+        f"verdict: FAIL: {int(joint.n_outside)} of {at['n']} samples ({joint.fraction_outside:.4g}) outside at least one "
+        f"limit, CP upper bound {joint.cp_upper:.{digits}g} > {allowed:.{digits}g}{why}"
+    )
+    return EXIT_FAIL
+
+
+def _limit_text(r) -> str:
+    import pandas as pd
+
+    unit = "" if r.unit in ("", "-") else f" {r.unit}"
+    if not pd.isna(r["min"]) and not pd.isna(r["max"]):
+        return f"in [{r['min']:g}, {r['max']:g}]{unit}"
+    if not pd.isna(r["max"]):
+        return f"<= {r['max']:g}{unit}"
+    return f">= {r['min']:g}{unit}"
+
+
+def _digits_apart(x: float, ref: float, start: int = 4, most: int = 12) -> int:
+    """Significant digits that show x and ref apart (``start`` when they already differ; at
+    most ``most``: closer values print alike, and equal ones equal)."""
+    import math
+
+    if not (math.isfinite(x) and math.isfinite(ref)):
+        return start
+    return next((d for d in range(start, most + 1) if f"{x:.{d}g}" != f"{ref:.{d}g}"), most)
+
+
+def _stopped_text(stop: dict, confidence: float) -> str:
+    """The line that says how the bounds of a run that stopped by its rule account for its looks."""
+    rank = "no rank at this look" if stop["rank"] is None else f"rank x({stop['rank']})"
+    fixed = "" if stop["fixed_n_rank"] is None else f" in place of the fixed-n x({stop['fixed_n_rank']})"
+    older = "" if stop["spending_recorded"] else " (the file predates the design's record: it applies to any stop)"
+    return (
+        f"stop rule {stop['rule']}: {stop['reason']} at n = {stop['stopped_at']}, look {stop['look']} of {stop['looks']} "
+        f"(every {stop['check_every']} samples up to max n {stop['max_n']}); the bounds hold at whatever look the run "
+        f"stopped: repeated confidence bounds over those looks (error spending {stop['spending']}, exact binomial "
+        f"crossing probabilities; docs/verification.md): confidence {confidence:.6g} over all the looks asks this look "
+        f"for {stop['look_confidence']:.6g}, {rank}{fixed}{older}"
+    )
 
 
 def _parse_samples(text: str) -> list[int]:
@@ -525,6 +746,20 @@ def _parse_samples(text: str) -> list[int]:
     return out
 
 
+def _parse_point(text: str) -> tuple[int, int]:
+    parts = [x.strip() for x in text.split(",")]
+    try:
+        nums = [int(x) for x in parts]
+    except ValueError:
+        nums = []
+    if len(nums) not in (1, 2) or any(x < 0 for x in nums):
+        raise ValueError(
+            f"invalid --point: {text!r} (allowed: D,E: the design point and the epistemic point of a study, or D alone "
+            "for a study without epistemic axes)"
+        )
+    return nums[0], nums[1] if len(nums) == 2 else 0
+
+
 def _cmd_replay(a) -> int:
     from .replays import replay
     from .results import replays_path
@@ -533,8 +768,11 @@ def _cmd_replay(a) -> int:
         raise ValueError("invalid reentry-mc replay: give --sample I[,J,...] or --worst K --by COLUMN")
     if a.sample is not None and (a.by is not None or a.lowest):
         raise ValueError("invalid --by/--lowest: they apply to --worst")
+    point = _parse_point(a.point) if a.point is not None else None
     out = a.output if a.output is not None else replays_path(a.results)
-    kw = dict(out=out, force=a.force, plot=not a.no_plot, threads=a.threads)
+    if a.output is None and point is not None:  # a study's points share sample indices: a folder per point
+        out = replays_path(a.results.rstrip("/\\") + f".point-d{point[0]:05d}-e{point[1]:05d}")
+    kw = dict(out=out, force=a.force, plot=not a.no_plot, threads=a.threads, point=point)
     if a.worst is not None:
         reps = replay(a.results, worst=a.worst, by=a.by or "r_deploy_dps", lowest=a.lowest, **kw)
     else:
@@ -549,7 +787,7 @@ def _cmd_replay(a) -> int:
         by = a.by or "r_deploy_dps"
         extra = "" if a.worst is None or by in ("r_deploy_dps",) else f", {by} {float(row[by]):.6g}"
         print(
-            f"sample {r.sample} ({r.selected_by}): rerun identical to the file's row ({len(r.columns)} columns bit for bit); "
+            f"{'' if point is None else f'point ({point[0]}, {point[1]}) '}sample {r.sample} ({r.selected_by}): rerun identical to the file's row ({len(r.columns)} columns bit for bit); "
             f"{state}{extra}; {len(r.history)} history points"
         )
     files = [f for r in reps for f in (r.files.get("history"), r.files.get("plot")) if f]
@@ -560,13 +798,77 @@ def _cmd_replay(a) -> int:
     return 0
 
 
+def _show_warnings(caught) -> None:
+    """Warnings recorded during a command: a flight's (:class:`reentry_mc.flights.FlightWarning`)
+    one line each on stderr in the command line's terms, any other as Python shows it."""
+    import warnings
+
+    from .flights import FlightWarning
+
+    seen = set()
+    for w in caught:
+        text = str(w.message)
+        if not issubclass(w.category, FlightWarning):
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        elif text not in seen:
+            seen.add(text)
+            print(f"reentry-mc: warning: {_cli_words(text)}", file=sys.stderr)
+
+
+def _cmd_compare(a) -> int:
+    import warnings
+
+    from .flight_section import figure_png, page_html, text
+    from .flights import FlightWarning
+    from .plots.flights import flight_comparison
+    from .results import Output, check_outputs, write_figure, write_text
+    from .stats.compare import compare
+
+    hist = a.results.rstrip("/\\") + ".histories"
+    check_outputs(
+        [Output(a.output, "out") if a.output else None, Output(a.plot, "plot") if a.plot else None],
+        force=a.force,
+        inputs=[a.results, hist, a.flight],
+    )
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FlightWarning)
+        table = compare(a.results, a.flight, deploy_time_s=a.deploy_time)
+    _show_warnings(caught)
+    sys.stdout.write(text(table))
+    if a.output:
+        print(f"wrote {write_text(a.output, page_html(table, figure_png(flight_comparison(table))))}")
+    if a.plot:
+        print(f"wrote {write_figure(flight_comparison(table), a.plot, option='plot')}")
+    return 0
+
+
 def _cmd_report(a) -> int:
+    import warnings
+
+    from .flights import FlightWarning
     from .report import build_report
 
-    out = build_report(
-        a.results, a.output, table_csv=a.table, table_parquet=a.table_parquet, force=a.force, limits=a.limits
-    )
+    if a.deploy_time is not None and a.flight is None:
+        raise ValueError("invalid --deploy-time: it applies to --flight")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FlightWarning)
+        out = build_report(
+            a.results,
+            a.output,
+            table_csv=a.table,
+            table_parquet=a.table_parquet,
+            force=a.force,
+            limits=a.limits,
+            thresholds=_parse_thresholds(a.thresholds),
+            flight=a.flight,
+            deploy_time_s=a.deploy_time,
+        )
+    _show_warnings(caught)
     verdict = "" if out["verdict"] is None else f"; verdict: {out['verdict']}"
+    if "shape" in out:  # a study
+        D, E = out["shape"]
+        print(f"wrote {out['html']} (a study: {D} design x {E} epistemic points, {out['n']} samples each{verdict})")
+        return 0
     print(f"wrote {out['html']} ({out['n']} samples, {out['n_failed']} not ok{verdict})")
     for k in ("table_csv", "table_parquet"):
         if out.get(k):
@@ -688,10 +990,21 @@ def _deployment_options(s) -> None:
     )
 
 
+#: The --deploy-time help of `compare` and `report`.
+_DEPLOY_TIME_HELP = (
+    "the deployment on the flight's clock, s (in place of the flight file's deploy column or deploy_time_s line)"
+)
 #: The --dt help of `run` and `nominal` (the paper vehicle's step is its [integration] dt_s).
 DT_HELP = (
     "attitude RK4 step, s (default: the vehicle's [integration] dt_s, 0.08 for the paper vehicle, else 0.05; "
     "twice it in the near-vacuum entry and, for the paper vehicle, in the slow descent while |r| < 100 deg/s)"
+)
+
+
+#: The --thresholds help of `stats` and `report`.
+THRESHOLDS_HELP = (
+    "|r| thresholds of the exceedance probabilities P(|r| > T), deg/s, separated by commas (default: chosen from "
+    "the run, round numbers near its P50, P90, P99 and P99.9)"
 )
 
 
@@ -716,7 +1029,9 @@ def build_parser() -> argparse.ArgumentParser:
         "run a Monte Carlo dispersion study to a parquet file",
         "Sample the dispersions, run every sample from the entry interface to parachute deployment in parallel, and "
         "stream one row per sample to a parquet file (written under a temporary name, renamed when complete). Prints "
-        "what is dispersed and where each spread came from, then the yaw-rate statistics at deployment.",
+        "what is dispersed and where each spread came from, then the yaw-rate statistics at deployment. Exit code: 0 "
+        "done, 2 bad input, 6 with --until when the run stopped at --max-n before its rule was met (the file is "
+        "written), 128 + the signal when stopped by one (no file left).",
         [
             "reentry-mc run -n 10000 -o runs.parquet",
             "reentry-mc run -n 2000 -o mine.parquet --vehicle my.toml --dispersions my_dispersions.toml --histories 100",
@@ -799,7 +1114,9 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RULE",
         help="stop when the answer is tight enough: QUANTITY:pCOVERAGE/CONFIDENCE rel|abs WIDTH, "
         "e.g. 'r_deploy_dps:p99/90 rel 0.02' (the 90%%-confidence upper tolerance bound of |r| for 99%% coverage within "
-        "2%% of the P99 estimate); checked every 1024 samples; no -n",
+        "2%% of the P99 estimate); checked every 1024 samples and at --max-n, the bound a repeated one that keeps its "
+        "confidence at whatever check the run stops (docs/verification.md); no -n. Exit code 6 when it stops at "
+        "--max-n without meeting the rule (the file is written and complete)",
     )
     s.add_argument(
         "--max-n", type=int, default=None, metavar="N", help="with --until: the most samples to run (default 100000)"
@@ -810,26 +1127,67 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = _sub(
         sub,
+        "study",
+        "run a study: every design point at every epistemic point, all on the same samples",
+        "Read a study file (TOML: [study] vehicle, dispersions, n, seed; [design.AXIS] the designer's choices; "
+        "[epistemic.AXIS] what nobody knows: alternatives or intervals; docs/studies.md), validate every point, and run "
+        "each point as an ordinary dispersion run on the same aleatory samples (sample i has the same uniforms at every "
+        "point: its rows equal 'reentry-mc run' on that point's vehicle and dispersions). Writes one dataset folder, "
+        "partitioned by point, with the columns design_point and epistemic_point before every column of a run and the "
+        "resolved study in its metadata. Then 'reentry-mc verify' gives each design point its robust verdict and "
+        "'reentry-mc report' the verdict table, trade plots and p-boxes.",
+        [
+            "reentry-mc study examples/study_deployment.toml -o study.ds   # then: reentry-mc verify study.ds --limits LIMITS",
+            "reentry-mc study study.toml -o study.ds --force -q",
+            "reentry-mc study study.toml -o study.ds --scheduler local:2",
+        ],
+    )
+    s.add_argument("study", help="the study TOML file")
+    s.add_argument("-o", "--output", required=True, help="output dataset folder")
+    s.add_argument(
+        "--threads", type=int, default=None, help="worker threads (default: all cores); results do not depend on it"
+    )
+    s.add_argument("--force", action="store_true", help=force_help)
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no summary line")
+    s.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask cluster (tcp://host:8786, or local[:N] for N local workers): one task per block of a point",
+    )
+    s.add_argument(
+        "--block-size", type=int, default=None, help="with --scheduler: samples per Dask task (default 2048)"
+    )
+    s.set_defaults(func=_cmd_study)
+
+    s = _sub(
+        sub,
         "stats",
         "statistics at deployment of a results file",
         "Print the yaw-rate statistics at deployment (mean, std, percentiles with 95% confidence intervals, exceedance "
         "probabilities) of a results file or dataset folder.",
-        ["reentry-mc stats runs.parquet", "reentry-mc stats runs.parquet --all"],
+        [
+            "reentry-mc stats runs.parquet",
+            "reentry-mc stats runs.parquet --all",
+            "reentry-mc stats runs.parquet --thresholds 30,60,90",
+        ],
     )
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("--all", action="store_true", help="also every other deployment quantity")
+    s.add_argument("--thresholds", metavar="T1,T2,...", default=None, help=THRESHOLDS_HELP)
     s.set_defaults(func=_cmd_stats)
 
     s = _sub(
         sub,
         "verify",
         "verify a results file against a limits file: PASS / FAIL / NOT ENOUGH SAMPLES",
-        "For each limit of the limits file (TOML: [requirement] coverage and confidence, [limits] QUANTITY = { min = .., "
-        "max = .. }) print the observed fraction of samples outside it, its one-sided Clopper-Pearson upper bound at the "
-        "confidence, the one-sided order-statistic tolerance bound of the quantity for the coverage at the confidence (with "
-        "its rank), and the verdict. Rates (*_dps) are bounded in magnitude; a failed sample counts as outside every limit; "
-        "a two-sided limit is judged on the fraction outside either side. Exit code: 0 all pass, 3 a limit fails, 4 not "
-        "enough samples (2 bad input). With --required-n: the sample count a requirement needs.",
+        "For all limits of the limits file jointly (TOML: [requirement] coverage and confidence, [limits] QUANTITY = "
+        "{ min = .., max = .. }), then for each, print the observed fraction of samples outside, its one-sided "
+        "Clopper-Pearson upper bound at the confidence, the one-sided order-statistic tolerance bound of the quantity for "
+        "the coverage at the confidence (with its rank), and the verdict: PASS when at least the coverage of the cases "
+        "are inside every limit, shown with the confidence. Rates (*_dps) are bounded in magnitude; a failed sample counts "
+        "as outside every limit; a two-sided limit is judged on the fraction outside either side; a run that stopped by "
+        "its rule (run --until) is judged with bounds that hold at whatever look it stopped. Exit code: 0 pass, 3 fail, "
+        "4 not enough samples (2 bad input). With --required-n: the sample count a requirement needs.",
         [
             "reentry-mc verify runs.parquet --limits limits.toml",
             "reentry-mc verify --required-n --coverage 0.99 --confidence 0.90 --failures 1",
@@ -845,7 +1203,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--coverage",
         type=float,
         default=None,
-        help="fraction of cases a limit must hold for, in (0, 1), e.g. 0.99 (overrides the limits file's)",
+        help="fraction of cases that must be inside every limit, in (0, 1), e.g. 0.99 (overrides the limits file's)",
     )
     s.add_argument(
         "--confidence",
@@ -886,6 +1244,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("results", help="results parquet file (or dataset folder)")
     s.add_argument("--sample", metavar="I[,J,...]", help="the sample index (or indices) to replay")
+    s.add_argument(
+        "--point",
+        metavar="D,E",
+        default=None,
+        help="for a study's dataset: the point to replay from (design point D, epistemic point E); its replays go to "
+        "RESULTS.point-dDDDDD-eEEEEE.replays/ by default",
+    )
     s.add_argument("--worst", type=int, default=None, metavar="K", help="replay the K worst ok samples by --by")
     s.add_argument(
         "--by",
@@ -921,7 +1286,7 @@ def build_parser() -> argparse.ArgumentParser:
         [
             "reentry-mc report runs.parquet -o report.html",
             "reentry-mc report runs.parquet -o report.html --limits limits.toml",
-            "reentry-mc report runs.parquet -o report.html --table envelope.csv --force",
+            "reentry-mc report runs.parquet -o report.html --thresholds 30,60,90 --table envelope.csv --force",
         ],
     )
     s.add_argument("results", help="results parquet file (or dataset folder)")
@@ -929,10 +1294,50 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--limits", metavar="TOML", default=None, help="limits file: the report opens with its PASS / FAIL table"
     )
+    s.add_argument(
+        "--thresholds",
+        metavar="T1,T2,...",
+        default=None,
+        help=THRESHOLDS_HELP + "; with --limits the limits file's bound on r_deploy_dps is added to the chosen ones",
+    )
     s.add_argument("--table", metavar="CSV", help="also write the deployment envelope table as CSV")
     s.add_argument("--table-parquet", metavar="PARQUET", help="also write the envelope table as parquet")
+    s.add_argument(
+        "--flight",
+        metavar="CSV",
+        default=None,
+        help="a flight file (time_s, p_dps, q_dps, r_dps in body axes, ...; docs/flights.md): adds the section "
+        "'Flight against prediction'",
+    )
+    s.add_argument("--deploy-time", type=float, default=None, metavar="T", help=_DEPLOY_TIME_HELP)
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_report)
+
+    s = _sub(
+        sub,
+        "compare",
+        "compare one flight's telemetry with the prediction of a results file",
+        "Read a flight file (CSV or parquet: time_s, the gyro's body rates p_dps, q_dps, r_dps, optionally altitude_m or "
+        "pressure_pa, and the deployment: a deploy column, '# deploy_time_s = T' or --deploy-time; docs/flights.md) and "
+        "compare it with the run in the quantities that do not depend on the frame: the spin p and |p|, the transverse "
+        "rate sqrt(q^2 + r^2) and the total rate. At the deployment: the flight's value, its percentile among the ok "
+        "samples, whether it lies in the run's central 99 % band (P0.5-P99.5), the run's P50 (and the altitude, the "
+        "time from entry and the Mach number when the flight has an altitude). Along the flight, when the run kept "
+        "histories (RESULTS.histories/): where the flight leaves the band of the kept histories against the time to "
+        "deployment. Prints the table; -o writes a self-contained HTML page with the figure.",
+        [
+            "reentry-mc compare runs.parquet --flight examples/flights/flight_typical.csv",
+            "reentry-mc compare runs.parquet --flight flight.csv --deploy-time 643.9 -o compare.html",
+            "reentry-mc compare runs.parquet --flight flight.csv --plot compare.png",
+        ],
+    )
+    s.add_argument("results", help="results parquet file (or dataset folder)")
+    s.add_argument("--flight", required=True, metavar="CSV", help="the flight file (CSV, or parquet)")
+    s.add_argument("--deploy-time", type=float, default=None, metavar="T", help=_DEPLOY_TIME_HELP)
+    s.add_argument("-o", "--output", metavar="HTML", default=None, help="write a self-contained HTML page")
+    s.add_argument("--plot", metavar="PNG", default=None, help="write the figure")
+    s.add_argument("--force", action="store_true", help=force_help)
+    s.set_defaults(func=_cmd_compare)
 
     s = _sub(
         sub,
@@ -1062,13 +1467,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 ok, 2 bad input, 128 + signal if stopped, 1 internal error;
-    ``verify``: 3 a limit fails, 4 not enough samples; ``replay``: 5 a rerun differs from the file)."""
+    ``verify``: 3 a limit fails, 4 not enough samples; ``replay``: 5 a rerun differs from the file;
+    ``run --until``: 6 stopped at ``--max-n`` before the rule was met)."""
     handlers = {}
     try:
         for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             handlers[s] = signal.signal(s, _on_signal)
     except ValueError:  # not the main thread (embedded use): signals keep their handlers
         handlers = {}
+    a = None
     try:
         parser = build_parser()
         a = parser.parse_args(argv)
@@ -1087,7 +1494,7 @@ def main(argv=None) -> int:
     except (ValueError, OSError) as e:
         from .errors import ReplayMismatchError
 
-        print(f"reentry-mc: error: {user_message(e)}", file=sys.stderr)
+        print(f"reentry-mc: error: {user_message(e, a)}", file=sys.stderr)
         return EXIT_MISMATCH if isinstance(e, ReplayMismatchError) else EXIT_ERROR
     except BaseException as e:  # a panic from the core or any bug: one line, never a traceback
         if isinstance(e, SystemExit):

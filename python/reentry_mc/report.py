@@ -27,6 +27,7 @@ from .stats.tables import (
     ENVELOPE_QUANTITIES,
     ENVELOPE_STATISTICS,
     NO_SPREAD_RELATIVE,
+    PERCENTILE_ESTIMATOR,
     ROUNDOFF_RELATIVE,
     envelope_table,
 )
@@ -43,6 +44,8 @@ _SOBOL = (
 
 #: The no-spread level in words.
 NO_SPREAD_TEXT = f"{NO_SPREAD_RELATIVE:g}"
+#: The percentile estimator in words (``reentry_mc.stats.tables.PERCENTILE_ESTIMATOR``).
+PERCENTILE_NOTE = f"percentile estimator: {PERCENTILE_ESTIMATOR}"
 
 
 # ------------------------------------------------------------------ helpers
@@ -77,10 +80,6 @@ def _img(b64: str, alt: str) -> str:
 
 def _esc(x: Any) -> str:
     return html.escape(str(x))
-
-
-def _dist_text(d: dict) -> str:
-    return ", ".join(f"{k} = {v}" for k, v in d.items() if k != "dist")
 
 
 def _envelope_html(tab: pd.DataFrame) -> str:
@@ -215,19 +214,31 @@ def _verdict_class(v: str) -> str:
     return "v-" + str(v).replace(" ", "-")
 
 
+def _digits_apart(x: float, ref: float, start: int = 4, most: int = 12) -> int:
+    """Significant digits that show x and ref apart (a bound of 0.010005 beside an allowed 0.01)."""
+    if not (np.isfinite(x) and np.isfinite(ref)):
+        return start
+    return next((d for d in range(start, most + 1) if f"{x:.{d}g}" != f"{ref:.{d}g}"), most)
+
+
 def _limits_verdict_html(t: pd.DataFrame, source: str) -> str:
     at = t.attrs
-    cov, conf = at["coverage"], at["confidence"]
+    cov, conf, used = at["coverage"], at["confidence"], at.get("confidence_used", at["confidence"])
+    allowed = 1.0 - cov
     rows = []
-    for r in t.itertuples():
-        if r.side == "max":
+    order = [len(t) - 1] + list(range(len(t) - 1))  # all limits jointly first: it decides; then limit by limit
+    for r in t.iloc[order].itertuples():
+        every = pd.isna(r.min) and pd.isna(r.max)  # the joint row of several limits
+        if every:
+            limit = "every limit"
+        elif r.side == "max":
             limit = f"&le; {_fmt(r.max)}"
         elif r.side == "min":
             limit = f"&ge; {_fmt(r.min)}"
         else:
             limit = f"in [{_fmt(r.min)}, {_fmt(r.max)}]"
         unit = "" if r.unit in ("", "-") else f" {_esc(r.unit)}"
-        if r.side == "either":
+        if r.side == "either" or every:
             tol = "&ndash;"
         elif np.isinf(r.tolerance_bound):
             tol = "&infin; (failed samples reach its rank)"
@@ -237,27 +248,42 @@ def _limits_verdict_html(t: pd.DataFrame, source: str) -> str:
                 + unit
                 + ("" if pd.isna(r.rank) else f' <span class="ci">x<sub>({int(r.rank)})</sub></span>')
             )
+        name = f"<b>{_esc(r.statistic)}</b>" if r.side == "joint" else f"<code>{_esc(r.statistic)}</code>"
+        cp = f"{r.cp_upper:.{_digits_apart(r.cp_upper, allowed)}g}"
         rows.append(
             f'<tr data-quantity="{_esc(r.quantity)}" data-side="{_esc(r.side)}" data-verdict="{_esc(r.verdict)}">'
-            f'<th scope="row"><code>{_esc(r.statistic)}</code></th><td>{limit}{unit}</td><td>{_esc(r.side)}</td>'
-            f"<td>{int(r.n_outside)}</td><td>{r.fraction_outside:.4g}</td><td>{r.cp_upper:.4g}</td><td>{tol}</td>"
+            f'<th scope="row">{name}</th><td>{limit}{unit}</td><td>{_esc(r.side)}</td>'
+            f"<td>{int(r.n_outside)}</td><td>{r.fraction_outside:.4g}</td><td>{cp}</td><td>{tol}</td>"
             f'<td><span class="badge {_verdict_class(r.verdict)}">{_esc(r.verdict)}</span></td></tr>'
         )
     overall = at["verdict"]
     why = ""
     if overall == "NOT ENOUGH SAMPLES":
         why = f" &mdash; {at['n']} samples; at least {at['required_n']} are needed to demonstrate the requirement"
+    stop = at.get("sequential")
+    stopped = (
+        ""
+        if stop is None
+        else (
+            f"<p class='ci' id='verdict-stop'>The run stopped by its rule <code>{_esc(stop['rule'])}</code> "
+            f"({_esc(stop['reason'])}) at n = {stop['stopped_at']}, look {stop['look']} of {stop['looks']}: the bounds "
+            f"are repeated confidence bounds over its looks (error spending {_esc(stop['spending'])}), which hold at "
+            f"whatever look it stopped; {100 * conf:.4g} % over all the looks asks this look for {100 * used:.6g} %.</p>"
+        )
+    )
     return (
         f'<p class="headline"><span class="badge big {_verdict_class(overall)}" id="verdict-value">{_esc(overall)}</span> '
-        f"each limit must hold for at least {100 * cov:.4g} % of the cases, shown with {100 * conf:.4g} % confidence "
+        f"at least {100 * cov:.4g} % of the cases inside every limit, shown with {100 * conf:.4g} % confidence "
         f"(limits file <code>{_esc(os.path.basename(source))}</code>){why}</p>"
         f"<table id='verdict-table'><thead><tr><th>quantity at deployment</th><th>limit</th><th>side</th><th>samples outside</th>"
-        f"<th>fraction outside</th><th>its upper bound ({100 * conf:.4g} %)</th><th>tolerance bound {100 * cov:.4g} / {100 * conf:.4g}</th>"
+        f"<th>fraction outside</th><th>its upper bound ({100 * used:.6g} %)</th><th>tolerance bound {100 * cov:.4g} / {100 * used:.6g}</th>"
         f"<th>verdict</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+        f"{stopped}"
         f"<p class='ci'>n = {at['n']} samples, {at['n_failed']} failed (a failed sample counts as outside every limit); "
-        f"rates are bounded in magnitude. PASS when the one-sided Clopper-Pearson upper bound of the fraction outside is at most "
-        f"{1 - cov:.4g}, i.e. the one-sided order-statistic tolerance bound x<sub>(r)</sub> lies inside the limit "
-        f"(docs/verification.md).</p>"
+        f"rates are bounded in magnitude. <b>All limits jointly</b> counts the samples outside at least one limit (once) "
+        f"and decides the verdict; the rows below it say which limit is the problem. PASS when the one-sided "
+        f"Clopper-Pearson upper bound of the fraction outside is at most {allowed:.4g}, i.e. the one-sided order-statistic "
+        f"tolerance bound x<sub>(r)</sub> lies inside the limit (docs/verification.md).</p>"
     )
 
 
@@ -302,9 +328,48 @@ def _headline_html(yaw: pd.DataFrame, n_total: int, n_ok: int) -> str:
         f"<th>value</th><th>{conf} % CI</th></tr></thead><tbody>{''.join(cells)}</tbody></table>"
         f"<table id='headline-exceedance'><thead><tr><th>exceedance probability</th><th>value</th><th>{conf} % CI "
         f"(Clopper-Pearson)</th></tr></thead><tbody>{''.join(exc)}</tbody></table></div>"
-        f"<p class='ci'>Statistics over the ok samples (the numbers of <code>reentry-mc stats</code>). No limits file was given: "
+        f"<p class='ci'>The numbers of <code>reentry-mc stats</code>: percentiles over the ok samples ({_esc(PERCENTILE_NOTE)}); "
+        f"each exceedance twice, first <i>or failed</i>, which counts every sample whose state at deployment is unknown "
+        f"(failed) as exceeding, over all {n_total} samples (the conservative number), then <i>| ok</i>, over the ok "
+        f"samples alone. No limits file was given: "
         f"<code>reentry-mc report RESULTS -o report.html --limits limits.toml</code> opens with the PASS / FAIL table of "
         f"<code>reentry-mc verify</code>.</p>"
+    )
+
+
+#: Where the exceedance thresholds of the report came from, in words.
+THRESHOLDS_WHY = {
+    "run": "round numbers near this run's P50, P90, P99 and P99.9 of |r|",
+    "limits": "the limits file's bound on |r_deploy_dps| and round numbers near this run's P50, P90, P99 and P99.9 of |r|",
+    "given": "as given (<code>--thresholds</code>)",
+}
+
+
+def _yaw_table_html(yaw: pd.DataFrame, why: str) -> str:
+    """The yaw-rate statistics (the rows of ``reentry-mc stats``) with the origin of the thresholds."""
+    conf = int(round(100 * yaw.attrs.get("confidence", 0.95)))
+    rows = []
+    for r in yaw.itertuples():
+        lo, hi = float(r.ci_low), float(r.ci_high)
+        if not np.isfinite(lo) and not np.isfinite(hi):
+            ci = "&ndash;"
+        elif str(r.statistic).startswith("P("):
+            ci = f"[{_fmt(lo)}, {_fmt(hi)}]"
+        else:
+            ci = _ci_text(lo, hi)
+        unit = "" if r.unit in ("", "-") else _esc(r.unit)
+        rows.append(
+            f'<tr data-statistic="{_esc(r.statistic)}" data-value="{float(r.value)!r}" data-ci-low="{lo!r}" '
+            f'data-ci-high="{hi!r}"><th scope="row">{_esc(r.statistic)}</th><td>{_fmt(float(r.value))}</td>'
+            f"<td>{unit}</td><td>{ci}</td></tr>"
+        )
+    thr = ", ".join(f"{t:g}" for t in yaw.attrs.get("thresholds", []))
+    return (
+        f"<table id='yaw-statistics'><thead><tr><th>|r| at deployment</th><th>value</th><th>unit</th>"
+        f"<th>{conf} % CI</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+        f"<p class='ci' id='thresholds-note'>Exceedance thresholds {thr} deg/s: {THRESHOLDS_WHY.get(why, _esc(why))}; "
+        f"<code>--thresholds 30,60,90</code> on <code>reentry-mc report</code> and <code>reentry-mc stats</code> "
+        f"sets others.</p>"
     )
 
 
@@ -324,13 +389,16 @@ def _worst_html(
             r = t.loc[(c, int(s))]
             flag, pct = str(r["tail"]), float(r["percentile"])
             cls = f' class="tail-{flag}"' if flag else ""
+            where = "any angle" if bool(r["full_turn"]) else f"P{pct:.3g}"
             cells.append(
                 f'<td{cls} data-input="{_esc(c)}" data-sample="{int(s)}" data-percentile="{pct!r}" data-tail="{_esc(flag)}">'
-                f'{_fmt(float(r["value"]))}<br/><span class="ci">P{pct:.3g}</span></td>'
+                f'{_fmt(float(r["value"]))}<br/><span class="ci">{where}</span></td>'
             )
         u = units.get(c, "")
+        turn = "<br/><span class='ci'>uniform over a full turn: no tail</span>" if c in tails.attrs["full_turn"] else ""
         body.append(
-            f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}</th>{''.join(cells)}</tr>"
+            f"<tr><th scope='row'><code>{_esc(c)}</code>{'' if u in ('', '-') else ', ' + _esc(u)}{turn}</th>"
+            f"{''.join(cells)}</tr>"
         )
     n_tail = tails[tails["tail"] != ""].groupby("sample").size()
     tail_row = "".join(f"<td>{int(n_tail.get(int(s), 0))}</td>" for s in samples)
@@ -344,7 +412,16 @@ def _worst_html(
 
 # ------------------------------------------------------------------ main entry point
 def build_report(
-    results_path, out_html, table_csv=None, table_parquet=None, *, force: bool = False, limits=None
+    results_path,
+    out_html,
+    table_csv=None,
+    table_parquet=None,
+    *,
+    force: bool = False,
+    limits=None,
+    thresholds=None,
+    flight=None,
+    deploy_time_s=None,
 ) -> dict:
     """Write one self-contained HTML report of a Monte Carlo results file.
 
@@ -373,6 +450,14 @@ def build_report(
         into its folder or histories), even with ``force``.
     limits : path, mapping or Limits, optional
         A limits file (:func:`reentry_mc.read_limits`): the report opens with its verdict.
+    thresholds : sequence of float, optional
+        The |r| thresholds (deg/s) of the exceedance probabilities. Default: chosen from
+        the run (:func:`reentry_mc.stats.tables.exceedance_thresholds`: round numbers near
+        its P50, P90, P99 and P99.9), with the limits file's bound on ``r_deploy_dps``
+        added when it has one.
+    flight, deploy_time_s : path or DataFrame, float, optional
+        A flight file (:mod:`reentry_mc.flights`) and its deployment time: the report gains
+        the section "Flight against prediction" (:func:`reentry_mc.compare`, docs/flights.md).
 
     Returns
     -------
@@ -386,8 +471,10 @@ def build_report(
         (the inputs in the order of the drivers' panels and table), ``sobol`` (DataFrame
         of :func:`reentry_mc.stats.sensitivity.sobol_indices` for a run with
         ``design="sobol"`` whose samples are all ok, else None), ``worst`` (the worst
-        cases shown), ``replays`` (samples whose replayed histories are shown),
-        ``figures`` (names of the embedded figures).
+        cases shown), ``thresholds`` (the exceedance thresholds, deg/s), ``replays``
+        (samples whose replayed histories are shown),
+        ``figures`` (names of the embedded figures), ``flight`` (the
+        :func:`reentry_mc.compare` table with ``flight``, else None).
 
     Raises
     ------
@@ -399,6 +486,7 @@ def build_report(
         before anything is written.
     """
     from . import __version__
+    from .dispersions import describe
     from .errors import invalid
     from .plots import montecarlo as mcp
     from .plots.paper import rate_histories
@@ -418,11 +506,34 @@ def build_report(
     from .stats import sensitivity
     from .stats.histories import aligned_magnitudes, history_bands
     from .stats.intervals import percentile_ci
-    from .stats.tables import ok_values, running_percentile, status_counts, yaw_rate_statistics
+    from .stats.tables import (
+        exceedance_thresholds,
+        ok_values,
+        running_percentile,
+        status_counts,
+        yaw_rate_statistics,
+    )
     from .stats.verdict import as_limits, verify
     from .stats.worst_cases import DEFAULT_WORST, input_percentiles, worst_samples
 
     results_path = os.fspath(results_path)
+    if os.path.isdir(results_path):
+        from .results import is_study, read_metadata
+
+        if is_study(read_metadata(results_path)):  # a study's dataset: its own report
+            from .study_report import build_study_report
+
+            if table_csv is not None or table_parquet is not None:
+                raise invalid(
+                    "table_csv", "a study", "no envelope table for a study (its report holds every point's numbers)"
+                )
+            if flight is not None or thresholds is not None:
+                raise invalid(
+                    "flight" if flight is not None else "thresholds",
+                    "a study",
+                    "a run's results file (compare a flight, or choose thresholds, on one point's run)",
+                )
+            return build_study_report(results_path, out_html, limits=limits, force=force)
     hist_path = results_path.rstrip("/\\") + ".histories"
     rep_path = replays_path(results_path)
     lim = None if limits is None else as_limits(limits)  # ConfigError for a bad limits file, before anything
@@ -433,8 +544,23 @@ def build_report(
             None if table_parquet is None else Output(table_parquet, "table_parquet"),
         ],
         force=force,
-        inputs=[results_path, hist_path, rep_path, None if lim is None else lim.source],
+        inputs=[
+            results_path,
+            hist_path,
+            rep_path,
+            None if lim is None else lim.source,
+            flight if isinstance(flight, (str, os.PathLike)) else None,
+        ],
     )
+    flight_read = None
+    if flight is not None:  # a bad flight file fails here, before the report is computed
+        import warnings
+
+        from .flights import FlightWarning, read_flight
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FlightWarning)  # compare() repeats them
+            flight_read = read_flight(flight, deploy_time_s=deploy_time_s)
     df = read_results(results_path)  # ResultsFileError: missing file, no metadata, missing output columns
     meta = dict(df.attrs)
     missing = [c for c in meta.get("input_columns", INPUT_COLUMNS) if c not in df.columns]
@@ -465,8 +591,16 @@ def build_report(
     counts = status_counts(df)
     n_total, n_ok = int(len(df)), int(tab.attrs["n_ok"])
     verification = None if lim is None else verify(df, lim)
-    yaw = yaw_rate_statistics(df)
     abs_r = ok_values(df)
+    thresholds_why = "given"
+    if thresholds is None:
+        thresholds, thresholds_why = list(exceedance_thresholds(abs_r)), "run"
+        bounds = (
+            [] if lim is None else [x.max for x in lim.limits if x.quantity == HEADLINE_COLUMN and x.max is not None]
+        )
+        if bounds:
+            thresholds, thresholds_why = sorted(set(thresholds) | {float(b) for b in bounds}), "limits"
+    yaw = yaw_rate_statistics(df, thresholds=thresholds)
     figures: dict[str, str] = {}
     figures["yaw_rate_distribution"] = _png(mcp.yaw_rate_distribution(abs_r, (99.0, *percentile_ci(abs_r, 99.0))))
     ranks = sensitivity.rank_correlations(df)
@@ -489,7 +623,12 @@ def build_report(
     order = sensitivity.importance_order(ranks, sobol)
     importance = "total Sobol index ST" if sobol is not None else "|Spearman rho|"
     figures["drivers"] = _png(mcp.drivers(sensitivity.drivers_data(df, inputs=order), units=units))
-    ranks = ranks.set_index("input").loc[order].reset_index()
+    # the rank-correlation table stays sorted by |rho| (rank_correlations); with Sobol indices the panels follow ST
+    order_text = (
+        "in the panels and the Sobol table; the rank-correlation table is sorted by |rho|"
+        if sobol is not None
+        else "in the same order in the panels and the table"
+    )
 
     # ------------------------------------------------------------ worst cases (and their replays, if written)
     identity = results_identity(meta)
@@ -548,8 +687,18 @@ def build_report(
             else aligned_magnitudes(rep_hist[s])
             for s in rep_index["sample"].astype(int)
         }
+        # worst first (the table's order), then the other replayed samples
+        rank = {int(smp): i for i, smp in enumerate(wt["sample"])}
+        shown = sorted((s for s, h in aligned.items() if "t_to_deploy_s" in h), key=lambda s: rank.get(s, len(rank)))
         figures["worst_histories"] = _png(
-            mcp.worst_histories({s: h for s, h in aligned.items() if "t_to_deploy_s" in h}, nominal_aligned)
+            mcp.worst_histories(
+                {s: aligned[s] for s in shown},
+                nominal_aligned,
+                labels={
+                    s: f"sample {s} ({labels.get(s, 'replayed').replace(f' by |{HEADLINE_COLUMN}|', '')})"
+                    for s in shown
+                },
+            )
         )
         files = ", ".join(f"<code>{_esc(f)}</code>" for f in rep_index["history_file"])
         worst_hist_html = (
@@ -570,6 +719,19 @@ def build_report(
     worst_intro = (
         f"The {n_worst} ok samples with the largest |r| at deployment (failed samples are not ranked: see "
         f"&ldquo;Samples not ok&rdquo;)" + (f", then {n_extra} other replayed sample(s)" if n_extra else "")
+    )
+    sobol_design = meta.get("design") == "sobol"
+    design_worst_note = (
+        "<p class='note'>In a Sobol (Saltelli) design the rows built from one base row differ from it in one input "
+        "each, so the worst cases often repeat one base row with one input changed.</p>"
+        if sobol_design
+        else ""
+    )
+    design_convergence_note = (
+        "<p class='note'>The rows of a Sobol (Saltelli) design are not independent samples: this running P99 and "
+        "its band, which assume independent samples, are indicative only.</p>"
+        if sobol_design
+        else ""
     )
     have_hist = os.path.isdir(hist_path)
     hist_samples = 0
@@ -592,16 +754,31 @@ def build_report(
             rate_histories(nominal_hist, title="Nominal case: roll, pitch and yaw rates (Fig. 16)")
         )
 
+    flight_table, flight_html = None, ""
+    if flight_read is not None:
+        from .flight_section import section_html
+        from .plots.flights import flight_comparison
+        from .stats.compare import compare
+
+        flight_table = compare(results_path, flight_read)
+        figures["flight"] = _png(flight_comparison(flight_table))
+        flight_html = (
+            '<section id="flight"><h2 id="flight-section">Flight against prediction</h2>'
+            f"{section_html(flight_table, figures['flight'])}</section>"
+        )
+
     # ------------------------------------------------------------ HTML
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     spec = meta.get("dispersions", {}) or {}
+    sources = meta.get("dispersion_sources", {}) or {}
     spec_rows = "".join(
-        f"<tr><th scope='row'>{_esc(k)}</th><td>{_esc(d.get('dist'))}</td><td style='text-align:left'>{_esc(_dist_text(d))}</td>"
-        f"<td>{_esc(units.get(k, ''))}</td></tr>"
+        f"<tr data-dispersion='{_esc(k)}' data-dist='{_esc(d.get('dist'))}'><th scope='row'><code>{_esc(k)}</code></th>"
+        f"<td style='text-align:left'>{_esc(describe(d, units.get(k, '-')))}</td>"
+        f"<td style='text-align:left'>{_esc(sources.get(k, ''))}</td></tr>"
         for k, d in spec.items()
     )
     spec_html = (
-        f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>parameters</th><th>unit</th></tr></thead>"
+        f"<table id='dispersions'><thead><tr><th>parameter</th><th>distribution</th><th>spread from</th></tr></thead>"
         f"<tbody>{spec_rows}</tbody></table>"
         if spec
         else "<p>No parameter dispersed (every input at its nominal value).</p>"
@@ -716,27 +893,34 @@ def build_report(
 <p>Statistics over the {n_ok} ok samples (rates as magnitudes); each cell: value and its
 {int(round(100 * tab.attrs.get("confidence", 0.95)))} % confidence interval in brackets (none for max; &ndash; where
 the sample is too small for the bound to exist). A value below {ROUNDOFF_RELATIVE:g} of the largest value of its unit is round-off
-of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its value has no spread.</p>
+of zero and shows as 0; a quantity whose std is below {NO_SPREAD_TEXT} of its value has no spread. The
+<span id="percentile-estimator">{_esc(PERCENTILE_NOTE)}</span> (at P99.9 of a few thousand samples the estimators
+differ: docs/verification.md).</p>
 {_envelope_html(tab)}
 <ul class="ci">{ci_html}</ul>
 <h2 id="yaw">Yaw rate at deployment</h2>
 {_img(figures["yaw_rate_distribution"], "Distribution of |r| at deployment: histogram, empirical CDF, exceedance (P99 marked)")}
+{_yaw_table_html(yaw, thresholds_why)}
 <h2 id="drivers">Drivers</h2>
-<p>The dispersed inputs by importance ({importance}), in the same order in the panels and the table.</p>
+<p>The dispersed inputs by importance ({importance}), {order_text}.</p>
 {_img(figures["drivers"], "|r| at deployment against each dispersed input (binned means), most important first")}
-<h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, by importance)</h3>
+<h3>Rank correlations (Spearman rho of |r_deploy| with each dispersed input, largest |rho| first)</h3>
 {_frame_html(ranks_show, "rank-correlations") if len(ranks_show) else "<p>No dispersed input.</p>"}
 {sobol_html}
 <h2 id="worst">Worst cases</h2>
 <p>{worst_intro}: each dispersed input's value and its percentile among all {n_total} samples; highlighted beyond
-P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its distribution). Inputs by importance.</p>
+P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its distribution). An angle drawn uniformly over a
+full turn has no tail (359 deg lies next to 0 deg): its value only. Inputs by importance.</p>
 {stale_html}
+{design_worst_note}
 {worst_html}
 {worst_hist_html}
 <h2 id="convergence">Convergence</h2>
+{design_convergence_note}
 {_img(figures["convergence"], "Running P99 of |r| at deployment with its 95 % order-statistic band")}
 <h2 id="histories">Rate histories</h2>
 {hist_html}
+{flight_html}
 <h2 id="failures">Samples not ok</h2>
 {failed_html}
 </body></html>
@@ -760,6 +944,7 @@ P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its d
         "seed": meta.get("seed"),
         "version": meta.get("version"),
         "verdict": None if verification is None else verification.attrs["verdict"],
+        "thresholds": list(yaw.attrs["thresholds"]),
         "verification": verification,
         "histories": bool(have_hist),
         "envelope": tab,
@@ -769,4 +954,5 @@ P{tails.attrs["tail"]:g} / P{100 - tails.attrs["tail"]:g} (in the tails of its d
         "worst": wt,
         "replays": [int(s) for s in rep_index["sample"]] if len(rep_index) else [],
         "figures": list(figures),
+        "flight": flight_table,
     }

@@ -38,7 +38,7 @@ import pyarrow.parquet as pq
 
 from . import _core
 from .errors import OutputError, ResultsFileError, plain_os_error
-from .frozen import freeze
+from .frozen import RunMetadata, freeze
 
 __all__ = [
     "METADATA_KEY",
@@ -72,6 +72,9 @@ __all__ = [
     "read_metadata",
     "read_results",
     "read_histories",
+    "check_integrity",
+    "read_parquet_checked",
+    "WRITE_OPTIONS",
     "metadata_json",
     "REPLAYS_SUFFIX",
     "REPLAY_INDEX",
@@ -83,6 +86,13 @@ __all__ = [
     "replay_files",
     "read_replays",
     "write_replay_index",
+    "STUDY_KEY",
+    "STUDY_COLUMNS",
+    "is_study",
+    "study_rows",
+    "study_schema",
+    "study_partition_name",
+    "write_study_partition",
 ]
 
 #: Key of the package's JSON metadata in the parquet schema.
@@ -95,6 +105,12 @@ METADATA_KEY = b"reentry_mc"
 FORMAT_VERSION = 4
 #: Rows per parquet row group (fixed, so the file's bytes do not depend on the chunk size).
 ROW_GROUP_ROWS = 16384
+#: Every parquet file the package writes carries a CRC-32 checksum of each data page (the
+#: parquet format's page checksum), and every reader verifies them: a damaged file (bytes
+#: overwritten, a truncated copy) is refused as a :class:`ResultsFileError`, whichever of
+#: its columns a command reads. Files written before carry none and still read (their pages
+#: are then checked only by decoding them).
+WRITE_OPTIONS: dict[str, Any] = {"write_page_checksum": True}
 #: Prefix of every temporary output (rule 3).
 PARTIAL_PREFIX = ".partial-"
 
@@ -104,7 +120,11 @@ INPUT_COLUMNS: list[str] = [p["name"] for p in _core.parameters() if p.get("requ
 #: The parachute's input columns (the core's ``parachute_*`` dispersion parameters): in a
 #: results file only when the run's vehicle has a ``[parachute]``, after :data:`INPUT_COLUMNS`.
 PARACHUTE_INPUT_COLUMNS: list[str] = [p["name"] for p in _core.parameters() if p.get("requires") == "parachute"]
-#: Output columns (after ``sample`` and the inputs) with their units, in file order.
+#: Output columns (after ``sample`` and the inputs) with their units, in file order. Their
+#: accuracy at a vehicle's default steps differs: the deployment state within about 2e-3
+#: deg/s, the peaks (``p_peak_maxq_dps`` 1.7 deg/s, ``alpha_dev_peak_deg`` 0.7 deg) and the
+#: max-q node (``t_maxq_s`` 0.2 s, ``qbar_max_pa`` 31 Pa) much less: docs/convergence.md,
+#: "Each column's accuracy at the default steps", measured for every column.
 OUTPUT_COLUMNS: dict[str, str] = {
     "status": "ok or the reason the sample failed",
     "status_detail": "what failed and where (empty when ok)",
@@ -157,6 +177,10 @@ PARACHUTE_COLUMNS: dict[str, str] = {
     "turns_fill_r": "turns",  # turns about body z (yaw) during the fill, |r| t_f / 360 deg
     "parachute_mass_ratio": "-",  # R_m = rho (C_D S)^1.5 / m, the abscissa of Knacke's X_1 curve
 }
+#: Key of a study's own metadata (its axes and points) in the metadata of its dataset.
+STUDY_KEY = "study"
+#: The columns a study's dataset adds before every column of a run: the point's indices.
+STUDY_COLUMNS = ["design_point", "epistemic_point"]
 #: Output columns holding text.
 TEXT_COLUMNS = ("status", "status_detail")
 #: Columns of a histories dataset with their units.
@@ -343,7 +367,7 @@ def write_frame(df: pd.DataFrame, path, *, option: str = "out", fmt: str | None 
         if fmt == "parquet":
             t = df.copy()
             t.attrs = {}
-            t.to_parquet(tmp, index=False)
+            t.to_parquet(tmp, index=False, **WRITE_OPTIONS)
         else:
             df.to_csv(tmp, index=False)
     return os.fspath(path)
@@ -402,6 +426,12 @@ def arrow_schema(meta: Mapping[str, Any] | None = None, *, parachute: bool | Non
     parachute's columns when ``parachute`` (default: when the metadata's vehicle has one)."""
     chute = has_parachute(meta) if parachute is None else bool(parachute)
     schema = pa.Table.from_pandas(empty_frame(chute), preserve_index=False).schema.remove_metadata()
+    # text as arrow's string, whatever pandas' own string type maps to (large_string under pandas 3): a
+    # file whose metadata is written at its end stores no arrow schema, and reads its text columns as
+    # string; every results file then has this one schema
+    for name in TEXT_COLUMNS:
+        i = schema.get_field_index(name)
+        schema = schema.set(i, schema.field(i).with_type(pa.string()))
     return schema if meta is None else schema.with_metadata({METADATA_KEY: metadata_json(meta).encode()})
 
 
@@ -458,8 +488,11 @@ def run_metadata(
 def attach_metadata(df: pd.DataFrame, meta: Mapping[str, Any]) -> pd.DataFrame:
     """Put the run's metadata in ``df.attrs``, each entry read-only (:func:`reentry_mc.frozen.freeze`:
     pandas deep-copies ``attrs`` into every frame and Series made from ``df``, and a frozen
-    entry's copy is itself); ``df``."""
-    df.attrs.update({k: freeze(v) for k, v in meta.items()})
+    entry's copy is itself) and the top level too: a run's key can be neither replaced nor
+    deleted, a key of one's own can be added (:class:`reentry_mc.frozen.RunMetadata`); ``df``."""
+    frozen = {k: freeze(v) for k, v in meta.items()}
+    # past the attrs setter, which would make a plain dict of it (pandas 2 and 3)
+    object.__setattr__(df, "_attrs", RunMetadata({**df.attrs, **frozen}, run_keys=frozen))
     return df
 
 
@@ -503,7 +536,9 @@ class ResultsWriter:
     def __enter__(self) -> "ResultsWriter":
         with self._stack as stack:
             tmp = stack.enter_context(atomic_path(self.path, option=self._option))
-            self._writer = pq.ParquetWriter(tmp, self._schema, compression="zstd", store_schema=not self._final)
+            self._writer = pq.ParquetWriter(
+                tmp, self._schema, compression="zstd", store_schema=not self._final, **WRITE_OPTIONS
+            )
             stack.callback(self._writer.close)  # runs before the rename (or the removal)
             self._stack = stack.pop_all()
         return self
@@ -544,15 +579,55 @@ def write_partition(out_dir: str, start: int, frame: pd.DataFrame, meta_json: st
     )
     final = os.path.join(out_dir, partition_name(start))
     with atomic_path(final) as tmp:
-        pq.write_table(_table(frame, schema), tmp, compression="zstd", row_group_size=max(1, len(frame)))
+        pq.write_table(
+            _table(frame, schema), tmp, compression="zstd", row_group_size=max(1, len(frame)), **WRITE_OPTIONS
+        )
     return final
 
 
 def write_common_metadata(out_dir: str, meta_json: str) -> None:
     """The dataset's ``_common_metadata`` (schema and package metadata, for readers and resume)."""
-    chute = has_parachute(json.loads(meta_json))
+    meta = json.loads(meta_json)
+    chute = has_parachute(meta)
+    schema = study_schema(parachute=chute) if is_study(meta) else arrow_schema(parachute=chute)
     with atomic_path(os.path.join(out_dir, "_common_metadata")) as tmp:
-        pq.write_metadata(arrow_schema(parachute=chute).with_metadata({METADATA_KEY: meta_json.encode()}), tmp)
+        pq.write_metadata(schema.with_metadata({METADATA_KEY: meta_json.encode()}), tmp)
+
+
+def is_study(meta: Mapping[str, Any] | None) -> bool:
+    """Whether a metadata is a study's (its dataset holds many points: :mod:`reentry_mc.study`)."""
+    return bool(meta) and isinstance(meta.get(STUDY_KEY), Mapping)
+
+
+def study_rows(meta: Mapping[str, Any]) -> int:
+    """The rows of a complete study dataset: n samples at every point."""
+    st = meta[STUDY_KEY]
+    return int(st["n"]) * len(st["design_points"]) * len(st["epistemic_points"])
+
+
+def study_schema(parachute: bool = False) -> pa.Schema:
+    """The arrow schema of a study's dataset: the point's indices, then a run's columns."""
+    run = arrow_schema(parachute=parachute)
+    return pa.schema([pa.field(c, pa.int64()) for c in STUDY_COLUMNS] + list(run))
+
+
+def study_partition_name(design_point: int, epistemic_point: int, start: int) -> str:
+    """File name of a study partition: the point's samples from ``start`` on."""
+    return f"part-d{int(design_point):05d}-e{int(epistemic_point):05d}-{int(start):012d}.parquet"
+
+
+def write_study_partition(
+    out_dir: str, design_point: int, epistemic_point: int, start: int, frame: pd.DataFrame, meta_json: str
+) -> str:
+    """Write one partition of a study's dataset atomically: samples ``start, ...`` of one point
+    (``frame`` with the :data:`STUDY_COLUMNS`), with that point's metadata."""
+    schema = study_schema(parachute=all(c in frame.columns for c in PARACHUTE_COLUMNS)).with_metadata(
+        {METADATA_KEY: meta_json.encode()}
+    )
+    final = os.path.join(out_dir, study_partition_name(design_point, epistemic_point, start))
+    with atomic_path(final) as tmp:
+        pq.write_table(_table(frame, schema), tmp, compression="zstd", row_group_size=max(1, len(frame)))
+    return final
 
 
 def histories_frame(chunk_start: int, hist: Sequence) -> pd.DataFrame:
@@ -601,6 +676,7 @@ class HistoriesWriter:
             pa.Table.from_pandas(histories_frame(chunk_start, hist), preserve_index=False),
             os.path.join(self._tmp, f"part-{chunk_start:012d}.parquet"),
             compression="zstd",
+            **WRITE_OPTIONS,
         )
 
     def __exit__(self, exc_type, exc, tb) -> bool:
@@ -608,6 +684,56 @@ class HistoriesWriter:
 
 
 # ====================================================================== readers
+def _damaged(path: str, what: str, e: BaseException) -> ResultsFileError:
+    detail = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+    return ResultsFileError(
+        f"invalid {what} {path!r}: damaged, its data does not read back ({detail}); rerun it or restore a copy",
+        path=path,
+        reason="damaged",
+    )
+
+
+def parquet_parts(path: str) -> list[str]:
+    """The parquet files of a results file or dataset folder (a folder's parts, without
+    its ``_common_metadata`` and the partial files of an interrupted write)."""
+    if not os.path.isdir(path):
+        return [path]
+    return [
+        os.path.join(path, name)
+        for name in sorted(os.listdir(path))
+        if name.endswith(".parquet") and not name.startswith((PARTIAL_PREFIX, "_", "."))
+    ]
+
+
+def check_integrity(path, *, what: str = "results file") -> None:
+    """Read every page of every column of a parquet file (or of each part of a dataset
+    folder) once, verifying the page checksums where the file has them
+    (:data:`WRITE_OPTIONS`); a damaged file raises :class:`ResultsFileError` (reason
+    ``"damaged"``). Row group by row group: memory stays that of one row group."""
+    path = os.fspath(path)
+    for part in parquet_parts(path):
+        try:
+            f = pq.ParquetFile(part, page_checksum_verification=True)
+            for i in range(f.num_row_groups):
+                f.read_row_group(i)
+        except (OSError, pa.ArrowException, ValueError) as e:
+            raise _damaged(path if part == path else part, what, e) from None
+
+
+def read_parquet_checked(path, *, what: str = "results file", **kwargs: Any) -> pa.Table:
+    """:func:`pyarrow.parquet.read_table` with the page checksums verified; a damaged file
+    raises :class:`ResultsFileError`."""
+    path = os.fspath(path)
+    try:
+        return pq.read_table(path, page_checksum_verification=True, **kwargs)
+    except (KeyError, pa.ArrowInvalid) as e:
+        if "checksum" not in str(e).lower() and "corrupt" not in str(e).lower():
+            raise
+        raise _damaged(path, what, e) from None
+    except (OSError, pa.ArrowException) as e:
+        raise _damaged(path, what, e) from None
+
+
 def read_metadata(path) -> dict[str, Any]:
     """The package metadata of a results file or dataset folder; :class:`ResultsFileError` if absent."""
     path = os.fspath(path)
@@ -647,13 +773,18 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
     meta = read_metadata(path)
     path = os.fspath(path)
     want = None if columns is None else list(columns)
+    if want is not None:
+        check_integrity(path)  # the columns not read here must be whole too
     try:
         table = pq.read_table(
             path,
             columns=None if want is None else [c for c in want if c != "status_detail" or meta.get("format", 1) >= 2],
+            page_checksum_verification=True,
         )
-    except (pa.ArrowInvalid, KeyError, OSError) as e:
+    except (pa.ArrowInvalid, KeyError) as e:
         raise ResultsFileError(f"invalid results file {path!r}: {e}", path=path, reason="columns") from None
+    except (OSError, pa.ArrowException) as e:
+        raise _damaged(path, "results file", e) from None
     df = table.to_pandas()
     if "status_detail" not in df.columns and (want is None or "status_detail" in want) and "status" in df.columns:
         df["status_detail"] = ""
@@ -666,10 +797,13 @@ def read_results(path, columns: Iterable[str] | None = None) -> pd.DataFrame:
     missing = [c for c in need if c not in df.columns]
     if missing:
         raise ResultsFileError(f"invalid results file {path!r}: missing columns {missing}", path=path, reason="columns")
-    df = df.sort_values("sample", kind="stable").reset_index(drop=True)
-    if columns is None and len(df) != meta.get("n", len(df)):
+    study = is_study(meta)
+    order = [c for c in STUDY_COLUMNS if c in df.columns] + ["sample"] if study else ["sample"]
+    df = df.sort_values(order, kind="stable").reset_index(drop=True)
+    expected = study_rows(meta) if study else meta.get("n", len(df))
+    if columns is None and len(df) != expected:
         raise ResultsFileError(
-            f"invalid results {path!r}: {len(df)} of {meta.get('n')} samples (an interrupted distributed run? "
+            f"invalid results {path!r}: {len(df)} of {expected} samples (an interrupted distributed run? "
             f"resume it with --resume)",
             path=path,
             reason="incomplete",
@@ -686,7 +820,12 @@ def read_histories(path, samples: Iterable[int] | None = None) -> pd.DataFrame:
         raise ResultsFileError(f"invalid histories path {path!r}: no such directory", path=path, reason="missing")
     d = ds.dataset(path, format="parquet")
     flt = None if samples is None else ds.field("sample").isin([int(s) for s in samples])
-    return d.to_table(filter=flt).to_pandas().sort_values(["sample", "t_s"], kind="stable").reset_index(drop=True)
+    scan = ds.ParquetFragmentScanOptions(page_checksum_verification=True)
+    try:
+        table = d.to_table(filter=flt, fragment_scan_options=scan)
+    except (OSError, pa.ArrowException) as e:
+        raise _damaged(path, "histories folder", e) from None
+    return table.to_pandas().sort_values(["sample", "t_s"], kind="stable").reset_index(drop=True)
 
 
 def column_units(meta: Mapping[str, Any]) -> dict[str, str]:
@@ -730,7 +869,7 @@ def write_replay_history(path, history: pd.DataFrame, info: Mapping[str, Any], *
     table = pa.Table.from_pandas(history.reset_index(drop=True), preserve_index=False)
     table = table.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps(dict(info), sort_keys=True).encode()})
     with atomic_path(path, option=option) as tmp:
-        pq.write_table(table, tmp, compression="zstd")
+        pq.write_table(table, tmp, compression="zstd", **WRITE_OPTIONS)
     return os.fspath(path)
 
 
@@ -783,7 +922,7 @@ def read_replays(folder, identity: str | None = None) -> tuple[pd.DataFrame, dic
                 "plot_file": info.get("plot_file"),
             }
         )
-        hist[s] = pq.read_table(path).to_pandas()
+        hist[s] = read_parquet_checked(path, what="replayed history").to_pandas()
     index = pd.DataFrame(rows)
     if len(index):
         index = index.sort_values(["order", "sample"], kind="stable").drop(columns=["order"]).reset_index(drop=True)
@@ -797,6 +936,8 @@ def write_replay_index(folder, identity: str) -> str:
     with atomic_path(path) as tmp:
         t = pa.Table.from_pandas(index, preserve_index=False)
         pq.write_table(
-            t.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps({"results_identity": identity}).encode()}), tmp
+            t.replace_schema_metadata({REPLAY_METADATA_KEY: json.dumps({"results_identity": identity}).encode()}),
+            tmp,
+            **WRITE_OPTIONS,
         )
     return path

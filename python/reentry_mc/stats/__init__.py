@@ -9,7 +9,12 @@
 - :mod:`~reentry_mc.stats.histories`: the dispersed envelope of kept time histories;
 - :mod:`~reentry_mc.stats.verdict`: requirements verified by order statistics (limits
   file, Clopper-Pearson and tolerance bounds, required n, the verdict);
-- :mod:`~reentry_mc.stats.stopping`: the stop rule of a run (``until``).
+- :mod:`~reentry_mc.stats.stopping`: the stop rule of a run (``until``);
+- :mod:`~reentry_mc.stats.sequential`: the repeated bounds of a run that stopped by its
+  rule (error spending over its looks), which hold at whatever look it stopped.
+- :mod:`~reentry_mc.stats.study`: a study's robust verdict, p-boxes and paired differences
+  between design points (docs/studies.md).
+- :mod:`~reentry_mc.stats.compare`: one flight against the prediction of a run.
 """
 
 from .intervals import (
@@ -22,12 +27,13 @@ from .intervals import (
 )
 from .tables import (
     DEFAULT_PERCENTILES,
-    DEFAULT_THRESHOLDS_DPS,
     DEPLOYMENT_COLUMNS,
     ENVELOPE_QUANTITIES,
     ENVELOPE_STATISTICS,
+    THRESHOLD_PERCENTILES,
     deployment_statistics,
     envelope_table,
+    exceedance_thresholds,
     ok_values,
     running_percentile,
     status_counts,
@@ -37,7 +43,8 @@ from .verdict import cp_upper, read_limits, required_n, tolerance_bound, toleran
 
 __all__ = [
     "DEFAULT_PERCENTILES",
-    "DEFAULT_THRESHOLDS_DPS",
+    "THRESHOLD_PERCENTILES",
+    "exceedance_thresholds",
     "DEPLOYMENT_COLUMNS",
     "ENVELOPE_QUANTITIES",
     "ENVELOPE_STATISTICS",

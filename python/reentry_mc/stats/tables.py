@@ -20,9 +20,9 @@ import pandas as pd
 from .intervals import (
     CI_METHODS,
     check_confidence,
+    clopper_pearson,
     check_percentiles,
     check_thresholds,
-    exceedance_probability,
     mean_ci_of,
     percentile_ci_of_sorted,
     std_ci_of,
@@ -30,9 +30,15 @@ from .intervals import (
 
 __all__ = [
     "DEFAULT_PERCENTILES",
-    "DEFAULT_THRESHOLDS_DPS",
+    "THRESHOLD_PERCENTILES",
+    "exceedance_thresholds",
     "DEPLOYMENT_COLUMNS",
     "yaw_rate_statistics",
+    "exceedance_label",
+    "FAILED_EXCEEDING",
+    "OK_ONLY",
+    "EXCEEDANCE_TEXT",
+    "PERCENTILE_ESTIMATOR",
     "deployment_statistics",
     "status_counts",
     "ok_mask",
@@ -51,8 +57,10 @@ __all__ = [
 #: "3 sigma" level of a normal distribution.
 DEFAULT_PERCENTILES = (50.0, 90.0, 95.0, 99.0, 99.73, 99.9)
 
-#: Yaw-rate thresholds (deg/s) whose exceedance probability is reported.
-DEFAULT_THRESHOLDS_DPS = (30.0, 45.0, 60.0, 90.0)
+#: The percentiles of a run that its default exceedance thresholds are rounded from
+#: (:func:`exceedance_thresholds`): thresholds exceeded by about half, a tenth, a hundredth
+#: and a thousandth of the samples, whatever the vehicle's rates.
+THRESHOLD_PERCENTILES = (50.0, 90.0, 99.0, 99.9)
 
 #: Deployment columns of the results table, in reporting order.
 DEPLOYMENT_COLUMNS = (
@@ -70,6 +78,21 @@ DEPLOYMENT_COLUMNS = (
 
 _OK = "ok"
 _PROB_UNIT = "-"
+#: The suffixes of the two exceedance rows: failed samples counted as exceeding (the
+#: conservative one, first), and the ok samples alone.
+FAILED_EXCEEDING = " or failed"
+OK_ONLY = " | ok"
+#: The exceedance rows in words.
+EXCEEDANCE_TEXT = (
+    "P(x > t or failed): the samples above t plus those whose value is unknown (failed, or ok without a finite value), "
+    "over all the samples (conservative: an unknown deployment state counted as exceeding); P(x > t | ok): over the "
+    "ok samples with a finite value alone"
+)
+#: The percentile estimator of every table (NumPy's default, ``method="linear"``).
+PERCENTILE_ESTIMATOR = (
+    "NumPy's 'linear' (Hyndman & Fan 1996 definition 7): x_(h) interpolated linearly between order statistics, "
+    "h = 1 + (n - 1) q"
+)
 _RESULT_COLUMNS = ["statistic", "value", "ci_low", "ci_high", "unit"]
 
 
@@ -144,6 +167,49 @@ def _symbol(column: str) -> str:
 
 def _pct_label(q: float) -> str:
     return f"P{q:g}"
+
+
+def exceedance_thresholds(values, percentiles=THRESHOLD_PERCENTILES) -> tuple[float, ...]:
+    """Round thresholds that span a run: each percentile of ``values`` rounded to a
+    multiple of one step, the power of ten one below the largest of them (two
+    significant digits of the largest), down rather than up where the nearest multiple
+    lies above the largest value (no sample would exceed it), duplicates dropped,
+    ascending.
+
+    The default thresholds of :func:`yaw_rate_statistics` (and so of ``reentry-mc stats``
+    and the report): a payload that spins at 60 deg/s and one that spins at 900 deg/s
+    each get thresholds inside their own distribution. Non-finite values are ignored;
+    no finite value, or a largest percentile of 0, gives no threshold.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.linspace(0.0, 200.0, 2001)   # P50 100, P90 180, P99 198, P99.9 199.8
+    >>> exceedance_thresholds(x)
+    (100.0, 180.0, 200.0)
+    >>> exceedance_thresholds(10 * x)        # the same spread, ten times the rates
+    (1000.0, 1800.0, 2000.0)
+    >>> exceedance_thresholds([])
+    ()
+    """
+    x = np.asarray(values, dtype=float).ravel()
+    x = x[np.isfinite(x)]
+    pcts = check_percentiles(percentiles)
+    if x.size == 0 or not pcts:
+        return ()
+    qs = np.percentile(x, pcts)
+    top = float(np.max(np.abs(qs)))
+    if top == 0.0:
+        return ()
+    step = 10.0 ** (math.floor(math.log10(top)) - 1)
+    largest = float(x.max())
+    out = set()
+    for q in qs:
+        k = round(q / step)
+        if k * step > largest:
+            k = math.floor(q / step)
+        out.add(float(f"{k * step:.12g}"))  # printed to 12 digits: 3 x 0.1 is 0.3, not 0.30000000000000004
+    return tuple(sorted(out))
 
 
 def _ok_values(df: pd.DataFrame, column: str, absolute: bool, ok: pd.Series):
@@ -226,7 +292,7 @@ def yaw_rate_statistics(
     column: str = "r_deploy_dps",
     absolute: bool = True,
     percentiles=DEFAULT_PERCENTILES,
-    thresholds_dps=DEFAULT_THRESHOLDS_DPS,
+    thresholds=None,
     confidence: float = 0.95,
 ) -> pd.DataFrame:
     """Summary statistics of the yaw rate at parachute deployment.
@@ -245,9 +311,13 @@ def yaw_rate_statistics(
     percentiles : sequence of float, optional
         Percentiles in percent, each in [0, 100].  Default
         :data:`DEFAULT_PERCENTILES` = (50, 90, 95, 99, 99.73, 99.9).
-    thresholds_dps : sequence of float, optional
-        Thresholds in deg/s whose exceedance probability ``P(|r| > t)`` is
-        reported.  Default (30, 45, 60, 90).  Empty for none.
+    thresholds : sequence of float, optional
+        Thresholds, in the unit of ``column`` (deg/s for a rate), whose
+        exceedance probability ``P(|r| > t)`` is reported, twice: counting
+        every failed sample as exceeding, over all the samples (first: the
+        conservative number), and over the ok samples alone.  Default None:
+        chosen from the run, round numbers near its P50, P90, P99 and P99.9
+        (:func:`exceedance_thresholds`).  Empty for none.
     confidence : float, optional
         Two-sided confidence level of every interval, in (0, 1).  Default 0.95.
 
@@ -257,8 +327,13 @@ def yaw_rate_statistics(
         Tidy table, one row per statistic, columns ``statistic``, ``value``,
         ``ci_low``, ``ci_high``, ``unit``.  Rows: ``"mean"``, ``"std"``
         (ddof=1), ``"min"``, ``"P50"``, ..., ``"P99.73"``, ``"P99.9"``,
-        ``"max"`` (unit deg/s), then ``"P(|r| > 60 deg/s)"`` etc. (fraction,
-        unit ``"-"``; ``"P(r > ...)"`` when ``absolute=False``).
+        ``"max"`` (unit deg/s), then for each threshold
+        ``"P(|r| > 60 deg/s or failed)"`` (the samples above it and every
+        sample whose value is unknown: failed, or ok without a finite value,
+        over all the samples) and ``"P(|r| > 60 deg/s | ok)"`` (over the ok
+        samples with a finite value) (fractions, unit ``"-"``; ``"P(r > ...)"``
+        when ``absolute=False``). Percentiles by NumPy's ``linear`` estimator
+        (:data:`PERCENTILE_ESTIMATOR`).
         CI methods: Student t (mean), Bonett 2006 (std), distribution-free
         order statistics with exact binomial ranks (percentiles; NaN bound
         when n is too small for it to exist), Clopper-Pearson (exceedance);
@@ -269,7 +344,10 @@ def yaw_rate_statistics(
         not ``"ok"``), ``status_counts`` (dict), ``column``, ``absolute``,
         ``confidence``, ``n_used`` (values entering the statistics),
         ``n_nonfinite_ok`` (ok rows with a non-finite value, excluded with a
-        RuntimeWarning), ``percentiles``, ``thresholds_dps``, ``ci_methods``.
+        RuntimeWarning), ``percentiles``, ``percentile_estimator``,
+        ``thresholds``, ``thresholds_source`` (``"run"``: chosen from the
+        values; ``"given"``), ``exceedance`` (the two kinds of rows in words),
+        ``ci_methods``.
 
     Raises
     ------
@@ -288,9 +366,17 @@ def yaw_rate_statistics(
     ['mean', 'std', 'min', 'P50', 'P90']
     >>> tab.attrs["n_ok"], tab.attrs["n_failed"]
     (999, 1)
-    >>> row = tab.set_index("statistic").loc["P(|r| > 60 deg/s)"]
+    >>> tab.attrs["thresholds"]   # from the run: near P50, P90, P99 (13.5, 32.9, 51.5 for |N(0, 20)|), P99.9
+    [13.0, 33.0, 52.0, 71.0]
+    >>> t = tab.set_index("statistic")
+    >>> row = t.loc["P(|r| > 52 deg/s | ok)"]
     >>> bool(row.ci_low <= row.value <= row.ci_high)
     True
+    >>> t90 = yaw_rate_statistics(df, thresholds=[90]).set_index("statistic")
+    >>> float(t90.loc["P(|r| > 90 deg/s or failed)", "value"])  # the failed sample counted as exceeding
+    0.001
+    >>> t90.attrs["thresholds_source"]
+    'given'
     """
     _check_frame(df)
     if not isinstance(column, str) or column not in df.columns:
@@ -300,21 +386,31 @@ def yaw_rate_statistics(
     absolute = bool(absolute)
     conf = check_confidence(confidence)
     pcts = check_percentiles(percentiles)
-    thresholds = check_thresholds(thresholds_dps)
+    source = "run" if thresholds is None else "given"
+    thresholds = None if thresholds is None else check_thresholds(thresholds)
 
     ok = ok_mask(df)
     vals, n_bad = _ok_values(df, column, absolute, ok)
+    if thresholds is None:
+        thresholds = exceedance_thresholds(vals)
     unit = _unit(column) or "deg/s"
     rows = _summary_rows(vals, pcts, conf, unit)
 
     sym = _symbol(column)
     sym = f"|{sym}|" if absolute else sym
+    n_total = int(len(df))
+    n_unknown = n_total - int(vals.size)  # failed samples and ok ones without a finite value
     for t in thresholds:
-        label = f"P({sym} > {t:g} {unit})"
+        k = int(np.count_nonzero(vals > t))
+        # conservative first: a failed sample (its deployment state unknown) counted as exceeding
+        k_all = k + n_unknown
+        ci_all = clopper_pearson(k_all, n_total, conf)
+        rows.append((exceedance_label(sym, t, unit, FAILED_EXCEEDING), k_all / n_total, *ci_all, _PROB_UNIT))
         if vals.size:
-            rows.append((label, *exceedance_probability(vals, t, conf), _PROB_UNIT))
+            ci_ok = clopper_pearson(k, vals.size, conf)
+            rows.append((exceedance_label(sym, t, unit, OK_ONLY), k / vals.size, *ci_ok, _PROB_UNIT))
         else:
-            rows.append((label, math.nan, math.nan, math.nan, _PROB_UNIT))
+            rows.append((exceedance_label(sym, t, unit, OK_ONLY), math.nan, math.nan, math.nan, _PROB_UNIT))
 
     out = _frame(rows)
     attrs = _base_attrs(df, ok, conf)
@@ -324,11 +420,21 @@ def yaw_rate_statistics(
         n_used=int(vals.size),
         n_nonfinite_ok=n_bad,
         percentiles=list(pcts),
-        thresholds_dps=list(thresholds),
+        percentile_estimator=PERCENTILE_ESTIMATOR,
+        thresholds=list(thresholds),
+        thresholds_source=source,
+        exceedance=EXCEEDANCE_TEXT,
         ci_methods=dict(CI_METHODS),
     )
     out.attrs.update(attrs)
     return out
+
+
+def exceedance_label(symbol: str, threshold: float, unit: str, kind: str) -> str:
+    """The statistic's name of an exceedance row: ``P(|r| > 90 deg/s or failed)`` (a failed
+    sample counted as exceeding, over all the samples) or ``P(|r| > 90 deg/s | ok)`` (over
+    the ok samples)."""
+    return f"P({symbol} > {threshold:g} {unit}{kind})"
 
 
 def deployment_statistics(
@@ -373,7 +479,8 @@ def deployment_statistics(
         methods as :func:`yaw_rate_statistics` (no exceedance rows).
         ``.attrs``: ``n_total``, ``n_ok``, ``n_failed``, ``status_counts``,
         ``confidence``, ``columns``, ``absolute`` (dict), ``n_used`` (dict),
-        ``n_nonfinite_ok`` (dict), ``percentiles``, ``ci_methods``.
+        ``n_nonfinite_ok`` (dict), ``percentiles``, ``percentile_estimator``,
+        ``ci_methods``.
 
     Raises
     ------
@@ -454,6 +561,7 @@ def deployment_statistics(
         n_used=n_used,
         n_nonfinite_ok=n_nonfinite,
         percentiles=list(pcts),
+        percentile_estimator=PERCENTILE_ESTIMATOR,
         ci_methods={k: v for k, v in CI_METHODS.items() if k != "exceedance"},
     )
     out.attrs.update(attrs)
