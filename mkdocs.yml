@@ -56,6 +56,8 @@ nav:
       - The vehicle file: vehicle_file.md
       - Dispersions: dispersions.md
       - The parachute: parachute.md
+      - Studies: studies.md
+      - Flights: flights.md
       - The 6-DOF model: six_dof.md
       - Running on Dask: distributed.md
       - File formats: file_formats.md

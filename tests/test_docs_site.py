@@ -85,3 +85,19 @@ def test_a_broken_docstring_reference_is_a_warning_and_a_good_one_is_not(tmp_pat
     assert "nowhere" in warned[0] and "reentry_mc.gone" in warned[1]
     text = loaded["runs"]["run"].docstring.value
     assert "`helper`" in text and ":func:" not in text and "`numpy.sum`" in text
+
+
+def test_the_file_formats_page_is_what_the_code_says():
+    spec = importlib.util.spec_from_file_location("make_file_formats_doc", ROOT / "scripts" / "make_file_formats_doc.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    text = (ROOT / "docs" / "file_formats.md").read_text(encoding="utf-8")
+    assert module.render(text) == text, "docs/file_formats.md is out of date: run python scripts/make_file_formats_doc.py"
+
+
+def test_every_results_column_has_a_meaning():
+    from reentry_mc import results
+
+    assert list(results.OUTPUT_COLUMN_DOCS) == list(results.OUTPUT_COLUMNS)
+    assert list(results.PARACHUTE_COLUMN_DOCS) == list(results.PARACHUTE_COLUMNS)
+    assert all(results.OUTPUT_COLUMN_DOCS.values()) and all(results.PARACHUTE_COLUMN_DOCS.values())

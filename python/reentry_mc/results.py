@@ -46,9 +46,11 @@ __all__ = [
     "ROW_GROUP_ROWS",
     "INPUT_COLUMNS",
     "OUTPUT_COLUMNS",
+    "OUTPUT_COLUMN_DOCS",
     "HISTORY_COLUMNS",
     "PARACHUTE_INPUT_COLUMNS",
     "PARACHUTE_COLUMNS",
+    "PARACHUTE_COLUMN_DOCS",
     "LINE_STRETCH_COLUMNS",
     "has_parachute",
     "result_columns",
@@ -163,19 +165,70 @@ OUTPUT_COLUMNS: dict[str, str] = {
     "alpha_line_stretch_deg": "deg",
     "phib_line_stretch_deg": "deg",
 }
+#: What each output column holds (the column reference of docs/file_formats.md). Rates are
+#: body rates of the paper's 7-state model in its non-rolling frame (p about the body axis;
+#: q, r about the non-rolling transverse axes; docs/model.md section 1), or of the 6-DOF
+#: model's body axes; angles are the Euler angles of the model's frame.
+OUTPUT_COLUMN_DOCS: dict[str, str] = {
+    "status": "`ok`, or why the sample failed: `euler_singularity`, `non_finite`, `not_deployed`, `invalid_input`",
+    "status_detail": "what failed and where (for `invalid_input`: the input, its value and its allowed range); empty when ok",
+    "t_deploy_s": "time of the deployment trigger (the pressure switch by default; docs/model.md section 2a), on the trajectory's clock; NaN for a failed sample",
+    "altitude_deploy_m": "altitude at deployment",
+    "speed_deploy_m_s": "speed relative to the air at deployment",
+    "mach_deploy": "Mach number at deployment",
+    "qbar_deploy_pa": "dynamic pressure at deployment",
+    "p_deploy_dps": "roll (spin) rate about the body axis at deployment",
+    "q_deploy_dps": "pitch rate at deployment (the 7-state model's non-rolling frame: a projection of the flat spin)",
+    "r_deploy_dps": "yaw (flat-spin) rate at deployment; its sign is the separation side's",
+    "omega_deploy_dps": "total angular rate sqrt(p^2 + q^2 + r^2) at deployment",
+    "alpha_deploy_deg": "angle of attack at deployment, 90 deg + theta (90 deg: broadside)",
+    "phi_deploy_deg": "Euler angle phi at deployment",
+    "theta_deploy_deg": "Euler angle theta (pitch from broadside) at deployment",
+    "psi_deploy_deg": "Euler angle psi (heading) at deployment, accumulated over the flight",
+    "phib_deploy_deg": "body roll angle phi_b at deployment",
+    "t_spin_stop_s": "first time the spin p reaches zero from its initial sign; NaN when it never does (or p0 = 0)",
+    "p_peak_maxq_dps": "peak |p| in the max-q window (dynamic pressure at least 80 % of its peak)",
+    "r_peak_dps": "peak |r| over the flight",
+    "alpha_dev_peak_deg": "peak |alpha - 90 deg| once re-entry has started (dynamic pressure first at 10 % of its peak)",
+    "t_maxq_s": "time of the maximum dynamic pressure (a trajectory node)",
+    "qbar_max_pa": "maximum dynamic pressure",
+    "t_subsonic_s": "time the flight becomes subsonic",
+    "t_end_s": "time the attitude integration ended: the deployment trigger, or where the sample failed",
+    "t_line_stretch_s": "time of line stretch: deployment plus the `[deployment]` delay_s (the deployment's without a delay)",
+    "altitude_line_stretch_m": "altitude at line stretch",
+    "speed_line_stretch_m_s": "speed at line stretch",
+    "mach_line_stretch": "Mach number at line stretch",
+    "qbar_line_stretch_pa": "dynamic pressure at line stretch",
+    "p_line_stretch_dps": "roll rate at line stretch",
+    "q_line_stretch_dps": "pitch rate at line stretch",
+    "r_line_stretch_dps": "yaw rate at line stretch",
+    "omega_line_stretch_dps": "total rate at line stretch",
+    "alpha_line_stretch_deg": "angle of attack at line stretch",
+    "phib_line_stretch_deg": "body roll angle at line stretch",
+}
 #: The output columns a file of format 4 added (the state at line stretch): not required of older files.
 LINE_STRETCH_COLUMNS: list[str] = [c for c in OUTPUT_COLUMNS if "_line_stretch" in c]
 #: The parachute's output columns with their units, after :data:`OUTPUT_COLUMNS`, only
 #: when the run's vehicle has a ``[parachute]``: handbook estimates from the state at
 #: deployment (:mod:`reentry_mc.parachute`, docs/parachute.md). NaN for a failed sample.
 PARACHUTE_COLUMNS: dict[str, str] = {
-    "opening_force_n": "N",  # peak opening force F = C_D S q C_x X_1 (Knacke)
-    "deceleration_g": "g",  # the payload's deceleration F / (m g0), in standard gravities
-    "fill_time_s": "s",  # canopy fill time t_f = n D_0 / V (Knacke)
-    "turns_fill_p": "turns",  # turns about body x (roll) during the fill, |p| t_f / 360 deg
-    "turns_fill_q": "turns",  # turns about body y (pitch) during the fill, |q| t_f / 360 deg
-    "turns_fill_r": "turns",  # turns about body z (yaw) during the fill, |r| t_f / 360 deg
-    "parachute_mass_ratio": "-",  # R_m = rho (C_D S)^1.5 / m, the abscissa of Knacke's X_1 curve
+    "opening_force_n": "N",
+    "deceleration_g": "g",
+    "fill_time_s": "s",
+    "turns_fill_p": "turns",
+    "turns_fill_q": "turns",
+    "turns_fill_r": "turns",
+    "parachute_mass_ratio": "-",
+}
+#: What each parachute column holds (docs/parachute.md gives the handbook's formulas).
+PARACHUTE_COLUMN_DOCS: dict[str, str] = {
+    "opening_force_n": "peak opening force F = C_D S q C_x X_1 (Knacke)",
+    "deceleration_g": "the payload's deceleration F / (m g0), in standard gravities",
+    "fill_time_s": "canopy fill time t_f = n D_0 / V (Knacke)",
+    "turns_fill_p": "turns about body x (roll) during the fill, |p| t_f / 360 deg",
+    "turns_fill_q": "turns about body y (pitch) during the fill, |q| t_f / 360 deg",
+    "turns_fill_r": "turns about body z (yaw) during the fill, |r| t_f / 360 deg",
+    "parachute_mass_ratio": "R_m = rho (C_D S)^1.5 / m, the abscissa of Knacke's X_1 curve",
 }
 #: Key of a study's own metadata (its axes and points) in the metadata of its dataset.
 STUDY_KEY = "study"
