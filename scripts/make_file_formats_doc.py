@@ -95,7 +95,9 @@ def main(argv=None) -> int:
     new = render(text)
     if a.check:
         if new != text:
-            print(f"{DOC.relative_to(ROOT)} is out of date: run python scripts/make_file_formats_doc.py", file=sys.stderr)
+            print(
+                f"{DOC.relative_to(ROOT)} is out of date: run python scripts/make_file_formats_doc.py", file=sys.stderr
+            )
             return 1
         return 0
     if new != text:

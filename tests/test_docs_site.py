@@ -88,11 +88,15 @@ def test_a_broken_docstring_reference_is_a_warning_and_a_good_one_is_not(tmp_pat
 
 
 def test_the_file_formats_page_is_what_the_code_says():
-    spec = importlib.util.spec_from_file_location("make_file_formats_doc", ROOT / "scripts" / "make_file_formats_doc.py")
+    spec = importlib.util.spec_from_file_location(
+        "make_file_formats_doc", ROOT / "scripts" / "make_file_formats_doc.py"
+    )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     text = (ROOT / "docs" / "file_formats.md").read_text(encoding="utf-8")
-    assert module.render(text) == text, "docs/file_formats.md is out of date: run python scripts/make_file_formats_doc.py"
+    assert module.render(text) == text, (
+        "docs/file_formats.md is out of date: run python scripts/make_file_formats_doc.py"
+    )
 
 
 def test_every_results_column_has_a_meaning():
