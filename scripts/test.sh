@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Install the package from this tree with its test tools, then run every check: clippy on
-# the whole workspace, the Rust core's tests, then the Python suite. Used by .ci/run
+# Install the package from this tree with its test tools, then run every check: the
+# formatters and linters (cargo fmt, clippy, ruff, mypy), the documentation site with
+# warnings as errors, the Rust core's tests, then the Python suite. Used by .ci/run
 # (inside a fresh virtual environment).
 #
 # The install keeps the kind the environment already has: an editable install of this
@@ -26,7 +27,15 @@ case "$mode" in
 esac
 # the report's browser test needs Debian's chromium and chromium-driver: say so when it will be skipped
 python3 scripts/browser_check.py || true
+cargo fmt --all --check
 cargo clippy --locked --workspace --all-targets -- -D warnings
+python3 -m ruff format --check --quiet .
+python3 -m ruff check --quiet .
+# the site, built into a temporary folder (NO_MKDOCS_2_WARNING: silence Material's notice
+# about a future MkDocs, which is not a warning about this site)
+site_dir="$(mktemp -d)"
+trap 'rm -rf "$site_dir"' EXIT
+NO_MKDOCS_2_WARNING=1 python3 -m mkdocs build --strict --quiet --site-dir "$site_dir"
 cargo test --locked --release -p reentry_core
 # -rfEs: every failed, erroring and skipped test, the skipped ones with their reason
 python3 -m pytest -q -rfEs
