@@ -19,6 +19,9 @@ A page marks a block for it with a comment on the line before the fence:
   its output (a step that makes files).
 - A block whose fence names a file (```` ```toml file=vehicle.toml ````) is written to that
   file at that point: the file the reader writes.
+- ``<!-- doctest: skip REASON -->`` before a ``python`` block says why it does not run (it
+  needs a cluster, it takes minutes); every other ``python`` block of a page must run
+  (:func:`unmarked_python_blocks`).
 - Lines between ``<!-- doctest: generated COMMAND -->`` and ``<!-- doctest: end -->`` are
   what COMMAND prints (markdown tables a script writes, shown as tables). ``generated
   slow`` marks a command that takes minutes: the check runs it only with ``--slow``.
@@ -62,6 +65,7 @@ PAGE_TIMEOUT_S = 1200
 
 MARKER = re.compile(r"^<!--\s*doctest:\s*(output|run)\s*-->\s*$")
 GENERATED = re.compile(r"^<!--\s*doctest:\s*generated(\s+slow)?\s+(.+?)\s*-->\s*$")
+SKIP = re.compile(r"^<!--\s*doctest:\s*skip\s+\S.*-->\s*$")
 END = re.compile(r"^<!--\s*doctest:\s*end\s*-->\s*$")
 FENCE = re.compile(r"^```(\w*)(.*)$")
 EXIT = re.compile(r"#\s*exit code (\d+)\s*$")
@@ -91,6 +95,23 @@ class Step:
     language: str = ""
     file: str | None = None
     command: Command | None = None
+
+
+def unmarked_python_blocks(path: Path) -> list[int]:
+    """The 1-based line numbers of the page's ``python`` blocks that neither run (``doctest:
+    run``, a ``file=`` block) nor say why not (``doctest: skip REASON``)."""
+    lines = path.read_text(encoding="utf-8").splitlines()
+    found = []
+    inside = False
+    for i, line in enumerate(lines):
+        if line.startswith("```"):
+            if not inside and FENCE.match(line) and FENCE.match(line).group(1) == "python" and "file=" not in line:
+                before = next((lines[k] for k in range(i - 1, -1, -1) if lines[k].strip()), "")
+                m = MARKER.match(before)
+                if not (SKIP.match(before) or (m and m.group(1) == "run")):
+                    found.append(i + 1)
+            inside = not inside
+    return found
 
 
 def parse(path: Path) -> list[Step]:

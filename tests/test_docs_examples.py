@@ -66,3 +66,19 @@ def test_the_page_shows_what_its_commands_print(page, doc_page_run):
     found = doc_outputs.problems(steps)
     rel = page.relative_to(ROOT)
     assert found == [], f"{rel} (python scripts/doc_outputs.py --write {rel} rewrites it):\n" + "\n".join(found)
+
+
+def test_every_python_block_of_the_docs_runs_or_says_why_not():
+    pages = [doc_outputs.ROOT / "README.md", *sorted((doc_outputs.ROOT / "docs").glob("*.md"))]
+    found = {str(p.relative_to(ROOT)): doc_outputs.unmarked_python_blocks(p) for p in pages}
+    found = {k: v for k, v in found.items() if v}
+    assert not found, f"python blocks without <!-- doctest: run --> or <!-- doctest: skip REASON -->: {found}"
+
+
+def test_an_unmarked_python_block_is_found(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text(
+        "text\n\n```python\nprint(1)\n```\n\n<!-- doctest: run -->\n```python\nprint(2)\n```\n\n"
+        "<!-- doctest: skip needs a cluster -->\n```python\nprint(3)\n```\n"
+    )
+    assert doc_outputs.unmarked_python_blocks(page) == [3]
