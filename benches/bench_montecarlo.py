@@ -1,5 +1,5 @@
-"""Benchmark of the Monte Carlo engine (a script, not a test): every speed target of
-issue 12 with its measured figure and ratio, in one run.
+"""Benchmark of the Monte Carlo engine (a script, not a test): every speed target
+(docs/performance.md) with its measured figure and ratio, in one run.
 
 Prints, each figure with its unit:
 
@@ -67,7 +67,7 @@ from reentry_mc.dispersions import DispersionSpec, sample_inputs, sobol_design, 
 from reentry_mc.montecarlo import DEFAULT_CHUNK  # noqa: E402
 from reentry_mc.results import results_frame  # noqa: E402
 
-#: The targets of issue 12.
+#: The speed targets (docs/performance.md, "The speed targets").
 TARGET_10K_S = 3.0
 TARGET_ONE_THREAD_MS = 0.5
 TARGET_NUMPY_RATIO = 50.0
@@ -310,7 +310,7 @@ def main(argv=None) -> int:
     print(
         f"    the same runs' CPU time (all threads, median): threads=1 {u1:.3f} s, threads=2 {u2:.3f} s: {u2 / u1:.2f}x the one-thread CPU time"
     )
-    # the same at [1]'s n (10000: the issue's run), where the run's fixed costs (the nominal
+    # the same at [1]'s n (10000: the 10k target's run), where the run's fixed costs (the nominal
     # case, the first chunk's sampling, the last one's frame) weigh a fifth as much
     big, _ = alternating(
         a.repeat, {th: (lambda th=th: rm.run_dispersions(n=a.n, seed=1, threads=th, progress=False)) for th in (2, 1)}
@@ -330,7 +330,7 @@ def main(argv=None) -> int:
     p7, p6 = min(times["7state"]) / a.n_six_dof, min(times["6dof"]) / a.n_six_dof
     print(
         f"[6] n={a.n_six_dof}, default threads, run_dispersions end to end: 7-state {1e3 * p7:.3f} ms/sample, "
-        f"6-DOF {1e3 * p6:.3f} ms/sample (both the default scheme, dt {dt_s:g} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (issue 13's target <= 2x)"
+        f"6-DOF {1e3 * p6:.3f} ms/sample (both the default scheme, dt {dt_s:g} s): ratio 6-DOF / 7-state = {p6 / p7:.2f}x (the 6-DOF target <= 2x)"
     )
 
     # 7. a Sobol' design: the trajectories its rows share, integrated once
@@ -372,7 +372,7 @@ def main(argv=None) -> int:
     pn, p1 = tn / a.n_numpy, tr1 / a.n_numpy
     adjacent = [x / y for x, y in zip(numpy_runs, engine_runs)]
     print(
-        f"[4] NumPy baseline, n={a.n_numpy} (NumPy's time per sample depends on the batch: docs/performance.md, session 9), {out['stations']} stations, {out['steps']:.0f} RK4 steps per sample "
+        f"[4] NumPy baseline, n={a.n_numpy} (NumPy's time per sample depends on the batch: docs/performance.md, The NumPy baseline's batch), {out['stations']} stations, {out['steps']:.0f} RK4 steps per sample "
         f"(the default scheme's), one core: {tn:.2f} s wall, {1e3 * pn:.2f} ms/sample"
     )
     print(

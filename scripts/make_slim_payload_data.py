@@ -10,8 +10,8 @@
   one documented change: each Mach number's coefficients are at the Reynolds number of the
   nominal trajectory at that Mach number (the drag crisis of the crossflow in the subsonic
   part), where ``reentry-mc aero`` tabulates the subcritical estimate. It stands for the
-  table a team would bring from a wind tunnel or CFD; prepared as data, for the second half
-  of issue 10 to read.
+  table a team would bring from a wind tunnel or CFD; prepared as data, for ``[coefficients]``
+  to read (docs/model.md section 3a).
 - ``trajectory.csv``: the nominal point-mass trajectory (docs/model.md section 2) of the
   vehicle from its entry state, every 1 s down to 3 km: also prepared as data, the columns a
   trajectory from the team's own tool would carry.
@@ -146,7 +146,7 @@ def main() -> None:
         [
             "Nominal point-mass trajectory of the slim payload (docs/model.md section 2) from its entry state, every 1 s down to 3 km.",
             "DERIVED by scripts/make_slim_payload_data.py (reentry_mc.trajectory, step 0.2 s). Prepared as data in the columns a trajectory",
-            "from a team's own tool would carry; the second half of issue 10 reads such a file in place of the point-mass model.",
+            "from a team's own tool would carry; `[trajectory] file` reads such a file in place of the point-mass model.",
         ],
         tr[cols].iloc[::k].reset_index(drop=True),
     )
@@ -175,7 +175,7 @@ def main() -> None:
             "crossflow, Eq. 2 merged with slender-body/Newtonian C_mq), with one change from `reentry-mc aero`: each Mach number's",
             "coefficients at the Reynolds number per metre of the nominal trajectory at that Mach number (column reynolds_per_m; below",
             "the lowest Mach number the trajectory reaches, its last value),",
-            "i.e. with the drag crisis of the crossflow. Stands for a team's wind-tunnel or CFD table (read by the second half of issue 10).",
+            "i.e. with the drag crisis of the crossflow. Stands for a team's wind-tunnel or CFD table (read by `[coefficients]`).",
         ],
         coef,
     )

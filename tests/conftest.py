@@ -25,7 +25,7 @@ def doc_outputs_module():
 
 @pytest.fixture(scope="session")
 def doc_page_run(tmp_path_factory):
-    """Run a documentation page's marked blocks once per session: page -> (steps, its folder)."""
+    """Run a documentation page's marked blocks once per test run: page -> (steps, its folder)."""
     done = {}
 
     def get(page: Path):

@@ -1,4 +1,4 @@
-"""Accuracy of the default numerical scheme (issue 12): speed is not bought with accuracy.
+"""Accuracy of the default numerical scheme: speed is not bought with accuracy.
 
 Over 500 dispersed samples, the default run (scheme "scheduled" on the paper vehicle's own
 steps, 0.08 s and 0.4 s: its ``[integration]`` section) is compared with a reference run of the
@@ -9,7 +9,7 @@ flight condition interpolated linearly between nodes 8 times closer than the def
 the reference shares none of the scheduled scheme's shortcuts (the longer entry step,
 the tabulated station sums and atmosphere, the sin/cos kernel, the cubic interpolation
 between trajectory nodes), and the comparison
-bounds all of them together with the step error. Bound (the issue's): every deployment
+bounds all of them together with the step error. Bound (docs/convergence.md's): every deployment
 rate p, q, r within 0.01 deg/s, the deployment time within 0.01 s.
 
 Cost: the reference is about 9x the default run per sample; both together take about

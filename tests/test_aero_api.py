@@ -1,5 +1,5 @@
 """The vehicle and aerodynamics through the Python API: closed forms, symmetries,
-reference tables, and bad input (issue 2)."""
+reference tables, and bad input."""
 
 import csv
 import math

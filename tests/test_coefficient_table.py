@@ -1,4 +1,4 @@
-"""Static and pitch-damping coefficients from a user table (`[coefficients]`, issue 10;
+"""Static and pitch-damping coefficients from a user table (`[coefficients]`;
 docs/model.md section 3a).
 
 - A table written from the estimate itself reproduces it: exactly at the grid points, and

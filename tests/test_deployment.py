@@ -1,4 +1,4 @@
-"""Deployment triggers and the line-stretch delay (issue 10, `[deployment]`; docs/model.md section 2a).
+"""Deployment triggers and the line-stretch delay (`[deployment]`; docs/model.md section 2a).
 
 Each trigger is checked against the trajectory it fires on (``rm.trajectory``, written out
 independently of the engine's event search): the altitude, Mach number or dynamic pressure

@@ -1,7 +1,7 @@
-"""No silent change of the question (issue 9): a dispersions file changes what it names.
+"""No silent change of the question: a dispersions file changes what it names.
 
-Before, a file that listed only ``[dispersions.cs_scale]`` fixed the 14 other default
-parameters at nominal without a word. Now the others keep their default spread unless
+A file that lists only ``[dispersions.cs_scale]`` does not fix the 14 other default
+parameters at nominal without a word: the others keep their default spread unless
 the file says ``base = "nominal"``; the run prints what is dispersed and where each
 spread came from, and the metadata stores the fully resolved specification.
 References: the default run's own rows (same seed: the same uniforms per parameter).

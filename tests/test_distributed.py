@@ -1,4 +1,4 @@
-"""Dispersions on a Dask LocalCluster: same rows as a local run, faults, resume (issue 6)."""
+"""Dispersions on a Dask LocalCluster: same rows as a local run, faults, resume."""
 
 import os
 import signal

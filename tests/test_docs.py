@@ -1,4 +1,4 @@
-"""The project stands alone and documents its model (issue 10).
+"""The project stands alone and documents its model.
 
 - no tracked file refers to a file outside the repository (the shared folder next to the
   project, the old design note);

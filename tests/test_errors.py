@@ -1,4 +1,4 @@
-"""Errors a user can act on (issue 9): one exception family, messages in the user's terms.
+"""Errors a user can act on: one exception family, messages in the user's terms.
 
 - each kind of core error arrives as its own Python class, all ``ReentryError`` (a
   ``ValueError``), with the attributes that name the field, key, line or table;

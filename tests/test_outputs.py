@@ -1,7 +1,7 @@
-"""No output is ever lost (issue 9): the rules of :mod:`reentry_mc.results` for every output.
+"""No output is ever lost: the rules of :mod:`reentry_mc.results` for every output.
 
-Each case below exited 0 and destroyed data before the results layer: the results file
-replaced by HTML or CSV, a report overwritten without ``--force``. The checks are on
+Each case below is a way to destroy data with exit code 0 that the results layer refuses:
+the results file replaced by HTML or CSV, a report overwritten without ``--force``. The checks are on
 bytes (sha256 of the file before and after) and on the folder's listing (no temporary
 file left), and on the one-line message the user reads.
 """

@@ -1,4 +1,4 @@
-"""The parachute's side of deployment (issue 11): handbook opening loads, fill time, turns.
+"""The parachute's side of deployment: handbook opening loads, fill time, turns.
 
 The formulas are checked against hand-computed numbers (F = C_D S q C_x X_1, t_f = n D_0 / V,
 turns = |rate| t_f / 360, R_m = rho (C_D S)^1.5 / m) and, row by row, against the same

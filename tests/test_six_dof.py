@@ -1,4 +1,4 @@
-"""The coupled 6-DOF model (issue 13, docs/six_dof.md) through the API and the command line.
+"""The coupled 6-DOF model (docs/six_dof.md) through the API and the command line.
 
 The verification ladder's steps that run here (the Rust tests hold step 1, the torque-free
 exact solution, and the model's own checks: trigger, lattice convergence, Galilean wind):

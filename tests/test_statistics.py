@@ -33,7 +33,7 @@ N_SAMPLE = 400  # sample size of each replication
 
 
 # --------------------------------------------------------------------------
-# helpers / fixtures
+# internal functions / fixtures
 # --------------------------------------------------------------------------
 def _results_table(n_ok=600, seed=0):
     """Synthetic results table: n_ok good rows plus some failed rows."""

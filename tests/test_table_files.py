@@ -1,4 +1,4 @@
-"""Tables from the user's CSV files (issue 10): any table of the vehicle file can be
+"""Tables from the user's CSV files: any table of the vehicle file can be
 ``{ file = "table.csv", x = "column", y = "column" }``, a path relative to the vehicle
 file's folder.
 

@@ -1,4 +1,4 @@
-"""A trajectory from a file (`[trajectory] file`, issue 10; docs/model.md section 2b).
+"""A trajectory from a file (`[trajectory] file`; docs/model.md section 2b).
 
 The round trip: a file written from ``rm.trajectory(v)`` reproduces the built-in run's
 deployment rates (bit for bit on the same grid; within 0.01 deg/s from a file every 1 s,

@@ -1,4 +1,4 @@
-"""The vehicle file's reference, template and check (issue 10).
+"""The vehicle file's reference, template and check.
 
 - ``docs/vehicle_file.md`` equals what ``scripts/make_vehicle_doc.py`` generates from the
   schema the code defines, and its tables name exactly the keys the parser accepts (a key in

@@ -1,4 +1,4 @@
-"""The verdict (issue 11): limits, Clopper-Pearson and order-statistic tolerance bounds, required n.
+"""The verdict: limits, Clopper-Pearson and order-statistic tolerance bounds, required n.
 
 Every rank, bound and count is checked against an independent computation: exact
 binomial sums with ``fractions.Fraction`` and ``math.comb`` (no scipy), a bisection of
@@ -113,7 +113,7 @@ def test_required_n_equals_a_brute_force_search_and_the_closed_form(p, c, k):
     assert got == required_n_brute(pf, cf, k)
     if k == 0:
         assert got == math.ceil(math.log(1 - float(cf)) / math.log(float(pf)))
-    assert V.required_n(0.99, 0.90) == 230  # the issue's number
+    assert V.required_n(0.99, 0.90) == 230  # the success-run count: ceil(ln 0.10 / ln 0.99)
 
 
 @pytest.mark.parametrize("k, n", [(0, 230), (0, 1000), (3, 1000), (12, 800), (50, 60), (60, 60)])

@@ -5,7 +5,7 @@ new frame or Series from another (pandas 3: every column access, every arithmeti
 every ``abs()`` or ``quantile()`` on the way). A run's metadata holds the nominal case's
 history (tens of kB of lists), so each of those copies cost ~0.6 ms, against ~0.02 ms for
 the 10,000-row column itself (in a profile, a quarter of ``reentry-mc stats`` and a ninth of
-``reentry-mc report`` were spent in them; docs/performance.md, session 9).
+``reentry-mc report`` were spent in them; docs/performance.md, "A results frame's metadata, read-only").
 
 :func:`freeze` turns the metadata's dicts and lists into :class:`FrozenDict` and
 :class:`FrozenList`: still ``dict`` and ``list`` (``isinstance``, ``==``, ``json.dumps``,

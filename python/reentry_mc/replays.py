@@ -123,7 +123,7 @@ def engine_options(meta: Mapping[str, Any]) -> dict[str, Any]:
         "model": str(meta.get("model") or "7state"),
         "wind": meta.get("wind"),
     }
-    # the run's numerical scheme (issue 12); a file that names none was written by 0.1.0's
+    # the run's numerical scheme; a file that names none was written by 0.1.0's
     # numerics, the legacy scheme
     opts["scheme"] = str(meta.get("scheme") or FILE_SCHEME_BEFORE_0_2)
     return opts

@@ -48,7 +48,7 @@ NO_SPREAD_TEXT = f"{NO_SPREAD_RELATIVE:g}"
 PERCENTILE_NOTE = f"percentile estimator: {PERCENTILE_ESTIMATOR}"
 
 
-# ------------------------------------------------------------------ helpers
+# ------------------------------------------------------------------ internal functions
 def _fmt(v: float, zero_below: float = 0.0) -> str:
     """A number for the page (4 significant digits); round-off of zero (``|v| < zero_below``) is 0."""
     if v is None or not np.isfinite(v):

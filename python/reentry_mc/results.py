@@ -105,7 +105,7 @@ METADATA_KEY = b"reentry_mc"
 #: dispersion specification and the nominal outcome in the metadata; 3: the parachute's
 #: columns for a vehicle with a ``[parachute]``, and the ``until`` stop rule of a run
 #: that stopped by it; 4: the state at line stretch and the deployment trigger in the
-#: metadata, issue 10). Files of formats 1 to 3 still read.
+#: metadata). Files of formats 1 to 3 still read.
 FORMAT_VERSION = 4
 #: Rows per parquet row group (fixed, so the file's bytes do not depend on the chunk size).
 ROW_GROUP_ROWS = 16384

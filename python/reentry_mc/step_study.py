@@ -24,14 +24,14 @@ from .errors import invalid
 
 __all__ = ["StepStudy", "study_steps", "REFERENCE_DIVISOR", "DEFAULT_N", "RATE_TOLERANCE_DPS", "TIME_TOLERANCE_S"]
 
-#: The reference divides both steps (attitude and trajectory) by this (issue 12's criterion).
+#: The reference divides both steps (attitude and trajectory) by this (the reference of docs/convergence.md's accuracy bound).
 REFERENCE_DIVISOR = 4
 #: Samples of a study by default: enough to meet the dispersed extremes that set the error
 #: (the paper vehicle's worst of 500 is also the worst of its first 200, docs/convergence.md).
 DEFAULT_N = 200
-#: Tolerance on each deployment rate, deg/s (issue 12's criterion).
+#: Tolerance on each deployment rate, deg/s (the accuracy bound of docs/convergence.md).
 RATE_TOLERANCE_DPS = 0.01
-#: Tolerance on the deployment time, s (issue 12's criterion).
+#: Tolerance on the deployment time, s (the accuracy bound of docs/convergence.md).
 TIME_TOLERANCE_S = 0.01
 #: The compared deployment quantities, rates first.
 RATES = ("p_deploy_dps", "q_deploy_dps", "r_deploy_dps")

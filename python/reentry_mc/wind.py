@@ -1,4 +1,4 @@
-"""Wind profiles for the 6-DOF model (issue 13): the day's environment, not the vehicle.
+"""Wind profiles for the 6-DOF model: the day's environment, not the vehicle.
 
 A profile is a CSV file with the columns ``altitude_m, wind_east_m_s, wind_north_m_s``
 (geometric altitude, strictly increasing; the components of the air's velocity, i.e. the

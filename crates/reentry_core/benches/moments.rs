@@ -10,7 +10,7 @@
 //!   deployment (the 6-DOF model's target: at most 2x the 7-state cost);
 //! - `dispersed_sample/scheduled` and `dispersed_sample/legacy_0.05`: one dispersed
 //!   sample end to end in the core (validation, its own trajectory, timeline, RK4 to
-//!   deployment, outcome), default scheme and 0.1.0's numerics (issue 12);
+//!   deployment, outcome), default scheme and 0.1.0's numerics (the legacy scheme);
 //! - `math/*`: the core's elementary functions (`reentry_core::math`, the `libm` crate)
 //!   against the C library's (`f64::sin`, ...), 1024 arguments of a run's range per
 //!   iteration: what the same bits on every CPU cost per call.
@@ -69,9 +69,9 @@ fn nominal_run(c: &mut Criterion) {
     g.finish();
 }
 
-/// One sample of the coupled 6-DOF model next to one 7-state sample (issue 13): the same
-/// nominal sample through `run_sample_model`, entry to deployment, on the vehicle's own
-/// steps (the default run's: 0.08 s for the paper vehicle).
+/// One sample of the coupled 6-DOF model next to one 7-state sample (the 6-DOF target:
+/// at most 2x): the same nominal sample through `run_sample_model`, entry to deployment,
+/// on the vehicle's own steps (the default run's: 0.08 s for the paper vehicle).
 fn six_dof_sample(c: &mut Criterion) {
     let v = Vehicle::paper();
     let s = Sample::nominal(&v);

@@ -788,7 +788,7 @@ pub fn time_stages(v: &Vehicle, samples: &[Sample], opts: &BatchOptions) -> Stag
 }
 
 // ---------------------------------------------------------------------------------------
-// The model of a run (issue 13): the paper's 7-state model (the default) or the coupled
+// The model of a run: the paper's 7-state model (the default) or the coupled
 // 6-DOF model (`dynamics::six_dof`), with the wind profile the 6-DOF model flies through.
 
 /// The equations of motion of a run.

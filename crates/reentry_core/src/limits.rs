@@ -641,7 +641,7 @@ pub const PARACHUTE_D0_M: Limit = Limit::new(
     "nominal diameter D_0 of the parachute canopy (fill time t_f = n D_0 / V)",
 );
 
-/// Scale on the wind profile (6-DOF model only; issue 13).
+/// Scale on the wind profile (6-DOF model only).
 pub const WIND_SCALE: Parameter = Parameter {
     name: "wind_scale",
     unit: "-",
@@ -649,7 +649,7 @@ pub const WIND_SCALE: Parameter = Parameter {
     high: 10.0,
     doc: "scale on the wind profile's speeds (6-DOF model only; the 7-state model has no wind)",
 };
-/// Rotation of the wind profile (6-DOF model only; issue 13).
+/// Rotation of the wind profile (6-DOF model only).
 pub const WIND_DIRECTION_DEG: Parameter = Parameter {
     name: "wind_direction_deg",
     unit: "deg",

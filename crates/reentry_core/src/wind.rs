@@ -1,4 +1,4 @@
-//! Wind profiles for the 6-DOF model (issue 13): the horizontal velocity of the air,
+//! Wind profiles for the 6-DOF model: the horizontal velocity of the air,
 //! east and north components, against geometric altitude.
 //!
 //! A profile is a table `altitude_m, wind_east_m_s, wind_north_m_s` (strictly increasing

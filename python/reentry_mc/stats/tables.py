@@ -97,7 +97,7 @@ _RESULT_COLUMNS = ["statistic", "value", "ci_low", "ci_high", "unit"]
 
 
 # --------------------------------------------------------------------------
-# results table helpers
+# results table: internal functions
 # --------------------------------------------------------------------------
 def status_counts(df) -> pd.Series:
     """Number of Monte Carlo samples per ``status``.

@@ -8,7 +8,7 @@
 //! number of the file, each once), alpha from 0 to 180 deg. Errors name the file, the line
 //! (and data row) and the column, or the missing grid point.
 //!
-//! Interpolation: bilinear in (alpha, Mach), the floor the issue sets. It is exact at the
+//! Interpolation: bilinear in (alpha, Mach). It is exact at the
 //! grid points, continuous, linear in the data (a table scaled by 2 gives exactly twice the
 //! coefficient: scaling by 2 is exact in binary floating point), and never overshoots
 //! the data (a cubic in alpha would overshoot near the C_N peak and the sign changes of C_m,

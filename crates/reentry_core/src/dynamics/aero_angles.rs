@@ -1,5 +1,5 @@
 //! The mapping of an arbitrary attitude onto the paper's aeroballistic quantities
-//! (issue 13; derivation in `docs/six_dof.md`, section "Mapping").
+//! (derivation in `docs/six_dof.md`, section "Mapping").
 //!
 //! With the air-relative velocity of the vehicle in body axes v_b = (u, v, w), |v_b| = V:
 //!

@@ -1,6 +1,6 @@
 //! The flight-condition parts of the moments and the side force for the coupled 6-DOF
 //! model, on a per-sample lattice in (ln Mach, log10 Re/m) filled lazily as the flight
-//! condition moves through it (issue 13; `docs/six_dof.md`, section "Speed").
+//! condition moves through it (`docs/six_dof.md`, section "Speed").
 //!
 //! In the 7-state model the flight condition is a known function of time, so the
 //! station quadratures of Eq. (2)-(3) (two table lookups per station) are precomputed at

@@ -1,4 +1,4 @@
-//! Rigid-body kinematics and dynamics for the 6-DOF model (issue 13; `docs/six_dof.md`):
+//! Rigid-body kinematics and dynamics for the 6-DOF model (`docs/six_dof.md`):
 //!
 //! - attitude as a unit quaternion q = (w, x, y, z) that maps body to inertial
 //!   components, v_i = q v_b q*, with dq/dt = q (x) (0, omega_b) / 2 (omega_b the body

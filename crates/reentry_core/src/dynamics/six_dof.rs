@@ -1,4 +1,4 @@
-//! The coupled 6-DOF model (issue 13; `docs/six_dof.md` gives the derivation).
+//! The coupled 6-DOF model (`docs/six_dof.md` gives the derivation).
 //!
 //! A rigid body over a non-rotating spherical Earth (the USSA-1976 radius R, gravity
 //! g = g0 (R/r)^2 toward the centre: the point-mass trajectory's Earth), in an

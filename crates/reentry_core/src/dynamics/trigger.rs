@@ -1,4 +1,4 @@
-//! Deployment triggers in the two models (issue 13, issue 10). The definition is
+//! Deployment triggers in the two models (the 7-state and the 6-DOF). The definition is
 //! [`crate::deployment::DeploymentTrigger`] (re-exported here). In the 7-state model the
 //! trajectory is known in advance and the deployment time is found on it
 //! ([`deployment_time`]); in the 6-DOF model the trajectory is part of the state, so the
