@@ -198,7 +198,11 @@ def test_a_flight_of_a_runs_own_sample_lies_at_its_percentile_and_in_the_band(ru
     }
     for q, (x, vals) in truth.items():
         assert t.loc[q, "flight"] == pytest.approx(x, rel=1e-12, abs=1e-12)
-        assert t.loc[q, "percentile"] == pytest.approx(percentileofscore(vals, x, kind="mean"), abs=1e-9)
+        # the flight's value equals the row's to rounding (the flight recomputes it from its
+        # rates), so its percentile is scipy's at the flight's own value: a tie with the row
+        # broken by one ulp moves the mid rank by half a sample
+        flown = t.loc[q, "flight"]
+        assert t.loc[q, "percentile"] == pytest.approx(percentileofscore(vals, flown, kind="mean"), abs=1e-9)
         assert t.loc[q, "band_lo"] == pytest.approx(np.percentile(vals, 0.5))
         assert t.loc[q, "band_hi"] == pytest.approx(np.percentile(vals, 99.5))
         assert bool(t.loc[q, "inside"]) == bool(np.percentile(vals, 0.5) <= x <= np.percentile(vals, 99.5))
