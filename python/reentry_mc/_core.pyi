@@ -6,7 +6,7 @@ vehicle document that does not parse, ``TableError`` for a malformed table; a bu
 core is a ``ReentryError`` whose message starts with "internal error".
 """
 
-from typing import Any, TypeAlias, final
+from typing import Any, TypeAlias, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -50,7 +50,31 @@ __all__ = [
 
 _F64: TypeAlias = npt.NDArray[np.float64]
 
-class ReentryError(ValueError): ...
+class _Limit(TypedDict):
+    """An entry of :func:`limits`: a setting's default (None: off), allowed range and unit."""
+
+    default: float | None
+    low: float
+    high: float
+    unit: str
+    doc: str
+
+class _ParameterInfo(TypedDict):
+    """An entry of :func:`parameters`: a dispersible parameter (None in ``requires``: every vehicle has it)."""
+
+    name: str
+    unit: str
+    low: float
+    high: float
+    doc: str
+    requires: str | None
+
+class ReentryError(ValueError):
+    # Set by the Python layers, not by the core, and only on an error they tie to a file
+    # (reentry_mc.errors.with_path) or to a line of one (reentry_mc.dispersions): absent
+    # otherwise, so read them with getattr(e, "path", None).
+    path: str | None
+    line: int | None
 
 class InvalidParameterError(ReentryError):
     field: str
@@ -66,6 +90,9 @@ class ConfigError(ReentryError):
 class TableError(ReentryError):
     table: str
     reason: str
+    # a flight file's errors (reentry_mc.flights.flight_error) also name where in the file
+    row: int | None
+    column: str | None
 
 @final
 class CoreVehicle:
@@ -97,8 +124,8 @@ class CoreVehicle:
     ) -> _F64: ...
     def moments(self, states: _F64, sample: dict[str, float], x_cg_m: float) -> _F64: ...
 
-def limits() -> dict[str, dict[str, float | str | None]]: ...
-def parameters() -> list[dict[str, float | str | None]]: ...
+def limits() -> dict[str, _Limit]: ...
+def parameters() -> list[_ParameterInfo]: ...
 def paper_vehicle_json() -> str: ...
 def vehicle_toml_to_json(text: str, base_dir: str | None = None) -> str: ...
 def resolve_table_files(config_json: str, base_dir: str) -> str: ...

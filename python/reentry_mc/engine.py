@@ -55,7 +55,7 @@ __all__ = [
 ]
 
 #: Named defaults and limits of the core: ``{name: {default, low, high, unit, doc}}``.
-LIMITS: dict[str, dict[str, Any]] = dict(_core.limits())
+LIMITS: dict[str, Mapping[str, Any]] = dict(_core.limits())
 #: Default attitude RK4 step, s (convergence study: docs/convergence.md).
 DEFAULT_DT_S: float = float(LIMITS["dt_s"]["default"])
 #: Default trajectory RK4 step, s.

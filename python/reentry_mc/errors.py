@@ -64,6 +64,8 @@ OUTPUT_REASONS = (
 class OutputError(ReentryError):
     """An output that may not (or could not) be written; nothing was replaced."""
 
+    path: str
+
     def __init__(self, message: str, *, path: str, reason: str, option: str = "out"):
         super().__init__(message)
         self.path = path
@@ -73,6 +75,8 @@ class OutputError(ReentryError):
 
 class ResultsFileError(ReentryError):
     """A results file (or dataset folder) that cannot be read as one."""
+
+    path: str
 
     def __init__(self, message: str, *, path: str, reason: str = ""):
         super().__init__(message)
@@ -84,6 +88,8 @@ class ReplayMismatchError(ReentryError):
     """Replayed samples whose reruns are not bit for bit their rows in the results file:
     ``sample`` the first of them, ``samples`` all, ``columns`` the columns that differ and
     ``differences`` the largest relative difference of each (column -> float)."""
+
+    path: str
 
     def __init__(
         self,

@@ -117,7 +117,9 @@ class FlightWarning(UserWarning):
     a deployment outside the run's altitudes, another vehicle, ...)."""
 
 
-def flight_error(source: str, reason: str, *, line: int | None = None, row: int | None = None, column=None):
+def flight_error(
+    source: str, reason: str, *, line: int | None = None, row: int | None = None, column: str | None = None
+) -> TableError:
     """A :class:`~reentry_mc.errors.TableError` on one line: ``<source> line L (data row R),
     column C: reason`` (the parts that are known); attributes ``table`` ("flight"),
     ``reason``, ``path``, ``line``, ``row``, ``column``."""
