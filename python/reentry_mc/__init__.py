@@ -108,7 +108,12 @@ class _Package(_types.ModuleType):
 
     def __setattr__(self, name, value):
         mod, attr = _LAZY.get(name, (None, None))
-        if isinstance(value, _types.ModuleType) and attr == name and value.__name__ == f"{__name__}.{mod}":
+        if (
+            attr is not None
+            and attr == name
+            and isinstance(value, _types.ModuleType)
+            and value.__name__ == f"{__name__}.{mod}"
+        ):
             value = getattr(value, attr)
         super().__setattr__(name, value)
 

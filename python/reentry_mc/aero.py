@@ -163,7 +163,8 @@ def yaw_moment(
     flat[0] = np.radians(flat[0])
     flat[4] = np.radians(flat[4])
     x = None if x_cg_m is None else float(_f64("x_cg_m", x_cg_m, 0.0, v.derived["length_m"]))
-    out = v.core.yaw_moment(*flat, x).reshape(shape)
+    alpha_rad, mach_, re_per_m, speed, r_rad_s, side, cs = flat
+    out = v.core.yaw_moment(alpha_rad, mach_, re_per_m, speed, r_rad_s, side, cs, x).reshape(shape)
     return float(out) if out.ndim == 0 else out
 
 

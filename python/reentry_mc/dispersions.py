@@ -104,7 +104,7 @@ class Parameter:
 
 #: The dispersible parameters, in sampling order (defined in the core, ``limits.rs``).
 PARAMETERS: tuple[Parameter, ...] = tuple(
-    Parameter(**{k: p.get(k) for k in ("name", "unit", "low", "high", "doc", "requires")}) for p in _core.parameters()
+    Parameter(p["name"], p["unit"], p["low"], p["high"], p["doc"], p["requires"]) for p in _core.parameters()
 )
 _BY_NAME = {p.name: p for p in PARAMETERS}
 
@@ -358,7 +358,7 @@ def _inverse_cdf(d: Mapping[str, Any], u: np.ndarray) -> np.ndarray:
 def _default_spread(v: Vehicle) -> dict[str, dict[str, Any]]:
     """The default spread around the vehicle's nominal case (docs/dispersions.md says why)."""
     n = nominal_values(v)
-    spread = {
+    spread: dict[str, dict[str, Any]] = {
         # c.g. offset: balancing tolerance, 0.36 cm nominal, 1.2 mm (1 sigma), within 1 cm
         "cg_offset_m": {
             "dist": "truncnormal",
@@ -515,8 +515,13 @@ class DispersionSpec:
                         )
         else:
             missing = [k for k in missing if _BY_NAME[k].requires is None]
-        defaults = _default_spread(v) if missing and base == "default" else {}
-        nominal = nominal_values(v) if missing else {}
+        defaults: dict[str, dict[str, Any]] = {}
+        nominal: dict[str, float] = {}
+        if missing:
+            # a parameter left missing needs no vehicle section, so v is the paper vehicle at least
+            assert v is not None
+            defaults = _default_spread(v) if base == "default" else {}
+            nominal = nominal_values(v)
         self._spec: dict[str, dict[str, Any]] = {}
         self._sources: dict[str, str] = {}
         for k in _BY_NAME:

@@ -381,7 +381,7 @@ def run_distributed_until(
                 bar.total = stop
                 bar.refresh()
             bar.close()
-    assert stop is not None  # the last block always ends at max_n
+    assert stop is not None and reason is not None  # the last block always ends at max_n (setting both)
     for name in os.listdir(out):
         path = os.path.join(out, name)
         if name.startswith(PARTIAL_PREFIX):

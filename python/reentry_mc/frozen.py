@@ -123,7 +123,10 @@ class RunMetadata(dict):
         for k, v in dict(*args, **kwargs).items():
             self[k] = v
 
-    def __ior__(self, other: Any) -> RunMetadata:
+    # dict's own |= bypasses update(), so the run keys' check needs this override; mypy accepts
+    # an __ior__ beside dict's overloaded __or__ only if it repeats those overloads with
+    # dict's own type variables, which a subclass cannot name.
+    def __ior__(self, other: Any) -> RunMetadata:  # type: ignore[misc]
         self.update(other)
         return self
 

@@ -33,7 +33,7 @@ def cpu_info(path: str = CPUINFO) -> tuple[str, list[str]]:
     """(CPU model, sorted feature flags) of the first processor in ``path`` (Linux's
     ``model name`` and ``flags``, or ``Features`` on ARM); ``platform.processor()`` (or
     the machine type) and no flags where the file does not exist."""
-    model, flags = "", []
+    model, flags = "", list[str]()
     try:
         with open(path, encoding="utf-8", errors="replace") as f:
             for line in f:
@@ -56,7 +56,7 @@ def _numpy_cpu_features() -> list[str]:
         from numpy._core._multiarray_umath import __cpu_features__ as features  # NumPy >= 2
     except ImportError:  # pragma: no cover - NumPy 1.x
         try:
-            from numpy.core._multiarray_umath import __cpu_features__ as features
+            from numpy.core._multiarray_umath import __cpu_features__ as features  # type: ignore[no-redef]  # the same dict under NumPy 1's name
         except ImportError:
             return []
     return sorted(k for k, on in features.items() if on)

@@ -878,7 +878,7 @@ def build_report(
         )
     ci_methods = tab.attrs.get("ci_methods", {})
     ci_html = "".join(f"<li>{_esc(k)}: {_esc(v)}</li>" for k, v in ci_methods.items())
-    if verification is not None:
+    if verification is not None and lim is not None:  # a verification exists only with limits
         verdict_html = _limits_verdict_html(verification, lim.source or "limits")
     else:
         verdict_html = _headline_html(yaw, n_total, n_ok)

@@ -379,7 +379,9 @@ def write_frame(df: pd.DataFrame, path, *, option: str = "out", fmt: str | None 
 def has_parachute(meta: Mapping[str, Any] | None) -> bool:
     """Whether the run of this metadata had a vehicle with a ``[parachute]`` (its files
     then hold the parachute's columns)."""
-    return bool(meta) and (meta.get("vehicle") or {}).get("parachute") is not None
+    if not meta:
+        return False
+    return (meta.get("vehicle") or {}).get("parachute") is not None
 
 
 def result_columns(parachute: bool = False) -> list[str]:
@@ -400,8 +402,7 @@ def results_frame(
     """
     parachute = all(k in inputs for k in PARACHUTE_INPUT_COLUMNS)
     want = list(OUTPUT_COLUMNS) + (list(PARACHUTE_COLUMNS) if parachute else [])
-    as_frame = isinstance(outcome, pd.DataFrame)
-    n = len(outcome) if as_frame else len(outcome["status"])
+    n = len(outcome) if isinstance(outcome, pd.DataFrame) else len(outcome["status"])
     cols = {"sample": np.arange(start, start + n, dtype=np.int64)}
     cols.update(
         {
@@ -409,7 +410,7 @@ def results_frame(
             for k in INPUT_COLUMNS + (PARACHUTE_INPUT_COLUMNS if parachute else [])
         }
     )
-    if as_frame:
+    if isinstance(outcome, pd.DataFrame):
         return pd.concat([pd.DataFrame(cols), outcome.reset_index(drop=True)[want]], axis=1)
     return pd.DataFrame({**cols, **{k: outcome[k] for k in want}})
 
@@ -601,7 +602,9 @@ def write_common_metadata(out_dir: str, meta_json: str) -> None:
 
 def is_study(meta: Mapping[str, Any] | None) -> bool:
     """Whether a metadata is a study's (its dataset holds many points: :mod:`reentry_mc.study`)."""
-    return bool(meta) and isinstance(meta.get(STUDY_KEY), Mapping)
+    if not meta:
+        return False
+    return isinstance(meta.get(STUDY_KEY), Mapping)
 
 
 def study_rows(meta: Mapping[str, Any]) -> int:

@@ -120,7 +120,8 @@ class WindProfile:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> WindProfile:
         """The profile of :meth:`to_dict` (as a results file's metadata stores it)."""
-        return cls(*(tuple(float(x) for x in d.get(c, ())) for c in COLUMNS), source=str(d.get("source", CALM)))
+        altitude_m, wind_east_m_s, wind_north_m_s = (tuple(float(x) for x in d.get(c, ())) for c in COLUMNS)
+        return cls(altitude_m, wind_east_m_s, wind_north_m_s, source=str(d.get("source", CALM)))
 
     def to_dict(self) -> dict[str, Any]:
         """The profile as plain data: its columns and its source."""

@@ -460,14 +460,16 @@ def compare(run, flight, *, deploy_time_s: float | None = None, histories=None, 
         tt = rates["t_to_deploy_s"].to_numpy()
         alt = rates[ALTITUDE_COLUMN].to_numpy() if ALTITUDE_COLUMN in rates else None
         for q in FRAME_FREE_MAGNITUDES:
-            blo, bhi = _band_at(bands, f"{q}_lo", tt), _band_at(bands, f"{q}_hi", tt)
-            rates[f"{q}_lo"], rates[f"{q}_hi"] = blo, bhi
+            band_lo, band_hi = _band_at(bands, f"{q}_lo", tt), _band_at(bands, f"{q}_hi", tt)
+            rates[f"{q}_lo"], rates[f"{q}_hi"] = band_lo, band_hi
             rates[f"{q}_median"] = _band_at(bands, f"{q}_median", tt)
-            ex = find_exits(tt, rates[q].to_numpy(), blo, bhi, time_s=rates["time_s"].to_numpy(), altitude_m=alt)
+            ex = find_exits(
+                tt, rates[q].to_numpy(), band_lo, band_hi, time_s=rates["time_s"].to_numpy(), altitude_m=alt
+            )
             exits += [{"quantity": q, **e} for e in ex]
-            judged = np.isfinite(blo) & np.isfinite(bhi)
+            judged = np.isfinite(band_lo) & np.isfinite(band_hi)
             dt = np.diff(tt, append=tt[-1]) if tt.size else tt
-            outside = judged & ((rates[q].to_numpy() < blo) | (rates[q].to_numpy() > bhi))
+            outside = judged & ((rates[q].to_numpy() < band_lo) | (rates[q].to_numpy() > band_hi))
             summary.append(
                 {
                     "quantity": q,
