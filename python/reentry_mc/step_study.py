@@ -16,6 +16,7 @@ time within ``tolerance_s`` of the reference, and no sample whose status differs
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -149,10 +150,11 @@ def study_steps(
     tol_t = _tolerance("tolerance_s", tolerance_s, "s")
     dt, tdt = check_steps(v, dt_s, trajectory_dt_s, check_scheme(None))
     model = check_model(model)
-    run = dict(n=n, seed=seed, vehicle=v, progress=False, threads=threads, model=model)
+    run: dict[str, Any] = dict(n=n, seed=seed, vehicle=v, progress=False, threads=threads, model=model)
     d = run_dispersions(dt_s=dt, trajectory_dt_s=tdt, **run)  # checks n
     ref_dt, ref_tdt = dt / REFERENCE_DIVISOR, tdt / REFERENCE_DIVISOR
     r = run_dispersions(scheme="legacy", dt_s=ref_dt, trajectory_dt_s=ref_tdt, **run)
+    assert d is not None and r is not None  # run_dispersions returns the frame (return_frame=True)
     ok_d, ok_r = (d.status == "ok").to_numpy(), (r.status == "ok").to_numpy()
     differs = [int(i) for i in np.nonzero(d.status.to_numpy() != r.status.to_numpy())[0]]
     both = ok_d & ok_r

@@ -346,7 +346,9 @@ def _parse_axis(role: str, name: str, body: Any, err: _Errors, valid: Sequence[s
             keys += [k for k in group if k not in keys]
         return {"kind": "alternatives", "keys": tuple(keys), "labels": tuple(labels), "levels": tuple(levels)}
     key = _check_key(body.get("key"), err, where, valid)
-    lo, hi = body.get("min"), body.get("max")
+    # any TOML value until _is_number has checked it
+    lo: Any = body.get("min")
+    hi: Any = body.get("max")
     for k, v in (("min", lo), ("max", hi)):
         if not _is_number(v):
             raise err(f"{where}.{k}", f"invalid {k} {v!r} (allowed: a finite number)", table=where, sub=k)
@@ -434,9 +436,13 @@ def _interval_points(axes: list[Axis], points: int, sampling: str, seed: int) ->
         u = qmc.Sobol(d, scramble=True, seed=seed).random_base2(int(round(math.log2(points))))
     else:
         u = qmc.LatinHypercube(d, seed=seed).random(points)
+    boxes: list[tuple[float, float]] = []
+    for a in axes:
+        assert a.low is not None and a.high is not None  # an interval axis has both
+        boxes.append((a.low, a.high))
     # in increasing order (of the first axis, then the next): the epistemic points' indices then
     # follow the interval, whatever the design's own order
-    return sorted([a.low + (a.high - a.low) * float(x) for a, x in zip(axes, row)] for row in u)
+    return sorted([lo + (hi - lo) * float(x) for (lo, hi), x in zip(boxes, row)] for row in u)
 
 
 def _int_setting(raw: Mapping[str, Any], key: str, default: int | None, low: int, err: _Errors, table: str) -> int:
@@ -637,8 +643,8 @@ class Study:
                         else f"{', '.join(EPISTEMIC_SETTINGS)}, [epistemic.<axis>] tables"
                     )
                     raise err(f"{role}.{name}", f"unknown entry (allowed: {allowed})", table=role, sub=name)
-                a = _parse_axis(role, name, body, err, valid)
-                axes[role].append(Axis(name=name, role=role, line=None, **a))
+                parsed = _parse_axis(role, name, body, err, valid)
+                axes[role].append(Axis(name=name, role=role, line=None, **parsed))
         all_axes = axes["design"] + axes["epistemic"]
         for i, a in enumerate(all_axes):
             for b in all_axes[i + 1 :]:
@@ -715,7 +721,7 @@ class Study:
                 settings.update(a.levels[i])
             design_points.append(PointSettings(d, labels, settings))
         interval_values = _interval_points(interval, n_interval, sampling, ep_seed) if interval else [[]]
-        epistemic_points = []
+        epistemic_points: list[PointSettings] = []
         for combo in itertools.product(*[range(len(a.levels)) for a in alt_axes]):
             for vals in interval_values:
                 labels, settings = {}, {}
@@ -739,9 +745,9 @@ class Study:
             return v, DispersionSpec(tabs, base=disp_base, vehicle=v, source=source or "study")
 
         for a in all_axes:
-            levels = [{a.keys[0]: a.low}, {a.keys[0]: a.high}] if a.kind == "interval" else list(a.levels)
-            labels = [a.low, a.high] if a.kind == "interval" else list(a.labels)
-            for lab, lev in zip(labels, levels):
+            alone_levels = [{a.keys[0]: a.low}, {a.keys[0]: a.high}] if a.kind == "interval" else list(a.levels)
+            alone_labels = [a.low, a.high] if a.kind == "interval" else list(a.labels)
+            for lab, lev in zip(alone_labels, alone_levels):
                 try:
                     resolve(lev)
                 except ReentryError as e:
@@ -759,7 +765,7 @@ class Study:
         for lev in [x for a in all_axes if a.kind != "interval" for x in a.levels]:
             for v in lev.values():
                 inputs += [f for f in _table_files(v, folder) if f not in inputs]
-        points = []
+        points: list[StudyPoint] = []
         for dp in design_points:
             for ep in epistemic_points:
                 settings = {**dp.settings, **ep.settings}

@@ -150,7 +150,7 @@ def _pname(p: float) -> str:
     return f"P{100 * p:.4g}"
 
 
-def _epistemic_header(st: dict) -> str:
+def _epistemic_header(st: dict) -> tuple[str, str, list[str]]:
     """Two header rows: the alternatives' groups (spanning their points), then each point."""
     pts = st["epistemic_points"]
     alts = [a["name"] for a in st["epistemic_axes"] if a["kind"] != "interval"]
@@ -172,7 +172,7 @@ def _epistemic_header(st: dict) -> str:
     return top, "".join(cells), ivals
 
 
-def _matrix_html(st: dict, verdict, q: pd.DataFrame | None, pname: str) -> str:
+def _matrix_html(st: dict, verdict, q: pd.DataFrame, pname: str) -> str:
     top, second, ivals = _epistemic_header(st)
     rows = []
     E = len(st["epistemic_points"])
@@ -182,11 +182,7 @@ def _matrix_html(st: dict, verdict, q: pd.DataFrame | None, pname: str) -> str:
         for e in range(E):
             if verdict is not None:
                 r = verdict.points[(verdict.points.design_point == d) & (verdict.points.epistemic_point == e)].iloc[0]
-                est = (
-                    q[(q.design_point == d) & (q.epistemic_point == e)]["estimate"].iloc[0]
-                    if q is not None
-                    else math.nan
-                )
+                est = q[(q.design_point == d) & (q.epistemic_point == e)]["estimate"].iloc[0]
                 tip = f"{r.epistemic}: {r.verdict}" + (f" ({r.failing})" if r.failing else "") + f"; {pname} {est:.4g}"
                 short = {"PASS": "P", "FAIL": "F"}.get(r.verdict, "&ndash;")
                 cells.append(
@@ -395,7 +391,7 @@ def build_study_report(
     diff = design_differences(df, HEADLINE_QUANTITY, reference=0, p=cov, coverage=cov, confidence=conf, n_boot=n_boot)
 
     # ------------------------------------------------------------ HTML
-    if verdict is not None:
+    if verdict is not None and lim is not None:  # a verdict exists only with limits
         overall = verdict.verdict
         good = verdict.passing_designs
         pts = verdict.points

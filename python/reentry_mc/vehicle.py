@@ -267,8 +267,9 @@ class Vehicle:
             write_text(path, text)
         return text
 
-    def replace(self, **sections: Mapping[str, Any]) -> Vehicle:
-        """A new vehicle with the given sections updated key by key.
+    def replace(self, **sections: Mapping[str, Any] | None) -> Vehicle:
+        """A new vehicle with the given sections updated key by key (None removes an
+        optional section: ``parachute=None``).
 
         >>> v = Vehicle.paper().replace(cg={"dz_m": 0.01}, aero={"roll_device": True})
         >>> chute = {"cds_m2": 3.0, "d0_m": 2.5, "cx": 1.05, "x1": 1.0, "fill_constant": 14.0}

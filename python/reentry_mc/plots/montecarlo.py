@@ -227,7 +227,7 @@ def replay_rates(
         ax.set_ylabel(f"{lab}, deg/s")
         ax.grid(True, alpha=0.3)
     # the events named above the top panel, on their own axis (no label over the curves)
-    events = [(float(row[c]), name) for c, name in _EVENTS if row.get(c) is not None and np.isfinite(row.get(c))]
+    events = [(float(row[c]), name) for c, name in _EVENTS if row.get(c) is not None and np.isfinite(row[c])]
     if events:
         top = axes[0].secondary_xaxis("top")
         top.set_xticks([t for t, _ in events], [name for _, name in events], fontsize=7, rotation=45, ha="left")

@@ -84,8 +84,9 @@ def trade(
         bound = q.groupby("design_point")["bound"].agg("max" if upper else "min")
         for col in range(ncol):
             ax = axs[row, col]
+            groups: dict[tuple[Any, ...], list[int]]
             if not axes_def:
-                xs = [0]
+                xs: list[float] = [0]
                 groups = {(): [0]}
                 ax.set_xticks([0], ["base"])
                 name = "design"
@@ -96,7 +97,7 @@ def trade(
                 numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in levels)
                 pos = {i: (float(v) if numeric else float(i)) for i, v in enumerate(levels)}
                 others = [b["name"] for b in axes_def if b["name"] != name]
-                groups: dict[tuple, list[int]] = {}
+                groups = {}
                 for dp in dpoints:
                     key = tuple(_text(dp["labels"][o]) for o in others)
                     groups.setdefault(key, []).append(int(dp["index"]))
@@ -109,7 +110,7 @@ def trade(
                 else:
                     xv, others_txt = xs, ""
                 order = np.argsort(xv)
-                xv = np.asarray(xv, dtype=float)[order]
+                x_sorted = np.asarray(xv, dtype=float)[order]
                 ds = [members[i] for i in order]
                 est = worst.loc[ds, "estimate"].to_numpy(dtype=float)
                 lo = worst.loc[ds, "ci_low"].to_numpy(dtype=float)
@@ -117,9 +118,9 @@ def trade(
                 dx = (
                     0.0
                     if len(groups) == 1
-                    else (gi - (len(groups) - 1) / 2) * 0.04 * (np.ptp(xv) if np.ptp(xv) > 0 else 1)
+                    else (gi - (len(groups) - 1) / 2) * 0.04 * (np.ptp(x_sorted) if np.ptp(x_sorted) > 0 else 1)
                 )
-                xg = xv + dx
+                xg = x_sorted + dx
                 ax.vlines(xg, span.loc[ds, "min"], span.loc[ds, "max"], color=color, alpha=0.25, lw=9)
                 yerr = np.vstack([np.where(np.isfinite(lo), est - lo, 0), np.where(np.isfinite(hi), hi - est, 0)])
                 ax.errorbar(xg, est, yerr=yerr, color=color, marker="o", ms=5, capsize=3, label=others_txt or None)

@@ -651,18 +651,19 @@ def _difference(
     paired: bool,
 ) -> dict[str, float]:
     ra, rb = tolerance_rank(a.size, coverage, confidence), tolerance_rank(b.size, coverage, confidence)
-    has_bound = ra is not None and rb is not None
+    # the bound's rank in each run; none when one of them is too small for a bound
+    ranks_a, ranks_b = ([ra], [rb]) if ra is not None and rb is not None else ([], [])
     rng = np.random.default_rng(seed)
     if paired:
-        boot = _boot([a, b], p, [ra] if has_bound else [], n_boot, rng)  # the same resamples of both
+        boot = _boot([a, b], p, ranks_a, n_boot, rng)  # the same resamples of both
         ba, bb = boot[:, 0, :], boot[:, 1, :]
     else:  # each run resampled on its own
-        ba = _boot([a], p, [ra] if has_bound else [], n_boot, rng)[:, 0, :]
-        bb = _boot([b], p, [rb] if has_bound else [], n_boot, rng)[:, 0, :]
+        ba = _boot([a], p, ranks_a, n_boot, rng)[:, 0, :]
+        bb = _boot([b], p, ranks_b, n_boot, rng)[:, 0, :]
     qa, qb = harrell_davis(a, p), harrell_davis(b, p)
     lo, hi = _interval(bb[:, 0] - ba[:, 0], ci)
     tb = tlo = thi = math.nan
-    if has_bound:
+    if ra is not None and rb is not None:
         tb = float(np.sort(b)[rb - 1] - np.sort(a)[ra - 1])
         tlo, thi = _interval(bb[:, 1] - ba[:, 1], ci)
     corr = math.nan
