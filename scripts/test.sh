@@ -31,6 +31,8 @@ cargo fmt --all --check
 cargo clippy --locked --workspace --all-targets -- -D warnings
 python3 -m ruff format --check --quiet .
 python3 -m ruff check --quiet .
+# the package's types (settings in pyproject.toml's [tool.mypy])
+python3 -m mypy
 # the site, built into a temporary folder (NO_MKDOCS_2_WARNING: silence Material's notice
 # about a future MkDocs, which is not a warning about this site)
 site_dir="$(mktemp -d)"

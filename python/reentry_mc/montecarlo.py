@@ -116,9 +116,8 @@ class _CoreWorker:
 
         return self._pool.submit(call)
 
-    def __exit__(self, *exc) -> bool:
+    def __exit__(self, *exc) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
-        return False
 
 
 def chunk_bounds(start: int, stop: int, chunk_size: int, boundary: int | None = None):
@@ -634,6 +633,7 @@ def run_dispersions(
             if bar is not None:
                 bar.update(c1 - c0)
             if tracker is not None:
+                assert rule is not None  # the tracker exists only with a rule
                 tracker.add(rule.values(frame))
                 if c1 % UNTIL_CHECK_EVERY == 0 or c1 == start + n:
                     check = tracker.check()
