@@ -20,32 +20,40 @@ from __future__ import annotations
 
 import contextlib
 import os
-from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from . import interrupts
-from .dispersions import BASES, BLOCK_SIZE, DispersionSpec, sample_inputs, sobol_design, sobol_size, to_core_columns
-from .engine import DEFAULT_MODEL, check_model, check_scheme, check_steps, outcome_columns, run_core_batch
+from .dispersions import BLOCK_SIZE, to_core_columns
+from .engine import DEFAULT_MODEL, outcome_columns, run_core_batch
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import (
-    HistoriesWriter,
-    Output,
-    ResultsWriter,
     attach_metadata,
-    check_outputs,
     empty_frame,
     read_histories,
     read_metadata,
     read_results,
     results_frame,
-    run_metadata,
 )
-from .simulation import nominal_outcome
+from .runspec import (
+    DEFAULT_MAX_N,
+    DEFAULT_N,
+    DESIGNS,
+    MAX_N,
+    RATE_PROBE_N,  # noqa: F401 (re-exported: the run's checks live in runspec)
+    UNTIL_CHECK_EVERY,
+    check_count,  # noqa: F401 (re-exported: the run's checks live in runspec)
+    check_int,
+    measured_rate,  # noqa: F401 (re-exported: the run's checks live in runspec)
+    resolve_dispersions,
+    resolve_run,
+    spaced,
+    until_rule,
+)
 from .vehicle import Vehicle
+from .writers import RunFiles
 
 __all__ = [
     "run_dispersions",
@@ -70,23 +78,6 @@ DEFAULT_CHUNK = BLOCK_SIZE
 #: Default history decimation: every 5th step of the base grid (0.4 s at the paper vehicle's
 #: step; 0.8 s where it takes long steps: the near-vacuum entry and the slow descent).
 DEFAULT_HISTORY_EVERY = 5
-#: Default number of samples of a random design.
-DEFAULT_N = 10000
-#: Sampling designs of :func:`run_dispersions`.
-DESIGNS = ("random", "sobol")
-#: Default cap on the samples of a run with a stop rule (``until``): about 2 minutes on 2 cores.
-DEFAULT_MAX_N = 100_000
-#: Samples between two checks of a stop rule: the sampler's block.
-UNTIL_CHECK_EVERY = BLOCK_SIZE
-#: The most samples of one run (``n``, ``max_n``, a Sobol design's size, a history count):
-#: 10^9. A results row takes about 0.47 kB on disk (zstd parquet: 2000 samples of the paper
-#: vehicle, 947 kB), so 10^9 rows are a file of some 470 GB, and at the few thousand samples
-#: per second of a 2-core machine several days of computing: a larger count is a typing mistake, not a study (the rarest verdict of
-#: docs/verification.md, coverage 0.99999 at confidence 0.99, needs 460 517 samples).
-MAX_N = 10**9
-#: Samples of the quick measurement that an over-large ``n`` is answered with (the time the
-#: largest allowed run would take on this machine): a fraction of a second.
-RATE_PROBE_N = 256
 
 
 class _CoreWorker:
@@ -133,19 +124,6 @@ def chunk_bounds(start: int, stop: int, chunk_size: int, boundary: int | None = 
         c0 = c1
 
 
-def until_rule(until, vehicle: Vehicle):
-    """The parsed stop rule of a run on ``vehicle`` (its quantity must be a column the run writes)."""
-    from .results import PARACHUTE_COLUMNS
-    from .stats.stopping import parse_until
-
-    rule = parse_until(until)
-    if rule.quantity in PARACHUTE_COLUMNS and vehicle.parachute is None:
-        raise invalid(
-            "until", repr(rule.text), f"a quantity of this run: {rule.quantity} needs a vehicle with a [parachute]"
-        )
-    return rule
-
-
 def _history_mask(histories, start: int, stop: int, n: int) -> np.ndarray | None:
     if histories is None or histories is False:
         return None
@@ -157,7 +135,7 @@ def _history_mask(histories, start: int, stop: int, n: int) -> np.ndarray | None
             raise invalid(
                 "histories",
                 histories,
-                f"None, 'all', 0 <= k <= {_spaced(MAX_N)} for the first k samples, or a list of sample indices",
+                f"None, 'all', 0 <= k <= {spaced(MAX_N)} for the first k samples, or a list of sample indices",
             )
         return idx < int(histories)
     try:
@@ -167,81 +145,6 @@ def _history_mask(histories, start: int, stop: int, n: int) -> np.ndarray | None
     if sel.size and (sel.min() < 0 or sel.max() >= n):
         raise invalid("histories", f"index {int(sel.max() if sel.max() >= n else sel.min())}", f"0 <= i < n = {n}")
     return np.isin(idx, sel)
-
-
-def _check_int(name: str, v, lo: int, hi: int | None = None) -> int:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or (hi is not None and v > hi):
-        raise invalid(name, repr(v), f"an integer >= {lo}" + ("" if hi is None else f" and <= {hi}"))
-    return int(v)
-
-
-def _duration(seconds: float) -> str:
-    for unit, size in (("days", 86400.0), ("hours", 3600.0), ("minutes", 60.0)):
-        if seconds >= 2 * size:
-            return f"{seconds / size:.0f} {unit}"
-    return f"{seconds:.0f} s"
-
-
-def measured_rate(vehicle: Vehicle | None = None, model: str = DEFAULT_MODEL) -> float:
-    """Samples per second of this machine on ``vehicle`` (default dispersions, all cores),
-    measured now: the time of a run of :data:`RATE_PROBE_N` more samples than a small one
-    (so that the run's fixed cost, its nominal case and set-up, drops out), a fraction of a
-    second."""
-    import time
-
-    def seconds(n: int) -> float:
-        t0 = time.perf_counter()
-        run_dispersions(n=n, vehicle=vehicle, progress=False, model=model, return_frame=False)
-        return time.perf_counter() - t0
-
-    small = RATE_PROBE_N // 4
-    return RATE_PROBE_N / max(seconds(small + RATE_PROBE_N) - seconds(small), 1e-6)
-
-
-def _spaced(n: int) -> str:
-    """An integer with its thousands apart: 1 000 000 000."""
-    return f"{n:,}".replace(",", " ")
-
-
-def check_count(name: str, v, vehicle: Vehicle | None = None, model: str = DEFAULT_MODEL) -> int:
-    """``v`` as a sample count in [1, :data:`MAX_N`]; above the bound the error says how long
-    the largest allowed run would take on this machine, from a quick measurement."""
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-        raise invalid(name, repr(v), f"an integer >= 1 and <= {_spaced(MAX_N)}")
-    if v > MAX_N:
-        try:
-            rate = measured_rate(vehicle, model)
-            how_long = (
-                f"; the largest, {_spaced(MAX_N)} samples, would take about {_duration(MAX_N / rate)} on this machine "
-                f"({rate:,.0f} samples/s, measured just now on {RATE_PROBE_N} samples of this vehicle)"
-            )
-        except Exception:  # noqa: BLE001 (the estimate is a courtesy; the refusal stands without it)
-            how_long = ""
-        raise invalid(
-            name,
-            repr(v) if v < 10**30 else f"{v:.3e}",
-            f"an integer >= 1 and <= {_spaced(MAX_N)}, about a 470 GB results file{how_long}",
-        )
-    return int(v)
-
-
-def resolve_dispersions(dispersions, vehicle: Vehicle) -> DispersionSpec:
-    """The full specification of a run: ``None`` is the default spread; a path is read as a
-    dispersions file; a mapping (which may hold ``"base"``) overlays the default spread (or
-    the nominal case with ``base="nominal"``); a :class:`DispersionSpec` is used as it is."""
-    if dispersions is None:
-        return DispersionSpec.default(vehicle)
-    if isinstance(dispersions, DispersionSpec):
-        return dispersions
-    if isinstance(dispersions, (str, os.PathLike)):
-        return DispersionSpec.from_toml(dispersions, vehicle=vehicle)
-    if isinstance(dispersions, Mapping):
-        d = dict(dispersions)
-        base = d.pop("base", "default")
-        if base not in BASES:
-            raise invalid("dispersions.base", repr(base), " or ".join(repr(b) for b in BASES))
-        return DispersionSpec(d, base=base, vehicle=vehicle)
-    raise invalid("dispersions", type(dispersions).__name__, "None, a DispersionSpec, a mapping or a TOML file path")
 
 
 def run_dispersions(
@@ -382,130 +285,51 @@ def run_dispersions(
     >>> len(df), list(df.status.unique())
     (8, ['ok'])
     """
-    if design not in DESIGNS:
-        raise invalid("design", repr(design), ", ".join(DESIGNS))
-    if until is None and max_n is not None:
-        raise invalid("max_n", repr(max_n), "max_n applies to a run with a stop rule (until=...)")
-    if until is not None:
-        if n is not None:
-            raise invalid("n", repr(n), "leave n out with until: the run stops by its rule (max_n caps it)")
-        if design != "random":
-            raise invalid("design", repr(design), "'random' with until: a stop rule needs independent random samples")
-        if start:
-            raise invalid("start", start, "0 with until: a run with a stop rule starts at sample 0")
-        if resume:
-            raise invalid("resume", True, "resuming is not supported for a run with a stop rule (until) yet")
-        n = check_count("max_n", DEFAULT_MAX_N if max_n is None else max_n, vehicle, model)
-    if design == "random":
-        if sobol_base is not None or second_order:
-            raise invalid("sobol_base", sobol_base, "sobol_base and second_order apply to design='sobol' only")
-        n = check_count("n", DEFAULT_N if n is None else n, vehicle, model)
-    seed = _check_int("seed", seed, 0, 2**63 - 1)
-    start = _check_int("start", start, 0, 2**62)  # sample indices stay int64
-    chunk_size = _check_int("chunk_size", chunk_size, 1)
-    history_every = _check_int("history_every", history_every, 1)
-    if threads is not None:
-        threads = _check_int("threads", threads, 1, 1024)
-    v = vehicle if vehicle is not None else Vehicle.paper()
-    if not isinstance(v, Vehicle):
-        raise invalid("vehicle", type(v).__name__, "a reentry_mc.Vehicle (or None for the paper vehicle)")
-    spec = resolve_dispersions(dispersions, v)
-    rule = None if until is None else until_rule(until, v)
-    from .wind import as_wind
 
-    model = check_model(model)
-    w = as_wind(wind)
-    if model != "6dof":
-        if not w.is_calm:
-            raise invalid(
-                "wind", w.source, f"calm air with model={model!r} (only the 6-DOF model has wind); use model='6dof'"
-            )
-        windy = [k for k in ("wind_scale", "wind_direction_deg") if k in spec.dispersed]
-        if windy:
-            raise invalid(
-                windy[0],
-                "dispersed",
-                f"not dispersed with model={model!r} (only the 6-DOF model has wind); use model='6dof'",
-            )
-    design_inputs = None
-    base_n = 0
-    if design == "sobol":
-        if sobol_base is None:
-            raise invalid("sobol_base", None, "design='sobol' needs sobol_base, a power of 2 such as 256")
-        if client is not None:
-            raise invalid("client", "a Dask client", "design='sobol' is not supported yet in a distributed run")
-        if start:
-            raise invalid("start", start, "0: design='sobol' runs the whole design from sample 0")
-        if (
-            isinstance(sobol_base, bool)
-            or not isinstance(sobol_base, (int, np.integer))
-            or sobol_base < 1
-            or (int(sobol_base) & (int(sobol_base) - 1))
-        ):
-            raise invalid("sobol_base", repr(sobol_base), "a power of 2 >= 1, e.g. 256")
-        base_n = int(sobol_base)
-        n_design = sobol_size(len(spec.dispersed), base_n, bool(second_order))
-        if n_design > MAX_N:
-            per_base = n_design // base_n
-            largest = 1 << max(0, (MAX_N // per_base).bit_length() - 1)
-            raise invalid(
-                "sobol_base",
-                repr(sobol_base),
-                f"a power of 2 whose design of sobol_base x {per_base} samples ({len(spec.dispersed)} dispersed "
-                f"parameters) has at most {_spaced(MAX_N)} samples: sobol_base <= {largest}",
-            )
-        design_inputs = sobol_design(spec, v, seed, base_n, second_order=bool(second_order))
-        if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or int(n) != n_design):
-            raise invalid(
-                "n",
-                repr(n),
-                f"leave n out: a Sobol design with sobol_base {sobol_base} and {len(spec.dispersed)} "
-                f"dispersed parameter(s) has n = {n_design}",
-            )
-        n = n_design
-    assert n is not None  # set by the branch of its design above
-    scheme = check_scheme(scheme)
-    dt, tdt = check_steps(v, dt_s, trajectory_dt_s, scheme)
+    def check_options() -> None:
+        nonlocal chunk_size, history_every, threads
+        chunk_size = check_int("chunk_size", chunk_size, 1)
+        history_every = check_int("history_every", history_every, 1)
+        if threads is not None:
+            threads = check_int("threads", threads, 1, 1024)
+
+    run = resolve_run(
+        n,
+        seed,
+        vehicle,
+        dispersions,
+        dt_s=dt_s,
+        trajectory_dt_s=trajectory_dt_s,
+        start=start,
+        design=design,
+        sobol_base=sobol_base,
+        second_order=second_order,
+        until=until,
+        max_n=max_n,
+        scheme=scheme,
+        model=model,
+        wind=wind,
+        distributed=client is not None,
+        resume=resume,
+        check_options=check_options,
+    )
+    v, spec, rule, n, start, seed = run.vehicle, run.spec, run.rule, run.n, run.start, run.seed
     _history_mask(histories, start, start + n, start + n)  # validate early
     want_hist = histories is not None and histories is not False
     if want_hist and out is None and histories_out is None:
         raise invalid("histories", repr(histories), "time histories are streamed to disk: give out= or histories_out=")
-    inputs = [
-        v.source,
-        os.fspath(dispersions) if isinstance(dispersions, (str, os.PathLike)) else None,
-        os.fspath(wind) if isinstance(wind, (str, os.PathLike)) and wind != "calm" else None,
-    ]
-
-    def nominal() -> dict[str, Any]:
-        return nominal_outcome(v, dt, tdt, model=model, wind=w, scheme=scheme)
+    inputs = list(run.inputs)
 
     # (a local run computes the nominal case while the core runs its first chunk, below)
-    meta = run_metadata(
-        vehicle=v,
-        spec=spec,
-        seed=seed,
-        n=n,
-        block_size=BLOCK_SIZE,
-        dt_s=dt,
-        trajectory_dt_s=tdt,
-        history_every=history_every if want_hist else None,
-        nominal=nominal() if client is not None else None,
-        model=model,
-        wind=w.to_dict(),
-        scheme=scheme,
+    meta = run.metadata(
+        nominal=run.nominal() if client is not None else None, history_every=history_every if want_hist else None
     )
-    if start:
-        meta["start"] = start
-    if design == "sobol":
-        meta.update(
-            design="sobol", sobol_base=base_n, second_order=bool(second_order), sobol_parameters=list(spec.dispersed)
-        )
     if client is not None:
         from .distributed import DEFAULT_BLOCK, run_distributed, run_distributed_until
 
         if want_hist or start:
             raise invalid("client", "a Dask client", "histories and start are not supported in a distributed run")
-        bs = DEFAULT_BLOCK if block_size is None else _check_int("block_size", block_size, 1)
+        bs = DEFAULT_BLOCK if block_size is None else check_int("block_size", block_size, 1)
         if rule is not None:
             run_distributed_until(
                 client,
@@ -515,8 +339,8 @@ def run_dispersions(
                 rule=rule,
                 max_n=n,
                 out=out,
-                dt_s=dt,
-                trajectory_dt_s=tdt,
+                dt_s=run.dt_s,
+                trajectory_dt_s=run.trajectory_dt_s,
                 meta=meta,
                 block_size=bs,
                 force=force,
@@ -533,8 +357,8 @@ def run_dispersions(
                 seed=seed,
                 n=n,
                 out=out,
-                dt_s=dt,
-                trajectory_dt_s=tdt,
+                dt_s=run.dt_s,
+                trajectory_dt_s=run.trajectory_dt_s,
                 meta=meta,
                 block_size=bs,
                 resume=resume,
@@ -551,25 +375,9 @@ def run_dispersions(
     hist_dir = None
     if want_hist:
         hist_dir = os.fspath(histories_out) if histories_out is not None else out + ".histories"
-    check_outputs(
-        [
-            None if out is None else Output(out, "out"),
-            None if hist_dir is None else Output(hist_dir, "histories_out", folder=True),
-        ],
-        force=force,
-        inputs=inputs,
-    )
+    files = RunFiles(out, hist_dir, force=force, inputs=inputs)
     if announce is not None:
         announce(spec.summary())
-    stale = None
-    if (
-        out is not None
-        and force
-        and not want_hist
-        and os.path.isdir(out + ".histories")
-        and all(x.startswith("part-") for x in os.listdir(out + ".histories"))
-    ):
-        stale = out + ".histories"  # the histories of the run this one replaces
 
     frames: list[pd.DataFrame] = []
     tracker = None
@@ -579,28 +387,26 @@ def run_dispersions(
         tracker = StopTracker(rule, max_n=n, check_every=UNTIL_CHECK_EVERY)
         meta["n"] = None  # known when the rule stops the run (set_metadata below)
     with contextlib.ExitStack() as stack:
+        stack.enter_context(files)
         # The core runs chunk k in a worker thread (the GIL released) while this thread samples
         # chunk k + 1 and builds and writes the frame of chunk k - 1: the Python work around the
         # call overlaps the core's. One chunk in flight; the rows are the same as one after the other.
         pool = stack.enter_context(_CoreWorker())
 
         def submit(c0: int, c1: int):
-            if design_inputs is None:
-                inputs_chunk = sample_inputs(spec, v, seed, c0, c1)
-            else:
-                inputs_chunk = {k: col[c0 - start : c1 - start] for k, col in design_inputs.items()}
+            inputs_chunk = run.sample(c0, c1)
             fut = pool.submit(
                 run_core_batch,
                 v,
                 to_core_columns(inputs_chunk),
                 history=_history_mask(histories, c0, c1, start + n),
-                dt_s=dt,
-                trajectory_dt_s=tdt,
+                dt_s=run.dt_s,
+                trajectory_dt_s=run.trajectory_dt_s,
                 history_every=history_every,
                 threads=threads,
-                scheme=scheme,
-                model=model,
-                wind=w,
+                scheme=run.scheme,
+                model=run.model,
+                wind=run.wind,
             )
             return c0, c1, inputs_chunk, fut
 
@@ -608,11 +414,8 @@ def run_dispersions(
         first = next(bounds, None)
         pending = submit(*first) if first is not None else None
         # the metadata's nominal case while the core runs the first chunk, then the outputs
-        meta["nominal"] = nominal()
-        writer = (
-            stack.enter_context(ResultsWriter(out, meta, final_metadata=rule is not None)) if out is not None else None
-        )
-        hwriter = stack.enter_context(HistoriesWriter(hist_dir)) if hist_dir is not None else None
+        meta["nominal"] = run.nominal()
+        files.open(meta, final_metadata=rule is not None)
         bar = None
         if progress:
             from tqdm import tqdm
@@ -625,10 +428,7 @@ def run_dispersions(
             core_out, hist = fut.result()
             interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
             frame = results_frame(c0, inputs_chunk, parachute_outcome(v, inputs_chunk, outcome_columns(core_out)))
-            if hwriter is not None:
-                hwriter.write(c0, hist)
-            if writer is not None:
-                writer.write(frame)
+            files.write(c0, frame, hist)
             if return_frame:
                 frames.append(frame)
             if bar is not None:
@@ -644,16 +444,11 @@ def run_dispersions(
                         meta["until"] = tracker.metadata(
                             max_n=n, stopped_at=c1, reason=REASONS[0 if check.met else 1], check_every=UNTIL_CHECK_EVERY
                         )
-                        if writer is not None:
-                            writer.set_metadata(meta)
+                        files.set_metadata(meta)
                         if bar is not None:
                             bar.total = c1
                             bar.refresh()
                         break
-    if stale is not None:
-        import shutil
-
-        shutil.rmtree(stale, ignore_errors=True)
     if not return_frame:
         return None
     df = pd.concat(frames, ignore_index=True) if frames else empty_frame()
