@@ -157,7 +157,7 @@ def test_zero_samples_is_an_error(tmp_path):
 
 SIGNAL_IN_A_FINALIZER = """
 import os, signal, sys
-from reentry_mc import cli, montecarlo
+from reentry_mc import cli, executors
 
 class SignalInAFinalizer:
     def __del__(self):
@@ -165,7 +165,7 @@ class SignalInAFinalizer:
         for _ in range(1000):  # the handler runs here, inside __del__: Python drops its exception
             pass
 
-real, calls = montecarlo.results_frame, [0]
+real, calls = executors.results_frame, [0]
 
 def results_frame(*args, **kwargs):
     calls[0] += 1
@@ -173,7 +173,7 @@ def results_frame(*args, **kwargs):
         SignalInAFinalizer()  # made and finalized at once, while the core runs the second chunk
     return real(*args, **kwargs)
 
-montecarlo.results_frame = results_frame
+executors.results_frame = results_frame
 rc = cli.main(["run", "-n", "6000", "-o", "big.parquet", "-q"])
 print("rc", rc, "frames", calls[0])
 """

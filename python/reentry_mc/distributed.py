@@ -23,10 +23,11 @@ partitions and ``_common_metadata`` carry the run's settings with ``n`` unknown 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
-from collections.abc import Iterable
+from collections.abc import Callable, Generator, Iterable, Sequence
 from typing import Any
 
 import pyarrow as pa
@@ -36,6 +37,7 @@ from . import interrupts
 from .dispersions import DispersionSpec, sample_inputs, to_core_columns
 from .engine import run_batch
 from .errors import OutputError, invalid
+from .observers import Progress, StopObserver
 from .parachute import parachute_outcome
 from .results import (
     METADATA_KEY,
@@ -50,7 +52,15 @@ from .results import (
 )
 from .vehicle import Vehicle
 
-__all__ = ["run_distributed", "run_distributed_until", "DEFAULT_BLOCK", "partition_name", "dataset_status", "run_block"]
+__all__ = [
+    "run_distributed",
+    "run_distributed_until",
+    "DaskExecutor",
+    "DEFAULT_BLOCK",
+    "partition_name",
+    "dataset_status",
+    "run_block",
+]
 
 #: Samples per Dask task (a few seconds of one core; overhead per task is milliseconds).
 DEFAULT_BLOCK = 2048
@@ -131,6 +141,69 @@ def _check_resume(out: str, meta: dict[str, Any]) -> None:
             )
 
 
+class DaskExecutor:
+    """Runs blocks as Dask tasks on ``client`` (each retried ``retries`` times on a lost
+    worker) and hands back what each returns: the local executor's counterpart
+    (:class:`reentry_mc.executors.LocalExecutor`) for work whose rows a worker writes."""
+
+    def __init__(self, client, *, retries: int = 3):
+        self.client = client
+        self.retries = retries
+        self.submitted = 0  # tasks submitted by the last blocks()
+
+    def blocks(
+        self,
+        calls: Sequence[tuple[str, Callable[..., Any], tuple]],
+        *,
+        in_flight: int | None = None,
+        ordered: bool = False,
+    ) -> Generator[Any, None, None]:
+        """The results of the ``(key, function, args)`` calls: as they complete, or with
+        ``ordered`` in the calls' order. ``in_flight``: the most tasks submitted and not yet
+        handed back (default: all at once). Closing the iterator early (a stop rule met)
+        waits for the tasks still running, so that no write lands after it; an exception
+        (an interruption included) cancels them."""
+        from distributed import as_completed, wait
+
+        calls = list(calls)
+        limit = len(calls) if in_flight is None else max(1, int(in_flight))
+        running = as_completed()
+        pending: dict[str, tuple[int, Any]] = {}
+        ready: dict[int, Any] = {}
+        self.submitted = 0
+        following = 0  # with ordered: the index of the next result to hand back
+
+        def submit_more() -> None:
+            while self.submitted < len(calls) and len(pending) < limit:
+                key, fn, args = calls[self.submitted]
+                f = self.client.submit(fn, *args, key=key, pure=False, retries=self.retries)
+                pending[key] = (self.submitted, f)
+                running.add(f)
+                self.submitted += 1
+
+        try:
+            submit_more()
+            for fut in running:
+                r = fut.result()
+                interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
+                i, _ = pending.pop(fut.key)
+                if ordered:
+                    ready[i] = r
+                    while following in ready:
+                        yield ready.pop(following)
+                        following += 1
+                else:
+                    yield r
+                submit_more()
+        except GeneratorExit:
+            if pending:  # let the tasks still running finish (their writes must not land after the clean-up)
+                wait([f for _, f in pending.values()])
+            raise
+        except BaseException:
+            self.client.cancel([f for _, f in pending.values()])
+            raise
+
+
 def run_distributed(
     client,
     *,
@@ -183,51 +256,15 @@ def run_distributed(
         write_common_metadata(out, meta_str)  # first, so that a resume can check the settings
     vjson = vehicle.to_json()
     sd = spec.to_dict()
-    futures = [
-        client.submit(
-            run_block,
-            vjson,
-            sd,
-            seed,
-            a,
-            b,
-            dt_s,
-            trajectory_dt_s,
-            out,
-            meta_str,
-            key=f"reentry-mc-{seed}-{n}-{a}",
-            pure=False,
-            retries=3,
-        )
+    calls = [
+        (f"reentry-mc-{seed}-{n}-{a}", run_block, (vjson, sd, seed, a, b, dt_s, trajectory_dt_s, out, meta_str))
         for a, b in todo
     ]
-    bar = None
     done = []
-    try:
-        from distributed import as_completed
-
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(
-                total=n,
-                initial=n - sum(b - a for a, b in todo),
-                unit="sample",
-                desc="reentry-mc (dask)",
-                dynamic_ncols=True,
-            )
-        for fut in as_completed(futures):
-            r = fut.result()
-            interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
+    with Progress(progress, n, "reentry-mc (dask)", initial=n - sum(b - a for a, b in todo)) as bar:
+        for r in DaskExecutor(client).blocks(calls):
             done.append(r)
-            if bar is not None:
-                bar.update(r["stop"] - r["start"])
-    except BaseException:
-        client.cancel(futures)
-        raise
-    finally:
-        if bar is not None:
-            bar.close()
+            bar.update(r["stop"] - r["start"])
     for name in os.listdir(out):  # leftovers of a killed worker's interrupted writes
         if name.startswith(PARTIAL_PREFIX):
             os.remove(os.path.join(out, name))
@@ -278,10 +315,6 @@ def run_distributed_until(
     + 1); at most that many blocks run past the stop, and their partitions are removed.
     Returns a summary: ``stopped_at``, ``reason``, blocks run, worker pids, the ``until`` metadata.
     """
-    from distributed import as_completed, wait
-
-    from .stats.stopping import REASONS, StopTracker
-
     if out is None:
         raise invalid("out", None, "a dataset folder path: a distributed run writes one partition per block")
     out = os.fspath(out)
@@ -303,84 +336,27 @@ def run_distributed_until(
         in_flight = max(1, sum(client.nthreads().values())) + 1
     vjson = vehicle.to_json()
     sd = spec.to_dict()
-    tracker = StopTracker(rule, max_n=max_n, check_every=check_every)
-    submitted = 0
-    running = as_completed()
-    pending: dict[int, Any] = {}
-    done: dict[int, Any] = {}
-    prefix = 0  # samples [0, prefix) are in the tracker
-    stop, reason = None, None
+    calls = [
+        (
+            f"reentry-mc-until-{seed}-{a}",
+            run_block,
+            (vjson, sd, seed, a, b, dt_s, trajectory_dt_s, out, meta_str, rule.text),
+        )
+        for a, b in blocks
+    ]
     pids: set[int] = set()
-
-    def submit_more() -> None:
-        nonlocal submitted
-        while submitted < len(blocks) and len(pending) < in_flight:
-            a, b = blocks[submitted]
-            f = client.submit(
-                run_block,
-                vjson,
-                sd,
-                seed,
-                a,
-                b,
-                dt_s,
-                trajectory_dt_s,
-                out,
-                meta_str,
-                rule.text,
-                key=f"reentry-mc-until-{seed}-{a}",
-                pure=False,
-                retries=3,
-            )
-            pending[a] = f
-            running.add(f)
-            submitted += 1
-
-    bar = None
-    try:
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=max_n, unit="sample", desc="reentry-mc (dask)", dynamic_ncols=True)
-        submit_more()
-        for fut in running:
-            r = fut.result()
-            interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
-            pending.pop(r["start"], None)
-            pids.add(r["pid"])
-            done[r["start"]] = r["values"]
-            if bar is not None:
+    executor = DaskExecutor(client)
+    with Progress(progress, max_n, "reentry-mc (dask)") as bar:
+        observer = StopObserver(rule, max_n, check_every, bar)
+        with contextlib.closing(executor.blocks(calls, in_flight=in_flight, ordered=True)) as results:
+            for r in results:  # in sample order
+                pids.add(r["pid"])
                 bar.update(r["stop"] - r["start"])
-            while stop is None and prefix in done:  # feed the completed blocks in sample order
-                vals = done.pop(prefix)
-                end = prefix + len(vals)
-                i = prefix
-                while i < end:
-                    j = min(end, (i // check_every + 1) * check_every)
-                    tracker.add(vals[i - prefix : j - prefix])
-                    i = j
-                    if j % check_every == 0 or j == max_n:
-                        check = tracker.check()
-                        if bar is not None:
-                            bar.set_postfix_str(rule.describe(check), refresh=True)
-                        if check.met or j == max_n:
-                            stop, reason = j, REASONS[0 if check.met else 1]
-                            break
-                prefix = end
-            if stop is not None:
-                break
-            submit_more()
-        if pending:  # let the tasks still running finish (their writes must not land after the clean-up)
-            wait(list(pending.values()))
-    except BaseException:
-        client.cancel(list(pending.values()))
-        raise
-    finally:
-        if bar is not None:
-            if stop is not None:
-                bar.total = stop
-                bar.refresh()
-            bar.close()
+                if observer.observe(r["start"], r["values"]):
+                    break
+        stop, reason = observer.stopped_at, observer.reason
+        if stop is not None:
+            bar.finish(stop)
     assert stop is not None  # the last block always ends at max_n
     for name in os.listdir(out):
         path = os.path.join(out, name)
@@ -392,14 +368,12 @@ def run_distributed_until(
                 os.remove(path)
             elif a < stop < min(max_n, a + block_size):
                 _truncate_partition(out, a, stop, meta_str)
-    final = dict(
-        meta, n=int(stop), until=tracker.metadata(max_n=max_n, stopped_at=stop, reason=reason, check_every=check_every)
-    )
+    final = dict(meta, n=int(stop), until=observer.metadata())
     write_common_metadata(out, metadata_json(final))
     return {
         "stopped_at": stop,
         "reason": reason,
-        "blocks_run": submitted,
+        "blocks_run": executor.submitted,
         "worker_pids": sorted(pids),
         "until": final["until"],
         "out": out,

@@ -21,21 +21,18 @@ from __future__ import annotations
 import contextlib
 import os
 
-import numpy as np
 import pandas as pd
 
-from . import interrupts
-from .dispersions import BLOCK_SIZE, to_core_columns
-from .engine import DEFAULT_MODEL, outcome_columns, run_core_batch
+from .engine import DEFAULT_MODEL
 from .errors import invalid
-from .parachute import parachute_outcome
+from .executors import DEFAULT_CHUNK, DEFAULT_HISTORY_EVERY, LocalExecutor, chunk_bounds, history_mask, run_tasks
+from .observers import Progress, StopObserver
 from .results import (
     attach_metadata,
     empty_frame,
     read_histories,
     read_metadata,
     read_results,
-    results_frame,
 )
 from .runspec import (
     DEFAULT_MAX_N,
@@ -49,7 +46,6 @@ from .runspec import (
     measured_rate,  # noqa: F401 (re-exported: the run's checks live in runspec)
     resolve_dispersions,
     resolve_run,
-    spaced,
     until_rule,
 )
 from .vehicle import Vehicle
@@ -71,80 +67,6 @@ __all__ = [
     "chunk_bounds",
     "until_rule",
 ]
-
-#: Default samples per call into the core: one sampler block (:data:`reentry_mc.dispersions.BLOCK_SIZE`),
-#: about a quarter of a second on two cores.
-DEFAULT_CHUNK = BLOCK_SIZE
-#: Default history decimation: every 5th step of the base grid (0.4 s at the paper vehicle's
-#: step; 0.8 s where it takes long steps: the near-vacuum entry and the slow descent).
-DEFAULT_HISTORY_EVERY = 5
-
-
-class _CoreWorker:
-    """One worker thread for the core's batch calls, as a context manager: on leaving it,
-    a chunk not yet started is cancelled and the running one is waited for (the core cannot
-    be interrupted mid-chunk; a chunk takes a fraction of a second). Once a call has failed
-    (or was interrupted), the chunks queued behind it do not start."""
-
-    def __enter__(self):
-        from concurrent.futures import ThreadPoolExecutor
-
-        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="reentry-mc-core")
-        self._failed = False
-        return self
-
-    def submit(self, fn, *args, **kwargs):
-        def call():
-            if self._failed:
-                from concurrent.futures import CancelledError
-
-                raise CancelledError("an earlier chunk failed")
-            try:
-                return fn(*args, **kwargs)
-            except BaseException:
-                self._failed = True
-                raise
-
-        return self._pool.submit(call)
-
-    def __exit__(self, *exc) -> bool:
-        self._pool.shutdown(wait=True, cancel_futures=True)
-        return False
-
-
-def chunk_bounds(start: int, stop: int, chunk_size: int, boundary: int | None = None):
-    """The ``(c0, c1)`` chunks of samples [start, stop): ``chunk_size`` at most, and (with
-    ``boundary``) never across a multiple of ``boundary``."""
-    c0 = start
-    while c0 < stop:
-        c1 = min(stop, c0 + chunk_size)
-        if boundary:
-            c1 = min(c1, (c0 // boundary + 1) * boundary)
-        yield c0, c1
-        c0 = c1
-
-
-def _history_mask(histories, start: int, stop: int, n: int) -> np.ndarray | None:
-    if histories is None or histories is False:
-        return None
-    idx = np.arange(start, stop)
-    if histories is True or histories == "all":
-        return np.ones(stop - start, dtype=bool)
-    if isinstance(histories, (int, np.integer)) and not isinstance(histories, bool):
-        if histories < 0 or histories > MAX_N:
-            raise invalid(
-                "histories",
-                histories,
-                f"None, 'all', 0 <= k <= {spaced(MAX_N)} for the first k samples, or a list of sample indices",
-            )
-        return idx < int(histories)
-    try:
-        sel = np.asarray(sorted(set(int(i) for i in histories)))
-    except (TypeError, ValueError):
-        raise invalid("histories", repr(histories), "None, 'all', an int k, or a list of sample indices") from None
-    if sel.size and (sel.min() < 0 or sel.max() >= n):
-        raise invalid("histories", f"index {int(sel.max() if sel.max() >= n else sel.min())}", f"0 <= i < n = {n}")
-    return np.isin(idx, sel)
 
 
 def run_dispersions(
@@ -314,7 +236,7 @@ def run_dispersions(
         check_options=check_options,
     )
     v, spec, rule, n, start, seed = run.vehicle, run.spec, run.rule, run.n, run.start, run.seed
-    _history_mask(histories, start, start + n, start + n)  # validate early
+    history_mask(histories, start, start + n, start + n)  # validate early
     want_hist = histories is not None and histories is not False
     if want_hist and out is None and histories_out is None:
         raise invalid("histories", repr(histories), "time histories are streamed to disk: give out= or histories_out=")
@@ -380,75 +302,29 @@ def run_dispersions(
         announce(spec.summary())
 
     frames: list[pd.DataFrame] = []
-    tracker = None
     if rule is not None:
-        from .stats.stopping import REASONS, StopTracker
-
-        tracker = StopTracker(rule, max_n=n, check_every=UNTIL_CHECK_EVERY)
         meta["n"] = None  # known when the rule stops the run (set_metadata below)
-    with contextlib.ExitStack() as stack:
-        stack.enter_context(files)
-        # The core runs chunk k in a worker thread (the GIL released) while this thread samples
-        # chunk k + 1 and builds and writes the frame of chunk k - 1: the Python work around the
-        # call overlaps the core's. One chunk in flight; the rows are the same as one after the other.
-        pool = stack.enter_context(_CoreWorker())
 
-        def submit(c0: int, c1: int):
-            inputs_chunk = run.sample(c0, c1)
-            fut = pool.submit(
-                run_core_batch,
-                v,
-                to_core_columns(inputs_chunk),
-                history=_history_mask(histories, c0, c1, start + n),
-                dt_s=run.dt_s,
-                trajectory_dt_s=run.trajectory_dt_s,
-                history_every=history_every,
-                threads=threads,
-                scheme=run.scheme,
-                model=run.model,
-                wind=run.wind,
-            )
-            return c0, c1, inputs_chunk, fut
-
-        bounds = chunk_bounds(start, start + n, chunk_size, UNTIL_CHECK_EVERY if rule is not None else None)
-        first = next(bounds, None)
-        pending = submit(*first) if first is not None else None
-        # the metadata's nominal case while the core runs the first chunk, then the outputs
+    def opened() -> None:  # the metadata's nominal case while the core runs the first chunk, then the outputs
         meta["nominal"] = run.nominal()
         files.open(meta, final_metadata=rule is not None)
-        bar = None
-        if progress:
-            from tqdm import tqdm
 
-            bar = stack.enter_context(tqdm(total=n, unit="sample", desc="reentry-mc", leave=True, dynamic_ncols=True))
-        while pending is not None:
-            c0, c1, inputs_chunk, fut = pending
-            following = next(bounds, None)
-            pending = submit(*following) if following is not None else None
-            core_out, hist = fut.result()
-            interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
-            frame = results_frame(c0, inputs_chunk, parachute_outcome(v, inputs_chunk, outcome_columns(core_out)))
-            files.write(c0, frame, hist)
-            if return_frame:
-                frames.append(frame)
-            if bar is not None:
-                bar.update(c1 - c0)
-            if tracker is not None:
-                tracker.add(rule.values(frame))
-                if c1 % UNTIL_CHECK_EVERY == 0 or c1 == start + n:
-                    check = tracker.check()
-                    if bar is not None:
-                        bar.set_postfix_str(rule.describe(check), refresh=True)
-                    if check.met or c1 == start + n:
-                        meta["n"] = c1
-                        meta["until"] = tracker.metadata(
-                            max_n=n, stopped_at=c1, reason=REASONS[0 if check.met else 1], check_every=UNTIL_CHECK_EVERY
-                        )
-                        files.set_metadata(meta)
-                        if bar is not None:
-                            bar.total = c1
-                            bar.refresh()
-                        break
+    executor = LocalExecutor(threads=threads, history_every=history_every)
+    tasks = run_tasks(run, chunk_size, boundary=UNTIL_CHECK_EVERY if rule is not None else None, histories=histories)
+    with files, Progress(progress, n, "reentry-mc") as bar:
+        stop = None if rule is None else StopObserver(rule, n, UNTIL_CHECK_EVERY, bar)
+        with contextlib.closing(executor.chunks(tasks, meanwhile=opened)) as chunks:
+            for chunk in chunks:
+                files.write(chunk.start, chunk.frame, chunk.histories)
+                if return_frame:
+                    frames.append(chunk.frame)
+                bar.update(chunk.stop - chunk.start)
+                if stop is not None and stop.observe(chunk.start, rule.values(chunk.frame)):
+                    meta["n"] = stop.stopped_at
+                    meta["until"] = stop.metadata()
+                    files.set_metadata(meta)
+                    bar.finish(chunk.stop)
+                    break
     if not return_frame:
         return None
     df = pd.concat(frames, ignore_index=True) if frames else empty_frame()
