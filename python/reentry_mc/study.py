@@ -82,6 +82,7 @@ from . import _core
 from .dispersions import DISTRIBUTIONS, PARAMETERS, DispersionSpec
 from .engine import check_model, check_scheme, check_steps
 from .errors import ReentryError, config_error
+from .runspec import RunSpec
 from .vehicle import TRIGGER_KEYS, Vehicle
 
 if sys.version_info >= (3, 11):
@@ -822,6 +823,24 @@ class Study:
                 f"a design point 0..{D - 1} and an epistemic point 0..{E - 1}",
             )
         return self.points[int(design_point) * E + int(epistemic_point)]
+
+    def run_spec(self, point: StudyPoint) -> RunSpec:
+        """``point`` as a run (:class:`reentry_mc.runspec.RunSpec`): its vehicle, dispersions
+        and steps with the study's seed, n, model and scheme, samples 0..n-1 in calm air."""
+        return RunSpec(
+            vehicle=point.vehicle,
+            spec=point.spec,
+            seed=self.seed,
+            n=self.n,
+            dt_s=point.dt_s,
+            trajectory_dt_s=point.trajectory_dt_s,
+            model=self.model,
+            scheme=self.scheme,
+        )
+
+    def run_specs(self) -> list[RunSpec]:
+        """Every point as a run (:meth:`run_spec`), in the order of :attr:`points`."""
+        return [self.run_spec(p) for p in self.points]
 
     @property
     def has_parachute(self) -> bool:

@@ -36,35 +36,36 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from . import interrupts
-from .dispersions import BLOCK_SIZE, DispersionSpec, sample_inputs, to_core_columns
-from .engine import outcome_columns, run_core_batch
+from .dispersions import BLOCK_SIZE, DispersionSpec
+from .distributed import DaskExecutor
+from .engine import check_scheme
 from .errors import OutputError, invalid
-from .montecarlo import DEFAULT_CHUNK, chunk_bounds
-from .parachute import parachute_outcome
+from .executors import DEFAULT_CHUNK, LocalExecutor, Task, chunk_bounds
+from .observers import Progress
 from .results import (
     PARTIAL_PREFIX,
     STUDY_COLUMNS,
     STUDY_KEY,
     Output,
-    atomic_path,
     attach_metadata,
     check_outputs,
     metadata_json,
     read_results,
-    results_frame,
     run_metadata,
     study_partition_name,
     write_common_metadata,
     write_study_partition,
 )
-from .simulation import nominal_outcome
+from .runspec import RunSpec
 from .study import Study, StudyPoint, labels_of, point_label
 from .vehicle import Vehicle
+from .wind import as_wind
+from .writers import StudyFiles
 
 __all__ = [
     "run_study",
     "point_block",
+    "point_run",
     "point_metadata",
     "study_metadata",
     "point_run_metadata",
@@ -229,26 +230,31 @@ def _with_point(frame: pd.DataFrame, design_point: int, epistemic_point: int) ->
     return frame
 
 
+def point_run(point_meta: Mapping[str, Any]) -> RunSpec:
+    """The run of one point of a study (:class:`reentry_mc.runspec.RunSpec`) from the
+    point's metadata alone (:func:`point_metadata`)."""
+    v = Vehicle(point_meta["vehicle"])
+    return RunSpec(
+        vehicle=v,
+        spec=DispersionSpec.from_metadata(point_meta, vehicle=v),
+        seed=int(point_meta["seed"]),
+        n=int(point_meta["n"]),
+        dt_s=float(point_meta["dt_s"]),
+        trajectory_dt_s=float(point_meta["trajectory_dt_s"]),
+        model=point_meta.get("model", "7state"),
+        scheme=check_scheme(point_meta.get("scheme")),
+        wind=as_wind(point_meta.get("wind")),
+    )
+
+
 def point_block(point_meta: Mapping[str, Any], start: int, stop: int, *, threads: int | None = None) -> pd.DataFrame:
     """The rows of samples ``start <= i < stop`` of one point of a study, from the point's
     metadata alone (:func:`point_metadata`): a pure function of (point, block), the unit of
     work of a study on a local machine or a Dask worker."""
-    v = Vehicle(point_meta["vehicle"])
-    spec = DispersionSpec.from_metadata(point_meta, vehicle=v)
-    inputs = sample_inputs(spec, v, int(point_meta["seed"]), start, stop)
-    out, _ = run_core_batch(
-        v,
-        to_core_columns(inputs),
-        dt_s=float(point_meta["dt_s"]),
-        trajectory_dt_s=float(point_meta["trajectory_dt_s"]),
-        threads=threads,
-        scheme=point_meta.get("scheme"),
-        model=point_meta.get("model", "7state"),
-        wind=point_meta.get("wind"),
-    )
-    frame = results_frame(start, inputs, parachute_outcome(v, inputs, outcome_columns(out)))
+    run = point_run(point_meta)
+    chunks = list(LocalExecutor(threads=threads).chunks([Task(run, start, stop)]))
     sp = point_meta["study_point"]
-    return _with_point(frame, sp["design_point"], sp["epistemic_point"])
+    return _with_point(chunks[0].frame, sp["design_point"], sp["epistemic_point"])
 
 
 def write_point_block(point_meta_json: str, out_dir: str, start: int, stop: int) -> dict[str, Any]:
@@ -365,78 +371,42 @@ def run_study(
 def _run_local(
     st: Study, out: str | None, *, threads: int | None, progress: bool, chunk_size: int, return_frame: bool
 ) -> pd.DataFrame | None:
-    from concurrent.futures import ThreadPoolExecutor
-
-    tasks = [
-        (p, b0, b1, c0, c1)
-        for p in st.points
+    runs = st.run_specs()
+    point_of = {id(r): p for r, p in zip(runs, st.points, strict=True)}
+    # every point's chunks through one pipeline, none across a partition or a sampler block
+    tasks = (
+        Task(r, c0, c1)
+        for r in runs
         for b0, b1 in _blocks(st.n, PARTITION_ROWS)
         for c0, c1 in chunk_bounds(b0, b1, chunk_size, BLOCK_SIZE)
-    ]
+    )
     nominals: dict[int, dict[str, Any]] = {}
     frames: list[pd.DataFrame] = []
-    with contextlib.ExitStack() as stack:
-        tmp = stack.enter_context(atomic_path(out, folder=True)) if out is not None else None
-        pool = stack.enter_context(ThreadPoolExecutor(max_workers=1, thread_name_prefix="reentry-mc-core"))
-        stack.callback(pool.shutdown, wait=True, cancel_futures=True)
-
-        def submit(task):
-            p, _, _, c0, c1 = task
-            inputs = sample_inputs(p.spec, p.vehicle, st.seed, c0, c1)
-            fut = pool.submit(
-                run_core_batch,
-                p.vehicle,
-                to_core_columns(inputs),
-                dt_s=p.dt_s,
-                trajectory_dt_s=p.trajectory_dt_s,
-                threads=threads,
-                scheme=st.scheme,
-                model=st.model,
-            )
-            return task, inputs, fut
-
-        bar = None
-        if progress:
-            from tqdm import tqdm
-
-            bar = stack.enter_context(
-                tqdm(
-                    total=len(st.points) * st.n, unit="sample", desc="reentry-mc study", leave=True, dynamic_ncols=True
-                )
-            )
-        it = iter(tasks)
-        first = next(it, None)
-        pending = submit(first) if first is not None else None
-        block: list[pd.DataFrame] = []
-        while pending is not None:
-            (p, b0, b1, c0, c1), inputs, fut = pending
-            following = next(it, None)
-            pending = submit(following) if following is not None else None
-            if p.index not in nominals:  # while the core runs this point's first chunk
-                nominals[p.index] = nominal_outcome(
-                    p.vehicle, p.dt_s, p.trajectory_dt_s, model=st.model, scheme=st.scheme
-                )
-            core_out, _ = fut.result()
-            interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
-            frame = _with_point(
-                results_frame(c0, inputs, parachute_outcome(p.vehicle, inputs, outcome_columns(core_out))),
-                p.design_point,
-                p.epistemic_point,
-            )
-            block.append(frame)
-            if bar is not None:
-                bar.update(c1 - c0)
-            if c1 == b1:
-                part = pd.concat(block, ignore_index=True) if len(block) > 1 else block[0]
-                block = []
-                if tmp is not None:
-                    meta_json = metadata_json(point_metadata(st, p, nominals[p.index]))
-                    write_study_partition(tmp, p.design_point, p.epistemic_point, b0, part, meta_json)
-                if return_frame:
-                    frames.append(part)
+    block: list[pd.DataFrame] = []
+    executor = LocalExecutor(threads=threads)
+    with StudyFiles(out) as files, Progress(progress, len(st.points) * st.n, "reentry-mc study") as bar:
+        with contextlib.closing(executor.chunks(tasks)) as chunks:
+            for chunk in chunks:
+                p = point_of[id(chunk.run)]
+                if p.index not in nominals:  # while the core runs the next chunk
+                    nominals[p.index] = chunk.run.nominal()
+                block.append(_with_point(chunk.frame, p.design_point, p.epistemic_point))
+                bar.update(chunk.stop - chunk.start)
+                if chunk.stop % PARTITION_ROWS == 0 or chunk.stop == st.n:  # the end of a partition
+                    part = pd.concat(block, ignore_index=True) if len(block) > 1 else block[0]
+                    b0 = chunk.stop - len(part)
+                    block = []
+                    files.write(
+                        p.design_point,
+                        p.epistemic_point,
+                        b0,
+                        part,
+                        lambda p=p: point_metadata(st, p, nominals[p.index]),
+                    )
+                    if return_frame:
+                        frames.append(part)
         meta = study_metadata(st, nominals)
-        if tmp is not None:
-            write_common_metadata(tmp, metadata_json(meta))
+        files.finish(meta)
     if not return_frame:
         return None
     df = pd.concat(frames, ignore_index=True)
@@ -444,51 +414,22 @@ def _run_local(
 
 
 def _run_distributed(st: Study, client, out: str, block_size: int, *, force: bool, progress: bool) -> None:
-    from distributed import as_completed
 
     if os.path.isdir(out) and force:
         shutil.rmtree(out)
     os.makedirs(out, exist_ok=True)
     # the nominal cases here (one sample per point), so that every partition carries its point's
-    nominals = {
-        p.index: nominal_outcome(p.vehicle, p.dt_s, p.trajectory_dt_s, model=st.model, scheme=st.scheme)
-        for p in st.points
-    }
+    nominals = {p.index: st.run_spec(p).nominal() for p in st.points}
     write_common_metadata(out, metadata_json(study_metadata(st, nominals)))
     ident = st.identity()
-    futures = []
+    calls = []
     for p in st.points:
         meta_json = metadata_json(point_metadata(st, p, nominals[p.index]))
         for a, b in _blocks(st.n, block_size):
-            futures.append(
-                client.submit(
-                    write_point_block,
-                    meta_json,
-                    out,
-                    a,
-                    b,
-                    key=f"reentry-mc-study-{ident}-{p.index}-{a}",
-                    pure=False,
-                    retries=3,
-                )
-            )
-    bar = None
-    try:
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=len(st.points) * st.n, unit="sample", desc="reentry-mc study (dask)", dynamic_ncols=True)
-        for fut in as_completed(futures):
-            r = fut.result()
-            interrupts.raise_if_requested()
-            if bar is not None:
-                bar.update(r["stop"] - r["start"])
-    except BaseException:
-        client.cancel(futures)
-        raise
-    finally:
-        if bar is not None:
-            bar.close()
+            calls.append((f"reentry-mc-study-{ident}-{p.index}-{a}", write_point_block, (meta_json, out, a, b)))
+    with Progress(progress, len(st.points) * st.n, "reentry-mc study (dask)") as bar:
+        for r in DaskExecutor(client).blocks(calls):
+            bar.update(r["stop"] - r["start"])
     for name in os.listdir(out):  # leftovers of a killed worker's interrupted writes
         if name.startswith(PARTIAL_PREFIX):
             os.remove(os.path.join(out, name))
