@@ -55,6 +55,7 @@ from .vehicle import Vehicle
 __all__ = [
     "run_distributed",
     "run_distributed_until",
+    "run_spec_distributed",
     "DaskExecutor",
     "DEFAULT_BLOCK",
     "partition_name",
@@ -116,6 +117,41 @@ def run_block(
 
         r["values"] = parse_until(until).values(frame)
     return r
+
+
+def run_spec_distributed(
+    client,
+    run,
+    *,
+    out,
+    meta: dict[str, Any],
+    block_size: int = DEFAULT_BLOCK,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool = True,
+    announce=None,
+    check_every: int = 1024,
+) -> dict[str, Any]:
+    """A :class:`reentry_mc.runspec.RunSpec` (random design, from sample 0) on Dask into
+    the dataset folder ``out``: :func:`run_distributed_until` with its stop rule, else
+    :func:`run_distributed`. ``meta``: the run's metadata, with its nominal case."""
+    common = dict(
+        vehicle=run.vehicle,
+        spec=run.spec,
+        seed=run.seed,
+        out=out,
+        dt_s=run.dt_s,
+        trajectory_dt_s=run.trajectory_dt_s,
+        meta=meta,
+        block_size=block_size,
+        force=force,
+        progress=progress,
+        inputs=list(run.inputs),
+        announce=announce,
+    )
+    if run.rule is not None:
+        return run_distributed_until(client, rule=run.rule, max_n=run.n, check_every=check_every, **common)
+    return run_distributed(client, n=run.n, resume=resume, **common)
 
 
 def dataset_status(out_dir: str, blocks: list[tuple[int, int]]) -> list[tuple[int, int]]:

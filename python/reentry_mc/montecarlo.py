@@ -2,7 +2,12 @@
 
 The data flow is one way: the specification (:mod:`~reentry_mc.dispersions`) gives each
 chunk's inputs, :mod:`~reentry_mc.engine` runs them, :mod:`~reentry_mc.results` writes
-them. Memory stays flat in n: samples are drawn, run and written chunk by chunk; with
+them. :func:`run_dispersions` is a thin entry over four pieces: the run as a validated,
+immutable value (:func:`reentry_mc.runspec.resolve_run` -> :class:`~reentry_mc.runspec.RunSpec`),
+an executor that yields its rows chunk by chunk (:class:`~reentry_mc.executors.LocalExecutor`,
+or blocks on Dask: :mod:`reentry_mc.distributed`), the observers of the chunks (the stop
+rule and the progress bar: :mod:`reentry_mc.observers`) and the writers
+(:class:`~reentry_mc.writers.RunFiles`). Memory stays flat in n: samples are drawn, run and written chunk by chunk; with
 ``return_frame=False`` nothing of the results is kept in memory. The output file is
 written under a temporary name and renamed when complete, so an interrupted run leaves
 no partial file behind.
@@ -235,60 +240,34 @@ def run_dispersions(
         resume=resume,
         check_options=check_options,
     )
-    v, spec, rule, n, start, seed = run.vehicle, run.spec, run.rule, run.n, run.start, run.seed
+    rule, n, start = run.rule, run.n, run.start
     history_mask(histories, start, start + n, start + n)  # validate early
     want_hist = histories is not None and histories is not False
     if want_hist and out is None and histories_out is None:
         raise invalid("histories", repr(histories), "time histories are streamed to disk: give out= or histories_out=")
-    inputs = list(run.inputs)
 
     # (a local run computes the nominal case while the core runs its first chunk, below)
     meta = run.metadata(
         nominal=run.nominal() if client is not None else None, history_every=history_every if want_hist else None
     )
     if client is not None:
-        from .distributed import DEFAULT_BLOCK, run_distributed, run_distributed_until
+        from .distributed import DEFAULT_BLOCK, run_spec_distributed
 
         if want_hist or start:
             raise invalid("client", "a Dask client", "histories and start are not supported in a distributed run")
         bs = DEFAULT_BLOCK if block_size is None else check_int("block_size", block_size, 1)
-        if rule is not None:
-            run_distributed_until(
-                client,
-                vehicle=v,
-                spec=spec,
-                seed=seed,
-                rule=rule,
-                max_n=n,
-                out=out,
-                dt_s=run.dt_s,
-                trajectory_dt_s=run.trajectory_dt_s,
-                meta=meta,
-                block_size=bs,
-                force=force,
-                progress=progress,
-                inputs=inputs,
-                announce=announce,
-                check_every=UNTIL_CHECK_EVERY,
-            )
-        else:
-            run_distributed(
-                client,
-                vehicle=v,
-                spec=spec,
-                seed=seed,
-                n=n,
-                out=out,
-                dt_s=run.dt_s,
-                trajectory_dt_s=run.trajectory_dt_s,
-                meta=meta,
-                block_size=bs,
-                resume=resume,
-                force=force,
-                progress=progress,
-                inputs=inputs,
-                announce=announce,
-            )
+        run_spec_distributed(
+            client,
+            run,
+            out=out,
+            meta=meta,
+            block_size=bs,
+            resume=resume,
+            force=force,
+            progress=progress,
+            announce=announce,
+            check_every=UNTIL_CHECK_EVERY,
+        )
         return read_results(out) if return_frame else None
     if resume:
         raise invalid("resume", True, "resuming applies to a distributed run (client=) writing a dataset folder")
@@ -297,9 +276,9 @@ def run_dispersions(
     hist_dir = None
     if want_hist:
         hist_dir = os.fspath(histories_out) if histories_out is not None else out + ".histories"
-    files = RunFiles(out, hist_dir, force=force, inputs=inputs)
+    files = RunFiles(out, hist_dir, force=force, inputs=run.inputs)
     if announce is not None:
-        announce(spec.summary())
+        announce(run.spec.summary())
 
     frames: list[pd.DataFrame] = []
     if rule is not None:
