@@ -143,3 +143,19 @@ def test_a_study_point_is_the_run_of_its_vehicle_and_dispersions():
             progress=False,
         )
         pd.testing.assert_frame_equal(chunk.frame, want, check_exact=True, check_like=False)
+
+
+def test_a_points_run_rebuilds_from_its_partitions_metadata():
+    import json
+
+    from reentry_mc.study_run import point_metadata, point_run
+
+    s = rm.Study.from_dict(
+        {"study": {"n": 4, "seed": 1}, "design": {"roll": {"key": "aero.roll_device", "values": [False, True]}}}
+    )
+    for p in s.points:
+        got, want = point_run(json.loads(json.dumps(point_metadata(s, p, None)))), s.run_spec(p)
+        assert got.vehicle == want.vehicle and got.spec.to_dict() == want.spec.to_dict()
+        fields = ("seed", "n", "start", "dt_s", "trajectory_dt_s", "model", "scheme", "design")
+        assert [getattr(got, f) for f in fields] == [getattr(want, f) for f in fields]
+        assert got.wind.is_calm and want.wind.is_calm
