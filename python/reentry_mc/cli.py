@@ -7,6 +7,7 @@
     reentry-mc report runs.parquet -o report.html [--limits limits.toml]   the designer's report
     reentry-mc study study.toml -o study.ds     every point of a study (design x epistemic), on the same samples
     reentry-mc compare runs.parquet --flight flight.csv [-o compare.html]   one flight against the prediction
+    reentry-mc calibrate study.ds --flights flights.csv -o posterior.parquet   weigh a study's unknowns by past flights
     reentry-mc nominal [--plot nominal.png]     the paper's nominal case (Fig. 16)
     reentry-mc aero [--vehicle my.toml] [--plot DIR]   coefficient tables (Figs. 3-6, 8)
     reentry-mc dispersions > my_dispersions.toml       the default dispersions, as an editable file
@@ -90,6 +91,11 @@ OPTIONS = {
     "point": "--point",
     "flight": "--flight",
     "deploy_time_s": "--deploy-time",
+    "design_point": "--design-point",
+    "posterior": "--posterior",
+    "level": "--level",
+    "quantities": "--quantities",
+    "flights": "--flights",
 }
 #: API arguments that hold the command's results file (the positional RESULTS): an error
 #: about one names the file the user gave.
@@ -574,6 +580,11 @@ def _cmd_verify_study(a, lim, md) -> int:
     from .stats.verdict import NOT_ENOUGH
 
     v = verify_study(a.results, lim, coverage=a.coverage, confidence=a.confidence)
+    if a.posterior is not None:
+        from .posterior import read_posterior
+        from .stats.calibration import posterior_verdict
+
+        v.posterior = posterior_verdict(v, read_posterior(a.posterior), md["study"])
     print(_study_head(a.results, md) + "; a failed sample counts as outside every limit")
     src = "options" if (a.coverage is not None or a.confidence is not None) else a.limits
     sys.stdout.write(v.text().replace("requirement:", f"requirement ({src}):", 1))
@@ -617,6 +628,8 @@ def _cmd_verify(a) -> int:
         return 0
     if a.results is None or a.limits is None:
         raise ValueError("invalid verify: give RESULTS --limits LIMITS (or --required-n --coverage C --confidence C)")
+    if a.posterior is not None and a.results == a.posterior:
+        raise ValueError("invalid --posterior: it is the study itself; give the file of reentry-mc calibrate")
     if a.failures is not None:
         raise ValueError("invalid --failures: it applies to --required-n")
     import pandas as pd
@@ -627,6 +640,11 @@ def _cmd_verify(a) -> int:
     md = read_metadata(a.results)
     if "study" in md:
         return _cmd_verify_study(a, lim, md)
+    if a.posterior is not None:
+        raise ValueError(
+            f"invalid --posterior: {a.results} is a results file of one run; a posterior weighs the epistemic points "
+            "of a study (reentry-mc study, then reentry-mc calibrate)"
+        )
     t = verify(a.results, lim, coverage=a.coverage, confidence=a.confidence)  # reads only the columns it needs
     at = t.attrs
     cov, conf = at["coverage"], at["confidence"]
@@ -838,6 +856,35 @@ def _cmd_compare(a) -> int:
         print(f"wrote {write_text(a.output, page_html(table, figure_png(flight_comparison(table))))}")
     if a.plot:
         print(f"wrote {write_figure(flight_comparison(table), a.plot, option='plot')}")
+    return 0
+
+
+def _cmd_calibrate(a) -> int:
+    import warnings
+
+    from .flights import FlightWarning
+    from .stats.calibration import calibrate
+
+    quantities = None
+    if a.quantities:
+        quantities = [q.strip() for q in a.quantities.split(",") if q.strip()]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FlightWarning)
+        cal = calibrate(
+            a.study,
+            a.flights,
+            design_point=a.design_point,
+            quantities=quantities,
+            level=a.level,
+            out=a.output,
+            force=a.force,
+        )
+    _show_warnings(caught)
+    sys.stdout.write(cal.text())
+    print(
+        f"wrote {cal.path} (the posterior weight of every epistemic point); next: reentry-mc verify {a.study} "
+        f"--limits LIMITS --posterior {cal.path}"
+    )
     return 0
 
 
@@ -1223,6 +1270,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="K",
         help="with --required-n: samples allowed outside the limit (default 0)",
     )
+    s.add_argument(
+        "--posterior",
+        metavar="PARQUET",
+        default=None,
+        help="a study's posterior (reentry-mc calibrate): also print, per design point, the posterior probability "
+        "that it passes (the exit code stays the robust verdict's)",
+    )
     s.set_defaults(func=_cmd_verify)
 
     s = _sub(
@@ -1337,6 +1391,45 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plot", metavar="PNG", default=None, help="write the figure")
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_compare)
+
+    s = _sub(
+        sub,
+        "calibrate",
+        "weigh a study's epistemic points by how well each explains past flights",
+        "Read a study dataset (reentry-mc study, with at least one epistemic axis) and a past-flights table (CSV or "
+        "parquet, one row per flight: flight, the frame-free rates at deployment p_dps or abs_p_dps, transverse_dps, "
+        "omega_dps, each with its measurement uncertainty *_sigma_dps, optionally altitude_m, vehicle, mass_kg; "
+        "docs/flights.md). For each epistemic point at the flown design point, the likelihood of every flight is a "
+        "Gaussian kernel density over the point's samples with the measurement noise added to the bandwidth; the "
+        "flights are independent, the prior uniform over the epistemic points. Prints the posterior weight of every "
+        "point, the effective number of points, each epistemic parameter's posterior, and writes them to a parquet "
+        "file that 'reentry-mc verify STUDY --limits LIMITS --posterior FILE' reads.",
+        [
+            "reentry-mc calibrate study.ds --flights flights.csv -o posterior.parquet",
+            "reentry-mc calibrate study.ds --flights flights.csv -o posterior.parquet --design-point 2 --quantities transverse_dps",
+        ],
+    )
+    s.add_argument("study", help="the study dataset folder (reentry-mc study)")
+    s.add_argument("--flights", required=True, metavar="CSV", help="the past-flights table (CSV, or parquet)")
+    s.add_argument("-o", "--output", required=True, metavar="PARQUET", help="the posterior file to write")
+    s.add_argument(
+        "--design-point",
+        type=int,
+        default=None,
+        metavar="D",
+        help="the design point that was flown (default 0, the only one of a study without design axes)",
+    )
+    s.add_argument(
+        "--quantities",
+        metavar="Q1,Q2",
+        default=None,
+        help="the observed quantities to use, separated by commas (default: every one the table gives)",
+    )
+    s.add_argument(
+        "--level", type=float, default=0.9, help="level of the credible set and credible intervals (default 0.9)"
+    )
+    s.add_argument("--force", action="store_true", help=force_help)
+    s.set_defaults(func=_cmd_calibrate)
 
     s = _sub(
         sub,

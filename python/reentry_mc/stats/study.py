@@ -161,6 +161,9 @@ class StudyVerdict:
     limits_source: str | None = None
     n: int = 0
     required_n: int = 0
+    #: Under a calibration's posterior (:func:`reentry_mc.stats.calibration.posterior_verdict`):
+    #: per design point the posterior probability that it passes; None without one.
+    posterior: pd.DataFrame | None = None
 
     @property
     def passing_designs(self) -> list[int]:
@@ -189,6 +192,11 @@ class StudyVerdict:
                     head += f" (failing: {', '.join(limits)})"
             elif r.verdict == NOT_ENOUGH:
                 head += f": {self.n} samples per point; at least {self.required_n} are needed"
+            if self.posterior is not None:
+                pr = self.posterior[self.posterior["design_point"] == r.design_point].iloc[0]
+                head += f"; under the posterior: PASS with posterior probability {_probability(pr.p_pass)}"
+                if pr.p_not_enough > 0:
+                    head += f" (not enough samples at points of posterior weight {_probability(pr.p_not_enough)})"
             lines.append(head)
         m = self.matrix()
         short = {PASS: "P", FAIL: "F", NOT_ENOUGH: "-"}
@@ -212,7 +220,25 @@ class StudyVerdict:
                 f"; fail: {', '.join(map(str, bad))}" if bad else ""
             )
         lines.append(f"verdict: {self.verdict} ({tail})")
+        if self.posterior is not None:
+            at = self.posterior.attrs
+            fl = at.get("flights") or []
+            lines.append(
+                f"posterior: {at.get('posterior') or 'given'} ({len(fl)} flight(s) at design point "
+                f"{at.get('design_point')}, effective number of epistemic points {float(at.get('effective_points') or 0):.3g}): "
+                "the posterior probability of PASS is the posterior weight of the epistemic points where the design "
+                "point passes; the verdict above (and the exit code) is the robust one, over every point"
+            )
         return "\n".join(lines) + "\n"
+
+
+def _probability(p: float) -> str:
+    """A posterior probability in three decimals, "< 0.001" and "> 0.999" at the ends."""
+    if p < 0.0005:
+        return "< 0.001" if p > 0 else "0"
+    if p > 0.9995:
+        return "> 0.999" if p < 1 else "1"
+    return f"{p:.3f}"
 
 
 def _failing_rows(t: pd.DataFrame) -> list[str]:
@@ -343,19 +369,35 @@ def verify_study(df, limits, *, coverage: float | None = None, confidence: float
     )
 
 
-def verify_results(df, limits, **kwargs):
+def verify_results(df, limits, *, posterior=None, **kwargs):
     """The verdict of a run (:func:`reentry_mc.stats.verdict.verify`: one row per limit) or
     of a study (:func:`verify_study`: a :class:`StudyVerdict`), by what ``df`` (a frame or a
-    results path) holds. This is ``rm.verify``."""
+    results path) holds. This is ``rm.verify``. ``posterior`` (a study only): a calibration
+    (:func:`reentry_mc.calibrate`, or its posterior file); the verdict then also holds, per
+    design point, the posterior probability that it passes (``StudyVerdict.posterior``)."""
+    study = None
     if isinstance(df, (str, os.PathLike)):
         from ..results import is_study, read_metadata
 
-        if is_study(read_metadata(df)):
-            return verify_study(df, limits, **kwargs)
+        md = read_metadata(df)
+        if is_study(md):
+            study = md["study"]
+    elif is_study_frame(df):
+        study = df.attrs["study"]
+    if study is None:
+        if posterior is not None:
+            raise invalid(
+                "posterior",
+                "a posterior with a results file of one run",
+                "a study (a posterior weighs a study's epistemic points)",
+            )
         return verify(df, limits, **kwargs)
-    if is_study_frame(df):
-        return verify_study(df, limits, **kwargs)
-    return verify(df, limits, **kwargs)
+    v = verify_study(df, limits, **kwargs)
+    if posterior is not None:
+        from .calibration import posterior_verdict
+
+        v.posterior = posterior_verdict(v, posterior, study)
+    return v
 
 
 def point_statistics(df: pd.DataFrame, column: str = "r_deploy_dps") -> pd.DataFrame:
