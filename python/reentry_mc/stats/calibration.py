@@ -574,6 +574,20 @@ def calibrate(
         )
 
     frame = _epistemic_values(st)
+    for a in st["epistemic_axes"]:
+        if a["kind"] != "interval":
+            continue
+        x = frame[a["name"]].to_numpy(dtype=np.float64)
+        values = np.unique(x)
+        if values.size < 3:
+            continue
+        marginal = np.array([w[x == v].sum() for v in values])
+        for edge, side, bound in ((0, "smallest", "min"), (-1, "largest", "max")):
+            if int(np.argmax(marginal)) == edge % values.size:
+                warn(
+                    f"{a['name']}: the posterior is largest ({marginal[edge]:.3g}) at the study's {side} point "
+                    f"{values[edge]:.4g}: the truth may lie beyond the interval's {bound} {a[bound]:.4g}; widen it"
+                )
     frame["log_likelihood"] = total
     frame["prior"] = prior
     frame["posterior"] = w
