@@ -382,3 +382,22 @@ def test_verify_with_a_posterior_of_another_study_or_a_run(study, cli, tmp_path)
         rm.verify(df, limits, posterior=bad)
     r = cli("verify", d / "study.ds", "--limits", limits, "--posterior", tmp_path / "run.parquet")
     assert r.returncode == 2 and "not written by reentry-mc calibrate" in r.stderr
+
+
+def test_a_flight_file_makes_a_row_and_the_shipped_table_reads():
+    from pathlib import Path
+
+    from reentry_mc.flight_table import observation_row
+
+    root = Path(__file__).resolve().parents[1] / "examples" / "flights"
+    raw = pd.read_csv(root / "flight_typical.csv", comment="#")
+    at = raw[raw["deploy"] == 1].iloc[0]  # the deployment row
+    row = observation_row(root / "flight_typical.csv", sigma_dps=0.58)
+    assert row["p_dps"] == pytest.approx(at["p_dps"], abs=1e-12)
+    assert row["transverse_dps"] == pytest.approx(math.hypot(at["q_dps"], at["r_dps"]), rel=1e-12)
+    assert row["transverse_sigma_dps"] == 0.58 and row["vehicle"] == "paper"
+    t = rm.read_flight_table(pd.DataFrame([row]))
+    assert t.quantities == ("p_dps", "transverse_dps")
+    shipped = rm.read_flight_table(root / "past_flights.csv")
+    assert len(shipped.names) == 10 and shipped.comments[0].startswith("SYNTHETIC past flights")
+    assert shipped.quantities == ("p_dps", "transverse_dps")

@@ -307,7 +307,9 @@ def observation_row(
     row: dict[str, Any] = {NAME_COLUMN: name or os.path.splitext(fl.name)[0]}
     for q in quantities:
         if q not in QUANTITIES:
-            raise _error("quantities", f"unknown quantity {q!r} (allowed: {', '.join(QUANTITIES)})")
+            from .errors import invalid
+
+            raise invalid("quantities", repr(q), f"one of {', '.join(QUANTITIES)}")
         row[q] = at[q]
         row[SIGMA_COLUMNS[q]] = float(sigma_dps[q] if isinstance(sigma_dps, dict) else sigma_dps)
     if "altitude_m" in at:
