@@ -610,7 +610,7 @@ def test_the_shipped_flights_are_labelled_synthetic_and_read():
     from pathlib import Path
 
     folder = Path(__file__).resolve().parents[1] / "examples" / "flights"
-    files = sorted(folder.glob("*.csv"))
+    files = sorted(folder.glob("flight_*.csv"))  # (past_flights.csv is a table of many: tests/test_calibration.py)
     assert len(files) >= 3
     for f in files:
         assert f.read_text().startswith("# SYNTHETIC flight, not a measured one")
