@@ -241,7 +241,7 @@ def read_flight_table(flights) -> FlightTable:
             quantities = _check_columns(source, names, None)
             records = [[row[c] for c in frame.columns] for _, row in frame.iterrows()]
         else:
-            names, records, lines, hline, comments = _read_csv(source)  # type: ignore[assignment]
+            names, records, lines, hline, comments = _read_csv(source)
             quantities = _check_columns(source, names, hline)
     else:
         raise _error(
