@@ -19,6 +19,9 @@ case "$mode" in
     regular)
         echo "scripts/test.sh: installing reentry-mc from $(pwd) as a regular install, with its test tools (pip install \".[test]\")"
         python3 -m pip install --quiet --disable-pip-version-check ".[test]"
+        # the docstring examples are collected from python/reentry_mc/ but import the
+        # installed package (the same files, just copied): let pytest accept the two paths
+        export PY_IGNORE_IMPORTMISMATCH=1
         ;;
     *)
         echo "scripts/test.sh: REENTRY_MC_TEST_INSTALL must be editable or regular, not '$mode'" >&2
