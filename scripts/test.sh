@@ -11,6 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${REENTRY_MC_TEST_INSTALL:-$(python3 scripts/install_mode.py)}"
+pytest_args=()
 case "$mode" in
     editable)
         echo "scripts/test.sh: installing reentry-mc from $(pwd) as an editable install, with its test tools (pip install -e \".[test]\")"
@@ -19,9 +20,10 @@ case "$mode" in
     regular)
         echo "scripts/test.sh: installing reentry-mc from $(pwd) as a regular install, with its test tools (pip install \".[test]\")"
         python3 -m pip install --quiet --disable-pip-version-check ".[test]"
-        # the docstring examples are collected from python/reentry_mc/ but import the
-        # installed package (the same files, just copied): let pytest accept the two paths
-        export PY_IGNORE_IMPORTMISMATCH=1
+        # the docstring examples of the installed package, not of python/reentry_mc/ (that
+        # folder holds no compiled core: collecting it would put it first on sys.path, for
+        # this process and the Dask workers it starts)
+        pytest_args=(tests --pyargs reentry_mc)
         ;;
     *)
         echo "scripts/test.sh: REENTRY_MC_TEST_INSTALL must be editable or regular, not '$mode'" >&2
@@ -43,4 +45,4 @@ trap 'rm -rf "$site_dir"' EXIT
 NO_MKDOCS_2_WARNING=1 python3 -m mkdocs build --strict --quiet --site-dir "$site_dir"
 cargo test --locked --release -p reentry_core
 # -rfEs: every failed, erroring and skipped test, the skipped ones with their reason
-python3 -m pytest -q -rfEs
+python3 -m pytest -q -rfEs "${pytest_args[@]}"
