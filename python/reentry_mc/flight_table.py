@@ -40,6 +40,7 @@ import pandas as pd
 
 from .body_rates import FRAME_FREE
 from .errors import TableError
+from .flights import csv_fields
 
 __all__ = [
     "FlightTable",
@@ -122,16 +123,6 @@ class FlightTable:
         return out
 
 
-def _fields(line: str) -> list[str]:
-    out = []
-    for f in line.split(","):
-        f = f.strip()
-        if len(f) >= 2 and f[0] == '"' and f[-1] == '"':
-            f = f[1:-1]
-        out.append(f.strip())
-    return out
-
-
 def _read_csv(path: str) -> tuple[list[str], list[list[str]], list[int], int, list[str]]:
     try:
         with open(path, encoding="utf-8-sig") as f:
@@ -157,9 +148,9 @@ def _read_csv(path: str) -> tuple[list[str], list[list[str]], list[int], int, li
             comments.append(s[1:].strip())
             continue
         if header is None:
-            header, hline = _fields(line), n
+            header, hline = csv_fields(line), n
         else:
-            rows.append(_fields(line))
+            rows.append(csv_fields(line))
             lines.append(n)
     if header is None:
         raise _error(path, "has no header line (the first line that is not a # comment must name the columns)")

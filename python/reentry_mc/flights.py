@@ -194,7 +194,7 @@ class Flight:
 
 
 # ====================================================================== reading
-def _fields(line: str) -> list[str]:
+def csv_fields(line: str) -> list[str]:
     """The fields of a CSV line (csv_text::fields: split at commas, whitespace and double quotes stripped)."""
     out = []
     for f in line.split(","):
@@ -247,9 +247,9 @@ def _read_csv(path: str):
                 meta_text[kv[0]] = (n, kv[1])
             continue
         if header is None:
-            header = (n, _fields(line))
+            header = (n, csv_fields(line))
         else:
-            rows.append((n, _fields(line)))
+            rows.append((n, csv_fields(line)))
     if header is None:
         raise flight_error(path, "has no header line (the first line that is not a # comment must name the columns)")
     return header, rows, meta_text
