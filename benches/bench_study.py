@@ -13,6 +13,12 @@ Prints the study's time end to end (its file read and resolved, every point vali
 nominal case of every point, the dataset written), the plain run's, their ratio, the study's
 time without its resolution (``Study.from_toml`` done before the clock starts), and the ratio
 of the CPU times of the process (all threads), which depends less on what else runs.
+
+The bench study's eight points differ only in attitude-only keys (the roll device, the side
+force, the spread of its scale), so a local study integrates each sample's point-mass
+trajectory once for all eight (``reentry_mc.study_run.sharing_groups``). The study is also
+timed with every point integrating its own (``group_size=1``, the same rows): the ratio of
+the two is what the sharing saves.
 """
 
 from __future__ import annotations
@@ -24,6 +30,9 @@ import tempfile
 import time
 
 import reentry_mc as rm
+from reentry_mc import study_run
+from reentry_mc.executors import DEFAULT_CHUNK
+from reentry_mc.study_run import sharing_groups
 
 #: The target: a study costs at most this ratio of a plain run of as many samples.
 TARGET_RATIO = 1.10
@@ -71,7 +80,7 @@ def main() -> int:
             f"study: {study.shape[0]} design x {study.shape[1]} epistemic = {m} points x {a.n} samples = {total} samples"
         )
         print(f"plain run: reentry-mc run -n {total} (the paper vehicle, default dispersions), one parquet file")
-        t_study, t_resolved, t_plain, c_study, c_plain = [], [], [], [], []
+        t_study, t_resolved, t_plain, c_study, c_plain, t_own = [], [], [], [], [], []
         for k in range(a.repeats):
             out = os.path.join(work, f"s{k}.ds")
             t0, c0 = time.perf_counter(), time.process_time()
@@ -93,9 +102,18 @@ def main() -> int:
             rm.run_study(s, out=out, progress=False, return_frame=False)
             t_resolved.append(time.perf_counter() - t0)
             shutil.rmtree(out)
+
+            out = os.path.join(work, f"o{k}.ds")
+            t0 = time.perf_counter()
+            study_run._run_local(
+                s, out, threads=None, progress=False, chunk_size=DEFAULT_CHUNK, return_frame=False, group_size=1
+            )
+            t_own.append(time.perf_counter() - t0)
+            shutil.rmtree(out)
             print(
                 f"  repeat {k + 1}: study {t_study[-1]:.2f} s (CPU {c_study[-1]:.2f} s), plain run {t_plain[-1]:.2f} s "
-                f"(CPU {c_plain[-1]:.2f} s), study without its resolution {t_resolved[-1]:.2f} s",
+                f"(CPU {c_plain[-1]:.2f} s), study without its resolution {t_resolved[-1]:.2f} s, "
+                f"each point its own trajectories {t_own[-1]:.2f} s",
                 flush=True,
             )
         s, p, r = min(t_study), min(t_plain), min(t_resolved)
@@ -104,6 +122,10 @@ def main() -> int:
         print(f"study without its resolution: {r:.2f} s")
         print(
             f"ratio study / plain run: {s / p:.3f} (target <= {TARGET_RATIO:.2f}); without the resolution {r / p:.3f}"
+        )
+        print(
+            f"shared trajectories / each point its own (without the resolution): {r / min(t_own):.3f} "
+            f"({min(t_own):.2f} s unshared, groups of points {sharing_groups(study.run_specs())})"
         )
         print(
             f"CPU time (all threads; less sensitive to what else runs): study {min(c_study):.2f} s, plain run "

@@ -120,6 +120,47 @@ def test_every_point_is_bit_for_bit_a_plain_run_of_its_vehicle_and_dispersions(t
         pd.testing.assert_frame_equal(got, want, check_exact=True)
 
 
+def test_points_that_differ_in_attitude_only_keys_integrate_each_samples_trajectory_once(tmp_path, monkeypatch):
+    from reentry_mc import study_run
+    from reentry_mc.executors import LocalExecutor
+
+    n = 30
+    study = rm.Study.from_dict(
+        {
+            "study": {"n": n, "seed": 3},
+            "design": {
+                "roll": {"key": "aero.roll_device", "values": [False, True]},
+                "mass": {"key": "mass.mass_kg", "values": [915.0, 960.0]},
+            },
+            "epistemic": {"clp": {"key": "aero.clp", "min": -12.0, "max": -6.0}, "points": 2},
+        }
+    )
+    # the mass changes the trajectory, the roll device and C_lp do not: two groups of four
+    groups = study_run.sharing_groups(study.run_specs())
+    mass = [p.vehicle.mass_kg for p in study.points]
+    assert sorted(map(sorted, groups)) == sorted(
+        [[i for i, m in enumerate(mass) if m == 915.0], [i for i, m in enumerate(mass) if m == 960.0]]
+    )
+    # partitions of 8 samples (the groups' partitions fill side by side), calls of 12 samples in all
+    monkeypatch.setattr(study_run, "PARTITION_ROWS", 8)
+    ex = LocalExecutor()
+    kw = {"threads": None, "progress": False, "chunk_size": 12, "return_frame": True}
+    shared = study_run._run_local(study, str(tmp_path / "s.ds"), executor=ex, **kw)
+    # every sample of the random design has its own trajectory inputs: n trajectories per group
+    assert ex.group_samples == 8 * n
+    assert ex.group_trajectories == 2 * n
+    alone = study_run._run_local(study, None, group_size=1, **kw)
+    pd.testing.assert_frame_equal(shared, alone, check_exact=True)
+    parts = sorted(f for f in os.listdir(tmp_path / "s.ds") if f.endswith(".parquet"))
+    assert len(parts) == 8 * 4  # 30 samples in partitions of 8, at each point
+    pd.testing.assert_frame_equal(rm.read_results(tmp_path / "s.ds"), shared, check_exact=True)
+    # the 6-DOF model integrates its trajectory with the attitude: nothing to share
+    six = rm.Study.from_dict(
+        {"study": {"n": 2, "model": "6dof"}, "design": {"roll": {"key": "aero.roll_device", "values": [False, True]}}}
+    )
+    assert study_run.sharing_groups(six.run_specs()) == [[0], [1]]
+
+
 def test_sample_i_draws_the_same_uniforms_at_every_point(tiny):
     _, study, df = tiny
     # cs_scale = exp(sigma * Phi^-1(u)): the same u at every point whatever its sigma

@@ -33,6 +33,8 @@ from .results import OUTPUT_COLUMNS
 __all__ = [
     "run_batch",
     "run_core_batch",
+    "run_core_batches",
+    "same_trajectory",
     "time_stages",
     "outcome_frame",
     "outcome_columns",
@@ -273,6 +275,37 @@ def run_core_batch(
         check_model(model),
         as_wind(wind).core_arrays(),
     )
+
+
+def same_trajectory(a, b) -> bool:
+    """Whether vehicles ``a`` and ``b`` fly the same point-mass trajectory for the same
+    sample: their configurations are equal but for what the attitude motion alone reads
+    (the c.g., the inertia, C_lp and C_nr, the side force, the fairing and the roll device,
+    the initial attitude and rates, the parachute, the deployment and the steps). The
+    core's rule; :func:`run_core_batches` shares their trajectories."""
+    return bool(_core.same_trajectory(a.core, b.core))
+
+
+def run_core_batches(
+    items,
+    *,
+    history_every: int = 1,
+    threads: int | None = None,
+    scheme: str | None = None,
+) -> tuple[list[tuple[Mapping[str, Any], list]], int]:
+    """Several :func:`run_core_batch` calls of the 7-state model in one, the trajectories
+    shared between vehicles that fly the same one (:func:`same_trajectory`; a study's
+    points on common random numbers give sample i the same trajectory inputs at every
+    point, so each is integrated once for all of them). ``items`` lists
+    ``(vehicle, columns, history, dt_s, trajectory_dt_s)``. Returns each item's
+    ``(out, histories)``, bit for bit what :func:`run_core_batch` gives it alone, and the
+    number of trajectories computed for all of them."""
+    core_items = [
+        (v.core, {k: np.ascontiguousarray(c, dtype=np.float64) for k, c in cols.items()}, h, dt, tdt)
+        for v, cols, h, dt, tdt in items
+    ]
+    outs, trajectories = _core.run_batches(core_items, int(history_every), threads, check_scheme(scheme))
+    return list(outs), int(trajectories)
 
 
 def time_stages(

@@ -11,10 +11,14 @@ process: the core runs chunk k in one worker thread (rayon inside, the GIL relea
 the calling thread samples chunk k + 1 and the consumer handles chunk k - 1. One chunk is
 in flight; a consumer that stops iterating (a stop rule met, an interruption) cancels the
 chunk not yet started and waits for the running one. The tasks of many runs (a study's
-points) go through one pipeline. The Dask executor is
+points) go through one pipeline; a :class:`TaskGroup` (the same sample range of several
+runs whose vehicles fly the same trajectories: a study's points over attitude-only keys)
+is one call into the core that integrates each sample's trajectory once for all of them
+(:func:`reentry_mc.engine.run_core_batches`; the rows are those of its tasks run one by
+one, bit for bit). The Dask executor is
 :class:`reentry_mc.distributed.DaskExecutor` (blocks written on the workers).
 
-Also here: :func:`chunk_bounds`, :func:`history_mask` and :func:`run_tasks`.
+Also here: :func:`chunk_bounds`, :func:`history_mask`, :func:`run_tasks` and :func:`can_share`.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ import pandas as pd
 
 from . import interrupts
 from .dispersions import BLOCK_SIZE, to_core_columns
-from .engine import outcome_columns, run_core_batch
+from .engine import outcome_columns, run_core_batch, run_core_batches, same_trajectory
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import results_frame
@@ -37,10 +41,12 @@ from .runspec import MAX_N, RunSpec, spaced
 __all__ = [
     "LocalExecutor",
     "Task",
+    "TaskGroup",
     "Chunk",
     "chunk_bounds",
     "history_mask",
     "run_tasks",
+    "can_share",
     "DEFAULT_CHUNK",
     "DEFAULT_HISTORY_EVERY",
 ]
@@ -62,6 +68,33 @@ class Task:
     start: int
     stop: int
     history: np.ndarray | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskGroup:
+    """Tasks of several runs over the same sample range, run in one call into the core
+    with their trajectories shared (:func:`reentry_mc.engine.run_core_batches`): the runs
+    are of the 7-state model, in calm air, with one scheme, and their vehicles fly the same
+    trajectories (:func:`reentry_mc.engine.same_trajectory`); :func:`can_share` says
+    whether two runs may be grouped."""
+
+    tasks: tuple[Task, ...]
+
+
+def can_share(a: RunSpec, b: RunSpec) -> bool:
+    """Whether runs ``a`` and ``b`` may share their samples' trajectories (one
+    :class:`TaskGroup`): both of the 7-state model in calm air, with one scheme and
+    trajectory step, on vehicles that fly the same trajectories
+    (:func:`reentry_mc.engine.same_trajectory`). Trajectory inputs that the dispersions
+    give differently are no obstacle: the core shares only equal ones."""
+    return (
+        a.model == b.model == "7state"
+        and a.wind.is_calm
+        and b.wind.is_calm
+        and a.scheme == b.scheme
+        and a.trajectory_dt_s == b.trajectory_dt_s
+        and same_trajectory(a.vehicle, b.vehicle)
+    )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,6 +196,10 @@ class LocalExecutor:
     def __init__(self, *, threads: int | None = None, history_every: int = DEFAULT_HISTORY_EVERY):
         self.threads = threads
         self.history_every = history_every
+        #: Over the :class:`TaskGroup` values run: their samples, and the trajectories the
+        #: core computed for them (fewer when shared; for benchmarks and checks).
+        self.group_samples = 0
+        self.group_trajectories = 0
 
     def chunks(
         self, tasks: Iterable[Task], *, meanwhile: Callable[[], None] | None = None
@@ -172,7 +209,11 @@ class LocalExecutor:
         (or let it finish) to release the worker: use ``contextlib.closing``."""
         with _CoreWorker() as pool:
 
-            def submit(task: Task):
+            def submit(task: Task | TaskGroup):
+                if isinstance(task, TaskGroup):
+                    inputs = [t.run.sample(t.start, t.stop) for t in task.tasks]
+                    fut = pool.submit(self._run_group, task, inputs)
+                    return task, inputs, fut
                 inputs = task.run.sample(task.start, task.stop)
                 r = task.run
                 fut = pool.submit(
@@ -199,8 +240,28 @@ class LocalExecutor:
                 task, inputs, fut = pending
                 following = next(it, None)
                 pending = submit(following) if following is not None else None
-                core_out, hist = fut.result()
+                result = fut.result()
                 interrupts.raise_if_requested()  # a stop whose exception a finalizer dropped
-                v = task.run.vehicle
-                frame = results_frame(task.start, inputs, parachute_outcome(v, inputs, outcome_columns(core_out)))
-                yield Chunk(task.run, task.start, task.stop, inputs, frame, hist)
+                if isinstance(task, TaskGroup):
+                    for t, inp, (core_out, hist) in zip(task.tasks, inputs, result, strict=True):
+                        yield self._chunk(t, inp, core_out, hist)
+                else:
+                    yield self._chunk(task, inputs, *result)
+
+    @staticmethod
+    def _chunk(task: Task, inputs, core_out, hist) -> Chunk:
+        v = task.run.vehicle
+        frame = results_frame(task.start, inputs, parachute_outcome(v, inputs, outcome_columns(core_out)))
+        return Chunk(task.run, task.start, task.stop, inputs, frame, hist)
+
+    def _run_group(self, group: TaskGroup, inputs):
+        items = [
+            (t.run.vehicle, to_core_columns(inp), t.history, t.run.dt_s, t.run.trajectory_dt_s)
+            for t, inp in zip(group.tasks, inputs, strict=True)
+        ]
+        outs, trajectories = run_core_batches(
+            items, history_every=self.history_every, threads=self.threads, scheme=group.tasks[0].run.scheme
+        )
+        self.group_samples += sum(t.stop - t.start for t in group.tasks)
+        self.group_trajectories += trajectories
+        return outs

@@ -13,6 +13,14 @@ metadata and the sample range, the same on a Dask worker as here. A local run ke
 core busy: the core runs one chunk in a worker thread while this thread samples the next
 and builds the frame of the last one (as :func:`reentry_mc.run_dispersions` does).
 
+Points that differ only in attitude-only keys (the roll device, C_lp, the c.g., the side
+force, the initial attitude, or their dispersions' parameters) fly each sample on the same
+point-mass trajectory: a local run groups them (:func:`sharing_groups`) and runs a group's
+chunks over the same samples in one call into the core, which integrates each sample's
+trajectory once for the whole group (:class:`reentry_mc.executors.TaskGroup`); the rows are
+those of the points run one by one, bit for bit. On Dask each block of a point is a task of
+its own and integrates its own trajectories.
+
 The output is one dataset folder (:func:`reentry_mc.results.write_study_partition`): a
 parquet partition per block of each point, ``part-d<design>-e<epistemic>-<start>.parquet``,
 each holding the columns ``design_point`` and ``epistemic_point`` before every column of a
@@ -40,7 +48,7 @@ from .dispersions import BLOCK_SIZE, DispersionSpec
 from .distributed import DaskExecutor
 from .engine import check_scheme
 from .errors import OutputError, invalid
-from .executors import DEFAULT_CHUNK, LocalExecutor, Task, chunk_bounds
+from .executors import DEFAULT_CHUNK, LocalExecutor, Task, TaskGroup, can_share, chunk_bounds
 from .observers import Progress
 from .results import (
     PARTIAL_PREFIX,
@@ -64,6 +72,7 @@ from .writers import StudyFiles
 
 __all__ = [
     "run_study",
+    "sharing_groups",
     "point_block",
     "point_run",
     "point_metadata",
@@ -72,6 +81,7 @@ __all__ = [
     "write_point_block",
     "PARTITION_ROWS",
     "DEFAULT_BLOCK",
+    "MAX_SHARING_GROUP",
 ]
 
 #: Samples per partition of a point in a local run (a run file's row group): one file per
@@ -79,6 +89,10 @@ __all__ = [
 PARTITION_ROWS = 16384
 #: Samples per Dask task (one point's block), as a distributed run's default.
 DEFAULT_BLOCK = 2048
+#: Points at most in one group that shares its samples' trajectories
+#: (:func:`sharing_groups`): a group's partitions fill side by side, so this bounds the
+#: rows held before they are written (this many partitions of :data:`PARTITION_ROWS`).
+MAX_SHARING_GROUP = 8
 
 
 def _as_study(study) -> Study:
@@ -368,34 +382,64 @@ def run_study(
     )
 
 
+def sharing_groups(runs: list[RunSpec], max_size: int = MAX_SHARING_GROUP) -> list[list[int]]:
+    """The indices of ``runs`` (a study's points) in groups of at most ``max_size`` whose
+    samples' trajectories are shared (:func:`reentry_mc.executors.can_share`: points that
+    differ only in attitude-only keys, the roll device, C_lp, the c.g., the side force,
+    the initial attitude or their dispersions), each group in the order of the points."""
+    groups: list[list[int]] = []
+    for i, r in enumerate(runs):
+        g = next((g for g in groups if len(g) < max_size and can_share(runs[g[0]], r)), None)
+        if g is None:
+            groups.append([i])
+        else:
+            g.append(i)
+    return groups
+
+
 def _run_local(
-    st: Study, out: str | None, *, threads: int | None, progress: bool, chunk_size: int, return_frame: bool
+    st: Study,
+    out: str | None,
+    *,
+    threads: int | None,
+    progress: bool,
+    chunk_size: int,
+    return_frame: bool,
+    group_size: int = MAX_SHARING_GROUP,
+    executor: LocalExecutor | None = None,
 ) -> pd.DataFrame | None:
     runs = st.run_specs()
     point_of = {id(r): p for r, p in zip(runs, st.points, strict=True)}
-    # every point's chunks through one pipeline, none across a partition or a sampler block
-    tasks = (
-        Task(r, c0, c1)
-        for r in runs
-        for b0, b1 in _blocks(st.n, PARTITION_ROWS)
-        for c0, c1 in chunk_bounds(b0, b1, chunk_size, BLOCK_SIZE)
-    )
+    groups = sharing_groups(runs, group_size)
+
+    # every point's chunks through one pipeline, none across a partition or a sampler block;
+    # the points of a group side by side over the same samples (one call into the core,
+    # their trajectories shared), a call of about `chunk_size` samples in all
+    def tasks():
+        for g in groups:
+            per_point = max(1, chunk_size // len(g))
+            for b0, b1 in _blocks(st.n, PARTITION_ROWS):
+                for c0, c1 in chunk_bounds(b0, b1, per_point, BLOCK_SIZE):
+                    members = tuple(Task(runs[i], c0, c1) for i in g)
+                    yield members[0] if len(members) == 1 else TaskGroup(members)
+
     nominals: dict[int, dict[str, Any]] = {}
-    frames: list[pd.DataFrame] = []
-    block: list[pd.DataFrame] = []
-    executor = LocalExecutor(threads=threads)
+    frames: dict[tuple[int, int], pd.DataFrame] = {}
+    blocks: dict[int, list[pd.DataFrame]] = {}
+    executor = LocalExecutor(threads=threads) if executor is None else executor
     with StudyFiles(out) as files, Progress(progress, len(st.points) * st.n, "reentry-mc study") as bar:
-        with contextlib.closing(executor.chunks(tasks)) as chunks:
+        with contextlib.closing(executor.chunks(tasks())) as chunks:
             for chunk in chunks:
                 p = point_of[id(chunk.run)]
                 if p.index not in nominals:  # while the core runs the next chunk
                     nominals[p.index] = chunk.run.nominal()
+                block = blocks.setdefault(p.index, [])
                 block.append(_with_point(chunk.frame, p.design_point, p.epistemic_point))
                 bar.update(chunk.stop - chunk.start)
                 if chunk.stop % PARTITION_ROWS == 0 or chunk.stop == st.n:  # the end of a partition
                     part = pd.concat(block, ignore_index=True) if len(block) > 1 else block[0]
                     b0 = chunk.stop - len(part)
-                    block = []
+                    del blocks[p.index]
                     files.write(
                         p.design_point,
                         p.epistemic_point,
@@ -404,12 +448,12 @@ def _run_local(
                         lambda p=p: point_metadata(st, p, nominals[p.index]),
                     )
                     if return_frame:
-                        frames.append(part)
+                        frames[(p.index, b0)] = part
         meta = study_metadata(st, nominals)
         files.finish(meta)
     if not return_frame:
         return None
-    df = pd.concat(frames, ignore_index=True)
+    df = pd.concat([frames[k] for k in sorted(frames)], ignore_index=True)
     return attach_metadata(df, meta)
 
 

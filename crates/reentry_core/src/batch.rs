@@ -728,8 +728,18 @@ fn outcome(traj: &Trajectory, sim: SimulationResult) -> Outcome {
 /// integrated once for them ([`SharedTrajectories::of_repeated`]; the same outcomes again).
 pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &BatchOptions) -> Vec<Outcome> {
     let params: Vec<Option<TrajectoryParams>> = samples.iter().map(|s| checked_params(v, s, opts).ok()).collect();
-    let shared = SharedTrajectories::of_repeated(v, &params);
-    let shared_ref = (!shared.is_empty()).then_some(&shared);
+    run_batch_on(v, samples, history, opts, &SharedTrajectories::of_repeated(v, &params))
+}
+
+/// [`run_batch`] with the trajectories of `shared` (each sample's own one where it holds none).
+fn run_batch_on(
+    v: &Vehicle,
+    samples: &[Sample],
+    history: &[bool],
+    opts: &BatchOptions,
+    shared: &SharedTrajectories,
+) -> Vec<Outcome> {
+    let shared_ref = (!shared.is_empty()).then_some(shared);
     let wants = |i: usize| history.get(i).copied().unwrap_or(false);
     let pairs: Vec<Vec<Outcome>> = samples
         .par_chunks(2)
@@ -743,6 +753,94 @@ pub fn run_batch(v: &Vehicle, samples: &[Sample], history: &[bool], opts: &Batch
         })
         .collect();
     pairs.into_iter().flatten().collect()
+}
+
+/// One vehicle's batch in [`run_batches`]: its samples, the history mask (as
+/// [`run_batch`]'s) and its options.
+#[derive(Debug, Clone, Copy)]
+pub struct BatchItem<'a> {
+    /// The vehicle.
+    pub vehicle: &'a Vehicle,
+    /// Its samples.
+    pub samples: &'a [Sample],
+    /// `history[i]` asks for sample i's history (shorter: false for the rest).
+    pub history: &'a [bool],
+    /// Its options.
+    pub opts: &'a BatchOptions,
+}
+
+/// What [`run_batches`] gives back.
+#[derive(Debug, Clone)]
+pub struct Batches {
+    /// One outcome per sample of each item, in the items' order.
+    pub outcomes: Vec<Vec<Outcome>>,
+    /// The trajectories computed (integrated, or resampled from a file) for all the items
+    /// together: with sharing, fewer than their valid samples.
+    pub trajectories: usize,
+}
+
+/// Samples per sharing span of [`run_batches`]: the trajectories of one span of sample
+/// indices are held at a time (about 30 kB each on the paper vehicle).
+pub const SHARING_SPAN: usize = 1024;
+
+/// Several vehicles' [`run_batch`] (7-state model), the trajectories shared between
+/// vehicles that fly the same one ([`crate::shared_trajectories::same_trajectory`]: those
+/// that differ only in what the attitude motion alone reads, the points of a study over
+/// the roll device, C_lp, the c.g., the side force or the initial attitude): a trajectory
+/// that samples of several such vehicles fly (equal [`TrajectoryParams`], common random
+/// numbers giving sample i the same trajectory inputs at every point) is integrated once,
+/// span by span of [`SHARING_SPAN`] sample indices. Each outcome is bit for bit that of
+/// [`run_batch`] on its own vehicle.
+pub fn run_batches(items: &[BatchItem]) -> Batches {
+    run_batches_in_spans(items, SHARING_SPAN)
+}
+
+/// [`run_batches`] in spans of `span` sample indices.
+fn run_batches_in_spans(items: &[BatchItem], span_len: usize) -> Batches {
+    // the classes of vehicles that fly the same trajectories, each led by its first
+    let mut classes: Vec<Vec<usize>> = Vec::new();
+    for (i, it) in items.iter().enumerate() {
+        match classes
+            .iter_mut()
+            .find(|c| crate::shared_trajectories::same_trajectory(items[c[0]].vehicle, it.vehicle))
+        {
+            Some(c) => c.push(i),
+            None => classes.push(vec![i]),
+        }
+    }
+    let mut outcomes: Vec<Vec<Outcome>> = items.iter().map(|it| Vec::with_capacity(it.samples.len())).collect();
+    let mut trajectories = 0;
+    for class in &classes {
+        let lead = items[class[0]].vehicle;
+        let longest = class.iter().map(|&i| items[i].samples.len()).max().unwrap_or(0);
+        for a in (0..longest).step_by(span_len.max(1)) {
+            let span = |n: usize| a.min(n)..(a + span_len.max(1)).min(n);
+            let params: Vec<Option<TrajectoryParams>> = class
+                .iter()
+                .flat_map(|&i| {
+                    let it = &items[i];
+                    it.samples[span(it.samples.len())]
+                        .iter()
+                        .map(move |s| checked_params(it.vehicle, s, it.opts).ok())
+                })
+                .collect();
+            let shared = SharedTrajectories::of_repeated(lead, &params);
+            trajectories += shared.len() + params.iter().flatten().filter(|p| shared.get(p).is_none()).count();
+            for &i in class {
+                let it = &items[i];
+                let history = &it.history[span(it.history.len())];
+                let out = run_batch_on(
+                    it.vehicle,
+                    &it.samples[span(it.samples.len())],
+                    history,
+                    it.opts,
+                    &shared,
+                );
+                outcomes[i].extend(out);
+            }
+        }
+    }
+    Batches { outcomes, trajectories }
 }
 
 /// Wall time of the stages of a batch run on the calling thread, s (for benchmarks).
@@ -1590,5 +1688,78 @@ mod tests {
             e,
             "invalid integration.dt_s: 2 s (allowed: a finite number in [0.00001, 1] s)"
         );
+    }
+
+    #[test]
+    fn vehicles_that_share_trajectories_give_each_its_own_batch_bit_for_bit() {
+        // the paper vehicle, the same with its roll device and another C_lp (attitude only:
+        // the trajectories shared), and a heavier one (its own); 5 samples, one invalid,
+        // the fourth vehicle with 3 samples only; spans of 2 samples (pairs across spans)
+        let vehicle = |change: fn(&mut crate::VehicleConfig)| {
+            let mut c = crate::VehicleConfig::paper();
+            change(&mut c);
+            Vehicle::new(c).unwrap()
+        };
+        let vs = [
+            Vehicle::paper(),
+            vehicle(|c| {
+                c.aero.roll_device = true;
+                c.aero.clp = -6.0;
+            }),
+            vehicle(|c| c.mass.mass_kg *= 1.1),
+            vehicle(|c| c.initial.p_dps = 150.0),
+        ];
+        let samples: Vec<Sample> = (0..5)
+            .map(|k| {
+                let mut s = Sample::nominal(&vs[0]);
+                s.mass_scale = 0.97 + 0.02 * k as f64;
+                s.flight_path_rad = (-84.0 + 3.0 * k as f64).to_radians();
+                s.aero.cg_dy_m = 0.001 * k as f64;
+                s.aero.separation_side = [-1.0, 1.0][k % 2];
+                if k == 2 {
+                    s.density_scale = -1.0;
+                }
+                s
+            })
+            .collect();
+        let opts: Vec<BatchOptions> = vs
+            .iter()
+            .map(|v| BatchOptions::new(v, Scheme::default(), None, None, 1).unwrap())
+            .collect();
+        let history = [false, true];
+        let items: Vec<BatchItem> = vs
+            .iter()
+            .zip(&opts)
+            .enumerate()
+            .map(|(i, (v, o))| BatchItem {
+                vehicle: v,
+                samples: if i == 3 { &samples[..3] } else { &samples },
+                history: &history,
+                opts: o,
+            })
+            .collect();
+        for span in [2, 3, SHARING_SPAN] {
+            let got = run_batches_in_spans(&items, span);
+            // vehicles 0, 1 and 3 share: 4 valid samples, 4 trajectories; vehicle 2: its own 4
+            assert_eq!(got.trajectories, 8, "span {span}");
+            for (it, out) in items.iter().zip(&got.outcomes) {
+                let own = run_batch(it.vehicle, it.samples, it.history, it.opts);
+                assert_eq!(out.len(), own.len());
+                for (a, b) in out.iter().zip(&own) {
+                    assert_eq!(a.sim.status, b.sim.status);
+                    assert_eq!(a.sim.status_detail, b.sim.status_detail);
+                    assert_eq!(a.sim.history.t.len(), b.sim.history.t.len());
+                    let words = |o: &Outcome| {
+                        let mut w: Vec<u64> = OUTPUT_COLUMNS.iter().map(|c| (c.get)(o).to_bits()).collect();
+                        w.extend(o.sim.history.y.iter().flatten().map(|x| x.to_bits()));
+                        w
+                    };
+                    assert!(words(a) == words(b), "span {span}");
+                }
+            }
+        }
+        // the attitude-only vehicles do move the outcome (the test compares something)
+        let [a, b] = [0, 1].map(|i| run_batch(&vs[i], &samples[..1], &[], &opts[i])[0].sim.y_end);
+        assert_ne!(a, b);
     }
 }

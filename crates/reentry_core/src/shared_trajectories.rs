@@ -11,13 +11,66 @@
 //! design has none equal, and shares nothing. Each sample's outcome is the same bit for
 //! bit whether its trajectory is shared or its own (the integration is deterministic in
 //! its inputs), so the rows do not depend on what a chunk happens to hold.
+//!
+//! Several vehicles can share them too: vehicles whose configurations differ only in what
+//! the attitude motion alone reads ([`same_trajectory`]: the c.g., the inertia, the roll
+//! and yaw damping, the side force, the fairing and the roll device, the initial attitude
+//! and rates, the parachute, the deployment and the steps, the last two through
+//! [`TrajectoryParams`]) fly the same trajectory for the same inputs, so a study's points
+//! that differ in those (docs/studies.md) integrate each sample's trajectory once
+//! (`batch::run_batches`).
 
+use crate::config::{MassConfig, VehicleConfig};
 use crate::error::Result;
 use crate::trajectory::{Trajectory, TrajectoryParams};
 use crate::trajectory_resample::vehicle_trajectory;
 use crate::vehicle::Vehicle;
 use rayon::prelude::*;
 use std::collections::HashMap;
+
+/// Whether vehicles `a` and `b` fly the same point-mass trajectory, to the last bit, for
+/// the same [`TrajectoryParams`]: their configurations are equal but for the fields that
+/// the trajectory does not read (see [`with_attitude_of`]). The trajectory
+/// ([`vehicle_trajectory`]) reads the mass, the reference area (the geometry), C_N at 90
+/// deg (the crossflow, cylinder and eta tables, the drag crisis and eta fade bands, a user
+/// coefficient table), the entry and a trajectory file; the rest of what it depends on (the
+/// step, the atmosphere's evaluation, the stop altitude that the deployment sets) is in
+/// the parameters, which a lookup compares whole. Conservative: a field not known to be
+/// attitude-only must be equal (a NaN never is).
+pub fn same_trajectory(a: &Vehicle, b: &Vehicle) -> bool {
+    with_attitude_of(&b.config, &a.config) == a.config
+}
+
+/// `c` with every field that only the attitude motion reads taken from `like`: the name,
+/// the moments and products of inertia (not the mass), the c.g., the roll and yaw damping
+/// derivatives, the side-force table and fade band, the fairing's and the roll device's
+/// tables, whether the roll device is installed, the axial-force tables (C_D is k_D C_N(90),
+/// no axial force), the initial attitude and rates, the parachute, the deployment and the
+/// integration steps (the last two enter the trajectory through its parameters).
+fn with_attitude_of(c: &VehicleConfig, like: &VehicleConfig) -> VehicleConfig {
+    let mut m = c.clone();
+    m.name.clone_from(&like.name);
+    m.mass = MassConfig {
+        mass_kg: c.mass.mass_kg,
+        ..like.mass.clone()
+    };
+    m.cg = like.cg.clone();
+    let (a, l) = (&mut m.aero, &like.aero);
+    a.clp = l.clp;
+    a.cnr = l.cnr;
+    a.side_force_table = l.side_force_table.clone();
+    a.side_force_fade_mach = l.side_force_fade_mach;
+    a.fairing_table = l.fairing_table.clone();
+    a.roll_device = l.roll_device;
+    a.roll_device_table = l.roll_device_table.clone();
+    a.axial_force_nose_table = l.axial_force_nose_table.clone();
+    a.axial_force_base_table = l.axial_force_base_table.clone();
+    m.initial = like.initial.clone();
+    m.parachute = like.parachute.clone();
+    m.deployment = like.deployment.clone();
+    m.integration = like.integration.clone();
+    m
+}
 
 /// The bits of the inputs that vary between the samples of a batch (the rest of
 /// [`TrajectoryParams`] is the vehicle's and the batch's options); a lookup also compares
@@ -113,6 +166,7 @@ impl SharedTrajectories {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::{DeploymentConfig, IntegrationConfig, TableSource};
 
     fn params(v: &Vehicle, mass: f64, fpa_deg: f64) -> TrajectoryParams {
         let mut p = TrajectoryParams::nominal(v);
@@ -165,5 +219,118 @@ mod tests {
         let mut bad = params(&v, 1.0, -80.0);
         bad.mass_scale = -1.0; // refused by the trajectory's validation
         assert!(SharedTrajectories::of_repeated(&v, &[Some(bad), Some(bad)]).is_empty());
+    }
+
+    /// The paper vehicle with `change` made to its configuration.
+    fn changed(change: impl FnOnce(&mut VehicleConfig)) -> Vehicle {
+        let mut c = VehicleConfig::paper();
+        change(&mut c);
+        Vehicle::new(c).expect("a valid vehicle")
+    }
+
+    fn bits(t: &Trajectory) -> Vec<u64> {
+        [
+            &t.t,
+            &t.altitude_m,
+            &t.speed_m_s,
+            &t.flight_path_rad,
+            &t.mach,
+            &t.qbar_pa,
+            &t.reynolds_per_m,
+            &t.drag_coefficient,
+        ]
+        .iter()
+        .flat_map(|c| c.iter().map(|x| x.to_bits()))
+        .collect()
+    }
+
+    #[test]
+    fn vehicles_that_differ_in_attitude_only_fields_fly_the_same_trajectory_bit_for_bit() {
+        let a = Vehicle::paper();
+        let p = params(&a, 1.01, -81.0);
+        let own = bits(&Trajectory::integrate(&a, &p).unwrap());
+        type Change = fn(&mut VehicleConfig);
+        let changes: [(&str, Change); 15] = [
+            ("name", |c| c.name = "another".into()),
+            ("ix", |c| c.mass.ix_kg_m2 *= 1.3),
+            ("iy", |c| c.mass.iy_kg_m2 *= 0.8),
+            ("cg.x_m", |c| c.cg.x_m = Some(0.6)),
+            ("cg.dy_m", |c| c.cg.dy_m = 0.004),
+            ("clp", |c| c.aero.clp = -4.0),
+            ("cnr", |c| c.aero.cnr = -1.0),
+            ("side force", |c| {
+                c.aero.side_force_table = TableSource::Builtin("cylinder_cs_vs_re_smooth".into())
+            }),
+            ("side force fade", |c| c.aero.side_force_fade_mach = [0.4, 0.5]),
+            ("roll device", |c| c.aero.roll_device = true),
+            ("fairing", |c| {
+                c.aero.fairing_table = TableSource::inline(vec![0.0, 360.0], vec![0.0, 0.0])
+            }),
+            ("axial", |c| {
+                c.aero.axial_force_nose_table = TableSource::inline(vec![0.0, 10.0], vec![0.5, 0.5])
+            }),
+            ("initial", |c| {
+                c.initial.p_dps = 200.0;
+                c.initial.theta_deg = 5.0;
+            }),
+            ("deployment", |c| {
+                c.deployment = Some(DeploymentConfig {
+                    altitude_m: Some(6000.0),
+                    ..Default::default()
+                })
+            }),
+            ("steps", |c| {
+                c.integration = Some(IntegrationConfig {
+                    dt_s: Some(0.01),
+                    ..Default::default()
+                })
+            }),
+        ];
+        for (what, change) in changes {
+            let b = changed(change);
+            assert!(same_trajectory(&a, &b) && same_trajectory(&b, &a), "{what}");
+            // the claim itself: the same trajectory for the same inputs
+            assert!(bits(&Trajectory::integrate(&b, &p).unwrap()) == own, "{what}");
+        }
+    }
+
+    #[test]
+    fn vehicles_that_differ_in_what_the_trajectory_reads_do_not_share() {
+        let a = Vehicle::paper();
+        let p = params(&a, 1.0, -80.0);
+        let own = bits(&Trajectory::integrate(&a, &p).unwrap());
+        type Change = fn(&mut VehicleConfig);
+        let changes: [(&str, Change); 5] = [
+            ("mass", |c| c.mass.mass_kg *= 1.1),
+            ("geometry", |c| {
+                if let Some(crate::geometry::SegmentConfig::Cylinder { length_m, .. }) = c.geometry.segments.last_mut()
+                {
+                    *length_m *= 1.05;
+                }
+            }),
+            ("entry", |c| c.entry.speed_m_s += 10.0),
+            ("crossflow drag", |c| {
+                c.aero.crossflow_drag_table = TableSource::inline(vec![0.0, 10.0], vec![1.1, 1.1])
+            }),
+            ("drag crisis fade", |c| c.aero.drag_crisis_fade_mach = [0.3, 0.5]),
+        ];
+        for (what, change) in changes {
+            let b = changed(change);
+            assert!(!same_trajectory(&a, &b) && !same_trajectory(&b, &a), "{what}");
+            // and each of them does change the trajectory (with the parameters b gives, the
+            // entry's among them): none is refused for nothing
+            assert!(
+                bits(&Trajectory::integrate(&b, &params(&b, 1.0, -80.0)).unwrap()) != own,
+                "{what}"
+            );
+        }
+        // NaN is equal to nothing: never shared
+        let mut c = VehicleConfig::paper();
+        c.aero.side_force_fade_mach = [f64::NAN, 1.0];
+        let nan = Vehicle {
+            config: c,
+            ..Vehicle::paper()
+        };
+        assert!(!same_trajectory(&nan, &nan));
     }
 }

@@ -10,12 +10,15 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use reentry_core::batch::{
-    run_batch_model as core_run_batch, time_stages as core_time_stages, BatchOptions, Model, Sample, OUTPUT_COLUMNS,
+    run_batch_model as core_run_batch, run_batches as core_run_batches, time_stages as core_time_stages, BatchItem,
+    BatchOptions, Model, Outcome, Sample, OUTPUT_COLUMNS,
 };
 use reentry_core::dynamics::{Status, N_STATES};
 use reentry_core::limits::DEFAULT_HISTORY_EVERY;
 use reentry_core::scheme::Scheme;
 use reentry_core::wind::WindProfile;
+use reentry_core::Vehicle;
+use std::sync::Arc;
 
 /// One recorded history: (sample index, t_s, states (k, 7)).
 type HistoryTuple<'py> = (usize, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
@@ -110,6 +113,11 @@ pub fn run_batch<'py>(
         .map_err(|e| internal(format!("could not start the thread pool: {e}")))?;
     let out = py.detach(|| guarded(|| pool.install(|| core_run_batch(&v, &samples, &mask, &opts, model, &wind))))?;
 
+    outcome_arrays(py, out)
+}
+
+/// The output of one batch as `run_batch` returns it: (out, histories).
+fn outcome_arrays<'py>(py: Python<'py>, out: Vec<Outcome>) -> PyResult<(Bound<'py, PyDict>, Vec<HistoryTuple<'py>>)> {
     let d = PyDict::new(py);
     d.set_item(
         "status_code",
@@ -141,6 +149,79 @@ pub fn run_batch<'py>(
         hist.push((i, h.t.into_pyarray(py), y));
     }
     Ok((d, hist))
+}
+
+/// Several points' batches of the 7-state model, the trajectories shared between
+/// vehicles that fly the same one (those that differ only in what the attitude motion
+/// alone reads; `reentry_core::batch::run_batches`): `items` lists (vehicle, columns,
+/// history, dt_s, trajectory_dt_s), each as `run_batch` takes them. Returns (a list of
+/// `run_batch`'s (out, histories), one per item, each bit for bit what `run_batch` gives
+/// it alone; the number of trajectories computed for all of them).
+#[pyfunction]
+#[pyo3(signature = (items, history_every=1, threads=None, scheme=None))]
+#[allow(clippy::type_complexity)]
+pub fn run_batches<'py>(
+    py: Python<'py>,
+    items: Vec<(
+        PyRef<'py, PyVehicle>,
+        Bound<'py, PyDict>,
+        Option<Bound<'py, PyAny>>,
+        Option<f64>,
+        Option<f64>,
+    )>,
+    history_every: usize,
+    threads: Option<usize>,
+    scheme: Option<&str>,
+) -> PyResult<(Vec<(Bound<'py, PyDict>, Vec<HistoryTuple<'py>>)>, usize)> {
+    let scheme = scheme.map_or(Ok(Scheme::default()), Scheme::from_name).map_err(to_py)?;
+    let mut runs: Vec<(Arc<Vehicle>, Vec<Sample>, Vec<bool>, BatchOptions)> = Vec::with_capacity(items.len());
+    for (vehicle, columns, history, dt_s, trajectory_dt_s) in &items {
+        Model::SevenState.check_vehicle(&vehicle.inner).map_err(to_py)?;
+        let cols = f64_columns("columns", columns)?;
+        let refs: Vec<(&str, &[f64])> = cols.iter().map(|(k, v)| (k.as_str(), v.as_slice())).collect();
+        let samples = Sample::from_columns(&refs).map_err(to_py)?;
+        let n = samples.len();
+        let mask = match history.as_ref().filter(|h| !h.is_none()) {
+            Some(h) => bool_vec("history", h)?,
+            None => vec![false; n],
+        };
+        same_length(&[("columns", n), ("history", mask.len())])?;
+        let v = vehicle.inner.clone();
+        let opts = BatchOptions::new(&v, scheme, *dt_s, *trajectory_dt_s, history_every).map_err(to_py)?;
+        runs.push((v, samples, mask, opts));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| internal(format!("could not start the thread pool: {e}")))?;
+    let batches = py.detach(|| {
+        guarded(|| {
+            let items: Vec<BatchItem> = runs
+                .iter()
+                .map(|(v, samples, history, opts)| BatchItem {
+                    vehicle: v,
+                    samples,
+                    history,
+                    opts,
+                })
+                .collect();
+            pool.install(|| core_run_batches(&items))
+        })
+    })?;
+    let outs = batches
+        .outcomes
+        .into_iter()
+        .map(|out| outcome_arrays(py, out))
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok((outs, batches.trajectories))
+}
+
+/// Whether vehicles `a` and `b` fly the same trajectory for the same inputs (their
+/// configurations equal but for what the attitude motion alone reads: `run_batches`
+/// shares their trajectories).
+#[pyfunction]
+pub fn same_trajectory(a: &PyVehicle, b: &PyVehicle) -> bool {
+    reentry_core::shared_trajectories::same_trajectory(&a.inner, &b.inner)
 }
 
 /// Run the samples of `columns` one after the other on the calling thread (GIL released)

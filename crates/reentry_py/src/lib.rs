@@ -7,7 +7,7 @@
 //! - `errors`: the exceptions and the mapping of the core's errors;
 //! - `arrays`: argument conversion (arrays, name-keyed dicts);
 //! - `vehicle`: `CoreVehicle` and its aerodynamic functions, the vehicle file forms;
-//! - `batch`: `run_batch` and its column names;
+//! - `batch`: `run_batch`, `run_batches` (several points sharing their trajectories) and the column names;
 //! - `trajectory`: the trajectory and the atmosphere;
 //! - `info`: the limits, the dispersion parameters, the built-in tables, the vehicle schema;
 //! - `sampling`: the dispersions' inverse CDFs, the c.g. offset's components, the build.
@@ -45,6 +45,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::time_stages, m)?)?;
     m.add_function(wrap_pyfunction!(batch::nominal_sample, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::run_batches, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::same_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(sampling::inverse_cdf, m)?)?;
     m.add_function(wrap_pyfunction!(sampling::normal_quantile, m)?)?;
     m.add_function(wrap_pyfunction!(sampling::normal_quantile_of_log, m)?)?;
