@@ -141,7 +141,7 @@ def test_points_that_differ_in_attitude_only_keys_integrate_each_samples_traject
     assert sorted(map(sorted, groups)) == sorted(
         [[i for i, m in enumerate(mass) if m == 915.0], [i for i, m in enumerate(mass) if m == 960.0]]
     )
-    # partitions of 8 samples (the groups' partitions fill side by side), calls of 12 samples in all
+    # partitions of 8 samples (the groups' partitions fill side by side), chunks of 12 samples per point
     monkeypatch.setattr(study_run, "PARTITION_ROWS", 8)
     ex = LocalExecutor()
     kw = {"threads": None, "progress": False, "chunk_size": 12, "return_frame": True}

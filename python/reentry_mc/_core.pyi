@@ -161,6 +161,13 @@ def run_batch(
     model: str = "7state",
     wind: tuple[_F64, _F64, _F64] | None = None,
 ) -> tuple[dict[str, np.ndarray | list[str]], list[tuple[int, _F64, _F64]]]: ...
+def run_batches(
+    items: list[tuple[CoreVehicle, dict[str, _F64], npt.NDArray[np.bool_] | None, float | None, float | None]],
+    history_every: int = 1,
+    threads: int | None = None,
+    scheme: str | None = None,
+) -> tuple[list[tuple[dict[str, np.ndarray | list[str]], list[tuple[int, _F64, _F64]]]], int]: ...
+def same_trajectory(a: CoreVehicle, b: CoreVehicle) -> bool: ...
 def time_stages(
     vehicle: CoreVehicle,
     columns: dict[str, _F64],

@@ -93,6 +93,10 @@ DEFAULT_BLOCK = 2048
 #: (:func:`sharing_groups`): a group's partitions fill side by side, so this bounds the
 #: rows held before they are written (this many partitions of :data:`PARTITION_ROWS`).
 MAX_SHARING_GROUP = 8
+#: Samples per point, at least, in one call of a sharing group (up to the run's chunk size):
+#: smaller calls pay the sampler's and the frames' per-call costs (8 points of the bench
+#: study at 128 samples each took 4 % more CPU than at 512).
+GROUP_CHUNK = 512
 
 
 def _as_study(study) -> Study:
@@ -414,10 +418,11 @@ def _run_local(
 
     # every point's chunks through one pipeline, none across a partition or a sampler block;
     # the points of a group side by side over the same samples (one call into the core,
-    # their trajectories shared), a call of about `chunk_size` samples in all
+    # their trajectories shared), a call of `chunk_size` samples in all, or of
+    # GROUP_CHUNK per point when that is more (fewer, larger frames)
     def tasks():
         for g in groups:
-            per_point = max(1, chunk_size // len(g))
+            per_point = max(chunk_size // len(g), min(chunk_size, GROUP_CHUNK))
             for b0, b1 in _blocks(st.n, PARTITION_ROWS):
                 for c0, c1 in chunk_bounds(b0, b1, per_point, BLOCK_SIZE):
                     members = tuple(Task(runs[i], c0, c1) for i in g)
