@@ -154,6 +154,11 @@ def test_points_that_differ_in_attitude_only_keys_integrate_each_samples_traject
     parts = sorted(f for f in os.listdir(tmp_path / "s.ds") if f.endswith(".parquet"))
     assert len(parts) == 8 * 4  # 30 samples in partitions of 8, at each point
     pd.testing.assert_frame_equal(rm.read_results(tmp_path / "s.ds"), shared, check_exact=True)
+    # the deployment trigger sets where the trajectory stops: its points do not group
+    deploy = rm.Study.from_dict(
+        {"study": {"n": 2}, "design": {"alt": {"key": "deployment.altitude_m", "values": [4572.0, 6000.0]}}}
+    )
+    assert study_run.sharing_groups(deploy.run_specs()) == [[0], [1]]
     # the 6-DOF model integrates its trajectory with the attitude: nothing to share
     six = rm.Study.from_dict(
         {"study": {"n": 2, "model": "6dof"}, "design": {"roll": {"key": "aero.roll_device", "values": [False, True]}}}

@@ -281,7 +281,7 @@ def same_trajectory(a, b) -> bool:
     """Whether vehicles ``a`` and ``b`` fly the same point-mass trajectory for the same
     sample: their configurations are equal but for what the attitude motion alone reads
     (the c.g., the inertia, C_lp and C_nr, the side force, the fairing and the roll device,
-    the initial attitude and rates, the parachute, the deployment and the steps). The
+    the initial attitude and rates, the parachute and the attitude's step). The
     core's rule; :func:`run_core_batches` shares their trajectories."""
     return bool(_core.same_trajectory(a.core, b.core))
 

@@ -15,8 +15,7 @@
 //! Several vehicles can share them too: vehicles whose configurations differ only in what
 //! the attitude motion alone reads ([`same_trajectory`]: the c.g., the inertia, the roll
 //! and yaw damping, the side force, the fairing and the roll device, the initial attitude
-//! and rates, the parachute, the deployment and the steps, the last two through
-//! [`TrajectoryParams`]) fly the same trajectory for the same inputs, so a study's points
+//! and rates, the parachute and the attitude's steps) fly the same trajectory for the same inputs, so a study's points
 //! that differ in those (docs/studies.md) integrate each sample's trajectory once
 //! (`batch::run_batches`).
 
@@ -35,7 +34,8 @@ use std::collections::HashMap;
 /// deg (the crossflow, cylinder and eta tables, the drag crisis and eta fade bands, a user
 /// coefficient table), the entry and a trajectory file; the rest of what it depends on (the
 /// step, the atmosphere's evaluation, the stop altitude that the deployment sets) is in
-/// the parameters, which a lookup compares whole. Conservative: a field not known to be
+/// the parameters, which a lookup compares whole; the deployment must be equal too, since
+/// its trigger sets where the trajectory stops. Conservative: a field not known to be
 /// attitude-only must be equal (a NaN never is).
 pub fn same_trajectory(a: &Vehicle, b: &Vehicle) -> bool {
     with_attitude_of(&b.config, &a.config) == a.config
@@ -45,8 +45,8 @@ pub fn same_trajectory(a: &Vehicle, b: &Vehicle) -> bool {
 /// the moments and products of inertia (not the mass), the c.g., the roll and yaw damping
 /// derivatives, the side-force table and fade band, the fairing's and the roll device's
 /// tables, whether the roll device is installed, the axial-force tables (C_D is k_D C_N(90),
-/// no axial force), the initial attitude and rates, the parachute, the deployment and the
-/// integration steps (the last two enter the trajectory through its parameters).
+/// no axial force), the initial attitude and rates, the parachute and the integration
+/// steps (the trajectory's own step enters through its parameters).
 fn with_attitude_of(c: &VehicleConfig, like: &VehicleConfig) -> VehicleConfig {
     let mut m = c.clone();
     m.name.clone_from(&like.name);
@@ -67,7 +67,6 @@ fn with_attitude_of(c: &VehicleConfig, like: &VehicleConfig) -> VehicleConfig {
     a.axial_force_base_table = l.axial_force_base_table.clone();
     m.initial = like.initial.clone();
     m.parachute = like.parachute.clone();
-    m.deployment = like.deployment.clone();
     m.integration = like.integration.clone();
     m
 }
@@ -250,7 +249,7 @@ mod tests {
         let p = params(&a, 1.01, -81.0);
         let own = bits(&Trajectory::integrate(&a, &p).unwrap());
         type Change = fn(&mut VehicleConfig);
-        let changes: [(&str, Change); 15] = [
+        let changes: [(&str, Change); 14] = [
             ("name", |c| c.name = "another".into()),
             ("ix", |c| c.mass.ix_kg_m2 *= 1.3),
             ("iy", |c| c.mass.iy_kg_m2 *= 0.8),
@@ -273,12 +272,6 @@ mod tests {
                 c.initial.p_dps = 200.0;
                 c.initial.theta_deg = 5.0;
             }),
-            ("deployment", |c| {
-                c.deployment = Some(DeploymentConfig {
-                    altitude_m: Some(6000.0),
-                    ..Default::default()
-                })
-            }),
             ("steps", |c| {
                 c.integration = Some(IntegrationConfig {
                     dt_s: Some(0.01),
@@ -296,11 +289,15 @@ mod tests {
 
     #[test]
     fn vehicles_that_differ_in_what_the_trajectory_reads_do_not_share() {
+        // the parameters a vehicle's sample gives: its entry, and the stop its trigger sets
+        let params_of = |v: &Vehicle| TrajectoryParams {
+            stop_altitude_m: v.deployment.trajectory_stop_altitude_m(),
+            ..params(v, 1.0, -80.0)
+        };
         let a = Vehicle::paper();
-        let p = params(&a, 1.0, -80.0);
-        let own = bits(&Trajectory::integrate(&a, &p).unwrap());
+        let own = bits(&Trajectory::integrate(&a, &params_of(&a)).unwrap());
         type Change = fn(&mut VehicleConfig);
-        let changes: [(&str, Change); 5] = [
+        let changes: [(&str, Change); 6] = [
             ("mass", |c| c.mass.mass_kg *= 1.1),
             ("geometry", |c| {
                 if let Some(crate::geometry::SegmentConfig::Cylinder { length_m, .. }) = c.geometry.segments.last_mut()
@@ -313,12 +310,19 @@ mod tests {
                 c.aero.crossflow_drag_table = TableSource::inline(vec![0.0, 10.0], vec![1.1, 1.1])
             }),
             ("drag crisis fade", |c| c.aero.drag_crisis_fade_mach = [0.3, 0.5]),
+            // the trigger sets where the trajectory stops
+            ("deployment", |c| {
+                c.deployment = Some(DeploymentConfig {
+                    altitude_m: Some(6000.0),
+                    ..Default::default()
+                })
+            }),
         ];
         for (what, change) in changes {
             let b = changed(change);
             assert!(!same_trajectory(&a, &b) && !same_trajectory(&b, &a), "{what}");
-            // and each of them does change the trajectory (with the parameters b gives, the
-            // entry's among them): none is refused for nothing
+            // and each of them does change the trajectory (with the parameters b gives):
+            // none is refused for nothing
             assert!(
                 bits(&Trajectory::integrate(&b, &params(&b, 1.0, -80.0)).unwrap()) != own,
                 "{what}"
