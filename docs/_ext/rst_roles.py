@@ -59,10 +59,16 @@ def _exists(package: griffe.Module, path: str) -> bool:
         return True
     if not path.startswith(_PACKAGE + "."):
         return False
+    if _members(package, path):
+        return True
+    # rm.X, a name the package resolves on first use (which may shadow a module of that name)
     first, _, rest = path[len(_PACKAGE) + 1 :].partition(".")
     lazy = _lazy()
-    if first in lazy:  # rm.X, a name the package resolves on first use
-        path = lazy[first] + ("." + rest if rest else "")
+    return first in lazy and _members(package, lazy[first] + ("." + rest if rest else ""))
+
+
+def _members(package: griffe.Module, path: str) -> bool:
+    """Whether griffe finds ``path`` (``reentry_mc.a.b``) member by member from the package."""
     obj: griffe.Object | griffe.Alias = package
     for part in path[len(_PACKAGE) + 1 :].split("."):
         try:

@@ -202,18 +202,18 @@ class LocalExecutor:
         self.group_trajectories = 0
 
     def chunks(
-        self, tasks: Iterable[Task], *, meanwhile: Callable[[], None] | None = None
+        self, tasks: Iterable[Task | TaskGroup], *, meanwhile: Callable[[], None] | None = None
     ) -> Generator[Chunk, None, None]:
-        """The chunks of ``tasks``, in their order. ``meanwhile`` is called once while the
+        """The chunks of ``tasks``, in their order (a group's, one per task of it, in its
+        order). ``meanwhile`` is called once while the
         core runs the first task (the caller's own set-up overlaps it). Close the iterator
         (or let it finish) to release the worker: use ``contextlib.closing``."""
         with _CoreWorker() as pool:
 
-            def submit(task: Task | TaskGroup):
+            def submit(task: Task | TaskGroup) -> tuple[Task | TaskGroup, Any, Any]:
                 if isinstance(task, TaskGroup):
-                    inputs = [t.run.sample(t.start, t.stop) for t in task.tasks]
-                    fut = pool.submit(self._run_group, task, inputs)
-                    return task, inputs, fut
+                    group_inputs = [t.run.sample(t.start, t.stop) for t in task.tasks]
+                    return task, group_inputs, pool.submit(self._run_group, task, group_inputs)
                 inputs = task.run.sample(task.start, task.stop)
                 r = task.run
                 fut = pool.submit(
