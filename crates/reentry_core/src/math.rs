@@ -178,24 +178,26 @@ pub fn erfc(x: f64) -> f64 {
     libm::erfc(x)
 }
 
+/// The distance in ulps between a and b (for the crate's tests: the representable doubles
+/// between them, across zero too).
+#[cfg(test)]
+pub(crate) fn ulps(a: f64, b: f64) -> u64 {
+    let key = |x: f64| {
+        let i = x.to_bits() as i64;
+        if i < 0 {
+            i64::MIN - i
+        } else {
+            i
+        }
+    };
+    key(a).abs_diff(key(b))
+}
+
 #[cfg(test)]
 // the C library's functions are the independent reference here
 #[allow(clippy::disallowed_methods)]
 mod tests {
     use super::*;
-
-    /// The distance in ulps between a and b.
-    fn ulps(a: f64, b: f64) -> u64 {
-        let key = |x: f64| {
-            let i = x.to_bits() as i64;
-            if i < 0 {
-                i64::MIN - i
-            } else {
-                i
-            }
-        };
-        key(a).abs_diff(key(b))
-    }
 
     /// A reproducible stream of uniforms in [0, 1) (xorshift64).
     fn uniforms() -> impl FnMut() -> f64 {

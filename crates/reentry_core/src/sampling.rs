@@ -439,19 +439,7 @@ pub fn cg_offset_polar(dy_m: f64, dz_m: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The distance in ulps between a and b.
-    fn ulps(a: f64, b: f64) -> u64 {
-        let key = |x: f64| {
-            let i = x.to_bits() as i64;
-            if i < 0 {
-                i64::MIN - i
-            } else {
-                i
-            }
-        };
-        key(a).abs_diff(key(b))
-    }
+    use crate::math::ulps;
 
     /// The sum of the coefficients' leading digits as AS 241 prints them (each
     /// coefficient as m 10^e with 1 <= m < 10; the 1 of each denominator left out).

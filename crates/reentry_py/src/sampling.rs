@@ -59,6 +59,21 @@ pub fn truncated_normal_quantile<'py>(py: Python<'py>, q: &Bound<'py, PyAny>, a:
     map(py, "q", q, |x| sampling::truncated_normal_quantile(x, a, b))
 }
 
+/// `f` applied to each pair of elements of the float64 arrays `x` and `y` of the same
+/// length (arguments named by `names`), its two results as two arrays.
+fn map2<'py>(
+    py: Python<'py>,
+    names: [&str; 2],
+    x: &Bound<'py, PyAny>,
+    y: &Bound<'py, PyAny>,
+    f: impl Fn(f64, f64) -> (f64, f64),
+) -> PyResult<(Array<'py>, Array<'py>)> {
+    let (x, y) = (f64_vec(names[0], x)?, f64_vec(names[1], y)?);
+    same_length(&[(names[0], x.len()), (names[1], y.len())])?;
+    let (a, b): (Vec<f64>, Vec<f64>) = x.iter().zip(&y).map(|(&x, &y)| f(x, y)).unzip();
+    Ok((a.into_pyarray(py), b.into_pyarray(py)))
+}
+
 /// (cg_dy_m, cg_dz_m) of the c.g. offsets `offset_m` at the angles `angle_deg`.
 #[pyfunction]
 pub fn cg_offset_components<'py>(
@@ -66,14 +81,13 @@ pub fn cg_offset_components<'py>(
     offset_m: &Bound<'py, PyAny>,
     angle_deg: &Bound<'py, PyAny>,
 ) -> PyResult<(Array<'py>, Array<'py>)> {
-    let (r, a) = (f64_vec("offset_m", offset_m)?, f64_vec("angle_deg", angle_deg)?);
-    same_length(&[("offset_m", r.len()), ("angle_deg", a.len())])?;
-    let (dy, dz): (Vec<f64>, Vec<f64>) = r
-        .iter()
-        .zip(&a)
-        .map(|(&r, &a)| sampling::cg_offset_components(r, a))
-        .unzip();
-    Ok((dy.into_pyarray(py), dz.into_pyarray(py)))
+    map2(
+        py,
+        ["offset_m", "angle_deg"],
+        offset_m,
+        angle_deg,
+        sampling::cg_offset_components,
+    )
 }
 
 /// (offset_m, angle_deg) of the c.g. offsets with components `dy_m`, `dz_m`.
@@ -83,10 +97,7 @@ pub fn cg_offset_polar<'py>(
     dy_m: &Bound<'py, PyAny>,
     dz_m: &Bound<'py, PyAny>,
 ) -> PyResult<(Array<'py>, Array<'py>)> {
-    let (y, z) = (f64_vec("dy_m", dy_m)?, f64_vec("dz_m", dz_m)?);
-    same_length(&[("dy_m", y.len()), ("dz_m", z.len())])?;
-    let (r, a): (Vec<f64>, Vec<f64>) = y.iter().zip(&z).map(|(&y, &z)| sampling::cg_offset_polar(y, z)).unzip();
-    Ok((r.into_pyarray(py), a.into_pyarray(py)))
+    map2(py, ["dy_m", "dz_m"], dy_m, dz_m, sampling::cg_offset_polar)
 }
 
 /// The build of the core: {"target": the Rust target triple, "rustc": the compiler's version}.
