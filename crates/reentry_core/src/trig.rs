@@ -307,23 +307,8 @@ pub fn atan2(y: f64, x: f64) -> f64 {
 #[allow(clippy::disallowed_methods)]
 mod tests {
     use super::*;
+    use crate::math::ulps;
     use std::f64::consts::{FRAC_PI_2, PI};
-
-    /// The distance in ulps between a and b (of the same sign or zero).
-    fn ulps(a: f64, b: f64) -> u64 {
-        if a == b {
-            return 0;
-        }
-        let key = |x: f64| {
-            let i = x.to_bits() as i64;
-            if i < 0 {
-                i64::MIN - i
-            } else {
-                i
-            }
-        };
-        key(a).abs_diff(key(b))
-    }
 
     #[test]
     #[allow(clippy::excessive_precision, clippy::approx_constant)]
