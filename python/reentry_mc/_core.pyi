@@ -35,6 +35,8 @@ __all__ = [
     "scheme_names",
     "nominal_sample",
     "run_batch",
+    "run_batches",
+    "same_trajectory",
     "time_stages",
     "inverse_cdf",
     "normal_quantile",
