@@ -210,6 +210,19 @@ def test_dataset_is_one_table_for_pandas_and_pyarrow_and_holds_the_study(tiny):
         rows = point_block(run, 10, 30).reset_index(drop=True)
         want = back[(back.design_point == p.design_point) & (back.epistemic_point == p.epistemic_point)]
         pd.testing.assert_frame_equal(rows, want.iloc[10:30].reset_index(drop=True), check_exact=True)
+    # a Dask task of a sharing group: the same block of two points in one call, each point's partition
+    from reentry_mc.results import metadata_json
+    from reentry_mc.study_run import write_points_block
+
+    pts = (study.points[0], study.points[-1])
+    metas = [metadata_json(point_run_metadata(meta, p.design_point, p.epistemic_point)) for p in pts]
+    os.makedirs(d / "task", exist_ok=True)
+    r = write_points_block(metas, str(d / "task"), 10, 30)
+    assert r["samples"] == 40 and len(r["paths"]) == 2
+    for p, path in zip(pts, r["paths"], strict=True):
+        want = back[(back.design_point == p.design_point) & (back.epistemic_point == p.epistemic_point)]
+        got = pd.read_parquet(path).reset_index(drop=True)
+        pd.testing.assert_frame_equal(got, want.iloc[10:30].reset_index(drop=True), check_exact=True)
 
 
 # ====================================================================== p-box and quantiles

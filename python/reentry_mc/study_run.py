@@ -18,8 +18,8 @@ force, the initial attitude, or their dispersions' parameters) fly each sample o
 point-mass trajectory: a local run groups them (:func:`sharing_groups`) and runs a group's
 chunks over the same samples in one call into the core, which integrates each sample's
 trajectory once for the whole group (:class:`reentry_mc.executors.TaskGroup`); the rows are
-those of the points run one by one, bit for bit. On Dask each block of a point is a task of
-its own and integrates its own trajectories.
+those of the points run one by one, bit for bit. On Dask a task is the same block of every
+point of a group (:func:`write_points_block`), which shares them the same way.
 
 The output is one dataset folder (:func:`reentry_mc.results.write_study_partition`): a
 parquet partition per block of each point, ``part-d<design>-e<epistemic>-<start>.parquet``,
@@ -38,7 +38,7 @@ import contextlib
 import json
 import os
 import shutil
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -79,6 +79,7 @@ __all__ = [
     "study_metadata",
     "point_run_metadata",
     "write_point_block",
+    "write_points_block",
     "PARTITION_ROWS",
     "DEFAULT_BLOCK",
     "MAX_SHARING_GROUP",
@@ -276,18 +277,35 @@ def point_block(point_meta: Mapping[str, Any], start: int, stop: int, *, threads
 
 
 def write_point_block(point_meta_json: str, out_dir: str, start: int, stop: int) -> dict[str, Any]:
-    """One Dask task: the rows of one point's block (:func:`point_block`, one thread) written
-    as its partition of the dataset folder ``out_dir``; a small summary back."""
-    meta = json.loads(point_meta_json)
-    frame = point_block(meta, start, stop, threads=1)
-    sp = meta["study_point"]
-    path = write_study_partition(out_dir, sp["design_point"], sp["epistemic_point"], start, frame, point_meta_json)
+    """The rows of one point's block (:func:`point_block`, one thread) written as its
+    partition of the dataset folder ``out_dir`` (:func:`write_points_block` of the point
+    alone); a small summary back."""
+    r = write_points_block([point_meta_json], out_dir, start, stop)
+    return {"point": r["points"][0], "start": start, "stop": stop, "ok": r["ok"], "path": r["paths"][0]}
+
+
+def write_points_block(point_meta_jsons: Sequence[str], out_dir: str, start: int, stop: int) -> dict[str, Any]:
+    """One Dask task of a sharing group (:func:`sharing_groups`): the rows of the same
+    block of each of its points, run in one call into the core (one thread; each sample's
+    trajectory integrated once for the group, :class:`reentry_mc.executors.TaskGroup`) and
+    written as each point's partition of ``out_dir``; the rows are those of
+    :func:`write_point_block` on each point, bit for bit. A small summary back."""
+    metas = [json.loads(m) for m in point_meta_jsons]
+    tasks = tuple(Task(point_run(m), start, stop) for m in metas)
+    item = tasks[0] if len(tasks) == 1 else TaskGroup(tasks)
+    paths, ok = [], 0
+    for meta, meta_json, chunk in zip(metas, point_meta_jsons, LocalExecutor(threads=1).chunks([item]), strict=True):
+        sp = meta["study_point"]
+        frame = _with_point(chunk.frame, sp["design_point"], sp["epistemic_point"])
+        paths.append(write_study_partition(out_dir, sp["design_point"], sp["epistemic_point"], start, frame, meta_json))
+        ok += int((frame["status"] == "ok").sum())
     return {
-        "point": sp["index"],
+        "points": [m["study_point"]["index"] for m in metas],
         "start": start,
         "stop": stop,
-        "ok": int((frame["status"] == "ok").sum()),
-        "path": path,
+        "samples": len(metas) * (stop - start),
+        "ok": ok,
+        "paths": paths,
     }
 
 
@@ -471,14 +489,16 @@ def _run_distributed(st: Study, client, out: str, block_size: int, *, force: boo
     nominals = {p.index: st.run_spec(p).nominal() for p in st.points}
     write_common_metadata(out, metadata_json(study_metadata(st, nominals)))
     ident = st.identity()
+    # a task per block of each sharing group (the same block of its points, one call into
+    # the core), named by the group's first point
     calls = []
-    for p in st.points:
-        meta_json = metadata_json(point_metadata(st, p, nominals[p.index]))
+    for g in sharing_groups(st.run_specs()):
+        metas = [metadata_json(point_metadata(st, st.points[i], nominals[st.points[i].index])) for i in g]
         for a, b in _blocks(st.n, block_size):
-            calls.append((f"reentry-mc-study-{ident}-{p.index}-{a}", write_point_block, (meta_json, out, a, b)))
+            calls.append((f"reentry-mc-study-{ident}-{g[0]}-{a}", write_points_block, (metas, out, a, b)))
     with Progress(progress, len(st.points) * st.n, "reentry-mc study (dask)") as bar:
         for r in DaskExecutor(client).blocks(calls):
-            bar.update(r["stop"] - r["start"])
+            bar.update(r["samples"])
     for name in os.listdir(out):  # leftovers of a killed worker's interrupted writes
         if name.startswith(PARTIAL_PREFIX):
             os.remove(os.path.join(out, name))
