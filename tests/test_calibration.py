@@ -287,6 +287,55 @@ def test_calibrate_and_verify_with_the_posterior(study, cli, tmp_path):
     assert (pb["lower"] <= pb["credible_lower"] + 1e-15).all() and (pb["credible_upper"] <= pb["upper"] + 1e-15).all()
 
 
+def test_the_study_report_shows_what_past_flights_say(study, cli, tmp_path):
+    import re
+
+    d, df, _, pool = study
+    fl = flights_of(pool, 0, 3, np.random.default_rng(11))
+    fl.to_csv(tmp_path / "flights.csv", index=False)
+    post_path = tmp_path / "posterior.parquet"
+    assert cli("calibrate", d / "study.ds", "--flights", tmp_path / "flights.csv", "-o", post_path).returncode == 0
+    limits = tmp_path / "limits.toml"
+    limits.write_text("[requirement]\ncoverage = 0.99\nconfidence = 0.9\n[limits]\nr_deploy_dps = { max = 120 }\n")
+    html_path = tmp_path / "study.html"
+    r = cli("report", d / "study.ds", "-o", html_path, "--limits", limits, "--posterior", post_path)
+    assert r.returncode == 0, r.stderr
+    page = html_path.read_text()
+    assert 'id="calibration"' in page and "What past flights say" in page
+    # each design point's posterior P(PASS): the posterior weight of its passing epistemic points
+    post = rm.read_posterior(post_path)
+    w = post.set_index("epistemic_point")["posterior"]
+    pts = rm.verify(df, limits).points
+    table = page[page.index("id='posterior-verdict'") :]
+    table = table[: table.index("</table>")]
+    for dp, g in pts.groupby("design_point"):
+        p_pass = float(w.loc[g[g["verdict"] == "PASS"]["epistemic_point"]].sum())
+        row = re.search(rf"<th scope='row'>d{dp}:.*?</tr>", table).group(0)
+        assert f"<td>{p_pass:.3f}</td>" in row
+    # the parameters' posteriors and every point's weight, as the posterior file holds them
+    sf = post.attrs["parameters"]["side_force"]["probabilities"]
+    assert all(f"{k} {v:.3f}" in page for k, v in sf.items())
+    weights = page[page.index("id='posterior-weights'") :]
+    for e, x in w.items():
+        assert re.search(rf"<th scope='row'>e{e}</th>.*?<td>{x:.3f}</td>", weights)
+    assert page.count("data:image/png;base64,") == 4  # trade, p-box, drivers, the posterior p-box
+    assert 'id="posterior-line"' in page  # a line in the verdict box
+    # without limits: the section, no posterior verdict
+    r = cli("report", d / "study.ds", "-o", tmp_path / "plain.html", "--posterior", post_path)
+    assert r.returncode == 0 and "posterior-verdict" not in (tmp_path / "plain.html").read_text()
+    assert 'id="calibration"' in (tmp_path / "plain.html").read_text()
+    # the posterior is an input: never written over
+    r = cli("report", d / "study.ds", "-o", post_path, "--posterior", post_path, "--force")
+    assert r.returncode == 2 and "inputs" in r.stderr
+    assert rm.read_posterior(post_path).attrs["n_flights"] == 3
+    # a run's results file has no epistemic points to weigh
+    run = tmp_path / "run.parquet"
+    rm.run_dispersions(n=4, seed=1, out=run, progress=False)
+    r = cli("report", run, "-o", tmp_path / "run.html", "--posterior", post_path)
+    assert r.returncode == 2 and "invalid --posterior" in r.stderr and "a study's dataset" in r.stderr
+    assert not (tmp_path / "run.html").exists()
+
+
 def write(path, text):
     path.write_text(text)
     return path

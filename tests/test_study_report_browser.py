@@ -69,3 +69,42 @@ def test_first_screen_shows_the_study_verdict_table(browser, page):  # noqa: F81
     )
     assert 0 < bottom <= HEIGHT
     _screenshot(browser, d / "study.png")
+
+
+def test_the_calibration_section_renders_and_the_verdict_stays_on_the_first_screen(browser, page, tmp_path):  # noqa: F811
+    import warnings
+
+    import numpy as np
+    import pandas as pd
+
+    from reentry_mc.flights import FlightWarning
+
+    d, _ = page
+    df = rm.read_results(d / "study.ds")
+    rows = df[(df.design_point == 0) & (df.epistemic_point == 0) & df.status.eq("ok")].head(2)
+    flights = pd.DataFrame(
+        {
+            "flight": ["a", "b"],
+            "transverse_dps": np.hypot(rows["q_deploy_dps"], rows["r_deploy_dps"]).to_numpy(),
+            "transverse_sigma_dps": 1.0,
+        }
+    )
+    flights.to_csv(tmp_path / "flights.csv", index=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FlightWarning)
+        rm.calibrate(d / "study.ds", tmp_path / "flights.csv", out=tmp_path / "posterior.parquet")
+    limits = d / "limits.toml"
+    build_study_report(
+        d / "study.ds", tmp_path / "cal.html", limits=limits, n_boot=200, posterior=tmp_path / "posterior.parquet"
+    )
+    got = check_page(browser, tmp_path / "cal.html")
+    assert got["problems"] == []
+    assert len(got["images"]) == 5  # and the posterior p-box
+    assert "After 2 past flight(s): posterior probability of PASS" in got["box"]["text"]
+    section = browser.execute_script(
+        "const s = document.getElementById('calibration'); s.scrollIntoView();"
+        "const t = document.getElementById('posterior-verdict').getBoundingClientRect();"
+        "return [s.innerText, t.height];"
+    )
+    assert section[0] == "What past flights say" and section[1] > 0
+    _screenshot(browser, tmp_path / "calibration.png")

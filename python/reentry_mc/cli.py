@@ -908,6 +908,7 @@ def _cmd_report(a) -> int:
             thresholds=_parse_thresholds(a.thresholds),
             flight=a.flight,
             deploy_time_s=a.deploy_time,
+            posterior=a.posterior,
         )
     _show_warnings(caught)
     verdict = "" if out["verdict"] is None else f"; verdict: {out['verdict']}"
@@ -1340,6 +1341,7 @@ def build_parser() -> argparse.ArgumentParser:
             "reentry-mc report runs.parquet -o report.html",
             "reentry-mc report runs.parquet -o report.html --limits limits.toml",
             "reentry-mc report runs.parquet -o report.html --thresholds 30,60,90 --table envelope.csv --force",
+            "reentry-mc report study.ds -o study.html --limits limits.toml --posterior posterior.parquet",
         ],
     )
     s.add_argument("results", help="results parquet file (or dataset folder)")
@@ -1363,6 +1365,14 @@ def build_parser() -> argparse.ArgumentParser:
         "'Flight against prediction'",
     )
     s.add_argument("--deploy-time", type=float, default=None, metavar="T", help=_DEPLOY_TIME_HELP)
+    s.add_argument(
+        "--posterior",
+        metavar="PARQUET",
+        default=None,
+        help="a study's posterior (reentry-mc calibrate): adds the section 'What past flights say' (each design "
+        "point's posterior probability of PASS with --limits, the parameters' posteriors, the flown point's p-box "
+        "before and after)",
+    )
     s.add_argument("--force", action="store_true", help=force_help)
     s.set_defaults(func=_cmd_report)
 

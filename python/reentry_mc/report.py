@@ -422,6 +422,7 @@ def build_report(
     thresholds=None,
     flight=None,
     deploy_time_s=None,
+    posterior=None,
 ) -> dict:
     """Write one self-contained HTML report of a Monte Carlo results file.
 
@@ -458,6 +459,10 @@ def build_report(
     flight, deploy_time_s : path or DataFrame, float, optional
         A flight file (:mod:`reentry_mc.flights`) and its deployment time: the report gains
         the section "Flight against prediction" (:func:`reentry_mc.compare`, docs/flights.md).
+    posterior : path, optional
+        For a study's dataset only: a posterior file of the study (``reentry-mc
+        calibrate``), which adds the section "What past flights say"
+        (:func:`reentry_mc.study_report.build_study_report`).
 
     Returns
     -------
@@ -533,7 +538,13 @@ def build_report(
                     "a study",
                     "a run's results file (compare a flight, or choose thresholds, on one point's run)",
                 )
-            return build_study_report(results_path, out_html, limits=limits, force=force)
+            return build_study_report(results_path, out_html, limits=limits, force=force, posterior=posterior)
+    if posterior is not None:
+        raise invalid(
+            "posterior",
+            os.fspath(posterior),
+            "a study's dataset to report on (a posterior weighs a study's epistemic points, not one run's samples)",
+        )
     hist_path = results_path.rstrip("/\\") + ".histories"
     rep_path = replays_path(results_path)
     lim = None if limits is None else as_limits(limits)  # ConfigError for a bad limits file, before anything

@@ -9,7 +9,9 @@ existing file without ``force``, never over an input). ``reentry-mc report`` (an
 The page: first the verdict table (design points x epistemic points, PASS / FAIL, each
 design point's robust verdict) with a limits file, else the P99 of |r| at every point;
 then the trade plots (the quantile and its tolerance bound of each limited quantity
-against each design axis), the p-boxes, what drives the epistemic spread, the paired
+against each design axis), the p-boxes, what drives the epistemic spread, with a posterior
+file what past flights say (the calibration: each design point's posterior probability of
+PASS, the parameters' posteriors, the flown point's p-box before and after), the paired
 differences between design points, every point's numbers and the study's definition.
 """
 
@@ -307,8 +309,87 @@ def _axes_html(st: dict) -> str:
     )
 
 
+def _calibration_html(post: pd.DataFrame, st: dict, pv: pd.DataFrame | None, figure: str) -> str:
+    """The section "What past flights say": the calibration of a posterior file
+    (:func:`reentry_mc.posterior.read_posterior`), each design point's posterior probability
+    of PASS (``pv``: :func:`reentry_mc.stats.calibration.posterior_verdict`, None without
+    limits), the parameters' posteriors, the weight of every epistemic point and the flown
+    design point's p-box before and after (``figure``, an ``<img>``)."""
+    m = post.attrs
+    level = 100 * float(m["level"])
+    E = len(st["epistemic_points"])
+    flights = ", ".join(str(f["flight"]) for f in m.get("flights", []))
+    cred = m.get("credible_set", [])
+    head = (
+        f"<p>{int(m['n_flights'])} past flight(s) ({_esc(flights)}) of design point d{int(m['design_point'])} "
+        f"({_esc(m.get('design'))}), observed: {_esc(', '.join(m['quantities']))} at deployment, weigh the {E} epistemic "
+        f"points (posterior file <code>{_esc(os.path.basename(str(m.get('path', ''))))}</code>; a kernel density likelihood "
+        "per point with each flight's measurement uncertainty, the flights independent, the prior uniform over the points: "
+        f"docs/flights.md). Effective number of points {float(m['effective_points']):.3g} of {E} (1 / sum w<sup>2</sup>); "
+        f"the {level:g} % credible set holds {len(cred)} point(s) ({_esc(', '.join('e' + str(e) for e in cred))}).</p>"
+    )
+    warn = "".join(f'<p class="note">{_esc(w)}</p>' for w in m.get("warnings", []))
+    verdict = ""
+    if pv is not None:
+        rows = "".join(
+            f"<tr><th scope='row'>d{r.design_point}: {_esc(r.design)}</th>"
+            f'<td><span class="badge {_cls(r.robust)}">{_esc(r.robust)}</span></td>'
+            f"<td>{r.p_pass:.3f}</td><td>{r.p_fail:.3f}</td><td>{r.p_not_enough:.3f}</td></tr>"
+            for r in pv.itertuples()
+        )
+        verdict = (
+            "<table id='posterior-verdict'><thead><tr><th>design point</th><th>robust verdict</th>"
+            "<th>posterior P(PASS)</th><th>P(FAIL)</th><th>P(NOT ENOUGH)</th></tr></thead><tbody>"
+            + rows
+            + "</tbody></table><p class='ci'>The posterior weight of the epistemic points where the design point passes "
+            "every limit (the weights come from the flown design point; the same unknowns at every design point). The robust "
+            "verdict stays the one over every point; the posterior says how much of what the flights leave possible it "
+            "covers.</p>"
+        )
+    params = []
+    for name, q in m.get("parameters", {}).items():
+        if q["kind"] == "interval":
+            lo, hi = q["credible_interval"]
+            post_txt = f"mean {q['mean']:.4g}, sd {q['sd']:.3g}; {level:g} % credible interval {lo:.4g} to {hi:.4g}"
+            prior_txt = f"uniform {q['min']:.4g} to {q['max']:.4g} (the study's points: mean {q['prior_mean']:.4g}, sd {q['prior_sd']:.3g})"
+        else:
+            post_txt = ", ".join(f"{_esc(k)} {v:.3f}" for k, v in q["probabilities"].items())
+            prior_txt = ", ".join(f"{_esc(k)} {v:.3g}" for k, v in q["prior"].items())
+        params.append(
+            f"<tr><th scope='row'>{_esc(name)}</th><td style='text-align:left'>{post_txt}</td>"
+            f"<td style='text-align:left'>{prior_txt}</td></tr>"
+        )
+    params_html = (
+        "<table id='posterior-parameters'><thead><tr><th>epistemic parameter</th><th>posterior</th><th>prior</th></tr>"
+        "</thead><tbody>" + "".join(params) + "</tbody></table>"
+    )
+    axes = [a["name"] for a in st["epistemic_axes"]]
+    weights = "".join(
+        f"<tr><th scope='row'>e{int(r['epistemic_point'])}</th>"
+        + "".join(f"<td>{_esc(_label(r[a]))}</td>" for a in axes if a in r)
+        + f"<td>{r['log_likelihood']:.2f}</td><td>{r['posterior']:.3f}</td>"
+        f"<td>{'yes' if r['in_credible_set'] else ''}</td></tr>"
+        for r in post.sort_values("epistemic_point").to_dict("records")
+    )
+    weights_html = (
+        "<details><summary>The weight of every epistemic point</summary><div class='wide'><table id='posterior-weights'>"
+        "<thead><tr><th>point</th>"
+        + "".join(f"<th>{_esc(a)}</th>" for a in axes if a in post.columns)
+        + f"<th>log-likelihood</th><th>posterior</th><th>in the {level:g} % set</th></tr></thead><tbody>"
+        + weights
+        + "</tbody></table></div></details>"
+    )
+    return head + warn + verdict + params_html + figure + weights_html
+
+
 def build_study_report(
-    results_path, out_html, *, limits=None, force: bool = False, n_boot: int = DEFAULT_BOOTSTRAP
+    results_path,
+    out_html,
+    *,
+    limits=None,
+    force: bool = False,
+    n_boot: int = DEFAULT_BOOTSTRAP,
+    posterior=None,
 ) -> dict:
     """Write the HTML report of a study's dataset.
 
@@ -325,6 +406,11 @@ def build_study_report(
         Replace an existing ``out_html`` (never an input).
     n_boot : int
         Bootstrap resamples of the paired differences.
+    posterior : path, optional
+        A posterior file of this study (``reentry-mc calibrate``): adds the section "What
+        past flights say" (each design point's posterior probability of PASS with limits,
+        the epistemic parameters' posteriors, the flown design point's p-box before and
+        after, every point's weight) and a line under the verdict.
 
     Returns
     -------
@@ -332,7 +418,8 @@ def build_study_report(
         ``html``, ``n_points``, ``shape`` (design points, epistemic points), ``n`` (samples
         per point), ``verdict`` (the study's: ROBUST PASS / FAIL / NOT ENOUGH SAMPLES, None
         without limits), ``verification`` (the :class:`~reentry_mc.stats.study.StudyVerdict`),
-        ``quantiles`` (per view), ``differences``, ``figures``.
+        ``quantiles`` (per view), ``differences``, ``figures``, ``posterior_verdict``
+        (with ``posterior`` and limits, else None).
     """
     from . import __version__
     from .errors import ResultsFileError
@@ -342,8 +429,15 @@ def build_study_report(
 
     results_path = os.fspath(results_path)
     lim = None if limits is None else as_limits(limits)
+    post = None
+    if posterior is not None:
+        from .posterior import read_posterior
+
+        post = read_posterior(posterior)
     check_outputs(
-        [Output(out_html, "out_html")], force=force, inputs=[results_path, None if lim is None else lim.source]
+        [Output(out_html, "out_html")],
+        force=force,
+        inputs=[results_path, None if lim is None else lim.source, None if posterior is None else os.fspath(posterior)],
     )
     df = read_results(results_path)
     meta = dict(df.attrs)
@@ -389,6 +483,24 @@ def build_study_report(
     if dfig is not None:
         figures["drivers"] = _png(dfig)
     diff = design_differences(df, HEADLINE_QUANTITY, reference=0, p=cov, coverage=cov, confidence=conf, n_boot=n_boot)
+    calibration_html, pv = "", None
+    if post is not None:
+        from .stats.calibration import posterior_pbox, posterior_verdict
+
+        pv = None if verdict is None else posterior_verdict(verdict, post, st)
+        flown = int(post.attrs["design_point"])
+        v0 = views[0]
+        box = posterior_pbox(df, post, v0["quantity"], design_point=flown, upper=v0["upper"])
+        box.attrs["n"] = int(st["n"])
+        figures["posterior_pbox"] = _png(
+            sp.posterior_pbox(box, st, title=v0["label"], limit=v0["limits"], coverage=cov, upper=v0["upper"])
+        )
+        img = _img(
+            figures["posterior_pbox"],
+            f"{v0['label']} at deployment at the flown design point d{flown}: every epistemic point, the envelopes over "
+            "all of them and over the credible set, the posterior-weighted distribution, the limit",
+        )
+        calibration_html = '<h2 id="calibration">What past flights say</h2>' + _calibration_html(post, st, pv, img)
 
     # ------------------------------------------------------------ HTML
     if verdict is not None and lim is not None:  # a verdict exists only with limits
@@ -418,6 +530,12 @@ def build_study_report(
             "(hover for which). A design point is ROBUST PASS when it passes at every epistemic point. Every point runs on the same "
             "samples (common random numbers).</p>"
         )
+        if pv is not None and post is not None:
+            verdict_html += (
+                f'<p id="posterior-line">After {int(post.attrs["n_flights"])} past flight(s): posterior probability of PASS '
+                + ", ".join(f"d{r.design_point} {r.p_pass:.2f}" for r in pv.itertuples())
+                + ' (<a href="#calibration">what past flights say</a>).</p>'
+            )
     else:
         overall = None
         verdict_html = (
@@ -481,6 +599,7 @@ of the mean quantile over an axis's alternatives; &ldquo;within each alternative
 inside each combination of the alternatives, averaged.</p>
 {drivers_html}
 {_img(figures["drivers"], "Quantile at each epistemic point against each interval axis") if "drivers" in figures else ""}
+{calibration_html}
 <h2 id="differences">Paired differences between design points</h2>
 <p>The change of the {_esc(pname)} of |r| at deployment from design point 0 ({_esc(ref)}) to each other design point, at every
 epistemic point, with its 95 % interval from a paired bootstrap over the sample index ({n_boot} resamples, each applied to both
@@ -507,4 +626,5 @@ independent runs.</p>
         "quantiles": quantiles,
         "differences": diff,
         "figures": list(figures),
+        "posterior_verdict": pv,
     }

@@ -209,6 +209,67 @@ def pbox(
     return fig
 
 
+def posterior_pbox(
+    box: pd.DataFrame,
+    study: Mapping[str, Any],
+    *,
+    title: str,
+    limit: Sequence[float] = (),
+    coverage: float = 0.99,
+    upper: bool = True,
+) -> plt.Figure:
+    """One design point's p-box before and after a calibration (``box``:
+    :func:`reentry_mc.stats.calibration.posterior_pbox`): the empirical distribution of every
+    epistemic point (thin grey), the envelopes over all of them (thin black: the study's
+    p-box), over the credible set only (thick blue) and the posterior-weighted distribution
+    (the prediction for the next flight, orange); the limit(s) and the coverage. An upper
+    limit shows the exceedance 1 - F on a log scale, a lower one F."""
+    fig, ax = plt.subplots(figsize=(7.2, 4.0), constrained_layout=True)
+    x = box["x"].to_numpy()
+
+    def shown(c: str) -> np.ndarray:
+        y = box[c].to_numpy()
+        return 1.0 - y if upper else y
+
+    for c in (c for c in box.columns if c.startswith("F_")):
+        ax.step(x, shown(c), where="post", color="0.7", lw=0.6, alpha=0.7)
+    for lo, hi, color, lw in (("lower", "upper", "k", 1.0), ("credible_lower", "credible_upper", "C0", 2.2)):
+        ax.step(x, shown(lo), where="post", color=color, lw=lw)
+        ax.step(x, shown(hi), where="post", color=color, lw=lw)
+    ax.step(x, shown("posterior_cdf"), where="post", color="C1", lw=1.8)
+    ax.axhline(1.0 - coverage, color="0.4", ls=":", lw=1)
+    for lim in limit:
+        ax.axvline(lim, color="crimson", ls="--", lw=1.2)
+    if upper:
+        _log(ax)
+        n = max(1, int(box.attrs.get("n", len(x))))
+        ax.set_ylim(0.5 / n, 1.05)
+    ax.set_xlabel(title)
+    ax.set_ylabel("P(X > x)" if upper else "P(X <= x)")
+    d = int(box.attrs.get("design_point", 0))
+    labels = labels_of(study, "design", d)
+    ax.set_title(f"design point {d}: " + ", ".join(f"{a} = {_text(v)}" for a, v in labels.items()), fontsize=9)
+    ax.grid(alpha=0.3)
+    handles = [
+        plt.Line2D([], [], color="0.7", lw=1),
+        plt.Line2D([], [], color="k", lw=1),
+        plt.Line2D([], [], color="C0", lw=2.2),
+        plt.Line2D([], [], color="C1", lw=1.8),
+        plt.Line2D([], [], color="crimson", ls="--"),
+        plt.Line2D([], [], color="0.4", ls=":"),
+    ]
+    names = [
+        "each epistemic point",
+        "envelopes over all points (the study's p-box)",
+        "envelopes over the credible set",
+        "posterior-weighted (the next flight)",
+        "limit",
+        f"1 - coverage = {1 - coverage:.3g}",
+    ]
+    fig.legend(handles, names, loc="outside right center", fontsize=8)
+    return fig
+
+
 def drivers(quantiles: pd.DataFrame, study: Mapping[str, Any], *, title: str, label: str = "P99") -> plt.Figure | None:
     """The quantile at every point against each interval axis of the epistemic points, one
     colour per combination of alternatives, one line per design point (None without an
