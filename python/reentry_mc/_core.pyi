@@ -37,6 +37,7 @@ __all__ = [
     "run_batch",
     "run_batches",
     "same_trajectory",
+    "trajectory_fingerprint",
     "time_stages",
     "inverse_cdf",
     "normal_quantile",
@@ -170,6 +171,7 @@ def run_batches(
     scheme: str | None = None,
 ) -> tuple[list[tuple[dict[str, np.ndarray | list[str]], list[tuple[int, _F64, _F64]]]], int]: ...
 def same_trajectory(a: CoreVehicle, b: CoreVehicle) -> bool: ...
+def trajectory_fingerprint(vehicle: CoreVehicle) -> str: ...
 def time_stages(
     vehicle: CoreVehicle,
     columns: dict[str, _F64],

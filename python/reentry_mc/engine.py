@@ -35,6 +35,7 @@ __all__ = [
     "run_core_batch",
     "run_core_batches",
     "same_trajectory",
+    "trajectory_fingerprint",
     "time_stages",
     "outcome_frame",
     "outcome_columns",
@@ -284,6 +285,13 @@ def same_trajectory(a, b) -> bool:
     the initial attitude and rates, the parachute and the attitude's step). The
     core's rule; :func:`run_core_batches` shares their trajectories."""
     return bool(_core.same_trajectory(a.core, b.core))
+
+
+def trajectory_fingerprint(vehicle) -> str:
+    """A text that vehicles share when :func:`same_trajectory` holds for them (their
+    configuration with every attitude-only field set alike): grouping many vehicles by it
+    takes linear time."""
+    return str(_core.trajectory_fingerprint(vehicle.core))
 
 
 def run_core_batches(

@@ -32,7 +32,7 @@ import pandas as pd
 
 from . import interrupts
 from .dispersions import BLOCK_SIZE, to_core_columns
-from .engine import outcome_columns, run_core_batch, run_core_batches, same_trajectory
+from .engine import outcome_columns, run_core_batch, run_core_batches, same_trajectory, trajectory_fingerprint
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import results_frame
@@ -47,6 +47,7 @@ __all__ = [
     "history_mask",
     "run_tasks",
     "can_share",
+    "sharing_key",
     "DEFAULT_CHUNK",
     "DEFAULT_HISTORY_EVERY",
 ]
@@ -79,6 +80,16 @@ class TaskGroup:
     whether two runs may be grouped."""
 
     tasks: tuple[Task, ...]
+
+
+def sharing_key(run: RunSpec) -> tuple | None:
+    """What runs that may share their samples' trajectories have in common (None: a run
+    that shares with none): the scheme, the trajectory step and the vehicle's
+    :func:`reentry_mc.engine.trajectory_fingerprint`, for runs of the 7-state model in calm
+    air. Runs with equal keys may form a :class:`TaskGroup`."""
+    if run.model != "7state" or not run.wind.is_calm:
+        return None
+    return (run.scheme, run.trajectory_dt_s, trajectory_fingerprint(run.vehicle))
 
 
 def can_share(a: RunSpec, b: RunSpec) -> bool:

@@ -48,7 +48,7 @@ from .dispersions import BLOCK_SIZE, DispersionSpec
 from .distributed import DaskExecutor
 from .engine import check_scheme
 from .errors import OutputError, invalid
-from .executors import DEFAULT_CHUNK, LocalExecutor, Task, TaskGroup, can_share, chunk_bounds
+from .executors import DEFAULT_CHUNK, LocalExecutor, Task, TaskGroup, chunk_bounds, sharing_key
 from .observers import Progress
 from .results import (
     PARTIAL_PREFIX,
@@ -406,14 +406,20 @@ def run_study(
 
 def sharing_groups(runs: list[RunSpec], max_size: int = MAX_SHARING_GROUP) -> list[list[int]]:
     """The indices of ``runs`` (a study's points) in groups of at most ``max_size`` whose
-    samples' trajectories are shared (:func:`reentry_mc.executors.can_share`: points that
+    samples' trajectories are shared (:func:`reentry_mc.executors.sharing_key`: points that
     differ only in attitude-only keys, the roll device, C_lp, the c.g., the side force,
-    the initial attitude or their dispersions), each group in the order of the points."""
+    the initial attitude or their dispersions), each group in the order of the points, the
+    groups in the order of their first point. Linear in the number of points."""
+    open_group: dict[Any, list[int]] = {}
     groups: list[list[int]] = []
     for i, r in enumerate(runs):
-        g = next((g for g in groups if len(g) < max_size and can_share(runs[g[0]], r)), None)
-        if g is None:
-            groups.append([i])
+        key = sharing_key(r)
+        g = None if key is None else open_group.get(key)
+        if g is None or len(g) >= max_size:
+            g = [i]
+            groups.append(g)
+            if key is not None:
+                open_group[key] = g
         else:
             g.append(i)
     return groups

@@ -41,6 +41,16 @@ pub fn same_trajectory(a: &Vehicle, b: &Vehicle) -> bool {
     with_attitude_of(&b.config, &a.config) == a.config
 }
 
+/// A text that two vehicles share when [`same_trajectory`] holds for them: the
+/// configuration's JSON with every attitude-only field set to the paper vehicle's (equal
+/// numbers print alike; a -0 and a 0, equal for [`same_trajectory`], do not, so two such
+/// vehicles only miss a chance to share). For grouping many vehicles in linear time; the
+/// batch runner itself decides with [`same_trajectory`].
+pub fn trajectory_fingerprint(v: &Vehicle) -> String {
+    let masked = with_attitude_of(&v.config, &VehicleConfig::paper());
+    serde_json::to_string(&masked).unwrap_or_default()
+}
+
 /// `c` with every field that only the attitude motion reads taken from `like`: the name,
 /// the moments and products of inertia (not the mass), the c.g., the roll and yaw damping
 /// derivatives, the side-force table and fade band, the fairing's and the roll device's
@@ -282,6 +292,7 @@ mod tests {
         for (what, change) in changes {
             let b = changed(change);
             assert!(same_trajectory(&a, &b) && same_trajectory(&b, &a), "{what}");
+            assert_eq!(trajectory_fingerprint(&a), trajectory_fingerprint(&b), "{what}");
             // the claim itself: the same trajectory for the same inputs
             assert!(bits(&Trajectory::integrate(&b, &p).unwrap()) == own, "{what}");
         }
@@ -321,6 +332,7 @@ mod tests {
         for (what, change) in changes {
             let b = changed(change);
             assert!(!same_trajectory(&a, &b) && !same_trajectory(&b, &a), "{what}");
+            assert_ne!(trajectory_fingerprint(&a), trajectory_fingerprint(&b), "{what}");
             // and each of them does change the trajectory (with the parameters b gives):
             // none is refused for nothing
             assert!(

@@ -224,6 +224,12 @@ pub fn same_trajectory(a: &PyVehicle, b: &PyVehicle) -> bool {
     reentry_core::shared_trajectories::same_trajectory(&a.inner, &b.inner)
 }
 
+/// A text that vehicles share when `same_trajectory` holds for them (for grouping many).
+#[pyfunction]
+pub fn trajectory_fingerprint(vehicle: &PyVehicle) -> String {
+    reentry_core::shared_trajectories::trajectory_fingerprint(&vehicle.inner)
+}
+
 /// Run the samples of `columns` one after the other on the calling thread (GIL released)
 /// and return the wall time of each stage, s: {"trajectory_s", "timeline_s",
 /// "integration_s", "samples"} (for benchmarks; invalid samples are skipped).
