@@ -32,7 +32,7 @@ import pandas as pd
 
 from . import interrupts
 from .dispersions import BLOCK_SIZE, to_core_columns
-from .engine import outcome_columns, run_core_batch, run_core_batches, same_trajectory, trajectory_fingerprint
+from .engine import outcome_columns, run_core_batch, run_core_batches, trajectory_fingerprint
 from .errors import invalid
 from .parachute import parachute_outcome
 from .results import results_frame
@@ -77,7 +77,7 @@ class TaskGroup:
     with their trajectories shared (:func:`reentry_mc.engine.run_core_batches`): the runs
     are of the 7-state model, in calm air, with one scheme, and their vehicles fly the same
     trajectories (:func:`reentry_mc.engine.same_trajectory`); :func:`can_share` says
-    whether two runs may be grouped."""
+    whether two runs may be grouped, :func:`sharing_key` groups many."""
 
     tasks: tuple[Task, ...]
 
@@ -95,17 +95,11 @@ def sharing_key(run: RunSpec) -> tuple | None:
 def can_share(a: RunSpec, b: RunSpec) -> bool:
     """Whether runs ``a`` and ``b`` may share their samples' trajectories (one
     :class:`TaskGroup`): both of the 7-state model in calm air, with one scheme and
-    trajectory step, on vehicles that fly the same trajectories
-    (:func:`reentry_mc.engine.same_trajectory`). Trajectory inputs that the dispersions
-    give differently are no obstacle: the core shares only equal ones."""
-    return (
-        a.model == b.model == "7state"
-        and a.wind.is_calm
-        and b.wind.is_calm
-        and a.scheme == b.scheme
-        and a.trajectory_dt_s == b.trajectory_dt_s
-        and same_trajectory(a.vehicle, b.vehicle)
-    )
+    trajectory step, on vehicles that fly the same trajectories (equal
+    :func:`sharing_key`). Trajectory inputs that the dispersions give differently are no
+    obstacle: the core shares only equal ones."""
+    key = sharing_key(a)
+    return key is not None and key == sharing_key(b)
 
 
 @dataclasses.dataclass(frozen=True)
