@@ -334,6 +334,32 @@ def _tolerance_bounds(df, coverage, confidence):
     return out
 
 
+def test_a_difference_whose_bounds_both_fall_on_failed_samples_is_unknown_without_a_warning():
+    import warnings
+
+    # 300 samples: enough for a 99/90 tolerance bound (the 300th of 300 order statistics is its rank)
+    study = rm.Study.from_dict(
+        {
+            "study": {"n": 300, "seed": 4},
+            "design": {"roll": {"key": "aero.roll_device", "values": [False, True]}},
+            "epistemic": {"clp": {"key": "aero.clp", "min": -12.0, "max": -6.0}, "points": 2},
+        }
+    )
+    df = rm.run_study(study, progress=False)
+    bad = df.copy()
+    bad.attrs = df.attrs
+    # at epistemic point 0 a third of the samples fail at both design points: the bounds are +inf on both sides
+    bad.loc[(bad.epistemic_point == 0) & (bad["sample"] % 3 == 0), "status"] = "not_deployed"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d = ss.design_differences(bad, n_boot=200)
+    e0, e1 = d[d.epistemic_point == 0].iloc[0], d[d.epistemic_point == 1].iloc[0]
+    assert all(math.isnan(e0[c]) for c in ("delta_bound", "bound_ci_low", "bound_ci_high"))
+    assert np.isfinite(
+        e1[["delta", "ci_low", "ci_high", "delta_bound", "bound_ci_low", "bound_ci_high"]].astype(float)
+    ).all()
+
+
 def test_robust_verdict_fails_at_exactly_the_epistemic_point_that_fails(cli, tiny):
     d, study, df = tiny
     tb = _tolerance_bounds(df, 0.9, 0.9)

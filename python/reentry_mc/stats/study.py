@@ -672,12 +672,20 @@ def _boot(series: list[np.ndarray], p: float, ranks: list[int], n_boot: int, rng
     return np.concatenate(parts, axis=0)
 
 
-def _interval(d: np.ndarray, ci: float) -> tuple[float, float]:
-    """The percentile interval of the bootstrap differences (NaN when one is not finite)."""
+def _interval(b: np.ndarray, a: np.ndarray, ci: float) -> tuple[float, float]:
+    """The percentile interval of the bootstrap differences b - a (NaN when one is not
+    finite: a resample whose quantile falls on a failed sample, +inf, on either side)."""
+    with np.errstate(invalid="ignore"):  # inf - inf: the NaN that says so
+        d = b - a
     if not np.isfinite(d).all():
         return math.nan, math.nan
     lo, hi = np.quantile(d, [(1.0 - ci) / 2.0, (1.0 + ci) / 2.0])
     return float(lo), float(hi)
+
+
+def _delta(b: float, a: float) -> float:
+    """b - a, NaN without a warning when both are the same infinity (failed samples)."""
+    return math.nan if math.isinf(a) and a == b else float(b - a)
 
 
 def _difference(
@@ -703,11 +711,11 @@ def _difference(
         ba = _boot([a], p, ranks_a, n_boot, rng)[:, 0, :]
         bb = _boot([b], p, ranks_b, n_boot, rng)[:, 0, :]
     qa, qb = harrell_davis(a, p), harrell_davis(b, p)
-    lo, hi = _interval(bb[:, 0] - ba[:, 0], ci)
+    lo, hi = _interval(bb[:, 0], ba[:, 0], ci)
     tb = tlo = thi = math.nan
     if ra is not None and rb is not None:
-        tb = float(np.sort(b)[rb - 1] - np.sort(a)[ra - 1])
-        tlo, thi = _interval(bb[:, 1] - ba[:, 1], ci)
+        tb = _delta(np.sort(b)[rb - 1], np.sort(a)[ra - 1])
+        tlo, thi = _interval(bb[:, 1], ba[:, 1], ci)
     corr = math.nan
     if paired and np.isfinite(a).all() and np.isfinite(b).all():
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -715,7 +723,7 @@ def _difference(
     return {
         "estimate_a": qa,
         "estimate_b": qb,
-        "delta": qb - qa,
+        "delta": _delta(qb, qa),
         "ci_low": lo,
         "ci_high": hi,
         "delta_bound": tb,
@@ -832,11 +840,11 @@ def design_differences(
             if d == reference:
                 continue
             qd, sd = harrell_davis(xs[j], p), np.sort(xs[j])
-            lo, hi = _interval(boot[:, j, 0] - boot[:, j0, 0], ci)
+            lo, hi = _interval(boot[:, j, 0], boot[:, j0, 0], ci)
             tb = tlo = thi = math.nan
             if r is not None:
-                tb = float(sd[r - 1] - s0[r - 1])
-                tlo, thi = _interval(boot[:, j, 1] - boot[:, j0, 1], ci)
+                tb = _delta(sd[r - 1], s0[r - 1])
+                tlo, thi = _interval(boot[:, j, 1], boot[:, j0, 1], ci)
             corr = math.nan
             if np.isfinite(xs[j0]).all() and np.isfinite(xs[j]).all():
                 with np.errstate(invalid="ignore", divide="ignore"):
@@ -848,7 +856,7 @@ def design_differences(
                     "reference": int(reference),
                     "estimate": qd,
                     "reference_estimate": q0,
-                    "delta": qd - q0,
+                    "delta": _delta(qd, q0),
                     "ci_low": lo,
                     "ci_high": hi,
                     "delta_bound": tb,
