@@ -1339,8 +1339,7 @@ def build_parser() -> argparse.ArgumentParser:
         "file's metadata.",
         [
             "reentry-mc report runs.parquet -o report.html",
-            "reentry-mc report runs.parquet -o report.html --limits limits.toml",
-            "reentry-mc report runs.parquet -o report.html --thresholds 30,60,90 --table envelope.csv --force",
+            "reentry-mc report runs.parquet -o report.html --limits limits.toml --thresholds 30,60,90 --table envelope.csv",
             "reentry-mc report study.ds -o study.html --limits limits.toml --posterior posterior.parquet",
         ],
     )
