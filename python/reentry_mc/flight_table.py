@@ -40,7 +40,7 @@ import pandas as pd
 
 from .body_rates import FRAME_FREE
 from .errors import TableError
-from .flights import csv_fields
+from .flights import csv_fields, read_text
 
 __all__ = [
     "FlightTable",
@@ -124,17 +124,7 @@ class FlightTable:
 
 
 def _read_csv(path: str) -> tuple[list[str], list[list[str]], list[int], int, list[str]]:
-    try:
-        with open(path, encoding="utf-8-sig") as f:
-            text = f.read()
-    except FileNotFoundError:
-        raise _error(path, f"does not exist (looked for {os.path.abspath(path)})") from None
-    except IsADirectoryError:
-        raise _error(path, "is a folder, not a CSV file") from None
-    except UnicodeDecodeError as e:
-        raise _error(path, f"is not a UTF-8 text file (invalid byte at offset {e.start})") from None
-    except OSError as e:
-        raise _error(path, f"cannot be read ({e.strerror or e})") from None
+    text = read_text(path, _error)
     header: list[str] | None = None
     hline = 0
     rows: list[list[str]] = []

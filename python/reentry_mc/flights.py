@@ -42,7 +42,7 @@ import json
 import math
 import os
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -217,21 +217,28 @@ def _metadata_line(text: str) -> tuple[str, str] | None:
     return key, value
 
 
-def _read_csv(path: str):
+def read_text(path: str, error: Callable[[str, str], Exception]) -> str:
+    """The text of the UTF-8 file ``path`` (a byte-order mark dropped); ``error(path,
+    reason)`` is the exception raised for a file that does not exist, is a folder, cannot be
+    read or is not UTF-8 text."""
     try:
         with open(path, "rb") as f:
             raw = f.read()
     except FileNotFoundError:
-        raise flight_error(path, f"does not exist (looked for {os.path.abspath(path)})") from None
+        raise error(path, f"does not exist (looked for {os.path.abspath(path)})") from None
     except IsADirectoryError:
-        raise flight_error(path, "is a folder, not a CSV file") from None
+        raise error(path, "is a folder, not a CSV file") from None
     except OSError as e:
-        raise flight_error(path, f"cannot be read ({e.strerror or e})") from None
+        raise error(path, f"cannot be read ({e.strerror or e})") from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
-        raise flight_error(path, f"is not a UTF-8 text file (invalid byte at offset {e.start})") from None
-    text = text.removeprefix("\ufeff")
+        raise error(path, f"is not a UTF-8 text file (invalid byte at offset {e.start})") from None
+    return text.removeprefix("\ufeff")
+
+
+def _read_csv(path: str):
+    text = read_text(path, flight_error)
     header: tuple[int, list[str]] | None = None
     rows: list[tuple[int, list[str]]] = []
     meta_text: dict[str, tuple[int, str]] = {}
