@@ -56,7 +56,7 @@ from ..body_rates import frame_free_rates
 from ..errors import ResultsFileError, invalid
 from ..flight_table import QUANTITIES, FlightTable, read_flight_table
 from ..flights import FlightWarning
-from .compare import ALTITUDE_TOLERANCE_M, MASS_TOLERANCE, percentile_of
+from .compare import ALTITUDE_TOLERANCE_M, MASS_TOLERANCE, mass_outside, other_vehicle, percentile_of, sampled_masses_kg
 
 __all__ = [
     "Calibration",
@@ -521,16 +521,14 @@ def calibrate(
     vname = str(vehicle_cfg.get("name", ""))
     if "vehicle" in table.data:
         for i, fv in enumerate(table.data["vehicle"]):
-            if fv is not None and vname and str(fv).strip().casefold() != vname.strip().casefold():
+            if other_vehicle(fv, vname):
                 warn(f"{flights_source}: flight {names[i]!r} is of vehicle {fv!r}, the study's is {vname!r}")
     if "mass_kg" in table.data:
-        m0 = float((vehicle_cfg.get("mass") or {}).get("mass_kg", math.nan))
-        scales = rows_d["mass_scale"].to_numpy(dtype=np.float64)
-        m_lo, m_hi = m0 * float(np.nanmin(scales)), m0 * float(np.nanmax(scales))
+        m_lo, m_hi = sampled_masses_kg(vehicle_cfg, rows_d["mass_scale"].to_numpy())
         for i, m in enumerate(table.data["mass_kg"]):
             if m is None or not math.isfinite(float(m)):
                 continue
-            if not m_lo * (1 - MASS_TOLERANCE) <= float(m) <= m_hi * (1 + MASS_TOLERANCE):
+            if mass_outside(float(m), m_lo, m_hi):
                 warn(
                     f"{flights_source}: flight {names[i]!r} has mass_kg {float(m):g} kg, outside the study's masses "
                     f"{m_lo:.1f}-{m_hi:.1f} kg (vehicle {vname!r}, +-{100 * MASS_TOLERANCE:g} %): another vehicle, "

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -42,6 +43,9 @@ __all__ = [
     "compare",
     "percentile_of",
     "find_exits",
+    "other_vehicle",
+    "sampled_masses_kg",
+    "mass_outside",
     "BAND_PERCENTILES",
     "ALTITUDE_TOLERANCE_M",
     "MASS_TOLERANCE",
@@ -92,6 +96,30 @@ _ROWS = {
     "t_since_entry_s": ("s", "time from the entry interface to deployment"),
     "mach": ("-", "Mach number from the descent rate (vertical descent)"),
 }
+
+
+def other_vehicle(flight_vehicle: Any, vehicle_name: str) -> bool:
+    """Whether a flight's ``vehicle`` names another vehicle than ``vehicle_name`` (case and
+    surrounding spaces ignored; unknown on either side: no)."""
+    return (
+        flight_vehicle is not None
+        and bool(vehicle_name)
+        and str(flight_vehicle).strip().casefold() != vehicle_name.strip().casefold()
+    )
+
+
+def sampled_masses_kg(vehicle_cfg: Mapping[str, Any], mass_scale: np.ndarray) -> tuple[float, float]:
+    """The smallest and largest mass the samples flew, kg: the vehicle's ``mass.mass_kg``
+    times the smallest and largest ``mass_scale``."""
+    m0 = float((vehicle_cfg.get("mass") or {}).get("mass_kg", math.nan))
+    scales = np.asarray(mass_scale, dtype=np.float64)
+    return m0 * float(np.nanmin(scales)), m0 * float(np.nanmax(scales))
+
+
+def mass_outside(mass_kg: float, lo: float, hi: float) -> bool:
+    """Whether a flight's mass lies outside the sampled masses ``lo``-``hi`` by more than
+    :data:`MASS_TOLERANCE`."""
+    return not lo * (1 - MASS_TOLERANCE) <= mass_kg <= hi * (1 + MASS_TOLERANCE)
 
 
 def percentile_of(values: np.ndarray, x: float) -> float:
@@ -417,14 +445,12 @@ def compare(run, flight, *, deploy_time_s: float | None = None, histories=None, 
             )
     name = str(vehicle_cfg.get("name", ""))
     fv = fl.metadata.get("vehicle")
-    if fv is not None and name and str(fv).strip().casefold() != name.strip().casefold():
+    if other_vehicle(fv, name):
         warn(f"{fl.source}: a flight of vehicle {fv!r}, the run is of vehicle {name!r}")
     if "mass_kg" in fl.metadata:
-        m0 = float((vehicle_cfg.get("mass") or {}).get("mass_kg", math.nan))
-        scales = df["mass_scale"].to_numpy(dtype=np.float64)
-        m_lo, m_hi = m0 * float(np.nanmin(scales)), m0 * float(np.nanmax(scales))
+        m_lo, m_hi = sampled_masses_kg(vehicle_cfg, df["mass_scale"].to_numpy())
         m = float(fl.metadata["mass_kg"])
-        if not m_lo * (1 - MASS_TOLERANCE) <= m <= m_hi * (1 + MASS_TOLERANCE):
+        if mass_outside(m, m_lo, m_hi):
             warn(
                 f"{fl.source}: the flight's mass_kg {m:g} kg is outside the run's masses {m_lo:.1f}-{m_hi:.1f} kg "
                 f"(vehicle {name!r}, +-{100 * MASS_TOLERANCE:g} %): another vehicle, or another configuration of it"
