@@ -122,7 +122,7 @@ def test_every_point_is_bit_for_bit_a_plain_run_of_its_vehicle_and_dispersions(t
 
 def test_points_that_differ_in_attitude_only_keys_integrate_each_samples_trajectory_once(tmp_path, monkeypatch):
     from reentry_mc import study_run
-    from reentry_mc.executors import LocalExecutor, can_share
+    from reentry_mc.executors import LocalExecutor, sharing_key
 
     n = 30
     study = rm.Study.from_dict(
@@ -142,7 +142,8 @@ def test_points_that_differ_in_attitude_only_keys_integrate_each_samples_traject
         [[i for i, m in enumerate(mass) if m == 915.0], [i for i, m in enumerate(mass) if m == 960.0]]
     )
     runs = study.run_specs()
-    assert all(can_share(runs[i], runs[j]) == (mass[i] == mass[j]) for i in range(8) for j in range(8))
+    keys = [sharing_key(r) for r in runs]
+    assert all((keys[i] == keys[j]) == (mass[i] == mass[j]) for i in range(8) for j in range(8))
     # partitions of 8 samples (the groups' partitions fill side by side), chunks of 12 samples per point
     monkeypatch.setattr(study_run, "PARTITION_ROWS", 8)
     ex = LocalExecutor()

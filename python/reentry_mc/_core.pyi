@@ -36,7 +36,6 @@ __all__ = [
     "nominal_sample",
     "run_batch",
     "run_batches",
-    "same_trajectory",
     "trajectory_fingerprint",
     "time_stages",
     "inverse_cdf",
@@ -170,7 +169,6 @@ def run_batches(
     threads: int | None = None,
     scheme: str | None = None,
 ) -> tuple[list[tuple[dict[str, np.ndarray | list[str]], list[tuple[int, _F64, _F64]]]], int]: ...
-def same_trajectory(a: CoreVehicle, b: CoreVehicle) -> bool: ...
 def trajectory_fingerprint(vehicle: CoreVehicle) -> str: ...
 def time_stages(
     vehicle: CoreVehicle,

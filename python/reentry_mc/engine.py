@@ -34,7 +34,6 @@ __all__ = [
     "run_batch",
     "run_core_batch",
     "run_core_batches",
-    "same_trajectory",
     "trajectory_fingerprint",
     "time_stages",
     "outcome_frame",
@@ -278,19 +277,13 @@ def run_core_batch(
     )
 
 
-def same_trajectory(a, b) -> bool:
-    """Whether vehicles ``a`` and ``b`` fly the same point-mass trajectory for the same
-    sample: their configurations are equal but for what the attitude motion alone reads
-    (the c.g., the inertia, C_lp and C_nr, the side force, the fairing and the roll device,
-    the initial attitude and rates, the parachute and the attitude's step). The
-    core's rule; :func:`run_core_batches` shares their trajectories."""
-    return bool(_core.same_trajectory(a.core, b.core))
-
-
 def trajectory_fingerprint(vehicle) -> str:
-    """A text that vehicles share when :func:`same_trajectory` holds for them (their
-    configuration with every attitude-only field set alike): grouping many vehicles by it
-    takes linear time."""
+    """A text that vehicles share when they fly the same point-mass trajectory for the same
+    sample: their configurations with every field that the attitude motion alone reads
+    (the c.g., the inertia, C_lp and C_nr, the side force, the fairing and the roll device,
+    the initial attitude and rates, the parachute and the attitude's step) set alike, the
+    core's rule (``reentry_core::shared_trajectories``). Grouping many vehicles by it takes
+    linear time; :func:`run_core_batches` shares their trajectories."""
     return str(_core.trajectory_fingerprint(vehicle.core))
 
 
@@ -302,7 +295,7 @@ def run_core_batches(
     scheme: str | None = None,
 ) -> tuple[list[tuple[Mapping[str, Any], list]], int]:
     """Several :func:`run_core_batch` calls of the 7-state model in one, the trajectories
-    shared between vehicles that fly the same one (:func:`same_trajectory`; a study's
+    shared between vehicles that fly the same one (:func:`trajectory_fingerprint`; a study's
     points on common random numbers give sample i the same trajectory inputs at every
     point, so each is integrated once for all of them). ``items`` lists
     ``(vehicle, columns, history, dt_s, trajectory_dt_s)``. Returns each item's

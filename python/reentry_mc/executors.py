@@ -18,7 +18,7 @@ is one call into the core that integrates each sample's trajectory once for all 
 one, bit for bit). The Dask executor is
 :class:`reentry_mc.distributed.DaskExecutor` (blocks written on the workers).
 
-Also here: :func:`chunk_bounds`, :func:`history_mask`, :func:`run_tasks` and :func:`can_share`.
+Also here: :func:`chunk_bounds`, :func:`history_mask`, :func:`run_tasks` and :func:`sharing_key`.
 """
 
 from __future__ import annotations
@@ -46,7 +46,6 @@ __all__ = [
     "chunk_bounds",
     "history_mask",
     "run_tasks",
-    "can_share",
     "sharing_key",
     "DEFAULT_CHUNK",
     "DEFAULT_HISTORY_EVERY",
@@ -76,8 +75,7 @@ class TaskGroup:
     """Tasks of several runs over the same sample range, run in one call into the core
     with their trajectories shared (:func:`reentry_mc.engine.run_core_batches`): the runs
     are of the 7-state model, in calm air, with one scheme, and their vehicles fly the same
-    trajectories (:func:`reentry_mc.engine.same_trajectory`); :func:`can_share` says
-    whether two runs may be grouped, :func:`sharing_key` groups many."""
+    trajectories: their :func:`sharing_key` values are equal."""
 
     tasks: tuple[Task, ...]
 
@@ -90,16 +88,6 @@ def sharing_key(run: RunSpec) -> tuple | None:
     if run.model != "7state" or not run.wind.is_calm:
         return None
     return (run.scheme, run.trajectory_dt_s, trajectory_fingerprint(run.vehicle))
-
-
-def can_share(a: RunSpec, b: RunSpec) -> bool:
-    """Whether runs ``a`` and ``b`` may share their samples' trajectories (one
-    :class:`TaskGroup`): both of the 7-state model in calm air, with one scheme and
-    trajectory step, on vehicles that fly the same trajectories (equal
-    :func:`sharing_key`). Trajectory inputs that the dispersions give differently are no
-    obstacle: the core shares only equal ones."""
-    key = sharing_key(a)
-    return key is not None and key == sharing_key(b)
 
 
 @dataclasses.dataclass(frozen=True)

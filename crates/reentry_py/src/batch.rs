@@ -216,15 +216,10 @@ pub fn run_batches<'py>(
     Ok((outs, batches.trajectories))
 }
 
-/// Whether vehicles `a` and `b` fly the same trajectory for the same inputs (their
-/// configurations equal but for what the attitude motion alone reads: `run_batches`
-/// shares their trajectories).
-#[pyfunction]
-pub fn same_trajectory(a: &PyVehicle, b: &PyVehicle) -> bool {
-    reentry_core::shared_trajectories::same_trajectory(&a.inner, &b.inner)
-}
-
-/// A text that vehicles share when `same_trajectory` holds for them (for grouping many).
+/// A text that vehicles share when they fly the same trajectory for the same inputs
+/// (`reentry_core::shared_trajectories::same_trajectory`: their configurations equal but
+/// for what the attitude motion alone reads), for grouping many; `run_batches` shares
+/// their trajectories.
 #[pyfunction]
 pub fn trajectory_fingerprint(vehicle: &PyVehicle) -> String {
     reentry_core::shared_trajectories::trajectory_fingerprint(&vehicle.inner)

@@ -46,7 +46,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::nominal_sample, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batches, m)?)?;
-    m.add_function(wrap_pyfunction!(batch::same_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(batch::trajectory_fingerprint, m)?)?;
     m.add_function(wrap_pyfunction!(sampling::inverse_cdf, m)?)?;
     m.add_function(wrap_pyfunction!(sampling::normal_quantile, m)?)?;
