@@ -23,6 +23,7 @@ from scipy import stats
 import reentry_mc as rm
 from reentry_mc.flights import FlightWarning
 from reentry_mc.stats import calibration as cal
+from study_texts import SIDE_FORCE
 
 N = 1000
 #: Samples below this index calibrate; the others are the pool the synthetic flights come from
@@ -39,12 +40,7 @@ name = "calibration test"
 n = {N}
 seed = {SEED}
 
-[epistemic.side_force]
-alternatives = [
-  {{ name = "paper-calibrated", "aero.side_force_table" = "cylinder_cs_vs_re_paper", "aero.side_force_fade_mach" = [0.4, 1.0] }},
-  {{ name = "smooth cylinder", "aero.side_force_table" = "cylinder_cs_vs_re_smooth", "aero.side_force_fade_mach" = [0.4, 0.5] }},
-]
-
+{SIDE_FORCE}
 [epistemic.cs_spread]
 key = "dispersions.cs_scale.sigma"
 min = 0.15

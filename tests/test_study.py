@@ -28,6 +28,7 @@ from scipy import special, stats
 
 import reentry_mc as rm
 from reentry_mc.stats import study as ss
+from study_texts import SIDE_FORCE
 
 N = 48
 SEED = 4
@@ -42,12 +43,7 @@ seed = {SEED}
 key = "aero.roll_device"
 values = [false, true]
 
-[epistemic.side_force]
-alternatives = [
-  {{ name = "paper-calibrated", "aero.side_force_table" = "cylinder_cs_vs_re_paper", "aero.side_force_fade_mach" = [0.4, 1.0] }},
-  {{ name = "smooth cylinder", "aero.side_force_table" = "cylinder_cs_vs_re_smooth", "aero.side_force_fade_mach" = [0.4, 0.5] }},
-]
-
+{SIDE_FORCE}
 [epistemic.cs_spread]
 key = "dispersions.cs_scale.sigma"
 min = 0.25

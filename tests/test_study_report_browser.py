@@ -10,6 +10,7 @@ import pytest
 
 import reentry_mc as rm
 from reentry_mc.study_report import build_study_report
+from study_texts import SIDE_FORCE
 from test_report_browser import CHROMEDRIVER, CHROMIUM, HEIGHT, _screenshot, browser, check_page  # noqa: F401
 
 pytestmark = pytest.mark.skipif(
@@ -17,18 +18,14 @@ pytestmark = pytest.mark.skipif(
     reason="headless Chromium is not installed (apt-get install -y chromium chromium-driver)",
 )
 
-STUDY = """
+STUDY = f"""
 [study]
 n = 40
 seed = 2
 [design.deploy_altitude]
 key = "deployment.altitude_m"
 values = [4000.0, 6000.0]
-[epistemic.side_force]
-alternatives = [
-  { name = "paper-calibrated", "aero.side_force_table" = "cylinder_cs_vs_re_paper", "aero.side_force_fade_mach" = [0.4, 1.0] },
-  { name = "smooth cylinder", "aero.side_force_table" = "cylinder_cs_vs_re_smooth", "aero.side_force_fade_mach" = [0.4, 0.5] },
-]
+{SIDE_FORCE}
 [epistemic.cs_spread]
 key = "dispersions.cs_scale.sigma"
 min = 0.25
